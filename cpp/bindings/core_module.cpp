@@ -1,0 +1,348 @@
+// pybind11 module quadctl._core: the C++ core exposed to Python with numpy arrays in and out, so
+// the tools and the tests run the same code as the 1 kHz controller.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "core/bezier.hpp"
+#include "core/body_controller.hpp"
+#include "core/body_kinematics.hpp"
+#include "core/gait.hpp"
+#include "core/reference_paths.hpp"
+#include "core/step_curve.hpp"
+
+namespace py = pybind11;
+using namespace quadctl;
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// Accept a 1-D array as a column (n x 1 curve in R^1).
+Eigen::MatrixXd weights_from_array(py::array_t<double, py::array::c_style | py::array::forcecast> a) {
+  if (a.ndim() == 1) {
+    Eigen::MatrixXd W(a.shape(0), 1);
+    for (py::ssize_t i = 0; i < a.shape(0); ++i) W(i, 0) = a.at(i);
+    return W;
+  }
+  if (a.ndim() != 2) throw std::invalid_argument("Bezier: weights must be a 1-D or 2-D array");
+  Eigen::MatrixXd W(a.shape(0), a.shape(1));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    for (py::ssize_t j = 0; j < a.shape(1); ++j) W(i, j) = a.at(i, j);
+  return W;
+}
+
+py::tuple path_sample_many(const ReferencePath& p, const Eigen::Ref<const Eigen::VectorXd>& t) {
+  Eigen::MatrixXd pos(t.size(), 2), vel(t.size(), 2);
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    const PathSample s = p.sample(t[i]);
+    pos.row(i) = s.position.transpose();
+    vel.row(i) = s.velocity.transpose();
+  }
+  return py::make_tuple(pos, vel);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "quadctl core (C++): Bezier step curves, gaits, Algorithm 1, planar body kinematics "
+            "and control, reference paths (Pedro et al., Sensors 2024).";
+  py::register_exception<std::runtime_error>(m, "CoreError", PyExc_RuntimeError);
+
+  // ---- Bezier (Eq. 12-15) ---------------------------------------------------------------
+  m.attr("BEZIER_MAX_DEGREE") = kBezierMaxDegree;
+  m.def("binomial", &binomial, py::arg("n"), py::arg("i"), "Binomial coefficient C(n, i) (Eq. 13).");
+  m.def("bernstein", &bernstein, py::arg("n"), py::arg("i"), py::arg("u"),
+        "Bernstein basis value C(n,i) (1-u)^(n-i) u^i (Eq. 12).");
+  m.def(
+      "bezier_evaluate",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> W, double u, int order) {
+        const Eigen::MatrixXd Wm = weights_from_array(W);
+        Eigen::VectorXd out(Wm.cols());
+        bezier_evaluate(Wm, u, order, out);
+        return out;
+      },
+      py::arg("weights"), py::arg("u"), py::arg("order") = 0,
+      "Point (order 0, Eq. 12) or derivative of the given order (Eq. 14) of the Bezier curve with "
+      "weights W ((n+1) x m, one weight per row) at u in [0, 1].");
+  m.def(
+      "bezier_evaluate_many",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> W,
+         const Eigen::Ref<const Eigen::VectorXd>& u, int order) {
+        const Eigen::MatrixXd Wm = weights_from_array(W);
+        Eigen::MatrixXd out(u.size(), Wm.cols());
+        Eigen::VectorXd row(Wm.cols());
+        for (Eigen::Index i = 0; i < u.size(); ++i) {
+          bezier_evaluate(Wm, u[i], order, row);
+          out.row(i) = row.transpose();
+        }
+        return out;
+      },
+      py::arg("weights"), py::arg("u"), py::arg("order") = 0,
+      "bezier_evaluate at every u of a 1-D array; returns len(u) x m.");
+  m.def(
+      "bezier_derivative_weights",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> W) {
+        const Eigen::MatrixXd Wm = weights_from_array(W);
+        Eigen::MatrixXd out(std::max<Eigen::Index>(Wm.rows() - 1, 1), Wm.cols());
+        bezier_derivative_weights(Wm, out);
+        return out;
+      },
+      py::arg("weights"), "Weights of the derivative curve, n (W_{i+1} - W_i) (Eq. 14, 17, 18).");
+
+  py::class_<BezierFit>(m, "BezierFit",
+                        "Least-squares fit of Bezier weights to points at given u_i (Eq. 15), by "
+                        "QR of the Bernstein collocation matrix.")
+      .def(py::init<int, const Eigen::Ref<const Eigen::VectorXd>&>(), py::arg("degree"), py::arg("u"))
+      .def_property_readonly("degree", &BezierFit::degree)
+      .def_property_readonly("parameters", &BezierFit::parameters)
+      .def_property_readonly("fit_matrix", &BezierFit::fit_matrix,
+                             "(n+1) x N matrix mapping the N points to the weights.")
+      .def(
+          "fit",
+          [](const BezierFit& f, py::array_t<double, py::array::c_style | py::array::forcecast> P) {
+            const Eigen::MatrixXd Pm = weights_from_array(P);
+            Eigen::MatrixXd W(f.degree() + 1, Pm.cols());
+            f.fit(Pm, W);
+            return W;
+          },
+          py::arg("points"), "Weights ((n+1) x m) for the points (N x m).");
+  m.def(
+      "bezier_fit",
+      [](int degree, const Eigen::Ref<const Eigen::VectorXd>& u,
+         py::array_t<double, py::array::c_style | py::array::forcecast> P) {
+        BezierFit f(degree, u);
+        const Eigen::MatrixXd Pm = weights_from_array(P);
+        Eigen::MatrixXd W(degree + 1, Pm.cols());
+        f.fit(Pm, W);
+        return W;
+      },
+      py::arg("degree"), py::arg("u"), py::arg("points"),
+      "Least-squares Bezier weights for points P_i reached at u_i (Eq. 15).");
+
+  // ---- Step curve (Eq. 19, 20) ------------------------------------------------------------
+  m.def(
+      "step_fit_points",
+      [](const Eigen::Vector3d& p3, double d, double h, double theta) {
+        return Eigen::MatrixXd(step_fit_points(StepShape{p3, d, h, theta}));
+      },
+      py::arg("p3"), py::arg("length"), py::arg("height"), py::arg("direction"),
+      "The seven fit points P0..P6 of Eq. 19 (7 x 3) for P3, step length d, height h, direction theta.");
+  m.def("step_fit_parameters", &step_fit_parameters, py::arg("beta_u") = 0.6,
+        "The seven u_i of the fit points: [0, (1-bu)/4, (1-bu)/2, 1/2, (1+bu)/2, 1-(1-bu)/4, 1].");
+  m.def(
+      "step_time_map",
+      [](double s, double beta_u, double beta_t) {
+        const TimeMap t = step_time_map(s, beta_u, beta_t);
+        return py::make_tuple(t.u, t.du_ds, t.support);
+      },
+      py::arg("s"), py::arg("beta_u") = 0.6, py::arg("beta_t") = 0.8,
+      "u(t) of Eq. 20 at s = t/T_p in [0, 1]: returns (u, du/ds, in_support).");
+
+  py::class_<FootReference>(m, "FootReference", "Desired foot position, velocity, acceleration.")
+      .def_readonly("position", &FootReference::position)
+      .def_readonly("velocity", &FootReference::velocity)
+      .def_readonly("acceleration", &FootReference::acceleration)
+      .def_readonly("u", &FootReference::u)
+      .def_readonly("support", &FootReference::support);
+
+  py::class_<StepCurve>(m, "StepCurve",
+                        "Closed sixth-degree Bezier step curve (Sec. 2.3-2.4) fitted to Eq. 19's "
+                        "points, traversed in time by Eq. 20.")
+      .def(py::init<double>(), py::arg("beta_u") = 0.6)
+      .def_property_readonly("beta_u", &StepCurve::beta_u)
+      .def_property_readonly("fit_parameters", &StepCurve::fit_parameters)
+      .def(
+          "set_shape",
+          [](StepCurve& c, const Eigen::Vector3d& p3, double d, double h, double theta) {
+            c.set_shape(StepShape{p3, d, h, theta});
+          },
+          py::arg("p3"), py::arg("length"), py::arg("height"), py::arg("direction"),
+          "Refit for P3, step length d [m], height h [m], direction theta [rad].")
+      .def_property_readonly("points", [](const StepCurve& c) { return Eigen::MatrixXd(c.points()); })
+      .def_property_readonly("weights", [](const StepCurve& c) { return Eigen::MatrixXd(c.weights()); })
+      .def("position_at", &StepCurve::position_at, py::arg("u"), "B(u) (Eq. 16).")
+      .def("derivative_at", &StepCurve::derivative_at, py::arg("u"), "dB/du (Eq. 17).")
+      .def("second_derivative_at", &StepCurve::second_derivative_at, py::arg("u"), "d2B/du2 (Eq. 18).")
+      .def(
+          "evaluate",
+          [](const StepCurve& c, double s, double f, double beta_t) {
+            FootReference r;
+            c.evaluate(s, f, beta_t, r);
+            return r;
+          },
+          py::arg("s"), py::arg("frequency"), py::arg("beta_t") = 0.8,
+          "Foot reference at phase s = t/T_p for step frequency f [Hz] and duty factor beta_t.")
+      .def(
+          "evaluate_many",
+          [](const StepCurve& c, const Eigen::Ref<const Eigen::VectorXd>& s, double f, double beta_t) {
+            const Eigen::Index n = s.size();
+            Eigen::MatrixXd x(n, 3), v(n, 3), a(n, 3);
+            Eigen::VectorXd u(n);
+            Eigen::Matrix<bool, Eigen::Dynamic, 1> sup(n);
+            FootReference r;
+            for (Eigen::Index i = 0; i < n; ++i) {
+              c.evaluate(s[i], f, beta_t, r);
+              x.row(i) = r.position.transpose();
+              v.row(i) = r.velocity.transpose();
+              a.row(i) = r.acceleration.transpose();
+              u[i] = r.u;
+              sup[i] = r.support;
+            }
+            return py::make_tuple(x, v, a, u, sup);
+          },
+          py::arg("s"), py::arg("frequency"), py::arg("beta_t") = 0.8,
+          "evaluate() at every phase of a 1-D array: (position, velocity, acceleration, u, support).");
+
+  // ---- Gait and Algorithm 1 ------------------------------------------------------------------
+  m.attr("LEG_NAMES") = py::make_tuple("FR", "FL", "RR", "RL");
+  py::enum_<GaitType>(m, "Gait")
+      .value("STATIC_WALK", GaitType::StaticWalk)
+      .value("TROT", GaitType::Trot);
+  m.def("gait_from_name", &gait_from_name, py::arg("name"));
+  m.def("gait_phase_offsets", &gait_phase_offsets, py::arg("gait"),
+        "Relative phase (cycle fraction) by which each leg (FR, FL, RR, RL) lags the gait clock.");
+  m.def("leg_phase", &leg_phase, py::arg("clock_phase"), py::arg("offset"),
+        "frac(clock_phase - offset): the leg's phase s in [0, 1); s = 0 is mid-swing.");
+  py::class_<StepLimits>(m, "StepLimits", "Limits of Algorithm 1.")
+      .def(py::init([](double max_length, double min_frequency, double max_frequency) {
+             StepLimits l{max_length, min_frequency, max_frequency};
+             validate(l);
+             return l;
+           }),
+           py::arg("max_length") = 0.18, py::arg("min_frequency") = 1.0,
+           py::arg("max_frequency") = 2.0)
+      .def_readonly("max_length", &StepLimits::max_length)
+      .def_readonly("min_frequency", &StepLimits::min_frequency)
+      .def_readonly("max_frequency", &StepLimits::max_frequency);
+  m.def(
+      "step_length_frequency_algorithm1",
+      [](double v, const StepLimits& l) {
+        const auto r = step_length_frequency_algorithm1(v, l);
+        return py::make_tuple(r.length, r.frequency);
+      },
+      py::arg("speed"), py::arg("limits") = StepLimits{},
+      "Algorithm 1 exactly as printed: (step length cp [m], step frequency [Hz]) for a leg speed.");
+  m.def(
+      "step_length_frequency",
+      [](double v, const StepLimits& l) {
+        const auto r = step_length_frequency(v, l);
+        return py::make_tuple(r.length, r.frequency);
+      },
+      py::arg("speed"), py::arg("limits") = StepLimits{},
+      "Closed form of Algorithm 1: (step length [m], step frequency [Hz]).");
+  m.def(
+      "plan_steps",
+      [](const std::array<double, kNumLegs>& speeds, const StepLimits& l) {
+        const StepPlan p = plan_steps(speeds, l);
+        return py::make_tuple(p.frequency, p.length);
+      },
+      py::arg("leg_speeds"), py::arg("limits") = StepLimits{},
+      "Shared frequency from the fastest leg (Algorithm 1) and d_i = v_i / f (Eq. 21): "
+      "(frequency, [d_FR, d_FL, d_RR, d_RL]).");
+
+  // ---- Planar body kinematics (Eq. 33-42) -------------------------------------------------
+  py::enum_<BodyFrame>(m, "BodyFrame")
+      .value("FRONT_SHOULDERS", BodyFrame::FrontShoulders)
+      .value("BODY_CENTRE", BodyFrame::BodyCentre);
+  m.def("body_frame_from_name", &body_frame_from_name, py::arg("name"));
+  py::class_<BodyGeometry>(m, "BodyGeometry", "Width L and length C of the planar body model.")
+      .def(py::init([](double width, double length) {
+             BodyGeometry g{width, length};
+             validate(g);
+             return g;
+           }),
+           py::arg("width"), py::arg("length"))
+      .def_readonly("width", &BodyGeometry::width)
+      .def_readonly("length", &BodyGeometry::length);
+  m.def("body_inverse_kinematics", &body_inverse_kinematics, py::arg("frame"), py::arg("geometry"),
+        py::arg("twist"),
+        "Side velocities [v_d, v_e, v_f, v_t] from the twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).");
+  m.def("body_forward_kinematics", &body_forward_kinematics, py::arg("frame"), py::arg("geometry"),
+        py::arg("sides"), "Twist [v_rx, v_ry, omega_r] from [v_d, v_e, v_f, v_t] (Eq. 33 / 39).");
+  m.def("body_forward_matrix", &body_forward_matrix, py::arg("frame"), py::arg("geometry"));
+  m.def("body_inverse_matrix", &body_inverse_matrix, py::arg("frame"), py::arg("geometry"));
+  m.def(
+      "leg_velocities",
+      [](const Eigen::Vector4d& sides) {
+        const LegVelocities lv = leg_velocities(sides);
+        return py::make_tuple(lv.speed, lv.direction);
+      },
+      py::arg("sides"),
+      "Speeds (Eq. 41) and directions (Eq. 42) of the legs FR, FL, RR, RL from [v_d, v_e, v_f, v_t].");
+
+  // ---- Body controller (Eq. 43-47) ----------------------------------------------------------
+  py::class_<BodyControllerGains>(m, "BodyControllerGains")
+      .def(py::init([](double k_x, double k_y, double k_theta, double min_speed) {
+             BodyControllerGains g{k_x, k_y, k_theta, min_speed};
+             validate(g);
+             return g;
+           }),
+           py::arg("k_x") = 0.55, py::arg("k_y") = 0.55, py::arg("k_theta") = 3.5,
+           py::arg("min_speed_for_heading") = 1e-3)
+      .def_readonly("k_x", &BodyControllerGains::k_x)
+      .def_readonly("k_y", &BodyControllerGains::k_y)
+      .def_readonly("k_theta", &BodyControllerGains::k_theta);
+  py::class_<BodyControlOutput>(m, "BodyControlOutput")
+      .def_readonly("twist", &BodyControlOutput::twist, "[v_rx, v_ry, omega_r] in the robot frame (Eq. 44)")
+      .def_readonly("auxiliary", &BodyControlOutput::auxiliary, "[u_ax, u_ay, u_aw] (Eq. 45)")
+      .def_readonly("heading_reference", &BodyControlOutput::heading_reference, "theta_d (Eq. 46)")
+      .def_readonly("error", &BodyControlOutput::error, "[e_x, e_y, e_theta]");
+  m.def(
+      "body_control",
+      [](const BodyControllerGains& g, const Eigen::Vector3d& pose, const Eigen::Vector2d& p_d,
+         const Eigen::Vector2d& v_d) {
+        return body_control(g, PlanarPose{pose[0], pose[1], pose[2]}, p_d, v_d);
+      },
+      py::arg("gains"), py::arg("pose"), py::arg("ref_position"), py::arg("ref_velocity"),
+      "One body-controller step (Eq. 44-46) for pose [x, y, theta] and the path's p_d, v_d.");
+  m.def("body_twist_to_world", &body_twist_to_world, py::arg("theta"), py::arg("twist"),
+        "World velocity [v_x, v_y, omega] from the robot-frame twist (Eq. 43).");
+  m.def("wrap_angle", &wrap_angle, py::arg("angle"));
+
+  // ---- Reference paths --------------------------------------------------------------------
+  py::class_<ReferencePath>(m, "ReferencePath")
+      .def(
+          "sample",
+          [](const ReferencePath& p, double t) {
+            const PathSample s = p.sample(t);
+            return py::make_tuple(s.position, s.velocity);
+          },
+          py::arg("t"), "(p_d, v_d) at time t >= 0.")
+      .def("sample_many", &path_sample_many, py::arg("t"),
+           "(positions N x 2, velocities N x 2) at the times of a 1-D array.")
+      .def_property_readonly("duration", &ReferencePath::duration);
+  auto placement = [](const Eigen::Vector2d& origin, double rotation) {
+    return PathPlacement{origin, rotation};
+  };
+  py::class_<LemniscatePath, ReferencePath>(
+      m, "LemniscatePath",
+      "Bernoulli lemniscate, tip-to-tip length 2a [m], angle parameter rate omega [rad/s].")
+      .def(py::init([placement](double length, double w, double phase0, const Eigen::Vector2d& o,
+                                double rot) {
+             return LemniscatePath(length, w, phase0, placement(o, rot));
+           }),
+           py::arg("length"), py::arg("angular_speed"), py::arg("phase0") = 0.0,
+           py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0)
+      .def_property_readonly("arc_length", &LemniscatePath::arc_length);
+  py::class_<CirclePath, ReferencePath>(m, "CirclePath")
+      .def(py::init([placement](double r, double v, double a0, const Eigen::Vector2d& o, double rot) {
+             return CirclePath(r, v, a0, placement(o, rot));
+           }),
+           py::arg("radius"), py::arg("speed"), py::arg("start_angle") = 0.0,
+           py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0);
+  py::class_<LinePath, ReferencePath>(m, "LinePath")
+      .def(py::init([placement](double v, const Eigen::Vector2d& o, double rot) {
+             return LinePath(v, placement(o, rot));
+           }),
+           py::arg("speed"), py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0);
+  py::class_<WaypointPath, ReferencePath>(m, "WaypointPath")
+      .def(py::init([](const Eigen::Ref<const RowMatrix>& pts, double v) {
+             if (pts.cols() != 2) throw std::invalid_argument("waypoints must be an N x 2 array");
+             std::vector<Eigen::Vector2d> w;
+             for (Eigen::Index i = 0; i < pts.rows(); ++i) w.emplace_back(pts(i, 0), pts(i, 1));
+             return WaypointPath(w, v);
+           }),
+           py::arg("waypoints"), py::arg("speed"))
+      .def_property_readonly("total_length", &WaypointPath::total_length);
+}

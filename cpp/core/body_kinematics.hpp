@@ -1,0 +1,47 @@
+// Planar kinematic model of the body (Pedro et al. 2024, Sec. 2.5, Fig. 6): the body twist
+// (v_rx, v_ry, omega_r) in the robot frame against the side velocities v_d (right), v_e (left),
+// v_f (front, lateral) and v_t (rear, lateral), and from those the speed and direction of each leg.
+//
+// L is the width (lateral distance between the left and right nominal feet) and C the length
+// (longitudinal distance between the front and rear nominal feet); see docs/paper-notes.md.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+
+#include "core/gait.hpp"
+
+namespace quadctl {
+
+// Where the robot frame of the planar model sits.
+enum class BodyFrame {
+  FrontShoulders,  // middle of the segment joining the front shoulders (Fig. 6; Eq. 33, 38)
+  BodyCentre,      // centre of the body (Eq. 39, 40)
+};
+BodyFrame body_frame_from_name(const std::string& name);  // "front_shoulders" | "body_centre"
+
+struct BodyGeometry {
+  double width = 0.0;   // L [m]
+  double length = 0.0;  // C [m]
+};
+void validate(const BodyGeometry& g);  // both finite and > 0, else std::invalid_argument
+
+// Side velocities [v_d, v_e, v_f, v_t] from the body twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).
+Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g,
+                                        const Eigen::Vector3d& twist);
+// Body twist from the side velocities (Eq. 33 / 39).
+Eigen::Vector3d body_forward_kinematics(BodyFrame frame, const BodyGeometry& g,
+                                        const Eigen::Vector4d& sides);
+// The 3x4 and 4x3 matrices themselves.
+Eigen::Matrix<double, 3, 4> body_forward_matrix(BodyFrame frame, const BodyGeometry& g);
+Eigen::Matrix<double, 4, 3> body_inverse_matrix(BodyFrame frame, const BodyGeometry& g);
+
+// Speed (Eq. 41) and direction (Eq. 42, angle from the body x axis towards y) of each leg,
+// in leg order FR, FL, RR, RL.
+struct LegVelocities {
+  std::array<double, kNumLegs> speed{};
+  std::array<double, kNumLegs> direction{};
+};
+LegVelocities leg_velocities(const Eigen::Vector4d& sides);
+
+}  // namespace quadctl

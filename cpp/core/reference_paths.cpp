@@ -1,0 +1,121 @@
+#include "core/reference_paths.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace quadctl {
+
+namespace {
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("reference path: " + what);
+}
+}  // namespace
+
+ReferencePath::ReferencePath(const PathPlacement& p) : placement_(p) {
+  require(p.origin.allFinite() && std::isfinite(p.rotation), "origin and rotation must be finite");
+  R_ << std::cos(p.rotation), -std::sin(p.rotation), std::sin(p.rotation), std::cos(p.rotation);
+}
+
+PathSample ReferencePath::sample(double t) const {
+  require(std::isfinite(t) && t >= 0.0, "time must be finite and >= 0, got " + std::to_string(t));
+  PathSample local = sample_local(t);
+  PathSample world;
+  world.position = placement_.origin + R_ * local.position;
+  world.velocity = R_ * local.velocity;
+  return world;
+}
+
+LemniscatePath::LemniscatePath(double length, double angular_speed, double phase0,
+                               const PathPlacement& placement)
+    : ReferencePath(placement), a_(length / 2.0), omega_(angular_speed), phi0_(phase0) {
+  require(std::isfinite(length) && length > 0.0, "lemniscate length must be > 0");
+  require(std::isfinite(angular_speed) && angular_speed != 0.0,
+          "lemniscate angular speed must be finite and non-zero");
+  require(std::isfinite(phase0), "lemniscate start phase must be finite");
+}
+
+double LemniscatePath::duration() const { return 2.0 * M_PI / std::abs(omega_); }
+
+double LemniscatePath::arc_length() const {
+  constexpr double kLemniscateConstant = 2.622057554292119810464839589891;  // varpi
+  return 2.0 * kLemniscateConstant * a_;
+}
+
+PathSample LemniscatePath::sample_local(double t) const {
+  const double phi = phi0_ + omega_ * t;
+  const double s = std::sin(phi), c = std::cos(phi);
+  const double D = 1.0 + s * s;
+  PathSample out;
+  out.position << a_ * c / D, a_ * s * c / D;
+  // d/dphi of the above, times dphi/dt = omega.
+  const double dx = -a_ * s * (2.0 + c * c) / (D * D);
+  const double dy = a_ * ((c * c - s * s) * D - 2.0 * s * s * c * c) / (D * D);
+  out.velocity << omega_ * dx, omega_ * dy;
+  return out;
+}
+
+CirclePath::CirclePath(double radius, double speed, double start_angle,
+                       const PathPlacement& placement)
+    : ReferencePath(placement), r_(radius), v_(speed), a0_(start_angle) {
+  require(std::isfinite(radius) && radius > 0.0, "circle radius must be > 0");
+  require(std::isfinite(speed) && speed != 0.0, "circle speed must be finite and non-zero");
+  require(std::isfinite(start_angle), "circle start angle must be finite");
+}
+
+double CirclePath::duration() const { return 2.0 * M_PI * r_ / std::abs(v_); }
+
+PathSample CirclePath::sample_local(double t) const {
+  const double w = v_ / r_;
+  const double a = a0_ + w * t;
+  PathSample out;
+  out.position << r_ * std::cos(a), r_ * std::sin(a);
+  out.velocity << -r_ * w * std::sin(a), r_ * w * std::cos(a);
+  return out;
+}
+
+LinePath::LinePath(double speed, const PathPlacement& placement)
+    : ReferencePath(placement), v_(speed) {
+  require(std::isfinite(speed) && speed >= 0.0, "line speed must be finite and >= 0");
+}
+
+PathSample LinePath::sample_local(double t) const {
+  PathSample out;
+  out.position << v_ * t, 0.0;
+  out.velocity << v_, 0.0;
+  return out;
+}
+
+WaypointPath::WaypointPath(const std::vector<Eigen::Vector2d>& waypoints, double speed)
+    : ReferencePath(PathPlacement{}), points_(waypoints), speed_(speed), total_length_(0.0) {
+  require(points_.size() >= 2, "a waypoint path needs at least two waypoints");
+  require(std::isfinite(speed) && speed > 0.0, "waypoint path speed must be finite and > 0");
+  cumulative_.push_back(0.0);
+  for (size_t i = 1; i < points_.size(); ++i) {
+    require(points_[i].allFinite() && points_[i - 1].allFinite(), "waypoints must be finite");
+    const double seg = (points_[i] - points_[i - 1]).norm();
+    require(seg > 1e-9, "consecutive waypoints " + std::to_string(i - 1) + " and " +
+                            std::to_string(i) + " coincide");
+    total_length_ += seg;
+    cumulative_.push_back(total_length_);
+  }
+}
+
+PathSample WaypointPath::sample_local(double t) const {
+  PathSample out;
+  const double s = speed_ * t;
+  if (s >= total_length_) {
+    out.position = points_.back();
+    return out;  // arrived: zero velocity
+  }
+  // Segment containing arc length s.
+  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), s);
+  const size_t i = static_cast<size_t>(it - cumulative_.begin()) - 1;
+  const Eigen::Vector2d dir = (points_[i + 1] - points_[i]).normalized();
+  out.position = points_[i] + (s - cumulative_[i]) * dir;
+  out.velocity = speed_ * dir;
+  return out;
+}
+
+}  // namespace quadctl

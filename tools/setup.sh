@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Set up quadctl on a Debian 12 machine (idempotent): Debian packages, the Python venv in .venv/,
+# and the CMake build in build/. Run as root (or with sudo available). Re-running is cheap.
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+cd "$repo"
+
+debs=(build-essential cmake pkg-config git
+      libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
+      liblcm-dev liblcm-bin libmujoco-dev pybind11-dev libyaml-cpp-dev
+      libgtest-dev python3-dev python3-venv iproute2 util-linux)
+missing=()
+for p in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[setup] installing Debian packages: ${missing[*]}"
+  sudo_cmd=""; [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# Python: the interpreter on PATH (Debian's python3 on a stock machine).
+py=${QUADCTL_PYTHON:-python3}
+if [ ! -x .venv/bin/python ]; then
+  echo "[setup] creating .venv with $($py --version 2>&1)"
+  "$py" -m venv .venv
+fi
+stamp=.venv/.requirements.sha
+want=$(sha256sum tools/requirements.txt | cut -d' ' -f1)
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  echo "[setup] installing Python packages"
+  .venv/bin/python -m pip install -q --upgrade pip
+  .venv/bin/python -m pip install -q -r tools/requirements.txt
+  echo "$want" > "$stamp"
+fi
+# Make the in-repo package importable from the venv (the compiled module lands in python/quadctl/).
+site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+echo "$repo/python" > "$site/quadctl-repo.pth"
+
+echo "[setup] building into build/"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$repo/.venv/bin/python" >/dev/null
+cmake --build build -j"$(nproc)"
+echo "[setup] done"
