@@ -96,7 +96,8 @@ def test_closed_loop_converges_as_eq47(path):
     expected = np.exp(-k * t)
     np.testing.assert_allclose(ex, ex[0] * expected, atol=2e-3 * abs(ex[0]) + 1e-6)
     np.testing.assert_allclose(ey, ey[0] * expected, atol=2e-3 * abs(ey[0]) + 1e-6)
-    assert e[-1] < 1e-4 * e[0]  # shrunk by exp(-0.55 * 20) ~ 1.7e-5
+    # exp(-0.55 * 20) ~ 1.7e-5; the explicit Euler step leaves a floor of about dt |a_d| / (2 k) ~ 1e-4
+    assert e[-1] < 1e-3 * e[0]
     # heading follows the direction of motion (proportional only, so a small lag in turns)
     assert np.abs(eth[t > 5.0]).max() < 0.3
 
