@@ -5,9 +5,10 @@ set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 
+# libqhull-dev: the Debian mujoco CMake target names /usr/include/libqhull_r/ without depending on it.
 debs=(build-essential cmake pkg-config git
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
-      liblcm-dev liblcm-bin libmujoco-dev pybind11-dev libyaml-cpp-dev
+      liblcm-dev liblcm-bin libmujoco-dev libqhull-dev pybind11-dev libyaml-cpp-dev
       libgtest-dev python3-dev python3-venv iproute2 util-linux)
 missing=()
 for p in "${debs[@]}"; do

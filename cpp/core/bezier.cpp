@@ -27,19 +27,16 @@ void check_u(double u) {
                                 std::to_string(u));
 }
 
-// All Bernstein basis values b_{i,n}(u), i = 0..n, into b (size >= n+1). No allocation.
+// All Bernstein basis values b_{i,n}(u), i = 0..n, into b (size >= n+1), by the triangular
+// recurrence b_{i,k} = (1-u) b_{i,k-1} + u b_{i-1,k-1} (de Casteljau on the basis): only products
+// of non-negative numbers, no binomials, no allocation. Equals C(n,i) (1-u)^(n-i) u^i of Eq. 12.
 void bernstein_basis(int n, double u, double* b) {
-  // u^i ascending and (1-u)^(n-i) descending, by repeated multiplication.
   const double v = 1.0 - u;
-  double up = 1.0;
-  for (int i = 0; i <= n; ++i) {
-    b[i] = up;
-    up *= u;
-  }
-  double vp = 1.0;
-  for (int i = n; i >= 0; --i) {
-    b[i] *= vp * binomial(n, i);  // Eq. 12: C(n,i) (1-u)^(n-i) u^i
-    vp *= v;
+  b[0] = 1.0;
+  for (int k = 1; k <= n; ++k) {
+    b[k] = u * b[k - 1];
+    for (int i = k - 1; i >= 1; --i) b[i] = v * b[i] + u * b[i - 1];
+    b[0] *= v;
   }
 }
 

@@ -19,7 +19,9 @@ ReferencePath::ReferencePath(const PathPlacement& p) : placement_(p) {
 }
 
 PathSample ReferencePath::sample(double t) const {
-  require(std::isfinite(t) && t >= 0.0, "time must be finite and >= 0, got " + std::to_string(t));
+  if (!std::isfinite(t) || t < 0.0)  // message built only on failure: sample() must not allocate
+    throw std::invalid_argument("reference path: time must be finite and >= 0, got " +
+                                std::to_string(t));
   PathSample local = sample_local(t);
   PathSample world;
   world.position = placement_.origin + R_ * local.position;

@@ -113,11 +113,21 @@ void StepCurve::evaluate(double s, double frequency, double beta_t, FootReferenc
                                 std::to_string(frequency));
   const TimeMap m = step_time_map(s, beta_u_, beta_t);  // Eq. 20
   const double du_dt = m.du_ds * frequency;             // t = s T_p, T_p = 1/f
-  bezier_evaluate(W_, m.u, 0, out.position);
-  bezier_evaluate(W1_, m.u, 0, out.velocity);
-  out.velocity *= du_dt;  // x' = B'(u) du/dt
-  bezier_evaluate(W2_, m.u, 0, out.acceleration);
-  out.acceleration *= du_dt * du_dt;  // x'' = B''(u) (du/dt)^2
+  // The Bernstein bases of degree 4, 5 and 6 are successive stages of one triangular recurrence
+  // (see bernstein_basis in bezier.cpp), so B'', B' and B come out of a single pass.
+  const double u = m.u, v = 1.0 - u;
+  Eigen::Matrix<double, kStepCurveDegree + 1, 1> b;
+  b[0] = 1.0;
+  for (int k = 1; k <= kStepCurveDegree; ++k) {
+    b[k] = u * b[k - 1];
+    for (int i = k - 1; i >= 1; --i) b[i] = v * b[i] + u * b[i - 1];
+    b[0] *= v;
+    if (k == kStepCurveDegree - 2)
+      out.acceleration.noalias() = (du_dt * du_dt) * (W2_.transpose() * b.head<kStepCurveDegree - 1>());  // Eq. 18, x'' = B''(u) (du/dt)^2
+    else if (k == kStepCurveDegree - 1)
+      out.velocity.noalias() = du_dt * (W1_.transpose() * b.head<kStepCurveDegree>());  // Eq. 17, x' = B'(u) du/dt
+  }
+  out.position.noalias() = W_.transpose() * b;  // Eq. 16
   out.u = m.u;
   out.support = m.support;
 }

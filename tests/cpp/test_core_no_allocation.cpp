@@ -1,0 +1,80 @@
+// The core's run-time calls must not allocate once constructed: count every operator new.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "core/bezier.hpp"
+#include "core/body_controller.hpp"
+#include "core/body_kinematics.hpp"
+#include "core/gait.hpp"
+#include "core/reference_paths.hpp"
+#include "core/step_curve.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace quadctl;
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  const long before = g_allocations.load();
+  std::vector<double>* v = new std::vector<double>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
+  StepCurve curve(0.6);
+  LemniscatePath lemniscate(2.0, 15.0 * M_PI / 180.0);
+  CirclePath circle(1.0, 0.2);
+  WaypointPath waypoints({Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 1)}, 0.2);
+  const BodyControllerGains gains;
+  const BodyGeometry geom{0.2535, 0.3762};
+  const StepLimits limits;
+  const auto offsets = gait_phase_offsets(GaitType::StaticWalk);
+  FootReference ref;
+  Eigen::Matrix<double, 7, 3> W = Eigen::Matrix<double, 7, 3>::Random();
+  Eigen::Vector3d out;
+  double sink = 0;
+
+  const long before = g_allocations.load();
+  for (int tick = 0; tick < 5000; ++tick) {
+    const double t = tick * 1e-3;
+    const PathSample s = lemniscate.sample(t);
+    sink += circle.sample(t).position.x() + waypoints.sample(t).velocity.y();
+    const BodyControlOutput o = body_control(gains, {0.0, 0.1, 0.2}, s.position, s.velocity);
+    const Eigen::Vector4d sides = body_inverse_kinematics(BodyFrame::FrontShoulders, geom, o.twist);
+    sink += body_forward_kinematics(BodyFrame::BodyCentre, geom, sides).sum();
+    const LegVelocities lv = leg_velocities(sides);
+    const StepPlan plan = plan_steps(lv.speed, limits);
+    const double clock = t * plan.frequency;
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      curve.set_shape({Eigen::Vector3d(0.0, -0.085, -0.3), plan.length[leg], 0.08, lv.direction[leg]});
+      curve.evaluate(leg_phase(clock, offsets[leg]), plan.frequency, 0.8, ref);
+      sink += ref.acceleration.sum();
+    }
+    bezier_evaluate(W, 0.37, 2, out);
+    sink += out.sum() + step_length_frequency(0.1, limits).frequency;
+  }
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0) << "the run-time core allocated " << allocations << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
