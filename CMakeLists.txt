@@ -39,6 +39,7 @@ set_target_properties(_core PROPERTIES
 # --- benchmarks (print figures; not tests) ----------------------------------------------------
 add_executable(bench_core ${CMAKE_SOURCE_DIR}/tools/bench/bench_core.cpp)
 target_link_libraries(bench_core PRIVATE quadctl_core)
+target_compile_definitions(bench_core PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- C++ tests (ctest) ------------------------------------------------------------------------
 enable_testing()

@@ -8,6 +8,8 @@
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
+#include "core/impedance.hpp"
+#include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 
@@ -15,6 +17,10 @@ namespace py = pybind11;
 using namespace quadctl;
 
 namespace {
+
+struct IkError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
@@ -345,4 +351,193 @@ PYBIND11_MODULE(_core, m) {
            }),
            py::arg("waypoints"), py::arg("speed"))
       .def_property_readonly("total_length", &WaypointPath::total_length);
+
+  // ---- Leg model from the URDF (Eq. 1) and impedance control (Eq. 48-50) ---------------------
+  m.attr("JOINT_SUFFIXES") = py::make_tuple("hip", "thigh", "calf");
+  py::register_exception<IkError>(m, "IkError", PyExc_ValueError);
+  py::class_<LinkInertia>(m, "LinkInertia")
+      .def_readonly("mass", &LinkInertia::mass)
+      .def_readonly("com", &LinkInertia::com)
+      .def_readonly("inertia", &LinkInertia::inertia);
+  py::class_<JointLimits>(m, "JointLimits")
+      .def_readonly("lower", &JointLimits::lower)
+      .def_readonly("upper", &JointLimits::upper)
+      .def_readonly("velocity", &JointLimits::velocity)
+      .def_readonly("effort", &JointLimits::effort);
+  py::class_<LegModel>(m, "LegModel")
+      .def_readonly("name", &LegModel::name)
+      .def_readonly("joint_names", &LegModel::joint_names)
+      .def_readonly("links", &LegModel::link)
+      .def_readonly("limits", &LegModel::limits)
+      .def_readonly("armature", &LegModel::armature)
+      .def_readonly("damping", &LegModel::damping)
+      .def_readonly("friction", &LegModel::friction)
+      .def_property_readonly("hip_origin", [](const LegModel& l) { return l.origin[0]; })
+      .def_readonly("foot_in_calf", &LegModel::foot)
+      .def_readonly("hip_offset", &LegModel::hip_offset)
+      .def_readonly("thigh_length", &LegModel::thigh_length)
+      .def_readonly("calf_length", &LegModel::calf_length);
+
+  py::class_<QuadrupedModel>(m, "QuadrupedModel",
+                             "Constant leg models built once from the URDF (urdfdom), legs in SDK "
+                             "order FR, FL, RR, RL; all vectors in the trunk frame.")
+      .def(py::init([](const std::string& path) { return load_quadruped_model(path); }), py::arg("urdf_path"))
+      .def_static("from_string",
+                  [](const std::string& xml) { return load_quadruped_model_from_string(xml); },
+                  py::arg("urdf_xml"))
+      .def_readonly("source", &QuadrupedModel::source)
+      .def_readonly("legs", &QuadrupedModel::legs)
+      .def_readonly("trunk", &QuadrupedModel::trunk)
+      .def_readonly("total_mass", &QuadrupedModel::total_mass)
+      .def_readwrite("gravity", &QuadrupedModel::gravity)
+      .def("set_armature", &set_armature, py::arg("armature"),
+           "Rotor armature [kg m^2] for (hip, thigh, calf), added to M's diagonal.")
+      .def(
+          "foot_position",
+          [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            LegWorkspace ws;
+            leg_forward_kinematics(m.legs.at(leg), q, ws);
+            return ws.foot;
+          },
+          py::arg("leg"), py::arg("q"), "Foot centre in the trunk frame.")
+      .def(
+          "jacobian",
+          [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            LegWorkspace ws;
+            leg_jacobian(m.legs.at(leg), q, ws);
+            return ws.J;
+          },
+          py::arg("leg"), py::arg("q"), "Linear foot Jacobian J (3x3).")
+      .def(
+          "jdot_qdot",
+          [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd) {
+            LegWorkspace ws;
+            leg_jdot_qdot(m.legs.at(leg), q, qd, ws);
+            return ws.Jdot_qdot;
+          },
+          py::arg("leg"), py::arg("q"), py::arg("qd"), "J'(q,q') q'.")
+      .def(
+          "mass_matrix",
+          [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            LegWorkspace ws;
+            leg_mass_matrix(m.legs.at(leg), q, ws);
+            return ws.M;
+          },
+          py::arg("leg"), py::arg("q"), "M(q) of Eq. 1 (with the armature, if set).")
+      .def(
+          "nonlinear_effects",
+          [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd) {
+            LegWorkspace ws;
+            leg_nonlinear_effects(m.legs.at(leg), m.gravity, q, qd, ws);
+            return ws.nonlinear;
+          },
+          py::arg("leg"), py::arg("q"), py::arg("qd"), "C(q,q')q' + g(q) of Eq. 1.")
+      .def(
+          "gravity_torque",
+          [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            LegWorkspace ws;
+            leg_gravity(m.legs.at(leg), m.gravity, q, ws);
+            return ws.gravity;
+          },
+          py::arg("leg"), py::arg("q"), "g(q) of Eq. 1.")
+      .def(
+          "inverse_dynamics",
+          [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd,
+             const LegVector& qdd) { return leg_inverse_dynamics(m.legs.at(leg), m.gravity, q, qd, qdd); },
+          py::arg("leg"), py::arg("q"), py::arg("qd"), py::arg("qdd"), "M q'' + C q' + g (RNEA).")
+      .def(
+          "inverse_kinematics",
+          [](const QuadrupedModel& m, int leg, const Vector3& foot) {
+            const LegModel& lm = m.legs.at(leg);
+            const IkResult r = leg_inverse_kinematics(lm, foot);
+            if (r.status != IkStatus::Ok) {
+              std::string msg = std::string("inverse kinematics of leg ") + lm.name + ": " +
+                                ik_status_text(r.status);
+              if (r.limit_joint >= 0)
+                msg += " (" + lm.joint_names[r.limit_joint] + " = " + std::to_string(r.q[r.limit_joint]) +
+                       " rad, limits [" + std::to_string(lm.limits[r.limit_joint].lower) + ", " +
+                       std::to_string(lm.limits[r.limit_joint].upper) + "])";
+              throw IkError(msg);
+            }
+            return r.q;
+          },
+          py::arg("leg"), py::arg("foot"),
+          "Joint angles for a foot position (knee backward). Raises IkError (a ValueError) for an "
+          "unreachable target or one beyond the joint limits.")
+      .def(
+          "inverse_kinematics_status",
+          [](const QuadrupedModel& m, int leg, const Vector3& foot) {
+            const IkResult r = leg_inverse_kinematics(m.legs.at(leg), foot);
+            return py::make_tuple(std::string(ik_status_text(r.status)), r.status == IkStatus::Ok, r.q,
+                                  r.limit_joint);
+          },
+          py::arg("leg"), py::arg("foot"), "(status text, ok, q, joint index beyond its limit or -1).")
+      .def(
+          "nominal_foot_position",
+          [](const QuadrupedModel& m, int leg, double h) { return nominal_foot_position(m.legs.at(leg), h); },
+          py::arg("leg"), py::arg("base_height"),
+          "Foot straight below the thigh joint (hip angle 0) at z = -base_height.");
+  m.def(
+      "damped_inverse",
+      [](const Eigen::Matrix3d& J, double eps, double lam) {
+        Eigen::Matrix3d Ji;
+        const double s = damped_inverse(J, DampedInverseSettings{eps, lam}, Ji);
+        return py::make_tuple(Ji, s);
+      },
+      py::arg("J"), py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02,
+      "Damped inverse of a 3x3 Jacobian and its smallest singular value.");
+
+  py::enum_<ImpedanceMode>(m, "ImpedanceMode")
+      .value("JOINT_PD", ImpedanceMode::JointPd)
+      .value("TASK_TORQUE", ImpedanceMode::TaskTorque);
+  py::class_<ImpedanceSettings>(m, "ImpedanceSettings", "Impedance gains (paper: K = 1000 I, B = 44 I).")
+      .def(py::init([](ImpedanceMode mode, const Eigen::Matrix3d& K, const Eigen::Matrix3d& B,
+                       bool ff, double eps, double lam) {
+             ImpedanceSettings s;
+             s.mode = mode;
+             s.K = K;
+             s.B = B;
+             s.feed_forward = ff;
+             s.inverse = {eps, lam};
+             validate(s);
+             return s;
+           }),
+           py::arg("mode") = ImpedanceMode::JointPd,
+           py::arg("K") = Eigen::Matrix3d(1000.0 * Eigen::Matrix3d::Identity()),
+           py::arg("B") = Eigen::Matrix3d(44.0 * Eigen::Matrix3d::Identity()),
+           py::arg("feed_forward") = true, py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02)
+      .def_readonly("mode", &ImpedanceSettings::mode)
+      .def_readonly("K", &ImpedanceSettings::K)
+      .def_readonly("B", &ImpedanceSettings::B);
+  py::class_<LegMotorCommand>(m, "LegMotorCommand")
+      .def_readonly("tau_ff", &LegMotorCommand::tau_ff)
+      .def_readonly("q_des", &LegMotorCommand::q_des)
+      .def_readonly("qd_des", &LegMotorCommand::qd_des)
+      .def_readonly("kp", &LegMotorCommand::kp)
+      .def_readonly("kd", &LegMotorCommand::kd);
+  py::class_<ImpedanceOutput>(m, "ImpedanceOutput")
+      .def_readonly("command", &ImpedanceOutput::command)
+      .def_readonly("tau_ff", &ImpedanceOutput::tau_ff, "Eq. 48 (before clamping)")
+      .def_readonly("tau_fb", &ImpedanceOutput::tau_fb, "Eq. 49")
+      .def_readonly("tau_expected", &ImpedanceOutput::tau_expected)
+      .def_readonly("clamped", &ImpedanceOutput::clamped)
+      .def_readonly("foot", &ImpedanceOutput::foot)
+      .def_readonly("foot_velocity", &ImpedanceOutput::foot_velocity)
+      .def_readonly("error", &ImpedanceOutput::error)
+      .def_readonly("error_velocity", &ImpedanceOutput::error_velocity)
+      .def_readonly("sigma_min", &ImpedanceOutput::sigma_min)
+      .def_property_readonly("ik_status", [](const ImpedanceOutput& o) { return std::string(ik_status_text(o.ik)); })
+      .def_readonly("ok", &ImpedanceOutput::ok);
+  m.def(
+      "impedance_control",
+      [](const QuadrupedModel& model, int leg, const ImpedanceSettings& s, const LegVector& q,
+         const LegVector& qd, const Vector3& x_d, const Vector3& xd_d, const Vector3& xdd_d) {
+        LegWorkspace ws;
+        ImpedanceOutput out;
+        impedance_control(model.legs.at(leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, ws, out);
+        return out;
+      },
+      py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"),
+      py::arg("x_d"), py::arg("xd_d"), py::arg("xdd_d"),
+      "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame.");
 }

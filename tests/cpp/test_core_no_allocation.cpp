@@ -10,6 +10,8 @@
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
+#include "core/impedance.hpp"
+#include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 
@@ -76,5 +78,36 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
   }
   const long allocations = g_allocations.load() - before;
   EXPECT_EQ(allocations, 0) << "the run-time core allocated " << allocations << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
+  const QuadrupedModel model = load_quadruped_model(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/go1.urdf");
+  ImpedanceSettings joint_pd, task;
+  task.mode = ImpedanceMode::TaskTorque;
+  std::array<LegWorkspace, kNumLegs> ws;
+  ImpedanceOutput out;
+  double sink = 0;
+  const long before = g_allocations.load();
+  for (int tick = 0; tick < 2000; ++tick) {
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const LegModel& lm = model.legs[leg];
+      const LegVector q(0.05 * std::sin(tick * 1e-3), 0.9, -1.8 + 0.1 * std::cos(tick * 1e-3));
+      const LegVector qd(0.3, -0.2, 0.5);
+      const Vector3 x_d = nominal_foot_position(lm, 0.27) + Vector3(0.01, 0.0, 0.01);
+      impedance_control(lm, model.gravity, tick % 2 ? joint_pd : task, q, qd, x_d,
+                        Vector3(0.1, 0, 0), Vector3(0, 0, 1), ws[leg], out);
+      sink += out.command.tau_ff.sum() + out.command.kp.sum();
+      // an unreachable target takes the error path, which must not allocate either
+      impedance_control(lm, model.gravity, joint_pd, q, qd, Vector3(0, 0, -2), Vector3::Zero(),
+                        Vector3::Zero(), ws[leg], out);
+      sink += out.command.kd.sum() + leg_inverse_kinematics(lm, x_d).q.sum();
+      Eigen::Matrix3d Ji;
+      sink += damped_inverse(Eigen::Matrix3d::Identity() * 1e-3, DampedInverseSettings{}, Ji);
+      sink += leg_inverse_dynamics(lm, model.gravity, q, qd, qd).sum();
+    }
+  }
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0) << "the leg model / impedance law allocated " << allocations << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }

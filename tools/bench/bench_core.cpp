@@ -7,12 +7,15 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
+#include "core/impedance.hpp"
+#include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 
@@ -136,6 +139,62 @@ int main(int argc, char** argv) {
       },
       quick ? 400 : 4000, batches);
 
+  const QuadrupedModel model = load_quadruped_model(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/go1.urdf");
+  std::array<LegWorkspace, kNumLegs> ws;
+  const LegVector qd(0.3, -0.2, 0.5);
+  const double leg_all = ns_per_call(
+      [&](int k) {
+        for (int i = 0; i < k; ++i) {
+          const int leg = i % kNumLegs;
+          const LegVector q(0.05, 0.9 + (i % 100) * 1e-3, -1.8);
+          leg_compute_all(model.legs[leg], model.gravity, q, qd, ws[leg]);
+          g_sink = g_sink + ws[leg].M(0, 0) + ws[leg].nonlinear[1];
+        }
+      },
+      n, batches);
+  const double leg_separate = ns_per_call(
+      [&](int k) {
+        for (int i = 0; i < k; ++i) {
+          const int leg = i % kNumLegs;
+          const LegModel& lm = model.legs[leg];
+          const LegVector q(0.05, 0.9 + (i % 100) * 1e-3, -1.8);
+          leg_jacobian(lm, q, ws[leg]);
+          leg_jdot_qdot(lm, q, qd, ws[leg]);
+          leg_mass_matrix(lm, q, ws[leg]);
+          leg_nonlinear_effects(lm, model.gravity, q, qd, ws[leg]);
+          leg_gravity(lm, model.gravity, q, ws[leg]);
+          g_sink = g_sink + ws[leg].M(0, 0) + ws[leg].nonlinear[1];
+        }
+      },
+      n, batches);
+  // Baseline for M: one inverse-dynamics call per column (what an RNEA-only library does).
+  const double leg_rnea_columns = ns_per_call(
+      [&](int k) {
+        for (int i = 0; i < k; ++i) {
+          const LegModel& lm = model.legs[i % kNumLegs];
+          const LegVector q(0.05, 0.9 + (i % 100) * 1e-3, -1.8);
+          const LegVector g = leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Zero());
+          for (int c = 0; c < 3; ++c)
+            g_sink = g_sink + (leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Unit(c)) - g)[0];
+        }
+      },
+      n, batches);
+  ImpedanceSettings imp;
+  ImpedanceOutput imp_out;
+  const double impedance4 = ns_per_call(
+      [&](int k) {
+        for (int i = 0; i < k; ++i) {
+          for (int leg = 0; leg < kNumLegs; ++leg) {
+            const LegModel& lm = model.legs[leg];
+            const LegVector q(0.05, 0.9 + (i % 100) * 1e-3, -1.8);
+            impedance_control(lm, model.gravity, imp, q, qd, nominal_foot_position(lm, 0.27),
+                              Vector3(0.1, 0, 0), Vector3(0, 0, 1), ws[leg], imp_out);
+            g_sink = g_sink + imp_out.command.kp[0];
+          }
+        }
+      },
+      n / 4, batches);
+
   std::printf("quadctl core benchmark (median of %d batches, ns per call)\n", batches);
   std::printf("  %-58s %10.1f\n", "step curve evaluate (x, x', x'' at a phase)", eval);
   std::printf("  %-58s %10.1f\n", "step curve refit (Eq. 19 + Eq. 15 + Eq. 17/18 weights)", refit);
@@ -145,7 +204,12 @@ int main(int argc, char** argv) {
   std::printf("  %-58s %10.1f\n", "  + body kinematics, leg velocities, step plan", chain);
   std::printf("  %-58s %10.1f\n", "Algorithm 1 closed form", alg1_closed);
   std::printf("  %-58s %10.1f\n", "Algorithm 1 as printed (0.001 Hz scan)", alg1_literal);
+  std::printf("  %-58s %10.1f\n", "leg FK + J + J'q' + M + Cq'+g (one pass, per leg)", leg_all);
+  std::printf("  %-58s %10.1f\n", "  baseline: the same by separate calls", leg_separate);
+  std::printf("  %-58s %10.1f\n", "  baseline: M by RNEA columns + g (4 RNEA calls)", leg_rnea_columns);
+  std::printf("  %-58s %10.1f\n", "impedance law Eq. 48-50, four legs (incl. IK)", impedance4);
   std::printf("ratios\n");
+  std::printf("  %-58s %10.1fx\n", "separate calls / one pass", leg_separate / leg_all);
   std::printf("  %-58s %10.1fx\n", "printed Eq. 15 / our refit", fit_paper / refit);
   std::printf("  %-58s %10.1fx\n", "QR per call / our refit (prepared A^+)", fit_qr_each / refit);
   std::printf("  %-58s %10.1fx\n", "Algorithm 1 printed / closed form", alg1_literal / alg1_closed);

@@ -1,0 +1,100 @@
+#include "core/impedance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace quadctl {
+
+ImpedanceMode impedance_mode_from_name(const std::string& name) {
+  if (name == "joint_pd") return ImpedanceMode::JointPd;
+  if (name == "task_torque") return ImpedanceMode::TaskTorque;
+  throw std::invalid_argument("unknown impedance mode '" + name +
+                              "' (expected 'joint_pd' or 'task_torque')");
+}
+
+const char* impedance_mode_name(ImpedanceMode m) {
+  return m == ImpedanceMode::TaskTorque ? "task_torque" : "joint_pd";
+}
+
+void validate(const ImpedanceSettings& s) {
+  auto spd = [](const Eigen::Matrix3d& A) {
+    if (!A.allFinite() || !A.isApprox(A.transpose(), 1e-12)) return false;
+    return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvalues().minCoeff() >= 0.0;
+  };
+  if (!spd(s.K)) throw std::invalid_argument("impedance: stiffness K_xd must be symmetric positive semi-definite");
+  if (!spd(s.B)) throw std::invalid_argument("impedance: damping B_xd must be symmetric positive semi-definite");
+  if (!(s.inverse.epsilon > 0.0) || !(s.inverse.lambda_max > 0.0) ||
+      !std::isfinite(s.inverse.epsilon) || !std::isfinite(s.inverse.lambda_max))
+    throw std::invalid_argument("impedance: damped inverse epsilon and lambda_max must be > 0");
+}
+
+void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
+                       const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
+                       ImpedanceOutput& out) {
+  out = ImpedanceOutput{};
+  if (!q.allFinite() || !qd.allFinite() || !x_d.allFinite() || !xd_d.allFinite() ||
+      !xdd_d.allFinite()) {
+    out.ok = false;
+    out.ik = IkStatus::NotFinite;
+    out.command.kd.setZero();
+    return;  // all-zero command: the caller's safety layer switches to damping
+  }
+  leg_compute_all(leg, gravity, q, qd, ws);  // x, J, J'q', M, Cq' + g
+  const Eigen::Matrix3d& J = ws.J;
+  Eigen::Matrix3d J_inv;
+  out.sigma_min = damped_inverse(J, s.inverse, J_inv);
+
+  out.foot = ws.foot;
+  out.foot_velocity.noalias() = J * qd;
+  out.error = x_d - out.foot;
+  out.error_velocity = xd_d - out.foot_velocity;
+
+  // Eq. 48: tau_ff = M J^-1 (x''_d - J'q') + C q' + g
+  if (s.feed_forward)
+    out.tau_ff.noalias() = ws.M * (J_inv * (xdd_d - ws.Jdot_qdot)) + ws.nonlinear;
+  // Eq. 49: tau_fb = J^T (K (x_d - x) + B (x'_d - x'))
+  out.tau_fb.noalias() = J.transpose() * (s.K * out.error + s.B * out.error_velocity);
+
+  LegMotorCommand& cmd = out.command;
+  if (s.mode == ImpedanceMode::TaskTorque) {
+    cmd.tau_ff = out.tau_ff + out.tau_fb;  // Eq. 9, sent as pure torque
+    cmd.q_des = q;
+    cmd.qd_des.setZero();
+    cmd.kp.setZero();
+    cmd.kd.setZero();
+  } else {
+    const IkResult ik = leg_inverse_kinematics(leg, x_d);  // Eq. 50: q_d from IK of x_d
+    out.ik = ik.status;
+    if (ik.status != IkStatus::Ok) {
+      out.ok = false;
+      leg_gravity(leg, gravity, q, ws);
+      cmd.tau_ff = ws.gravity;
+      cmd.q_des = q;
+      cmd.qd_des.setZero();
+      cmd.kp.setZero();
+      cmd.kd = (J.transpose() * s.B * J).diagonal();
+    } else {
+      cmd.tau_ff = out.tau_ff;
+      cmd.q_des = ik.q;
+      cmd.qd_des.noalias() = J_inv * xd_d;                 // Eq. 50: q'_d = J^-1 x'_d
+      cmd.kp = (J.transpose() * s.K * J).diagonal();       // Eq. 50: diag(J^T K J)
+      cmd.kd = (J.transpose() * s.B * J).diagonal();       // Eq. 50: diag(J^T B J)
+    }
+  }
+  // Clamp to the effort limits and report it; also the torque the motor law will produce now.
+  for (int j = 0; j < kJointsPerLeg; ++j) {
+    const double lim = leg.limits[j].effort;
+    if (std::abs(cmd.tau_ff[j]) > lim) {
+      cmd.tau_ff[j] = std::clamp(cmd.tau_ff[j], -lim, lim);
+      out.clamped[j] = true;
+    }
+    const double tau = cmd.tau_ff[j] + cmd.kp[j] * (cmd.q_des[j] - q[j]) +
+                       cmd.kd[j] * (cmd.qd_des[j] - qd[j]);
+    if (std::abs(tau) > lim) out.clamped[j] = true;
+    out.tau_expected[j] = std::clamp(tau, -lim, lim);
+  }
+}
+
+}  // namespace quadctl

@@ -1,0 +1,62 @@
+// Leg impedance control (Pedro et al. 2024, Sec. 2.1 and 2.7): the inverse-dynamics feed-forward
+// of Eq. 48 (with the paper's M_xd = J^-T M J^-1), the task-space feedback of Eq. 49, and the
+// joint-space form of Eq. 50 that the Go1 motors take (tau_ff, q_d, q'_d, Kp, Kd per joint).
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <string>
+
+#include "core/leg_model.hpp"
+
+namespace quadctl {
+
+enum class ImpedanceMode {
+  JointPd,     // Eq. 50 (paper): q_d from IK, q'_d = J^-1 x'_d, Kp = diag(J^T K J), Kd = diag(J^T B J)
+  TaskTorque,  // tau = tau_ff + tau_fb (Eq. 9 with Eq. 48, 49) sent as pure torque, Kp = Kd = 0
+};
+ImpedanceMode impedance_mode_from_name(const std::string& name);  // "joint_pd" | "task_torque"
+const char* impedance_mode_name(ImpedanceMode mode);
+
+struct ImpedanceSettings {
+  ImpedanceMode mode = ImpedanceMode::JointPd;
+  Eigen::Matrix3d K = 1000.0 * Eigen::Matrix3d::Identity();  // K_xd [N/m] (paper: 1000 I)
+  Eigen::Matrix3d B = 44.0 * Eigen::Matrix3d::Identity();    // B_xd [N s/m] (paper: 44 I)
+  bool feed_forward = true;                                  // include tau_ff of Eq. 48
+  DampedInverseSettings inverse;                             // J^-1 near the straight knee
+};
+void validate(const ImpedanceSettings& s);  // throws std::invalid_argument
+
+// What one Go1 motor takes: tau = tau_ff + Kp (q_d - q) + Kd (q'_d - q').
+struct LegMotorCommand {
+  LegVector tau_ff = LegVector::Zero();
+  LegVector q_des = LegVector::Zero();
+  LegVector qd_des = LegVector::Zero();
+  LegVector kp = LegVector::Zero();
+  LegVector kd = LegVector::Zero();
+};
+
+struct ImpedanceOutput {
+  LegMotorCommand command;
+  LegVector tau_ff = LegVector::Zero();  // Eq. 48 before clamping
+  LegVector tau_fb = LegVector::Zero();  // Eq. 49 (task-space feedback torque, for reporting)
+  LegVector tau_expected = LegVector::Zero();  // motor law at the current state, after clamping
+  std::array<bool, kJointsPerLeg> clamped{};   // a torque hit the effort limit
+  Vector3 foot = Vector3::Zero();              // x
+  Vector3 foot_velocity = Vector3::Zero();     // x' = J q'
+  Vector3 error = Vector3::Zero();             // x_d - x
+  Vector3 error_velocity = Vector3::Zero();    // x'_d - x'
+  double sigma_min = 0.0;                      // smallest singular value of J
+  IkStatus ik = IkStatus::Ok;                  // JointPd only
+  bool ok = true;  // false: the target cannot be commanded (IK failed or non-finite input);
+                   // the command is then a damping command (Kp = 0, q'_d = 0, tau_ff = g(q))
+};
+
+// One leg's impedance law at joint state (q, q') for the foot reference (x_d, x'_d, x''_d) in the
+// trunk frame. Does not allocate or throw.
+void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
+                       const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
+                       ImpedanceOutput& out);
+
+}  // namespace quadctl
