@@ -1,7 +1,16 @@
 #!/usr/bin/env bash
 # Set up quadctl on a Debian 12 machine (idempotent): Debian packages, the Python venv in .venv/,
 # and the CMake build in build/. Run as root (or with sudo available). Re-running is cheap.
+#   tools/setup.sh          everything the tools and the demo need
+#   tools/setup.sh --test   also the test-only Python packages (Pinocchio)
 set -euo pipefail
+with_test=0
+for a in "$@"; do
+  case "$a" in
+    --test) with_test=1 ;;
+    *) echo "usage: tools/setup.sh [--test]" >&2; exit 2 ;;
+  esac
+done
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 
@@ -27,14 +36,17 @@ if [ ! -x .venv/bin/python ]; then
   echo "[setup] creating .venv with $($py --version 2>&1)"
   "$py" -m venv .venv
 fi
-stamp=.venv/.requirements.sha
-want=$(sha256sum tools/requirements.txt | cut -d' ' -f1)
-if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-  echo "[setup] installing Python packages"
-  .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q -r tools/requirements.txt
-  echo "$want" > "$stamp"
-fi
+install_requirements() {  # $1: requirements file; re-installs only when the file changed
+  local stamp=".venv/.$(basename "$1").sha" want
+  want=$(sha256sum "$1" | cut -d' ' -f1)
+  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+    echo "[setup] installing Python packages from $1"
+    .venv/bin/python -m pip install -q --disable-pip-version-check -r "$1"
+    echo "$want" > "$stamp"
+  fi
+}
+install_requirements tools/requirements.txt
+[ "$with_test" = 1 ] && install_requirements tools/requirements-test.txt
 # Make the in-repo package importable from the venv (the compiled module lands in python/quadctl/).
 site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
 echo "$repo/python" > "$site/quadctl-repo.pth"

@@ -261,6 +261,9 @@ PYBIND11_MODULE(_core, m) {
            py::arg("width"), py::arg("length"))
       .def_readonly("width", &BodyGeometry::width)
       .def_readonly("length", &BodyGeometry::length);
+  m.def("body_geometry_from_feet", &body_geometry_from_feet, py::arg("feet"),
+        "L (left-right) and C (front-rear) of the planar model from the four nominal feet "
+        "(FR, FL, RR, RL), each [x, y, z] in the body frame.");
   m.def("body_inverse_kinematics", &body_inverse_kinematics, py::arg("frame"), py::arg("geometry"),
         py::arg("twist"),
         "Side velocities [v_d, v_e, v_f, v_t] from the twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).");

@@ -17,6 +17,14 @@ void validate(const BodyGeometry& g) {
     throw std::invalid_argument("body geometry: width L and length C must be finite and > 0");
 }
 
+BodyGeometry body_geometry_from_feet(const std::array<Eigen::Vector3d, kNumLegs>& f) {
+  BodyGeometry g;
+  g.width = 0.5 * ((f[FL].y() + f[RL].y()) - (f[FR].y() + f[RR].y()));   // L
+  g.length = 0.5 * ((f[FR].x() + f[FL].x()) - (f[RR].x() + f[RL].x()));  // C
+  validate(g);
+  return g;
+}
+
 Eigen::Matrix<double, 3, 4> body_forward_matrix(BodyFrame frame, const BodyGeometry& g) {
   validate(g);
   const double L = g.width, C = g.length;

@@ -26,6 +26,12 @@ struct BodyGeometry {
 };
 void validate(const BodyGeometry& g);  // both finite and > 0, else std::invalid_argument
 
+// L and C from the nominal foot positions (body frame, legs FR, FL, RR, RL):
+// L = mean y of the left feet - mean y of the right feet, C = mean x of the front feet - mean x
+// of the rear feet. Throws std::invalid_argument if they do not form a proper stance rectangle
+// (L or C not positive).
+BodyGeometry body_geometry_from_feet(const std::array<Eigen::Vector3d, kNumLegs>& feet);
+
 // Side velocities [v_d, v_e, v_f, v_t] from the body twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).
 Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g,
                                         const Eigen::Vector3d& twist);

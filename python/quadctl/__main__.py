@@ -1,0 +1,25 @@
+"""quadctl tools: python -m quadctl <tool> [options]; python -m quadctl <tool> --help."""
+import sys
+
+TOOLS = {
+    "bezier": ("quadctl.bezier_checker", "draw and check Bezier step curves (Fig. 2, 4, 5)"),
+}
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in TOOLS:
+        print("usage: python -m quadctl <tool> [options]\n\ntools:")
+        for name, (_, text) in TOOLS.items():
+            print(f"  {name:<10}{text}")
+        if argv and argv[0] not in ("-h", "--help"):
+            print(f"\nerror: unknown tool '{argv[0]}'", file=sys.stderr)
+            return 2
+        return 0
+    import importlib
+    module = importlib.import_module(TOOLS[argv[0]][0])
+    return module.run(argv[1:])
+
+
+if __name__ == "__main__":
+    sys.exit(main())
