@@ -23,6 +23,7 @@ if(QUADCTL_PYBIND11_RC EQUAL 0)
 endif()
 find_package(pybind11 2.12 CONFIG REQUIRED)
 find_package(GTest REQUIRED)
+find_package(yaml-cpp REQUIRED)
 
 # --- core: the paper's math, no I/O, no allocation after construction -------------------------
 file(GLOB QUADCTL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/core/*.cpp)
@@ -30,9 +31,13 @@ add_library(quadctl_core STATIC ${QUADCTL_CORE_SOURCES})
 target_include_directories(quadctl_core PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 target_link_libraries(quadctl_core PUBLIC Eigen3::Eigen urdfdom::urdfdom_model)
 
+# --- app: configuration (and, later, the executable's loop) -----------------------------------
+add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp)
+target_link_libraries(quadctl_app PUBLIC quadctl_core yaml-cpp)
+
 # --- Python module quadctl._core, written next to the package sources -------------------------
 pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
-target_link_libraries(_core PRIVATE quadctl_core)
+target_link_libraries(_core PRIVATE quadctl_app)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)
 
@@ -47,7 +52,7 @@ file(GLOB QUADCTL_CPP_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cpp/test
 foreach(src ${QUADCTL_CPP_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE quadctl_core mujoco::mujoco GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE quadctl_app mujoco::mujoco GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME ${name} COMMAND ${name})
 endforeach()

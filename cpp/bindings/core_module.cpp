@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "app/config.hpp"
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
@@ -291,7 +292,8 @@ PYBIND11_MODULE(_core, m) {
            py::arg("min_speed_for_heading") = 1e-3)
       .def_readonly("k_x", &BodyControllerGains::k_x)
       .def_readonly("k_y", &BodyControllerGains::k_y)
-      .def_readonly("k_theta", &BodyControllerGains::k_theta);
+      .def_readonly("k_theta", &BodyControllerGains::k_theta)
+      .def_readonly("min_speed_for_heading", &BodyControllerGains::min_speed_for_heading);
   py::class_<BodyControlOutput>(m, "BodyControlOutput")
       .def_readonly("twist", &BodyControlOutput::twist, "[v_rx, v_ry, omega_r] in the robot frame (Eq. 44)")
       .def_readonly("auxiliary", &BodyControlOutput::auxiliary, "[u_ax, u_ay, u_aw] (Eq. 45)")
@@ -511,7 +513,10 @@ PYBIND11_MODULE(_core, m) {
            py::arg("feed_forward") = true, py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02)
       .def_readonly("mode", &ImpedanceSettings::mode)
       .def_readonly("K", &ImpedanceSettings::K)
-      .def_readonly("B", &ImpedanceSettings::B);
+      .def_readonly("B", &ImpedanceSettings::B)
+      .def_readonly("feed_forward", &ImpedanceSettings::feed_forward)
+      .def_property_readonly("inverse_epsilon", [](const ImpedanceSettings& s) { return s.inverse.epsilon; })
+      .def_property_readonly("inverse_lambda_max", [](const ImpedanceSettings& s) { return s.inverse.lambda_max; });
   py::class_<LegMotorCommand>(m, "LegMotorCommand")
       .def_readonly("tau_ff", &LegMotorCommand::tau_ff)
       .def_readonly("q_des", &LegMotorCommand::q_des)
@@ -543,4 +548,34 @@ PYBIND11_MODULE(_core, m) {
       py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"),
       py::arg("x_d"), py::arg("xd_d"), py::arg("xdd_d"),
       "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame.");
+
+  // ---- Run configuration (YAML) ---------------------------------------------------------------
+  py::class_<GaitConfig>(m, "GaitConfig")
+      .def_readonly("type", &GaitConfig::type)
+      .def_readonly("occupancy", &GaitConfig::occupancy, "beta_t")
+      .def_readonly("curve_support_share", &GaitConfig::curve_support_share, "beta_u")
+      .def_readonly("step_height", &GaitConfig::step_height)
+      .def_readonly("base_height", &GaitConfig::base_height)
+      .def_readonly("step_limits", &GaitConfig::step_limits);
+  py::class_<QuadctlConfig>(m, "QuadctlConfig", "A validated run configuration.")
+      .def_readonly("source", &QuadctlConfig::source)
+      .def_readonly("urdf_path", &QuadctlConfig::urdf_path)
+      .def_readonly("mjcf_path", &QuadctlConfig::mjcf_path)
+      .def_readonly("rotor_armature", &QuadctlConfig::rotor_armature)
+      .def_readonly("gait", &QuadctlConfig::gait)
+      .def_readonly("body_frame", &QuadctlConfig::body_frame)
+      .def_readonly("body_controller", &QuadctlConfig::body_controller)
+      .def_readonly("impedance", &QuadctlConfig::impedance);
+  m.def("load_config", &load_config, py::arg("path"),
+        "Read and validate a quadctl YAML config; raises RuntimeError naming the key or file.");
+  m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),
+        py::arg("source_name") = "<string>");
+  m.def(
+      "load_model_from_config",
+      [](const QuadctlConfig& c) {
+        QuadrupedModel model = load_quadruped_model(c.urdf_path);
+        set_armature(model, c.rotor_armature);
+        return model;
+      },
+      py::arg("config"), "The leg models of the config's URDF, with its rotor armature.");
 }

@@ -21,7 +21,7 @@ import numpy as np
 from . import _core
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_URDF = REPO / "models" / "go1" / "go1.urdf"
+DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
 SAMPLES = 4000  # phase samples per cycle
 
 # Check limits: name -> (default maximum or None for "report only", unit, description).
@@ -71,26 +71,27 @@ def parse_args(argv):
     )
     g = p.add_argument_group("one step (default)")
     g.add_argument("--length", "-d", type=float, default=0.10, help="step length d [m]")
-    g.add_argument("--height", type=float, default=0.06, help="step height h [m]")
+    g.add_argument("--height", type=float, default=None, help="step height h [m] (default: config gait.step_height)")
     g.add_argument("--direction-deg", type=float, default=0.0, help="step direction theta [deg], 0 = forward")
     g.add_argument("--frequency", "-f", type=float, default=1.0, help="step frequency [Hz]")
     g.add_argument("--p3", type=float, nargs=3, metavar=("X", "Y", "Z"), default=None,
                    help="P3 relative to the leg's hip joint [m]; default: the nominal foot "
-                        "(straight below the thigh joint) at --base-height")
+                        "(straight below the thigh joint) at the base height")
     g.add_argument("--leg", choices=list(_core.LEG_NAMES), default="FR", help="leg for the workspace check")
     b = p.add_argument_group("body velocity through the whole chain")
     b.add_argument("--body-velocity", type=float, nargs=3, metavar=("VX", "VY", "WZ"), default=None,
                    help="body twist v_rx [m/s], v_ry [m/s], omega_r [rad/s]; replaces the one-step options")
-    b.add_argument("--frame", choices=["front_shoulders", "body_centre"], default="front_shoulders",
-                   help="frame of the planar body model (Eq. 38 or Eq. 40)")
-    b.add_argument("--max-step-length", type=float, default=0.18, help="Algorithm 1 cp_max [m]")
-    b.add_argument("--min-frequency", type=float, default=1.0, help="Algorithm 1 [Hz]")
-    b.add_argument("--max-frequency", type=float, default=2.0, help="Algorithm 1 [Hz]")
-    c = p.add_argument_group("common")
-    c.add_argument("--beta-u", type=float, default=0.6, help="support share of the curve parameter u")
-    c.add_argument("--beta-t", type=float, default=0.8, help="duty factor (occupancy) of the step in time")
-    c.add_argument("--base-height", type=float, default=0.30, help="trunk height above the feet [m]")
-    c.add_argument("--urdf", type=pathlib.Path, default=DEFAULT_URDF, help="robot model")
+    b.add_argument("--frame", choices=["front_shoulders", "body_centre"], default=None,
+                   help="frame of the planar body model, Eq. 38 or Eq. 40 (default: config)")
+    b.add_argument("--max-step-length", type=float, default=None, help="Algorithm 1 cp_max [m] (default: config)")
+    b.add_argument("--min-frequency", type=float, default=None, help="Algorithm 1 [Hz] (default: config)")
+    b.add_argument("--max-frequency", type=float, default=None, help="Algorithm 1 [Hz] (default: config)")
+    c = p.add_argument_group("common (defaults from the config file)")
+    c.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG,
+                   help="quadctl YAML config: gait parameters and the robot model")
+    c.add_argument("--beta-u", type=float, default=None, help="support share of the curve parameter u")
+    c.add_argument("--beta-t", type=float, default=None, help="duty factor (occupancy) of the step in time")
+    c.add_argument("--base-height", type=float, default=None, help="trunk height above the feet [m]")
     c.add_argument("--limits", type=pathlib.Path, default=None,
                    help="YAML file of check limits (keys as in the table; null = report only)")
     c.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE",
@@ -133,6 +134,20 @@ def resolve_limits(args) -> dict:
         k, v = item.split("=", 1)
         set_limit(k.strip(), v.strip(), "--limit")
     return limits
+
+
+def apply_config(args, config):
+    """Fill the options not given on the command line from the config."""
+    g = config.gait
+    defaults = dict(height=g.step_height, beta_u=g.curve_support_share, beta_t=g.occupancy,
+                    base_height=g.base_height, max_step_length=g.step_limits.max_length,
+                    min_frequency=g.step_limits.min_frequency, max_frequency=g.step_limits.max_frequency,
+                    frame="front_shoulders" if config.body_frame == _core.BodyFrame.FRONT_SHOULDERS
+                    else "body_centre")
+    for key, value in defaults.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    args.urdf = pathlib.Path(config.urdf_path)
 
 
 def plan(args, model):
@@ -347,7 +362,9 @@ def run(argv=None) -> int:
     args = parse_args(argv)
     try:
         limits = resolve_limits(args)
-        model = _core.QuadrupedModel(str(args.urdf))
+        config = _core.load_config(str(args.config))
+        apply_config(args, config)
+        model = _core.load_model_from_config(config)
         steps, info = plan(args, model)
         all_rows, infos = [], []
         for st in steps:

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "app/config.hpp"
 #include "core/leg_model.hpp"
 
 using namespace quadctl;
@@ -52,7 +53,10 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
   ASSERT_EQ(m->nq, 12);
   ASSERT_EQ(m->nv, 12);
   mjData* d = mj_makeData(m);
-  QuadrupedModel model = load_quadruped_model(kRepo + "/models/go1/go1.urdf");
+  // The controller's model exactly as a run builds it: the config's URDF and rotor armature.
+  const QuadctlConfig config = load_config(kRepo + "/models/go1/quadctl.yaml");
+  QuadrupedModel model = load_quadruped_model(config.urdf_path);
+  set_armature(model, config.rotor_armature);
   model.gravity = Vector3(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
 
   const int trunk = mj_name2id(m, mjOBJ_BODY, "trunk");
@@ -64,15 +68,14 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
   for (int leg = 0; leg < kNumLegs; ++leg) {
     LegModel& lm = model.legs[leg];
     int dof[3];
-    std::array<double, 3> armature;
     for (int j = 0; j < 3; ++j) {
       const int jid = mj_name2id(m, mjOBJ_JOINT, lm.joint_names[j].c_str());
       ASSERT_GE(jid, 0) << lm.joint_names[j];
       dof[j] = m->jnt_dofadr[jid];
       ASSERT_EQ(m->jnt_qposadr[jid], dof[j]);
-      armature[j] = m->dof_armature[dof[j]];
+      // MuJoCo's M includes the joint armature: the config's rotor armature must be the same.
+      EXPECT_DOUBLE_EQ(m->dof_armature[dof[j]], lm.armature[j]) << lm.joint_names[j];
     }
-    lm.armature = armature;  // MuJoCo's M includes the rotor armature
     const int site = mj_name2id(m, mjOBJ_SITE, (lm.name + "_foot").c_str());
     ASSERT_GE(site, 0);
     for (int trial = 0; trial < 100; ++trial) {

@@ -23,7 +23,7 @@ def table(stdout):
 
 
 def test_default_step_passes_and_writes_figures(repo, tmp_path):
-    r = run(repo, out=tmp_path)
+    r = run(repo, "--height", "0.06", out=tmp_path)
     assert r.returncode == 0, r.stderr + r.stdout
     rows = table(r.stdout)
     assert rows[("FR", "fit_residual")][0] < 1e-12
@@ -78,7 +78,7 @@ def test_workspace_check_catches_an_unreachable_step(repo):
     (["--height", "-0.1"], "step height"),
     (["--limit", "no_such_check=1"], "unknown check 'no_such_check'"),
     (["--limit", "fit_residual=abc"], "must be a number"),
-    (["--urdf", "/nonexistent.urdf"], "cannot open"),
+    (["--config", "/nonexistent.yaml"], "cannot open"),
     (["--body-velocity", "nan", "0", "0"], "leg speed"),
 ])
 def test_bad_input_is_a_clear_error(repo, args, message):

@@ -1,0 +1,36 @@
+# quadctl run configuration for the Unitree Go1. Every gain and gait parameter lives here (robot
+# geometry and inertia live in the model files). Values are the paper's (Pedro et al., Sensors
+# 2024) unless a comment says otherwise. Every key is required; unknown keys are errors.
+model:
+  urdf: go1.urdf                 # controller model, relative to this file
+  mjcf: scene.xml                # MuJoCo scene, relative to this file
+  # Reflected rotor inertia N^2 I_rotor [kg m^2] (hip, thigh, calf) added to M(q); must equal the
+  # MJCF joint armature (docs/model-choices.md). [0, 0, 0] turns it off.
+  rotor_armature: [0.00403, 0.00403, 0.00906]
+
+gait:
+  type: trot                     # walk (static walk, lateral sequence) | trot
+  occupancy: 0.8                 # beta_t, duty factor of each foot (Sec. 2.4, Fig. 4)
+  curve_support_share: 0.6       # beta_u, support share of the Bezier parameter (Sec. 2.4)
+  # Step height h [m]. Ours: the paper's Fig. 2 value. Its simulations used 0.175 m, which at
+  # 2 Hz and 0.18 m steps needs 1.7x the joint velocity limit (python -m quadctl bezier).
+  step_height: 0.06
+  base_height: 0.30              # trunk height above the feet [m] (Sec. 4.1)
+  max_step_length: 0.18          # cp_max of Algorithm 1 [m]
+  min_frequency: 1.0             # Algorithm 1 [Hz]
+  max_frequency: 2.0             # Algorithm 1 [Hz]
+
+body_controller:
+  frame: front_shoulders         # front_shoulders (Eq. 33/38, Fig. 6) | body_centre (Eq. 39/40)
+  k_x: 0.55                      # Eq. 45 [1/s]
+  k_y: 0.55
+  k_theta: 3.5
+  min_speed_for_heading: 0.001   # ours: below this |u_a| [m/s] the heading is held (Eq. 46)
+
+impedance:
+  mode: joint_pd                 # joint_pd (Eq. 50, the paper's) | task_torque (tau_ff + tau_fb as torque)
+  stiffness: [1000, 1000, 1000]  # K_xd [N/m]: a diagonal (3 numbers) or a full 3x3 matrix
+  damping: [44, 44, 44]          # B_xd [N s/m]
+  feed_forward: true             # tau_ff of Eq. 48
+  inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]
+  inverse_lambda_max: 0.02       # ours: its largest damping [m/rad]

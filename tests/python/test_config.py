@@ -1,0 +1,65 @@
+"""The YAML run configuration: the shipped paper defaults, and bad files named precisely."""
+import pathlib
+
+import numpy as np
+import pytest
+
+from quadctl import _core as c
+
+
+@pytest.fixture(scope="module")
+def config_path(repo):
+    return repo / "models" / "go1" / "quadctl.yaml"
+
+
+def test_shipped_config_has_the_paper_values(config_path):
+    cfg = c.load_config(str(config_path))
+    np.testing.assert_array_equal(cfg.impedance.K, 1000 * np.eye(3))  # K_xd = 1000 I
+    np.testing.assert_array_equal(cfg.impedance.B, 44 * np.eye(3))  # B_xd = 44 I
+    assert cfg.impedance.mode == c.ImpedanceMode.JOINT_PD
+    g = cfg.body_controller
+    assert (g.k_x, g.k_y, g.k_theta) == (0.55, 0.55, 3.5)
+    assert cfg.gait.occupancy == 0.8 and cfg.gait.curve_support_share == 0.6
+    assert cfg.gait.base_height == 0.3
+    lim = cfg.gait.step_limits
+    assert (lim.max_length, lim.min_frequency, lim.max_frequency) == (0.18, 1.0, 2.0)
+    assert pathlib.Path(cfg.urdf_path).is_file() and pathlib.Path(cfg.mjcf_path).is_file()
+    model = c.load_model_from_config(cfg)
+    assert model.legs[0].armature == cfg.rotor_armature
+
+
+def test_full_gain_matrix(config_path):
+    text = config_path.read_text().replace(
+        "stiffness: [1000, 1000, 1000]", "stiffness: [[1000, 10, 0], [10, 900, 0], [0, 0, 800]]")
+    cfg = c.load_config_from_string(text, str(config_path.parent))
+    np.testing.assert_array_equal(cfg.impedance.K, [[1000, 10, 0], [10, 900, 0], [0, 0, 800]])
+
+
+@pytest.mark.parametrize("old,new,message", [
+    ("  k_theta: 3.5", "  k_theta: 3.5\n  k_thetta: 1", "body_controller.k_thetta: unknown key"),
+    ("  k_theta: 3.5\n", "", "body_controller.k_theta: missing key"),
+    ("occupancy: 0.8", "occupancy: 1.2", "gait.occupancy: value 1.2 is out of range (0, 1)"),
+    ("occupancy: 0.8", "occupancy: fast", "gait.occupancy: expected a number, got 'fast'"),
+    ("occupancy: 0.8", "occupancy: .nan", "gait.occupancy: value .nan is out of range"),
+    ("type: trot", "type: gallop", "gait.type: unknown gait 'gallop'"),
+    ("mode: joint_pd", "mode: torque", "impedance.mode: unknown impedance mode 'torque'"),
+    ("damping: [44, 44, 44]", "damping: [44, 44]", "impedance.damping: expected 3 numbers"),
+    ("damping: [44, 44, 44]", "damping: [44, -1, 44]", "impedance.damping.v: value -1 is out of range"),
+    ("stiffness: [1000, 1000, 1000]", "stiffness: [[1, 2, 0], [0, 1, 0], [0, 0, 1]]", "must be symmetric"),
+    ("feed_forward: true", "feed_forward: 3", "impedance.feed_forward: expected true or false"),
+    ("urdf: go1.urdf", "urdf: nowhere.urdf", "model.urdf: model file"),
+    ("max_frequency: 2.0", "max_frequency: 0.5", "gait.max_frequency: must be >= gait.min_frequency"),
+    ("rotor_armature: [0.00403, 0.00403, 0.00906]", "rotor_armature: 0.004", "model.rotor_armature: expected a list of 3"),
+    ("impedance:", "impedancee:", "impedancee: unknown key"),
+    ("model:", "model: [", "not valid YAML"),
+])
+def test_bad_config_names_the_key(config_path, old, new, message):
+    text = config_path.read_text()
+    assert old in text
+    with pytest.raises(RuntimeError, match="config '<string>': .*" + __import__("re").escape(message)):
+        c.load_config_from_string(text.replace(old, new, 1), str(config_path.parent))
+
+
+def test_missing_config_file():
+    with pytest.raises(RuntimeError, match="config '/nonexistent.yaml': cannot open"):
+        c.load_config("/nonexistent.yaml")
