@@ -1,0 +1,118 @@
+// What crosses the seam between the LCM threads and the control thread: the latest operator
+// commands in, telemetry and status events out. Plain, fixed-size data (no heap), copied through
+// lock-free hand-overs (comm/).
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+
+#include "control/robot_io.hpp"
+#include "core/gait.hpp"
+
+namespace quadctl {
+
+enum class ControlMode : uint8_t {
+  Passive = 0,   // motors off (zero torque, no gains)
+  StandUp = 1,   // smooth from the lying pose to the standing pose
+  Stand = 2,     // standing, feet at their nominal positions
+  Walk = 3,      // static walk
+  Trot = 4,      // trot
+  LieDown = 5,   // smooth back to the lying pose, then Passive
+  Damping = 6,   // fault or e-stop: every motor in damping mode until Resume
+};
+const char* control_mode_name(ControlMode m);
+
+enum class ModeRequest : uint8_t {
+  None = 0, Stand = 1, Walk = 2, Trot = 3, LieDown = 4, EStop = 5, Resume = 6,
+};
+const char* mode_request_name(ModeRequest r);
+
+enum class VelocitySource : uint8_t { Path = 0, Command = 1 };
+
+// Reference path as data (sent over LCM or read from a config/path file).
+enum class PathType : uint8_t { None = 0, Lemniscate = 1, Circle = 2, Line = 3, Waypoints = 4 };
+constexpr int kMaxWaypoints = 64;
+struct PathSpec {
+  PathType type = PathType::None;
+  // Lemniscate: p0 = length [m], p1 = angular speed [rad/s], p2 = start phase [rad].
+  // Circle: p0 = radius [m], p1 = speed [m/s] (negative: clockwise), p2 = start angle [rad].
+  // Line: p0 = speed [m/s]. Waypoints: p0 = speed [m/s].
+  double p0 = 0.0, p1 = 0.0, p2 = 0.0;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // placement (not used for waypoints)
+  double rotation = 0.0;
+  int num_waypoints = 0;
+  std::array<Eigen::Vector2d, kMaxWaypoints> waypoints{};
+};
+
+// Run-time parameter changes accepted over LCM (NaN = leave unchanged).
+struct ParameterUpdate {
+  double step_height = NAN;
+  double occupancy = NAN;
+  double stiffness = NAN;  // K_xd diagonal, all three axes [N/m]
+  double damping = NAN;    // B_xd diagonal [N s/m]
+};
+
+// The latest accepted operator commands. Each kind carries a sequence number that increases
+// when a new message of that kind is accepted, so the controller acts on each once.
+struct CommandState {
+  uint64_t velocity_seq = 0;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // body twist [v_x, v_y, omega_z]
+  uint64_t mode_seq = 0;
+  ModeRequest mode = ModeRequest::None;
+  uint64_t path_seq = 0;
+  PathSpec path;
+  uint64_t params_seq = 0;
+  ParameterUpdate params;
+};
+
+struct LegTelemetry {
+  double phase = 0.0;  // s in [0, 1), 0 = mid-swing
+  bool support = false;
+  bool contact = false;
+  double step_length = 0.0, step_direction = 0.0;
+  Eigen::Vector3d foot_des = Eigen::Vector3d::Zero(), foot_vel_des = Eigen::Vector3d::Zero();
+  Eigen::Vector3d foot = Eigen::Vector3d::Zero(), foot_vel = Eigen::Vector3d::Zero();
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();  // foot_des - foot
+  LegVector tau_ff = LegVector::Zero(), tau_fb = LegVector::Zero();
+  LegVector q_des = LegVector::Zero(), qd_des = LegVector::Zero();
+  LegVector kp = LegVector::Zero(), kd = LegVector::Zero();
+};
+
+struct Telemetry {
+  double time = 0.0;
+  uint64_t tick = 0;
+  ControlMode mode = ControlMode::Passive;
+  GaitType gait = GaitType::Trot;
+  VelocitySource velocity_source = VelocitySource::Path;
+  // body (planar): pose of the robot frame, path reference, control
+  double x = 0.0, y = 0.0, yaw = 0.0;
+  Eigen::Vector2d ref_position = Eigen::Vector2d::Zero(), ref_velocity = Eigen::Vector2d::Zero();
+  Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();   // [v_rx, v_ry, omega_r] (Eq. 44)
+  Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();   // [u_ax, u_ay, u_aw] (Eq. 45)
+  double heading_ref = 0.0;                              // theta_d (Eq. 46)
+  std::array<double, kNumLegs> leg_speed{}, leg_direction{};  // Eq. 41, 42
+  double step_frequency = 0.0;
+  std::array<LegTelemetry, kNumLegs> legs{};
+  // joints: measured and the motor torque the command produces at this state
+  std::array<double, kNumJoints> q{}, dq{}, tau{}, tau_cmd{};
+  // ground truth (simulation)
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero(), base_velocity = Eigen::Vector3d::Zero();
+  double roll = 0.0, pitch = 0.0;
+  // timing of the loop (filled by the app)
+  double compute_time = 0.0;  // [s] of the controller step
+  double period_error = 0.0;  // [s] actual period - nominal
+  uint64_t overruns = 0;
+};
+
+enum class Severity : uint8_t { Info = 0, Warning = 1, Fault = 2 };
+constexpr int kStatusTextSize = 160;
+struct StatusEvent {
+  double time = 0.0;
+  Severity severity = Severity::Info;
+  ControlMode mode = ControlMode::Passive;  // mode after the event
+  char code[32] = {0};                      // e.g. "fall", "watchdog", "bad_command"
+  char text[kStatusTextSize] = {0};
+};
+
+}  // namespace quadctl
