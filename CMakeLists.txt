@@ -31,9 +31,6 @@ add_library(quadctl_core STATIC ${QUADCTL_CORE_SOURCES})
 target_include_directories(quadctl_core PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 target_link_libraries(quadctl_core PUBLIC Eigen3::Eigen urdfdom::urdfdom_model)
 
-# --- app: configuration (and, later, the executable's loop) -----------------------------------
-add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp)
-target_link_libraries(quadctl_app PUBLIC quadctl_core yaml-cpp)
 
 # --- control: the controller step (modes, safety, the paper's chain) ---------------------------
 file(GLOB QUADCTL_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/control/*.cpp)
@@ -41,6 +38,10 @@ if(QUADCTL_CONTROL_SOURCES)
   add_library(quadctl_control STATIC ${QUADCTL_CONTROL_SOURCES})
   target_link_libraries(quadctl_control PUBLIC quadctl_core)
 endif()
+
+# --- app: configuration (and the executable's loop, below) ---------------------------------------
+add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp)
+target_link_libraries(quadctl_app PUBLIC quadctl_control yaml-cpp)
 
 # --- backends: MuJoCo (and later the Go1 over UDP) ------------------------------------------------
 file(GLOB QUADCTL_BACKEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/backends/*.cpp)

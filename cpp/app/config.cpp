@@ -24,7 +24,7 @@ class Reader {
   YAML::Node section(const YAML::Node& parent, const std::string& name,
                      const std::set<std::string>& keys) {
     const std::string where = name.empty() ? "(top level)" : name;
-    const YAML::Node node = name.empty() ? parent : parent[name.substr(name.rfind('.') + 1)];
+    const YAML::Node node = name.empty() ? parent : parent[name];
     if (!node) fail(where, "missing section");
     if (!node.IsMap()) fail(where, "expected a mapping of keys");
     for (const auto& kv : node) {
@@ -138,7 +138,104 @@ class Reader {
   std::string source_;
 };
 
+PathConfig read_path(Reader& r, const YAML::Node& parent, const std::string& name) {
+  const std::string where = name.empty() ? "(top level)" : name;
+  const YAML::Node node = name.empty() ? parent : parent[name];
+  if (!node || !node.IsMap()) r.fail(where, "expected a mapping with a 'type'");
+  const std::string prefix = name.empty() ? "" : name + ".";
+  if (!node["type"]) r.fail(prefix + "type", "missing key");
+  const std::string type = node["type"].IsScalar() ? node["type"].Scalar() : "";
+  PathConfig out;
+  PathSpec& p = out.spec;
+  const std::string sec = name.empty() ? "path" : name;
+  if (type == "lemniscate") {
+    r.section(parent, name, {"type", "from_start", "length", "angular_speed", "start_phase"});
+    p.type = PathType::Lemniscate;
+    p.p0 = r.number(node, sec, "length", 0.0, 100.0, true);
+    p.p1 = r.number(node, sec, "angular_speed", -10.0, 10.0);
+    if (p.p1 == 0.0) r.fail(sec + ".angular_speed", "must be non-zero");
+    p.p2 = r.number(node, sec, "start_phase", -100.0, 100.0);
+  } else if (type == "circle") {
+    r.section(parent, name, {"type", "from_start", "radius", "speed", "start_angle"});
+    p.type = PathType::Circle;
+    p.p0 = r.number(node, sec, "radius", 0.0, 100.0, true);
+    p.p1 = r.number(node, sec, "speed", -5.0, 5.0);
+    if (p.p1 == 0.0) r.fail(sec + ".speed", "must be non-zero");
+    p.p2 = r.number(node, sec, "start_angle", -100.0, 100.0);
+  } else if (type == "line") {
+    r.section(parent, name, {"type", "from_start", "speed"});
+    p.type = PathType::Line;
+    p.p0 = r.number(node, sec, "speed", 0.0, 5.0);
+  } else if (type == "waypoints") {
+    r.section(parent, name, {"type", "from_start", "speed", "points"});
+    p.type = PathType::Waypoints;
+    p.p0 = r.number(node, sec, "speed", 0.0, 5.0, true);
+    const YAML::Node pts = node["points"];
+    if (!pts.IsSequence() || pts.size() < 2 || pts.size() > static_cast<size_t>(kMaxWaypoints))
+      r.fail(sec + ".points", "expected a list of 2 to " + std::to_string(kMaxWaypoints) + " [x, y] points");
+    p.num_waypoints = static_cast<int>(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      const std::string key = sec + ".points[" + std::to_string(i) + "]";
+      if (!pts[i].IsSequence() || pts[i].size() != 2) r.fail(key, "expected [x, y]");
+      for (int k = 0; k < 2; ++k) {
+        YAML::Node wrap;
+        wrap["v"] = pts[i][k];
+        p.waypoints[i][k] = r.number(wrap, key, "v", -1e4, 1e4);
+      }
+    }
+  } else {
+    r.fail(prefix + "type", "unknown path type '" + type + "' (expected lemniscate, circle, line or waypoints)");
+  }
+  out.from_start = r.boolean(node, sec, "from_start");
+  try {
+    make_path(p);  // the core's own validation (e.g. coinciding waypoints)
+  } catch (const std::invalid_argument& e) {
+    r.fail(sec, e.what());
+  }
+  return out;
+}
+
 }  // namespace
+
+PathConfig load_path_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("path file '" + path + "': cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Reader r(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    r.fail("(file)", std::string("not valid YAML: ") + e.what());
+  }
+  return read_path(r, root, "");
+}
+
+ControllerSettings controller_settings(const QuadctlConfig& c) {
+  ControllerSettings s;
+  s.gait = c.gait.type;
+  s.occupancy = c.gait.occupancy;
+  s.curve_support_share = c.gait.curve_support_share;
+  s.step_height = c.gait.step_height;
+  s.base_height = c.gait.base_height;
+  s.step_limits = c.gait.step_limits;
+  s.body_frame = c.body_frame;
+  s.body_gains = c.body_controller;
+  s.impedance = c.impedance;
+  s.stand_up_duration = c.controller.stand_up_duration;
+  s.lie_down_duration = c.controller.lie_down_duration;
+  s.gait_blend_duration = c.controller.gait_blend_duration;
+  s.gait_switch_duration = c.controller.gait_switch_duration;
+  s.lying_joint_angles = c.controller.lying_joint_angles;
+  s.velocity_source = c.controller.velocity_source;
+  s.path = c.path;
+  s.path_from_start = c.path_from_start;
+  s.max_tilt = c.safety.max_tilt;
+  s.command_timeout = c.safety.command_timeout;
+  s.max_velocity = c.safety.max_velocity;
+  return s;
+}
 
 QuadctlConfig load_config_from_string(const std::string& yaml, const std::string& base_dir,
                                       const std::string& source) {
@@ -151,7 +248,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   }
   QuadctlConfig c;
   c.source = source;
-  r.section(root, "", {"model", "gait", "body_controller", "impedance"});
+  r.section(root, "", {"model", "gait", "body_controller", "impedance", "controller", "safety", "path"});
 
   const YAML::Node model = r.section(root, "model", {"urdf", "mjcf", "rotor_armature"});
   c.urdf_path = r.model_file(model, "model", "urdf", base_dir);
@@ -195,6 +292,41 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
     validate(c.impedance);
   } catch (const std::invalid_argument& e) {
     r.fail("impedance", e.what());
+  }
+
+  const YAML::Node ctl = r.section(root, "controller",
+                                   {"stand_up_duration", "lie_down_duration", "gait_blend_duration",
+                                    "gait_switch_duration", "lying_joint_angles", "velocity_source",
+                                    "pose_source"});
+  c.controller.stand_up_duration = r.number(ctl, "controller", "stand_up_duration", 0.1, 60.0);
+  c.controller.lie_down_duration = r.number(ctl, "controller", "lie_down_duration", 0.1, 60.0);
+  c.controller.gait_blend_duration = r.number(ctl, "controller", "gait_blend_duration", 0.01, 10.0);
+  c.controller.gait_switch_duration = r.number(ctl, "controller", "gait_switch_duration", 0.01, 10.0);
+  const auto lying = r.triple(ctl, "controller", "lying_joint_angles", -M_PI, M_PI);
+  c.controller.lying_joint_angles = LegVector(lying[0], lying[1], lying[2]);
+  c.controller.velocity_source = r.choice(ctl, "controller", "velocity_source", [](const std::string& v) {
+    if (v == "path") return VelocitySource::Path;
+    if (v == "command") return VelocitySource::Command;
+    throw std::invalid_argument("unknown velocity source '" + v + "' (expected path or command)");
+  });
+  c.controller.pose_source = r.choice(ctl, "controller", "pose_source", [](const std::string& v) {
+    if (v == "ground_truth") return PoseSource::GroundTruth;
+    throw std::invalid_argument("unknown pose source '" + v + "' (only ground_truth exists so far)");
+  });
+
+  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "command_timeout", "max_velocity"});
+  c.safety.max_tilt = r.number(saf, "safety", "max_tilt", 0.0, M_PI / 2, true, true);
+  c.safety.command_timeout = r.number(saf, "safety", "command_timeout", 0.0, 60.0, true);
+  const auto vmax = r.triple(saf, "safety", "max_velocity", 0.0, 5.0);
+  c.safety.max_velocity = Eigen::Vector3d(vmax[0], vmax[1], vmax[2]);
+
+  const PathConfig path = read_path(r, root, "path");
+  c.path = path.spec;
+  c.path_from_start = path.from_start;
+  try {
+    validate(controller_settings(c));
+  } catch (const std::invalid_argument& e) {
+    r.fail("(settings)", e.what());
   }
   return c;
 }

@@ -6,6 +6,8 @@
 #include <array>
 #include <string>
 
+#include "control/controller_io.hpp"
+#include "control/quadruped_controller.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
@@ -22,6 +24,22 @@ struct GaitConfig {
   StepLimits step_limits;
 };
 
+struct ModeMachineConfig {
+  double stand_up_duration = 2.0;
+  double lie_down_duration = 2.0;
+  double gait_blend_duration = 0.5;
+  double gait_switch_duration = 1.0;
+  LegVector lying_joint_angles = LegVector(0.0, 1.2, -2.7);
+  VelocitySource velocity_source = VelocitySource::Path;
+  PoseSource pose_source = PoseSource::GroundTruth;
+};
+
+struct SafetyConfig {
+  double max_tilt = 0.7;
+  double command_timeout = 0.5;
+  Eigen::Vector3d max_velocity = Eigen::Vector3d(0.4, 0.3, 1.0);
+};
+
 struct QuadctlConfig {
   std::string source;  // the file it was read from
   std::string urdf_path;
@@ -31,7 +49,24 @@ struct QuadctlConfig {
   BodyFrame body_frame = BodyFrame::FrontShoulders;
   BodyControllerGains body_controller;
   ImpedanceSettings impedance;
+  ModeMachineConfig controller;
+  SafetyConfig safety;
+  PathSpec path;
+  bool path_from_start = true;
 };
+
+// The controller's settings from a config (auto_walk off; the executable sets it).
+ControllerSettings controller_settings(const QuadctlConfig& config);
+
+// A path description (the config's "path" section, or a path file with the same keys at its top
+// level): type lemniscate {length, angular_speed, start_phase}, circle {radius, speed,
+// start_angle}, line {speed}, waypoints {speed, points: [[x, y], ...]}, each with from_start.
+// Throws std::runtime_error naming the key.
+struct PathConfig {
+  PathSpec spec;
+  bool from_start = true;
+};
+PathConfig load_path_file(const std::string& path);
 
 // Reads and validates a config file; relative model paths are resolved against its folder and
 // must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>".

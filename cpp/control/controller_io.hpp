@@ -9,6 +9,7 @@
 
 #include "control/robot_io.hpp"
 #include "core/gait.hpp"
+#include "core/reference_paths.hpp"
 
 namespace quadctl {
 
@@ -32,7 +33,7 @@ enum class VelocitySource : uint8_t { Path = 0, Command = 1 };
 
 // Reference path as data (sent over LCM or read from a config/path file).
 enum class PathType : uint8_t { None = 0, Lemniscate = 1, Circle = 2, Line = 3, Waypoints = 4 };
-constexpr int kMaxWaypoints = 64;
+constexpr int kMaxWaypoints = kMaxPathWaypoints;
 struct PathSpec {
   PathType type = PathType::None;
   // Lemniscate: p0 = length [m], p1 = angular speed [rad/s], p2 = start phase [rad].

@@ -89,18 +89,26 @@ PathSample LinePath::sample_local(double t) const {
   return out;
 }
 
-WaypointPath::WaypointPath(const std::vector<Eigen::Vector2d>& waypoints, double speed)
-    : ReferencePath(PathPlacement{}), points_(waypoints), speed_(speed), total_length_(0.0) {
-  require(points_.size() >= 2, "a waypoint path needs at least two waypoints");
-  require(std::isfinite(speed) && speed > 0.0, "waypoint path speed must be finite and > 0");
-  cumulative_.push_back(0.0);
-  for (size_t i = 1; i < points_.size(); ++i) {
-    require(points_[i].allFinite() && points_[i - 1].allFinite(), "waypoints must be finite");
+WaypointPath::WaypointPath(const Eigen::Vector2d* waypoints, int count, double speed)
+    : ReferencePath(PathPlacement{}), count_(count), speed_(speed), total_length_(0.0) {
+  if (count < 2) throw std::invalid_argument("reference path: a waypoint path needs at least two waypoints");
+  if (count > kMaxPathWaypoints)
+    throw std::invalid_argument("reference path: at most " + std::to_string(kMaxPathWaypoints) +
+                                " waypoints, got " + std::to_string(count));
+  if (!std::isfinite(speed) || speed <= 0.0)
+    throw std::invalid_argument("reference path: waypoint path speed must be finite and > 0");
+  for (int i = 0; i < count; ++i) {
+    if (!waypoints[i].allFinite()) throw std::invalid_argument("reference path: waypoints must be finite");
+    points_[i] = waypoints[i];
+  }
+  cumulative_[0] = 0.0;
+  for (int i = 1; i < count; ++i) {
     const double seg = (points_[i] - points_[i - 1]).norm();
-    require(seg > 1e-9, "consecutive waypoints " + std::to_string(i - 1) + " and " +
-                            std::to_string(i) + " coincide");
+    if (!(seg > 1e-9))
+      throw std::invalid_argument("reference path: consecutive waypoints " + std::to_string(i - 1) +
+                                  " and " + std::to_string(i) + " coincide");
     total_length_ += seg;
-    cumulative_.push_back(total_length_);
+    cumulative_[i] = total_length_;
   }
 }
 
@@ -108,12 +116,12 @@ PathSample WaypointPath::sample_local(double t) const {
   PathSample out;
   const double s = speed_ * t;
   if (s >= total_length_) {
-    out.position = points_.back();
+    out.position = points_[count_ - 1];
     return out;  // arrived: zero velocity
   }
   // Segment containing arc length s.
-  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.end(), s);
-  const size_t i = static_cast<size_t>(it - cumulative_.begin()) - 1;
+  const auto it = std::upper_bound(cumulative_.begin(), cumulative_.begin() + count_, s);
+  const int i = static_cast<int>(it - cumulative_.begin()) - 1;
   const Eigen::Vector2d dir = (points_[i + 1] - points_[i]).normalized();
   out.position = points_[i] + (s - cumulative_[i]) * dir;
   out.velocity = speed_ * dir;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <limits>
 #include <vector>
 
@@ -83,11 +84,15 @@ class LinePath : public ReferencePath {
   double v_;
 };
 
-// Polyline through waypoints (world frame, at least two, consecutive points distinct) at constant
-// `speed` [m/s] > 0; after the last waypoint it stays there with zero velocity.
+// Polyline through waypoints (world frame, 2 to kMaxPathWaypoints, consecutive points distinct)
+// at constant `speed` [m/s] > 0; after the last waypoint it stays there with zero velocity.
+// Fixed capacity: constructing one does not allocate.
+constexpr int kMaxPathWaypoints = 64;
 class WaypointPath : public ReferencePath {
  public:
-  WaypointPath(const std::vector<Eigen::Vector2d>& waypoints, double speed);
+  WaypointPath(const Eigen::Vector2d* waypoints, int count, double speed);
+  WaypointPath(const std::vector<Eigen::Vector2d>& waypoints, double speed)
+      : WaypointPath(waypoints.data(), static_cast<int>(waypoints.size()), speed) {}
   double duration() const override { return total_length_ / speed_; }
   double total_length() const { return total_length_; }
 
@@ -95,8 +100,9 @@ class WaypointPath : public ReferencePath {
   PathSample sample_local(double t) const override;
 
  private:
-  std::vector<Eigen::Vector2d> points_;
-  std::vector<double> cumulative_;  // arc length at each waypoint
+  std::array<Eigen::Vector2d, kMaxPathWaypoints> points_;
+  std::array<double, kMaxPathWaypoints> cumulative_{};  // arc length at each waypoint
+  int count_;
   double speed_;
   double total_length_;
 };

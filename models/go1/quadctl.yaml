@@ -34,3 +34,24 @@ impedance:
   feed_forward: true             # tau_ff of Eq. 48
   inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]
   inverse_lambda_max: 0.02       # ours: its largest damping [m/rad]
+
+controller:
+  stand_up_duration: 2.0         # ours: lying -> standing feet [s] (minimum-jerk in foot space)
+  lie_down_duration: 2.0         # ours [s]
+  gait_blend_duration: 0.5       # ours: step curves fade in/out around P3 at gait start/stop [s]
+  gait_switch_duration: 1.0      # ours: relative phases move between walk and trot [s]
+  lying_joint_angles: [0.0, 1.2, -2.7]  # ours: foot targets of lie-down (hip, thigh, calf) [rad]
+  velocity_source: path          # path (built-in path follower) | command (LCM body velocity)
+  pose_source: ground_truth      # ground_truth (simulation); an estimator comes later
+
+safety:
+  max_tilt: 0.7                  # ours: roll or pitch beyond this [rad] is a fall -> damping
+  command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
+  max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
+
+path:                            # the built-in path follower's reference
+  type: lemniscate               # lemniscate | circle | line | waypoints
+  from_start: true               # ours: placed at the robot, tangent to its heading, when walking starts
+  length: 2.0                    # lemniscate: tip-to-tip [m] (paper: 2 m)
+  angular_speed: 0.2617993878    # lemniscate: rate of its angle parameter [rad/s] (paper: 15 deg/s)
+  start_phase: 1.5707963268      # ours: lemniscate angle at t = 0 [rad]; pi/2 = the centre crossing

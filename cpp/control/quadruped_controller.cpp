@@ -1,0 +1,636 @@
+#include "control/quadruped_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace quadctl {
+
+const char* control_mode_name(ControlMode m) {
+  switch (m) {
+    case ControlMode::Passive: return "passive";
+    case ControlMode::StandUp: return "stand_up";
+    case ControlMode::Stand: return "stand";
+    case ControlMode::Walk: return "walk";
+    case ControlMode::Trot: return "trot";
+    case ControlMode::LieDown: return "lie_down";
+    case ControlMode::Damping: return "damping";
+  }
+  return "?";
+}
+
+const char* mode_request_name(ModeRequest r) {
+  switch (r) {
+    case ModeRequest::None: return "none";
+    case ModeRequest::Stand: return "stand";
+    case ModeRequest::Walk: return "walk";
+    case ModeRequest::Trot: return "trot";
+    case ModeRequest::LieDown: return "lie_down";
+    case ModeRequest::EStop: return "estop";
+    case ModeRequest::Resume: return "resume";
+  }
+  return "?";
+}
+
+const char* backend_status_name(BackendStatus s) {
+  switch (s) {
+    case BackendStatus::Ok: return "ok";
+    case BackendStatus::Timeout: return "timeout";
+    case BackendStatus::Error: return "error";
+  }
+  return "?";
+}
+
+// ---- paths --------------------------------------------------------------------------------------
+
+AnyPath make_path(const PathSpec& spec, const PathPlacement& placement) {
+  const Eigen::Rotation2Dd R(placement.rotation);
+  const PathPlacement p{placement.origin + R * spec.origin, placement.rotation + spec.rotation};
+  switch (spec.type) {
+    case PathType::None: return std::monostate{};
+    case PathType::Lemniscate: return LemniscatePath(spec.p0, spec.p1, spec.p2, p);
+    case PathType::Circle: return CirclePath(spec.p0, spec.p1, spec.p2, p);
+    case PathType::Line: return LinePath(spec.p0, p);
+    case PathType::Waypoints: {
+      if (spec.num_waypoints < 2 || spec.num_waypoints > kMaxWaypoints)
+        throw std::invalid_argument("path: waypoint count must be in [2, " +
+                                    std::to_string(kMaxWaypoints) + "]");
+      std::array<Eigen::Vector2d, kMaxWaypoints> w;
+      for (int i = 0; i < spec.num_waypoints; ++i) w[i] = placement.origin + R * spec.waypoints[i];
+      return WaypointPath(w.data(), spec.num_waypoints, spec.p0);
+    }
+  }
+  throw std::invalid_argument("path: unknown path type");
+}
+
+const ReferencePath* path_of(const AnyPath& p) {
+  return std::visit(
+      [](const auto& x) -> const ReferencePath* {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>)
+          return nullptr;
+        else
+          return &x;
+      },
+      p);
+}
+
+// ---- settings -------------------------------------------------------------------------------------
+
+void validate(const ControllerSettings& s) {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("controller settings: ") + what);
+  };
+  need(s.occupancy > 0 && s.occupancy < 1, "occupancy must be in (0, 1)");
+  need(s.curve_support_share > 0 && s.curve_support_share < 1, "curve_support_share must be in (0, 1)");
+  need(std::isfinite(s.step_height) && s.step_height >= 0, "step_height must be >= 0");
+  need(std::isfinite(s.base_height) && s.base_height > 0, "base_height must be > 0");
+  validate(s.step_limits);
+  validate(s.body_gains);
+  validate(s.impedance);
+  need(s.stand_up_duration > 0 && s.lie_down_duration > 0, "stand-up/lie-down durations must be > 0");
+  need(s.gait_blend_duration > 0 && s.gait_switch_duration > 0, "gait blend/switch durations must be > 0");
+  need(s.lying_joint_angles.allFinite(), "lying joint angles must be finite");
+  need(s.auto_walk_delay >= 0, "auto_walk_delay must be >= 0");
+  need(s.max_tilt > 0 && s.max_tilt < M_PI / 2, "max_tilt must be in (0, pi/2)");
+  need(s.command_timeout > 0, "command_timeout must be > 0");
+  need(s.max_velocity.allFinite() && (s.max_velocity.array() >= 0).all(), "max_velocity must be >= 0");
+  if (s.velocity_source == VelocitySource::Path)
+    need(s.path.type != PathType::None, "the path follower needs a path");
+}
+
+namespace {
+
+double smoothstep(double a) {  // minimum-jerk profile 0 -> 1 on [0, 1]
+  a = std::clamp(a, 0.0, 1.0);
+  return a * a * a * (10.0 + a * (-15.0 + 6.0 * a));
+}
+double smoothstep_rate(double a) {  // d/da
+  if (a <= 0.0 || a >= 1.0) return 0.0;
+  return 30.0 * a * a * (1.0 - a) * (1.0 - a);
+}
+
+void roll_pitch_yaw(const Eigen::Quaterniond& q, double& roll, double& pitch, double& yaw) {
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
+  pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
+  yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+bool gait_mode(ControlMode m) { return m == ControlMode::Walk || m == ControlMode::Trot; }
+ControlMode mode_of(GaitType g) { return g == GaitType::Trot ? ControlMode::Trot : ControlMode::Walk; }
+
+double wrap01(double x) {
+  x -= std::floor(x);
+  return x >= 1.0 ? 0.0 : x;
+}
+
+}  // namespace
+
+// ---- controller -------------------------------------------------------------------------------
+
+QuadrupedController::QuadrupedController(const QuadrupedModel& model, const ControllerSettings& s)
+    : model_(model), settings_(s), gait_(s.gait),
+      curves_{StepCurve(s.curve_support_share), StepCurve(s.curve_support_share),
+              StepCurve(s.curve_support_share), StepCurve(s.curve_support_share)} {
+  validate(s);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    nominal_feet_[leg] = nominal_foot_position(model.legs[leg], s.base_height);
+    if (leg_inverse_kinematics(model.legs[leg], nominal_feet_[leg]).status != IkStatus::Ok)
+      throw std::invalid_argument(std::string("controller settings: base_height ") +
+                                  std::to_string(s.base_height) + " puts the " + leg_name(leg) +
+                                  " foot out of reach");
+    leg_forward_kinematics(model.legs[leg], s.lying_joint_angles, ws_[leg]);
+    lying_feet_[leg] = ws_[leg].foot;
+  }
+  geometry_ = body_geometry_from_feet(nominal_feet_);  // L, C from the nominal feet
+  if (s.body_frame == BodyFrame::FrontShoulders)
+    frame_point_ = Vector3(0.5 * (nominal_feet_[FR].x() + nominal_feet_[FL].x()),
+                           0.5 * (nominal_feet_[FR].y() + nominal_feet_[FL].y()), 0.0);
+  else
+    frame_point_ = Vector3(0.25 * (nominal_feet_[0].x() + nominal_feet_[1].x() + nominal_feet_[2].x() + nominal_feet_[3].x()),
+                           0.25 * (nominal_feet_[0].y() + nominal_feet_[1].y() + nominal_feet_[2].y() + nominal_feet_[3].y()), 0.0);
+  path_spec_ = s.path;
+  if (s.path.type != PathType::None) path_ = make_path(s.path);  // validates
+  offsets_ = offsets_to_ = offsets_from_ = gait_phase_offsets(gait_);
+  from_feet_ = nominal_feet_;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    x_d_[leg] = nominal_feet_[leg];
+    xd_d_[leg].setZero();
+    xdd_d_[leg].setZero();
+  }
+}
+
+void QuadrupedController::enter(ControlMode mode, double time, ControllerOutput& out, Severity sev,
+                                const char* code, const char* text) {
+  const ControlMode previous = mode_;
+  mode_ = mode;
+  mode_start_ = time;
+  if (out.num_events < kMaxEventsPerStep) {
+    StatusEvent& e = out.events[out.num_events++];
+    e.time = time;
+    e.severity = sev;
+    e.mode = mode;
+    std::snprintf(e.code, sizeof(e.code), "%s", code);
+    std::snprintf(e.text, sizeof(e.text), "%s -> %s: %s", control_mode_name(previous),
+                  control_mode_name(mode), text);
+  }
+}
+
+namespace {
+void event(ControllerOutput& out, double time, Severity sev, ControlMode mode, const char* code,
+           const char* text) {
+  if (out.num_events >= kMaxEventsPerStep) return;
+  StatusEvent& e = out.events[out.num_events++];
+  e.time = time;
+  e.severity = sev;
+  e.mode = mode;
+  std::snprintf(e.code, sizeof(e.code), "%s", code);
+  std::snprintf(e.text, sizeof(e.text), "%s", text);
+}
+}  // namespace
+
+void QuadrupedController::passive_commands(MotorCommands& c) const {
+  c.damping = false;
+  for (auto& j : c.joint) j = MotorCommand{};  // PosStopF, VelStopF, zero gains and torque
+}
+
+bool QuadrupedController::state_is_sane(const RobotState& s, ControllerOutput& out, double time) {
+  bool ok = std::isfinite(s.time) && s.imu.orientation.coeffs().allFinite() &&
+            s.imu.gyro.allFinite();
+  for (int j = 0; j < kNumJoints; ++j) ok = ok && std::isfinite(s.q[j]) && std::isfinite(s.dq[j]);
+  if (!ok && mode_ != ControlMode::Damping)
+    enter(ControlMode::Damping, time, out, Severity::Fault, "bad_state",
+          "non-finite joint or IMU reading");
+  return ok;
+}
+
+void QuadrupedController::planar_pose(const RobotState& s, PlanarPose& pose) const {
+  // PoseSource::GroundTruth: the robot frame point of the planar model, from the simulator.
+  double roll, pitch, yaw;
+  roll_pitch_yaw(s.base_orientation, roll, pitch, yaw);
+  const Eigen::Vector3d p = s.base_position + s.base_orientation * frame_point_;
+  pose.x = p.x();
+  pose.y = p.y();
+  pose.theta = yaw;
+}
+
+void QuadrupedController::place_path(const RobotState& s, double time) {
+  walk_start_ = time;
+  PlanarPose pose;
+  planar_pose(s, pose);
+  // The path as specified, then moved so that it starts at the robot frame, tangent to its heading.
+  PathPlacement placement;
+  if (settings_.path_from_start && path_spec_.type != PathType::None) {
+    try {
+      const AnyPath raw = make_path(path_spec_);
+      const PathSample start = path_of(raw)->sample(0.0);
+      const double tangent = start.velocity.norm() > 1e-9
+                                 ? std::atan2(start.velocity.y(), start.velocity.x())
+                                 : 0.0;
+      placement.rotation = pose.theta - tangent;
+      placement.origin = Eigen::Vector2d(pose.x, pose.y) - Eigen::Rotation2Dd(placement.rotation) * start.position;
+    } catch (const std::invalid_argument&) {
+      placement = PathPlacement{};
+    }
+  }
+  try {
+    path_ = make_path(path_spec_, placement);
+  } catch (const std::invalid_argument&) {
+    path_ = std::monostate{};
+  }
+}
+
+void QuadrupedController::handle_commands(const CommandState& c, double time, ControllerOutput& out) {
+  if (c.velocity_seq != seen_velocity_seq_) {
+    seen_velocity_seq_ = c.velocity_seq;
+    for (int i = 0; i < 3; ++i)
+      command_velocity_[i] = std::clamp(c.velocity[i], -settings_.max_velocity[i], settings_.max_velocity[i]);
+    last_velocity_time_ = time;
+    if (settings_.velocity_source != VelocitySource::Command) {
+      settings_.velocity_source = VelocitySource::Command;
+      event(out, time, Severity::Info, mode_, "velocity_source", "body velocity commands take over from the path");
+    }
+  }
+  if (c.path_seq != seen_path_seq_) {
+    seen_path_seq_ = c.path_seq;
+    path_spec_ = c.path;
+    settings_.velocity_source = VelocitySource::Path;
+    path_ = std::monostate{};  // placed when it starts (now, if already walking)
+    event(out, time, Severity::Info, mode_, "velocity_source", "following the commanded path");
+    if (gait_mode(mode_)) path_needs_placing_ = true;
+  }
+  if (c.params_seq != seen_params_seq_) {
+    seen_params_seq_ = c.params_seq;
+    const ParameterUpdate& p = c.params;
+    if (std::isfinite(p.step_height)) settings_.step_height = p.step_height;
+    if (std::isfinite(p.occupancy)) settings_.occupancy = p.occupancy;
+    if (std::isfinite(p.stiffness)) settings_.impedance.K = p.stiffness * Eigen::Matrix3d::Identity();
+    if (std::isfinite(p.damping)) settings_.impedance.B = p.damping * Eigen::Matrix3d::Identity();
+    event(out, time, Severity::Info, mode_, "parameters", "parameters updated");
+  }
+  if (c.mode_seq == seen_mode_seq_) return;
+  seen_mode_seq_ = c.mode_seq;
+  const ModeRequest r = c.mode;
+  if (r == ModeRequest::EStop) {
+    if (mode_ != ControlMode::Damping)
+      enter(ControlMode::Damping, time, out, Severity::Warning, "estop", "e-stop requested");
+    return;
+  }
+  if (mode_ == ControlMode::Damping) {
+    if (r == ModeRequest::Resume)
+      enter(ControlMode::Passive, time, out, Severity::Info, "resume", "resumed from damping");
+    else
+      event(out, time, Severity::Warning, mode_, "ignored", "in damping mode: send resume first");
+    return;
+  }
+  switch (r) {
+    case ModeRequest::Stand:
+      if (mode_ == ControlMode::Passive || mode_ == ControlMode::LieDown) {
+        from_feet_ = mode_ == ControlMode::Passive ? measured_feet_ : x_d_;
+        enter(ControlMode::StandUp, time, out, Severity::Info, "mode", "stand requested");
+      } else if (gait_mode(mode_)) {
+        stopping_ = true;
+        blend_target_ = 0.0;
+      }
+      break;
+    case ModeRequest::Walk:
+    case ModeRequest::Trot: {
+      const GaitType g = r == ModeRequest::Trot ? GaitType::Trot : GaitType::StaticWalk;
+      if (mode_ == ControlMode::Stand) {
+        gait_ = g;
+        offsets_ = offsets_from_ = offsets_to_ = gait_phase_offsets(g);
+        switch_start_ = -1.0;
+        clock_phase_ = 0.0;
+        blend_ = 0.0;
+        blend_target_ = 1.0;
+        stopping_ = false;
+        lie_after_stop_ = false;
+        path_needs_placing_ = true;
+        enter(mode_of(g), time, out, Severity::Info, "mode", "gait started");
+      } else if (gait_mode(mode_)) {
+        if (g != gait_) {
+          gait_ = g;
+          offsets_from_ = offsets_;
+          offsets_to_ = gait_phase_offsets(g);
+          switch_start_ = time;
+          enter(mode_of(g), time, out, Severity::Info, "mode", "gait switch");
+        }
+        stopping_ = false;
+        blend_target_ = 1.0;
+      } else {
+        event(out, time, Severity::Warning, mode_, "ignored", "walk/trot needs the robot standing");
+      }
+      break;
+    }
+    case ModeRequest::LieDown:
+      if (mode_ == ControlMode::Stand || mode_ == ControlMode::StandUp) {
+        for (int leg = 0; leg < kNumLegs; ++leg) from_feet_[leg] = x_d_[leg];
+        enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "lie down requested");
+      } else if (gait_mode(mode_)) {
+        stopping_ = true;
+        blend_target_ = 0.0;
+        lie_after_stop_ = true;
+      }
+      break;
+    case ModeRequest::Resume:
+      event(out, time, Severity::Info, mode_, "ignored", "resume: not in damping mode");
+      break;
+    default:
+      break;
+  }
+}
+
+void QuadrupedController::gait_references(const RobotState& s, double time, ControllerOutput& out) {
+  Telemetry& tel = out.telemetry;
+  const double dt = std::max(0.0, time - last_time_);
+  // 1. Body velocity: the path follower (Eq. 43-47) or the commanded twist.
+  Eigen::Vector3d twist = Eigen::Vector3d::Zero();
+  if (settings_.velocity_source == VelocitySource::Path) {
+    if (path_needs_placing_) {
+      place_path(s, time);
+      path_needs_placing_ = false;
+    }
+    const ReferencePath* path = path_of(path_);
+    if (path != nullptr && s.has_ground_truth) {
+      PlanarPose pose;
+      planar_pose(s, pose);
+      const PathSample ref = path->sample(time - walk_start_);
+      const BodyControlOutput bc = body_control(settings_.body_gains, pose, ref.position, ref.velocity);
+      twist = bc.twist;  // Eq. 44
+      tel.ref_position = ref.position;
+      tel.ref_velocity = ref.velocity;
+      tel.auxiliary = bc.auxiliary;
+      tel.heading_ref = bc.heading_reference;
+    }
+  } else {
+    if (time - last_velocity_time_ > settings_.command_timeout) {
+      if (!stopping_ && !watchdog_tripped_) {
+        event(out, time, Severity::Warning, mode_, "watchdog", "no velocity command: stopping to stand");
+        watchdog_tripped_ = true;
+        stopping_ = true;
+        blend_target_ = 0.0;
+      }
+      command_velocity_.setZero();
+    } else {
+      watchdog_tripped_ = false;
+    }
+    twist = command_velocity_;
+  }
+  if (stopping_) twist.setZero();
+  tel.twist_cmd = twist;
+
+  // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).
+  const Eigen::Vector4d sides = body_inverse_kinematics(settings_.body_frame, geometry_, twist);
+  const LegVelocities lv = leg_velocities(sides);
+  const StepPlan plan = plan_steps(lv.speed, settings_.step_limits);
+  tel.leg_speed = lv.speed;
+  tel.leg_direction = lv.direction;
+  tel.step_frequency = plan.frequency;
+
+  // 3. Shared gait clock and relative phases (moving between gaits during a switch).
+  clock_phase_ = wrap01(clock_phase_ + plan.frequency * dt);
+  if (switch_start_ >= 0.0) {
+    const double w = smoothstep((time - switch_start_) / settings_.gait_switch_duration);
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      double d = offsets_to_[leg] - offsets_from_[leg];
+      d -= std::round(d);  // shortest way round the cycle
+      offsets_[leg] = wrap01(offsets_from_[leg] + w * d);
+    }
+    if (w >= 1.0) {
+      offsets_ = offsets_to_;
+      switch_start_ = -1.0;
+    }
+  }
+  // 4. Fade the step curves in (gait start) or out (stop) around P3.
+  const double rate = 1.0 / settings_.gait_blend_duration;
+  double dblend = 0.0;
+  if (blend_ < blend_target_) {
+    blend_ = std::min(blend_target_, blend_ + rate * dt);
+    dblend = blend_ < blend_target_ ? rate : 0.0;
+  } else if (blend_ > blend_target_) {
+    blend_ = std::max(blend_target_, blend_ - rate * dt);
+    dblend = blend_ > blend_target_ ? -rate : 0.0;
+  }
+  const double b = smoothstep(blend_), db = smoothstep_rate(blend_) * dblend;
+
+  // 5. Step curves (Eq. 19, 15, 20) per leg, in the trunk frame.
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const Vector3& p3 = nominal_feet_[leg];
+    curves_[leg].set_shape({p3, plan.length[leg], settings_.step_height, lv.direction[leg]});
+    const double s_leg = leg_phase(clock_phase_, offsets_[leg]);
+    FootReference ref;
+    curves_[leg].evaluate(s_leg, plan.frequency, settings_.occupancy, ref);
+    const Vector3 rel = ref.position - p3;
+    x_d_[leg] = p3 + b * rel;
+    xd_d_[leg] = b * ref.velocity + db * rel;
+    xdd_d_[leg] = b * ref.acceleration + 2.0 * db * ref.velocity;
+    LegTelemetry& lt = tel.legs[leg];
+    lt.phase = s_leg;
+    lt.support = ref.support;
+    lt.step_length = plan.length[leg];
+    lt.step_direction = lv.direction[leg];
+  }
+  if (stopping_ && blend_ <= 0.0) {
+    stopping_ = false;
+    from_feet_ = x_d_;
+    if (lie_after_stop_) {
+      lie_after_stop_ = false;
+      enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");
+    } else {
+      enter(ControlMode::Stand, time, out, Severity::Info, "mode", "stopped");
+    }
+  }
+}
+
+void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput& out, double time) {
+  bool ok = true;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const LegVector q(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
+    const LegVector qd(s.dq[3 * leg], s.dq[3 * leg + 1], s.dq[3 * leg + 2]);
+    ImpedanceOutput imp;
+    impedance_control(model_.legs[leg], model_.gravity, settings_.impedance, q, qd, x_d_[leg],
+                      xd_d_[leg], xdd_d_[leg], ws_[leg], imp);  // Eq. 48-50
+    ok = ok && imp.ok;
+    const LegMotorCommand& c = imp.command;
+    for (int j = 0; j < kJointsPerLeg; ++j) {
+      MotorCommand& m = out.commands.joint[3 * leg + j];
+      m.q = c.q_des[j];
+      m.dq = c.qd_des[j];
+      m.kp = c.kp[j];
+      m.kd = c.kd[j];
+      m.tau = c.tau_ff[j];
+      out.telemetry.tau_cmd[3 * leg + j] = imp.tau_expected[j];
+    }
+    LegTelemetry& lt = out.telemetry.legs[leg];
+    lt.foot_des = x_d_[leg];
+    lt.foot_vel_des = xd_d_[leg];
+    lt.foot = imp.foot;
+    lt.foot_vel = imp.foot_velocity;
+    lt.error = imp.error;
+    lt.tau_ff = imp.tau_ff;
+    lt.tau_fb = imp.tau_fb;
+    lt.q_des = c.q_des;
+    lt.qd_des = c.qd_des;
+    lt.kp = c.kp;
+    lt.kd = c.kd;
+  }
+  if (!ok && mode_ != ControlMode::Damping) {
+    enter(ControlMode::Damping, time, out, Severity::Fault, "unreachable",
+          "a foot reference is out of reach or beyond the joint limits");
+    out.commands.damping = true;
+  }
+}
+
+void QuadrupedController::step(const RobotState& s, const CommandState& cmd, double time,
+                               ControllerOutput& out) {
+  out.num_events = 0;
+  out.commands.damping = false;
+  Telemetry& tel = out.telemetry;
+  tel = Telemetry{};
+  tel.time = time;
+  tel.tick = tick_++;
+  if (!have_time_) {
+    last_time_ = time;
+    have_time_ = true;
+  }
+
+  // ---- safety before the step: a sane state, not fallen -----------------------------------
+  const bool sane = state_is_sane(s, out, time);
+  if (sane) {
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const LegVector q(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
+      leg_forward_kinematics(model_.legs[leg], q, ws_[leg]);
+      measured_feet_[leg] = ws_[leg].foot;
+    }
+    handle_commands(cmd, time, out);
+    double roll, pitch, yaw;
+    roll_pitch_yaw(s.imu.orientation, roll, pitch, yaw);
+    tel.roll = roll;
+    tel.pitch = pitch;
+    const bool loaded = mode_ == ControlMode::Stand || gait_mode(mode_) ||
+                        mode_ == ControlMode::StandUp || mode_ == ControlMode::LieDown;
+    if (loaded && (std::abs(roll) > settings_.max_tilt || std::abs(pitch) > settings_.max_tilt)) {
+      char text[kStatusTextSize];
+      std::snprintf(text, sizeof(text), "fall: roll %.2f rad, pitch %.2f rad beyond %.2f", roll,
+                    pitch, settings_.max_tilt);
+      enter(ControlMode::Damping, time, out, Severity::Fault, "fall", text);
+    }
+  }
+
+  // ---- the step -----------------------------------------------------------------------------
+  switch (mode_) {
+    case ControlMode::Passive:
+      passive_commands(out.commands);
+      if (settings_.auto_walk && tick_ > 1) {
+        from_feet_ = measured_feet_;
+        enter(ControlMode::StandUp, time, out, Severity::Info, "mode", "auto: standing up");
+      }
+      break;
+    case ControlMode::Damping:
+      passive_commands(out.commands);
+      out.commands.damping = true;
+      break;
+    case ControlMode::StandUp:
+    case ControlMode::LieDown: {
+      const bool up = mode_ == ControlMode::StandUp;
+      const double T = up ? settings_.stand_up_duration : settings_.lie_down_duration;
+      const double a = (time - mode_start_) / T;
+      const double w = smoothstep(a), dw = smoothstep_rate(a) / T;
+      const auto& target = up ? nominal_feet_ : lying_feet_;
+      for (int leg = 0; leg < kNumLegs; ++leg) {
+        const Vector3 delta = target[leg] - from_feet_[leg];
+        x_d_[leg] = from_feet_[leg] + w * delta;
+        xd_d_[leg] = dw * delta;
+        xdd_d_[leg].setZero();
+      }
+      legs_to_commands(s, out, time);
+      if (a >= 1.0 && mode_ != ControlMode::Damping) {
+        if (up) {
+          from_feet_ = nominal_feet_;
+          enter(ControlMode::Stand, time, out, Severity::Info, "mode", "standing");
+        } else {
+          enter(ControlMode::Passive, time, out, Severity::Info, "mode", "lying");
+        }
+      }
+      break;
+    }
+    case ControlMode::Stand: {
+      // settle from wherever the feet were (end of a gait) to the nominal stance
+      const double a = (time - mode_start_) / settings_.gait_blend_duration;
+      const double w = smoothstep(a), dw = smoothstep_rate(a) / settings_.gait_blend_duration;
+      for (int leg = 0; leg < kNumLegs; ++leg) {
+        const Vector3 delta = nominal_feet_[leg] - from_feet_[leg];
+        x_d_[leg] = from_feet_[leg] + w * delta;
+        xd_d_[leg] = dw * delta;
+        xdd_d_[leg].setZero();
+      }
+      legs_to_commands(s, out, time);
+      if (settings_.auto_walk && !auto_walk_started_ && mode_ == ControlMode::Stand &&
+          time - mode_start_ >= settings_.auto_walk_delay) {
+        auto_walk_started_ = true;
+        gait_ = settings_.gait;
+        offsets_ = offsets_from_ = offsets_to_ = gait_phase_offsets(gait_);
+        clock_phase_ = 0.0;
+        blend_ = 0.0;
+        blend_target_ = 1.0;
+        stopping_ = false;
+        path_needs_placing_ = true;
+        enter(mode_of(gait_), time, out, Severity::Info, "mode", "auto: gait started");
+      }
+      break;
+    }
+    case ControlMode::Walk:
+    case ControlMode::Trot:
+      gait_references(s, time, out);
+      legs_to_commands(s, out, time);
+      break;
+  }
+
+  // ---- safety after the step: every command finite and within the limits ------------------
+  if (!out.commands.damping && mode_ != ControlMode::Passive) {
+    for (int leg = 0; leg < kNumLegs && !out.commands.damping; ++leg) {
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        const MotorCommand& m = out.commands.joint[3 * leg + j];
+        const JointLimits& lim = model_.legs[leg].limits[j];
+        const bool finite = std::isfinite(m.q) && std::isfinite(m.dq) && std::isfinite(m.kp) &&
+                            std::isfinite(m.kd) && std::isfinite(m.tau);
+        const bool in_limits = m.kp == 0.0 || (m.q >= lim.lower - 1e-9 && m.q <= lim.upper + 1e-9);
+        const bool torque_ok = std::abs(m.tau) <= lim.effort + 1e-9;
+        if (!finite || !in_limits || !torque_ok) {
+          char text[kStatusTextSize];
+          std::snprintf(text, sizeof(text), "unsafe command on %s: %s", model_.legs[leg].joint_names[j].c_str(),
+                        !finite ? "non-finite" : !in_limits ? "joint angle beyond its limits" : "torque beyond the effort limit");
+          enter(ControlMode::Damping, time, out, Severity::Fault, "unsafe_command", text);
+          passive_commands(out.commands);
+          out.commands.damping = true;
+          break;
+        }
+      }
+    }
+  }
+
+  // ---- telemetry ----------------------------------------------------------------------------
+  tel.mode = mode_;
+  tel.gait = gait_;
+  tel.velocity_source = settings_.velocity_source;
+  if (s.has_ground_truth) {
+    PlanarPose pose;
+    planar_pose(s, pose);
+    tel.x = pose.x;
+    tel.y = pose.y;
+    tel.yaw = pose.theta;
+    tel.base_position = s.base_position;
+    tel.base_velocity = s.base_linear_velocity;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    tel.q[j] = s.q[j];
+    tel.dq[j] = s.dq[j];
+    tel.tau[j] = s.tau[j];
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) tel.legs[leg].contact = s.foot_contact[leg];
+  last_time_ = time;
+}
+
+}  // namespace quadctl
