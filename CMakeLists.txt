@@ -65,6 +65,13 @@ if(QUADCTL_COMM_SOURCES)
   endif()
 endif()
 
+# --- the executable ----------------------------------------------------------------------------
+if(TARGET quadctl_backends AND TARGET quadctl_comm)
+  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp)
+  target_link_libraries(quadctl PRIVATE quadctl_app quadctl_backends quadctl_comm)
+  target_compile_definitions(quadctl PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
 # --- Python module quadctl._core, written next to the package sources -------------------------
 pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
 target_link_libraries(_core PRIVATE quadctl_app)

@@ -499,8 +499,14 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
   // ---- safety before the step: a sane state, not fallen -----------------------------------
   const bool sane = state_is_sane(s, out, time);
   if (sane) {
+    // Feet of the measured joint angles clamped into the limits (a lying robot rests its calves
+    // slightly past the soft stop): where a stand-up starts.
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      const LegVector q(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
+      LegVector q;
+      for (int j = 0; j < kJointsPerLeg; ++j) {
+        const JointLimits& lim = model_.legs[leg].limits[j];
+        q[j] = std::clamp(s.q[3 * leg + j], lim.lower + 1e-6, lim.upper - 1e-6);
+      }
       leg_forward_kinematics(model_.legs[leg], q, ws_[leg]);
       measured_feet_[leg] = ws_[leg].foot;
     }

@@ -8,8 +8,9 @@
 namespace quadctl {
 
 namespace {
-void require(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("reference path: " + what);
+// `what` is a literal: nothing is built (or allocated) unless the check fails.
+void require(bool ok, const char* what) {
+  if (!ok) throw std::invalid_argument(std::string("reference path: ") + what);
 }
 }  // namespace
 

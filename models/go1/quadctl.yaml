@@ -40,7 +40,7 @@ controller:
   lie_down_duration: 2.0         # ours [s]
   gait_blend_duration: 0.5       # ours: step curves fade in/out around P3 at gait start/stop [s]
   gait_switch_duration: 1.0      # ours: relative phases move between walk and trot [s]
-  lying_joint_angles: [0.0, 1.2, -2.7]  # ours: foot targets of lie-down (hip, thigh, calf) [rad]
+  lying_joint_angles: [0.0, 1.14, -2.70]  # ours: foot targets of lie-down (hip, thigh, calf) [rad]
   velocity_source: path          # path (built-in path follower) | command (LCM body velocity)
   pose_source: ground_truth      # ground_truth (simulation); an estimator comes later
 

@@ -1,0 +1,430 @@
+// quadctl: the 1 kHz control stack as one executable.
+//   quadctl sim [options]       the Go1 in MuJoCo (headless)
+//   quadctl go1-low | go1-high  the real robot (not in this build yet)
+// The control thread runs read -> controller step -> write -> wait for the next tick; it never
+// allocates, locks, blocks or does I/O (LCM and the log run on the bridge's own threads).
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "app/config.hpp"
+#include "backends/mujoco_backend.hpp"
+#include "comm/lcm_bridge.hpp"
+#include "control/quadruped_controller.hpp"
+
+#ifndef QUADCTL_SOURCE_DIR
+#define QUADCTL_SOURCE_DIR "."
+#endif
+
+// ---- allocation counter for the control thread (the proof that ticks do not allocate) ---------
+namespace {
+thread_local long t_allocations = 0;
+}
+void* operator new(std::size_t n) {
+  ++t_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  ++t_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace quadctl;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+const char* kUsage = R"(usage: quadctl sim [options]
+       quadctl go1-low | go1-high    (the real Go1: not in this build yet)
+
+Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo: stand up, walk
+or trot, follow the configured path (or LCM velocity commands), with telemetry on LCM.
+
+options:
+  --config FILE        run configuration (default: models/go1/quadctl.yaml of the source tree)
+  --set KEY=VALUE      override one config key, e.g. --set gait.type=walk (repeatable)
+  --gait walk|trot     shorthand for --set gait.type=...
+  --path FILE          reference path file (YAML: type, from_start, and the type's keys)
+  --start MODE         passive: wait for LCM mode commands; stand: stand up and wait;
+                       walk: stand up, then start the configured gait (default)
+  --duration S         simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM)
+  --realtime           pace ticks on the wall clock (absolute-time sleeps); default: as fast as
+                       possible and deterministic (same inputs, same log, bit for bit)
+  --suspended          trunk held fixed in the air (leg-tracking tests, paper Fig. 8)
+  --suspended-height M trunk height when suspended (default 0.6)
+  --standing           start in the standing keyframe instead of lying on the floor
+  --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
+  --quantize           apply the Go1 wire quantisation of tau/Kp/Kd in the simulation
+  --log FILE           LCM log of every telemetry message at full rate (lcm-logplayer format)
+  --log-timing         also log the timing channel (wall-clock compute times: not deterministic)
+  --summary FILE       write the end-of-run summary as JSON
+  --lcm-url URL        LCM provider (default udpm://239.255.76.67:7667?ttl=0, host only)
+  --no-lcm             no network: LCM in-process only (memq://); --log still works
+  --quiet              no progress line
+  -h, --help           this text
+)";
+
+struct Options {
+  std::string command;
+  std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
+  std::vector<std::string> sets;
+  std::string path_file;
+  std::string start = "walk";
+  double duration = 30.0;
+  bool realtime = false, suspended = false, standing = false, quantize = false;
+  double suspended_height = 0.6, physics_dt = 0.0;
+  std::string log, summary;
+  bool log_timing = false;
+  std::string lcm_url = channels::kDefaultUrl;
+  bool no_lcm = false, quiet = false;
+};
+
+[[noreturn]] void usage_error(const std::string& what) {
+  std::fprintf(stderr, "quadctl: %s\n(quadctl --help for the options)\n", what.c_str());
+  std::exit(2);
+}
+
+double parse_number(const std::string& opt, const char* v) {
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(v, &end);
+  if (errno || end == v || *end != '\0' || !std::isfinite(x))
+    usage_error(opt + ": expected a number, got '" + v + "'");
+  return x;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  if (argc < 2) usage_error("missing command (sim, go1-low, go1-high)");
+  o.command = argv[1];
+  if (o.command == "-h" || o.command == "--help") {
+    std::fputs(kUsage, stdout);
+    std::exit(0);
+  }
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](void) -> const char* {
+      if (i + 1 >= argc) usage_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    } else if (a == "--config") o.config = value();
+    else if (a == "--set") o.sets.push_back(value());
+    else if (a == "--gait") o.sets.push_back(std::string("gait.type=") + value());
+    else if (a == "--path") o.path_file = value();
+    else if (a == "--start") {
+      o.start = value();
+      if (o.start != "passive" && o.start != "stand" && o.start != "walk")
+        usage_error("--start: expected passive, stand or walk, got '" + o.start + "'");
+    } else if (a == "--duration") {
+      o.duration = parse_number(a, value());
+      if (o.duration < 0) usage_error("--duration must be >= 0");
+    } else if (a == "--realtime") o.realtime = true;
+    else if (a == "--suspended") o.suspended = true;
+    else if (a == "--suspended-height") o.suspended_height = parse_number(a, value());
+    else if (a == "--standing") o.standing = true;
+    else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
+    else if (a == "--quantize") o.quantize = true;
+    else if (a == "--log") o.log = value();
+    else if (a == "--log-timing") o.log_timing = true;
+    else if (a == "--summary") o.summary = value();
+    else if (a == "--lcm-url") o.lcm_url = value();
+    else if (a == "--no-lcm") o.no_lcm = true;
+    else if (a == "--quiet") o.quiet = true;
+    else usage_error("unknown option '" + a + "'");
+  }
+  return o;
+}
+
+// The config file with the --set overrides applied, validated by the strict loader.
+QuadctlConfig load_with_overrides(const Options& o) {
+  std::ifstream in(o.config);
+  if (!in) throw std::runtime_error("config '" + o.config + "': cannot open the file");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(o.config);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("config '" + o.config + "': not valid YAML: " + e.what());
+  }
+  for (const std::string& kv : o.sets) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::runtime_error("--set '" + kv + "': expected KEY=VALUE");
+    const std::string key = kv.substr(0, eq), val = kv.substr(eq + 1);
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) throw std::runtime_error("--set '" + kv + "': KEY is section.name");
+    const std::string sec = key.substr(0, dot), name = key.substr(dot + 1);
+    if (!root[sec] || !root[sec].IsMap()) throw std::runtime_error("--set " + key + ": unknown section '" + sec + "'");
+    if (!root[sec][name]) throw std::runtime_error("--set " + key + ": unknown key");
+    try {
+      root[sec][name] = YAML::Load(val);
+    } catch (const YAML::Exception& e) {
+      throw std::runtime_error("--set " + key + ": value is not valid YAML: " + e.what());
+    }
+  }
+  std::stringstream ss;
+  ss << root;
+  const auto slash = o.config.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : o.config.substr(0, slash);
+  return load_config_from_string(ss.str(), dir, o.config);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+void sleep_until(const timespec& t) {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !g_stop.load()) {
+  }
+}
+
+double now_s() {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+int run_sim(const Options& o) {
+  // ---- start-up: everything that can fail or allocate happens here -------------------------
+  QuadctlConfig config = load_with_overrides(o);
+  if (!o.path_file.empty()) {
+    const PathConfig p = load_path_file(o.path_file);
+    config.path = p.spec;
+    config.path_from_start = p.from_start;
+  }
+  QuadrupedModel model = load_quadruped_model(config.urdf_path);
+  set_armature(model, config.rotor_armature);
+  ControllerSettings settings = controller_settings(config);
+  settings.auto_walk = o.start == "walk";
+  QuadrupedController controller(model, settings);
+
+  MujocoBackendOptions bo;
+  bo.scene_path = config.mjcf_path;
+  bo.physics_timestep = o.physics_dt;
+  bo.suspended = o.suspended;
+  bo.suspended_height = o.suspended_height;
+  bo.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
+  bo.quantize_wire = o.quantize;
+  MujocoBackend backend(bo);
+  // The controller and the simulator must agree on the robot: effort limits from both files.
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double effort = model.legs[j / 3].limits[j % 3].effort;
+    if (std::abs(backend.torque_max()[j] - effort) > 1e-9 || std::abs(backend.torque_min()[j] + effort) > 1e-9)
+      throw std::runtime_error("model files disagree: " + model.legs[j / 3].joint_names[j % 3] +
+                               " effort limit " + std::to_string(effort) + " (URDF) vs actuator forcerange " +
+                               std::to_string(backend.torque_max()[j]) + " (MJCF)");
+  }
+
+  LcmBridgeOptions lo;
+  lo.url = o.no_lcm ? "memq://" : o.lcm_url;
+  lo.log_path = o.log;
+  lo.limits.max_vx = config.safety.max_velocity[0];
+  lo.limits.max_vy = config.safety.max_velocity[1];
+  lo.limits.max_wz = config.safety.max_velocity[2];
+  LcmBridge bridge(lo);
+  bridge.start();
+
+  const double dt = backend.control_period();
+  const long max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
+  std::vector<double> compute_times;
+  compute_times.reserve(max_ticks > 0 ? static_cast<size_t>(max_ticks) : 600000);
+  std::array<double, kNumJoints> peak_torque{};
+  double distance = 0.0, walk_time = 0.0, err2 = 0.0;
+  long err_n = 0, falls = 0, overruns = 0, events = 0;
+  long allocations = 0, allocation_ticks = 0;
+  Eigen::Vector2d last_xy = Eigen::Vector2d::Constant(NAN);
+  double gait_start = -1.0;
+  double worst_period_error = 0.0;
+
+  RobotState state;
+  CommandState command;
+  ControllerOutput out;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  if (!o.quiet)
+    std::fprintf(stderr, "quadctl sim: %s, %s, start %s, %s%s\n", gait_name(config.gait.type),
+                 config.controller.velocity_source == VelocitySource::Path ? "path follower" : "LCM velocity",
+                 o.start.c_str(), o.realtime ? "real time" : "as fast as possible",
+                 o.suspended ? ", suspended" : "");
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const double wall_start = now_s();
+  double last_wake = wall_start;
+  double last_progress = 0.0;
+  int exit_code = 0;
+  long tick = 0;
+  // ---- the 1 kHz loop ------------------------------------------------------------------------
+  for (; (max_ticks < 0 || tick < max_ticks) && !g_stop.load(); ++tick) {
+    const long alloc_before = t_allocations;
+    if (backend.read(state) == BackendStatus::Error) {
+      std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
+      exit_code = 1;
+      break;
+    }
+    bridge.latest_commands(command);
+    const double t0 = now_s();
+    controller.step(state, command, state.time, out);
+    const double compute = now_s() - t0;
+    backend.write(out.commands);
+    Telemetry& tel = out.telemetry;
+    if (o.realtime || o.log_timing) {
+      tel.compute_time = compute;
+      tel.period_error = t0 - last_wake - dt;
+      tel.overruns = static_cast<uint64_t>(overruns);
+    }
+    bridge.push_telemetry(tel);
+    bridge.push_robot_state(state);
+    for (int i = 0; i < out.num_events; ++i) {
+      bridge.push_status(out.events[i]);
+      if (std::strcmp(out.events[i].code, "fall") == 0) ++falls;
+      ++events;
+    }
+    if (backend.wait_next_tick() == BackendStatus::Error) {
+      std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
+      exit_code = 1;
+      break;
+    }
+    if (tick > 0) {  // the first tick initialises function-local statics
+      allocations += t_allocations - alloc_before;
+      ++allocation_ticks;
+    }
+    // statistics (preallocated; no I/O)
+    if (compute_times.size() < compute_times.capacity()) compute_times.push_back(compute);
+    for (int j = 0; j < kNumJoints; ++j) peak_torque[j] = std::max(peak_torque[j], std::abs(state.tau[j]));
+    const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
+    if (walking) {
+      if (gait_start < 0) gait_start = tel.time;
+      walk_time += dt;
+      const Eigen::Vector2d xy(state.base_position.x(), state.base_position.y());
+      if (last_xy.allFinite()) distance += (xy - last_xy).norm();
+      last_xy = xy;
+      if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start > 5.0) {
+        err2 += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
+        ++err_n;
+      }
+    } else {
+      last_xy.setConstant(NAN);
+    }
+    if (o.realtime) {
+      next.tv_nsec += 1000000;
+      if (next.tv_nsec >= 1000000000) {
+        next.tv_nsec -= 1000000000;
+        ++next.tv_sec;
+      }
+      const double target = next.tv_sec + 1e-9 * next.tv_nsec;
+      if (now_s() > target) {
+        ++overruns;
+      } else {
+        sleep_until(next);
+      }
+      const double wake = now_s();
+      worst_period_error = std::max(worst_period_error, std::abs(wake - last_wake - dt));
+      last_wake = wake;
+    }
+    if (!o.quiet && state.time - last_progress >= 5.0) {
+      last_progress = state.time;
+      std::fprintf(stderr, "  t = %6.1f s  %-9s x = %+6.2f y = %+6.2f  distance %.2f m\n", state.time,
+                   control_mode_name(tel.mode), tel.x, tel.y, distance);
+    }
+  }
+  const double wall = now_s() - wall_start;
+  bridge.stop();
+  const LcmBridgeStats st = bridge.stats();
+
+  // ---- summary ---------------------------------------------------------------------------------
+  const double sim_time = tick * dt;
+  const double rms = err_n ? std::sqrt(err2 / err_n) : NAN;
+  const double med = percentile(compute_times, 0.5), p99 = percentile(compute_times, 0.99),
+               mx = compute_times.empty() ? 0.0 : *std::max_element(compute_times.begin(), compute_times.end());
+  std::printf("quadctl sim summary\n");
+  std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
+              wall > 0 ? sim_time / wall : 0.0, tick);
+  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()), falls, events);
+  std::printf("  walked %.3f m in %.3f s: mean speed %.3f m/s\n", distance, walk_time,
+              walk_time > 0 ? distance / walk_time : 0.0);
+  std::printf("  RMS path error after the first 5 s of walking: %.4f m\n", rms);
+  std::printf("  tick compute time: median %.1f us, p99 %.1f us, max %.1f us; overruns %ld\n", med * 1e6,
+              p99 * 1e6, mx * 1e6, overruns);
+  if (o.realtime) std::printf("  worst period error %.1f us\n", worst_period_error * 1e6);
+  std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
+  std::printf("  peak |torque| / limit per joint:\n");
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    std::printf("    %s", leg_name(leg));
+    for (int j = 0; j < 3; ++j)
+      std::printf("  %s %5.2f/%5.2f", joint_suffix(j), peak_torque[3 * leg + j], model.legs[leg].limits[j].effort);
+    std::printf("\n");
+  }
+  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged, %llu telemetry dropped\n",
+              static_cast<unsigned long long>(st.received), static_cast<unsigned long long>(st.rejected),
+              static_cast<unsigned long long>(st.logged), static_cast<unsigned long long>(st.dropped_telemetry));
+  if (!o.summary.empty()) {
+    std::ofstream js(o.summary);
+    if (!js) {
+      std::fprintf(stderr, "quadctl: cannot write the summary '%s'\n", o.summary.c_str());
+      return 1;
+    }
+    js.precision(9);
+    js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
+       << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << tick
+       << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << falls
+       << ",\n  \"status_events\": " << events << ",\n  \"distance\": " << distance
+       << ",\n  \"walk_time\": " << walk_time << ",\n  \"mean_speed\": " << (walk_time > 0 ? distance / walk_time : 0.0)
+       << ",\n  \"rms_path_error\": " << (std::isfinite(rms) ? std::to_string(rms) : "null")
+       << ",\n  \"compute_time_median\": " << med << ",\n  \"compute_time_p99\": " << p99
+       << ",\n  \"compute_time_max\": " << mx << ",\n  \"overruns\": " << overruns
+       << ",\n  \"worst_period_error\": " << worst_period_error << ",\n  \"allocations\": " << allocations
+       << ",\n  \"allocation_ticks\": " << allocation_ticks << ",\n  \"peak_torque\": [";
+    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << peak_torque[j];
+    js << "],\n  \"torque_limit\": [";
+    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
+    js << "],\n  \"lcm_received\": " << st.received << ",\n  \"lcm_rejected\": " << st.rejected
+       << ",\n  \"logged\": " << st.logged << "\n}\n";
+  }
+  return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  if (o.command == "go1-low" || o.command == "go1-high") {
+    std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the Go1 backends are a later issue)\n",
+                 o.command.c_str());
+    return 2;
+  }
+  if (o.command != "sim") usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
+  try {
+    return run_sim(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "quadctl: %s\n", e.what());
+    return 2;
+  }
+}
