@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# Front door #1: set everything up (idempotent) and run the demo. For now the demo is the Bezier
-# step checker: the paper's Fig. 2 step, and a body velocity taken through the whole chain
-# (body kinematics -> Algorithm 1 -> four step curves); figures go to out/demo/.
+# Front door #1: set everything up (idempotent) and run the main demo: the Go1 in MuJoCo stands
+# up and trots one loop of the paper's Bernoulli lemniscate (2 m, 15 deg/s) with the paper's
+# gains, headless and as fast as possible; then the figures. Everything goes to out/demo/:
+#   run.lcm (LCM log of every telemetry message), summary.json, path.png, foot_errors.png,
+#   torques.png, modes.png, and the Bezier step checker's figures in out/demo/bezier/.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 bash tools/setup.sh
-echo "[demo] one step as in the paper's Fig. 2 (d = 100 mm, h = 60 mm, 1 Hz)"
-.venv/bin/python -m quadctl bezier --length 0.10 --height 0.06 --frequency 1.0 --out out/demo/step
+mkdir -p out/demo
+echo "[demo] quadctl sim: stand up, trot one lemniscate loop"
+build/quadctl sim --no-lcm --duration 30 --gait trot --log out/demo/run.lcm --summary out/demo/summary.json
 echo
-echo "[demo] body twist v_rx = 0.2 m/s, v_ry = 0.05 m/s, omega_r = 0.3 rad/s through the chain"
-.venv/bin/python -m quadctl bezier --body-velocity 0.2 0.05 0.3 --out out/demo/body
+echo "[demo] figures from the log"
+.venv/bin/python -m quadctl plot out/demo/run.lcm --out out/demo
 echo
-echo "[demo] figures in out/demo/step and out/demo/body"
+echo "[demo] the step curves of this configuration (Bezier step checker)"
+.venv/bin/python -m quadctl bezier --body-velocity 0.2 0.0 0.2 --out out/demo/bezier

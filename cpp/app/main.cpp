@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <new>
 #include <sstream>
@@ -68,6 +69,9 @@ options:
   --set KEY=VALUE      override one config key, e.g. --set gait.type=walk (repeatable)
   --gait walk|trot     shorthand for --set gait.type=...
   --path FILE          reference path file (YAML: type, from_start, and the type's keys)
+  --velocity VX VY WZ  walk at a constant body twist [m/s, m/s, rad/s] instead of the path
+  --fixed-step D DEG F every leg the same step: length D [m], direction DEG [deg], F [Hz]
+                       (with --suspended: the paper's leg-tracking experiment, Fig. 8)
   --start MODE         passive: wait for LCM mode commands; stand: stand up and wait;
                        walk: stand up, then start the configured gait (default)
   --duration S         simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM)
@@ -93,6 +97,9 @@ struct Options {
   std::vector<std::string> sets;
   std::string path_file;
   std::string start = "walk";
+  bool has_velocity = false, has_fixed_step = false;
+  double velocity[3] = {0, 0, 0};
+  double fixed_step[3] = {0, 0, 1};
   double duration = 30.0;
   bool realtime = false, suspended = false, standing = false, quantize = false;
   double suspended_height = 0.6, physics_dt = 0.0;
@@ -137,6 +144,13 @@ Options parse(int argc, char** argv) {
     else if (a == "--set") o.sets.push_back(value());
     else if (a == "--gait") o.sets.push_back(std::string("gait.type=") + value());
     else if (a == "--path") o.path_file = value();
+    else if (a == "--velocity") {
+      for (double& v : o.velocity) v = parse_number(a, value());
+      o.has_velocity = true;
+    } else if (a == "--fixed-step") {
+      for (double& v : o.fixed_step) v = parse_number(a, value());
+      o.has_fixed_step = true;
+    }
     else if (a == "--start") {
       o.start = value();
       if (o.start != "passive" && o.start != "stand" && o.start != "walk")
@@ -222,7 +236,22 @@ int run_sim(const Options& o) {
   QuadrupedModel model = load_quadruped_model(config.urdf_path);
   set_armature(model, config.rotor_armature);
   ControllerSettings settings = controller_settings(config);
+  validate(settings);
   settings.auto_walk = o.start == "walk";
+  if (o.has_velocity && o.has_fixed_step) usage_error("--velocity and --fixed-step exclude each other");
+  if (o.has_velocity) {
+    settings.velocity_source = VelocitySource::Constant;
+    settings.constant_velocity = Eigen::Vector3d(o.velocity[0], o.velocity[1], o.velocity[2]);
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(o.velocity[i]) > config.safety.max_velocity[i])
+        throw std::runtime_error("--velocity: component " + std::to_string(i) + " exceeds safety.max_velocity");
+  }
+  if (o.has_fixed_step) {
+    settings.velocity_source = VelocitySource::FixedStep;
+    settings.fixed_step_length = o.fixed_step[0];
+    settings.fixed_step_direction = o.fixed_step[1] * M_PI / 180.0;
+    settings.fixed_step_frequency = o.fixed_step[2];
+  }
   QuadrupedController controller(model, settings);
 
   MujocoBackendOptions bo;
@@ -242,9 +271,15 @@ int run_sim(const Options& o) {
                                std::to_string(backend.torque_max()[j]) + " (MJCF)");
   }
 
+  for (const std::string& f : {o.log, o.summary}) {  // create the output folders
+    const std::filesystem::path parent = std::filesystem::path(f).parent_path();
+    std::error_code ec;
+    if (!f.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
+  }
   LcmBridgeOptions lo;
   lo.url = o.no_lcm ? "memq://" : o.lcm_url;
   lo.log_path = o.log;
+  lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.limits.max_vx = config.safety.max_velocity[0];
   lo.limits.max_vy = config.safety.max_velocity[1];
   lo.limits.max_wz = config.safety.max_velocity[2];
@@ -260,6 +295,7 @@ int run_sim(const Options& o) {
   long err_n = 0, falls = 0, overruns = 0, events = 0;
   long allocations = 0, allocation_ticks = 0;
   Eigen::Vector2d last_xy = Eigen::Vector2d::Constant(NAN);
+  Eigen::Vector2d walk_from = Eigen::Vector2d::Constant(NAN), walk_to = Eigen::Vector2d::Constant(NAN);
   double gait_start = -1.0;
   double worst_period_error = 0.0;
 
@@ -271,7 +307,10 @@ int run_sim(const Options& o) {
 
   if (!o.quiet)
     std::fprintf(stderr, "quadctl sim: %s, %s, start %s, %s%s\n", gait_name(config.gait.type),
-                 config.controller.velocity_source == VelocitySource::Path ? "path follower" : "LCM velocity",
+                 settings.velocity_source == VelocitySource::Path       ? "path follower"
+                 : settings.velocity_source == VelocitySource::Command  ? "LCM velocity"
+                 : settings.velocity_source == VelocitySource::Constant ? "constant velocity"
+                                                                        : "fixed step",
                  o.start.c_str(), o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
   timespec next;
@@ -300,13 +339,14 @@ int run_sim(const Options& o) {
       tel.period_error = t0 - last_wake - dt;
       tel.overruns = static_cast<uint64_t>(overruns);
     }
-    bridge.push_telemetry(tel);
-    bridge.push_robot_state(state);
+    // status events and robot state before the telemetry: the publish thread orders by it
     for (int i = 0; i < out.num_events; ++i) {
       bridge.push_status(out.events[i]);
       if (std::strcmp(out.events[i].code, "fall") == 0) ++falls;
       ++events;
     }
+    bridge.push_robot_state(state);
+    bridge.push_telemetry(tel);
     if (backend.wait_next_tick() == BackendStatus::Error) {
       std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
       exit_code = 1;
@@ -325,6 +365,8 @@ int run_sim(const Options& o) {
       walk_time += dt;
       const Eigen::Vector2d xy(state.base_position.x(), state.base_position.y());
       if (last_xy.allFinite()) distance += (xy - last_xy).norm();
+      if (!walk_from.allFinite()) walk_from = xy;
+      walk_to = xy;
       last_xy = xy;
       if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start > 5.0) {
         err2 += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
@@ -368,8 +410,10 @@ int run_sim(const Options& o) {
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, tick);
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()), falls, events);
-  std::printf("  walked %.3f m in %.3f s: mean speed %.3f m/s\n", distance, walk_time,
-              walk_time > 0 ? distance / walk_time : 0.0);
+  const double displacement = walk_from.allFinite() ? (walk_to - walk_from).norm() : 0.0;
+  std::printf("  walked %.3f m (trunk path) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
+              distance, walk_time, walk_time > 0 ? distance / walk_time : 0.0, displacement,
+              walk_time > 0 ? displacement / walk_time : 0.0);
   std::printf("  RMS path error after the first 5 s of walking: %.4f m\n", rms);
   std::printf("  tick compute time: median %.1f us, p99 %.1f us, max %.1f us; overruns %ld\n", med * 1e6,
               p99 * 1e6, mx * 1e6, overruns);
@@ -396,7 +440,7 @@ int run_sim(const Options& o) {
        << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << tick
        << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << falls
        << ",\n  \"status_events\": " << events << ",\n  \"distance\": " << distance
-       << ",\n  \"walk_time\": " << walk_time << ",\n  \"mean_speed\": " << (walk_time > 0 ? distance / walk_time : 0.0)
+       << ",\n  \"displacement\": " << displacement << ",\n  \"walk_time\": " << walk_time << ",\n  \"mean_speed\": " << (walk_time > 0 ? distance / walk_time : 0.0)
        << ",\n  \"rms_path_error\": " << (std::isfinite(rms) ? std::to_string(rms) : "null")
        << ",\n  \"compute_time_median\": " << med << ",\n  \"compute_time_p99\": " << p99
        << ",\n  \"compute_time_max\": " << mx << ",\n  \"overruns\": " << overruns

@@ -29,7 +29,12 @@ enum class ModeRequest : uint8_t {
 };
 const char* mode_request_name(ModeRequest r);
 
-enum class VelocitySource : uint8_t { Path = 0, Command = 1 };
+enum class VelocitySource : uint8_t {
+  Path = 0,       // the built-in path follower (body controller, Eq. 43-47)
+  Command = 1,    // body velocity commands over LCM (with the watchdog)
+  Constant = 2,   // a fixed body twist (open-loop runs: achieved vs commanded speed)
+  FixedStep = 3,  // every leg the same step (d, theta, f): leg-tracking tests (paper Fig. 8)
+};
 
 // Reference path as data (sent over LCM or read from a config/path file).
 enum class PathType : uint8_t { None = 0, Lemniscate = 1, Circle = 2, Line = 3, Waypoints = 4 };

@@ -98,6 +98,13 @@ void validate(const ControllerSettings& s) {
   need(s.max_velocity.allFinite() && (s.max_velocity.array() >= 0).all(), "max_velocity must be >= 0");
   if (s.velocity_source == VelocitySource::Path)
     need(s.path.type != PathType::None, "the path follower needs a path");
+  need(s.constant_velocity.allFinite(), "constant velocity must be finite");
+  need(std::isfinite(s.fixed_step_length) && s.fixed_step_length >= 0 &&
+           s.fixed_step_length <= s.step_limits.max_length,
+       "fixed step length must be in [0, max_step_length]");
+  need(std::isfinite(s.fixed_step_direction), "fixed step direction must be finite");
+  need(std::isfinite(s.fixed_step_frequency) && s.fixed_step_frequency > 0 && s.fixed_step_frequency <= 5,
+       "fixed step frequency must be in (0, 5] Hz");
 }
 
 namespace {
@@ -364,7 +371,9 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
       tel.auxiliary = bc.auxiliary;
       tel.heading_ref = bc.heading_reference;
     }
-  } else {
+  } else if (settings_.velocity_source == VelocitySource::Constant) {
+    twist = settings_.constant_velocity;
+  } else if (settings_.velocity_source == VelocitySource::Command) {
     if (time - last_velocity_time_ > settings_.command_timeout) {
       if (!stopping_ && !watchdog_tripped_) {
         event(out, time, Severity::Warning, mode_, "watchdog", "no velocity command: stopping to stand");
@@ -383,8 +392,16 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
 
   // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).
   const Eigen::Vector4d sides = body_inverse_kinematics(settings_.body_frame, geometry_, twist);
-  const LegVelocities lv = leg_velocities(sides);
-  const StepPlan plan = plan_steps(lv.speed, settings_.step_limits);
+  LegVelocities lv = leg_velocities(sides);
+  StepPlan plan = plan_steps(lv.speed, settings_.step_limits);
+  if (settings_.velocity_source == VelocitySource::FixedStep) {
+    plan.frequency = settings_.fixed_step_frequency;
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      plan.length[leg] = stopping_ ? 0.0 : settings_.fixed_step_length;
+      lv.direction[leg] = settings_.fixed_step_direction;
+      lv.speed[leg] = plan.length[leg] * plan.frequency;
+    }
+  }
   tel.leg_speed = lv.speed;
   tel.leg_direction = lv.direction;
   tel.step_frequency = plan.frequency;

@@ -44,6 +44,10 @@ struct ControllerSettings {
   double auto_walk_delay = 1.0;         // [s] standing before the gait starts
   VelocitySource velocity_source = VelocitySource::Path;
   PathSpec path;                        // used when velocity_source == Path
+  Eigen::Vector3d constant_velocity = Eigen::Vector3d::Zero();  // VelocitySource::Constant
+  double fixed_step_length = 0.0;       // VelocitySource::FixedStep: d [m], theta [rad], f [Hz]
+  double fixed_step_direction = 0.0;
+  double fixed_step_frequency = 1.0;
   bool path_from_start = true;          // place the path at the robot's pose when walking starts
   // safety (config "safety")
   double max_tilt = 0.7;                // [rad] roll or pitch beyond this = fall -> Damping

@@ -3,6 +3,7 @@ import sys
 
 TOOLS = {
     "bezier": ("quadctl.bezier_checker", "draw and check Bezier step curves (Fig. 2, 4, 5)"),
+    "plot": ("quadctl.plot_log", "figures from an LCM log of quadctl sim (path, foot errors, torques)"),
 }
 
 

@@ -1,0 +1,655 @@
+#include "comm/lcm_bridge.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <stdexcept>
+
+#include "core/reference_paths.hpp"
+
+namespace quadctl {
+
+namespace lcmt = quadctl_lcm;
+
+// The wire values are the plain data's enum values.
+static_assert(lcmt::mode_command_t::STAND == int(ModeRequest::Stand));
+static_assert(lcmt::mode_command_t::WALK == int(ModeRequest::Walk));
+static_assert(lcmt::mode_command_t::TROT == int(ModeRequest::Trot));
+static_assert(lcmt::mode_command_t::LIE_DOWN == int(ModeRequest::LieDown));
+static_assert(lcmt::mode_command_t::ESTOP == int(ModeRequest::EStop));
+static_assert(lcmt::mode_command_t::RESUME == int(ModeRequest::Resume));
+static_assert(lcmt::path_command_t::NONE == int(PathType::None));
+static_assert(lcmt::path_command_t::LEMNISCATE == int(PathType::Lemniscate));
+static_assert(lcmt::path_command_t::CIRCLE == int(PathType::Circle));
+static_assert(lcmt::path_command_t::LINE == int(PathType::Line));
+static_assert(lcmt::path_command_t::WAYPOINTS == int(PathType::Waypoints));
+static_assert(lcmt::path_command_t::MAX_WAYPOINTS == kMaxWaypoints);
+static_assert(lcmt::controller_state_t::MODE_PASSIVE == int(ControlMode::Passive));
+static_assert(lcmt::controller_state_t::MODE_STAND_UP == int(ControlMode::StandUp));
+static_assert(lcmt::controller_state_t::MODE_STAND == int(ControlMode::Stand));
+static_assert(lcmt::controller_state_t::MODE_WALK == int(ControlMode::Walk));
+static_assert(lcmt::controller_state_t::MODE_TROT == int(ControlMode::Trot));
+static_assert(lcmt::controller_state_t::MODE_LIE_DOWN == int(ControlMode::LieDown));
+static_assert(lcmt::controller_state_t::MODE_DAMPING == int(ControlMode::Damping));
+static_assert(lcmt::controller_state_t::GAIT_STATIC_WALK == int(GaitType::StaticWalk));
+static_assert(lcmt::controller_state_t::GAIT_TROT == int(GaitType::Trot));
+static_assert(lcmt::controller_state_t::SOURCE_PATH == int(VelocitySource::Path));
+static_assert(lcmt::controller_state_t::SOURCE_COMMAND == int(VelocitySource::Command));
+static_assert(lcmt::status_t::INFO == int(Severity::Info));
+static_assert(lcmt::status_t::WARNING == int(Severity::Warning));
+static_assert(lcmt::status_t::FAULT == int(Severity::Fault));
+
+namespace {
+
+enum CommandChannel : int { kVel = 0, kMode = 1, kPath = 2, kParams = 3, kNumCommandChannels };
+const char* const kCommandChannels[kNumCommandChannels] = {channels::kCmdVel, channels::kCmdMode,
+                                                           channels::kCmdPath, channels::kCmdParams};
+
+// Largest command on the wire: a path with kMaxWaypoints waypoints.
+int path_fixed_size() {
+  lcmt::path_command_t m{};
+  return m.getEncodedSize();  // num_waypoints = 0
+}
+constexpr int kMaxRawCommandBytes = 2048;
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+int64_t utime_of(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
+
+int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// "" if finite, else "<name> = nan is not finite".
+std::string finite(const char* name, double v) {
+  return std::isfinite(v) ? std::string() : std::string(name) + " = " + num(v) + " is not finite";
+}
+
+std::string within(const char* name, double v, double max_abs, const char* unit) {
+  if (std::string f = finite(name, v); !f.empty()) return f;
+  if (std::abs(v) > max_abs)
+    return std::string(name) + " = " + num(v) + " " + unit + " exceeds the limit " + num(max_abs) +
+           " " + unit;
+  return {};
+}
+
+template <class Msg>
+std::string decode(const lcm::ReceiveBuffer* rbuf, Msg& m) {
+  const int n = static_cast<int>(rbuf->data_size);
+  int used = -1;
+  try {
+    used = m.decode(rbuf->data, 0, n);
+  } catch (const std::exception& e) {
+    return std::string("cannot decode a ") + Msg::getTypeName() + ": " + e.what();
+  }
+  if (used < 0)
+    return std::string("cannot decode a ") + Msg::getTypeName() + " from " + std::to_string(n) +
+           " bytes (truncated, or another type)";
+  if (used != n)
+    return std::to_string(n) + " bytes but the " + Msg::getTypeName() + " in it has " +
+           std::to_string(used) + " (trailing data)";
+  return {};
+}
+
+uint64_t read_be64(const uint8_t* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+// Before decoding a path_command_t: its waypoint count, read from the raw bytes, bounds the
+// vectors the generated decoder would allocate (a forged count could ask for gigabytes).
+std::string precheck_path(const lcm::ReceiveBuffer* rbuf) {
+  static const int fixed = path_fixed_size();
+  const int n = static_cast<int>(rbuf->data_size);
+  const auto* p = static_cast<const uint8_t*>(rbuf->data);
+  if (n < 8 || read_be64(p) != static_cast<uint64_t>(lcmt::path_command_t::getHash()))
+    return "not a path_command_t (fingerprint mismatch or truncated, " + std::to_string(n) +
+           " bytes)";
+  if (n < fixed)
+    return "cannot decode a path_command_t from " + std::to_string(n) + " bytes (truncated)";
+  // num_waypoints: the last fixed-size field, big-endian int32 (lcm_types/path_command_t.lcm).
+  const uint8_t* c = p + fixed - 4;
+  const int32_t count = static_cast<int32_t>((uint32_t(c[0]) << 24) | (uint32_t(c[1]) << 16) |
+                                             (uint32_t(c[2]) << 8) | uint32_t(c[3]));
+  if (count < 0 || count > kMaxWaypoints)
+    return "num_waypoints = " + std::to_string(count) + " is outside [0, " +
+           std::to_string(kMaxWaypoints) + "]";
+  const long expected = fixed + 16L * count;
+  if (n != expected)
+    return std::to_string(n) + " bytes but a path_command_t with " + std::to_string(count) +
+           " waypoints has " + std::to_string(expected) + (n < expected ? " (truncated)" : "");
+  return {};
+}
+
+void copy_text(char* dst, std::size_t size, const std::string& src) {
+  std::snprintf(dst, size, "%s", src.c_str());
+}
+
+template <std::size_t N>
+std::string text_of(const char (&a)[N]) {
+  return std::string(a, strnlen(a, N));
+}
+
+}  // namespace
+
+// ---- checks ---------------------------------------------------------------------------------------
+
+std::string check_command(const lcmt::velocity_command_t& m, const CommandLimits& lim) {
+  for (const std::string& e : {within("vx", m.vx, lim.max_vx, "m/s"),
+                               within("vy", m.vy, lim.max_vy, "m/s"),
+                               within("wz", m.wz, lim.max_wz, "rad/s")})
+    if (!e.empty()) return "velocity command: " + e;
+  return {};
+}
+
+std::string check_command(const lcmt::mode_command_t& m) {
+  if (m.mode < lcmt::mode_command_t::STAND || m.mode > lcmt::mode_command_t::RESUME)
+    return "mode command: unknown mode " + std::to_string(int(m.mode)) +
+           " (1 stand, 2 walk, 3 trot, 4 lie down, 5 e-stop, 6 resume)";
+  return {};
+}
+
+std::string check_command(const lcmt::path_command_t& m, const CommandLimits& lim) {
+  const std::string what = "path command: ";
+  if (m.num_waypoints < 0 || m.num_waypoints > kMaxWaypoints ||
+      m.waypoints_x.size() != std::size_t(m.num_waypoints) ||
+      m.waypoints_y.size() != std::size_t(m.num_waypoints))
+    return what + "num_waypoints = " + std::to_string(m.num_waypoints) + " is outside [0, " +
+           std::to_string(kMaxWaypoints) + "]";
+  for (const std::string& e : {finite("p0", m.p0), finite("p1", m.p1), finite("p2", m.p2),
+                               finite("origin[0]", m.origin[0]), finite("origin[1]", m.origin[1]),
+                               finite("rotation", m.rotation)})
+    if (!e.empty()) return what + e;
+  for (int i = 0; i < m.num_waypoints; ++i) {
+    const Eigen::Vector2d w(m.waypoints_x[i], m.waypoints_y[i]);
+    if (!w.allFinite()) return what + "waypoint " + std::to_string(i) + " is not finite";
+    if (w.norm() > lim.max_path_extent)
+      return what + "waypoint " + std::to_string(i) + " is " + num(w.norm()) +
+             " m from the origin, more than the limit " + num(lim.max_path_extent) + " m";
+  }
+  const Eigen::Vector2d origin(m.origin[0], m.origin[1]);
+  if (origin.norm() > lim.max_path_extent)
+    return what + "origin is " + num(origin.norm()) + " m away, more than the limit " +
+           num(lim.max_path_extent) + " m";
+  if (m.type != lcmt::path_command_t::WAYPOINTS && m.num_waypoints != 0)
+    return what + "path type " + std::to_string(int(m.type)) + " takes no waypoints, got " +
+           std::to_string(m.num_waypoints);
+  auto too_fast = [&](double peak) {
+    return std::abs(peak) > lim.max_path_speed
+               ? what + "peak speed " + num(std::abs(peak)) + " m/s exceeds the limit " +
+                     num(lim.max_path_speed) + " m/s"
+               : std::string();
+  };
+  auto too_big = [&](const char* name, double size) {
+    return std::abs(size) > lim.max_path_extent
+               ? what + name + " " + num(size) + " m exceeds the limit " +
+                     num(lim.max_path_extent) + " m"
+               : std::string();
+  };
+  // The core's constructors check their own parameters.
+  try {
+    const PathPlacement place{origin, m.rotation};
+    switch (m.type) {
+      case lcmt::path_command_t::NONE: return {};
+      case lcmt::path_command_t::LEMNISCATE: {
+        LemniscatePath path(m.p0, m.p1, m.p2, place);
+        if (std::string e = too_big("half length", m.p0 / 2.0); !e.empty()) return e;
+        return too_fast(m.p0 / 2.0 * m.p1);  // |dp/dt| peaks at the tips: a |omega|
+      }
+      case lcmt::path_command_t::CIRCLE: {
+        CirclePath path(m.p0, m.p1, m.p2, place);
+        if (std::string e = too_big("radius", m.p0); !e.empty()) return e;
+        return too_fast(m.p1);
+      }
+      case lcmt::path_command_t::LINE: {
+        LinePath path(m.p0, place);
+        return too_fast(m.p0);
+      }
+      case lcmt::path_command_t::WAYPOINTS: {
+        std::array<Eigen::Vector2d, kMaxWaypoints> w;
+        for (int i = 0; i < m.num_waypoints; ++i) w[i] << m.waypoints_x[i], m.waypoints_y[i];
+        WaypointPath path(w.data(), m.num_waypoints, m.p0);
+        return too_fast(m.p0);
+      }
+      default:
+        return what + "unknown path type " + std::to_string(int(m.type)) +
+               " (0 none, 1 lemniscate, 2 circle, 3 line, 4 waypoints)";
+    }
+  } catch (const std::invalid_argument& e) {
+    return what + e.what();
+  }
+}
+
+std::string check_command(const lcmt::parameter_command_t& m, const CommandLimits& lim) {
+  const std::string what = "parameter command: ";
+  struct Field {
+    const char* name;
+    double v, lo, hi;
+    bool lo_open, hi_open;
+    const char* unit;
+  };
+  const Field fields[] = {
+      {"step_height", m.step_height, lim.min_step_height, lim.max_step_height, false, false, "m"},
+      {"occupancy", m.occupancy, lim.min_occupancy, lim.max_occupancy, true, true, ""},
+      {"stiffness", m.stiffness, 0.0, lim.max_stiffness, true, false, "N/m"},
+      {"damping", m.damping, 0.0, lim.max_damping, false, false, "N s/m"},
+  };
+  int set = 0;
+  for (const Field& f : fields) {
+    if (std::isnan(f.v)) continue;  // unchanged
+    ++set;
+    if (!std::isfinite(f.v)) return what + f.name + " = " + num(f.v) + " is not finite";
+    const bool below = f.lo_open ? !(f.v > f.lo) : !(f.v >= f.lo);
+    const bool above = f.hi_open ? !(f.v < f.hi) : !(f.v <= f.hi);
+    if (below || above)
+      return what + f.name + " = " + num(f.v) + (*f.unit ? " " : "") + f.unit + " is outside " +
+             (f.lo_open ? "(" : "[") + num(f.lo) + ", " + num(f.hi) + (f.hi_open ? ")" : "]");
+  }
+  if (set == 0) return what + "every field is NaN (nothing to change)";
+  return {};
+}
+
+PathSpec to_path_spec(const lcmt::path_command_t& m) {
+  PathSpec s;
+  s.type = static_cast<PathType>(m.type);
+  s.p0 = m.p0;
+  s.p1 = m.p1;
+  s.p2 = m.p2;
+  s.origin << m.origin[0], m.origin[1];
+  s.rotation = m.rotation;
+  s.num_waypoints = std::clamp(m.num_waypoints, 0, kMaxWaypoints);
+  for (int i = 0; i < s.num_waypoints; ++i) s.waypoints[i] << m.waypoints_x[i], m.waypoints_y[i];
+  return s;
+}
+
+void merge_parameters(const lcmt::parameter_command_t& m, ParameterUpdate& p) {
+  if (!std::isnan(m.step_height)) p.step_height = m.step_height;
+  if (!std::isnan(m.occupancy)) p.occupancy = m.occupancy;
+  if (!std::isnan(m.stiffness)) p.stiffness = m.stiffness;
+  if (!std::isnan(m.damping)) p.damping = m.damping;
+}
+
+// ---- conversions ----------------------------------------------------------------------------------
+
+void to_message(const Telemetry& t, lcmt::controller_state_t& m) {
+  m.utime = utime_of(t.time);
+  m.tick = static_cast<int64_t>(t.tick);
+  m.mode = static_cast<int8_t>(t.mode);
+  m.gait = static_cast<int8_t>(t.gait);
+  m.velocity_source = static_cast<int8_t>(t.velocity_source);
+  m.x = t.x;
+  m.y = t.y;
+  m.yaw = t.yaw;
+  for (int i = 0; i < 2; ++i) {
+    m.ref_position[i] = t.ref_position[i];
+    m.ref_velocity[i] = t.ref_velocity[i];
+  }
+  for (int i = 0; i < 3; ++i) {
+    m.twist_cmd[i] = t.twist_cmd[i];
+    m.auxiliary[i] = t.auxiliary[i];
+  }
+  m.heading_ref = t.heading_ref;
+  m.step_frequency = t.step_frequency;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const LegTelemetry& l = t.legs[leg];
+    m.leg_speed[leg] = t.leg_speed[leg];
+    m.leg_direction[leg] = t.leg_direction[leg];
+    m.phase[leg] = l.phase;
+    m.support[leg] = l.support;
+    m.contact[leg] = l.contact;
+    m.step_length[leg] = l.step_length;
+    m.step_direction[leg] = l.step_direction;
+    for (int a = 0; a < 3; ++a) {
+      m.foot_des[leg][a] = l.foot_des[a];
+      m.foot_vel_des[leg][a] = l.foot_vel_des[a];
+      m.foot[leg][a] = l.foot[a];
+      m.foot_vel[leg][a] = l.foot_vel[a];
+      m.foot_error[leg][a] = l.error[a];
+      const int j = 3 * leg + a;
+      m.tau_ff[j] = l.tau_ff[a];
+      m.tau_fb[j] = l.tau_fb[a];
+      m.q_des[j] = l.q_des[a];
+      m.qd_des[j] = l.qd_des[a];
+      m.kp[j] = l.kp[a];
+      m.kd[j] = l.kd[a];
+    }
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    m.q[j] = t.q[j];
+    m.dq[j] = t.dq[j];
+    m.tau[j] = t.tau[j];
+    m.tau_cmd[j] = t.tau_cmd[j];
+  }
+  for (int i = 0; i < 3; ++i) {
+    m.base_position[i] = t.base_position[i];
+    m.base_velocity[i] = t.base_velocity[i];
+  }
+  m.roll = t.roll;
+  m.pitch = t.pitch;
+  m.compute_time = t.compute_time;
+  m.period_error = t.period_error;
+  m.overruns = static_cast<int64_t>(t.overruns);
+}
+
+void to_message(const Telemetry& t, lcmt::timing_t& m) {
+  m.utime = utime_of(t.time);
+  m.tick = static_cast<int64_t>(t.tick);
+  m.compute_time = t.compute_time;
+  m.period_error = t.period_error;
+  m.overruns = static_cast<int64_t>(t.overruns);
+}
+
+void to_message(const RobotState& s, lcmt::robot_state_t& m) {
+  m.utime = utime_of(s.time);
+  for (int j = 0; j < kNumJoints; ++j) {
+    m.q[j] = s.q[j];
+    m.dq[j] = s.dq[j];
+    m.tau[j] = s.tau[j];
+  }
+  const Eigen::Quaterniond& qi = s.imu.orientation;
+  m.imu_quaternion[0] = qi.w();
+  m.imu_quaternion[1] = qi.x();
+  m.imu_quaternion[2] = qi.y();
+  m.imu_quaternion[3] = qi.z();
+  for (int i = 0; i < 3; ++i) {
+    m.imu_gyro[i] = s.imu.gyro[i];
+    m.imu_accelerometer[i] = s.imu.accelerometer[i];
+    m.base_position[i] = s.base_position[i];
+    m.base_linear_velocity[i] = s.base_linear_velocity[i];
+    m.base_angular_velocity[i] = s.base_angular_velocity[i];
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    m.foot_contact[leg] = s.foot_contact[leg];
+    m.foot_force[leg] = s.foot_force[leg];
+  }
+  m.has_ground_truth = s.has_ground_truth;
+  const Eigen::Quaterniond& qb = s.base_orientation;
+  m.base_orientation[0] = qb.w();
+  m.base_orientation[1] = qb.x();
+  m.base_orientation[2] = qb.y();
+  m.base_orientation[3] = qb.z();
+}
+
+void to_message(const StatusEvent& e, lcmt::status_t& m) {
+  m.utime = utime_of(e.time);
+  m.severity = static_cast<int8_t>(e.severity);
+  m.mode = static_cast<int8_t>(e.mode);
+  m.code = text_of(e.code);
+  m.text = text_of(e.text);
+}
+
+// ---- the bridge -----------------------------------------------------------------------------------
+
+// A received command as it came off the wire, for the log (receive thread -> publish thread).
+struct LcmBridge::RawCommand {
+  int channel = 0;
+  int64_t timestamp = 0;
+  int size = 0;
+  uint8_t data[kMaxRawCommandBytes];
+};
+
+LcmBridge::LcmBridge(const LcmBridgeOptions& options)
+    : options_(options),
+      telemetry_(options.telemetry_capacity),
+      robot_states_(options.robot_state_capacity),
+      status_(options.status_capacity),
+      rx_status_(options.status_capacity) {
+  if (options_.publish_decimation < 1)
+    throw std::invalid_argument("LcmBridge: publish_decimation must be >= 1, got " +
+                                std::to_string(options_.publish_decimation));
+  lcm_ = std::make_unique<lcm::LCM>(options_.url);
+  if (!lcm_->good())
+    throw std::runtime_error("LcmBridge: cannot open LCM URL '" + options_.url +
+                             "' (udpm:// needs a multicast route: run inside a private network "
+                             "namespace, python/quadctl/netns.py)");
+  if (!options_.log_path.empty()) {
+    log_ = std::make_unique<lcm::LogFile>(options_.log_path, "w");
+    if (!log_->good())
+      throw std::runtime_error("LcmBridge: cannot open LCM log '" + options_.log_path +
+                               "' for writing");
+    if (options_.log_commands) {
+      rx_raw_ = std::make_unique<SpscRing<RawCommand>>(64);
+      rx_scratch_ = std::make_unique<RawCommand>();
+    }
+  }
+  for (const char* ch : kCommandChannels) lcm_->subscribe(ch, &LcmBridge::on_message, this);
+  encode_buffer_.resize(4096);
+}
+
+LcmBridge::~LcmBridge() { stop(); }
+
+void LcmBridge::start() {
+  if (running_.load()) return;
+  if (stop_publish_.load()) throw std::logic_error("LcmBridge: cannot start again after stop()");
+  running_ = true;
+  receive_thread_ = std::thread(&LcmBridge::receive_loop, this);
+  publish_thread_ = std::thread(&LcmBridge::publish_loop, this);
+}
+
+void LcmBridge::stop() {
+  if (running_.exchange(false)) {
+    stop_receive_ = true;  // first: its last status events still get published
+    if (receive_thread_.joinable()) receive_thread_.join();
+    stop_publish_ = true;
+    if (publish_thread_.joinable()) publish_thread_.join();
+  }
+  stop_publish_ = true;
+  if (log_) {
+    std::fflush(log_->getFilePtr());
+    log_.reset();  // closes the file
+  }
+}
+
+bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
+bool LcmBridge::push_telemetry(const Telemetry& t) { return telemetry_.try_push(t); }
+bool LcmBridge::push_robot_state(const RobotState& s) { return robot_states_.try_push(s); }
+bool LcmBridge::push_status(const StatusEvent& e) { return status_.try_push(e); }
+
+LcmBridgeStats LcmBridge::stats() const {
+  LcmBridgeStats s;
+  s.received = received_.load();
+  s.accepted = accepted_.load();
+  s.rejected = rejected_.load();
+  s.dropped_telemetry = telemetry_.dropped();
+  s.dropped_robot_state = robot_states_.dropped();
+  s.dropped_status = status_.dropped() + rx_status_.dropped();
+  s.published = published_.load();
+  s.publish_errors = publish_errors_.load();
+  s.logged = logged_.load();
+  s.log_errors = log_errors_.load();
+  return s;
+}
+
+void LcmBridge::receive_loop() {
+  while (!stop_receive_.load()) {
+    if (lcm_->handleTimeout(20) < 0) {  // error: do not spin
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+}
+
+void LcmBridge::queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index) {
+  if (!rx_raw_ || rbuf->data_size > static_cast<uint32_t>(kMaxRawCommandBytes)) return;
+  RawCommand& raw = *rx_scratch_;
+  raw.channel = channel_index;
+  raw.timestamp = rbuf->recv_utime;
+  raw.size = static_cast<int>(rbuf->data_size);
+  std::memcpy(raw.data, rbuf->data, rbuf->data_size);
+  rx_raw_->try_push(raw);
+}
+
+void LcmBridge::reject(const std::string& channel, const std::string& why) {
+  rejected_.fetch_add(1);
+  StatusEvent e;
+  e.time = last_time_.load();
+  e.severity = Severity::Warning;
+  e.mode = static_cast<ControlMode>(last_mode_.load());
+  copy_text(e.code, sizeof e.code, "bad_command");
+  copy_text(e.text, sizeof e.text, channel + ": " + why);
+  rx_status_.try_push(e);
+}
+
+void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+  received_.fetch_add(1);
+  int index = -1;
+  for (int i = 0; i < kNumCommandChannels; ++i)
+    if (channel == kCommandChannels[i]) index = i;
+  if (index < 0) return;  // not subscribed
+  queue_raw(rbuf, index);
+
+  std::string why;
+  switch (index) {
+    case kVel: {
+      lcmt::velocity_command_t m{};
+      why = decode(rbuf, m);
+      if (why.empty()) why = check_command(m, options_.limits);
+      if (why.empty()) {
+        merged_.velocity << m.vx, m.vy, m.wz;
+        ++merged_.velocity_seq;
+      }
+      break;
+    }
+    case kMode: {
+      lcmt::mode_command_t m{};
+      why = decode(rbuf, m);
+      if (why.empty()) why = check_command(m);
+      if (why.empty()) {
+        merged_.mode = static_cast<ModeRequest>(m.mode);
+        ++merged_.mode_seq;
+      }
+      break;
+    }
+    case kPath: {
+      lcmt::path_command_t m{};
+      why = precheck_path(rbuf);
+      if (why.empty()) why = decode(rbuf, m);
+      if (why.empty()) why = check_command(m, options_.limits);
+      if (why.empty()) {
+        merged_.path = to_path_spec(m);
+        ++merged_.path_seq;
+      }
+      break;
+    }
+    case kParams: {
+      lcmt::parameter_command_t m{};
+      why = decode(rbuf, m);
+      if (why.empty()) why = check_command(m, options_.limits);
+      if (why.empty()) {
+        merge_parameters(m, merged_.params);
+        ++merged_.params_seq;
+      }
+      break;
+    }
+  }
+  if (!why.empty()) {
+    reject(channel, why);
+    return;
+  }
+  accepted_.fetch_add(1);
+  commands_.write(merged_);
+}
+
+void LcmBridge::write_log(const char* channel, const void* data, int size, int64_t timestamp) {
+  if (!log_) return;
+  lcm::LogEvent& ev = log_event_;  // reused: keeps its channel string's storage
+  ev.eventnum = 0;  // set by LogFile
+  ev.timestamp = timestamp;
+  ev.channel = channel;
+  ev.datalen = size;
+  ev.data = const_cast<void*>(data);
+  if (log_->writeEvent(&ev) == 0)
+    logged_.fetch_add(1);
+  else
+    log_errors_.fetch_add(1);
+}
+
+template <class Msg>
+void LcmBridge::send(const char* channel, const Msg& msg, bool to_network) {
+  const int n = msg.getEncodedSize();
+  if (encode_buffer_.size() < std::size_t(n)) encode_buffer_.resize(n);
+  if (msg.encode(encode_buffer_.data(), 0, n) != n) {
+    publish_errors_.fetch_add(1);
+    return;
+  }
+  if (to_network) {
+    if (lcm_->publish(channel, encode_buffer_.data(), n) == 0)
+      published_.fetch_add(1);
+    else
+      publish_errors_.fetch_add(1);
+  }
+  write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());
+}
+
+void LcmBridge::publish_loop() {
+  auto t = std::make_unique<Telemetry>();
+  auto s = std::make_unique<RobotState>();
+  auto raw = std::make_unique<RawCommand>();
+  StatusEvent e;
+  lcmt::controller_state_t cs{};
+  lcmt::timing_t tm{};
+  lcmt::robot_state_t rs{};
+  lcmt::status_t st{};
+  const int decimation = options_.publish_decimation;
+  auto last_flush = std::chrono::steady_clock::now();
+
+  for (;;) {
+    // Read the flag first: whatever was queued before stop() is still sent.
+    const bool stopping = stop_publish_.load();
+    bool any = false;
+    while (rx_raw_ && rx_raw_->try_pop(*raw)) {
+      any = true;
+      write_log(kCommandChannels[raw->channel], raw->data, raw->size, raw->timestamp);
+    }
+    // One tick at a time, in a fixed order, so that a simulated run gives the same log: the
+    // control thread pushes the tick's status events and robot state before its telemetry, so
+    // they are visible here once the telemetry is.
+    while (telemetry_.try_pop(*t)) {
+      any = true;
+      for (const StatusEvent* f = status_.front(); f && f->time <= t->time; f = status_.front()) {
+        status_.try_pop(e);
+        to_message(e, st);
+        send(channels::kStatus, st, true);
+      }
+      for (const RobotState* f = robot_states_.front(); f && f->time <= t->time; f = robot_states_.front()) {
+        robot_states_.try_pop(*s);
+        to_message(*s, rs);
+        send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
+      }
+      last_time_.store(t->time);
+      last_mode_.store(static_cast<uint8_t>(t->mode));
+      to_message(*t, cs);
+      send(channels::kControllerState, cs, telemetry_count_++ % decimation == 0);
+      to_message(*t, tm);
+      send(channels::kTiming, tm, true);
+    }
+    while (robot_states_.try_pop(*s)) {  // states without telemetry (e.g. a tool pushing only states)
+      any = true;
+      to_message(*s, rs);
+      send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
+    }
+    while (status_.try_pop(e) || rx_status_.try_pop(e)) {
+      any = true;
+      to_message(e, st);
+      send(channels::kStatus, st, true);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (log_ && now - last_flush > std::chrono::seconds(1)) {
+      std::fflush(log_->getFilePtr());
+      last_flush = now;
+    }
+    if (stopping) break;
+    if (!any) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
+
+}  // namespace quadctl

@@ -1,0 +1,166 @@
+// The LCM side of the controller (DESIGN.md "comm"). A receive thread decodes and validates the
+// command channels and hands the merged CommandState to the control thread through a latest-value
+// slot; a publish thread drains rings of telemetry, robot states and status events, publishes them
+// and (optionally) writes every message to an LCM log file. The control thread's calls
+// (latest_commands, push_*) never allocate, lock, block or do I/O.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "comm/channels.hpp"
+#include "comm/lock_free.hpp"
+#include "control/controller_io.hpp"
+#include "control/robot_io.hpp"
+#include "quadctl_lcm/controller_state_t.hpp"
+#include "quadctl_lcm/mode_command_t.hpp"
+#include "quadctl_lcm/parameter_command_t.hpp"
+#include "quadctl_lcm/path_command_t.hpp"
+#include "quadctl_lcm/robot_state_t.hpp"
+#include "quadctl_lcm/status_t.hpp"
+#include "quadctl_lcm/timing_t.hpp"
+#include "quadctl_lcm/velocity_command_t.hpp"
+
+namespace quadctl {
+
+// What a command may ask for; anything outside is rejected. Ours (the paper has no such limits):
+// set them from the run configuration where it has the matching values.
+struct CommandLimits {
+  double max_vx = 1.0;   // |v_x| [m/s]
+  double max_vy = 0.5;   // |v_y| [m/s]
+  double max_wz = 2.0;   // |omega_z| [rad/s]
+  double max_path_speed = 1.0;   // peak speed along a commanded path [m/s]
+  double max_path_extent = 100.0;  // |origin|, |waypoints|, radius, half length [m]
+  double min_step_height = 0.0, max_step_height = 0.3;    // [m], closed range
+  double min_occupancy = 0.0, max_occupancy = 1.0;        // beta_t, open range
+  double max_stiffness = 1e4;  // K_xd in (0, max] [N/m]
+  double max_damping = 1e3;    // B_xd in [0, max] [N s/m]
+};
+
+struct LcmBridgeOptions {
+  std::string url = channels::kDefaultUrl;  // memq:// for in-process tests
+  std::string log_path;                     // LCM log file of every message; empty: none
+  CommandLimits limits;
+  std::size_t telemetry_capacity = 512;    // ring slots (0.5 s at 1 kHz)
+  std::size_t robot_state_capacity = 512;
+  std::size_t status_capacity = 64;
+  // Publish every N-th telemetry / robot state on the network (timing_t and status_t: all).
+  // The log gets every one whatever N is.
+  int publish_decimation = 1;
+  bool log_commands = true;  // also log the command messages received (accepted or not)
+  // Log event timestamps: the message's own utime (controller time; deterministic logs of
+  // simulated runs) instead of the wall clock when the publish thread wrote it.
+  bool log_message_time = false;
+};
+
+struct LcmBridgeStats {
+  uint64_t received = 0;  // command messages
+  uint64_t accepted = 0;
+  uint64_t rejected = 0;
+  uint64_t dropped_telemetry = 0;  // ring full: the control thread outran the publish thread
+  uint64_t dropped_robot_state = 0;
+  uint64_t dropped_status = 0;     // control-thread and receive-thread status events
+  uint64_t published = 0;          // messages sent
+  uint64_t publish_errors = 0;
+  uint64_t logged = 0;             // events written to the log
+  uint64_t log_errors = 0;
+};
+
+class LcmBridge {
+ public:
+  // Opens the LCM URL and the log file (throws std::runtime_error naming the one that failed) and
+  // subscribes to the command channels. The threads start with start().
+  explicit LcmBridge(const LcmBridgeOptions& options = {});
+  ~LcmBridge();  // stop()
+  LcmBridge(const LcmBridge&) = delete;
+  LcmBridge& operator=(const LcmBridge&) = delete;
+
+  void start();
+  // Stops receiving, publishes what is still queued, joins both threads, flushes and closes the
+  // log. Idempotent.
+  void stop();
+  bool running() const { return running_.load(); }
+
+  // --- control thread: wait-free, no allocation, no locks, no I/O ---
+  // Copies the latest accepted commands into `out` (a default CommandState before the first);
+  // true if they changed since the previous call.
+  bool latest_commands(CommandState& out);
+  // Queue for publication; false (and counted) when the ring is full.
+  bool push_telemetry(const Telemetry& t);     // controller_state_t + timing_t
+  bool push_robot_state(const RobotState& s);  // robot_state_t
+  bool push_status(const StatusEvent& e);      // status_t
+
+  LcmBridgeStats stats() const;
+  const LcmBridgeOptions& options() const { return options_; }
+  // The LCM instance, for tests and tools sharing it (memq://): publish() and subscribe() only.
+  lcm::LCM& lcm() { return *lcm_; }
+
+ private:
+  struct RawCommand;
+  void receive_loop();
+  void publish_loop();
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void reject(const std::string& channel, const std::string& why);
+  void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
+  template <class Msg>
+  void send(const char* channel, const Msg& msg, bool to_network);
+  void write_log(const char* channel, const void* data, int size, int64_t timestamp);
+
+  LcmBridgeOptions options_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<lcm::LogFile> log_;
+
+  // receive thread -> control thread
+  LatestValue<CommandState> commands_;
+  CommandState merged_;  // receive thread's copy
+  // control thread -> publish thread
+  SpscRing<Telemetry> telemetry_;
+  SpscRing<RobotState> robot_states_;
+  SpscRing<StatusEvent> status_;
+  // receive thread -> publish thread
+  SpscRing<StatusEvent> rx_status_;
+  std::unique_ptr<SpscRing<RawCommand>> rx_raw_;  // received commands, for the log
+  std::unique_ptr<RawCommand> rx_scratch_;
+
+  std::atomic<bool> running_{false};
+  std::atomic<bool> stop_receive_{false}, stop_publish_{false};
+  std::thread receive_thread_, publish_thread_;
+
+  // Last controller time and mode seen by the publish thread, for the receive thread's events.
+  std::atomic<double> last_time_{0.0};
+  std::atomic<uint8_t> last_mode_{0};
+
+  std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0};
+  std::atomic<uint64_t> published_{0}, publish_errors_{0}, logged_{0}, log_errors_{0};
+  // publish thread
+  std::vector<uint8_t> encode_buffer_;
+  lcm::LogEvent log_event_{};
+  uint64_t telemetry_count_ = 0, robot_state_count_ = 0;
+};
+
+// --- conversions and checks (used by LcmBridge; public for tests and tools) ---------------------
+
+// Why a decoded command is invalid, or an empty string if it is valid.
+std::string check_command(const quadctl_lcm::velocity_command_t& m, const CommandLimits& lim);
+std::string check_command(const quadctl_lcm::mode_command_t& m);
+std::string check_command(const quadctl_lcm::path_command_t& m, const CommandLimits& lim);
+std::string check_command(const quadctl_lcm::parameter_command_t& m, const CommandLimits& lim);
+
+// Valid commands -> plain data.
+PathSpec to_path_spec(const quadctl_lcm::path_command_t& m);
+// NaN fields of `m` leave `params` unchanged.
+void merge_parameters(const quadctl_lcm::parameter_command_t& m, ParameterUpdate& params);
+
+// Plain data -> messages. utime = time [s] * 1e6.
+void to_message(const Telemetry& t, quadctl_lcm::controller_state_t& m);
+void to_message(const Telemetry& t, quadctl_lcm::timing_t& m);
+void to_message(const RobotState& s, quadctl_lcm::robot_state_t& m);
+void to_message(const StatusEvent& e, quadctl_lcm::status_t& m);
+
+}  // namespace quadctl

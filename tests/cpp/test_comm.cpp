@@ -1,0 +1,698 @@
+// comm/: the lock-free hand-overs under two threads, the control-thread API's freedom from
+// allocation, and LcmBridge end to end over the in-process memq:// provider (no network).
+#include <gtest/gtest.h>
+
+// The replaced operator new/delete below pair malloc with free; GCC cannot see that once inlined.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <new>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <unistd.h>
+
+#include "comm/channels.hpp"
+#include "comm/lcm_bridge.hpp"
+#include "comm/lock_free.hpp"
+
+// ---- allocation counter: counts operator new on threads that ask for it ------------------------
+namespace {
+std::atomic<long> g_allocations{0};
+thread_local bool t_counting = false;
+void count() {
+  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
+}
+void* checked(void* p) {
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
+}  // namespace
+
+void* operator new(std::size_t n) {
+  count();
+  return checked(std::malloc(n ? n : 1));
+}
+void* operator new[](std::size_t n) {
+  count();
+  return checked(std::malloc(n ? n : 1));
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  count();
+  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  count();
+  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+using namespace quadctl;
+namespace lcmt = quadctl_lcm;
+
+namespace {
+
+template <class Pred>
+bool wait_for(Pred pred, double timeout_s = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (pred()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return pred();
+}
+
+// A payload that shows tearing: every word must equal the sequence number.
+struct Payload {
+  uint64_t seq = 0;
+  uint64_t words[61] = {};
+  void fill(uint64_t s) {
+    seq = s;
+    for (auto& w : words) w = s;
+  }
+  bool intact() const {
+    for (auto w : words)
+      if (w != seq) return false;
+    return true;
+  }
+};
+
+}  // namespace
+
+// ---- lock-free structures -------------------------------------------------------------------------
+
+TEST(LatestValue, SingleThreadSemantics) {
+  LatestValue<Payload> slot;
+  Payload p;
+  EXPECT_FALSE(slot.read(p));  // nothing written: the initial value
+  EXPECT_EQ(p.seq, 0u);
+  for (uint64_t s = 1; s <= 3; ++s) {
+    slot.write_buffer().fill(s);
+    slot.publish();
+  }
+  EXPECT_TRUE(slot.read(p));
+  EXPECT_EQ(p.seq, 3u);  // the latest wins, 1 and 2 skipped
+  EXPECT_FALSE(slot.read(p));
+  EXPECT_EQ(p.seq, 3u);  // unchanged value again
+}
+
+TEST(LatestValue, TwoThreadsNeverTornLatestWins) {
+  LatestValue<Payload> slot;
+  constexpr uint64_t kWrites = 200000;
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    Payload p;
+    for (uint64_t s = 1; s <= kWrites; ++s) {
+      p.fill(s);
+      slot.write(p);
+    }
+    done = true;
+  });
+  Payload p;
+  uint64_t last = 0, fresh_reads = 0, torn = 0, backwards = 0;
+  while (!done.load()) {
+    if (slot.read(p)) ++fresh_reads;
+    if (!p.intact()) ++torn;
+    if (p.seq < last) ++backwards;
+    last = p.seq;
+  }
+  writer.join();
+  slot.read(p);
+  EXPECT_EQ(torn, 0u);
+  EXPECT_EQ(backwards, 0u);
+  EXPECT_GT(fresh_reads, 0u);
+  EXPECT_EQ(p.seq, kWrites);  // after the writer stops the reader sees its last value
+  EXPECT_TRUE(p.intact());
+}
+
+TEST(SpscRing, FifoAndDropsWhenFull) {
+  SpscRing<int> ring(4);
+  EXPECT_THROW(SpscRing<int>(0), std::invalid_argument);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(ring.try_push(i), i < 4);
+  EXPECT_EQ(ring.dropped(), 2u);
+  EXPECT_EQ(ring.size_approx(), 4u);
+  int v = -1;
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(ring.try_pop(v));
+    EXPECT_EQ(v, i);
+  }
+  EXPECT_FALSE(ring.try_pop(v));
+  // Wraps around.
+  for (int round = 0; round < 10; ++round) {
+    EXPECT_TRUE(ring.try_push(100 + round));
+    ASSERT_TRUE(ring.try_pop(v));
+    EXPECT_EQ(v, 100 + round);
+  }
+}
+
+TEST(SpscRing, TwoThreadsInOrderIntactDropsCounted) {
+  SpscRing<Payload> ring(64);
+  constexpr uint64_t kPushes = 200000;
+  std::atomic<bool> done{false};
+  uint64_t failed = 0;
+  std::thread producer([&] {
+    Payload p;
+    for (uint64_t s = 1; s <= kPushes; ++s) {
+      p.fill(s);
+      if (!ring.try_push(p)) ++failed;  // never blocks
+    }
+    done = true;
+  });
+  Payload p;
+  uint64_t popped = 0, last = 0, torn = 0, out_of_order = 0, spins = 0;
+  for (;;) {
+    const bool finished = done.load();
+    while (ring.try_pop(p)) {
+      ++popped;
+      if (!p.intact()) ++torn;
+      if (p.seq <= last) ++out_of_order;
+      last = p.seq;
+      // Slow consumer now and then, so the producer hits a full ring.
+      if (popped % 1000 == 0) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (finished) break;
+    ++spins;
+  }
+  producer.join();
+  EXPECT_EQ(torn, 0u);
+  EXPECT_EQ(out_of_order, 0u);
+  EXPECT_EQ(ring.dropped(), failed);
+  EXPECT_EQ(popped + failed, kPushes);
+  EXPECT_GT(failed, 0u) << "the consumer pauses should have filled the ring";
+}
+
+// ---- the control thread's API does not allocate -----------------------------------------------------
+
+TEST(LcmBridgeNoAllocation, CounterSeesAllocations) {
+  t_counting = true;
+  const long before = g_allocations.load();
+  auto* v = new std::vector<double>(100);
+  delete v;
+  t_counting = false;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
+  LcmBridgeOptions opt;
+  opt.url = "memq://";
+  opt.telemetry_capacity = 8;  // small: the full-ring (drop) path runs too
+  opt.robot_state_capacity = 8;
+  opt.status_capacity = 4;
+  LcmBridge bridge(opt);
+  bridge.start();
+  lcmt::velocity_command_t v{};
+  v.vx = 0.1;
+  bridge.lcm().publish(channels::kCmdVel, &v);
+  CommandState cmd;
+  ASSERT_TRUE(wait_for([&] { return bridge.latest_commands(cmd); }));
+
+  Telemetry t;
+  RobotState s;
+  StatusEvent e;
+  std::snprintf(e.code, sizeof e.code, "test");
+  long pushed = 0;
+  t_counting = true;
+  const long before = g_allocations.load();
+  for (int i = 0; i < 2000; ++i) {
+    t.tick = i;
+    pushed += bridge.push_telemetry(t);
+    pushed += bridge.push_robot_state(s);
+    pushed += bridge.push_status(e);
+    bridge.latest_commands(cmd);
+  }
+  const long allocations = g_allocations.load() - before;
+  t_counting = false;
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(pushed, 0);
+  bridge.stop();
+  const LcmBridgeStats st = bridge.stats();
+  EXPECT_EQ(st.dropped_telemetry + st.dropped_robot_state + st.dropped_status + pushed, 3u * 2000u);
+}
+
+// ---- LcmBridge over memq:// --------------------------------------------------------------------------
+
+namespace {
+
+// Collects what the bridge publishes (callbacks run on the bridge's receive thread).
+struct Sink {
+  std::mutex m;
+  std::vector<lcmt::status_t> status;
+  std::vector<lcmt::controller_state_t> controller;
+  std::vector<lcmt::timing_t> timing;
+  std::vector<lcmt::robot_state_t> robot;
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const lcmt::status_t* msg) {
+    std::lock_guard<std::mutex> l(m);
+    status.push_back(*msg);
+  }
+  void on_controller(const lcm::ReceiveBuffer*, const std::string&,
+                     const lcmt::controller_state_t* msg) {
+    std::lock_guard<std::mutex> l(m);
+    controller.push_back(*msg);
+  }
+  void on_timing(const lcm::ReceiveBuffer*, const std::string&, const lcmt::timing_t* msg) {
+    std::lock_guard<std::mutex> l(m);
+    timing.push_back(*msg);
+  }
+  void on_robot(const lcm::ReceiveBuffer*, const std::string&, const lcmt::robot_state_t* msg) {
+    std::lock_guard<std::mutex> l(m);
+    robot.push_back(*msg);
+  }
+  void subscribe(lcm::LCM& lcm) {
+    lcm.subscribe(channels::kStatus, &Sink::on_status, this);
+    lcm.subscribe(channels::kControllerState, &Sink::on_controller, this);
+    lcm.subscribe(channels::kTiming, &Sink::on_timing, this);
+    lcm.subscribe(channels::kRobotState, &Sink::on_robot, this);
+  }
+  std::size_t num_status() {
+    std::lock_guard<std::mutex> l(m);
+    return status.size();
+  }
+  lcmt::status_t last_status() {
+    std::lock_guard<std::mutex> l(m);
+    return status.back();
+  }
+};
+
+template <class Msg>
+std::vector<uint8_t> encode(const Msg& msg) {
+  std::vector<uint8_t> b(msg.getEncodedSize());
+  EXPECT_EQ(msg.encode(b.data(), 0, int(b.size())), int(b.size()));
+  return b;
+}
+
+class BridgeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.limits.max_vx = 1.0;
+    bridge_ = std::make_unique<LcmBridge>(opt);
+    sink_.subscribe(bridge_->lcm());
+    bridge_->start();
+  }
+  void TearDown() override { bridge_->stop(); }
+
+  template <class Msg>
+  void send(const char* channel, const Msg& msg) {
+    ASSERT_EQ(bridge_->lcm().publish(channel, &msg), 0);
+  }
+  void send_raw(const char* channel, const std::vector<uint8_t>& bytes) {
+    ASSERT_EQ(bridge_->lcm().publish(channel, bytes.data(), unsigned(bytes.size())), 0);
+  }
+  // Waits until the bridge has handled `n` command messages in total.
+  void wait_handled(uint64_t n) {
+    ASSERT_TRUE(wait_for([&] { return bridge_->stats().received >= n; })) << "message not handled";
+  }
+  // Sends one bad message: it must be rejected with a bad_command event whose text contains
+  // `why`, and the commands must stay as they were.
+  void expect_rejected(const std::function<void()>& send_it, const std::string& why) {
+    CommandState before, after;
+    bridge_->latest_commands(before);
+    const LcmBridgeStats s0 = bridge_->stats();
+    const std::size_t n0 = sink_.num_status();
+    send_it();
+    wait_handled(s0.received + 1);
+    EXPECT_EQ(bridge_->stats().rejected, s0.rejected + 1);
+    EXPECT_EQ(bridge_->stats().accepted, s0.accepted);
+    ASSERT_TRUE(wait_for([&] { return sink_.num_status() > n0; })) << "no status event";
+    const lcmt::status_t st = sink_.last_status();
+    EXPECT_EQ(st.code, "bad_command");
+    EXPECT_EQ(st.severity, lcmt::status_t::WARNING);
+    EXPECT_NE(st.text.find(why), std::string::npos) << "text: " << st.text;
+    EXPECT_FALSE(bridge_->latest_commands(after));
+    EXPECT_EQ(after.velocity_seq, before.velocity_seq);
+    EXPECT_EQ(after.velocity, before.velocity);
+    EXPECT_EQ(after.mode_seq, before.mode_seq);
+    EXPECT_EQ(after.path_seq, before.path_seq);
+    EXPECT_EQ(after.params_seq, before.params_seq);
+  }
+
+  std::unique_ptr<LcmBridge> bridge_;
+  Sink sink_;
+};
+
+lcmt::velocity_command_t velocity(double vx, double vy, double wz) {
+  lcmt::velocity_command_t v{};
+  v.vx = vx;
+  v.vy = vy;
+  v.wz = wz;
+  return v;
+}
+
+lcmt::parameter_command_t no_parameters() {
+  lcmt::parameter_command_t p{};
+  p.step_height = p.occupancy = p.stiffness = p.damping = NAN;
+  return p;
+}
+
+}  // namespace
+
+TEST_F(BridgeTest, ValidVelocityCommandUpdatesCommandState) {
+  CommandState c;
+  EXPECT_FALSE(bridge_->latest_commands(c));
+  EXPECT_EQ(c.velocity_seq, 0u);
+  send(channels::kCmdVel, velocity(0.3, -0.1, 0.5));
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.velocity_seq, 1u);
+  EXPECT_EQ(c.velocity, Eigen::Vector3d(0.3, -0.1, 0.5));
+  EXPECT_EQ(c.mode_seq, 0u);
+  send(channels::kCmdVel, velocity(0.2, 0.0, 0.0));
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.velocity_seq, 2u);
+  EXPECT_EQ(c.velocity.x(), 0.2);
+  EXPECT_EQ(bridge_->stats().accepted, 2u);
+  EXPECT_EQ(bridge_->stats().rejected, 0u);
+}
+
+TEST_F(BridgeTest, BadVelocityCommandsAreRejected) {
+  send(channels::kCmdVel, velocity(0.3, 0.0, 0.0));
+  CommandState c;
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  expect_rejected([&] { send(channels::kCmdVel, velocity(NAN, 0.0, 0.0)); }, "vx = nan is not finite");
+  expect_rejected([&] { send(channels::kCmdVel, velocity(0.0, 0.0, INFINITY)); }, "wz = inf is not finite");
+  expect_rejected([&] { send(channels::kCmdVel, velocity(1.5, 0.0, 0.0)); }, "vx = 1.5 m/s exceeds the limit 1 m/s");
+  std::vector<uint8_t> bytes = encode(velocity(0.1, 0.0, 0.0));
+  std::vector<uint8_t> truncated(bytes.begin(), bytes.end() - 3);
+  expect_rejected([&] { send_raw(channels::kCmdVel, truncated); }, "cannot decode a velocity_command_t from 37 bytes (truncated");
+  bytes.push_back(0);
+  expect_rejected([&] { send_raw(channels::kCmdVel, bytes); }, "trailing data");
+  // Another type on the channel: the fingerprint does not match.
+  lcmt::mode_command_t m{};
+  m.mode = lcmt::mode_command_t::STAND;
+  expect_rejected([&] { send_raw(channels::kCmdVel, encode(m)); }, "cannot decode");
+  bridge_->latest_commands(c);
+  EXPECT_EQ(c.velocity, Eigen::Vector3d(0.3, 0.0, 0.0));
+}
+
+TEST_F(BridgeTest, ModeCommands) {
+  lcmt::mode_command_t m{};
+  m.mode = lcmt::mode_command_t::TROT;
+  send(channels::kCmdMode, m);
+  CommandState c;
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.mode, ModeRequest::Trot);
+  EXPECT_EQ(c.mode_seq, 1u);
+  m.mode = 0;
+  expect_rejected([&] { send(channels::kCmdMode, m); }, "unknown mode 0");
+  m.mode = 7;
+  expect_rejected([&] { send(channels::kCmdMode, m); }, "unknown mode 7");
+  m.mode = lcmt::mode_command_t::ESTOP;
+  send(channels::kCmdMode, m);
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.mode, ModeRequest::EStop);
+  EXPECT_EQ(c.mode_seq, 2u);
+}
+
+TEST_F(BridgeTest, PathCommands) {
+  lcmt::path_command_t p{};
+  p.type = lcmt::path_command_t::LEMNISCATE;
+  p.p0 = 2.0;
+  p.p1 = 15.0 * M_PI / 180.0;
+  p.origin[0] = 1.0;
+  send(channels::kCmdPath, p);
+  CommandState c;
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.path_seq, 1u);
+  EXPECT_EQ(c.path.type, PathType::Lemniscate);
+  EXPECT_EQ(c.path.p0, 2.0);
+  EXPECT_EQ(c.path.origin, Eigen::Vector2d(1.0, 0.0));
+
+  lcmt::path_command_t w{};
+  w.type = lcmt::path_command_t::WAYPOINTS;
+  w.p0 = 0.2;
+  w.num_waypoints = 3;
+  w.waypoints_x = {0.0, 1.0, 1.0};
+  w.waypoints_y = {0.0, 0.0, 1.0};
+  send(channels::kCmdPath, w);
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.path_seq, 2u);
+  EXPECT_EQ(c.path.type, PathType::Waypoints);
+  EXPECT_EQ(c.path.num_waypoints, 3);
+  EXPECT_EQ(c.path.waypoints[2], Eigen::Vector2d(1.0, 1.0));
+
+  lcmt::path_command_t bad = w;
+  bad.waypoints_y[1] = NAN;
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "waypoint 1 is not finite");
+  bad = w;
+  bad.waypoints_x[1] = 0.0;  // coincides with waypoint 0: the core's WaypointPath refuses it
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "coincide");
+  bad = w;
+  bad.num_waypoints = 1;
+  bad.waypoints_x.resize(1);
+  bad.waypoints_y.resize(1);
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "at least two waypoints");
+  bad = w;
+  bad.num_waypoints = kMaxWaypoints + 1;
+  bad.waypoints_x.assign(kMaxWaypoints + 1, 0.0);
+  bad.waypoints_y.assign(kMaxWaypoints + 1, 0.0);
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "num_waypoints = 65 is outside [0, 64]");
+  bad = p;
+  bad.type = 9;
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "unknown path type 9");
+  bad = p;
+  bad.p2 = NAN;  // unused fields must be finite too
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "p2 = nan is not finite");
+  bad = p;
+  bad.p1 = 3.0;  // a |omega| = 3 m/s at the tips
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "peak speed 3 m/s exceeds");
+  bad = p;
+  bad.type = lcmt::path_command_t::CIRCLE;
+  bad.p0 = -1.0;
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "circle radius must be > 0");
+  bad = p;
+  bad.type = lcmt::path_command_t::LINE;
+  bad.p0 = 0.2;
+  bad.num_waypoints = 2;
+  bad.waypoints_x = {0.0, 1.0};
+  bad.waypoints_y = {0.0, 0.0};
+  expect_rejected([&] { send(channels::kCmdPath, bad); }, "takes no waypoints");
+
+  // A forged waypoint count must not make the decoder allocate: it is read from the raw bytes.
+  std::vector<uint8_t> bytes = encode(p);  // no waypoints: the count is the last 4 bytes
+  const uint32_t forged = 1000000000u;
+  for (int i = 0; i < 4; ++i) bytes[bytes.size() - 4 + i] = uint8_t(forged >> (24 - 8 * i));
+  expect_rejected([&] { send_raw(channels::kCmdPath, bytes); }, "num_waypoints = 1000000000");
+  std::vector<uint8_t> wbytes = encode(w);
+  wbytes.resize(wbytes.size() - 8);
+  expect_rejected([&] { send_raw(channels::kCmdPath, wbytes); }, "(truncated)");
+  expect_rejected([&] { send_raw(channels::kCmdPath, encode(velocity(0, 0, 0))); }, "not a path_command_t");
+}
+
+TEST_F(BridgeTest, ParameterCommandsMerge) {
+  lcmt::parameter_command_t p = no_parameters();
+  p.step_height = 0.08;
+  send(channels::kCmdParams, p);
+  CommandState c;
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.params_seq, 1u);
+  EXPECT_EQ(c.params.step_height, 0.08);
+  EXPECT_TRUE(std::isnan(c.params.occupancy));
+  p = no_parameters();
+  p.occupancy = 0.7;
+  send(channels::kCmdParams, p);
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
+  EXPECT_EQ(c.params_seq, 2u);
+  EXPECT_EQ(c.params.step_height, 0.08);  // kept: NaN = unchanged
+  EXPECT_EQ(c.params.occupancy, 0.7);
+
+  expect_rejected([&] { send(channels::kCmdParams, no_parameters()); }, "nothing to change");
+  p = no_parameters();
+  p.occupancy = 1.0;
+  expect_rejected([&] { send(channels::kCmdParams, p); }, "occupancy = 1 is outside (0, 1)");
+  p = no_parameters();
+  p.stiffness = INFINITY;
+  expect_rejected([&] { send(channels::kCmdParams, p); }, "stiffness = inf is not finite");
+  p = no_parameters();
+  p.damping = -1.0;
+  expect_rejected([&] { send(channels::kCmdParams, p); }, "damping = -1 N s/m is outside [0, 1000]");
+}
+
+TEST_F(BridgeTest, TelemetryComesOutAsControllerState) {
+  Telemetry t;
+  t.time = 1.25;
+  t.tick = 1250;
+  t.mode = ControlMode::Trot;
+  t.gait = GaitType::Trot;
+  t.velocity_source = VelocitySource::Command;
+  t.x = 0.5;
+  t.yaw = 0.1;
+  t.twist_cmd << 0.2, 0.0, 0.3;
+  t.legs[2].phase = 0.4;
+  t.legs[2].support = true;
+  t.legs[2].foot_des << 0.1, 0.2, -0.3;
+  t.legs[3].kp << 1.0, 2.0, 3.0;
+  t.q[7] = 0.7;
+  t.compute_time = 40e-6;
+  t.overruns = 3;
+  RobotState s;
+  s.time = 1.25;
+  s.q[5] = -1.2;
+  s.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()));
+  s.foot_contact[1] = true;
+  s.foot_force[1] = 42.0;
+  StatusEvent e;
+  e.time = 1.25;
+  e.severity = Severity::Fault;
+  e.mode = ControlMode::Damping;
+  std::snprintf(e.code, sizeof e.code, "fall");
+  std::snprintf(e.text, sizeof e.text, "roll 1.2 rad");
+  ASSERT_TRUE(bridge_->push_telemetry(t));
+  ASSERT_TRUE(bridge_->push_robot_state(s));
+  ASSERT_TRUE(bridge_->push_status(e));
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard<std::mutex> l(sink_.m);
+    return !sink_.controller.empty() && !sink_.timing.empty() && !sink_.robot.empty() &&
+           !sink_.status.empty();
+  }));
+  std::lock_guard<std::mutex> l(sink_.m);
+  const lcmt::controller_state_t& m = sink_.controller.front();
+  EXPECT_EQ(m.utime, 1250000);
+  EXPECT_EQ(m.tick, 1250);
+  EXPECT_EQ(m.mode, lcmt::controller_state_t::MODE_TROT);
+  EXPECT_EQ(m.gait, lcmt::controller_state_t::GAIT_TROT);
+  EXPECT_EQ(m.velocity_source, lcmt::controller_state_t::SOURCE_COMMAND);
+  EXPECT_EQ(m.x, 0.5);
+  EXPECT_EQ(m.yaw, 0.1);
+  EXPECT_EQ(m.twist_cmd[2], 0.3);
+  EXPECT_EQ(m.phase[2], 0.4);
+  EXPECT_TRUE(m.support[2]);
+  EXPECT_FALSE(m.support[1]);
+  EXPECT_EQ(m.foot_des[2][2], -0.3);
+  EXPECT_EQ(m.kp[3 * 3 + 1], 2.0);
+  EXPECT_EQ(m.q[7], 0.7);
+  EXPECT_EQ(m.compute_time, 40e-6);
+  EXPECT_EQ(m.overruns, 3);
+  EXPECT_EQ(sink_.timing.front().tick, 1250);
+  EXPECT_EQ(sink_.timing.front().overruns, 3);
+  const lcmt::robot_state_t& r = sink_.robot.front();
+  EXPECT_EQ(r.q[5], -1.2);
+  EXPECT_NEAR(r.imu_quaternion[0], std::cos(0.1), 1e-15);
+  EXPECT_NEAR(r.imu_quaternion[3], std::sin(0.1), 1e-15);
+  EXPECT_TRUE(r.foot_contact[1]);
+  EXPECT_EQ(r.foot_force[1], 42.0);
+  const lcmt::status_t& st = sink_.status.front();
+  EXPECT_EQ(st.code, "fall");
+  EXPECT_EQ(st.text, "roll 1.2 rad");
+  EXPECT_EQ(st.severity, lcmt::status_t::FAULT);
+  EXPECT_EQ(st.mode, lcmt::controller_state_t::MODE_DAMPING);
+}
+
+TEST(LcmBridge, BadUrlAndLogPathAreClearErrors) {
+  LcmBridgeOptions opt;
+  opt.url = "nosuchprovider://";
+  try {
+    LcmBridge b(opt);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nosuchprovider://"), std::string::npos) << e.what();
+  }
+  opt.url = "memq://";
+  opt.log_path = "/nonexistent-dir/x.lcmlog";
+  try {
+    LcmBridge b(opt);
+    FAIL() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-dir/x.lcmlog"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
+  // QUADCTL_TEST_LOG=<file> keeps the log (tests/python/test_lcm_netns.py replays it).
+  const char* keep = std::getenv("QUADCTL_TEST_LOG");
+  const std::string path =
+      keep && *keep ? std::string(keep)
+                    : (std::filesystem::temp_directory_path() /
+                       ("quadctl_test_comm_" + std::to_string(::getpid()) + ".lcmlog"))
+                          .string();
+  constexpr int kTicks = 300;
+  {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.log_path = path;
+    opt.publish_decimation = 10;  // network: every 10th; log: all
+    LcmBridge bridge(opt);
+    Sink sink;
+    sink.subscribe(bridge.lcm());
+    bridge.start();
+    lcmt::velocity_command_t v = velocity(0.1, 0.0, 0.0);
+    bridge.lcm().publish(channels::kCmdVel, &v);
+    v.vx = NAN;
+    bridge.lcm().publish(channels::kCmdVel, &v);
+    ASSERT_TRUE(wait_for([&] { return bridge.stats().received >= 2; }));
+    Telemetry t;
+    RobotState s;
+    for (int i = 0; i < kTicks; ++i) {
+      t.tick = i;
+      t.time = i * 1e-3;
+      s.time = t.time;
+      // The publish thread keeps up easily; a full ring would only drop (and count).
+      while (!bridge.push_telemetry(t)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      while (!bridge.push_robot_state(s)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    StatusEvent e;
+    std::snprintf(e.code, sizeof e.code, "done");
+    ASSERT_TRUE(bridge.push_status(e));
+    // memq:// delivers on the bridge's receive thread: wait for it before stopping.
+    ASSERT_TRUE(wait_for([&] {
+      std::lock_guard<std::mutex> l(sink.m);
+      return sink.timing.size() == std::size_t(kTicks);
+    }));
+    bridge.stop();  // drains the rings, flushes and closes the log
+    const LcmBridgeStats st = bridge.stats();
+    EXPECT_EQ(st.dropped_telemetry, 0u);
+    EXPECT_EQ(st.log_errors, 0u);
+    std::lock_guard<std::mutex> l(sink.m);
+    EXPECT_EQ(sink.controller.size(), std::size_t(kTicks / 10));  // every 10th on the network
+    EXPECT_EQ(sink.timing.size(), std::size_t(kTicks));
+  }
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  std::map<std::string, int> counts;
+  std::vector<int64_t> ticks;
+  std::vector<std::string> status_codes;
+  int64_t last_eventnum = -1;
+  bool eventnums_increase = true;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++counts[ev->channel];
+    eventnums_increase = eventnums_increase && ev->eventnum > last_eventnum;
+    last_eventnum = ev->eventnum;
+    if (ev->channel == channels::kControllerState) {
+      lcmt::controller_state_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      ticks.push_back(m.tick);
+    } else if (ev->channel == channels::kStatus) {
+      lcmt::status_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      status_codes.push_back(m.code);
+    }
+  }
+  if (!(keep && *keep)) std::filesystem::remove(path);
+  EXPECT_TRUE(eventnums_increase);
+  EXPECT_EQ(counts[channels::kControllerState], kTicks);
+  EXPECT_EQ(counts[channels::kTiming], kTicks);
+  EXPECT_EQ(counts[channels::kRobotState], kTicks);
+  EXPECT_EQ(counts[channels::kCmdVel], 2);  // the commands received, the rejected one too
+  ASSERT_EQ(int(ticks.size()), kTicks);
+  for (int i = 0; i < kTicks; ++i) EXPECT_EQ(ticks[i], i);
+  std::sort(status_codes.begin(), status_codes.end());
+  EXPECT_EQ(status_codes, (std::vector<std::string>{"bad_command", "done"}));
+}

@@ -1,0 +1,184 @@
+"""The paper's scenarios run through the real executable (headless MuJoCo), plus the run-level
+guarantees: determinism, clean shutdown, bad configuration, no allocation in the loop.
+
+Each test runs `build/quadctl sim ...` and reads its summary JSON and LCM log.
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from quadctl import _core, lcm_log
+
+LEGS = ("FR", "FL", "RR", "RL")
+
+
+@pytest.fixture(scope="module")
+def quadctl(repo):
+    exe = repo / "build" / "quadctl"
+    assert exe.is_file(), "build/quadctl missing: run tools/setup.sh"
+    return exe
+
+
+def sim(quadctl, tmp_path, *args, log=True, timeout=300):
+    summary = tmp_path / "summary.json"
+    cmd = [str(quadctl), "sim", "--no-lcm", "--quiet", "--summary", str(summary), *args]
+    if log:
+        cmd += ["--log", str(tmp_path / "run.lcm")]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stdout + r.stderr
+    print(r.stdout)
+    return json.loads(summary.read_text()), (tmp_path / "run.lcm" if log else None), r.stdout
+
+
+def gait_window(d, after=1.0):
+    walking = (d["mode"] == 3) | (d["mode"] == 4)
+    assert walking.any(), "the gait never started"
+    t0 = d["t"][np.argmax(walking)]
+    return walking & (d["t"] >= t0 + after)
+
+
+# ---- scenario 1: suspended leg following the Bezier step at 1 Hz (paper Fig. 8) --------------
+@pytest.mark.parametrize("name,direction_deg", [("frontal", 0.0), ("lateral", 90.0)])
+def test_suspended_leg_follows_bezier_step(quadctl, tmp_path, name, direction_deg):
+    d_step, h, f = 0.1, 0.1, 1.0
+    summary, log, _ = sim(quadctl, tmp_path, "--suspended", "--fixed-step", str(d_step), str(direction_deg),
+                          str(f), "--set", f"gait.step_height={h}", "--duration", "9")
+    assert summary["falls"] == 0
+    d = lcm_log.controller_states(log)
+    w = gait_window(d, after=1.0)  # the step curves have faded in (0.5 s)
+    # the reference is the paper's Bezier step: re-evaluate it independently through the bindings
+    cfg = _core.load_config(str(quadctl.parents[1] / "models/go1/quadctl.yaml"))
+    model = _core.load_model_from_config(cfg)
+    curve = _core.StepCurve(cfg.gait.curve_support_share)
+    idx = np.flatnonzero(w)[::97]
+    for leg in range(4):
+        p3 = model.nominal_foot_position(leg, cfg.gait.base_height)
+        curve.set_shape(p3, d_step, h, math.radians(direction_deg))
+        for k in idx:
+            ref = curve.evaluate(d["phase"][k, leg], f, cfg.gait.occupancy)
+            np.testing.assert_allclose(d["foot_des"][k, leg], ref.position, atol=1e-9)
+    err = np.linalg.norm(d["foot_error"][w], axis=2)  # N x 4
+    rms, peak = np.sqrt((err**2).mean(axis=0)), err.max(axis=0)
+    print(f"suspended {name}: RMS foot error [mm]", np.round(rms * 1e3, 2), "max", np.round(peak * 1e3, 2))
+    assert np.all(rms < 0.005) and np.all(peak < 0.015)
+    # the feet really move the step: stroke along the step direction ~ 2 * 0.7 * d
+    axis = np.array([math.cos(math.radians(direction_deg)), math.sin(math.radians(direction_deg)), 0])
+    stroke = np.ptp(d["foot"][w] @ axis, axis=0)
+    assert np.all(np.abs(stroke - 1.4 * d_step) < 0.02), stroke
+
+
+# ---- scenario 2: on the ground, straight ahead for 30 s --------------------------------------
+@pytest.mark.parametrize("gait", ["trot", "walk"])
+def test_walks_straight_30_s_without_falling(quadctl, tmp_path, gait):
+    v = 0.2
+    summary, log, _ = sim(quadctl, tmp_path, "--gait", gait, "--velocity", str(v), "0", "0",
+                          "--duration", "33.5")  # 3.5 s to stand up and start, then 30 s of gait
+    assert summary["falls"] == 0
+    assert summary["final_mode"] == gait
+    assert summary["walk_time"] >= 30.0
+    achieved = summary["displacement"] / summary["walk_time"]
+    print(f"{gait}: commanded {v} m/s, achieved {achieved:.3f} m/s ({achieved / v:.2f}x)")
+    assert 0.6 * v < achieved < 1.4 * v
+    d = lcm_log.controller_states(log)
+    w = gait_window(d)
+    assert np.abs(d["roll"][w]).max() < 0.3 and np.abs(d["pitch"][w]).max() < 0.3
+    # it went forward: heading kept, little sideways drift compared with the distance
+    assert abs(d["yaw"][w][-1] - d["yaw"][w][0]) < 0.5
+
+
+# ---- scenario 3: the lemniscate, 2 m at 15 deg/s, one full loop (paper Fig. 17) ----------------
+@pytest.mark.parametrize("gait,max_rms", [("trot", 0.10), ("walk", 0.20)])
+def test_lemniscate_one_loop(quadctl, tmp_path, gait, max_rms):
+    summary, log, out = sim(quadctl, tmp_path, "--gait", gait, "--duration", "28")
+    assert summary["falls"] == 0 and summary["final_mode"] == gait
+    assert summary["walk_time"] >= 24.0  # one loop of the 24 s lemniscate
+    print(f"lemniscate {gait}: RMS path error after 5 s = {summary['rms_path_error']:.4f} m")
+    assert summary["rms_path_error"] < max_rms
+    assert summary["allocations"] == 0 and summary["allocation_ticks"] > 27000
+    for tau, lim in zip(summary["peak_torque"], summary["torque_limit"]):
+        assert tau <= lim + 1e-9
+    d = lcm_log.controller_states(log)
+    w = gait_window(d, after=5.0)
+    # the robot really went round: the reference covers the figure eight and the robot follows it
+    ref = d["ref_position"][w]
+    assert np.ptp(ref[:, 0]) > 1.0 or np.ptp(ref[:, 1]) > 1.0
+    err = np.linalg.norm(ref - np.c_[d["x"][w], d["y"][w]], axis=1)
+    assert err.max() < 3 * max_rms
+
+
+# ---- run-level guarantees -------------------------------------------------------------------
+def test_deterministic_log_bit_for_bit(quadctl, tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir(), b.mkdir()
+    sim(quadctl, a, "--duration", "6")
+    sim(quadctl, b, "--duration", "6")
+    da, db = (a / "run.lcm").read_bytes(), (b / "run.lcm").read_bytes()
+    assert len(da) > 100000
+    assert da == db
+
+
+def test_log_is_standard_lcm_with_every_tick(quadctl, tmp_path):
+    summary, log, _ = sim(quadctl, tmp_path, "--duration", "2")
+    d = lcm_log.controller_states(log)
+    assert len(d["t"]) == 2000 and np.allclose(np.diff(d["t"]), 0.001)
+    events = lcm_log.status_events(log)
+    assert any(e.code == "mode" for e in events)
+
+
+def test_sigint_stops_cleanly_and_flushes_the_log(quadctl, tmp_path):
+    log = tmp_path / "run.lcm"
+    p = subprocess.Popen([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "0", "--realtime",
+                          "--log", str(log), "--summary", str(tmp_path / "s.json")],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err
+    assert "quadctl sim summary" in out
+    d = lcm_log.controller_states(log)
+    assert len(d["t"]) > 1000
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert s["ticks"] == len(d["t"])
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--set", "gait.occupancy=1.5"], "gait.occupancy: value 1.5 is out of range"),
+    (["--set", "gait.nosuch=1"], "--set gait.nosuch: unknown key"),
+    (["--set", "impedance.mode=magic"], "impedance.mode: unknown impedance mode 'magic'"),
+    (["--config", "/nonexistent.yaml"], "config '/nonexistent.yaml': cannot open"),
+    (["--gait", "gallop"], "gait.type: unknown gait 'gallop'"),
+    (["--duration", "abc"], "--duration: expected a number"),
+    (["--velocity", "9", "0", "0"], "exceeds safety.max_velocity"),
+    (["--bogus"], "unknown option '--bogus'"),
+])
+def test_bad_start_up_is_a_clear_error(quadctl, args, message):
+    r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", *args],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert message in r.stderr
+
+
+def test_missing_model_file_is_named(quadctl, tmp_path, repo):
+    cfg = (repo / "models/go1/quadctl.yaml").read_text().replace("urdf: go1.urdf", "urdf: missing.urdf")
+    f = tmp_path / "quadctl.yaml"
+    f.write_text(cfg)
+    for name in ("go1.xml", "scene.xml"):
+        (tmp_path / name).write_text((repo / "models/go1" / name).read_text())
+    r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--config", str(f), "--duration", "1"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert "model.urdf: model file" in r.stderr and "missing.urdf" in r.stderr
+
+
+def test_help_lists_every_option(quadctl):
+    r = subprocess.run([str(quadctl), "--help"], capture_output=True, text=True)
+    assert r.returncode == 0
+    for opt in ("--config", "--set", "--realtime", "--duration", "--log", "--summary", "--suspended",
+                "--lcm-url", "--velocity", "--fixed-step", "--path", "--start"):
+        assert opt in r.stdout
