@@ -58,6 +58,15 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
+// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT: I/O on the control
+// thread. Keep the last message instead (the backend detects divergence from mjData's counters).
+char g_mujoco_warning[256] = "";
+std::atomic<long> g_mujoco_warnings{0};
+void on_mujoco_warning(const char* msg) {
+  std::snprintf(g_mujoco_warning, sizeof(g_mujoco_warning), "%s", msg);
+  g_mujoco_warnings.fetch_add(1);
+}
+
 const char* kUsage = R"(usage: quadctl sim [options]
        quadctl go1-low | go1-high    (the real Go1: not in this build yet)
 
@@ -238,6 +247,7 @@ int run_sim(const Options& o) {
   ControllerSettings settings = controller_settings(config);
   validate(settings);
   settings.auto_walk = o.start == "walk";
+  settings.auto_stand = o.start == "stand";
   if (o.has_velocity && o.has_fixed_step) usage_error("--velocity and --fixed-step exclude each other");
   if (o.has_velocity) {
     settings.velocity_source = VelocitySource::Constant;
@@ -261,6 +271,7 @@ int run_sim(const Options& o) {
   bo.suspended_height = o.suspended_height;
   bo.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
   bo.quantize_wire = o.quantize;
+  mju_user_warning = on_mujoco_warning;
   MujocoBackend backend(bo);
   // The controller and the simulator must agree on the robot: effort limits from both files.
   for (int j = 0; j < kNumJoints; ++j) {
@@ -419,6 +430,8 @@ int run_sim(const Options& o) {
               p99 * 1e6, mx * 1e6, overruns);
   if (o.realtime) std::printf("  worst period error %.1f us\n", worst_period_error * 1e6);
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
+  if (g_mujoco_warnings.load() > 0)
+    std::printf("  MuJoCo warnings: %ld, last: %s\n", g_mujoco_warnings.load(), g_mujoco_warning);
   std::printf("  peak |torque| / limit per joint:\n");
   for (int leg = 0; leg < kNumLegs; ++leg) {
     std::printf("    %s", leg_name(leg));

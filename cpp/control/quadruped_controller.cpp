@@ -315,6 +315,8 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
         stopping_ = false;
         lie_after_stop_ = false;
         path_needs_placing_ = true;
+        last_velocity_time_ = time;  // the watchdog counts from the gait start
+        watchdog_tripped_ = false;
         enter(mode_of(g), time, out, Severity::Info, "mode", "gait started");
       } else if (gait_mode(mode_)) {
         if (g != gait_) {
@@ -546,7 +548,8 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
   switch (mode_) {
     case ControlMode::Passive:
       passive_commands(out.commands);
-      if (settings_.auto_walk && tick_ > 1) {
+      if ((settings_.auto_walk || settings_.auto_stand) && !auto_started_) {
+        auto_started_ = true;
         from_feet_ = measured_feet_;
         enter(ControlMode::StandUp, time, out, Severity::Info, "mode", "auto: standing up");
       }
@@ -600,6 +603,8 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
         blend_target_ = 1.0;
         stopping_ = false;
         path_needs_placing_ = true;
+        last_velocity_time_ = time;
+        watchdog_tripped_ = false;
         enter(mode_of(gait_), time, out, Severity::Info, "mode", "auto: gait started");
       }
       break;

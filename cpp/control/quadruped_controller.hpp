@@ -40,6 +40,7 @@ struct ControllerSettings {
   double gait_blend_duration = 0.5;     // [s] step curves fade in/out around P3 (ours)
   double gait_switch_duration = 1.0;    // [s] relative phases move walk <-> trot (ours)
   LegVector lying_joint_angles = LegVector(0.0, 1.2, -2.7);  // per leg (hip, thigh, calf)
+  bool auto_stand = false;              // Passive -> StandUp at the first tick, then wait in Stand
   bool auto_walk = false;               // Passive -> StandUp -> gait without commands (sim runs)
   double auto_walk_delay = 1.0;         // [s] standing before the gait starts
   VelocitySource velocity_source = VelocitySource::Path;
@@ -134,6 +135,7 @@ class QuadrupedController {
   bool path_needs_placing_ = false;
   bool watchdog_tripped_ = false;
   bool auto_walk_started_ = false;
+  bool auto_started_ = false;
   std::array<Vector3, kNumLegs> measured_feet_;
   double walk_start_ = 0.0;    // path time origin
   std::array<StepCurve, kNumLegs> curves_;

@@ -1,0 +1,841 @@
+// The MuJoCo backend: the Go1 motor law against hand computations on a tiny inline model with the
+// Go1's names (sentinels, damping mode, torque limits, wire quantisation, the law at every
+// sub-step), load errors, and on the real Go1 scene the state mapping, IMU, ground truth, the
+// suspended, lying and standing poses, divergence, and no allocation in the per-tick calls.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <new>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "backends/mujoco_backend.hpp"
+
+// The replacement operator new below is malloc, so free() is its match; GCC 12 cannot see that
+// once it inlines the pair and warns (-Wmismatched-new-delete) wrongly.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace quadctl;
+
+namespace {
+
+const std::string kRepo = QUADCTL_SOURCE_DIR;
+const std::string kScene = kRepo + "/models/go1/scene.xml";
+constexpr double kTinyLimit[3] = {5.0, 7.0, 9.0};  // tiny model forcerange: hip, thigh, calf [Nm]
+
+std::string sdk_name(int i, const char* suffix = "") {
+  return std::string(leg_name(i / 3)) + "_" + joint_suffix(i % 3) + suffix;
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// A minimal MJCF with the Go1's names: a free trunk, four legs of three hinges (one point mass
+// each), torque motors with forcerange 5 / 7 / 9 Nm (no ctrlrange), the IMU and touch sensors.
+// No contacts. `body_order` = the order the legs' bodies are declared in (so qpos order differs
+// from the SDK order); the actuators follow `actuator_order` (the SDK order unless a test breaks it).
+std::string tiny_mjcf(const std::vector<int>& body_order = {0, 1, 2, 3},
+                      std::vector<int> actuator_order = {}, double gravity_z = 0.0) {
+  if (actuator_order.empty())
+    for (int i = 0; i < kNumJoints; ++i) actuator_order.push_back(i);
+  std::ostringstream x;
+  x << "<mujoco model=\"tiny_go1\">\n"
+       "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
+       "  <option timestep=\"0.0005\" gravity=\"0 0 " << gravity_z << "\"/>\n"
+       "  <default><geom type=\"sphere\" size=\"0.02\" contype=\"0\" conaffinity=\"0\"/>"
+       "<joint armature=\"0.01\"/></default>\n"
+       "  <worldbody>\n    <body name=\"trunk\" pos=\"0 0 1\">\n      <freejoint/>\n"
+       "      <geom type=\"box\" size=\"0.2 0.05 0.05\" mass=\"5\"/>\n      <site name=\"imu\"/>\n";
+  for (int leg : body_order) {
+    const std::string L = leg_name(leg);
+    const double sx = (leg < 2) ? 0.2 : -0.2, sy = (leg % 2 == 0) ? -1.0 : 1.0;
+    x << "      <body name=\"" << L << "_hip\" pos=\"" << sx << " " << 0.05 * sy << " 0\">\n"
+      << "        <joint name=\"" << L << "_hip_joint\" axis=\"1 0 0\"/>\n"
+      << "        <geom pos=\"0 " << 0.08 * sy << " 0\" mass=\"0.5\"/>\n"
+      << "        <body name=\"" << L << "_thigh\" pos=\"0 " << 0.08 * sy << " 0\">\n"
+      << "          <joint name=\"" << L << "_thigh_joint\" axis=\"0 1 0\"/>\n"
+      << "          <geom pos=\"0 0 -0.1\" mass=\"0.6\"/>\n"
+      << "          <body name=\"" << L << "_calf\" pos=\"0 0 -0.2\">\n"
+      << "            <joint name=\"" << L << "_calf_joint\" axis=\"0 1 0\"/>\n"
+      << "            <geom pos=\"0 0 -0.1\" mass=\"0.2\"/>\n"
+      << "            <site name=\"" << L << "_foot\" pos=\"0 0 -0.2\" size=\"0.025\"/>\n"
+      << "          </body>\n        </body>\n      </body>\n";
+  }
+  x << "    </body>\n  </worldbody>\n  <actuator>\n";
+  for (int i : actuator_order)
+    x << "    <motor name=\"" << sdk_name(i) << "\" joint=\"" << sdk_name(i, "_joint")
+      << "\" gear=\"1\" forcerange=\"" << -kTinyLimit[i % 3] << " " << kTinyLimit[i % 3] << "\"/>\n";
+  x << "  </actuator>\n  <sensor>\n"
+       "    <framequat name=\"imu_quat\" objtype=\"site\" objname=\"imu\"/>\n"
+       "    <gyro name=\"imu_gyro\" site=\"imu\"/>\n    <accelerometer name=\"imu_acc\" site=\"imu\"/>\n";
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    x << "    <touch name=\"" << leg_name(leg) << "_touch\" site=\"" << leg_name(leg) << "_foot\"/>\n";
+  x << "  </sensor>\n</mujoco>\n";
+  return x.str();
+}
+
+int qadr(const mjModel* m, const std::string& joint) {
+  const int j = mj_name2id(m, mjOBJ_JOINT, joint.c_str());
+  return j < 0 ? -1 : m->jnt_qposadr[j];
+}
+int dadr(const mjModel* m, const std::string& joint) {
+  const int j = mj_name2id(m, mjOBJ_JOINT, joint.c_str());
+  return j < 0 ? -1 : m->jnt_dofadr[j];
+}
+
+// Joint state set by joint name (SDK index i -> name), then the derived quantities recomputed.
+void set_joints(MujocoBackend& b, const std::array<double, kNumJoints>& q,
+                const std::array<double, kNumJoints>& dq) {
+  const mjModel* m = b.model();
+  mjData* d = b.data();
+  for (int i = 0; i < kNumJoints; ++i) {
+    d->qpos[qadr(m, sdk_name(i, "_joint"))] = q[i];
+    d->qvel[dadr(m, sdk_name(i, "_joint"))] = dq[i];
+  }
+  mj_forward(m, d);
+}
+
+// The Go1 motor law written out independently: sentinels switch a term off, then the torque limit.
+double go1_law(const MotorCommand& c, double q, double dq, double limit) {
+  double tau = c.tau;
+  if (c.q != kPosStopF) tau += c.kp * (c.q - q);
+  if (c.dq != kVelStopF) tau += c.kd * (c.dq - dq);
+  return std::max(-limit, std::min(limit, tau));
+}
+
+// A test state of the tiny model: every joint at its own angle and speed.
+std::array<double, kNumJoints> test_q() {
+  std::array<double, kNumJoints> q{};
+  for (int i = 0; i < kNumJoints; ++i) q[i] = -0.4 + 0.07 * i;
+  return q;
+}
+std::array<double, kNumJoints> test_dq() {
+  std::array<double, kNumJoints> dq{};
+  for (int i = 0; i < kNumJoints; ++i) dq[i] = 0.25 - 0.045 * i;
+  return dq;
+}
+
+struct TinyFixture : ::testing::Test {
+  MujocoBackendOptions options() const {
+    MujocoBackendOptions o;
+    o.scene_path = write_temp("tiny_go1.xml", tiny_mjcf());
+    o.control_period = 0.0005;  // one sub-step per tick: the torque read back is the law at the state read before
+    return o;
+  }
+  // Sets the test state, writes `c`, runs one tick; returns the torque applied.
+  std::array<double, kNumJoints> applied(MujocoBackend& b, const MotorCommands& c) {
+    set_joints(b, test_q(), test_dq());
+    RobotState s0, s1;
+    EXPECT_EQ(b.read(s0), BackendStatus::Ok);
+    for (int i = 0; i < kNumJoints; ++i) {
+      EXPECT_DOUBLE_EQ(s0.q[i], test_q()[i]);
+      EXPECT_DOUBLE_EQ(s0.dq[i], test_dq()[i]);
+    }
+    EXPECT_EQ(b.write(c), BackendStatus::Ok);
+    EXPECT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    EXPECT_EQ(b.read(s1), BackendStatus::Ok);
+    return s1.tau;
+  }
+};
+
+MotorCommands all_joints(const MotorCommand& c) {
+  MotorCommands cmds;
+  cmds.joint.fill(c);
+  return cmds;
+}
+
+}  // namespace
+
+// --- the motor law on the tiny model -----------------------------------------------------------
+
+TEST_F(TinyFixture, ReadsTorqueLimitsFromTheModel) {
+  MujocoBackend b(options());
+  EXPECT_EQ(b.substeps(), 1);
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_DOUBLE_EQ(b.torque_max()[i], kTinyLimit[i % 3]) << sdk_name(i);
+    EXPECT_DOUBLE_EQ(b.torque_min()[i], -kTinyLimit[i % 3]) << sdk_name(i);
+  }
+}
+
+TEST_F(TinyFixture, KpAlone) {
+  MujocoBackend b(options());
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {0.3 - 0.05 * i, 0.0, 1.0 + 0.1 * i, 0.0, 0.0};
+  const auto tau = applied(b, c);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double expected = (1.0 + 0.1 * i) * ((0.3 - 0.05 * i) - test_q()[i]);
+    ASSERT_LT(std::fabs(expected), kTinyLimit[i % 3]);
+    EXPECT_NEAR(tau[i], expected, 1e-12) << sdk_name(i);
+  }
+}
+
+TEST_F(TinyFixture, KdAlone) {
+  MujocoBackend b(options());
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {kPosStopF, 1.0 - 0.2 * i, 0.0, 0.5 + 0.05 * i, 0.0};
+  const auto tau = applied(b, c);
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_NEAR(tau[i], (0.5 + 0.05 * i) * ((1.0 - 0.2 * i) - test_dq()[i]), 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, FeedForwardAlone) {
+  MujocoBackend b(options());
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {kPosStopF, kVelStopF, 0.0, 0.0, -2.0 + 0.37 * i};
+  const auto tau = applied(b, c);
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], -2.0 + 0.37 * i, 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, FullLaw) {
+  MujocoBackend b(options());
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {0.1 * i - 0.5, 0.3, 2.0, 0.4, 0.2 - 0.03 * i};
+  const auto tau = applied(b, c);
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_NEAR(tau[i], go1_law(c.joint[i], test_q()[i], test_dq()[i], kTinyLimit[i % 3]), 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, PosStopFSwitchesThePositionTermOff) {
+  MujocoBackend b(options());
+  // Kp = 50 would give 50 * 2.146e9 Nm (saturated) if the sentinel were read as a target.
+  const auto tau = applied(b, all_joints({kPosStopF, kVelStopF, 50.0, 0.0, 0.3}));
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], 0.3, 1e-12) << sdk_name(i);
+  // ... while the velocity term stays on.
+  const auto tau2 = applied(b, all_joints({kPosStopF, 0.5, 50.0, 2.0, 0.0}));
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau2[i], 2.0 * (0.5 - test_dq()[i]), 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, VelStopFSwitchesTheVelocityTermOff) {
+  MujocoBackend b(options());
+  const auto tau = applied(b, all_joints({kPosStopF, kVelStopF, 0.0, 3.0, 0.2}));
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], 0.2, 1e-12) << sdk_name(i);
+  // ... while the position term stays on.
+  const auto tau2 = applied(b, all_joints({0.1, kVelStopF, 2.0, 3.0, 0.0}));
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau2[i], 2.0 * (0.1 - test_q()[i]), 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, DampingMode) {
+  MujocoBackendOptions o = options();
+  o.damping_kd = 4.0;
+  MujocoBackend b(o);
+  MotorCommands c = all_joints({1.0, 2.0, 100.0, 7.0, 3.0});  // ignored in damping mode
+  c.damping = true;
+  const auto tau = applied(b, c);
+  EXPECT_TRUE(b.damping_active());
+  EXPECT_FALSE(b.command_rejected());
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], -4.0 * test_dq()[i], 1e-12) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, ClampsAtTheActuatorForceRange) {
+  MujocoBackend b(options());
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {(i % 2) ? 5.0 : -5.0, 0.0, 1000.0, 0.0, 0.0};
+  const auto tau = applied(b, c);
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_DOUBLE_EQ(tau[i], (i % 2 ? 1.0 : -1.0) * kTinyLimit[i % 3]) << sdk_name(i);
+  // Feed-forward alone beyond the limit is clamped too.
+  const auto tau2 = applied(b, all_joints({kPosStopF, kVelStopF, 0.0, 0.0, 100.0}));
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_DOUBLE_EQ(tau2[i], kTinyLimit[i % 3]) << sdk_name(i);
+}
+
+TEST_F(TinyFixture, WireQuantisationTruncatesTowardZero) {
+  MujocoBackendOptions o = options();
+  MujocoBackend exact(o);
+  o.quantize_wire = true;
+  MujocoBackend wire(o);
+  // Kd 0.3 -> 0.25 (1/16), with dq_des - dq = 1 for every joint.
+  MotorCommands kd;
+  for (int i = 0; i < kNumJoints; ++i) kd.joint[i] = {kPosStopF, test_dq()[i] + 1.0, 0.0, 0.3, 0.0};
+  const auto tw = applied(wire, kd), te = applied(exact, kd);
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_NEAR(tw[i], 0.25, 1e-6) << sdk_name(i);  // dq_des goes through float32
+    EXPECT_NEAR(te[i], 0.3, 1e-12) << sdk_name(i);
+  }
+  // tau 0.65 -> 166/256 = 0.6484375 and -0.65 -> -0.6484375 (toward zero, not -167/256).
+  MotorCommands ff;
+  for (int i = 0; i < kNumJoints; ++i) ff.joint[i] = {kPosStopF, kVelStopF, 0.0, 0.0, (i % 2) ? -0.65 : 0.65};
+  const auto fw = applied(wire, ff);
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_DOUBLE_EQ(fw[i], (i % 2 ? -1.0 : 1.0) * 0.6484375) << sdk_name(i);
+  // Kp 10.01 -> trunc(320.32) / 32 = 10, Kd 0.6 -> 0.5625, with the velocity term on too.
+  MotorCommands pd;
+  for (int i = 0; i < kNumJoints; ++i) pd.joint[i] = {0.25, 0.5, 10.01, 0.6, 0.0};
+  const auto pw = applied(wire, pd);
+  for (int i = 0; i < kNumJoints; ++i) {
+    const double q_des = static_cast<float>(0.25), dq_des = static_cast<float>(0.5);
+    const double expected = 10.0 * (q_des - test_q()[i]) + 0.5625 * (dq_des - test_dq()[i]);
+    EXPECT_NEAR(pw[i], std::max(-kTinyLimit[i % 3], std::min(kTinyLimit[i % 3], expected)), 1e-12) << sdk_name(i);
+  }
+}
+
+TEST_F(TinyFixture, RejectsNonFiniteCommandsIntoDamping) {
+  MujocoBackendOptions o = options();
+  o.damping_kd = 3.0;
+  MujocoBackend b(o);
+  const MotorCommand good{0.1, 0.0, 2.0, 0.1, 0.0};
+  const double bad_values[] = {std::nan(""), INFINITY, -INFINITY};
+  for (int field = 0; field < 5; ++field) {
+    for (double v : bad_values) {
+      MotorCommands c = all_joints(good);
+      double* f[5] = {&c.joint[7].q, &c.joint[7].dq, &c.joint[7].kp, &c.joint[7].kd, &c.joint[7].tau};
+      *f[field] = v;
+      const auto tau = applied(b, c);
+      EXPECT_TRUE(b.command_rejected()) << "field " << field;
+      EXPECT_TRUE(b.damping_active());
+      for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], -3.0 * test_dq()[i], 1e-12) << sdk_name(i);
+    }
+  }
+  EXPECT_EQ(b.rejected_commands(), 15u);
+  // A negative gain is rejected as well.
+  MotorCommands neg = all_joints(good);
+  neg.joint[0].kd = -1.0;
+  applied(b, neg);
+  EXPECT_TRUE(b.command_rejected());
+  // The next valid command is applied again.
+  const auto tau = applied(b, all_joints(good));
+  EXPECT_FALSE(b.command_rejected());
+  EXPECT_FALSE(b.damping_active());
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_NEAR(tau[i], go1_law(good, test_q()[i], test_dq()[i], kTinyLimit[i % 3]), 1e-12);
+}
+
+// The law runs at every physics sub-step from the held command: against a hand-written loop of
+// mj_step applying the same law before every step, and unlike holding the torque of the tick.
+TEST(MujocoBackendLaw, AppliedAtEverySubStep) {
+  const std::string path = write_temp("tiny_go1_g.xml", tiny_mjcf({0, 1, 2, 3}, {}, -9.81));
+  MujocoBackendOptions o;
+  o.scene_path = path;
+  o.control_period = 0.002;  // 4 sub-steps of 0.5 ms
+  MujocoBackend b(o);
+  ASSERT_EQ(b.substeps(), 4);
+  set_joints(b, test_q(), test_dq());
+
+  char err[500] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  ASSERT_NE(m, nullptr) << err;
+  mjData* per_step = mj_makeData(m);
+  mjData* per_tick = mj_makeData(m);
+  for (mjData* d : {per_step, per_tick}) {
+    for (int k = 0; k < m->nq; ++k) d->qpos[k] = b.data()->qpos[k];
+    for (int k = 0; k < m->nv; ++k) d->qvel[k] = b.data()->qvel[k];
+    mj_forward(m, d);
+  }
+  std::array<int, kNumJoints> qa{}, da{}, act{};
+  for (int i = 0; i < kNumJoints; ++i) {
+    qa[i] = qadr(m, sdk_name(i, "_joint"));
+    da[i] = dadr(m, sdk_name(i, "_joint"));
+    act[i] = mj_name2id(m, mjOBJ_ACTUATOR, sdk_name(i).c_str());
+  }
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {0.2 * std::sin(i), 0.0, 40.0, 0.8, 0.1};
+  for (int tick = 0; tick < 200; ++tick) {
+    ASSERT_EQ(b.write(c), BackendStatus::Ok);
+    ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    for (int i = 0; i < kNumJoints; ++i)  // zero-order hold of the tick's torque
+      per_tick->ctrl[act[i]] = go1_law(c.joint[i], per_tick->qpos[qa[i]], per_tick->qvel[da[i]], kTinyLimit[i % 3]);
+    for (int s = 0; s < 4; ++s) {
+      for (int i = 0; i < kNumJoints; ++i)
+        per_step->ctrl[act[i]] = go1_law(c.joint[i], per_step->qpos[qa[i]], per_step->qvel[da[i]], kTinyLimit[i % 3]);
+      mj_step(m, per_step);
+      mj_step(m, per_tick);
+    }
+  }
+  RobotState s;
+  ASSERT_EQ(b.read(s), BackendStatus::Ok);
+  EXPECT_NEAR(s.time, 200 * 0.002, 1e-12);
+  double err_step = 0, err_tick = 0;
+  for (int i = 0; i < kNumJoints; ++i) {
+    err_step = std::max(err_step, std::fabs(s.q[i] - per_step->qpos[qa[i]]) + std::fabs(s.dq[i] - per_step->qvel[da[i]]));
+    err_tick = std::max(err_tick, std::fabs(s.q[i] - per_tick->qpos[qa[i]]) + std::fabs(s.dq[i] - per_tick->qvel[da[i]]));
+  }
+  EXPECT_LT(err_step, 1e-9) << "backend differs from the law applied before every mj_step";
+  EXPECT_GT(err_tick, 1e-4) << "the test cannot tell per-step from per-tick torque";
+  mj_deleteData(per_step);
+  mj_deleteData(per_tick);
+  mj_deleteModel(m);
+}
+
+// --- construction errors -----------------------------------------------------------------------
+
+namespace {
+std::string construction_error(const MujocoBackendOptions& o) {
+  try {
+    MujocoBackend b(o);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(MujocoBackendErrors, TimestepMustDivideTheControlPeriod) {
+  MujocoBackendOptions o;
+  o.scene_path = kScene;
+  o.physics_timestep = 0.0003;
+  const std::string e = construction_error(o);
+  EXPECT_NE(e.find("does not divide the control period"), std::string::npos) << e;
+  EXPECT_NE(e.find("0.0003"), std::string::npos) << e;
+  o.physics_timestep = 0.0004;  // 2.5 steps
+  EXPECT_NE(construction_error(o).find("does not divide"), std::string::npos);
+  o.physics_timestep = 0.002;  // longer than the period
+  EXPECT_NE(construction_error(o).find("does not divide"), std::string::npos);
+  o.physics_timestep = 0.00025;
+  MujocoBackend b(o);
+  EXPECT_EQ(b.substeps(), 4);
+  EXPECT_DOUBLE_EQ(b.timestep(), 0.00025);
+}
+
+TEST(MujocoBackendErrors, MissingSceneFile) {
+  MujocoBackendOptions o;
+  o.scene_path = "/nonexistent/quadctl/scene.xml";
+  const std::string e = construction_error(o);
+  EXPECT_NE(e.find("/nonexistent/quadctl/scene.xml"), std::string::npos) << e;
+  EXPECT_NE(e.find("could not load"), std::string::npos) << e;
+  // MuJoCo's own message is quoted after ours.
+  char err[1000] = "";
+  EXPECT_EQ(mj_loadXML(o.scene_path.c_str(), nullptr, err, sizeof(err)), nullptr);
+  std::string mujoco_error = err;
+  while (!mujoco_error.empty() && std::isspace(static_cast<unsigned char>(mujoco_error.back()))) mujoco_error.pop_back();
+  ASSERT_FALSE(mujoco_error.empty());
+  EXPECT_NE(e.find(mujoco_error), std::string::npos) << e << " / MuJoCo: " << mujoco_error;
+  o.scene_path = "";
+  EXPECT_NE(construction_error(o).find("empty"), std::string::npos);
+}
+
+TEST(MujocoBackendErrors, BadSceneFile) {
+  MujocoBackendOptions o;
+  o.scene_path = write_temp("bad_scene.xml", "<mujoco><worldbody><body name=\"trunk\"><joint type=\"bogus\"/></body></worldbody></mujoco>");
+  const std::string e = construction_error(o);
+  EXPECT_NE(e.find(o.scene_path), std::string::npos) << e;
+  EXPECT_NE(e.find("bogus"), std::string::npos) << e;  // MuJoCo names the bad value
+}
+
+TEST(MujocoBackendErrors, MissingOrWrongParts) {
+  MujocoBackendOptions o;
+  std::string xml = tiny_mjcf();
+  // A joint under another name (its actuator follows, so MuJoCo compiles the model).
+  std::string renamed = xml;
+  for (size_t p; (p = renamed.find("RR_calf_joint")) != std::string::npos;) renamed.replace(p, 13, "RR_knee_joint");
+  o.scene_path = write_temp("tiny_renamed.xml", renamed);
+  std::string e = construction_error(o);
+  EXPECT_NE(e.find("joint 'RR_calf_joint' not found"), std::string::npos) << e;
+  EXPECT_NE(e.find("tiny_renamed.xml"), std::string::npos) << e;
+  // Actuators out of the SDK order.
+  std::vector<int> order;
+  for (int i = 0; i < kNumJoints; ++i) order.push_back(i);
+  std::swap(order[3], order[4]);
+  o.scene_path = write_temp("tiny_order.xml", tiny_mjcf({0, 1, 2, 3}, order));
+  e = construction_error(o);
+  EXPECT_NE(e.find("joint order"), std::string::npos) << e;
+  // A missing sensor.
+  std::string nosensor = xml;
+  nosensor.erase(nosensor.find("<gyro"), nosensor.find("/>", nosensor.find("<gyro")) + 2 - nosensor.find("<gyro"));
+  o.scene_path = write_temp("tiny_nogyro.xml", nosensor);
+  e = construction_error(o);
+  EXPECT_NE(e.find("sensor 'imu_gyro' not found"), std::string::npos) << e;
+  // A 13th actuator.
+  std::string extra = xml;
+  extra.insert(extra.find("</actuator>"), "<motor name=\"extra\" joint=\"FR_hip_joint\"/>\n");
+  o.scene_path = write_temp("tiny_extra.xml", extra);
+  e = construction_error(o);
+  EXPECT_NE(e.find("13 actuators"), std::string::npos) << e;
+  // The standing pose needs the home keyframe.
+  o.scene_path = write_temp("tiny_ok.xml", xml);
+  o.initial_pose = InitialPose::Standing;
+  e = construction_error(o);
+  EXPECT_NE(e.find("keyframe 'home'"), std::string::npos) << e;
+}
+
+// --- the real Go1 scene ------------------------------------------------------------------------
+
+namespace {
+MujocoBackendOptions go1_options(InitialPose pose = InitialPose::Lying, bool suspended = false) {
+  MujocoBackendOptions o;
+  o.scene_path = kScene;
+  o.initial_pose = pose;
+  o.suspended = suspended;
+  return o;
+}
+
+std::array<double, kNumJoints> home_joints(const mjModel* m) {
+  const int key = mj_name2id(m, mjOBJ_KEY, "home");
+  std::array<double, kNumJoints> q{};
+  for (int i = 0; i < kNumJoints; ++i) q[i] = m->key_qpos[key * m->nq + qadr(m, sdk_name(i, "_joint"))];
+  return q;
+}
+
+// Stance PD of unitree_guide's Gazebo model (FACTS.md section 9): Kp 180 / 180 / 300, Kd 8 / 8 / 15.
+MotorCommands stand_pd(const std::array<double, kNumJoints>& q_des) {
+  const double kp[3] = {180.0, 180.0, 300.0}, kd[3] = {8.0, 8.0, 15.0};
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {q_des[i], 0.0, kp[i % 3], kd[i % 3], 0.0};
+  return c;
+}
+}  // namespace
+
+TEST(MujocoBackendGo1, Timing) {
+  MujocoBackend b(go1_options());
+  EXPECT_EQ(b.substeps(), 2);
+  EXPECT_DOUBLE_EQ(b.timestep(), 0.0005);
+  EXPECT_DOUBLE_EQ(b.control_period(), 0.001);
+  RobotState s;
+  for (int k = 0; k < 250; ++k) ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+  b.read(s);
+  EXPECT_NEAR(s.time, 0.25, 1e-9);
+  b.reset(InitialPose::Lying);
+  b.read(s);
+  EXPECT_EQ(s.time, 0.0);
+}
+
+TEST(MujocoBackendGo1, StateMappingByJointName) {
+  MujocoBackend b(go1_options());
+  std::array<double, kNumJoints> q{}, dq{};
+  for (int i = 0; i < kNumJoints; ++i) {
+    q[i] = 0.01 * (i + 1) + (i % 3 == 1 ? 0.8 : (i % 3 == 2 ? -1.6 : 0.0));
+    dq[i] = 0.1 * (i + 1) - 0.65;
+  }
+  set_joints(b, q, dq);
+  RobotState s;
+  ASSERT_EQ(b.read(s), BackendStatus::Ok);
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_DOUBLE_EQ(s.q[i], q[i]) << sdk_name(i);
+    EXPECT_DOUBLE_EQ(s.dq[i], dq[i]) << sdk_name(i);
+  }
+}
+
+// The same, on a model whose legs are declared RL, RR, FL, FR: qpos order != SDK order.
+TEST(MujocoBackendGo1, StateMappingWithLegsDeclaredInAnotherOrder) {
+  MujocoBackendOptions o;
+  o.scene_path = write_temp("tiny_shuffled.xml", tiny_mjcf({3, 2, 1, 0}));
+  MujocoBackend b(o);
+  ASSERT_NE(qadr(b.model(), "FR_hip_joint"), 7);  // the shuffle took effect
+  set_joints(b, test_q(), test_dq());
+  RobotState s;
+  ASSERT_EQ(b.read(s), BackendStatus::Ok);
+  for (int i = 0; i < kNumJoints; ++i) {
+    EXPECT_DOUBLE_EQ(s.q[i], test_q()[i]) << sdk_name(i);
+    EXPECT_DOUBLE_EQ(s.dq[i], test_dq()[i]) << sdk_name(i);
+  }
+  // Torques go to the right motors too: tau_ff = i on joint i.
+  MotorCommands c;
+  for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {kPosStopF, kVelStopF, 0.0, 0.0, 0.1 * i};
+  b.write(c);
+  b.wait_next_tick();
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_DOUBLE_EQ(b.data()->ctrl[mj_name2id(b.model(), mjOBJ_ACTUATOR, sdk_name(i).c_str())], 0.1 * i);
+}
+
+TEST(MujocoBackendGo1, ImuAndGroundTruthFrames) {
+  MujocoBackend b(go1_options());
+  const mjModel* m = b.model();
+  mjData* d = b.data();
+  const int site = mj_name2id(m, mjOBJ_SITE, "imu");
+  ASSERT_GE(site, 0);
+  ASSERT_EQ(m->site_quat[4 * site], 1.0);  // the IMU site is not rotated against the trunk
+  const Eigen::Quaterniond rot(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 3).normalized()));
+  const Eigen::Vector3d pos(0.3, -0.2, 0.8), v_world(0.4, -0.1, 0.25), w_body(0.5, -0.3, 0.9);
+  for (int k = 0; k < 3; ++k) {
+    d->qpos[k] = pos[k];
+    d->qvel[k] = v_world[k];
+    d->qvel[3 + k] = w_body[k];
+  }
+  d->qpos[3] = rot.w();
+  d->qpos[4] = rot.x();
+  d->qpos[5] = rot.y();
+  d->qpos[6] = rot.z();
+  mj_forward(m, d);
+  RobotState s;
+  ASSERT_EQ(b.read(s), BackendStatus::Ok);
+  EXPECT_TRUE(s.has_ground_truth);
+  EXPECT_LT((s.imu.orientation.coeffs() - rot.coeffs()).norm(), 1e-12);
+  EXPECT_LT((s.base_orientation.coeffs() - rot.coeffs()).norm(), 1e-12);
+  EXPECT_LT((s.imu.gyro - w_body).norm(), 1e-12);  // body frame
+  EXPECT_LT((s.base_angular_velocity - w_body).norm(), 1e-12);
+  EXPECT_LT((s.base_position - pos).norm(), 1e-12);
+  EXPECT_LT((s.base_linear_velocity - v_world).norm(), 1e-12);
+  // The model's own world-frame trunk sensors agree.
+  const int lv = mj_name2id(m, mjOBJ_SENSOR, "trunk_linvel"), tp = mj_name2id(m, mjOBJ_SENSOR, "trunk_pos");
+  ASSERT_GE(lv, 0);
+  ASSERT_GE(tp, 0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(s.base_linear_velocity[k], d->sensordata[m->sensor_adr[lv] + k], 1e-12);
+    EXPECT_NEAR(s.base_position[k], d->sensordata[m->sensor_adr[tp] + k], 1e-12);
+  }
+}
+
+TEST(MujocoBackendGo1, SuspendedTrunkStaysStillWhileTheLegsMove) {
+  MujocoBackend b(go1_options(InitialPose::Standing, true));
+  const auto home = home_joints(b.model());
+  RobotState s;
+  double thigh_min = 1e9, thigh_max = -1e9, worst_track = 0;
+  for (int tick = 0; tick < 1000; ++tick) {
+    const double t = tick * 1e-3;
+    std::array<double, kNumJoints> q_des = home;
+    for (int i = 0; i < kNumJoints; ++i) q_des[i] += (i % 3 == 0 ? 0.2 : 0.4) * std::sin(2 * M_PI * 1.0 * t + i);
+    ASSERT_EQ(b.write(stand_pd(q_des)), BackendStatus::Ok);
+    ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    ASSERT_EQ(b.read(s), BackendStatus::Ok);
+    EXPECT_EQ(s.base_position, Eigen::Vector3d(0, 0, 0.6));
+    EXPECT_EQ(s.base_orientation.coeffs(), Eigen::Quaterniond::Identity().coeffs());
+    EXPECT_EQ(s.base_linear_velocity, Eigen::Vector3d::Zero());
+    thigh_min = std::min(thigh_min, s.q[1]);
+    thigh_max = std::max(thigh_max, s.q[1]);
+    if (tick > 200)
+      for (int i = 0; i < kNumJoints; ++i) worst_track = std::max(worst_track, std::fabs(s.q[i] - q_des[i]));
+    for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_FALSE(s.foot_contact[leg]);
+  }
+  EXPECT_GT(thigh_max - thigh_min, 0.6) << "the legs did not move";
+  EXPECT_LT(worst_track, 0.15);
+  // A hung-up IMU feels gravity and no rotation.
+  EXPECT_LT((s.imu.accelerometer - Eigen::Vector3d(0, 0, 9.81)).norm(), 1e-4);
+  EXPECT_LT(s.imu.gyro.norm(), 1e-12);
+}
+
+// Suspended legs move as on a fixed base: against go1.xml with the free joint removed, driven by a
+// hand-written loop of the same law. (Without the weight cancellation the legs would float in
+// free fall within each step; with the trunk's own mass it would rock under them.)
+TEST(MujocoBackendGo1, SuspendedLegsMoveAsOnAFixedBase) {
+  std::ifstream in(kRepo + "/models/go1/go1.xml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string xml = ss.str();
+  xml.erase(xml.find("<freejoint/>"), std::string("<freejoint/>").size());
+  xml.erase(xml.find("<keyframe>"), xml.find("</keyframe>") + std::string("</keyframe>").size() - xml.find("<keyframe>"));
+  const std::string path = write_temp("go1_fixed_base.xml", xml);
+  char err[1000] = "";
+  mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  ASSERT_NE(m, nullptr) << err;
+  mjData* d = mj_makeData(m);
+
+  MujocoBackend b(go1_options(InitialPose::Standing, true));
+  const auto home = home_joints(b.model());
+  std::array<int, kNumJoints> qa{}, da{};
+  for (int i = 0; i < kNumJoints; ++i) {
+    qa[i] = qadr(m, sdk_name(i, "_joint"));
+    da[i] = dadr(m, sdk_name(i, "_joint"));
+    d->qpos[qa[i]] = home[i];
+  }
+  mj_forward(m, d);
+  RobotState s;
+  double worst = 0, moved = 0;
+  for (int tick = 0; tick < 500; ++tick) {
+    std::array<double, kNumJoints> q_des = home;
+    for (int i = 0; i < kNumJoints; ++i) q_des[i] += 0.4 * std::sin(2 * M_PI * 1.5 * tick * 1e-3 + i);
+    MotorCommands c = stand_pd(q_des);
+    for (int i = 0; i < kNumJoints; ++i) {  // soft: gravity shows in the motion
+      c.joint[i].kp *= 0.1;
+      c.joint[i].kd *= 0.2;
+    }
+    b.write(c);
+    ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    for (int sub = 0; sub < 2; ++sub) {
+      for (int i = 0; i < kNumJoints; ++i)
+        d->ctrl[i] = go1_law(c.joint[i], d->qpos[qa[i]], d->qvel[da[i]], m->actuator_forcerange[2 * i + 1]);
+      mj_step(m, d);
+    }
+    b.read(s);
+    for (int i = 0; i < kNumJoints; ++i) {
+      worst = std::max(worst, std::fabs(s.q[i] - d->qpos[qa[i]]));
+      moved = std::max(moved, std::fabs(s.q[i] - home[i]));
+    }
+  }
+  EXPECT_GT(moved, 0.2);
+  // Measured 7e-6 rad (frictionloss is a soft constraint scaled by each dof's inverse inertia at
+  // qpos0, which differs a little between the floating and the fixed model). Without the weight
+  // cancellation the difference is 0.038 rad, with the trunk's own mass 0.024 rad.
+  EXPECT_LT(worst, 1e-4);
+  mj_deleteData(d);
+  mj_deleteModel(m);
+}
+
+TEST(MujocoBackendGo1, LyingPoseIsAtRest) {
+  MujocoBackend b(go1_options(InitialPose::Lying));
+  EXPECT_NEAR(b.lying_height(), 0.1047, 5e-4);
+  RobotState s0, s;
+  ASSERT_EQ(b.read(s0), BackendStatus::Ok);
+  EXPECT_EQ(s0.base_position.z(), b.lying_height());
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_EQ(s0.q[i], kLyingJoints[i % 3]);
+  double worst_q = 0, worst_p = 0;
+  for (int tick = 0; tick < 1000; ++tick) {  // zero torque: the reset command
+    ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    ASSERT_EQ(b.read(s), BackendStatus::Ok);
+    for (int i = 0; i < kNumJoints; ++i) worst_q = std::max(worst_q, std::fabs(s.q[i] - s0.q[i]));
+    worst_p = std::max(worst_p, (s.base_position - s0.base_position).norm());
+  }
+  EXPECT_LT(worst_p, 2e-3) << "trunk moved";
+  EXPECT_LT(worst_q, 0.01) << "joints moved";
+  EXPECT_LT(s.base_orientation.angularDistance(Eigen::Quaterniond::Identity()), 0.01);
+  EXPECT_LT(s.base_linear_velocity.norm(), 5e-3);
+  for (double t : s.tau) EXPECT_EQ(t, 0.0);
+  EXPECT_GT(b.data()->ncon, 0);  // resting on the floor, not floating
+}
+
+TEST(MujocoBackendGo1, StandingPdHoldsTheHomePose) {
+  MujocoBackend b(go1_options(InitialPose::Standing));
+  const auto home = home_joints(b.model());
+  const double total_mass = mj_getTotalmass(b.model());
+  RobotState s;
+  double worst_q = 0, worst_z = 0;
+  for (int tick = 0; tick < 2000; ++tick) {
+    ASSERT_EQ(b.write(stand_pd(home)), BackendStatus::Ok);
+    ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+    ASSERT_EQ(b.read(s), BackendStatus::Ok);
+    for (int i = 0; i < kNumJoints; ++i) worst_q = std::max(worst_q, std::fabs(s.q[i] - home[i]));
+    worst_z = std::max(worst_z, std::fabs(s.base_position.z() - 0.285));
+  }
+  EXPECT_LT(worst_q, 0.05);
+  EXPECT_LT(worst_z, 0.015);
+  EXPECT_LT(s.base_orientation.angularDistance(Eigen::Quaterniond::Identity()), 0.02);
+  EXPECT_LT(s.base_linear_velocity.norm(), 1e-3);
+  double force = 0;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    EXPECT_TRUE(s.foot_contact[leg]) << leg_name(leg);
+    force += s.foot_force[leg];
+  }
+  EXPECT_NEAR(force, total_mass * 9.81, 0.03 * total_mass * 9.81) << "feet carry the weight";
+  const Eigen::Vector3d g_body = s.imu.orientation.conjugate() * Eigen::Vector3d(0, 0, 9.81);
+  EXPECT_LT((s.imu.accelerometer - g_body).norm(), 0.05);
+  for (int i = 0; i < kNumJoints; ++i) EXPECT_LE(std::fabs(s.tau[i]), b.torque_max()[i]);
+}
+
+// Damping mode at the 0.5 ms step: leg speeds decay without step-to-step sign flips (the
+// explicit-Euler ringing of a too-high Kd), which a too-high Kd does show.
+TEST(MujocoBackendGo1, DampingModeDecaysWithoutRinging) {
+  auto run = [](double kd, int& flips, double& final_speed) {
+    MujocoBackendOptions o = go1_options(InitialPose::Standing, true);
+    o.control_period = 0.0005;  // read every physics step
+    o.damping_kd = kd;
+    MujocoBackend b(o);
+    std::array<double, kNumJoints> q{}, dq{};
+    RobotState s;
+    b.read(s);
+    for (int i = 0; i < kNumJoints; ++i) {
+      q[i] = s.q[i];
+      dq[i] = (i % 2 ? 3.0 : -3.0);
+    }
+    set_joints(b, q, dq);
+    MotorCommands c;
+    c.damping = true;
+    b.write(c);
+    std::array<double, kNumJoints> prev = dq;
+    flips = 0;
+    for (int k = 0; k < 400; ++k) {  // 0.2 s
+      if (b.wait_next_tick() != BackendStatus::Ok) {
+        flips = 1 << 20;
+        return;
+      }
+      b.read(s);
+      for (int i = 0; i < kNumJoints; ++i) {
+        if (std::fabs(prev[i]) > 0.05 && s.dq[i] * prev[i] < 0) ++flips;
+        prev[i] = s.dq[i];
+      }
+    }
+    final_speed = 0;
+    for (double v : s.dq) final_speed = std::max(final_speed, std::fabs(v));
+  };
+  int flips = 0;
+  double speed = 0;
+  run(MujocoBackendOptions{}.damping_kd, flips, speed);
+  EXPECT_EQ(flips, 0);
+  EXPECT_LT(speed, 0.3);
+  run(60.0, flips, speed);  // dt Kd max eig(M^-1) ~ 4.6: the check sees it
+  EXPECT_GT(flips, 0);
+}
+
+namespace {
+// Catches MuJoCo's warning text for the duration of a test (and keeps it off stdout and out of
+// MUJOCO_LOG.TXT in the working directory).
+std::string g_mujoco_warnings;
+struct CaptureMujocoWarnings {
+  void (*previous)(const char*) = mju_user_warning;
+  CaptureMujocoWarnings() {
+    g_mujoco_warnings.clear();
+    mju_user_warning = [](const char* msg) { g_mujoco_warnings += msg; };
+  }
+  ~CaptureMujocoWarnings() { mju_user_warning = previous; }
+};
+}  // namespace
+
+TEST(MujocoBackendGo1, DivergenceIsAnError) {
+  CaptureMujocoWarnings capture;
+  MujocoBackend b(go1_options(InitialPose::Standing));
+  ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+  b.data()->qvel[dadr(b.model(), "FL_calf_joint")] = std::nan("");
+  EXPECT_EQ(b.wait_next_tick(), BackendStatus::Error);
+  EXPECT_TRUE(b.diverged());
+  EXPECT_NE(std::string(b.error_message()).find("diverged"), std::string::npos) << b.error_message();
+  EXPECT_NE(std::string(b.error_message()).find("qvel"), std::string::npos) << b.error_message();
+  RobotState s;
+  EXPECT_EQ(b.read(s), BackendStatus::Error);
+  EXPECT_EQ(b.write(MotorCommands{}), BackendStatus::Error);
+  EXPECT_EQ(b.wait_next_tick(), BackendStatus::Error);  // latched
+  b.reset(InitialPose::Standing);
+  EXPECT_FALSE(b.diverged());
+  EXPECT_STREQ(b.error_message(), "");
+  EXPECT_EQ(b.wait_next_tick(), BackendStatus::Ok);
+  // An exploding acceleration (MuJoCo's bad-qacc warning) too.
+  b.data()->qfrc_applied[dadr(b.model(), "FR_thigh_joint")] = INFINITY;
+  EXPECT_EQ(b.wait_next_tick(), BackendStatus::Error);
+  EXPECT_NE(std::string(b.error_message()).find("qacc"), std::string::npos) << b.error_message();
+  EXPECT_NE(g_mujoco_warnings.find("QACC"), std::string::npos) << g_mujoco_warnings;
+}
+
+TEST(MujocoBackendNoAllocation, CounterSeesAllocations) {
+  const long before = g_allocations.load();
+  std::vector<double>* v = new std::vector<double>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
+  MujocoBackendOptions o = go1_options(InitialPose::Standing);
+  o.quantize_wire = true;  // the quantising path too
+  MujocoBackend b(o);
+  const MotorCommands stand = stand_pd(home_joints(b.model()));
+  MotorCommands damping, bad = stand;
+  damping.damping = true;
+  bad.joint[4].kd = std::nan("");
+  RobotState s;
+  double sink = 0;
+  const long before = g_allocations.load();
+  for (int tick = 0; tick < 1000; ++tick) {
+    const MotorCommands& c = (tick % 100 == 50) ? bad : (tick % 100 == 99 ? damping : stand);
+    if (b.write(c) != BackendStatus::Ok || b.wait_next_tick() != BackendStatus::Ok ||
+        b.read(s) != BackendStatus::Ok)
+      break;
+    sink += s.q[2] + s.foot_force[0];
+  }
+  const long allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0) << "read/write/wait_next_tick allocated " << allocations << " times";
+  EXPECT_NEAR(s.time, 1.0, 1e-9);
+  EXPECT_TRUE(std::isfinite(sink));
+}

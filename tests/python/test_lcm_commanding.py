@@ -1,0 +1,125 @@
+"""Scenario 4: commanding a running `quadctl sim --realtime` over LCM (udpm, host-only) from a
+Python client, both inside one private network namespace (DESIGN.md network rules).
+
+The client waits for the robot to stand, switches it to trot, drives it forward with velocity
+commands at 20 Hz, sends a malformed (truncated) and a NaN-carrying command (both must be rejected
+with a status message and change nothing), then goes quiet: the watchdog must stop the gait and
+return the robot to standing. The client prints what it saw as JSON.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from conftest import REPO
+
+pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
+ENV = {**os.environ, "PYTHONPATH": str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+CLIENT = textwrap.dedent(r"""
+    import json, math, select, sys, time
+    import lcm
+    from quadctl import lcm_channels as ch
+    from quadctl.msgs.quadctl_lcm import (controller_state_t, mode_command_t, status_t,
+                                          velocity_command_t)
+    lc = lcm.LCM(ch.default_url())
+    seen = {"modes": [], "status": [], "states": 0}
+    last = {}
+    def on_state(channel, data):
+        m = controller_state_t.decode(data)
+        seen["states"] += 1
+        last["m"] = m
+        if not seen["modes"] or seen["modes"][-1] != m.mode:
+            seen["modes"].append(m.mode)
+    def on_status(channel, data):
+        s = status_t.decode(data)
+        seen["status"].append([s.code, s.text])
+    lc.subscribe(ch.CONTROLLER_STATE, on_state)
+    lc.subscribe(ch.STATUS, on_status)
+    def spin(seconds, each=None, period=0.05):
+        end = time.time() + seconds
+        next_send = time.time()
+        while time.time() < end:
+            r, _, _ = select.select([lc.fileno()], [], [], 0.01)
+            if r:
+                lc.handle()
+            if each and time.time() >= next_send:
+                each()
+                next_send += period
+    def wait_for(pred, timeout):
+        end = time.time() + timeout
+        while time.time() < end:
+            r, _, _ = select.select([lc.fileno()], [], [], 0.05)
+            if r:
+                lc.handle()
+            if "m" in last and pred(last["m"]):
+                return True
+        return False
+    def mode(value):
+        c = mode_command_t(); c.utime = 0; c.mode = value
+        lc.publish(ch.CMD_MODE, c.encode())
+    def vel(vx, vy=0.0, wz=0.0):
+        c = velocity_command_t(); c.utime = 0; c.vx, c.vy, c.wz = vx, vy, wz
+        lc.publish(ch.CMD_VEL, c.encode())
+    out = {}
+    out["telemetry"] = wait_for(lambda m: True, 20.0)
+    out["standing"] = wait_for(lambda m: m.mode == 2, 20.0)
+    mode(3)  # TROT
+    out["trotting"] = wait_for(lambda m: m.mode == 4, 5.0)
+    x0 = last["m"].base_position[0]
+    spin(4.0, each=lambda: vel(0.2))
+    out["twist_cmd"] = list(last["m"].twist_cmd)
+    out["advance"] = last["m"].base_position[0] - x0
+    out["mode_while_driving"] = int(last["m"].mode)
+    # a truncated message and a NaN velocity: rejected, nothing changes
+    good = velocity_command_t(); good.utime = 0; good.vx = 0.2
+    lc.publish(ch.CMD_VEL, good.encode()[:-5])
+    bad = velocity_command_t(); bad.utime = 0; bad.vx = float("nan")
+    lc.publish(ch.CMD_VEL, bad.encode())
+    spin(0.3, each=lambda: vel(0.2))
+    out["twist_after_bad"] = list(last["m"].twist_cmd)
+    # go quiet: the watchdog stops the gait and the robot stands
+    out["stood_after_silence"] = wait_for(lambda m: m.mode == 2, 5.0)
+    spin(0.2)
+    out["seen"] = seen
+    print(json.dumps(out))
+""")
+
+
+def test_commands_and_telemetry_over_lcm(repo, tmp_path):
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    exe = repo / "build" / "quadctl"
+    with netns.Namespace() as ns:
+        sim = ns.popen([str(exe), "sim", "--realtime", "--start", "stand", "--quiet",
+                        "--set", "controller.velocity_source=command", "--duration", "40",
+                        "--summary", str(tmp_path / "summary.json")],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            client = ns.run([sys.executable, "-c", CLIENT], env=ENV, capture_output=True, text=True,
+                            timeout=90)
+        finally:
+            sim.send_signal(2)  # SIGINT: clean stop
+            sim_out, sim_err = sim.communicate(timeout=30)
+    assert client.returncode == 0, client.stderr
+    assert sim.returncode == 0, sim_err
+    r = json.loads(client.stdout.strip().splitlines()[-1])
+    print(json.dumps(r, indent=1)[:3000])
+    assert r["telemetry"] and r["standing"] and r["trotting"]
+    assert r["mode_while_driving"] == 4
+    assert abs(r["twist_cmd"][0] - 0.2) < 1e-9
+    assert r["advance"] > 0.3  # 4 s at 0.2 m/s
+    assert abs(r["twist_after_bad"][0] - 0.2) < 1e-9  # the bad ones changed nothing
+    codes = [c for c, _ in r["seen"]["status"]]
+    bad = [t for c, t in r["seen"]["status"] if c == "bad_command"]
+    assert len(bad) >= 2, r["seen"]["status"]
+    assert any("nan" in t.lower() or "not finite" in t for t in bad)
+    assert "watchdog" in codes
+    assert r["stood_after_silence"]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0
