@@ -83,7 +83,7 @@ add_executable(bench_core ${CMAKE_SOURCE_DIR}/tools/bench/bench_core.cpp)
 target_link_libraries(bench_core PRIVATE quadctl_core)
 target_compile_definitions(bench_core PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(bench_mujoco ${CMAKE_SOURCE_DIR}/tools/bench/bench_mujoco.cpp)
-target_link_libraries(bench_mujoco PRIVATE quadctl_backends)
+target_link_libraries(bench_mujoco PRIVATE quadctl_backends quadctl_app)
 target_compile_definitions(bench_mujoco PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- C++ tests (ctest) ------------------------------------------------------------------------

@@ -289,7 +289,7 @@ PYBIND11_MODULE(_core, m) {
              return g;
            }),
            py::arg("k_x") = 0.55, py::arg("k_y") = 0.55, py::arg("k_theta") = 3.5,
-           py::arg("min_speed_for_heading") = 1e-3)
+           py::arg("min_speed_for_heading") = 0.05)
       .def_readonly("k_x", &BodyControllerGains::k_x)
       .def_readonly("k_y", &BodyControllerGains::k_y)
       .def_readonly("k_theta", &BodyControllerGains::k_theta)

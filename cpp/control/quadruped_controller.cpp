@@ -368,6 +368,14 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
       const PathSample ref = path->sample(time - walk_start_);
       const BodyControlOutput bc = body_control(settings_.body_gains, pose, ref.position, ref.velocity);
       twist = bc.twist;  // Eq. 44
+      // A waypoint path ends: once the robot has arrived (or 3 s after the end), stop and stand.
+      const double t_path = time - walk_start_;
+      if (!stopping_ && std::holds_alternative<WaypointPath>(path_) && t_path > path->duration() &&
+          (std::hypot(bc.error[0], bc.error[1]) < 0.05 || t_path > path->duration() + 3.0)) {
+        event(out, time, Severity::Info, mode_, "path_done", "end of the waypoint path: stopping");
+        stopping_ = true;
+        blend_target_ = 0.0;
+      }
       tel.ref_position = ref.position;
       tel.ref_velocity = ref.velocity;
       tel.auxiliary = bc.auxiliary;

@@ -35,11 +35,15 @@ BodyControlOutput body_control(const BodyControllerGains& k, const PlanarPose& p
   // e' = v_d - u_a = -K e): u_a = v_d + K e. The print has "- K e".
   const double u_ax = v_d.x() + k.k_x * e_x;
   const double u_ay = v_d.y() + k.k_y * e_y;
-  // Eq. 46, theta_d = atan2(u_ay, u_ax) (the print swaps the arguments); hold the heading when
-  // there is no direction of motion.
-  const double theta_d =
-      std::hypot(u_ax, u_ay) > k.min_speed_for_heading ? std::atan2(u_ay, u_ax) : pose.theta;
-  const double e_theta = wrap_angle(theta_d - pose.theta);
+  // Eq. 46, theta_d = atan2(u_ay, u_ax) (the print swaps the arguments). Near rest the direction
+  // of motion is undefined (it swings with the tiny position error), so the heading reference
+  // fades to the current heading below min_speed_for_heading: theta_d = theta + w (atan2 - theta),
+  // w = min(1, |u_a| / min_speed_for_heading).
+  const double speed = std::hypot(u_ax, u_ay);
+  const double w = k.min_speed_for_heading > 0.0 ? std::min(1.0, speed / k.min_speed_for_heading)
+                                                 : (speed > 0.0 ? 1.0 : 0.0);
+  const double e_theta = w * wrap_angle(std::atan2(u_ay, u_ax) - pose.theta);
+  const double theta_d = wrap_angle(pose.theta + e_theta);
   const double u_aw = k.k_theta * e_theta;  // Eq. 45, third row: proportional only
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   out.twist << c * u_ax + s * u_ay,  // Eq. 44

@@ -11,9 +11,9 @@ struct BodyControllerGains {
   double k_x = 0.55;      // paper, Sec. 3.1
   double k_y = 0.55;
   double k_theta = 3.5;
-  // Below this |u_a| [m/s] the direction of motion is undefined; the heading reference then
-  // holds the current heading (no turning on the spot from noise).
-  double min_speed_for_heading = 1e-3;
+  // Below this |u_a| [m/s] the direction of motion is not trusted: the heading reference fades
+  // to the current heading in proportion to |u_a| (no spinning on the spot at arrival).
+  double min_speed_for_heading = 0.05;
 };
 void validate(const BodyControllerGains& g);  // throws std::invalid_argument
 

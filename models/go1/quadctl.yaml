@@ -25,7 +25,7 @@ body_controller:
   k_x: 0.55                      # Eq. 45 [1/s]
   k_y: 0.55
   k_theta: 3.5
-  min_speed_for_heading: 0.001   # ours: below this |u_a| [m/s] the heading is held (Eq. 46)
+  min_speed_for_heading: 0.05    # ours: below this |u_a| [m/s] theta_d fades to the heading (Eq. 46)
 
 impedance:
   mode: joint_pd                 # joint_pd (Eq. 50, the paper's) | task_torque (tau_ff + tau_fb as torque)

@@ -3,8 +3,9 @@ Python client, both inside one private network namespace (DESIGN.md network rule
 
 The client waits for the robot to stand, switches it to trot, drives it forward with velocity
 commands at 20 Hz, sends a malformed (truncated) and a NaN-carrying command (both must be rejected
-with a status message and change nothing), then goes quiet: the watchdog must stop the gait and
-return the robot to standing. The client prints what it saw as JSON.
+with a status message and change nothing), switches to the static walk while driving, then goes
+quiet: the watchdog must stop the gait and return the robot to standing. Then lie down, stand up,
+e-stop (damping) and resume. The client prints what it saw as JSON.
 """
 import json
 import os
@@ -82,8 +83,22 @@ CLIENT = textwrap.dedent(r"""
     lc.publish(ch.CMD_VEL, bad.encode())
     spin(0.3, each=lambda: vel(0.2))
     out["twist_after_bad"] = list(last["m"].twist_cmd)
+    # switch to the static walk while driving
+    mode(2)  # WALK
+    spin(4.0, each=lambda: vel(0.15))
+    out["mode_after_switch"] = int(last["m"].mode)
+    out["gait_after_switch"] = int(last["m"].gait)
     # go quiet: the watchdog stops the gait and the robot stands
     out["stood_after_silence"] = wait_for(lambda m: m.mode == 2, 5.0)
+    # lie down (-> passive), stand up again, e-stop, resume
+    mode(4)
+    out["lying"] = wait_for(lambda m: m.mode == 5, 3.0) and wait_for(lambda m: m.mode == 0, 6.0)
+    mode(1)
+    out["standing_up"] = wait_for(lambda m: m.mode == 1, 3.0)
+    mode(5)
+    out["damping"] = wait_for(lambda m: m.mode == 6, 3.0)
+    mode(6)
+    out["resumed"] = wait_for(lambda m: m.mode == 0, 3.0)
     spin(0.2)
     out["seen"] = seen
     print(json.dumps(out))
@@ -97,7 +112,7 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     exe = repo / "build" / "quadctl"
     with netns.Namespace() as ns:
         sim = ns.popen([str(exe), "sim", "--realtime", "--start", "stand", "--quiet",
-                        "--set", "controller.velocity_source=command", "--duration", "40",
+                        "--set", "controller.velocity_source=command", "--duration", "60",
                         "--summary", str(tmp_path / "summary.json")],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
@@ -120,6 +135,9 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert len(bad) >= 2, r["seen"]["status"]
     assert any("nan" in t.lower() or "not finite" in t for t in bad)
     assert "watchdog" in codes
+    assert r["mode_after_switch"] == 3 and r["gait_after_switch"] == 0  # walking, static walk
     assert r["stood_after_silence"]
+    assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
+    assert "estop" in codes and "resume" in codes
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0

@@ -112,6 +112,37 @@ def test_lemniscate_one_loop(quadctl, tmp_path, gait, max_rms):
     assert err.max() < 3 * max_rms
 
 
+def test_waypoint_path_file(quadctl, tmp_path):
+    f = tmp_path / "square.yaml"
+    f.write_text("type: waypoints\nfrom_start: true\nspeed: 0.2\n"
+                 "points: [[0, 0], [1.0, 0], [1.0, 1.0], [0, 1.0]]\n")
+    summary, log, _ = sim(quadctl, tmp_path, "--path", str(f), "--duration", "24")
+    assert summary["falls"] == 0
+    assert summary["final_mode"] == "stand"  # stops at the end of the path
+    assert any(e.code == "path_done" for e in lcm_log.status_events(log))
+    d = lcm_log.controller_states(log)
+    # placed at the robot's start, tangent to its heading: the last waypoint is 1 m to its left
+    w = gait_window(d, after=0.0)
+    start = np.array([d["x"][w][0], d["y"][w][0]])
+    yaw0 = d["yaw"][w][0]
+    goal = start + np.array([-np.sin(yaw0), np.cos(yaw0)])
+    end = np.array([d["x"][-1], d["y"][-1]])
+    print("waypoints: end", end, "goal", goal)
+    assert np.linalg.norm(end - goal) < 0.15
+
+
+def test_fall_detection_goes_to_damping(quadctl, tmp_path):
+    """A tilt limit the trot exceeds: the fall path (damping, status 'fall') really runs."""
+    summary, log, _ = sim(quadctl, tmp_path, "--set", "safety.max_tilt=0.02", "--velocity", "0.3", "0", "0",
+                          "--duration", "8")
+    assert summary["falls"] == 1 and summary["final_mode"] == "damping"
+    events = lcm_log.status_events(log)
+    fall = [e for e in events if e.code == "fall"]
+    assert fall and fall[0].severity == 2 and "beyond 0.02" in fall[0].text
+    d = lcm_log.controller_states(log)
+    assert d["mode"][-1] == 6
+
+
 # ---- run-level guarantees -------------------------------------------------------------------
 def test_deterministic_log_bit_for_bit(quadctl, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"

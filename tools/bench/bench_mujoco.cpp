@@ -15,7 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "app/config.hpp"
 #include "backends/mujoco_backend.hpp"
+#include "control/quadruped_controller.hpp"
 
 using namespace quadctl;
 using Clock = std::chrono::steady_clock;
@@ -93,14 +95,43 @@ int main(int argc, char** argv) {
     g_sink = g_sink + state.base_position.z();
   };
 
-  // Round-robin, so the machine's load shifts hit all three alike; ratios taken within a round.
-  std::vector<double> ta, tp, tb, rab, rpb;
+  // (c) the whole stack of quadctl sim without LCM: the controller step (trot at 0.2 m/s after a
+  // short stand-up, paper gains) on the backend.
+  const QuadctlConfig config = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  QuadrupedModel model = load_quadruped_model(config.urdf_path);
+  set_armature(model, config.rotor_armature);
+  ControllerSettings settings = controller_settings(config);
+  settings.auto_walk = true;
+  settings.stand_up_duration = 0.5;
+  settings.auto_walk_delay = 0.2;
+  settings.velocity_source = VelocitySource::Constant;
+  settings.constant_velocity = Eigen::Vector3d(0.2, 0.0, 0.0);
+  CommandState no_commands;
+  ControllerOutput out;
+  long final_mode = 0;
+  const std::function<void()> full_stack = [&] {
+    backend.reset(InitialPose::Standing);
+    QuadrupedController controller(model, settings);
+    for (long k = 0; k < ticks; ++k) {
+      backend.read(state);
+      controller.step(state, no_commands, state.time, out);
+      backend.write(out.commands);
+      backend.wait_next_tick();
+    }
+    final_mode = static_cast<long>(controller.mode());
+    g_sink = g_sink + state.base_position.x();
+  };
+
+  // Round-robin, so the machine's load shifts hit all of them alike; ratios taken within a round.
+  std::vector<double> ta, tp, tb, tc, rab, rpb, rca;
   for (int r = 0; r < runs; ++r) {
     ta.push_back(wall_of(bare_zero));
     tp.push_back(wall_of(bare_pd));
     tb.push_back(wall_of(backend_pd));
+    tc.push_back(wall_of(full_stack));
     rab.push_back(tb.back() / ta.back());
     rpb.push_back(tb.back() / tp.back());
+    rca.push_back(tc.back() / ta.back());
   }
 
   std::printf("bench_mujoco: %s, timestep %.4g s, %d sub-steps per %.4g s tick, %.0f sim s x %d runs (median)\n",
@@ -108,8 +139,11 @@ int main(int argc, char** argv) {
   print_row("(a)  bare mj_step, zero control", median(ta), sim_seconds);
   print_row("(a') bare mj_step, standing PD in the loop", median(tp), sim_seconds);
   print_row("(b)  MujocoBackend read/write/wait_next_tick, PD", median(tb), sim_seconds);
+  print_row("(c)  quadctl stack: backend + controller step, trotting", median(tc), sim_seconds);
   std::printf("  ratio b / a  = %.3f   (median of per-round ratios)\n  ratio b / a' = %.3f\n", median(rab),
               median(rpb));
+  std::printf("  ratio c / a  = %.3f   (full stack against bare stepping with no controller; final mode %s)\n",
+              median(rca), control_mode_name(static_cast<ControlMode>(final_mode)));
   if (backend.diverged()) std::printf("  warning: the backend run diverged: %s\n", backend.error_message());
 
   mj_deleteData(d);

@@ -1,0 +1,230 @@
+// The controller step against a fake robot (unit tests of the loop only): the mode machine,
+// the safety checks before and after the step, the watchdog, gait switching, and no allocation.
+// The fake "robot" is kinematic: each joint goes where it was commanded (q = q_des).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+
+#include "app/config.hpp"
+#include "control/quadruped_controller.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace quadctl;
+
+namespace {
+
+const std::string kRepo = QUADCTL_SOURCE_DIR;
+
+struct Fixture {
+  QuadctlConfig config = load_config(kRepo + "/models/go1/quadctl.yaml");
+  QuadrupedModel model = load_quadruped_model(config.urdf_path);
+  ControllerSettings settings = controller_settings(config);
+  RobotState state;
+  CommandState command;
+  ControllerOutput out;
+  double t = 0.0;
+  std::string events;  // codes of all events so far, space separated
+
+  Fixture() {
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      for (int j = 0; j < 3; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
+    state.has_ground_truth = true;
+    state.base_position = Eigen::Vector3d(0, 0, 0.3);
+  }
+  // One tick: step, then the fake robot moves its joints to the commanded angles.
+  void tick(QuadrupedController& c) {
+    state.time = t;
+    c.step(state, command, t, out);
+    for (int i = 0; i < out.num_events; ++i) events += std::string(out.events[i].code) + " ";
+    if (!out.commands.damping)
+      for (int j = 0; j < kNumJoints; ++j)
+        if (out.commands.joint[j].kp > 0) state.q[j] = out.commands.joint[j].q;
+    t += 0.001;
+  }
+  void run(QuadrupedController& c, double seconds) {
+    const long n = std::lround(seconds / 0.001);
+    for (long k = 0; k < n; ++k) tick(c);
+  }
+  void request(ModeRequest r) {
+    command.mode = r;
+    ++command.mode_seq;
+  }
+};
+
+}  // namespace
+
+TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);
+  QuadrupedController c(f.model, f.settings);
+  EXPECT_EQ(c.mode(), ControlMode::Passive);
+  f.tick(c);  // first tick: function-local statics
+  const long before = g_allocations.load();
+  f.run(c, 1.0);
+  EXPECT_EQ(c.mode(), ControlMode::StandUp);
+  f.run(c, 1.5);
+  EXPECT_EQ(c.mode(), ControlMode::Stand);
+  // standing: the feet are at their nominal positions
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    EXPECT_LT((f.out.telemetry.legs[leg].foot_des - c.nominal_feet()[leg]).norm(), 1e-9);
+  f.run(c, 1.5);
+  EXPECT_EQ(c.mode(), ControlMode::Trot);
+  EXPECT_GT(f.out.telemetry.step_frequency, 1.0);
+  f.run(c, 2.0);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "the controller step allocated";
+  EXPECT_EQ(f.events, "mode mode mode ");
+  // trot: diagonal legs in phase, the pairs half a cycle apart
+  const auto& L = f.out.telemetry.legs;
+  EXPECT_NEAR(L[FR].phase, L[RL].phase, 1e-12);
+  EXPECT_NEAR(std::fmod(L[FR].phase - L[FL].phase + 2.0, 1.0), 0.5, 1e-9);
+  // the step follows Eq. 21: d = v / f on the (equal-speed) legs
+  EXPECT_NEAR(L[FR].step_length * f.out.telemetry.step_frequency, f.out.telemetry.leg_speed[FR], 1e-12);
+}
+
+TEST(Controller, NonFiniteStateGoesToDamping) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 0.5);
+  f.state.dq[4] = NAN;
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_TRUE(f.out.commands.damping);
+  EXPECT_NE(f.events.find("bad_state"), std::string::npos);
+}
+
+TEST(Controller, FallGoesToDampingAndResumeReturnsToPassive) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  ASSERT_EQ(c.mode(), ControlMode::Stand);
+  f.state.imu.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d::UnitX()));  // rolled
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_TRUE(f.out.commands.damping);
+  EXPECT_NE(f.events.find("fall"), std::string::npos);
+  f.request(ModeRequest::Trot);  // ignored in damping
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_NE(f.events.find("ignored"), std::string::npos);
+  f.state.imu.orientation = Eigen::Quaterniond::Identity();
+  f.request(ModeRequest::Resume);
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Passive);
+  EXPECT_FALSE(f.out.commands.damping);
+  EXPECT_EQ(f.out.commands.joint[0].kp, 0.0);
+  EXPECT_EQ(f.out.commands.joint[0].q, kPosStopF);
+}
+
+TEST(Controller, WatchdogStopsTheGaitWithoutCommands) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  f.settings.velocity_source = VelocitySource::Command;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  f.request(ModeRequest::Trot);
+  f.command.velocity = Eigen::Vector3d(0.2, 0, 0);
+  ++f.command.velocity_seq;
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Trot);
+  for (int k = 0; k < 400; ++k) {  // fed at 20 Hz for 0.4 s: keeps trotting
+    if (k % 50 == 0) ++f.command.velocity_seq;
+    f.tick(c);
+  }
+  EXPECT_EQ(c.mode(), ControlMode::Trot);
+  EXPECT_NEAR(f.out.telemetry.twist_cmd[0], 0.2, 1e-12);
+  f.run(c, 0.45);  // silent: still within the 0.5 s timeout
+  EXPECT_EQ(f.events.find("watchdog"), std::string::npos);
+  f.run(c, 0.1);
+  EXPECT_NE(f.events.find("watchdog"), std::string::npos);
+  EXPECT_EQ(f.out.telemetry.twist_cmd.norm(), 0.0);
+  f.run(c, 1.0);  // the step curves fade out, then it stands
+  EXPECT_EQ(c.mode(), ControlMode::Stand);
+}
+
+TEST(Controller, GaitSwitchMovesThePhasesSmoothly) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.1, 0, 0);
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 5.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.request(ModeRequest::Walk);
+  Eigen::Vector3d last = f.out.telemetry.legs[FL].foot_des;
+  double worst_jump = 0.0;
+  for (int k = 0; k < 1500; ++k) {
+    f.tick(c);
+    worst_jump = std::max(worst_jump, (f.out.telemetry.legs[FL].foot_des - last).norm());
+    last = f.out.telemetry.legs[FL].foot_des;
+  }
+  EXPECT_EQ(c.mode(), ControlMode::Walk);
+  // the walk's relative phases (lateral sequence): RL, FL, RR, FR a quarter apart
+  const auto& L = f.out.telemetry.legs;
+  auto lag = [&](int a, int b) { return std::fmod(L[a].phase - L[b].phase + 2.0, 1.0); };
+  EXPECT_NEAR(lag(RL, FL), 0.25, 1e-6);
+  EXPECT_NEAR(lag(FL, RR), 0.25, 1e-6);
+  EXPECT_NEAR(lag(RR, FR), 0.25, 1e-6);
+  EXPECT_LT(worst_jump, 0.01);  // no jump of the foot reference (1 ms ticks)
+}
+
+TEST(Controller, UnreachableStepIsAFaultNotAFlailingLeg) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 4.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.command.params.step_height = 0.3;  // apex at the thigh joint: beyond the knee's range
+  ++f.command.params_seq;
+  f.run(c, 1.5);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_TRUE(f.out.commands.damping);
+  EXPECT_NE(f.events.find("unreachable"), std::string::npos);
+}
+
+TEST(Controller, EStopAndLieDown) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  f.request(ModeRequest::LieDown);
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::LieDown);
+  f.run(c, 2.1);
+  EXPECT_EQ(c.mode(), ControlMode::Passive);
+  f.request(ModeRequest::Stand);
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::StandUp);
+  f.request(ModeRequest::EStop);
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_NE(f.events.find("estop"), std::string::npos);
+}
+
+TEST(Controller, BadSettingsAreRejected) {
+  Fixture f;
+  f.settings.occupancy = 1.0;
+  EXPECT_THROW(QuadrupedController(f.model, f.settings), std::invalid_argument);
+  Fixture g;
+  g.settings.base_height = 0.6;  // the feet cannot reach
+  EXPECT_THROW(QuadrupedController(g.model, g.settings), std::invalid_argument);
+}
