@@ -273,7 +273,16 @@ int run_sim(const Options& o) {
   bo.quantize_wire = o.quantize;
   mju_user_warning = on_mujoco_warning;
   MujocoBackend backend(bo);
-  // The controller and the simulator must agree on the robot: effort limits from both files.
+  // The controller and the simulator must agree on the robot: rotor armature (config vs MJCF)
+  // and effort limits (URDF vs MJCF).
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int jid = mj_name2id(backend.model(), mjOBJ_JOINT, model.legs[j / 3].joint_names[j % 3].c_str());
+    const double mj_armature = jid >= 0 ? backend.model()->dof_armature[backend.model()->jnt_dofadr[jid]] : NAN;
+    if (!(std::abs(mj_armature - config.rotor_armature[j % 3]) <= 1e-12))
+      throw std::runtime_error("config '" + config.source + "': model.rotor_armature[" + std::to_string(j % 3) +
+                               "] = " + std::to_string(config.rotor_armature[j % 3]) + " but the MJCF joint " +
+                               model.legs[j / 3].joint_names[j % 3] + " has armature " + std::to_string(mj_armature));
+  }
   for (int j = 0; j < kNumJoints; ++j) {
     const double effort = model.legs[j / 3].limits[j % 3].effort;
     if (std::abs(backend.torque_max()[j] - effort) > 1e-9 || std::abs(backend.torque_min()[j] + effort) > 1e-9)
@@ -368,7 +377,7 @@ int run_sim(const Options& o) {
       ++allocation_ticks;
     }
     // statistics (preallocated; no I/O)
-    if (compute_times.size() < compute_times.capacity()) compute_times.push_back(compute);
+    if (tick > 0 && compute_times.size() < compute_times.capacity()) compute_times.push_back(compute);
     for (int j = 0; j < kNumJoints; ++j) peak_torque[j] = std::max(peak_torque[j], std::abs(state.tau[j]));
     const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
     if (walking) {
@@ -426,8 +435,9 @@ int run_sim(const Options& o) {
               distance, walk_time, walk_time > 0 ? distance / walk_time : 0.0, displacement,
               walk_time > 0 ? displacement / walk_time : 0.0);
   std::printf("  RMS path error after the first 5 s of walking: %.4f m\n", rms);
-  std::printf("  tick compute time: median %.1f us, p99 %.1f us, max %.1f us; overruns %ld\n", med * 1e6,
-              p99 * 1e6, mx * 1e6, overruns);
+  const long slow = std::count_if(compute_times.begin(), compute_times.end(), [dt](double c) { return c > 0.5 * dt; });
+  std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
+              "%ld ticks over half a period; overruns %ld\n", med * 1e6, p99 * 1e6, mx * 1e6, slow, overruns);
   if (o.realtime) std::printf("  worst period error %.1f us\n", worst_period_error * 1e6);
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
   if (g_mujoco_warnings.load() > 0)
@@ -456,7 +466,8 @@ int run_sim(const Options& o) {
        << ",\n  \"displacement\": " << displacement << ",\n  \"walk_time\": " << walk_time << ",\n  \"mean_speed\": " << (walk_time > 0 ? distance / walk_time : 0.0)
        << ",\n  \"rms_path_error\": " << (std::isfinite(rms) ? std::to_string(rms) : "null")
        << ",\n  \"compute_time_median\": " << med << ",\n  \"compute_time_p99\": " << p99
-       << ",\n  \"compute_time_max\": " << mx << ",\n  \"overruns\": " << overruns
+       << ",\n  \"compute_time_max\": " << mx << ",\n  \"slow_ticks\": " << slow
+       << ",\n  \"overruns\": " << overruns
        << ",\n  \"worst_period_error\": " << worst_period_error << ",\n  \"allocations\": " << allocations
        << ",\n  \"allocation_ticks\": " << allocation_ticks << ",\n  \"peak_torque\": [";
     for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << peak_torque[j];

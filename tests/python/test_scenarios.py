@@ -187,6 +187,7 @@ def test_sigint_stops_cleanly_and_flushes_the_log(quadctl, tmp_path):
     (["--duration", "abc"], "--duration: expected a number"),
     (["--velocity", "9", "0", "0"], "exceeds safety.max_velocity"),
     (["--bogus"], "unknown option '--bogus'"),
+    (["--set", "model.rotor_armature=[0.01, 0.01, 0.01]"], "but the MJCF joint FR_hip_joint has armature"),
 ])
 def test_bad_start_up_is_a_clear_error(quadctl, args, message):
     r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", *args],
