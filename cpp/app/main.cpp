@@ -23,6 +23,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "app/allocation_counter.hpp"
 #include "app/config.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
@@ -31,25 +32,6 @@
 #ifndef QUADCTL_SOURCE_DIR
 #define QUADCTL_SOURCE_DIR "."
 #endif
-
-// ---- allocation counter for the control thread (the proof that ticks do not allocate) ---------
-namespace {
-thread_local long t_allocations = 0;
-}
-void* operator new(std::size_t n) {
-  ++t_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++t_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace quadctl;
 
@@ -342,7 +324,7 @@ int run_sim(const Options& o) {
   long tick = 0;
   // ---- the 1 kHz loop ------------------------------------------------------------------------
   for (; (max_ticks < 0 || tick < max_ticks) && !g_stop.load(); ++tick) {
-    const long alloc_before = t_allocations;
+    const long alloc_before = thread_allocations();
     if (backend.read(state) == BackendStatus::Error) {
       std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
       exit_code = 1;
@@ -373,7 +355,7 @@ int run_sim(const Options& o) {
       break;
     }
     if (tick > 0) {  // the first tick initialises function-local statics
-      allocations += t_allocations - alloc_before;
+      allocations += thread_allocations() - alloc_before;
       ++allocation_ticks;
     }
     // statistics (preallocated; no I/O)

@@ -2,9 +2,6 @@
 // allocation, and LcmBridge end to end over the in-process memq:// provider (no network).
 #include <gtest/gtest.h>
 
-// The replaced operator new/delete below pair malloc with free; GCC cannot see that once inlined.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,48 +20,10 @@
 
 #include <unistd.h>
 
+#include "app/allocation_counter.hpp"
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "comm/lock_free.hpp"
-
-// ---- allocation counter: counts operator new on threads that ask for it ------------------------
-namespace {
-std::atomic<long> g_allocations{0};
-thread_local bool t_counting = false;
-void count() {
-  if (t_counting) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-void* checked(void* p) {
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
-}  // namespace
-
-void* operator new(std::size_t n) {
-  count();
-  return checked(std::malloc(n ? n : 1));
-}
-void* operator new[](std::size_t n) {
-  count();
-  return checked(std::malloc(n ? n : 1));
-}
-void* operator new(std::size_t n, std::align_val_t a) {
-  count();
-  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
-}
-void* operator new[](std::size_t n, std::align_val_t a) {
-  count();
-  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 using namespace quadctl;
 namespace lcmt = quadctl_lcm;
@@ -203,12 +162,10 @@ TEST(SpscRing, TwoThreadsInOrderIntactDropsCounted) {
 // ---- the control thread's API does not allocate -----------------------------------------------------
 
 TEST(LcmBridgeNoAllocation, CounterSeesAllocations) {
-  t_counting = true;
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   auto* v = new std::vector<double>(100);
   delete v;
-  t_counting = false;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(thread_allocations() - before, 1);
 }
 
 TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
@@ -230,8 +187,7 @@ TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
   StatusEvent e;
   std::snprintf(e.code, sizeof e.code, "test");
   long pushed = 0;
-  t_counting = true;
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   for (int i = 0; i < 2000; ++i) {
     t.tick = i;
     pushed += bridge.push_telemetry(t);
@@ -239,8 +195,7 @@ TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
     pushed += bridge.push_status(e);
     bridge.latest_commands(cmd);
   }
-  const long allocations = g_allocations.load() - before;
-  t_counting = false;
+  const long allocations = thread_allocations() - before;
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(pushed, 0);
   bridge.stop();

@@ -3,6 +3,8 @@
 // The fake "robot" is kinematic: each joint goes where it was commanded (q = q_des).
 #include <gtest/gtest.h>
 
+#include "app/allocation_counter.hpp"
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -13,16 +15,6 @@
 #include "app/config.hpp"
 #include "control/quadruped_controller.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace quadctl;
 
@@ -76,7 +68,7 @@ TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
   QuadrupedController c(f.model, f.settings);
   EXPECT_EQ(c.mode(), ControlMode::Passive);
   f.tick(c);  // first tick: function-local statics
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   f.run(c, 1.0);
   EXPECT_EQ(c.mode(), ControlMode::StandUp);
   f.run(c, 1.5);
@@ -88,7 +80,7 @@ TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
   EXPECT_EQ(c.mode(), ControlMode::Trot);
   EXPECT_GT(f.out.telemetry.step_frequency, 1.0);
   f.run(c, 2.0);
-  EXPECT_EQ(g_allocations.load() - before, 0) << "the controller step allocated";
+  EXPECT_EQ(thread_allocations() - before, 0) << "the controller step allocated";
   EXPECT_EQ(f.events, "mode mode mode ");
   // trot: diagonal legs in phase, the pairs half a cycle apart
   const auto& L = f.out.telemetry.legs;

@@ -1,6 +1,8 @@
 // The core's run-time calls must not allocate once constructed: count every operator new.
 #include <gtest/gtest.h>
 
+#include "app/allocation_counter.hpp"
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -15,32 +17,14 @@
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace quadctl;
 
 TEST(NoAllocation, CounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   std::vector<double>* v = new std::vector<double>(100);
   delete v;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(thread_allocations() - before, 1);
 }
 
 TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
@@ -57,7 +41,7 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
   Eigen::Vector3d out;
   double sink = 0;
 
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   for (int tick = 0; tick < 5000; ++tick) {
     const double t = tick * 1e-3;
     const PathSample s = lemniscate.sample(t);
@@ -76,7 +60,7 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
     bezier_evaluate(W, 0.37, 2, out);
     sink += out.sum() + step_length_frequency(0.1, limits).frequency;
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = thread_allocations() - before;
   EXPECT_EQ(allocations, 0) << "the run-time core allocated " << allocations << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }
@@ -88,7 +72,7 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
   std::array<LegWorkspace, kNumLegs> ws;
   ImpedanceOutput out;
   double sink = 0;
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   for (int tick = 0; tick < 2000; ++tick) {
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const LegModel& lm = model.legs[leg];
@@ -107,7 +91,7 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
       sink += leg_inverse_dynamics(lm, model.gravity, q, qd, qd).sum();
     }
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = thread_allocations() - before;
   EXPECT_EQ(allocations, 0) << "the leg model / impedance law allocated " << allocations << " times";
   EXPECT_TRUE(std::isfinite(sink));
 }

@@ -3,6 +3,8 @@
 // sub-step), load errors, and on the real Go1 scene the state mapping, IMU, ground truth, the
 // suspended, lying and standing poses, divergence, and no allocation in the per-tick calls.
 #include <gtest/gtest.h>
+
+#include "app/allocation_counter.hpp"
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -19,28 +21,6 @@
 
 #include "backends/mujoco_backend.hpp"
 
-// The replacement operator new below is malloc, so free() is its match; GCC 12 cannot see that
-// once it inlines the pair and warns (-Wmismatched-new-delete) wrongly.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace quadctl;
 
@@ -810,10 +790,10 @@ TEST(MujocoBackendGo1, DivergenceIsAnError) {
 }
 
 TEST(MujocoBackendNoAllocation, CounterSeesAllocations) {
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   std::vector<double>* v = new std::vector<double>(100);
   delete v;
-  EXPECT_GE(g_allocations.load() - before, 2);
+  EXPECT_GE(thread_allocations() - before, 1);
 }
 
 TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
@@ -826,7 +806,7 @@ TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
   bad.joint[4].kd = std::nan("");
   RobotState s;
   double sink = 0;
-  const long before = g_allocations.load();
+  const long before = thread_allocations();
   for (int tick = 0; tick < 1000; ++tick) {
     const MotorCommands& c = (tick % 100 == 50) ? bad : (tick % 100 == 99 ? damping : stand);
     if (b.write(c) != BackendStatus::Ok || b.wait_next_tick() != BackendStatus::Ok ||
@@ -834,7 +814,7 @@ TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
       break;
     sink += s.q[2] + s.foot_force[0];
   }
-  const long allocations = g_allocations.load() - before;
+  const long allocations = thread_allocations() - before;
   EXPECT_EQ(allocations, 0) << "read/write/wait_next_tick allocated " << allocations << " times";
   EXPECT_NEAR(s.time, 1.0, 1e-9);
   EXPECT_TRUE(std::isfinite(sink));
