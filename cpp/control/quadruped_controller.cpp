@@ -306,18 +306,7 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
     case ModeRequest::Trot: {
       const GaitType g = r == ModeRequest::Trot ? GaitType::Trot : GaitType::StaticWalk;
       if (mode_ == ControlMode::Stand) {
-        gait_ = g;
-        offsets_ = offsets_from_ = offsets_to_ = gait_phase_offsets(g);
-        switch_start_ = -1.0;
-        clock_phase_ = 0.0;
-        blend_ = 0.0;
-        blend_target_ = 1.0;
-        stopping_ = false;
-        lie_after_stop_ = false;
-        path_needs_placing_ = true;
-        last_velocity_time_ = time;  // the watchdog counts from the gait start
-        watchdog_tripped_ = false;
-        enter(mode_of(g), time, out, Severity::Info, "mode", "gait started");
+        start_gait(g, time, out, "gait started");
       } else if (gait_mode(mode_)) {
         if (g != gait_) {
           gait_ = g;
@@ -349,6 +338,21 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
     default:
       break;
   }
+}
+
+void QuadrupedController::start_gait(GaitType g, double time, ControllerOutput& out, const char* text) {
+  gait_ = g;
+  offsets_ = offsets_from_ = offsets_to_ = gait_phase_offsets(g);
+  switch_start_ = -1.0;
+  clock_phase_ = 0.0;
+  blend_ = 0.0;  // the step curves fade in from P3
+  blend_target_ = 1.0;
+  stopping_ = false;
+  lie_after_stop_ = false;
+  path_needs_placing_ = true;
+  last_velocity_time_ = time;  // the watchdog counts from the gait start
+  watchdog_tripped_ = false;
+  enter(mode_of(g), time, out, Severity::Info, "mode", text);
 }
 
 void QuadrupedController::gait_references(const RobotState& s, double time, ControllerOutput& out) {
@@ -604,16 +608,7 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
       if (settings_.auto_walk && !auto_walk_started_ && mode_ == ControlMode::Stand &&
           time - mode_start_ >= settings_.auto_walk_delay) {
         auto_walk_started_ = true;
-        gait_ = settings_.gait;
-        offsets_ = offsets_from_ = offsets_to_ = gait_phase_offsets(gait_);
-        clock_phase_ = 0.0;
-        blend_ = 0.0;
-        blend_target_ = 1.0;
-        stopping_ = false;
-        path_needs_placing_ = true;
-        last_velocity_time_ = time;
-        watchdog_tripped_ = false;
-        enter(mode_of(gait_), time, out, Severity::Info, "mode", "auto: gait started");
+        start_gait(settings_.gait, time, out, "auto: gait started");
       }
       break;
     }

@@ -98,6 +98,7 @@ class QuadrupedController {
   void handle_commands(const CommandState& c, double time, ControllerOutput& out);
   bool state_is_sane(const RobotState& s, ControllerOutput& out, double time);
   void planar_pose(const RobotState& s, PlanarPose& pose) const;
+  void start_gait(GaitType g, double time, ControllerOutput& out, const char* text);
   void gait_references(const RobotState& s, double time, ControllerOutput& out);
   void legs_to_commands(const RobotState& s, ControllerOutput& out, double time);
   void place_path(const RobotState& s, double time);
