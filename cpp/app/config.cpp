@@ -27,8 +27,11 @@ class Reader {
     const YAML::Node node = name.empty() ? parent : parent[name];
     if (!node) fail(where, "missing section");
     if (!node.IsMap()) fail(where, "expected a mapping of keys");
+    std::set<std::string> seen;
     for (const auto& kv : node) {
       const std::string k = kv.first.as<std::string>();
+      if (!seen.insert(k).second)
+        fail(name.empty() ? k : name + "." + k, "appears twice (only one value may be given)");
       if (!keys.count(k)) {
         std::string known;
         for (const auto& s : keys) known += (known.empty() ? "" : ", ") + s;
@@ -46,6 +49,7 @@ class Reader {
     const YAML::Node n = sec[key];
     double v;
     if (!n.IsScalar()) fail(full, "expected a number");
+    if (n.Tag() == "!") fail(full, "expected a number, got the quoted string '" + n.Scalar() + "'");
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
@@ -323,8 +327,11 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   const PathConfig path = read_path(r, root, "path");
   c.path = path.spec;
   c.path_from_start = path.from_start;
+  // The settings against the robot: a controller built on the config's own model checks that
+  // the stance, the step envelope and the lying pose are reachable within the joint limits.
   try {
-    validate(controller_settings(c));
+    const QuadrupedModel robot = load_quadruped_model(c.urdf_path);
+    const QuadrupedController check(robot, controller_settings(c));
   } catch (const std::invalid_argument& e) {
     r.fail("(settings)", e.what());
   }

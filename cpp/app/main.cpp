@@ -18,6 +18,7 @@
 #include <fstream>
 #include <new>
 #include <sstream>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -285,6 +286,7 @@ int run_sim(const Options& o) {
   lo.limits.max_vx = config.safety.max_velocity[0];
   lo.limits.max_vy = config.safety.max_velocity[1];
   lo.limits.max_wz = config.safety.max_velocity[2];
+  lo.limits.max_path_speed = std::hypot(config.safety.max_velocity[0], config.safety.max_velocity[1]);
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -315,11 +317,31 @@ int run_sim(const Options& o) {
                                                                         : "fixed step",
                  o.start.c_str(), o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
+  // The progress line is printed by its own thread from a few atomics: no I/O on the loop.
+  std::atomic<double> progress_time{0.0}, progress_x{0.0}, progress_y{0.0}, progress_distance{0.0};
+  std::atomic<int> progress_mode{0};
+  std::atomic<bool> loop_done{false};
+  std::thread progress;
+  if (!o.quiet)
+    progress = std::thread([&] {
+      double printed = 0.0;
+      while (!loop_done.load()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        const double t = progress_time.load();
+        if (t - printed >= 5.0) {
+          printed = t;
+          std::fprintf(stderr, "  t = %6.1f s  %-9s x = %+6.2f y = %+6.2f  distance %.2f m\n", t,
+                       control_mode_name(static_cast<ControlMode>(progress_mode.load())), progress_x.load(),
+                       progress_y.load(), progress_distance.load());
+        }
+      }
+    });
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const double wall_start = now_s();
   double last_wake = wall_start;
-  double last_progress = 0.0;
+  double last_t0 = NAN;
+  long missed_ticks = 0;
   int exit_code = 0;
   long tick = 0;
   // ---- the 1 kHz loop ------------------------------------------------------------------------
@@ -338,9 +360,10 @@ int run_sim(const Options& o) {
     Telemetry& tel = out.telemetry;
     if (o.realtime || o.log_timing) {
       tel.compute_time = compute;
-      tel.period_error = t0 - last_wake - dt;
+      tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
       tel.overruns = static_cast<uint64_t>(overruns);
     }
+    last_t0 = t0;
     // status events and robot state before the telemetry: the publish thread orders by it
     for (int i = 0; i < out.num_events; ++i) {
       bridge.push_status(out.events[i]);
@@ -384,8 +407,13 @@ int run_sim(const Options& o) {
         ++next.tv_sec;
       }
       const double target = next.tv_sec + 1e-9 * next.tv_nsec;
-      if (now_s() > target) {
+      const double late = now_s() - target;
+      if (late > 0.0) {
         ++overruns;
+        if (late > dt) {  // more than a period behind: resynchronise instead of bursting ticks
+          missed_ticks += static_cast<long>(late / dt);
+          clock_gettime(CLOCK_MONOTONIC, &next);
+        }
       } else {
         sleep_until(next);
       }
@@ -393,13 +421,19 @@ int run_sim(const Options& o) {
       worst_period_error = std::max(worst_period_error, std::abs(wake - last_wake - dt));
       last_wake = wake;
     }
-    if (!o.quiet && state.time - last_progress >= 5.0) {
-      last_progress = state.time;
-      std::fprintf(stderr, "  t = %6.1f s  %-9s x = %+6.2f y = %+6.2f  distance %.2f m\n", state.time,
-                   control_mode_name(tel.mode), tel.x, tel.y, distance);
-    }
+    progress_time.store(state.time);
+    progress_x.store(tel.x);
+    progress_y.store(tel.y);
+    progress_distance.store(distance);
+    progress_mode.store(static_cast<int>(tel.mode));
   }
   const double wall = now_s() - wall_start;
+  // Leave the motors in damping mode (on the robot this is what a stop must do).
+  MotorCommands damping;
+  damping.damping = true;
+  backend.write(damping);
+  loop_done.store(true);
+  if (progress.joinable()) progress.join();
   bridge.stop();
   const LcmBridgeStats st = bridge.stats();
 
@@ -420,7 +454,9 @@ int run_sim(const Options& o) {
   const long slow = std::count_if(compute_times.begin(), compute_times.end(), [dt](double c) { return c > 0.5 * dt; });
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n", med * 1e6, p99 * 1e6, mx * 1e6, slow, overruns);
-  if (o.realtime) std::printf("  worst period error %.1f us\n", worst_period_error * 1e6);
+  if (o.realtime)
+    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised)\n", worst_period_error * 1e6,
+                missed_ticks);
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
   if (g_mujoco_warnings.load() > 0)
     std::printf("  MuJoCo warnings: %ld, last: %s\n", g_mujoco_warnings.load(), g_mujoco_warning);

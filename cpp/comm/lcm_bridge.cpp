@@ -200,7 +200,7 @@ std::string check_command(const lcmt::path_command_t& m, const CommandLimits& li
   try {
     const PathPlacement place{origin, m.rotation};
     switch (m.type) {
-      case lcmt::path_command_t::NONE: return {};
+      case lcmt::path_command_t::NONE: return "path command: type NONE is not a path";
       case lcmt::path_command_t::LEMNISCATE: {
         LemniscatePath path(m.p0, m.p1, m.p2, place);
         if (std::string e = too_big("half length", m.p0 / 2.0); !e.empty()) return e;
@@ -526,6 +526,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
       if (why.empty()) {
         merged_.mode = static_cast<ModeRequest>(m.mode);
         ++merged_.mode_seq;
+        if (merged_.mode == ModeRequest::EStop) ++merged_.estop_seq;  // latched for the controller
       }
       break;
     }

@@ -62,6 +62,9 @@ struct ParameterUpdate {
 // The latest accepted operator commands. Each kind carries a sequence number that increases
 // when a new message of that kind is accepted, so the controller acts on each once.
 struct CommandState {
+  // Counts e-stop requests; never overwritten by a later mode command (the controller checks it
+  // before `mode`).
+  uint64_t estop_seq = 0;
   uint64_t velocity_seq = 0;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // body twist [v_x, v_y, omega_z]
   uint64_t mode_seq = 0;

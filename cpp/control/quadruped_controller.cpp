@@ -148,10 +148,18 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       throw std::invalid_argument(std::string("controller settings: base_height ") +
                                   std::to_string(s.base_height) + " puts the " + leg_name(leg) +
                                   " foot out of reach");
+    for (int j = 0; j < kJointsPerLeg; ++j)
+      if (s.lying_joint_angles[j] < model.legs[leg].limits[j].lower || s.lying_joint_angles[j] > model.legs[leg].limits[j].upper)
+        throw std::invalid_argument("controller settings: lying joint angle of " + model.legs[leg].joint_names[j] +
+                                    " is beyond its limits");
     leg_forward_kinematics(model.legs[leg], s.lying_joint_angles, ws_[leg]);
     lying_feet_[leg] = ws_[leg].foot;
   }
   geometry_ = body_geometry_from_feet(nominal_feet_);  // L, C from the nominal feet
+  if (!step_envelope_reachable(s.step_height))
+    throw std::invalid_argument("controller settings: step_height " + std::to_string(s.step_height) +
+                                " with max_step_length " + std::to_string(s.step_limits.max_length) +
+                                " takes a foot out of reach or beyond the joint limits");
   if (s.body_frame == BodyFrame::FrontShoulders)
     frame_point_ = Vector3(0.5 * (nominal_feet_[FR].x() + nominal_feet_[FL].x()),
                            0.5 * (nominal_feet_[FR].y() + nominal_feet_[FL].y()), 0.0);
@@ -174,7 +182,7 @@ void QuadrupedController::enter(ControlMode mode, double time, ControllerOutput&
   const ControlMode previous = mode_;
   mode_ = mode;
   mode_start_ = time;
-  if (out.num_events < kMaxEventsPerStep) {
+  if (out.num_events < (sev == Severity::Fault ? kMaxEventsPerStep : kMaxEventsPerStep - 1)) {
     StatusEvent& e = out.events[out.num_events++];
     e.time = time;
     e.severity = sev;
@@ -188,7 +196,7 @@ void QuadrupedController::enter(ControlMode mode, double time, ControllerOutput&
 namespace {
 void event(ControllerOutput& out, double time, Severity sev, ControlMode mode, const char* code,
            const char* text) {
-  if (out.num_events >= kMaxEventsPerStep) return;
+  if (out.num_events >= (sev == Severity::Fault ? kMaxEventsPerStep : kMaxEventsPerStep - 1)) return;
   StatusEvent& e = out.events[out.num_events++];
   e.time = time;
   e.severity = sev;
@@ -207,6 +215,9 @@ bool QuadrupedController::state_is_sane(const RobotState& s, ControllerOutput& o
   bool ok = std::isfinite(s.time) && s.imu.orientation.coeffs().allFinite() &&
             s.imu.gyro.allFinite();
   for (int j = 0; j < kNumJoints; ++j) ok = ok && std::isfinite(s.q[j]) && std::isfinite(s.dq[j]);
+  if (s.has_ground_truth)
+    ok = ok && s.base_position.allFinite() && s.base_orientation.coeffs().allFinite() &&
+         s.base_linear_velocity.allFinite();
   if (!ok && mode_ != ControlMode::Damping)
     enter(ControlMode::Damping, time, out, Severity::Fault, "bad_state",
           "non-finite joint or IMU reading");
@@ -271,11 +282,22 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
   if (c.params_seq != seen_params_seq_) {
     seen_params_seq_ = c.params_seq;
     const ParameterUpdate& p = c.params;
-    if (std::isfinite(p.step_height)) settings_.step_height = p.step_height;
-    if (std::isfinite(p.occupancy)) settings_.occupancy = p.occupancy;
     if (std::isfinite(p.stiffness)) settings_.impedance.K = p.stiffness * Eigen::Matrix3d::Identity();
     if (std::isfinite(p.damping)) settings_.impedance.B = p.damping * Eigen::Matrix3d::Identity();
-    event(out, time, Severity::Info, mode_, "parameters", "parameters updated");
+    // The step shape and timing change the foot reference: they wait until no gait is running.
+    if (std::isfinite(p.step_height) || std::isfinite(p.occupancy)) {
+      if (std::isfinite(p.step_height)) pending_params_.step_height = p.step_height;
+      if (std::isfinite(p.occupancy)) pending_params_.occupancy = p.occupancy;
+      params_pending_ = true;
+    }
+    event(out, time, Severity::Info, mode_, "parameters",
+          gait_mode(mode_) && params_pending_ ? "gains updated; step height / occupancy at the next stand"
+                                              : "parameters updated");
+  }
+  if (c.estop_seq != seen_estop_seq_) {  // latched: a later mode message cannot hide it
+    seen_estop_seq_ = c.estop_seq;
+    if (mode_ != ControlMode::Damping)
+      enter(ControlMode::Damping, time, out, Severity::Warning, "estop", "e-stop requested");
   }
   if (c.mode_seq == seen_mode_seq_) return;
   seen_mode_seq_ = c.mode_seq;
@@ -300,6 +322,7 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
       } else if (gait_mode(mode_)) {
         stopping_ = true;
         blend_target_ = 0.0;
+        lie_after_stop_ = false;  // a stand request cancels a pending lie-down
       }
       break;
     case ModeRequest::Walk:
@@ -316,6 +339,9 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
           enter(mode_of(g), time, out, Severity::Info, "mode", "gait switch");
         }
         stopping_ = false;
+        lie_after_stop_ = false;
+        watchdog_tripped_ = false;
+        last_velocity_time_ = time;
         blend_target_ = 1.0;
       } else {
         event(out, time, Severity::Warning, mode_, "ignored", "walk/trot needs the robot standing");
@@ -352,7 +378,44 @@ void QuadrupedController::start_gait(GaitType g, double time, ControllerOutput& 
   path_needs_placing_ = true;
   last_velocity_time_ = time;  // the watchdog counts from the gait start
   watchdog_tripped_ = false;
+  command_velocity_.setZero();  // no stale command from before the stand
   enter(mode_of(g), time, out, Severity::Info, "mode", text);
+}
+
+bool QuadrupedController::step_envelope_reachable(double h) {
+  // The step curve of the longest step in 8 directions, sampled in u, on every leg. Runs only
+  // when no gait is running, so it borrows the first leg's curve (no allocation).
+  StepCurve& curve = curves_[0];
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    for (int k = 0; k < 8; ++k) {
+      curve.set_shape({nominal_feet_[leg], settings_.step_limits.max_length, h, k * M_PI / 4.0});
+      for (int i = 0; i <= 40; ++i)
+        if (leg_inverse_kinematics(model_.legs[leg], curve.position_at(i / 40.0)).status != IkStatus::Ok)
+          return false;
+    }
+  }
+  return true;
+}
+
+void QuadrupedController::apply_pending_parameters(double time, ControllerOutput& out) {
+  if (!params_pending_) return;
+  params_pending_ = false;
+  const ParameterUpdate p = pending_params_;
+  pending_params_ = ParameterUpdate{};
+  if (std::isfinite(p.step_height)) {
+    if (p.step_height >= 0.0 && step_envelope_reachable(p.step_height)) {
+      settings_.step_height = p.step_height;
+    } else {
+      event(out, time, Severity::Warning, mode_, "bad_parameter",
+            "step height rejected: the step curve would leave the leg's reach");
+    }
+  }
+  if (std::isfinite(p.occupancy)) {
+    if (p.occupancy > 0.0 && p.occupancy < 1.0)
+      settings_.occupancy = p.occupancy;
+    else
+      event(out, time, Severity::Warning, mode_, "bad_parameter", "occupancy rejected: must be in (0, 1)");
+  }
 }
 
 void QuadrupedController::gait_references(const RobotState& s, double time, ControllerOutput& out) {
@@ -401,7 +464,11 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
     }
     twist = command_velocity_;
   }
-  if (stopping_) twist.setZero();
+  for (int i = 0; i < 3; ++i)  // every source within the safety limits
+    twist[i] = std::clamp(twist[i], -settings_.max_velocity[i], settings_.max_velocity[i]);
+  // Stopping: the twist fades with the step curves, so the step length shrinks smoothly
+  // (a sudden zero would make the support feet jump back to P3).
+  if (stopping_) twist *= smoothstep(blend_);
   tel.twist_cmd = twist;
 
   // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).
@@ -411,7 +478,7 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
   if (settings_.velocity_source == VelocitySource::FixedStep) {
     plan.frequency = settings_.fixed_step_frequency;
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      plan.length[leg] = stopping_ ? 0.0 : settings_.fixed_step_length;
+      plan.length[leg] = settings_.fixed_step_length * (stopping_ ? smoothstep(blend_) : 1.0);
       lv.direction[leg] = settings_.fixed_step_direction;
       lv.speed[leg] = plan.length[leg] * plan.frequency;
     }
@@ -515,7 +582,24 @@ void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput
 }
 
 void QuadrupedController::step(const RobotState& s, const CommandState& cmd, double time,
-                               ControllerOutput& out) {
+                               ControllerOutput& out) noexcept {
+  try {
+    step_unchecked(s, cmd, time, out);
+  } catch (const std::exception&) {
+    // A core function refused its input (it validates and throws): never let that end the
+    // process with the last command applied. The motors go to damping.
+    passive_commands(out.commands);
+    out.commands.damping = true;
+    if (mode_ != ControlMode::Damping)
+      enter(ControlMode::Damping, time, out, Severity::Fault, "internal_error",
+            "a controller computation rejected its input");
+    out.telemetry.mode = mode_;
+    last_time_ = time;
+  }
+}
+
+void QuadrupedController::step_unchecked(const RobotState& s, const CommandState& cmd, double time,
+                                         ControllerOutput& out) {
   out.num_events = 0;
   out.commands.damping = false;
   Telemetry& tel = out.telemetry;
@@ -595,6 +679,7 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
       break;
     }
     case ControlMode::Stand: {
+      apply_pending_parameters(time, out);
       // settle from wherever the feet were (end of a gait) to the nominal stance
       const double a = (time - mode_start_) / settings_.gait_blend_duration;
       const double w = smoothstep(a), dw = smoothstep_rate(a) / settings_.gait_blend_duration;
@@ -629,10 +714,15 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
                             std::isfinite(m.kd) && std::isfinite(m.tau);
         const bool in_limits = m.kp == 0.0 || (m.q >= lim.lower - 1e-9 && m.q <= lim.upper + 1e-9);
         const bool torque_ok = std::abs(m.tau) <= lim.effort + 1e-9;
-        if (!finite || !in_limits || !torque_ok) {
+        const bool speed_ok = std::abs(s.dq[3 * leg + j]) <= lim.velocity &&
+                              (m.kd == 0.0 || std::abs(m.dq) <= lim.velocity);
+        if (!finite || !in_limits || !torque_ok || !speed_ok) {
           char text[kStatusTextSize];
           std::snprintf(text, sizeof(text), "unsafe command on %s: %s", model_.legs[leg].joint_names[j].c_str(),
-                        !finite ? "non-finite" : !in_limits ? "joint angle beyond its limits" : "torque beyond the effort limit");
+                        !finite      ? "non-finite"
+                        : !in_limits ? "joint angle beyond its limits"
+                        : !torque_ok ? "torque beyond the effort limit"
+                                     : "joint speed beyond the velocity limit");
           enter(ControlMode::Damping, time, out, Severity::Fault, "unsafe_command", text);
           passive_commands(out.commands);
           out.commands.damping = true;

@@ -69,7 +69,7 @@ const ReferencePath* path_of(const AnyPath& p);  // nullptr for none
 // estimator plugs in here.
 enum class PoseSource : uint8_t { GroundTruth = 0 };
 
-constexpr int kMaxEventsPerStep = 4;
+constexpr int kMaxEventsPerStep = 8;  // the last slot is kept for a fault
 struct ControllerOutput {
   MotorCommands commands;
   Telemetry telemetry;
@@ -83,7 +83,8 @@ class QuadrupedController {
   QuadrupedController(const QuadrupedModel& model, const ControllerSettings& settings);
 
   // One 1 kHz step. Deterministic: the same inputs give the same outputs. Never allocates.
-  void step(const RobotState& state, const CommandState& command, double time, ControllerOutput& out);
+  // Safety: if a core computation throws on bad input, the step catches it and goes to Damping.
+  void step(const RobotState& state, const CommandState& command, double time, ControllerOutput& out) noexcept;
 
   ControlMode mode() const { return mode_; }
   GaitType gait() const { return gait_; }
@@ -99,6 +100,9 @@ class QuadrupedController {
   bool state_is_sane(const RobotState& s, ControllerOutput& out, double time);
   void planar_pose(const RobotState& s, PlanarPose& pose) const;
   void start_gait(GaitType g, double time, ControllerOutput& out, const char* text);
+  void step_unchecked(const RobotState& state, const CommandState& command, double time, ControllerOutput& out);
+  bool step_envelope_reachable(double step_height);
+  void apply_pending_parameters(double time, ControllerOutput& out);
   void gait_references(const RobotState& s, double time, ControllerOutput& out);
   void legs_to_commands(const RobotState& s, ControllerOutput& out, double time);
   void place_path(const RobotState& s, double time);
@@ -119,6 +123,7 @@ class QuadrupedController {
   uint64_t tick_ = 0;
 
   // command bookkeeping
+  uint64_t seen_estop_seq_ = 0;
   uint64_t seen_velocity_seq_ = 0, seen_mode_seq_ = 0, seen_path_seq_ = 0, seen_params_seq_ = 0;
   double last_velocity_time_ = -1e300;
   Eigen::Vector3d command_velocity_ = Eigen::Vector3d::Zero();
@@ -138,6 +143,8 @@ class QuadrupedController {
   bool auto_walk_started_ = false;
   bool auto_started_ = false;
   std::array<Vector3, kNumLegs> measured_feet_;
+  ParameterUpdate pending_params_;  // step height / occupancy wait for the robot to stand
+  bool params_pending_ = false;
   double walk_start_ = 0.0;    // path time origin
   std::array<StepCurve, kNumLegs> curves_;
   AnyPath path_;  // the built-in path follower's path (PathSpec made concrete; no heap)

@@ -178,19 +178,92 @@ TEST(Controller, GaitSwitchMovesThePhasesSmoothly) {
   EXPECT_LT(worst_jump, 0.01);  // no jump of the foot reference (1 ms ticks)
 }
 
-TEST(Controller, UnreachableStepIsAFaultNotAFlailingLeg) {
+TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   Fixture f;
   f.settings.auto_walk = true;
   f.settings.velocity_source = VelocitySource::Constant;
   QuadrupedController c(f.model, f.settings);
   f.run(c, 4.0);
   ASSERT_EQ(c.mode(), ControlMode::Trot);
+  const double h0 = c.settings().step_height;
   f.command.params.step_height = 0.3;  // apex at the thigh joint: beyond the knee's range
   ++f.command.params_seq;
+  f.run(c, 1.0);
+  EXPECT_EQ(c.mode(), ControlMode::Trot);  // not applied mid-stride
+  EXPECT_EQ(c.settings().step_height, h0);
+  f.request(ModeRequest::Stand);
   f.run(c, 1.5);
+  EXPECT_EQ(c.mode(), ControlMode::Stand);
+  EXPECT_NE(f.events.find("bad_parameter"), std::string::npos);  // checked against the reach
+  EXPECT_EQ(c.settings().step_height, h0);
+  f.command.params.step_height = 0.08;
+  ++f.command.params_seq;
+  f.run(c, 0.1);
+  EXPECT_EQ(c.settings().step_height, 0.08);
+}
+
+TEST(Controller, StoppingNeverJumpsTheFootReference) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.35, 0, 0);
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 5.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  std::array<Eigen::Vector3d, kNumLegs> last;
+  for (int leg = 0; leg < kNumLegs; ++leg) last[leg] = f.out.telemetry.legs[leg].foot_des;
+  f.request(ModeRequest::LieDown);  // stop, then lie down
+  double worst = 0.0;
+  for (int k = 0; k < 1200; ++k) {
+    f.tick(c);
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      worst = std::max(worst, (f.out.telemetry.legs[leg].foot_des - last[leg]).norm());
+      last[leg] = f.out.telemetry.legs[leg].foot_des;
+    }
+  }
+  EXPECT_EQ(c.mode(), ControlMode::LieDown);
+  EXPECT_LT(worst, 0.01) << "largest foot reference step in one tick [m]";
+}
+
+TEST(Controller, EStopIsNotLostBehindALaterModeMessage) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  ++f.command.estop_seq;  // e-stop and then a stand request arrived before this tick
+  f.request(ModeRequest::Stand);
+  f.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_NE(f.events.find("estop"), std::string::npos);
+}
+
+TEST(Controller, CancelledLieDownDoesNotHappen) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.1, 0, 0);
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 4.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.request(ModeRequest::LieDown);
+  f.tick(c);
+  f.request(ModeRequest::Trot);  // changed its mind
+  f.tick(c);
+  f.request(ModeRequest::Stand);
+  f.run(c, 2.0);
+  EXPECT_EQ(c.mode(), ControlMode::Stand);
+}
+
+TEST(Controller, BadGroundTruthIsAFaultNotACrash) {
+  Fixture f;
+  f.settings.auto_walk = true;  // path follower: uses the ground truth
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 4.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.state.base_position.x() = NAN;
+  f.tick(c);
   EXPECT_EQ(c.mode(), ControlMode::Damping);
   EXPECT_TRUE(f.out.commands.damping);
-  EXPECT_NE(f.events.find("unreachable"), std::string::npos);
 }
 
 TEST(Controller, EStopAndLieDown) {
@@ -219,4 +292,10 @@ TEST(Controller, BadSettingsAreRejected) {
   Fixture g;
   g.settings.base_height = 0.6;  // the feet cannot reach
   EXPECT_THROW(QuadrupedController(g.model, g.settings), std::invalid_argument);
+  Fixture h;
+  h.settings.step_height = 0.3;  // the swing apex is out of reach
+  EXPECT_THROW(QuadrupedController(h.model, h.settings), std::invalid_argument);
+  Fixture k;
+  k.settings.lying_joint_angles = LegVector(0.0, 1.1, -3.0);  // calf beyond its limit
+  EXPECT_THROW(QuadrupedController(k.model, k.settings), std::invalid_argument);
 }

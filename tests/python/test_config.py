@@ -52,6 +52,10 @@ def test_full_gain_matrix(config_path):
     ("rotor_armature: [0.00403, 0.00403, 0.00906]", "rotor_armature: 0.004", "model.rotor_armature: expected a list of 3"),
     ("impedance:", "impedancee:", "impedancee: unknown key"),
     ("model:", "model: [", "not valid YAML"),
+    ("  k_x: 0.55", "  k_x: 0.55\n  k_x: 50", "body_controller.k_x: appears twice"),
+    ("occupancy: 0.8", "occupancy: '0.8'", "gait.occupancy: expected a number, got the quoted string '0.8'"),
+    ("lying_joint_angles: [0.0, 1.14, -2.70]", "lying_joint_angles: [0.0, 1.14, -3.0]", "beyond its limits"),
+    ("  step_height: 0.06", "  step_height: 0.25", "takes a foot out of reach"),
 ])
 def test_bad_config_names_the_key(config_path, old, new, message):
     text = config_path.read_text()
