@@ -3,6 +3,8 @@
 //   quadctl go1-low | go1-high  the real robot (not in this build yet)
 // The control thread runs read -> controller step -> write -> wait for the next tick; it never
 // allocates, locks, blocks or does I/O (LCM and the log run on the bridge's own threads).
+#include <sched.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include <algorithm>
@@ -79,6 +81,8 @@ options:
   --summary FILE       write the end-of-run summary as JSON
   --lcm-url URL        LCM provider (default udpm://239.255.76.67:7667?ttl=0, host only)
   --no-lcm             no network: LCM in-process only (memq://); --log still works
+  --rt-priority P      with --realtime: lock memory and run the loop at SCHED_FIFO priority P
+                       (1-99; needs the privilege, e.g. root or CAP_SYS_NICE); default 0 = off
   --quiet              no progress line
   -h, --help           this text
 )";
@@ -99,6 +103,7 @@ struct Options {
   bool log_timing = false;
   std::string lcm_url = channels::kDefaultUrl;
   bool no_lcm = false, quiet = false;
+  int rt_priority = 0;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -162,6 +167,11 @@ Options parse(int argc, char** argv) {
     else if (a == "--lcm-url") o.lcm_url = value();
     else if (a == "--no-lcm") o.no_lcm = true;
     else if (a == "--quiet") o.quiet = true;
+    else if (a == "--rt-priority") {
+      const double p = parse_number(a, value());
+      if (p < 0 || p > 99 || p != std::floor(p)) usage_error("--rt-priority: expected an integer in 0..99");
+      o.rt_priority = static_cast<int>(p);
+    }
     else usage_error("unknown option '" + a + "'");
   }
   return o;
@@ -336,6 +346,14 @@ int run_sim(const Options& o) {
         }
       }
     });
+  if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+      throw std::runtime_error(std::string("--rt-priority: mlockall failed: ") + std::strerror(errno));
+    sched_param sp{};
+    sp.sched_priority = o.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+      throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
+  }
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const double wall_start = now_s();
@@ -366,12 +384,19 @@ int run_sim(const Options& o) {
     last_t0 = t0;
     // status events and robot state before the telemetry: the publish thread orders by it
     for (int i = 0; i < out.num_events; ++i) {
-      bridge.push_status(out.events[i]);
+      while (!bridge.push_status(out.events[i]) && !o.realtime) std::this_thread::yield();
       if (std::strcmp(out.events[i].code, "fall") == 0) ++falls;
       ++events;
     }
-    bridge.push_robot_state(state);
-    bridge.push_telemetry(tel);
+    if (o.realtime) {
+      bridge.push_robot_state(state);  // never waits: a full ring drops (counted)
+      bridge.push_telemetry(tel);
+    } else {
+      // As fast as possible, the simulation waits for the log writer instead of dropping, so the
+      // log is complete and the same every run (nothing is real-time here).
+      while (!bridge.push_robot_state(state)) std::this_thread::yield();
+      while (!bridge.push_telemetry(tel)) std::this_thread::yield();
+    }
     if (backend.wait_next_tick() == BackendStatus::Error) {
       std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
       exit_code = 1;

@@ -117,6 +117,10 @@ double smoothstep_rate(double a) {  // d/da
   if (a <= 0.0 || a >= 1.0) return 0.0;
   return 30.0 * a * a * (1.0 - a) * (1.0 - a);
 }
+double smoothstep_accel(double a) {  // d2/da2
+  if (a <= 0.0 || a >= 1.0) return 0.0;
+  return 60.0 * a * (1.0 - a) * (1.0 - 2.0 * a);
+}
 
 void roll_pitch_yaw(const Eigen::Quaterniond& q, double& roll, double& pitch, double& yaw) {
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
@@ -511,7 +515,8 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
     blend_ = std::max(blend_target_, blend_ - rate * dt);
     dblend = blend_ > blend_target_ ? -rate : 0.0;
   }
-  const double b = smoothstep(blend_), db = smoothstep_rate(blend_) * dblend;
+  const double b = smoothstep(blend_), db = smoothstep_rate(blend_) * dblend,
+               ddb = smoothstep_accel(blend_) * dblend * dblend;
 
   // 5. Step curves (Eq. 19, 15, 20) per leg, in the trunk frame.
   for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -523,7 +528,7 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
     const Vector3 rel = ref.position - p3;
     x_d_[leg] = p3 + b * rel;
     xd_d_[leg] = b * ref.velocity + db * rel;
-    xdd_d_[leg] = b * ref.acceleration + 2.0 * db * ref.velocity;
+    xdd_d_[leg] = b * ref.acceleration + 2.0 * db * ref.velocity + ddb * rel;
     LegTelemetry& lt = tel.legs[leg];
     lt.phase = s_leg;
     lt.support = ref.support;
@@ -544,11 +549,14 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
 
 void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput& out, double time) {
   bool ok = true;
+  // Gravity in the trunk frame (the legs' dynamics are those of a chain fixed to the trunk): the
+  // model's world gravity turned by the IMU's orientation, so g(q) stays right when tilted.
+  const Vector3 gravity = s.imu.orientation.conjugate() * model_.gravity;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const LegVector q(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
     const LegVector qd(s.dq[3 * leg], s.dq[3 * leg + 1], s.dq[3 * leg + 2]);
     ImpedanceOutput imp;
-    impedance_control(model_.legs[leg], model_.gravity, settings_.impedance, q, qd, x_d_[leg],
+    impedance_control(model_.legs[leg], gravity, settings_.impedance, q, qd, x_d_[leg],
                       xd_d_[leg], xdd_d_[leg], ws_[leg], imp);  // Eq. 48-50
     ok = ok && imp.ok;
     const LegMotorCommand& c = imp.command;
