@@ -360,6 +360,8 @@ int run_sim(const Options& o) {
   double last_wake = wall_start;
   double last_t0 = NAN;
   long missed_ticks = 0;
+  double worst_work = 0.0, worst_wake_late = 0.0;  // realtime: tick work (read..physics), sleep overshoot
+  long late_work = 0;
   int exit_code = 0;
   long tick = 0;
   // ---- the 1 kHz loop ------------------------------------------------------------------------
@@ -432,7 +434,11 @@ int run_sim(const Options& o) {
         ++next.tv_sec;
       }
       const double target = next.tv_sec + 1e-9 * next.tv_nsec;
-      const double late = now_s() - target;
+      const double before_sleep = now_s();
+      const double work = before_sleep - last_wake;
+      worst_work = std::max(worst_work, work);
+      if (work > dt) ++late_work;
+      const double late = before_sleep - target;
       if (late > 0.0) {
         ++overruns;
         if (late > dt) {  // more than a period behind: resynchronise instead of bursting ticks
@@ -441,6 +447,7 @@ int run_sim(const Options& o) {
         }
       } else {
         sleep_until(next);
+        worst_wake_late = std::max(worst_wake_late, now_s() - target);
       }
       const double wake = now_s();
       worst_period_error = std::max(worst_period_error, std::abs(wake - last_wake - dt));
@@ -480,8 +487,9 @@ int run_sim(const Options& o) {
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n", med * 1e6, p99 * 1e6, mx * 1e6, slow, overruns);
   if (o.realtime)
-    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised)\n", worst_period_error * 1e6,
-                missed_ticks);
+    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised); tick work (read to physics) "
+                "max %.1f us, %ld ticks over a period; worst wake-up lateness %.1f us\n",
+                worst_period_error * 1e6, missed_ticks, worst_work * 1e6, late_work, worst_wake_late * 1e6);
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
   if (g_mujoco_warnings.load() > 0)
     std::printf("  MuJoCo warnings: %ld, last: %s\n", g_mujoco_warnings.load(), g_mujoco_warning);
