@@ -3,7 +3,12 @@ import sys
 
 TOOLS = {
     "bezier": ("quadctl.bezier_checker", "draw and check Bezier step curves (Fig. 2, 4, 5)"),
-    "plot": ("quadctl.plot_log", "figures from an LCM log of quadctl sim (path, foot errors, torques)"),
+    "plot": ("quadctl.plot_log", "the paper's figures from an LCM log of quadctl sim"),
+    "report": ("quadctl.report", "one-page run report (HTML with the metrics and key figures) from a log"),
+    "path": ("quadctl.path_designer", "design, preview, check and write (or send) a reference path"),
+    "send": ("quadctl.commander", "send mode, velocity, path and parameter commands over LCM"),
+    "teleop": ("quadctl.teleop", "keyboard driving in the terminal over LCM"),
+    "monitor": ("quadctl.monitor", "live text dashboard of the controller's telemetry"),
 }
 
 
