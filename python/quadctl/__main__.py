@@ -1,6 +1,9 @@
 """quadctl tools: python -m quadctl <tool> [options]; python -m quadctl <tool> --help."""
+import importlib
+import importlib.util
 import sys
 
+# name -> (module, one line). Only tools whose module is present are offered.
 TOOLS = {
     "bezier": ("quadctl.bezier_checker", "draw and check Bezier step curves (Fig. 2, 4, 5)"),
     "plot": ("quadctl.plot_log", "the paper's figures from an LCM log of quadctl sim"),
@@ -12,18 +15,22 @@ TOOLS = {
 }
 
 
+def available():
+    return {n: t for n, t in TOOLS.items() if importlib.util.find_spec(t[0]) is not None}
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if not argv or argv[0] in ("-h", "--help") or argv[0] not in TOOLS:
+    tools = available()
+    if not argv or argv[0] in ("-h", "--help") or argv[0] not in tools:
         print("usage: python -m quadctl <tool> [options]\n\ntools:")
-        for name, (_, text) in TOOLS.items():
+        for name, (_, text) in tools.items():
             print(f"  {name:<10}{text}")
         if argv and argv[0] not in ("-h", "--help"):
             print(f"\nerror: unknown tool '{argv[0]}'", file=sys.stderr)
             return 2
         return 0
-    import importlib
-    module = importlib.import_module(TOOLS[argv[0]][0])
+    module = importlib.import_module(tools[argv[0]][0])
     return module.run(argv[1:])
 
 
