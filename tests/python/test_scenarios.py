@@ -93,12 +93,15 @@ def test_walks_straight_30_s_without_falling(quadctl, tmp_path, gait):
 
 
 # ---- scenario 3: the lemniscate, 2 m at 15 deg/s, one full loop (paper Fig. 17) ----------------
-@pytest.mark.parametrize("gait,max_rms", [("trot", 0.10), ("walk", 0.20)])
-def test_lemniscate_one_loop(quadctl, tmp_path, gait, max_rms):
-    summary, log, out = sim(quadctl, tmp_path, "--gait", gait, "--duration", "28")
+@pytest.mark.parametrize("gait,mode,max_rms", [("trot", "joint_pd", 0.10), ("walk", "joint_pd", 0.20),
+                                               ("trot", "task_torque", 0.20)])
+def test_lemniscate_one_loop(quadctl, tmp_path, gait, mode, max_rms):
+    """joint_pd is the paper's Eq. 50 on the motors; task_torque the full law as pure torque."""
+    summary, log, out = sim(quadctl, tmp_path, "--gait", gait, "--duration", "28",
+                            "--set", f"impedance.mode={mode}")
     assert summary["falls"] == 0 and summary["final_mode"] == gait
     assert summary["walk_time"] >= 24.0  # one loop of the 24 s lemniscate
-    print(f"lemniscate {gait}: RMS path error after 5 s = {summary['rms_path_error']:.4f} m")
+    print(f"lemniscate {gait} {mode}: RMS path error after 5 s = {summary['rms_path_error']:.4f} m")
     assert summary["rms_path_error"] < max_rms
     assert summary["allocations"] == 0 and summary["allocation_ticks"] > 27000
     for tau, lim in zip(summary["peak_torque"], summary["torque_limit"]):
