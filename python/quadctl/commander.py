@@ -1,0 +1,509 @@
+"""python -m quadctl send: send mode, velocity, path and parameter commands over LCM.
+
+    python -m quadctl send mode trot
+    python -m quadctl send velocity 0.2 0 0 --duration 3        # re-sent at 20 Hz, then zero
+    python -m quadctl send path lemniscate --length 2 --angular-speed-deg 15
+    python -m quadctl send path --file my_path.yaml              # the format of quadctl sim --path
+    python -m quadctl send params --step-height 0.08 --occupancy 0.75
+
+Every argument is checked before anything is sent (against the run configuration's
+safety.max_velocity and the controller's command limits): a bad one is reported and the tool
+exits 2 with nothing on the wire. The controller runs with
+--set controller.velocity_source=command to take velocity commands.
+"""
+import argparse
+import math
+import pathlib
+import signal
+import sys
+import time
+
+from quadctl import lcm_channels as ch
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
+FALLBACK_MAX_VELOCITY = (0.4, 0.3, 1.0)  # models/go1/quadctl.yaml safety.max_velocity
+
+MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
+
+# The controller's command limits (cpp/comm/lcm_bridge.hpp CommandLimits; max_path_speed is
+# hypot(max_vx, max_vy), set by quadctl sim from the configuration).
+MAX_PATH_EXTENT = 100.0
+STEP_HEIGHT_RANGE = (0.0, 0.3)       # closed
+OCCUPANCY_RANGE = (0.0, 1.0)         # open
+MAX_STIFFNESS = 1e4                  # (0, max]
+MAX_DAMPING = 1e3                    # [0, max]
+MAX_WAYPOINTS = 64
+
+
+class UsageError(ValueError):
+    """A bad argument: reported, exit 2, nothing sent."""
+
+
+# ---- limits and LCM ------------------------------------------------------------------------------
+
+def load_max_velocity(config=None):
+    """safety.max_velocity [vx, vy, wz] of the run configuration (default: the Go1's)."""
+    path = pathlib.Path(config) if config else DEFAULT_CONFIG
+    if config is None and not path.exists():
+        return FALLBACK_MAX_VELOCITY
+    try:
+        import yaml
+        with open(path) as f:
+            data = yaml.safe_load(f)
+        mv = data["safety"]["max_velocity"]
+        out = tuple(float(v) for v in mv)
+    except FileNotFoundError:
+        raise UsageError(f"--config {path}: no such file")
+    except Exception as e:  # noqa: BLE001 - any malformed file is a usage error
+        raise UsageError(f"--config {path}: cannot read safety.max_velocity ({e})")
+    if len(out) != 3 or not all(math.isfinite(v) and v > 0 for v in out):
+        raise UsageError(f"--config {path}: safety.max_velocity must be three positive numbers, got {mv}")
+    return out
+
+
+def open_lcm(url):
+    """An lcm.LCM on `url`, or a UsageError-like RuntimeError with a hint."""
+    import lcm
+    try:
+        return lcm.LCM(url)
+    except Exception as e:  # noqa: BLE001
+        raise RuntimeError(
+            f"cannot open LCM at {url}: {e}\n(on this machine udpm:// multicast works only inside a "
+            "private network namespace, see quadctl.netns)") from e
+
+
+def now_us():
+    return int(time.time() * 1e6)
+
+
+def mode_message(name):
+    from quadctl.msgs.quadctl_lcm import mode_command_t
+    m = mode_command_t()
+    m.utime = now_us()
+    m.mode = MODES[name]
+    return m
+
+
+def velocity_message(vx, vy, wz):
+    from quadctl.msgs.quadctl_lcm import velocity_command_t
+    m = velocity_command_t()
+    m.utime = now_us()
+    m.vx, m.vy, m.wz = float(vx), float(vy), float(wz)
+    return m
+
+
+def check_velocity(v, limits):
+    """UsageError unless every component of v = (vx, vy, wz) is finite and within limits."""
+    for name, value, lim, unit in zip(("VX", "VY", "WZ"), v, limits, ("m/s", "m/s", "rad/s")):
+        if not math.isfinite(value):
+            raise UsageError(f"{name} = {value} is not a finite number")
+        if abs(value) > lim:
+            raise UsageError(f"{name} = {value:g} {unit} is beyond the limit ±{lim:g} {unit} "
+                             "(safety.max_velocity of the run configuration)")
+
+
+# ---- argument types ------------------------------------------------------------------------------
+
+def finite(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number")
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
+    return v
+
+
+def positive(text):
+    v = finite(text)
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"{text} must be > 0")
+    return v
+
+
+# ---- paths ---------------------------------------------------------------------------------------
+
+def path_from_spec(spec, limits):
+    """path_command_t fields from a dict in the YAML path format (cpp/app/config.cpp read_path).
+
+    Returns (type, p0, p1, p2, waypoints); raises UsageError naming the key.
+    """
+    if not isinstance(spec, dict) or "type" not in spec:
+        raise UsageError("path: expected a mapping with a 'type'")
+    typ = spec["type"]
+    allowed = {"lemniscate": ("length", "angular_speed", "start_phase"),
+               "circle": ("radius", "speed", "start_angle"),
+               "line": ("speed",),
+               "waypoints": ("speed", "points")}
+    if typ not in allowed:
+        raise UsageError(f"path.type: unknown path type '{typ}' (expected lemniscate, circle, line or waypoints)")
+    keys = ("type", "from_start") + allowed[typ]
+    for k in spec:
+        if k not in keys:
+            raise UsageError(f"path.{k}: unknown key for a {typ} path (expected {', '.join(keys)})")
+    for k in keys:
+        if k not in spec:
+            raise UsageError(f"path.{k}: missing key")
+    if not isinstance(spec["from_start"], bool):
+        raise UsageError("path.from_start: expected true or false")
+
+    def num(key, lo, hi, lo_open=False, hi_open=False, value=None, name=None):
+        v = spec[key] if value is None else value
+        name = name or f"path.{key}"
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise UsageError(f"{name}: expected a number, got {v!r}")
+        v = float(v)
+        if not math.isfinite(v):
+            raise UsageError(f"{name}: {v} is not finite")
+        below = not (v > lo) if lo_open else not (v >= lo)
+        above = not (v < hi) if hi_open else not (v <= hi)
+        if below or above:
+            raise UsageError(f"{name} = {v:g} is outside {'(' if lo_open else '['}{lo:g}, "
+                             f"{hi:g}{')' if hi_open else ']'}")
+        return v
+
+    max_speed = math.hypot(limits[0], limits[1])
+
+    def speed_ok(peak, what):
+        if abs(peak) > max_speed + 1e-12:
+            raise UsageError(f"path: {what} {abs(peak):.3g} m/s exceeds the limit {max_speed:.3g} m/s "
+                             "(hypot of safety.max_velocity vx, vy)")
+
+    waypoints = []
+    if typ == "lemniscate":
+        p0 = num("length", 0.0, 100.0, lo_open=True)
+        p1 = num("angular_speed", -10.0, 10.0)
+        if p1 == 0.0:
+            raise UsageError("path.angular_speed: must be non-zero")
+        p2 = num("start_phase", -100.0, 100.0)
+        speed_ok(p0 / 2.0 * p1, "peak speed (length / 2 x angular_speed)")
+        t = 1
+    elif typ == "circle":
+        p0 = num("radius", 0.0, 100.0, lo_open=True)
+        p1 = num("speed", -5.0, 5.0)
+        if p1 == 0.0:
+            raise UsageError("path.speed: must be non-zero")
+        p2 = num("start_angle", -100.0, 100.0)
+        speed_ok(p1, "speed")
+        t = 2
+    elif typ == "line":
+        p0 = num("speed", 0.0, 5.0)
+        p1 = p2 = 0.0
+        speed_ok(p0, "speed")
+        t = 3
+    else:
+        p0 = num("speed", 0.0, 5.0, lo_open=True)
+        p1 = p2 = 0.0
+        speed_ok(p0, "speed")
+        pts = spec["points"]
+        if not isinstance(pts, list) or not 2 <= len(pts) <= MAX_WAYPOINTS:
+            raise UsageError(f"path.points: expected a list of 2 to {MAX_WAYPOINTS} [x, y] points")
+        for i, p in enumerate(pts):
+            if not isinstance(p, (list, tuple)) or len(p) != 2:
+                raise UsageError(f"path.points[{i}]: expected [x, y]")
+            xy = tuple(num(None, -1e4, 1e4, value=c, name=f"path.points[{i}]") for c in p)
+            if math.hypot(*xy) > MAX_PATH_EXTENT:
+                raise UsageError(f"path.points[{i}] is more than {MAX_PATH_EXTENT:g} m from the origin")
+            if waypoints and math.dist(waypoints[-1], xy) < 1e-9:
+                raise UsageError(f"path.points[{i}] coincides with the point before it")
+            waypoints.append(xy)
+        t = 4
+    return t, p0, p1, p2, waypoints
+
+
+def load_path_file(path, limits):
+    import yaml
+    try:
+        with open(path) as f:
+            spec = yaml.safe_load(f)
+    except OSError as e:
+        raise UsageError(f"--file {path}: {e.strerror}")
+    except yaml.YAMLError as e:
+        raise UsageError(f"--file {path}: not valid YAML: {e}")
+    try:
+        return path_from_spec(spec, limits)
+    except UsageError as e:
+        raise UsageError(f"{path}: {e}")
+
+
+def path_message(t, p0, p1, p2, waypoints, origin=(0.0, 0.0), rotation=0.0):
+    from quadctl.msgs.quadctl_lcm import path_command_t
+    m = path_command_t()
+    m.utime = now_us()
+    m.type = t
+    m.p0, m.p1, m.p2 = float(p0), float(p1), float(p2)
+    m.origin = [float(origin[0]), float(origin[1])]
+    m.rotation = float(rotation)
+    m.num_waypoints = len(waypoints)
+    m.waypoints_x = [float(p[0]) for p in waypoints]
+    m.waypoints_y = [float(p[1]) for p in waypoints]
+    return m
+
+
+def parse_points(text):
+    """'0,0 1,0 1,1' -> [[0, 0], [1, 0], [1, 1]]."""
+    pts = []
+    for item in text.replace(";", " ").split():
+        parts = item.split(",")
+        if len(parts) != 2:
+            raise UsageError(f"--points: '{item}' is not X,Y")
+        try:
+            pts.append([float(parts[0]), float(parts[1])])
+        except ValueError:
+            raise UsageError(f"--points: '{item}' is not X,Y")
+    return pts
+
+
+# ---- the parser ----------------------------------------------------------------------------------
+
+def build_parser():
+    # Options given anywhere on the line; subparsers SUPPRESS their defaults so that they do not
+    # overwrite a value given before the subcommand.
+    def options(suppress):
+        o = argparse.ArgumentParser(add_help=False)
+        o.add_argument("--lcm-url", default=argparse.SUPPRESS if suppress else ch.default_url(),
+                       help=f"LCM provider (default {ch.default_url()})")
+        o.add_argument("--config", default=argparse.SUPPRESS if suppress else None,
+                       help="run configuration whose safety.max_velocity bounds the commands "
+                            "(default models/go1/quadctl.yaml)")
+        return o
+    common = options(suppress=True)
+
+    p = argparse.ArgumentParser(
+        prog="python -m quadctl send", parents=[options(suppress=False)],
+        description="Send one command to a running quadctl controller over LCM. Every argument "
+                    "is checked first; a bad one exits 2 with nothing sent.",
+        epilog="examples:\n  send mode trot\n  send velocity 0.2 0 0 --duration 3\n"
+               "  send path circle --radius 1 --speed 0.2\n  send path --file my_path.yaml\n"
+               "  send params --step-height 0.08",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", metavar="{mode,velocity,path,params}")
+    sub.required = True
+
+    m = sub.add_parser("mode", parents=[common], help="request a mode",
+                       description="Request a mode: stand, walk (static walk), trot, lie-down, "
+                                   "estop (damping, latched) or resume (after an e-stop or fault).")
+    m.add_argument("mode", choices=list(MODES))
+
+    v = sub.add_parser("velocity", parents=[common], help="drive at a body twist for a while",
+                       description="Send a body twist [vx, vy, wz] (robot frame, x forward, y left) "
+                                   "at a steady rate for DURATION seconds, so the controller's "
+                                   "0.5 s watchdog stays fed, then one zero-velocity message "
+                                   "(also on Ctrl-C). The controller must run with "
+                                   "controller.velocity_source=command and be walking or trotting.")
+    v.add_argument("vx", type=finite, metavar="VX", help="forward speed [m/s]")
+    v.add_argument("vy", type=finite, metavar="VY", help="left speed [m/s]")
+    v.add_argument("wz", type=finite, metavar="WZ", help="yaw rate [rad/s], positive = left")
+    v.add_argument("--duration", type=finite, required=True, metavar="S", help="seconds to drive")
+    v.add_argument("--rate", type=positive, default=20.0, metavar="HZ",
+                   help="send rate (default %(default)s Hz; at least 4 Hz for the 0.5 s watchdog)")
+
+    pa = sub.add_parser("path", parents=[common], help="send a reference path",
+                        description="Send a reference path for the built-in path follower "
+                                    "(controller.velocity_source=path): a type with its "
+                                    "parameters, or --file with the YAML format of "
+                                    "'quadctl sim --path' (type, from_start and the type's keys).")
+    pa.add_argument("--file", metavar="PATH.yaml", help="path file (instead of a type)")
+    def placement(suppress):
+        o = argparse.ArgumentParser(add_help=False)
+        o.add_argument("--origin", type=finite, nargs=2, metavar=("X", "Y"),
+                       default=argparse.SUPPRESS if suppress else [0.0, 0.0],
+                       help="placement: world position of the path's origin [m] (default 0 0)")
+        o.add_argument("--rotation-deg", type=finite, metavar="DEG",
+                       default=argparse.SUPPRESS if suppress else 0.0,
+                       help="placement: rotation of the path [deg] (default 0)")
+        return o
+    for a in placement(suppress=False)._actions:
+        pa._add_action(a)
+    place = placement(suppress=True)
+    ptype = pa.add_subparsers(dest="path_type", metavar="{lemniscate,circle,line,waypoints}")
+    le = ptype.add_parser("lemniscate", parents=[common, place], help="figure-eight (paper Fig. 17)")
+    le.add_argument("--length", type=positive, default=2.0, metavar="M",
+                    help="tip-to-tip length (default %(default)s m)")
+    le.add_argument("--angular-speed-deg", type=finite, default=15.0, metavar="DEG/S",
+                    help="rate of the angle parameter (default %(default)s deg/s)")
+    le.add_argument("--start-phase-deg", type=finite, default=90.0, metavar="DEG",
+                    help="angle at t = 0 (default %(default)s: the centre crossing)")
+    ci = ptype.add_parser("circle", parents=[common, place], help="circle")
+    ci.add_argument("--radius", type=positive, default=1.0, metavar="M", help="(default %(default)s m)")
+    ci.add_argument("--speed", type=finite, default=0.2, metavar="M/S",
+                    help="speed along it, negative = clockwise (default %(default)s m/s)")
+    ci.add_argument("--start-angle-deg", type=finite, default=0.0, metavar="DEG",
+                    help="(default %(default)s)")
+    li = ptype.add_parser("line", parents=[common, place], help="straight line")
+    li.add_argument("--speed", type=finite, default=0.2, metavar="M/S", help="(default %(default)s m/s)")
+    wp = ptype.add_parser("waypoints", parents=[common, place], help="polyline through points (ends in stand)")
+    wp.add_argument("--speed", type=positive, default=0.2, metavar="M/S", help="(default %(default)s m/s)")
+    wp.add_argument("--points", required=True, metavar="'X,Y X,Y ...'",
+                    help="2 to 64 world-frame points, e.g. '0,0 1,0 1,1'")
+
+    pr = sub.add_parser("params", parents=[common], help="change gait and impedance parameters",
+                        description="Change run-time parameters; fields not given stay unchanged "
+                                    "(sent as NaN). Gains apply at once; step height and "
+                                    "occupancy when the robot stands.")
+    pr.add_argument("--step-height", type=finite, metavar="M", help="h, in [0, 0.3] m")
+    pr.add_argument("--occupancy", type=finite, metavar="B", help="duty factor beta_t, in (0, 1)")
+    pr.add_argument("--stiffness", type=finite, metavar="K", help="K_xd, all axes, in (0, 1e4] N/m")
+    pr.add_argument("--damping", type=finite, metavar="B", help="B_xd, all axes, in [0, 1e3] N s/m")
+    return p
+
+
+# ---- building messages (everything checked, nothing sent) ---------------------------------------
+
+def plan(args):
+    """[(channel, message)] for mode/path/params; raises UsageError."""
+    if args.command == "mode":
+        return [(ch.CMD_MODE, mode_message(args.mode))]
+    if args.command == "path":
+        limits = load_max_velocity(args.config)
+        if args.file and args.path_type:
+            raise UsageError("give either a path type or --file, not both")
+        if args.file:
+            t, p0, p1, p2, pts = load_path_file(args.file, limits)
+        elif args.path_type == "lemniscate":
+            spec = {"type": "lemniscate", "from_start": True, "length": args.length,
+                    "angular_speed": math.radians(args.angular_speed_deg),
+                    "start_phase": math.radians(args.start_phase_deg)}
+            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+        elif args.path_type == "circle":
+            spec = {"type": "circle", "from_start": True, "radius": args.radius,
+                    "speed": args.speed, "start_angle": math.radians(args.start_angle_deg)}
+            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+        elif args.path_type == "line":
+            t, p0, p1, p2, pts = path_from_spec({"type": "line", "from_start": True,
+                                                 "speed": args.speed}, limits)
+        elif args.path_type == "waypoints":
+            spec = {"type": "waypoints", "from_start": True, "speed": args.speed,
+                    "points": parse_points(args.points)}
+            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+        else:
+            raise UsageError("give a path type (lemniscate, circle, line, waypoints) or --file PATH.yaml")
+        if math.hypot(*args.origin) > MAX_PATH_EXTENT:
+            raise UsageError(f"--origin is more than {MAX_PATH_EXTENT:g} m away")
+        return [(ch.CMD_PATH, path_message(t, p0, p1, p2, pts, args.origin,
+                                           math.radians(args.rotation_deg)))]
+    if args.command == "params":
+        from quadctl.msgs.quadctl_lcm import parameter_command_t
+        nan = float("nan")
+        checks = [("--step-height", args.step_height, *STEP_HEIGHT_RANGE, False, False, "m"),
+                  ("--occupancy", args.occupancy, *OCCUPANCY_RANGE, True, True, ""),
+                  ("--stiffness", args.stiffness, 0.0, MAX_STIFFNESS, True, False, "N/m"),
+                  ("--damping", args.damping, 0.0, MAX_DAMPING, False, False, "N s/m")]
+        if all(c[1] is None for c in checks):
+            raise UsageError("nothing to change: give at least one of --step-height, --occupancy, "
+                             "--stiffness, --damping")
+        for name, v, lo, hi, lo_open, hi_open, unit in checks:
+            if v is None:
+                continue
+            below = not (v > lo) if lo_open else not (v >= lo)
+            above = not (v < hi) if hi_open else not (v <= hi)
+            if below or above:
+                raise UsageError(f"{name} {v:g}{' ' + unit if unit else ''} is outside "
+                                 f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}")
+        m = parameter_command_t()
+        m.utime = now_us()
+        m.step_height, m.occupancy, m.stiffness, m.damping = (
+            nan if c[1] is None else float(c[1]) for c in checks)
+        return [(ch.CMD_PARAMS, m)]
+    raise UsageError(f"unknown command {args.command}")
+
+
+def describe(channel, msg):
+    if channel == ch.CMD_MODE:
+        name = {v: k for k, v in MODES.items()}[msg.mode]
+        return f"mode {name}"
+    if channel == ch.CMD_PATH:
+        name = {1: "lemniscate", 2: "circle", 3: "line", 4: "waypoints"}[msg.type]
+        return (f"path {name} p = ({msg.p0:g}, {msg.p1:g}, {msg.p2:g})"
+                + (f", {msg.num_waypoints} waypoints" if msg.num_waypoints else ""))
+    if channel == ch.CMD_PARAMS:
+        fields = [(n, getattr(msg, n)) for n in ("step_height", "occupancy", "stiffness", "damping")]
+        return "params " + ", ".join(f"{n} = {v:g}" for n, v in fields if not math.isnan(v))
+    return channel
+
+
+class _Stop(Exception):
+    pass
+
+
+def _raise_stop(signum, frame):
+    raise _Stop()
+
+
+def drive(lc, v, duration, rate, out=sys.stderr):
+    """Publish velocity v at `rate` Hz for `duration` s, then zero (also on Ctrl-C/SIGTERM).
+
+    Returns 0 when the whole duration was sent, 130 when interrupted.
+    """
+    period = 1.0 / rate
+    code = 0
+    old_term = signal.signal(signal.SIGTERM, _raise_stop)
+    old_hup = signal.signal(signal.SIGHUP, _raise_stop)
+    sent = 0
+    try:
+        start = time.monotonic()
+        nxt = start
+        while True:
+            t = time.monotonic()
+            if t - start >= duration:
+                break
+            lc.publish(ch.CMD_VEL, velocity_message(*v).encode())
+            sent += 1
+            nxt += period
+            delay = nxt - time.monotonic()
+            if delay > 0:
+                time.sleep(min(delay, max(0.0, start + duration - time.monotonic())))
+            else:
+                nxt = time.monotonic()  # late: resynchronise rather than burst
+    except (KeyboardInterrupt, _Stop):
+        code = 130
+    finally:
+        lc.publish(ch.CMD_VEL, velocity_message(0.0, 0.0, 0.0).encode())
+        signal.signal(signal.SIGTERM, old_term)
+        signal.signal(signal.SIGHUP, old_hup)
+    print(f"sent velocity ({v[0]:g}, {v[1]:g}, {v[2]:g}) {sent} times at {rate:g} Hz, then zero"
+          + (" (interrupted)" if code else ""), file=out)
+    return code
+
+
+def run(argv) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
+    try:
+        if args.command == "velocity":
+            limits = load_max_velocity(args.config)
+            v = (args.vx, args.vy, args.wz)
+            check_velocity(v, limits)
+            if args.duration <= 0:
+                raise UsageError(f"--duration {args.duration:g} must be > 0 s")
+            if args.duration > 3600:
+                raise UsageError(f"--duration {args.duration:g} is more than an hour")
+            if args.rate < 4.0 or args.rate > 1000.0:
+                raise UsageError(f"--rate {args.rate:g} Hz is outside [4, 1000] "
+                                 "(below 4 Hz the 0.5 s watchdog stops the robot)")
+            messages = None
+        else:
+            messages = plan(args)
+    except UsageError as e:
+        parser_for = parser
+        print(f"{parser_for.prog} {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    try:
+        lc = open_lcm(args.lcm_url)
+    except RuntimeError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    if messages is None:
+        return drive(lc, v, args.duration, args.rate)
+    for channel, msg in messages:
+        lc.publish(channel, msg.encode())
+        print(f"sent {describe(channel, msg)} on {channel}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(sys.argv[1:]))

@@ -1,0 +1,214 @@
+"""python -m quadctl monitor: a live text dashboard of the controller's telemetry over LCM.
+
+    python -m quadctl monitor                 # redraws at ~10 Hz until Ctrl-C
+    python -m quadctl monitor --duration 10   # for 10 s
+    python -m quadctl monitor --once          # one snapshot after the first telemetry, exit 0
+                                              # (exit 1 with "no telemetry" after --timeout)
+
+Shows mode, gait, body speed against the command, path error, per-leg phase / support / contact /
+foot tracking error, joint torques against the Go1 effort limits, tick timing (timing_t) and the
+last status messages. When nothing arrives it says "no telemetry for N s".
+"""
+import argparse
+import collections
+import math
+import select
+import sys
+import time
+
+from quadctl import lcm_channels as ch
+
+MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
+              6: "DAMPING"}
+GAIT_NAMES = {0: "static walk", 1: "trot"}
+SOURCE_NAMES = {0: "path", 1: "command"}
+SEVERITY = {0: "INFO", 1: "WARN", 2: "FAULT"}
+LEGS = ("FR", "FL", "RR", "RL")
+TORQUE_LIMITS = (23.7, 23.7, 35.55)  # hip, thigh, calf [N m] (Go1 effort limits)
+
+
+class Dashboard:
+    """Collects telemetry; controller_state_t is decoded only when drawn (it arrives at 1 kHz)."""
+
+    def __init__(self, lc):
+        self.raw_state = None
+        self.state = None
+        self.state_time = None       # time.monotonic() of the last controller_state_t
+        self.state_count = 0
+        self.timing = collections.deque()  # (monotonic, compute_time, period_error, overruns)
+        self.status = collections.deque(maxlen=6)
+        self.started = time.monotonic()
+        lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
+        lc.subscribe(ch.TIMING, self._on_timing)
+        lc.subscribe(ch.STATUS, self._on_status)
+
+    def _on_state(self, channel, data):
+        self.raw_state = data
+        self.state_time = time.monotonic()
+        self.state_count += 1
+
+    def _on_timing(self, channel, data):
+        from quadctl.msgs.quadctl_lcm import timing_t
+        t = timing_t.decode(data)
+        now = time.monotonic()
+        self.timing.append((now, t.compute_time, t.period_error, t.overruns))
+        while self.timing and now - self.timing[0][0] > 1.0:
+            self.timing.popleft()
+
+    def _on_status(self, channel, data):
+        from quadctl.msgs.quadctl_lcm import status_t
+        s = status_t.decode(data)
+        self.status.append((s.utime, SEVERITY.get(s.severity, str(s.severity)), s.code, s.text))
+
+    def decode(self):
+        if self.raw_state is not None:
+            from quadctl.msgs.quadctl_lcm import controller_state_t
+            m = controller_state_t.decode(self.raw_state)
+            m.support, m.contact = list(m.support), list(m.contact)  # lcm-gen: map objects
+            self.state = m
+            self.raw_state = None
+
+    def render(self, url=""):
+        """The dashboard as a list of lines."""
+        self.decode()
+        now = time.monotonic()
+        out = [f"quadctl monitor  {url}"]
+        m = self.state
+        if m is None:
+            out.append(f"no telemetry for {now - self.started:.1f} s "
+                       f"(is quadctl sim running with LCM on {url or 'this URL'}?)")
+            return out + self._status_lines()
+        age = now - self.state_time
+        stale = age > 0.5
+        out[0] += f"   t = {m.utime * 1e-6:.3f} s   tick {m.tick}"
+        if stale:
+            out.append(f"!! no telemetry for {age:.1f} s (showing the last)")
+        out.append(f"mode {MODE_NAMES.get(m.mode, m.mode):<9} gait {GAIT_NAMES.get(m.gait, m.gait):<12}"
+                   f" velocity source {SOURCE_NAMES.get(m.velocity_source, m.velocity_source)}")
+        c, s = math.cos(m.yaw), math.sin(m.yaw)
+        vw = m.base_velocity
+        bvx, bvy = c * vw[0] + s * vw[1], -s * vw[0] + c * vw[1]
+        out.append(f"body  x {m.x:+7.3f} m  y {m.y:+7.3f} m  yaw {math.degrees(m.yaw):+7.1f} deg"
+                   f"   roll {math.degrees(m.roll):+5.1f}  pitch {math.degrees(m.pitch):+5.1f} deg")
+        out.append(f"speed measured v_x {bvx:+.3f} v_y {bvy:+.3f} m/s ({math.hypot(bvx, bvy):.3f})"
+                   f"   command v_x {m.twist_cmd[0]:+.3f} v_y {m.twist_cmd[1]:+.3f} m/s"
+                   f" w_z {m.twist_cmd[2]:+.3f} rad/s")
+        if m.velocity_source == 0:
+            err = math.hypot(m.ref_position[0] - m.x, m.ref_position[1] - m.y)
+            out.append(f"path  error {err * 100:6.1f} cm   ref ({m.ref_position[0]:+.3f}, "
+                       f"{m.ref_position[1]:+.3f}) m   step frequency {m.step_frequency:.2f} Hz")
+        else:
+            out.append(f"path  - (velocity commands)   step frequency {m.step_frequency:.2f} Hz")
+        out.append("leg  phase  sup cont  step d   foot error [mm] x / y / z   |e|")
+        for i, name in enumerate(LEGS):
+            e = m.foot_error[i]
+            out.append(f"{name}   {m.phase[i]:5.2f}   {'S' if m.support[i] else '-'}   "
+                       f"{'C' if m.contact[i] else '-'}   {m.step_length[i] * 100:5.1f} cm  "
+                       f"{e[0] * 1e3:+7.1f} {e[1] * 1e3:+7.1f} {e[2] * 1e3:+7.1f}  "
+                       f"{math.sqrt(sum(v * v for v in e)) * 1e3:6.1f}")
+        out.append("torque |tau_cmd| / limit [N m] (! = 90 % or more)")
+        worst = 0.0
+        for i, name in enumerate(LEGS):
+            cells = []
+            for j in range(3):
+                tau = abs(m.tau_cmd[3 * i + j])
+                frac = tau / TORQUE_LIMITS[j]
+                worst = max(worst, frac)
+                cells.append(f"{('hip', 'thigh', 'calf')[j]:>5} {tau:5.1f}/{TORQUE_LIMITS[j]:<5g}"
+                             f"{'!' if frac >= 0.9 else ' '}")
+            out.append(f"  {name}  " + "  ".join(cells))
+        out.append(f"       peak {worst * 100:.0f} % of the limit")
+        if self.timing:
+            comp = [t[1] for t in self.timing]
+            per = [t[2] for t in self.timing]
+            out.append(f"timing compute mean {sum(comp) / len(comp) * 1e6:6.0f} us  max "
+                       f"{max(comp) * 1e6:6.0f} us   period error max {max(per) * 1e3:+6.2f} ms"
+                       f"   overruns {self.timing[-1][3]}   ({len(self.timing)} timing_t/s received)")
+        else:
+            out.append(f"timing (no timing_t; controller step {m.compute_time * 1e6:.0f} us,"
+                       f" overruns {m.overruns})")
+        return out + self._status_lines()
+
+    def _status_lines(self):
+        if not self.status:
+            return ["status -"]
+        return ["status " + f"{u * 1e-6:8.3f} s  {sev:<5} {code}: {text}"
+                for u, sev, code, text in self.status]
+
+
+def spin(lc, seconds):
+    end = time.monotonic() + seconds
+    while True:
+        left = end - time.monotonic()
+        if left <= 0:
+            return
+        if select.select([lc.fileno()], [], [], left)[0]:
+            lc.handle()
+
+
+def run(argv) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m quadctl monitor",
+        description="Live text dashboard of the controller's telemetry (controller_state_t, "
+                    "timing_t, status_t) at ~10 Hz.")
+    p.add_argument("--lcm-url", default=ch.default_url(), help="LCM provider (default %(default)s)")
+    p.add_argument("--once", action="store_true",
+                   help="print one snapshot after the first telemetry and exit 0 (1: none arrived)")
+    p.add_argument("--timeout", type=float, default=5.0, metavar="S",
+                   help="with --once: how long to wait for telemetry (default %(default)s s)")
+    p.add_argument("--duration", type=float, default=0.0, metavar="S",
+                   help="stop after S seconds (default 0: until Ctrl-C)")
+    p.add_argument("--rate", type=float, default=10.0, metavar="HZ", help="redraw rate (default %(default)s)")
+    try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
+    for name in ("timeout", "duration", "rate"):
+        v = getattr(args, name)
+        if not math.isfinite(v) or v < 0 or (name == "rate" and not 0.1 <= v <= 100):
+            print(f"{p.prog}: error: --{name} {v} is out of range", file=sys.stderr)
+            return 2
+    from quadctl import commander
+    try:
+        lc = commander.open_lcm(args.lcm_url)
+    except RuntimeError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    dash = Dashboard(lc)
+
+    if args.once:
+        end = time.monotonic() + args.timeout
+        while dash.state_count == 0 and time.monotonic() < end:
+            spin(lc, min(0.05, max(0.0, end - time.monotonic())))
+        if dash.state_count == 0:
+            print(f"no telemetry on {ch.CONTROLLER_STATE} for {args.timeout:g} s (url {args.lcm_url})")
+            return 1
+        spin(lc, 0.3)  # timing and status too
+        print("\n".join(dash.render(args.lcm_url)))
+        return 0
+
+    tty = sys.stdout.isatty()
+    start = time.monotonic()
+    period = 1.0 / args.rate
+    try:
+        if tty:
+            sys.stdout.write("\x1b[?25l\x1b[2J")  # hide the cursor, clear
+        while not args.duration or time.monotonic() - start < args.duration:
+            spin(lc, period)
+            lines = dash.render(args.lcm_url)
+            if tty:
+                sys.stdout.write("\x1b[H" + "".join(line + "\x1b[K\n" for line in lines) + "\x1b[J")
+            else:
+                sys.stdout.write("\n".join(lines) + "\n\n")
+            sys.stdout.flush()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if tty:
+            sys.stdout.write("\x1b[?25h")
+            sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(sys.argv[1:]))

@@ -1,0 +1,274 @@
+"""python -m quadctl teleop: drive the robot from the keyboard over LCM (curses).
+
+Keys (shown on screen):
+    w / s, Up / Down      forward speed v_x + / -
+    a / d                 left speed v_y + / -
+    z / c, Left / Right   yaw rate w_z + (left) / - (right); e is also "turn right"
+    space                 stop: zero velocity (the gait keeps stepping in place)
+    t / k                 trot / static walk
+    g / l                 stand / lie down
+    x                     e-stop (damping, latched; the velocity is zeroed)
+    r                     resume after an e-stop or fault
+    q, ESC, Ctrl-C        quit (zero velocity is sent first)
+
+The current velocity is sent at 20 Hz so the controller's 0.5 s watchdog stays fed; on quit, on
+SIGTERM and when the terminal goes away (SIGHUP) one zero-velocity message is sent. The screen
+shows the controller's mode, its commanded twist and the measured body speed (controller_state_t).
+The controller runs with --set controller.velocity_source=command.
+"""
+import argparse
+import curses
+import dataclasses
+import math
+import select
+import signal
+import sys
+import time
+
+from quadctl import lcm_channels as ch
+from quadctl import commander
+
+STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
+SEND_RATE = 20.0
+MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
+              6: "DAMPING (e-stop/fault)"}
+
+KEY_ESC = 27
+KEY_CTRL_C = 3
+
+
+@dataclasses.dataclass(frozen=True)
+class TeleopState:
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+    limits: tuple = commander.FALLBACK_MAX_VELOCITY
+    step: tuple = STEP
+    mode_request: str = None  # a commander.MODES name to send once, then cleared
+    quit: bool = False
+    message: str = ""
+
+
+def _clamp(v, lim):
+    return max(-lim, min(lim, round(v, 6)))
+
+
+def handle_key(state, key):
+    """The state after `key` (a curses key code or a one-character string). Pure."""
+    if isinstance(key, str):
+        key = ord(key) if len(key) == 1 else -1
+    s = dataclasses.replace(state, mode_request=None, message="")
+    lx, ly, lw = state.limits
+    dx, dy, dw = state.step
+
+    def vel(vx=s.vx, vy=s.vy, wz=s.wz):
+        new = dataclasses.replace(s, vx=_clamp(vx, lx), vy=_clamp(vy, ly), wz=_clamp(wz, lw))
+        at_limit = (abs(vx) > lx + 1e-9 or abs(vy) > ly + 1e-9 or abs(wz) > lw + 1e-9)
+        return dataclasses.replace(new, message="at the limit" if at_limit else "")
+
+    if key in (ord("w"), curses.KEY_UP):
+        return vel(vx=s.vx + dx)
+    if key in (ord("s"), curses.KEY_DOWN):
+        return vel(vx=s.vx - dx)
+    if key == ord("a"):
+        return vel(vy=s.vy + dy)
+    if key == ord("d"):
+        return vel(vy=s.vy - dy)
+    if key in (ord("z"), curses.KEY_LEFT):
+        return vel(wz=s.wz + dw)
+    if key in (ord("c"), ord("e"), curses.KEY_RIGHT):
+        return vel(wz=s.wz - dw)
+    if key == ord(" "):
+        return dataclasses.replace(s, vx=0.0, vy=0.0, wz=0.0, message="stop")
+    modes = {ord("t"): "trot", ord("k"): "walk", ord("g"): "stand", ord("l"): "lie-down",
+             ord("r"): "resume"}
+    if key in modes:
+        return dataclasses.replace(s, mode_request=modes[key])
+    if key == ord("x"):
+        return dataclasses.replace(s, vx=0.0, vy=0.0, wz=0.0, mode_request="estop", message="E-STOP")
+    if key in (ord("q"), KEY_ESC, KEY_CTRL_C):
+        return dataclasses.replace(s, vx=0.0, vy=0.0, wz=0.0, quit=True)
+    return s
+
+
+class Telemetry:
+    """The latest controller_state_t (decoded lazily: it arrives at 1 kHz) and status texts."""
+
+    def __init__(self, lc):
+        self._raw = None
+        self.received = None  # time.monotonic() of the last one
+        self.state = None
+        self.status = []
+        self._yaw_hist = []   # (utime, yaw) for a measured yaw rate
+        lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
+        lc.subscribe(ch.STATUS, self._on_status)
+
+    def _on_state(self, channel, data):
+        self._raw = data
+        self.received = time.monotonic()
+
+    def _on_status(self, channel, data):
+        from quadctl.msgs.quadctl_lcm import status_t
+        s = status_t.decode(data)
+        self.status.append(f"{s.code}: {s.text}")
+        del self.status[:-3]
+
+    def update(self):
+        if self._raw is None:
+            return
+        from quadctl.msgs.quadctl_lcm import controller_state_t
+        self.state = controller_state_t.decode(self._raw)
+        self._raw = None
+        self._yaw_hist.append((self.state.utime, self.state.yaw))
+        while len(self._yaw_hist) > 2 and self._yaw_hist[-1][0] - self._yaw_hist[0][0] > 500_000:
+            self._yaw_hist.pop(0)
+
+    def measured(self):
+        """Body-frame (v_x, v_y, w_z) measured (ground truth), or None."""
+        m = self.state
+        if m is None:
+            return None
+        c, s = math.cos(m.yaw), math.sin(m.yaw)
+        vw = m.base_velocity
+        wz = 0.0
+        if len(self._yaw_hist) >= 2:
+            (t0, y0), (t1, y1) = self._yaw_hist[0], self._yaw_hist[-1]
+            if t1 > t0:
+                dy = math.atan2(math.sin(y1 - y0), math.cos(y1 - y0))
+                wz = dy / ((t1 - t0) * 1e-6)
+        return (c * vw[0] + s * vw[1], -s * vw[0] + c * vw[1], wz)
+
+
+HELP = ["w/s Up/Down: v_x   a/d: v_y   z/c Left/Right (e): w_z   space: stop",
+        "t: trot  k: walk  g: stand  l: lie down  x: E-STOP  r: resume  q/ESC: quit"]
+
+
+def draw(scr, state, tel, url, sent):
+    scr.erase()
+    rows, cols = scr.getmaxyx()
+    lines = [f"quadctl teleop  {url}", ""]
+    lines.append(f"command   v_x {state.vx:+.2f} m/s   v_y {state.vy:+.2f} m/s   "
+                 f"w_z {state.wz:+.2f} rad/s   (limits {state.limits[0]:g}/{state.limits[1]:g}/"
+                 f"{state.limits[2]:g})  sent {sent}")
+    age = None if tel.received is None else time.monotonic() - tel.received
+    if tel.state is None or age > 1.0:
+        lines.append("robot     no telemetry" + ("" if age is None else f" for {age:.1f} s"))
+    else:
+        m = tel.state
+        meas = tel.measured()
+        lines.append(f"robot     mode {MODE_NAMES.get(m.mode, m.mode)}   "
+                     f"source {'command' if m.velocity_source == 1 else 'PATH (velocity ignored)'}")
+        lines.append(f"twist     v_x {m.twist_cmd[0]:+.2f}   v_y {m.twist_cmd[1]:+.2f}   "
+                     f"w_z {m.twist_cmd[2]:+.2f}   (controller)")
+        lines.append(f"measured  v_x {meas[0]:+.2f}   v_y {meas[1]:+.2f}   w_z {meas[2]:+.2f}")
+    lines.append("")
+    lines += [f"status    {t}" for t in tel.status] or ["status    -"]
+    lines.append("")
+    lines += HELP
+    if state.message:
+        lines.append(f">> {state.message}")
+    for i, line in enumerate(lines[:rows - 1]):
+        try:
+            scr.addstr(i, 0, line[:cols - 1])
+        except curses.error:
+            pass
+    scr.refresh()
+
+
+class _HangUp(Exception):
+    pass
+
+
+def _hang_up(signum, frame):
+    raise _HangUp()
+
+
+def loop(scr, lc, state, url):
+    curses.curs_set(0) if hasattr(curses, "curs_set") else None
+    scr.keypad(True)
+    scr.timeout(10)
+    tel = Telemetry(lc)
+    period = 1.0 / SEND_RATE
+    next_send = time.monotonic()
+    next_draw = 0.0
+    sent = 0
+    while not state.quit:
+        key = scr.getch()
+        while key != -1:
+            state = handle_key(state, key)
+            if state.mode_request:
+                lc.publish(ch.CMD_MODE, commander.mode_message(state.mode_request).encode())
+                state = dataclasses.replace(state, message=f"sent mode {state.mode_request}",
+                                            mode_request=None)
+            if state.quit:
+                return state
+            key = scr.getch()
+        now = time.monotonic()
+        if now >= next_send:
+            lc.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz).encode())
+            sent += 1
+            next_send += period
+            if next_send < now:
+                next_send = now + period
+        while select.select([lc.fileno()], [], [], 0)[0]:
+            lc.handle()
+        if now >= next_draw:
+            tel.update()
+            draw(scr, state, tel, url, sent)
+            next_draw = now + 0.1
+    return state
+
+
+def run(argv) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m quadctl teleop",
+        description="Drive the robot from the keyboard over LCM (the controller runs with "
+                    "--set controller.velocity_source=command).",
+        epilog="keys:\n  " + "\n  ".join(HELP) + "\nVelocity is sent at 20 Hz; zero on quit, "
+               "SIGTERM or a lost terminal (SIGHUP).",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--lcm-url", default=ch.default_url(), help="LCM provider (default %(default)s)")
+    p.add_argument("--config", default=None,
+                   help="run configuration whose safety.max_velocity bounds the speeds "
+                        "(default models/go1/quadctl.yaml)")
+    try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
+    try:
+        limits = commander.load_max_velocity(args.config)
+    except commander.UsageError as e:
+        print(f"{p.prog}: error: {e}", file=sys.stderr)
+        return 2
+    if not sys.stdin.isatty():
+        print(f"{p.prog}: error: needs a terminal (stdin is not a tty)", file=sys.stderr)
+        return 2
+    try:
+        lc = commander.open_lcm(args.lcm_url)
+    except RuntimeError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    state = TeleopState(limits=limits)
+    how = "quit"
+    signal.signal(signal.SIGHUP, _hang_up)
+    signal.signal(signal.SIGTERM, _hang_up)
+    try:
+        curses.wrapper(lambda scr: loop(scr, lc, state, args.lcm_url))
+    except KeyboardInterrupt:
+        how = "Ctrl-C"
+    except _HangUp:
+        how = "hang-up/terminate"
+    except curses.error as e:
+        how = f"terminal error ({e})"
+    finally:
+        # First thing on every way out: stop the robot.
+        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0).encode())
+    try:
+        print(f"teleop: {how}; sent zero velocity", file=sys.stderr)
+    except OSError:
+        pass
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(run(sys.argv[1:]))
