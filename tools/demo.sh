@@ -2,8 +2,9 @@
 # Front door #1: set everything up (idempotent) and run the main demo: the Go1 in MuJoCo stands
 # up and trots one loop of the paper's Bernoulli lemniscate (2 m, 15 deg/s) with the paper's
 # gains, headless and as fast as possible; then the figures. Everything goes to out/demo/:
-#   run.lcm (LCM log of every telemetry message), summary.json, path.png, foot_errors.png,
-#   torques.png, modes.png, and the Bezier step checker's figures in out/demo/bezier/.
+#   run.lcm (LCM log of every telemetry message), summary.json, the paper's figures from the log
+#   (path, body, feet, foot errors, torques, gait diagram, timing, modes), report.html, and the
+#   Bezier step checker's figures in out/demo/bezier/.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
@@ -12,8 +13,9 @@ mkdir -p out/demo
 echo "[demo] quadctl sim: stand up, trot one lemniscate loop"
 build/quadctl sim --no-lcm --duration 30 --gait trot --log out/demo/run.lcm --summary out/demo/summary.json
 echo
-echo "[demo] figures from the log"
+echo "[demo] figures and the run report from the log"
 .venv/bin/python -m quadctl plot out/demo/run.lcm --out out/demo
+.venv/bin/python -m quadctl report out/demo/run.lcm --summary out/demo/summary.json --out out/demo/report.html
 echo
 echo "[demo] the step curves of this configuration (Bezier step checker)"
 .venv/bin/python -m quadctl bezier --body-velocity 0.2 0.0 0.2 --out out/demo/bezier

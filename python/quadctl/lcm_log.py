@@ -43,7 +43,8 @@ def stack(messages) -> dict[str, np.ndarray]:
     fields = [f for f in messages[0].__slots__]
     out = {}
     for f in fields:
-        values = [getattr(m, f) for m in messages]
+        # lcm-gen's Python decoder returns boolean arrays as map objects: make them lists
+        values = [v if not isinstance(v, map) else list(v) for v in (getattr(m, f) for m in messages)]
         if isinstance(values[0], str):
             out[f] = np.array(values, dtype=object)
         else:

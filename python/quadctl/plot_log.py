@@ -1,13 +1,21 @@
 """Figures from a quadctl LCM log: python -m quadctl plot LOG [--out DIR].
 
-Writes, one PNG per figure: the body path against its reference (paper Fig. 17), the foot
-position errors (Fig. 12/16), the joint torques with their limits (Fig. 11/15) and the mode over
-time. (More figures and a run report come with the tools issue.)
+Writes, one PNG per figure (Pedro et al., Sensors 2024): the foot trajectory against the Bezier
+reference in the leg's x-z and y-z planes (Fig. 8, meant for a suspended run), the body position
+over time (Fig. 9/13), the foot trajectories against their references (Fig. 10/14), the joint
+torques with their limits (Fig. 11/15), the foot position errors (Fig. 12/16), the body path
+against its reference (Fig. 17), the gait diagram from the foot contacts, the controller mode and
+the tick timing histogram.
+
+Every plot function saves its PNG and returns the matplotlib Figure (closed for pyplot, its data
+still readable), so tests can check what was drawn.
 """
 from __future__ import annotations
 
 import argparse
 import pathlib
+import re
+import struct
 import sys
 
 import numpy as np
@@ -17,8 +25,114 @@ from . import lcm_log
 LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = ("hip", "thigh", "calf")
 MODES = ("passive", "stand_up", "stand", "walk", "trot", "lie_down", "damping")
+TORQUE_LIMITS = (23.7, 23.7, 35.55)  # Go1 effort limits hip, thigh, calf [N m] (models/go1)
+MAX_POINTS = 20000  # time-series plots are thinned to about this many samples per line
+DPI = 110
+REPO = pathlib.Path(__file__).resolve().parents[2]
+LCM_FILE = REPO / "lcm_types" / "controller_state_t.lcm"
 
 
+# ---- fast log reading -------------------------------------------------------------------------
+_LCM_MAGIC = 0xEDA1DA01
+_SCALARS = {"int8_t": "i1", "boolean": "i1", "byte": "u1", "int16_t": ">i2", "int32_t": ">i4",
+            "int64_t": ">i8", "float": ">f4", "double": ">f8"}
+
+
+def _scan(path, channels):
+    """{channel: [memoryview of each message's payload]} from an LCM event log, headers only."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"LCM log '{path}' does not exist")
+    buf = memoryview(path.read_bytes())
+    out = {c: [] for c in channels}
+    head = struct.Struct(">IqqII")
+    pos, n = 0, len(buf)
+    names: dict[bytes, str] = {}
+    while pos + head.size <= n:
+        magic, _, _, clen, dlen = head.unpack_from(buf, pos)
+        if magic != _LCM_MAGIC:
+            raise ValueError(f"{path}: not an LCM log (bad event header at byte {pos})")
+        pos += head.size
+        cb = bytes(buf[pos:pos + clen])
+        ch = names.get(cb)
+        if ch is None:
+            ch = names[cb] = cb.decode("utf-8", "replace")
+        pos += clen
+        if ch in out:
+            out[ch].append(buf[pos:pos + dlen])
+        pos += dlen
+    return out
+
+
+def _dtype_from_lcm(text):
+    """numpy structured dtype (big-endian, packed) of a fixed-size LCM struct definition."""
+    body = text[text.index("{") + 1:text.rindex("}")]
+    body = re.sub(r"//[^\n]*", "", body)
+    fields = []
+    for decl in body.split(";"):
+        decl = decl.strip()
+        if not decl or decl.startswith("const"):
+            continue
+        m = re.fullmatch(r"(\w+)\s+(\w+)((?:\s*\[\s*\d+\s*\])*)", decl)
+        if not m or m.group(1) not in _SCALARS:
+            raise ValueError(f"unsupported LCM declaration '{decl}'")
+        dims = tuple(int(x) for x in re.findall(r"\d+", m.group(3)))
+        fields.append((m.group(2), _SCALARS[m.group(1)], dims) if dims else (m.group(2), _SCALARS[m.group(1)]))
+    return np.dtype(fields)
+
+
+def load_log(path):
+    """(controller states {field: array, 't': s}, status events [status_t]) in one pass.
+
+    Decodes only the controller_state_t and status_t channels; controller_state_t (fixed size)
+    is decoded all at once with a numpy structured dtype built from lcm_types/, checked against
+    lcm's own decoder on the first message (falls back to lcm_log.controller_states otherwise).
+    """
+    from . import lcm_channels as ch
+    from .msgs import quadctl_lcm
+    msgs = _scan(path, (ch.CONTROLLER_STATE, ch.STATUS))
+    status = [quadctl_lcm.status_t.decode(bytes(m)) for m in msgs[ch.STATUS]]
+    raw = msgs[ch.CONTROLLER_STATE]
+    if not raw:
+        return {}, status
+    cls = quadctl_lcm.controller_state_t
+    try:
+        dt = _dtype_from_lcm(LCM_FILE.read_text())
+        fp = cls._get_packed_fingerprint()
+        if any(len(m) != dt.itemsize + 8 for m in raw) or bytes(raw[0][:8]) != fp:
+            raise ValueError("controller_state_t size or fingerprint mismatch")
+        blob = b"".join(m[8:] for m in raw)
+        rec = np.frombuffer(blob, dtype=dt)
+        d = {}
+        for name in dt.names:
+            a = rec[name]
+            if name in ("support", "contact"):
+                a = a.astype(bool)
+            else:
+                a = a.astype(a.dtype.newbyteorder("="))
+            d[name] = a
+        ref = cls.decode(bytes(raw[0]))
+        for name in dt.names:  # cross-check the layout on the first message
+            want = np.asarray(list(getattr(ref, name)) if name in ("support", "contact") else getattr(ref, name))
+            if not np.array_equal(np.asarray(d[name][0]).astype(want.dtype), want):
+                raise ValueError(f"layout mismatch at field {name}")
+    except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
+        print(f"note: fast reader unavailable ({e}); using lcm's decoder", file=sys.stderr)
+        d = lcm_log.controller_states(path)
+        for name in ("support", "contact"):
+            if name in d:
+                d[name] = np.array([list(v) for v in d[name]], dtype=bool)
+        return d, status
+    d["t"] = d["utime"] * 1e-6
+    return d, status
+
+
+def load(path):
+    """The controller_state_t stream as arrays (like lcm_log.controller_states, faster)."""
+    return load_log(path)[0]
+
+
+# ---- helpers ------------------------------------------------------------------------------------
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
@@ -26,9 +140,26 @@ def _plt():
     return plt
 
 
+def _stride(d):
+    return max(1, len(d["t"]) // MAX_POINTS)
+
+
+def _walking(d):
+    return (d["mode"] == 3) | (d["mode"] == 4)
+
+
+def _save(fig, path):
+    plt = _plt()
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return fig
+
+
+# ---- figures --------------------------------------------------------------------------------------
 def plot_path(d, path):
     plt = _plt()
-    walking = (d["mode"] == 3) | (d["mode"] == 4)
+    walking = _walking(d)
     fig, ax = plt.subplots(figsize=(7, 6))
     if walking.any():
         ref = d["ref_position"][walking]
@@ -41,43 +172,39 @@ def plot_path(d, path):
     ax.set_title("Body path and reference (paper Fig. 17)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return _save(fig, path)
 
 
 def plot_foot_errors(d, path):
     plt = _plt()
+    s = _stride(d)
     fig, axes = plt.subplots(4, 1, figsize=(9, 8), sharex=True)
     for leg, ax in enumerate(axes):
         for k, comp in enumerate("xyz"):
-            ax.plot(d["t"], d["foot_error"][:, leg, k] * 1000, lw=0.8, label=f"e_{comp}")
+            ax.plot(d["t"][::s], d["foot_error"][::s, leg, k] * 1000, lw=0.8, label=f"e_{comp}")
         ax.set_ylabel(f"{LEGS[leg]} [mm]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=3, loc="upper right")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Foot position error x_d - x (trunk frame; paper Fig. 12/16)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return _save(fig, path)
 
 
-def plot_torques(d, path, limits=(23.7, 23.7, 35.55)):
+def plot_torques(d, path, limits=TORQUE_LIMITS):
     plt = _plt()
+    s = _stride(d)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     for j, ax in enumerate(axes):
         for leg in range(4):
-            ax.plot(d["t"], d["tau"][:, 3 * leg + j], lw=0.7, label=LEGS[leg])
-        for s in (-1, 1):
-            ax.axhline(s * limits[j], color="k", ls="--", lw=0.8)
+            ax.plot(d["t"][::s], d["tau"][::s, 3 * leg + j], lw=0.7, label=LEGS[leg])
+        for sign in (-1, 1):
+            ax.axhline(sign * limits[j], color="k", ls="--", lw=0.8)
         ax.set_ylabel(f"{JOINTS[j]} [N m]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=4, loc="upper right")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Joint torques applied, with the effort limits (paper Fig. 11/15)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return _save(fig, path)
 
 
 def plot_modes(d, path):
@@ -88,9 +215,154 @@ def plot_modes(d, path):
     ax.set_xlabel("time [s]")
     ax.set_title("Controller mode")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return _save(fig, path)
+
+
+def plot_foot_bezier(d, path, after=1.0):
+    """Fig. 8: foot x vs x_d in the x-z and y-z planes (trunk frame), while the gait runs."""
+    plt = _plt()
+    w = _walking(d)
+    note = ""
+    if w.any():
+        w &= d["t"] >= d["t"][np.argmax(w)] + after  # skip the fade-in of the step curves
+    if not w.any():
+        w = np.ones_like(d["t"], dtype=bool)
+        note = " (no gait in this log: whole run)"
+    fig, axes = plt.subplots(2, 4, figsize=(13, 6.5))
+    for leg in range(4):
+        for row, (k, name) in enumerate(((0, "x"), (1, "y"))):
+            ax = axes[row, leg]
+            ax.plot(d["foot_des"][w, leg, k], d["foot_des"][w, leg, 2], color="tab:green", lw=2,
+                    label="Bezier reference x_d")
+            ax.plot(d["foot"][w, leg, k], d["foot"][w, leg, 2], color="tab:red", lw=0.8, label="foot x")
+            ax.set_xlabel(f"{name} [m]"), ax.set_ylabel("z [m]")
+            vals = np.concatenate((d["foot_des"][w, leg, k], d["foot"][w, leg, k]))
+            if vals.size:  # a common scale for both planes: a sideways error of 0.1 mm stays small
+                span = max(np.ptp(d["foot_des"][w, leg, :2], axis=0).max(), np.ptp(vals), 0.02)
+                mid = 0.5 * (vals.min() + vals.max())
+                ax.set_xlim(mid - 0.6 * span, mid + 0.6 * span)
+            ax.set_title(f"{LEGS[leg]}: {name}-z plane", fontsize=9)
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Foot trajectory vs Bezier reference, trunk frame (paper Fig. 8, suspended run)" + note)
+    return _save(fig, path)
+
+
+def plot_body(d, path):
+    """Fig. 9/13: base position x, y, z over time (ground truth)."""
+    plt = _plt()
+    s = _stride(d)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for k, ax in enumerate(axes):
+        ax.plot(d["t"][::s], d["base_position"][::s, k], lw=1.0, color="tab:blue", label="base (ground truth)")
+        if k < 2 and np.abs(d["ref_position"]).sum() > 0:
+            w = _walking(d)[::s]
+            ref = np.where(w, d["ref_position"][::s, k], np.nan)
+            ax.plot(d["t"][::s], ref, lw=1.0, ls="--", color="tab:green", label="reference p_d")
+        ax.set_ylabel(f"{'xyz'[k]} [m]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Body (base) position over time (paper Fig. 9/13)")
+    return _save(fig, path)
+
+
+def plot_feet(d, path):
+    """Fig. 10/14: per leg, foot x, y, z against the reference over time (trunk frame)."""
+    plt = _plt()
+    s = _stride(d)
+    fig, axes = plt.subplots(4, 3, figsize=(13, 9), sharex=True)
+    t = d["t"][::s]
+    for leg in range(4):
+        for k in range(3):
+            ax = axes[leg, k]
+            ax.plot(t, d["foot_des"][::s, leg, k], color="tab:green", lw=1.5, label="reference x_d")
+            ax.plot(t, d["foot"][::s, leg, k], color="tab:red", lw=0.7, label="foot x")
+            ax.set_ylabel(f"{LEGS[leg]} {'xyz'[k]} [m]", fontsize=8)
+            ax.grid(alpha=0.3)
+    for k in range(3):
+        axes[-1, k].set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=7)
+    fig.suptitle("Foot trajectories vs reference, trunk frame (paper Fig. 10/14)")
+    return _save(fig, path)
+
+
+def contact_intervals(t, c):
+    """[(start, width), ...] of the runs where the boolean array c is True."""
+    c = np.asarray(c, dtype=bool)
+    if not c.any():
+        return []
+    edges = np.diff(np.concatenate(([0], c.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.001
+    return [(float(t[a]), float(t[b] - t[a] + dt)) for a, b in zip(starts, ends)]
+
+
+def plot_gait(d, path):
+    """Gait diagram: the measured foot contacts (bars) and the planned support phases per leg."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(10, 3.2))
+    for leg in range(4):
+        y = 3 - leg
+        ax.broken_barh(contact_intervals(d["t"], d["contact"][:, leg]), (y - 0.35, 0.5),
+                       facecolors="tab:blue", label="contact" if leg == 0 else None)
+        ax.broken_barh(contact_intervals(d["t"], d["support"][:, leg]), (y + 0.2, 0.15),
+                       facecolors="tab:orange", label="planned support" if leg == 0 else None)
+    ax.set_yticks([3, 2, 1, 0], list(LEGS))
+    ax.set_ylim(-0.6, 3.6)
+    ax.set_xlim(d["t"][0], d["t"][-1])
+    ax.set_xlabel("time [s]")
+    ax.set_title("Gait diagram: foot contacts (blue) and planned support (orange)")
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
+    ax.grid(alpha=0.3, axis="x")
+    return _save(fig, path)
+
+
+def timing_logged(d):
+    return bool(np.any(d["compute_time"] > 0))
+
+
+def plot_timing(d, path):
+    """Histogram of the controller step's compute time per tick."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ct = d["compute_time"] * 1e6
+    if timing_logged(d):
+        p50, p99, mx = np.percentile(ct, 50), np.percentile(ct, 99), ct.max()
+        ax.hist(ct, bins=100, color="tab:blue")
+        ax.set_yscale("log")
+        ax.axvline(p99, color="tab:red", ls="--", lw=0.8, label=f"p99 {p99:.1f} us")
+        ax.legend(fontsize=8)
+        ax.set_title(f"Tick compute time: median {p50:.1f} us, p99 {p99:.1f} us, max {mx:.1f} us "
+                     f"({len(ct)} ticks)")
+    else:
+        ax.hist(ct, bins=10, color="0.6")
+        ax.set_title("Tick compute time: NOT LOGGED (non-realtime run logs 0; use --realtime)")
+    ax.set_xlabel("compute time [us]")
+    ax.set_ylabel("ticks")
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+# file name -> (function, short title); the order of the report
+FIGURES = {
+    "foot_bezier.png": (plot_foot_bezier, "Foot vs Bezier reference (Fig. 8)"),
+    "body.png": (plot_body, "Body position (Fig. 9/13)"),
+    "feet.png": (plot_feet, "Foot trajectories (Fig. 10/14)"),
+    "torques.png": (plot_torques, "Joint torques (Fig. 11/15)"),
+    "foot_errors.png": (plot_foot_errors, "Foot position errors (Fig. 12/16)"),
+    "path.png": (plot_path, "Path vs reference (Fig. 17)"),
+    "gait.png": (plot_gait, "Gait diagram"),
+    "modes.png": (plot_modes, "Controller mode"),
+    "timing.png": (plot_timing, "Tick timing"),
+}
+
+
+def write_all(d, out):
+    """Writes every figure into the folder out; {file name: Figure}."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return {name: fn(d, out / name) for name, (fn, _) in FIGURES.items()}
 
 
 def run(argv=None) -> int:
@@ -99,7 +371,7 @@ def run(argv=None) -> int:
     p.add_argument("--out", type=pathlib.Path, default=None, help="figure folder (default: next to the log)")
     args = p.parse_args(argv)
     try:
-        d = lcm_log.controller_states(args.log)
+        d = load(args.log)
     except (FileNotFoundError, OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -107,10 +379,6 @@ def run(argv=None) -> int:
         print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
         return 2
     out = args.out or args.log.parent
-    out.mkdir(parents=True, exist_ok=True)
-    files = {"path.png": plot_path, "foot_errors.png": plot_foot_errors, "torques.png": plot_torques,
-             "modes.png": plot_modes}
-    for name, fn in files.items():
-        fn(d, out / name)
-    print("figures: " + ", ".join(str(out / n) for n in files))
+    figs = write_all(d, out)
+    print("figures: " + ", ".join(str(out / n) for n in figs))
     return 0

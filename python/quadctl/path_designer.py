@@ -1,0 +1,288 @@
+"""Path designer: python -m quadctl path lemniscate|circle|line|waypoints [options].
+
+Builds the reference path with quadctl's C++ core (quadctl._core, the code the controller runs),
+previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
+safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
+run configuration) and writes the path YAML file that `quadctl sim --path FILE` reads. Waypoint
+corners can be rounded with arcs of a given radius (--corner-radius), giving a denser polyline.
+Exit status: 0 all checks pass, 1 a check fails (the file is then written only with --force),
+2 bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import pathlib
+import sys
+
+import numpy as np
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
+MAX_WAYPOINTS = 64  # kMaxPathWaypoints (cpp/core/reference_paths.hpp)
+SAMPLE_DT = 0.005   # [s] check sampling
+
+
+class BadInput(ValueError):
+    pass
+
+
+def parse_point(text):
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y, got '{text}'") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f"non-finite point '{text}'")
+    return (x, y)
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="python -m quadctl path", description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    sub = p.add_subparsers(dest="type", required=True)
+
+    def common(sp):
+        sp.add_argument("--out", type=pathlib.Path, default=pathlib.Path("path.yaml"), help="path YAML file to write")
+        sp.add_argument("--png", type=pathlib.Path, default=None, help="preview figure (default: OUT with .png)")
+        sp.add_argument("--no-png", action="store_true", help="no preview figure")
+        sp.add_argument("--marks", type=float, default=1.0, help="a timing dot every this many seconds")
+        sp.add_argument("--preview-time", type=float, default=None,
+                        help="time span shown and checked [s] (default: the path's duration; 10 s for a line)")
+        sp.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG, help="run configuration (limits)")
+        sp.add_argument("--no-from-start", dest="from_start", action="store_false",
+                        help="use the path's own coordinates instead of placing it at the robot")
+        sp.add_argument("--force", action="store_true", help="write the file even when a check fails")
+        return sp
+
+    s = common(sub.add_parser("lemniscate", help="Bernoulli lemniscate (the paper's path)"))
+    s.add_argument("--length", type=float, default=2.0, help="tip-to-tip length [m]")
+    s.add_argument("--angular-speed", type=float, default=math.radians(15.0), help="angle parameter rate [rad/s]")
+    s.add_argument("--start-phase", type=float, default=math.pi / 2, help="angle at t = 0 [rad]")
+    s = common(sub.add_parser("circle", help="circle"))
+    s.add_argument("--radius", type=float, default=1.0, help="[m]")
+    s.add_argument("--speed", type=float, default=0.2, help="[m/s], negative = clockwise")
+    s.add_argument("--start-angle", type=float, default=0.0, help="[rad]")
+    s = common(sub.add_parser("line", help="straight line"))
+    s.add_argument("--speed", type=float, default=0.2, help="[m/s]")
+    s = common(sub.add_parser("waypoints", help="polyline through waypoints at a constant speed"))
+    s.add_argument("--speed", type=float, default=0.2, help="[m/s]")
+    s.add_argument("--points", type=parse_point, nargs="+", required=True, metavar="X,Y", help="waypoints [m]")
+    s.add_argument("--corner-radius", type=float, default=0.0, help="round corners with arcs of this radius [m]")
+    s.add_argument("--arc-step-deg", type=float, default=15.0, help="arc sampling of the rounded corners [deg]")
+    return p.parse_args(argv)
+
+
+def load_limits(config):
+    import yaml
+    try:
+        cfg = yaml.safe_load(pathlib.Path(config).read_text())
+        mv = [float(v) for v in cfg["safety"]["max_velocity"]]
+    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError) as e:
+        raise BadInput(f"cannot read safety.max_velocity from {config}: {e}") from None
+    if len(mv) != 3:
+        raise BadInput(f"{config}: safety.max_velocity must have 3 values")
+    return {"max_speed": mv[0], "max_turn_rate": mv[2]}
+
+
+def round_corners(points, radius, arc_step_deg=15.0):
+    """The polyline with each interior corner replaced by an arc of the given radius (sampled
+    every arc_step_deg). The radius shrinks where the segments are too short for it."""
+    pts = np.asarray(points, dtype=float)
+    if radius <= 0 or len(pts) < 3:
+        return pts
+    out = [pts[0]]
+    for i in range(1, len(pts) - 1):
+        a, b, c = out[-1], pts[i], pts[i + 1]
+        u1, u2 = b - a, c - b
+        l1, l2 = np.linalg.norm(u1), np.linalg.norm(u2)
+        if l1 < 1e-9 or l2 < 1e-9:
+            raise BadInput(f"waypoints {i - 1}..{i + 1}: coinciding points")
+        u1, u2 = u1 / l1, u2 / l2
+        turn = math.atan2(u1[0] * u2[1] - u1[1] * u2[0], float(u1 @ u2))  # signed turning angle
+        if abs(turn) < 1e-6:
+            out.append(b)
+            continue
+        if abs(abs(turn) - math.pi) < 1e-6:
+            raise BadInput(f"waypoint {i}: the path turns back on itself")
+        r = radius
+        tan_len = r * math.tan(abs(turn) / 2)
+        max_len = min(l1, 0.5 * l2 if i + 1 < len(pts) - 1 else l2)
+        if tan_len > max_len:
+            tan_len = max_len
+            r = tan_len / math.tan(abs(turn) / 2)
+        start = b - u1 * tan_len
+        normal = np.array([-u1[1], u1[0]]) * math.copysign(1.0, turn)
+        centre = start + normal * r
+        n = max(2, int(math.ceil(abs(math.degrees(turn)) / arc_step_deg)))
+        a0 = math.atan2(start[1] - centre[1], start[0] - centre[0])
+        for k in range(n + 1):
+            ang = a0 + turn * k / n
+            q = centre + r * np.array([math.cos(ang), math.sin(ang)])
+            if np.linalg.norm(q - out[-1]) > 1e-6:
+                out.append(q)
+    out.append(pts[-1])
+    return np.array(out)
+
+
+def build(args):
+    """(core path, spec dict for the YAML, preview time span)."""
+    from . import _core
+    if args.type == "lemniscate":
+        if not args.length > 0 or args.angular_speed == 0:
+            raise BadInput("lemniscate: --length must be > 0 and --angular-speed non-zero")
+        path = _core.LemniscatePath(args.length, args.angular_speed, args.start_phase)
+        spec = {"length": args.length, "angular_speed": args.angular_speed, "start_phase": args.start_phase}
+    elif args.type == "circle":
+        if not args.radius > 0 or args.speed == 0:
+            raise BadInput("circle: --radius must be > 0 and --speed non-zero")
+        path = _core.CirclePath(args.radius, args.speed, args.start_angle)
+        spec = {"radius": args.radius, "speed": args.speed, "start_angle": args.start_angle}
+    elif args.type == "line":
+        if not args.speed > 0:
+            raise BadInput("line: --speed must be > 0")
+        path = _core.LinePath(args.speed)
+        spec = {"speed": args.speed}
+    else:
+        if not args.speed > 0:
+            raise BadInput("waypoints: --speed must be > 0")
+        if len(args.points) < 2:
+            raise BadInput("waypoints: at least 2 points")
+        if args.corner_radius < 0 or not args.arc_step_deg > 0:
+            raise BadInput("waypoints: --corner-radius must be >= 0 and --arc-step-deg > 0")
+        pts = round_corners(args.points, args.corner_radius, args.arc_step_deg)
+        if len(pts) > MAX_WAYPOINTS:
+            raise BadInput(f"waypoints: {len(pts)} points after corner rounding, at most {MAX_WAYPOINTS} "
+                           "(raise --arc-step-deg)")
+        try:
+            path = _core.WaypointPath(pts, args.speed)
+        except (ValueError, RuntimeError) as e:
+            raise BadInput(f"waypoints: {e}") from None
+        spec = {"speed": args.speed, "points": [[float(x), float(y)] for x, y in pts]}
+    for k, v in spec.items():
+        if k != "points" and not math.isfinite(v):
+            raise BadInput(f"{args.type}: {k} is not finite")
+    span = args.preview_time
+    if span is None:
+        span = path.duration if math.isfinite(path.duration) else 10.0
+    if not span > 0 or not math.isfinite(span):
+        raise BadInput("--preview-time must be > 0")
+    return path, spec, span
+
+
+def analyse(path, span, dt=SAMPLE_DT):
+    """Samples and the peak speed and turn rate over [0, span]."""
+    t = np.arange(0.0, span + 0.5 * dt, dt)
+    pos, vel = path.sample_many(t)
+    speed = np.linalg.norm(vel, axis=1)
+    moving = speed > 1e-9
+    heading = np.unwrap(np.arctan2(vel[:, 1], vel[:, 0]))
+    # turn rate = d heading / dt = curvature x speed, between consecutive moving samples
+    both = moving[1:] & moving[:-1]
+    rate = np.abs(np.diff(heading)) / dt
+    rate = rate[both] if both.any() else np.zeros(1)
+    return {"t": t, "pos": pos, "vel": vel, "speed": speed, "peak_speed": float(speed.max()),
+            "peak_turn_rate": float(rate.max()), "length": float(np.linalg.norm(np.diff(pos, axis=0), axis=1).sum()),
+            "sharp_corners": []}
+
+
+def polyline_turn_rate(points, speed, sharp_deg):
+    """(peak turn rate, [sharp corner indices]) of a polyline followed at a constant speed.
+
+    A vertex turning by dtheta between chords l1 and l2 is taken as an arc of length
+    (l1 + l2) / 2: rate = dtheta * speed / ((l1 + l2) / 2), which is speed / r on a sampled arc
+    of radius r. A vertex turning more than sharp_deg is a sharp corner: infinite rate (round it
+    with --corner-radius)."""
+    pts = np.asarray(points, dtype=float)
+    seg = np.diff(pts, axis=0)
+    lengths = np.linalg.norm(seg, axis=1)
+    peak, sharp = 0.0, []
+    for i in range(1, len(pts) - 1):
+        u1, u2 = seg[i - 1], seg[i]
+        turn = abs(math.atan2(u1[0] * u2[1] - u1[1] * u2[0], float(u1 @ u2)))
+        if turn > 1.01 * math.radians(sharp_deg) + 1e-6:  # 1 %: points written with 6 decimals
+            sharp.append(i)
+            peak = math.inf
+        else:
+            peak = max(peak, turn * speed / (0.5 * (lengths[i - 1] + lengths[i])))
+    return peak, sharp
+
+
+def checks(a, limits):
+    return [("peak speed", a["peak_speed"], limits["max_speed"], "m/s", "safety.max_velocity[0]"),
+            ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]")]
+
+
+def write_yaml(path, ptype, spec, from_start):
+    lines = [f"# written by python -m quadctl path {ptype}", f"type: {ptype}",
+             f"from_start: {'true' if from_start else 'false'}"]
+    for k, v in spec.items():
+        if k == "points":
+            lines.append("points:")
+            lines += [f"  - [{x:.6f}, {y:.6f}]" for x, y in v]
+        else:
+            lines.append(f"{k}: {float(v)!r}")
+    pathlib.Path(path).write_text("\n".join(lines) + "\n")
+
+
+def plot(a, marks, title, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 6))
+    ax.plot(a["pos"][:, 0], a["pos"][:, 1], color="tab:green", lw=2, label="reference path")
+    idx = np.arange(0, len(a["t"]), max(1, int(round(marks / SAMPLE_DT))))
+    ax.plot(a["pos"][idx, 0], a["pos"][idx, 1], "o", color="k", ms=3, label=f"every {marks:g} s")
+    ax.plot(*a["pos"][0], "s", color="tab:blue", label="start")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return fig
+
+
+def run(argv=None) -> int:
+    try:
+        args = parse_args(argv)
+    except SystemExit as e:
+        return int(e.code or 0)
+    try:
+        limits = load_limits(args.config)
+        path, spec, span = build(args)
+        if not args.marks > 0:
+            raise BadInput("--marks must be > 0")
+    except BadInput as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    a = analyse(path, span)
+    if args.type == "waypoints":  # piecewise straight: the sampled heading jumps at every vertex
+        a["peak_turn_rate"], a["sharp_corners"] = polyline_turn_rate(
+            spec["points"], args.speed, max(args.arc_step_deg, 1.0) if args.corner_radius > 0 else 1.0)
+    rows = checks(a, limits)
+    ok = True
+    print(f"{args.type}: {a['length']:.3f} m in {span:.2f} s (shown and checked)")
+    print(f"{'check':<16}{'value':>10}{'limit':>10}  unit   result")
+    for name, value, limit, unit, key in rows:
+        good = math.isfinite(value) and value <= limit + 1e-9
+        ok &= good
+        print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {'ok' if good else 'FAIL'} ({key})")
+    if a["sharp_corners"]:
+        print(f"sharp corners at waypoints {a['sharp_corners']}: round them with --corner-radius R "
+              f"(turn rate speed / R)")
+    if not args.no_png:
+        png = args.png or args.out.with_suffix(".png")
+        png.parent.mkdir(parents=True, exist_ok=True)
+        plot(a, args.marks, f"{args.type} path: peak speed {a['peak_speed']:.3f} m/s, "
+             f"peak turn rate {a['peak_turn_rate']:.3f} rad/s ({'ok' if ok else 'FAILS the limits'})", png)
+        print(f"preview: {png}")
+    if ok or args.force:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        write_yaml(args.out, args.type, spec, args.from_start)
+        print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
+    else:
+        print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    return 0 if ok else 1

@@ -1,0 +1,178 @@
+"""One-page run report: python -m quadctl report LOG [--summary summary.json] [--out report.html].
+
+A single HTML file with the run's metrics (from the summary JSON of `quadctl sim --summary` when
+given, otherwise computed from the log): duration, distance, mean speed, RMS path error, falls and
+faults, peak torque per joint against its limit, tick timing; the key figures embedded as base64
+PNGs; and the list of status events.
+"""
+from __future__ import annotations
+
+import argparse
+import base64
+import html
+import io
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+
+from . import plot_log
+
+SEVERITY = ("INFO", "WARNING", "FAULT")
+KEY_FIGURES = ("path.png", "body.png", "feet.png", "torques.png", "foot_errors.png", "gait.png",
+               "timing.png")
+
+
+def metrics_from_log(d, events) -> dict:
+    """The summary metrics computed from the controller states and the status events."""
+    t = d["t"]
+    walking = plot_log._walking(d)
+    xy = np.column_stack((d["x"], d["y"]))
+    base = d["base_position"][:, :2]  # the trunk's path, as quadctl sim's summary
+    both = walking[1:] & walking[:-1]
+    step = np.linalg.norm(np.diff(base, axis=0), axis=1)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.001
+    walk_time = float(walking.sum() * dt)
+    distance = float(step[both].sum()) if len(step) else 0.0
+    iw = np.flatnonzero(walking)
+    displacement = float(np.linalg.norm(base[iw[-1]] - base[iw[0]])) if iw.size else 0.0
+    # RMS path error as the summary: path following, from 5 s after the gait started
+    sel = walking & (d["velocity_source"] == 0)
+    if iw.size:
+        sel &= t - t[iw[0]] > 5.0
+    err = np.linalg.norm(d["ref_position"][sel] - xy[sel], axis=1)
+    tau_limit = [plot_log.TORQUE_LIMITS[j % 3] for j in range(12)]
+    m = {
+        "sim_time": float(t[-1] - t[0] + dt) if len(t) else 0.0,
+        "ticks": int(len(t)),
+        "final_mode": plot_log.MODES[int(d["mode"][-1])] if 0 <= int(d["mode"][-1]) < len(plot_log.MODES) else str(d["mode"][-1]),
+        "falls": sum(1 for e in events if e.code == "fall"),
+        "faults": sum(1 for e in events if e.severity == 2),
+        "status_events": len(events),
+        "distance": distance,
+        "displacement": displacement,
+        "walk_time": walk_time,
+        "mean_speed": distance / walk_time if walk_time > 0 else 0.0,
+        "rms_path_error": float(np.sqrt(np.mean(err ** 2))) if err.size else float("nan"),
+        "peak_torque": np.abs(d["tau"]).max(axis=0).tolist(),
+        "torque_limit": tau_limit,
+        "overruns": int(d["overruns"].max()) if len(t) else 0,
+    }
+    if plot_log.timing_logged(d):
+        ct = d["compute_time"]
+        m.update(compute_time_median=float(np.median(ct)), compute_time_p99=float(np.percentile(ct, 99)),
+                 compute_time_max=float(ct.max()))
+    return m
+
+
+def _fmt(v, unit=""):
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            return "n/a"
+        return f"{v:.4g}{(' ' + unit) if unit else ''}"
+    return f"{v}{(' ' + unit) if unit else ''}"
+
+
+ROWS = (  # key, label, unit, scale
+    ("sim_time", "duration", "s", 1), ("ticks", "ticks", "", 1), ("final_mode", "final mode", "", 1),
+    ("walk_time", "walking time", "s", 1), ("distance", "distance travelled", "m", 1),
+    ("displacement", "displacement", "m", 1), ("mean_speed", "mean speed (walking)", "m/s", 1),
+    ("rms_path_error", "RMS path error", "m", 1), ("falls", "falls", "", 1), ("faults", "faults", "", 1),
+    ("status_events", "status events", "", 1), ("compute_time_median", "tick compute time, median", "us", 1e6),
+    ("compute_time_p99", "tick compute time, p99", "us", 1e6), ("compute_time_max", "tick compute time, max", "us", 1e6),
+    ("overruns", "overruns", "", 1), ("real_time_factor", "real-time factor", "", 1),
+)
+
+
+def metric_rows(m: dict, timing_logged: bool):
+    """[(label, value text)] for the table."""
+    rows = []
+    for key, label, unit, scale in ROWS:
+        if key not in m:
+            if key.startswith("compute_time") and key.endswith("median"):
+                rows.append(("tick compute time", "not logged (non-realtime run)"))
+            continue
+        v = m[key]
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and scale != 1:
+            v = float(v) * scale
+        if key.startswith("compute_time") and not timing_logged:
+            label += " (summary; not in the log)"
+        rows.append((label, _fmt(v, unit)))
+    return rows
+
+
+def torque_rows(m: dict):
+    rows = []
+    for j, (peak, lim) in enumerate(zip(m.get("peak_torque", []), m.get("torque_limit", []))):
+        leg, joint = plot_log.LEGS[j // 3], plot_log.JOINTS[j % 3]
+        rows.append((f"{leg} {joint}", peak, lim, peak / lim if lim else float("nan")))
+    return rows
+
+
+def build_html(log, d, events, summary=None, figures=KEY_FIGURES) -> str:
+    computed = metrics_from_log(d, events)
+    m = dict(computed)
+    source = "computed from the log"
+    if summary:
+        m.update(summary)
+        m.setdefault("faults", computed["faults"])
+        source = "from the summary JSON (faults and anything missing computed from the log)"
+    e = html.escape
+    parts = ["<!DOCTYPE html><html><head><meta charset='utf-8'>",
+             f"<title>quadctl run report: {e(str(log))}</title>",
+             "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}"
+             "table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #bbb;padding:3px 8px}"
+             "th{background:#eee}.bad{color:#b00;font-weight:bold}img{max-width:100%}</style></head><body>",
+             f"<h1>quadctl run report</h1><p>log: <code>{e(str(log))}</code></p>",
+             f"<h2>Metrics</h2><p>{e(source)}</p><table id='metrics'><tr><th>metric</th><th>value</th></tr>"]
+    for label, value in metric_rows(m, plot_log.timing_logged(d)):
+        parts.append(f"<tr><td>{e(label)}</td><td>{e(value)}</td></tr>")
+    parts.append("</table><h2>Peak torque per joint</h2><table id='torques'>"
+                 "<tr><th>joint</th><th>peak |tau| [N m]</th><th>limit [N m]</th><th>peak / limit</th></tr>")
+    for name, peak, lim, ratio in torque_rows(m):
+        cls = " class='bad'" if ratio >= 0.999 else ""
+        parts.append(f"<tr><td>{e(name)}</td><td>{peak:.2f}</td><td>{lim:.2f}</td><td{cls}>{ratio:.0%}</td></tr>")
+    parts.append("</table><h2>Status events</h2><table id='events'>"
+                 "<tr><th>time [s]</th><th>severity</th><th>mode after</th><th>code</th><th>text</th></tr>")
+    for ev in events:
+        sev = SEVERITY[ev.severity] if 0 <= ev.severity < len(SEVERITY) else str(ev.severity)
+        mode = plot_log.MODES[ev.mode] if 0 <= ev.mode < len(plot_log.MODES) else str(ev.mode)
+        cls = " class='bad'" if ev.severity == 2 else ""
+        parts.append(f"<tr{cls}><td>{ev.utime * 1e-6:.3f}</td><td>{sev}</td><td>{e(mode)}</td>"
+                     f"<td>{e(ev.code)}</td><td>{e(ev.text)}</td></tr>")
+    parts.append("</table><h2>Figures</h2>")
+    for name in figures:
+        fn, title = plot_log.FIGURES[name]
+        buf = io.BytesIO()
+        fn(d, buf)  # savefig to the buffer: PNG (the default format)
+        b64 = base64.b64encode(buf.getvalue()).decode("ascii")
+        parts.append(f"<h3>{e(title)}</h3><img alt='{e(name)}' src='data:image/png;base64,{b64}'>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def run(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m quadctl report", description=__doc__.split("\n\n")[0])
+    p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
+    p.add_argument("--summary", type=pathlib.Path, default=None, help="summary JSON of quadctl sim --summary")
+    p.add_argument("--out", type=pathlib.Path, default=None, help="HTML file (default: report.html next to the log)")
+    args = p.parse_args(argv)
+    try:
+        d, events = plot_log.load_log(args.log)
+        summary = json.loads(args.summary.read_text()) if args.summary else None
+    except (FileNotFoundError, OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if not d:
+        print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
+        return 2
+    if summary is not None and not isinstance(summary, dict):
+        print(f"error: {args.summary} is not a JSON object", file=sys.stderr)
+        return 2
+    out = args.out or args.log.parent / "report.html"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(build_html(args.log, d, events, summary))
+    print(f"report: {out}")
+    return 0

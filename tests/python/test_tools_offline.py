@@ -1,0 +1,287 @@
+"""The offline tools against real logs of build/quadctl: plot (the paper's figures), report (one
+page HTML) and the path designer (its file must load in the executable)."""
+import base64
+import json
+import math
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+from quadctl import lcm_log, path_designer, plot_log, report
+
+LIMITS = plot_log.TORQUE_LIMITS
+
+
+@pytest.fixture(scope="module")
+def exe(repo):
+    e = repo / "build" / "quadctl"
+    assert e.is_file(), "build/quadctl missing: run tools/setup.sh"
+    return e
+
+
+def _sim(exe, out, *args):
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [str(exe), "sim", "--no-lcm", "--quiet", "--log", str(out / "run.lcm"),
+           "--summary", str(out / "summary.json"), *args]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return out / "run.lcm", json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def trot(exe, tmp_path_factory):
+    log, summary = _sim(exe, tmp_path_factory.mktemp("trot"), "--duration", "9")
+    d, events = plot_log.load_log(log)
+    return log, summary, d, events
+
+
+@pytest.fixture(scope="module")
+def suspended(exe, tmp_path_factory):
+    log, summary = _sim(exe, tmp_path_factory.mktemp("suspended"), "--suspended", "--fixed-step", "0.1", "0", "1",
+                        "--set", "gait.step_height=0.06", "--duration", "5")
+    d, events = plot_log.load_log(log)
+    return log, summary, d, events
+
+
+def _data_lines(ax):
+    """The plotted data lines (not the axhline limit lines, whose x data is [0, 1])."""
+    return [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+
+
+# ---- log reading ------------------------------------------------------------------------------
+def test_fast_reader_matches_lcm_decoder(suspended):
+    log, summary, d, events = suspended
+    ref = lcm_log.controller_states(log)
+    assert set(ref) == set(d)
+    for k, v in ref.items():
+        if k in ("support", "contact"):  # lcm's decoder leaves these as map objects
+            v = np.array([list(x) for x in v], dtype=bool)
+        assert np.array_equal(np.asarray(v), d[k]), k
+    assert d["contact"].shape == (len(d["t"]), 4) and d["contact"].dtype == bool
+    assert len(events) == summary["status_events"]
+    assert [e.code for e in events] == [e.code for e in lcm_log.status_events(log)]
+
+
+# ---- plots --------------------------------------------------------------------------------------
+def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
+    log, summary, d, events = trot
+    assert plot_log.run([str(log), "--out", str(tmp_path)]) == 0
+    for name in plot_log.FIGURES:
+        data = (tmp_path / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
+    figs = plot_log.write_all(d, tmp_path / "again")
+    t_end = d["t"][-1]
+
+    # torques (Fig. 11/15): 3 joints x 4 legs, the +-limit lines, data within the limits
+    axes = figs["torques.png"].axes
+    assert len(axes) == 3
+    for j, ax in enumerate(axes):
+        lines = _data_lines(ax)
+        assert len(lines) == 4
+        limits = sorted(ln.get_ydata()[0] for ln in ax.get_lines() if len(ln.get_xdata()) == 2)
+        assert limits == pytest.approx([-LIMITS[j], LIMITS[j]])
+        peak = max(np.abs(ln.get_ydata()).max() for ln in lines)
+        assert 1.0 < peak <= LIMITS[j] + 1e-9
+        assert peak == pytest.approx(max(summary["peak_torque"][3 * leg + j] for leg in range(4)), rel=1e-6)
+        assert ax.get_ylabel().endswith("[N m]")
+
+    # body (Fig. 9/13): x, y, z over the whole run; the base stands up to about 0.3 m
+    axes = figs["body.png"].axes
+    assert [ax.get_ylabel() for ax in axes] == ["x [m]", "y [m]", "z [m]"]
+    z = _data_lines(axes[2])[0]
+    assert z.get_xdata()[0] == pytest.approx(0.0) and z.get_xdata()[-1] == pytest.approx(t_end)
+    zt = np.asarray(z.get_ydata())
+    assert zt[: 100].max() < 0.2 and 0.22 < np.median(zt[len(zt) // 2:]) < 0.4
+    x = np.asarray(_data_lines(axes[0])[0].get_ydata())
+    assert np.ptp(x) > 0.3  # it walked
+    assert len(_data_lines(axes[0])) == 2  # with the reference
+
+    # feet (Fig. 10/14): 4 legs x 3 axes, reference and measured; the foot tracks its reference
+    axes = figs["feet.png"].axes
+    assert len(axes) == 12
+    for i, ax in enumerate(axes):
+        ref, foot = _data_lines(ax)
+        assert ref.get_label() == "reference x_d" and len(ref.get_xdata()) == len(d["t"])
+        err = np.asarray(ref.get_ydata()) - np.asarray(foot.get_ydata())
+        assert np.allclose(err, d["foot_error"][:, i // 3, i % 3], atol=1e-12)  # the logged x_d - x
+        assert np.median(np.abs(err)) < 0.05
+    fz = np.asarray(_data_lines(axes[2])[1].get_ydata())  # FR z
+    assert -0.4 < np.median(fz) < -0.2
+
+    # foot errors (Fig. 12/16): 4 legs x 3 components, in mm
+    axes = figs["foot_errors.png"].axes
+    assert len(axes) == 4 and all(len(_data_lines(ax)) == 3 for ax in axes)
+    assert all(ax.get_ylabel().endswith("[mm]") for ax in axes)
+
+    # path (Fig. 17): reference and robot; the robot stays near the reference
+    ax = figs["path.png"].axes[0]
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    ref, robot = lines["reference p_d"], lines["robot frame (ground truth)"]
+    gap = np.hypot(np.asarray(ref.get_xdata()) - robot.get_xdata(), np.asarray(ref.get_ydata()) - robot.get_ydata())
+    assert np.median(gap) < 0.15
+
+    # gait diagram: per leg the contact bars; all four feet down while standing, a trot after
+    ax = figs["gait.png"].axes[0]
+    assert len(ax.collections) == 8
+    t_gait = d["t"][np.argmax((d["mode"] == 3) | (d["mode"] == 4))]
+    for leg in range(4):
+        bars = plot_log.contact_intervals(d["t"], d["contact"][:, leg])
+        first_start, first_width = bars[0]
+        assert first_start <= 2.0 and first_start + first_width > t_gait - 0.01  # stood on it
+        assert len([b for b in bars if b[0] > t_gait]) >= 8  # about one stance per step (1 Hz+)
+        paths = ax.collections[2 * leg].get_paths()
+        assert len(paths) == len(bars)
+
+    # timing: a non-realtime run logs no compute time, and the title says so
+    title = figs["timing.png"].axes[0].get_title()
+    assert not plot_log.timing_logged(d) and "NOT LOGGED" in title
+
+
+def test_plot_fig8_of_a_suspended_run(suspended, tmp_path):
+    log, summary, d, events = suspended
+    fig = plot_log.plot_foot_bezier(d, tmp_path / "foot_bezier.png")
+    assert (tmp_path / "foot_bezier.png").stat().st_size > 10_000
+    assert len(fig.axes) == 8
+    for leg in range(4):
+        xz, yz = fig.axes[leg], fig.axes[4 + leg]
+        assert xz.get_xlabel() == "x [m]" and yz.get_xlabel() == "y [m]" and xz.get_ylabel() == "z [m]"
+        ref, foot = _data_lines(xz)
+        rx, rz = np.asarray(ref.get_xdata()), np.asarray(ref.get_ydata())
+        assert 0.1 <= np.ptp(rx) < 0.17  # step length d = 0.1 m (the swing bulges a little beyond it)
+        assert np.ptp(rz) == pytest.approx(0.06, abs=0.015)  # the step height h = 0.06 m
+        ex = np.abs(rx - foot.get_xdata()).max()
+        ez = np.abs(rz - foot.get_ydata()).max()
+        assert ex < 0.02 and ez < 0.02  # the suspended foot follows the Bezier step
+        ry = np.asarray(_data_lines(yz)[0].get_xdata())
+        assert np.ptp(ry) < 1e-3  # frontal step: no sideways motion in the reference
+
+
+def test_plot_bad_input(tmp_path):
+    assert plot_log.run([str(tmp_path / "missing.lcm")]) == 2
+    (tmp_path / "junk.lcm").write_bytes(b"not an lcm log at all" * 10)
+    assert plot_log.run([str(tmp_path / "junk.lcm"), "--out", str(tmp_path)]) == 2
+
+
+# ---- report -------------------------------------------------------------------------------------
+def _images(html):
+    imgs = re.findall(r"src='data:image/png;base64,([A-Za-z0-9+/=]+)'", html)
+    return [base64.b64decode(b) for b in imgs]
+
+
+def test_report_with_summary(trot, tmp_path):
+    log, summary, d, events = trot
+    out = tmp_path / "report.html"
+    assert report.run([str(log), "--summary", str(log.parent / "summary.json"), "--out", str(out)]) == 0
+    html = out.read_text()
+    imgs = _images(html)
+    assert len(imgs) == len(report.KEY_FIGURES) == 7
+    assert all(i[:8] == b"\x89PNG\r\n\x1a\n" and len(i) > 10_000 for i in imgs)
+    for label in ("duration", "distance travelled", "mean speed", "RMS path error", "falls", "faults",
+                  "tick compute time, median"):
+        assert f"<td>{label}" in html, label
+    assert f"<td>{summary['rms_path_error']:.4g} m</td>" in html
+    assert f"<td>{summary['distance']:.4g} m</td>" in html
+    assert html.count("<tr><td>FR hip</td>") == 1 and "23.70" in html and "35.55" in html
+    events_table = html.split("id='events'")[1].split("</table>")[0]
+    assert events_table.count("<tr") == 1 + len(events) == 1 + summary["status_events"]
+    assert "gait started" in events_table
+
+
+def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
+    log, summary, d, events = trot
+    m = report.metrics_from_log(d, events)
+    for k in ("distance", "displacement", "walk_time", "mean_speed", "rms_path_error"):
+        assert m[k] == pytest.approx(summary[k], rel=1e-3, abs=1e-6), k
+    assert m["falls"] == summary["falls"] == 0 and m["faults"] == 0
+    assert np.allclose(m["peak_torque"], summary["peak_torque"], rtol=1e-6)
+    assert m["ticks"] == summary["ticks"]
+    out = tmp_path / "r.html"
+    assert report.run([str(log), "--out", str(out)]) == 0
+    html = out.read_text()
+    assert len(_images(html)) == 7
+    assert "computed from the log" in html and "not logged" in html
+    assert f"<td>{m['rms_path_error']:.4g} m</td>" in html
+    assert report.run([str(tmp_path / "missing.lcm")]) == 2
+
+
+# ---- path designer ------------------------------------------------------------------------------
+def _accepts(exe, path_file):
+    r = subprocess.run([str(exe), "sim", "--no-lcm", "--quiet", "--duration", "4", "--path", str(path_file)],
+                       capture_output=True, text=True, timeout=60)
+    return r.returncode, r.stdout + r.stderr
+
+
+def test_path_designer_lemniscate_loads_in_the_executable(exe, tmp_path, capsys):
+    out = tmp_path / "lem.yaml"
+    assert path_designer.run(["lemniscate", "--length", "1.5", "--angular-speed", "0.2", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "type: lemniscate" in text and "length: 1.5" in text and "from_start: true" in text
+    assert (tmp_path / "lem.png").stat().st_size > 10_000
+    rc, log = _accepts(exe, out)
+    assert rc == 0, log
+
+
+def test_path_designer_rounded_waypoints(exe, tmp_path, capsys):
+    out = tmp_path / "wp.yaml"
+    pts = ["0,0", "1,0", "1,1", "0,1"]
+    # sharp corners: an infinite turn rate -> fails, nothing written
+    assert path_designer.run(["waypoints", "--points", *pts, "--out", str(out), "--no-png"]) == 1
+    assert not out.exists()
+    assert "sharp corners" in capsys.readouterr().out
+    # rounded with 0.3 m arcs at 0.2 m/s: turn rate 0.67 rad/s < 1 rad/s
+    assert path_designer.run(["waypoints", "--points", *pts, "--speed", "0.2", "--corner-radius", "0.3",
+                              "--out", str(out)]) == 0
+    import yaml
+    spec = yaml.safe_load(out.read_text())
+    assert spec["type"] == "waypoints" and spec["speed"] == 0.2
+    p = np.array(spec["points"])
+    assert 10 < len(p) <= path_designer.MAX_WAYPOINTS
+    # the arc of the first corner: points at 0.3 m from its centre (0.7, 0.3)
+    arc = p[(p[:, 0] > 0.7 + 1e-9) & (p[:, 1] < 0.3 - 1e-9)]
+    assert len(arc) >= 3 and np.allclose(np.hypot(arc[:, 0] - 0.7, arc[:, 1] - 0.3), 0.3, atol=1e-6)
+    rate, sharp = path_designer.polyline_turn_rate(p, 0.2, 15.0)
+    assert not sharp and rate == pytest.approx(0.2 / 0.3, rel=0.05)
+    rc, log = _accepts(exe, out)
+    assert rc == 0, log
+
+
+def test_path_designer_fails_a_too_fast_path(exe, tmp_path):
+    out = tmp_path / "fast.yaml"
+    assert path_designer.run(["line", "--speed", "0.6", "--out", str(out), "--no-png"]) == 1  # > 0.4 m/s
+    assert not out.exists()
+    assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png"]) == 1
+    # --force writes it anyway, and it is still a valid path file
+    assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png",
+                              "--force"]) == 1
+    assert "radius: 0.2" in out.read_text()
+    rc, log = _accepts(exe, out)
+    assert rc == 0, log
+
+
+@pytest.mark.parametrize("argv", [
+    ["circle", "--radius", "-1"],
+    ["circle", "--speed", "0"],
+    ["lemniscate", "--angular-speed", "0"],
+    ["line", "--speed", "nan"],
+    ["waypoints", "--points", "0,0"],
+    ["waypoints", "--points", "0,0", "a,b"],
+    ["waypoints", "--points", "0,0", "0,0"],
+    ["waypoints", "--points", "0,0", "1,0", "0,0", "--corner-radius", "0.2"],
+    ["spiral"],
+    [],
+])
+def test_path_designer_bad_input(tmp_path, argv, capsys):
+    assert path_designer.run(argv + ["--out", str(tmp_path / "p.yaml"), "--no-png"] if argv and argv[0] != "spiral"
+                             else argv) == 2
+    assert not (tmp_path / "p.yaml").exists()
+
+
+def test_path_designer_limits_come_from_the_config(tmp_path, repo):
+    lim = path_designer.load_limits(repo / "models" / "go1" / "quadctl.yaml")
+    assert lim == {"max_speed": 0.4, "max_turn_rate": 1.0}
+    bad = tmp_path / "c.yaml"
+    bad.write_text("safety: {}\n")
+    assert path_designer.run(["line", "--config", str(bad), "--out", str(tmp_path / "p.yaml")]) == 2
+    assert math.isfinite(path_designer.analyse(__import__("quadctl")._core.LinePath(0.2), 2.0)["peak_speed"])
