@@ -53,6 +53,9 @@ def parse_args(argv):
         sp.add_argument("--no-from-start", dest="from_start", action="store_false",
                         help="use the path's own coordinates instead of placing it at the robot")
         sp.add_argument("--force", action="store_true", help="write the file even when a check fails")
+        sp.add_argument("--send", action="store_true",
+                        help="also send the path live over LCM (as `send path --file OUT`) when it passes")
+        sp.add_argument("--lcm-url", default=None, help="LCM URL for --send (default: host-only udpm)")
         return sp
 
     s = common(sub.add_parser("lemniscate", help="Bernoulli lemniscate (the paper's path)"))
@@ -285,4 +288,14 @@ def run(argv=None) -> int:
         print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
     else:
         print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    if args.send:
+        if not ok:
+            print("not sent: a check failed", file=sys.stderr)
+            return 1
+        from . import commander, lcm_channels
+        send = ["path", "--file", str(args.out), "--config", str(args.config),
+                "--lcm-url", args.lcm_url or lcm_channels.default_url()]
+        rc = commander.run(send)
+        if rc != 0:
+            return rc
     return 0 if ok else 1

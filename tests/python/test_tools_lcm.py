@@ -355,3 +355,36 @@ def test_tools_against_running_sim(repo):
     assert hup_rc == 0
     assert any(abs(v[1] - 0.1) < 1e-9 for v in hup)
     assert hup[-1][1:] == [0.0, 0.0, 0.0] and vel[-1][1:] == [0.0, 0.0, 0.0]
+
+
+def test_path_designer_sends_the_path_live(tmp_path):
+    """python -m quadctl path ... --send: the checked path arrives as a path_command_t."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, why
+    listener = textwrap.dedent("""
+        import select, sys, time
+        import lcm
+        from quadctl import lcm_channels as ch
+        from quadctl.msgs.quadctl_lcm import path_command_t
+        lc = lcm.LCM(ch.default_url())
+        got = []
+        lc.subscribe(ch.CMD_PATH, lambda c, d: got.append(path_command_t.decode(d)))
+        print("ready", flush=True)
+        end = time.time() + 20
+        while time.time() < end and not got:
+            if select.select([lc.fileno()], [], [], 0.05)[0]:
+                lc.handle()
+        m = got[0]
+        print(m.type, m.p0, m.p1)
+    """)
+    with netns.Namespace() as ns:
+        sub = ns.popen([sys.executable, "-c", listener], env=ENV, stdout=subprocess.PIPE, text=True)
+        assert sub.stdout.readline().strip() == "ready"
+        r = ns.run([sys.executable, "-m", "quadctl", "path", "circle", "--radius", "1.0", "--speed", "0.2",
+                    "--out", str(tmp_path / "c.yaml"), "--no-png", "--send"],
+                   env=ENV, capture_output=True, text=True, timeout=60)
+        out, _ = sub.communicate(timeout=30)
+    assert r.returncode == 0, r.stdout + r.stderr
+    t, p0, p1 = out.split()
+    assert int(t) == 2 and float(p0) == 1.0 and float(p1) == 0.2  # CIRCLE, radius, speed
