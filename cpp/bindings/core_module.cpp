@@ -557,6 +557,10 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("step_height", &GaitConfig::step_height)
       .def_readonly("base_height", &GaitConfig::base_height)
       .def_readonly("step_limits", &GaitConfig::step_limits);
+  py::class_<SafetyConfig>(m, "SafetyConfig")
+      .def_readonly("max_tilt", &SafetyConfig::max_tilt)
+      .def_readonly("command_timeout", &SafetyConfig::command_timeout)
+      .def_readonly("max_velocity", &SafetyConfig::max_velocity, "|v_x|, |v_y| [m/s], |omega_z| [rad/s]");
   py::class_<QuadctlConfig>(m, "QuadctlConfig", "A validated run configuration.")
       .def_readonly("source", &QuadctlConfig::source)
       .def_readonly("urdf_path", &QuadctlConfig::urdf_path)
@@ -565,7 +569,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("gait", &QuadctlConfig::gait)
       .def_readonly("body_frame", &QuadctlConfig::body_frame)
       .def_readonly("body_controller", &QuadctlConfig::body_controller)
-      .def_readonly("impedance", &QuadctlConfig::impedance);
+      .def_readonly("impedance", &QuadctlConfig::impedance)
+      .def_readonly("safety", &QuadctlConfig::safety);
   m.def("load_config", &load_config, py::arg("path"),
         "Read and validate a quadctl YAML config; raises RuntimeError naming the key or file.");
   m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),

@@ -19,10 +19,8 @@ import sys
 import time
 
 from quadctl import lcm_channels as ch
+from quadctl import robot_config
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
-FALLBACK_MAX_VELOCITY = (0.4, 0.3, 1.0)  # models/go1/quadctl.yaml safety.max_velocity
 
 MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
 
@@ -43,23 +41,12 @@ class UsageError(ValueError):
 # ---- limits and LCM ------------------------------------------------------------------------------
 
 def load_max_velocity(config=None):
-    """safety.max_velocity [vx, vy, wz] of the run configuration (default: the Go1's)."""
-    path = pathlib.Path(config) if config else DEFAULT_CONFIG
-    if config is None and not path.exists():
-        return FALLBACK_MAX_VELOCITY
+    """safety.max_velocity [vx, vy, wz] of the run configuration (default: models/go1/quadctl.yaml),
+    read by the executable's own strict loader."""
     try:
-        import yaml
-        with open(path) as f:
-            data = yaml.safe_load(f)
-        mv = data["safety"]["max_velocity"]
-        out = tuple(float(v) for v in mv)
-    except FileNotFoundError:
-        raise UsageError(f"--config {path}: no such file")
-    except Exception as e:  # noqa: BLE001 - any malformed file is a usage error
-        raise UsageError(f"--config {path}: cannot read safety.max_velocity ({e})")
-    if len(out) != 3 or not all(math.isfinite(v) and v > 0 for v in out):
-        raise UsageError(f"--config {path}: safety.max_velocity must be three positive numbers, got {mv}")
-    return out
+        return robot_config.max_velocity(config)
+    except ValueError as e:
+        raise UsageError(f"--config: {e}")
 
 
 def open_lcm(url):

@@ -17,6 +17,7 @@ import sys
 import time
 
 from quadctl import lcm_channels as ch
+from quadctl import robot_config
 
 MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
               6: "DAMPING"}
@@ -24,7 +25,7 @@ GAIT_NAMES = {0: "static walk", 1: "trot"}
 SOURCE_NAMES = {0: "path", 1: "command"}
 SEVERITY = {0: "INFO", 1: "WARN", 2: "FAULT"}
 LEGS = ("FR", "FL", "RR", "RL")
-TORQUE_LIMITS = (23.7, 23.7, 35.55)  # hip, thigh, calf [N m] (Go1 effort limits)
+TORQUE_LIMITS = robot_config.effort_limits()  # hip, thigh, calf [N m], from the URDF
 
 
 class Dashboard:

@@ -17,8 +17,10 @@ import sys
 
 import numpy as np
 
+from . import robot_config
+
 REPO = pathlib.Path(__file__).resolve().parents[2]
-DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
+DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
 MAX_WAYPOINTS = 64  # kMaxPathWaypoints (cpp/core/reference_paths.hpp)
 SAMPLE_DT = 0.005   # [s] check sampling
 
@@ -77,14 +79,11 @@ def parse_args(argv):
 
 
 def load_limits(config):
-    import yaml
+    """Peak speed and turn rate allowed: safety.max_velocity of the run configuration."""
     try:
-        cfg = yaml.safe_load(pathlib.Path(config).read_text())
-        mv = [float(v) for v in cfg["safety"]["max_velocity"]]
-    except (OSError, KeyError, TypeError, ValueError, yaml.YAMLError) as e:
-        raise BadInput(f"cannot read safety.max_velocity from {config}: {e}") from None
-    if len(mv) != 3:
-        raise BadInput(f"{config}: safety.max_velocity must have 3 values")
+        mv = robot_config.max_velocity(config)
+    except ValueError as e:
+        raise BadInput(str(e)) from None
     return {"max_speed": mv[0], "max_turn_rate": mv[2]}
 
 

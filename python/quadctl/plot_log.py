@@ -20,12 +20,12 @@ import sys
 
 import numpy as np
 
-from . import lcm_log
+from . import lcm_log, robot_config
 
 LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = ("hip", "thigh", "calf")
 MODES = ("passive", "stand_up", "stand", "walk", "trot", "lie_down", "damping")
-TORQUE_LIMITS = (23.7, 23.7, 35.55)  # Go1 effort limits hip, thigh, calf [N m] (models/go1)
+TORQUE_LIMITS = robot_config.effort_limits()  # hip, thigh, calf [N m], from the URDF
 MAX_POINTS = 20000  # time-series plots are thinned to about this many samples per line
 DPI = 110
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -254,10 +254,14 @@ def plot_body(d, path):
     s = _stride(d)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     for k, ax in enumerate(axes):
-        ax.plot(d["t"][::s], d["base_position"][::s, k], lw=1.0, color="tab:blue", label="base (ground truth)")
+        ax.plot(d["t"][::s], d["base_position"][::s, k], lw=1.0, color="tab:blue", label="trunk origin (ground truth)")
         if k < 2 and np.abs(d["ref_position"]).sum() > 0:
+            # p_d is for the robot frame of the planar model (front shoulders by default), so it is
+            # compared with that frame's position, not with the trunk origin
             w = _walking(d)[::s]
             ref = np.where(w, d["ref_position"][::s, k], np.nan)
+            frame = np.where(w, (d["x"], d["y"])[k][::s], np.nan)
+            ax.plot(d["t"][::s], frame, lw=1.0, color="tab:red", label="robot frame (planar model)")
             ax.plot(d["t"][::s], ref, lw=1.0, ls="--", color="tab:green", label="reference p_d")
         ax.set_ylabel(f"{'xyz'[k]} [m]")
         ax.grid(alpha=0.3)

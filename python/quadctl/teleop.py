@@ -26,7 +26,7 @@ import sys
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import commander
+from quadctl import commander, robot_config
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
 SEND_RATE = 20.0
@@ -42,7 +42,7 @@ class TeleopState:
     vx: float = 0.0
     vy: float = 0.0
     wz: float = 0.0
-    limits: tuple = commander.FALLBACK_MAX_VELOCITY
+    limits: tuple = dataclasses.field(default_factory=robot_config.max_velocity)
     step: tuple = STEP
     mode_request: str = None  # a commander.MODES name to send once, then cleared
     quit: bool = False

@@ -96,7 +96,11 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     assert zt[: 100].max() < 0.2 and 0.22 < np.median(zt[len(zt) // 2:]) < 0.4
     x = np.asarray(_data_lines(axes[0])[0].get_ydata())
     assert np.ptp(x) > 0.3  # it walked
-    assert len(_data_lines(axes[0])) == 2  # with the reference
+    lines = _data_lines(axes[0])
+    assert len(lines) == 3  # trunk origin, robot frame, reference p_d
+    frame, ref = (np.asarray(ln.get_ydata(), float) for ln in lines[1:])
+    both = np.isfinite(frame) & np.isfinite(ref)
+    assert both.sum() > 100 and np.median(np.abs(frame[both] - ref[both])) < 0.15  # same frame as p_d
 
     # feet (Fig. 10/14): 4 legs x 3 axes, reference and measured; the foot tracks its reference
     axes = figs["feet.png"].axes
