@@ -14,10 +14,11 @@ namespace {
 
 class Reader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  // `what_file` starts every message, e.g. "config 'models/go1/quadctl.yaml'".
+  explicit Reader(std::string what_file) : source_(std::move(what_file)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw std::runtime_error("config '" + source_ + "': " + key + ": " + what);
+    throw std::runtime_error(source_ + ": " + key + ": " + what);
   }
 
   // A mapping with exactly the given keys.
@@ -201,19 +202,27 @@ PathConfig read_path(Reader& r, const YAML::Node& parent, const std::string& nam
 
 }  // namespace
 
+PathConfig load_path_from_string(const std::string& yaml, const std::string& source) {
+  Reader r(source);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    r.fail("(file)", std::string("not valid YAML: ") + e.what());
+  }
+  // The file holds what the config's "path" section holds: read it as that section, so the
+  // messages name the keys the same way (path.radius, ...).
+  YAML::Node wrapper;
+  wrapper["path"] = root;
+  return read_path(r, wrapper, "path");
+}
+
 PathConfig load_path_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("path file '" + path + "': cannot open the file");
   std::stringstream ss;
   ss << in.rdbuf();
-  Reader r(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(ss.str());
-  } catch (const YAML::Exception& e) {
-    r.fail("(file)", std::string("not valid YAML: ") + e.what());
-  }
-  return read_path(r, root, "");
+  return load_path_from_string(ss.str(), "path file '" + path + "'");
 }
 
 ControllerSettings controller_settings(const QuadctlConfig& c) {
@@ -243,7 +252,7 @@ ControllerSettings controller_settings(const QuadctlConfig& c) {
 
 QuadctlConfig load_config_from_string(const std::string& yaml, const std::string& base_dir,
                                       const std::string& source) {
-  Reader r(source);
+  Reader r("config '" + source + "'");
   YAML::Node root;
   try {
     root = YAML::Load(yaml);

@@ -67,6 +67,7 @@ struct PathConfig {
   bool from_start = true;
 };
 PathConfig load_path_file(const std::string& path);
+PathConfig load_path_from_string(const std::string& yaml, const std::string& source_name = "path");
 
 // Reads and validates a config file; relative model paths are resolved against its folder and
 // must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>".

@@ -571,6 +571,26 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("body_controller", &QuadctlConfig::body_controller)
       .def_readonly("impedance", &QuadctlConfig::impedance)
       .def_readonly("safety", &QuadctlConfig::safety);
+  auto path_dict = [](const PathConfig& p) {
+    py::dict d;
+    d["type"] = static_cast<int>(p.spec.type);  // path_command_t TYPE_* values
+    d["p0"] = p.spec.p0;
+    d["p1"] = p.spec.p1;
+    d["p2"] = p.spec.p2;
+    py::list pts;
+    for (int i = 0; i < p.spec.num_waypoints; ++i)
+      pts.append(py::make_tuple(p.spec.waypoints[i].x(), p.spec.waypoints[i].y()));
+    d["waypoints"] = pts;
+    d["from_start"] = p.from_start;
+    return d;
+  };
+  m.def("load_path_file", [path_dict](const std::string& f) { return path_dict(load_path_file(f)); },
+        py::arg("path"),
+        "Read and validate a path file (the format of `quadctl sim --path`): a dict with type, p0, p1, "
+        "p2, waypoints, from_start; raises RuntimeError naming the key.");
+  m.def("load_path_from_string",
+        [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
+        py::arg("yaml"), "load_path_file for YAML text.");
   m.def("load_config", &load_config, py::arg("path"),
         "Read and validate a quadctl YAML config; raises RuntimeError naming the key or file.");
   m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),

@@ -19,7 +19,7 @@ import sys
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import robot_config
+from quadctl import _core, robot_config
 
 
 MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
@@ -31,7 +31,6 @@ STEP_HEIGHT_RANGE = (0.0, 0.3)       # closed
 OCCUPANCY_RANGE = (0.0, 1.0)         # open
 MAX_STIFFNESS = 1e4                  # (0, max]
 MAX_DAMPING = 1e3                    # [0, max]
-MAX_WAYPOINTS = 64
 
 
 class UsageError(ValueError):
@@ -111,45 +110,8 @@ def positive(text):
 
 # ---- paths ---------------------------------------------------------------------------------------
 
-def path_from_spec(spec, limits):
-    """path_command_t fields from a dict in the YAML path format (cpp/app/config.cpp read_path).
-
-    Returns (type, p0, p1, p2, waypoints); raises UsageError naming the key.
-    """
-    if not isinstance(spec, dict) or "type" not in spec:
-        raise UsageError("path: expected a mapping with a 'type'")
-    typ = spec["type"]
-    allowed = {"lemniscate": ("length", "angular_speed", "start_phase"),
-               "circle": ("radius", "speed", "start_angle"),
-               "line": ("speed",),
-               "waypoints": ("speed", "points")}
-    if typ not in allowed:
-        raise UsageError(f"path.type: unknown path type '{typ}' (expected lemniscate, circle, line or waypoints)")
-    keys = ("type", "from_start") + allowed[typ]
-    for k in spec:
-        if k not in keys:
-            raise UsageError(f"path.{k}: unknown key for a {typ} path (expected {', '.join(keys)})")
-    for k in keys:
-        if k not in spec:
-            raise UsageError(f"path.{k}: missing key")
-    if not isinstance(spec["from_start"], bool):
-        raise UsageError("path.from_start: expected true or false")
-
-    def num(key, lo, hi, lo_open=False, hi_open=False, value=None, name=None):
-        v = spec[key] if value is None else value
-        name = name or f"path.{key}"
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise UsageError(f"{name}: expected a number, got {v!r}")
-        v = float(v)
-        if not math.isfinite(v):
-            raise UsageError(f"{name}: {v} is not finite")
-        below = not (v > lo) if lo_open else not (v >= lo)
-        above = not (v < hi) if hi_open else not (v <= hi)
-        if below or above:
-            raise UsageError(f"{name} = {v:g} is outside {'(' if lo_open else '['}{lo:g}, "
-                             f"{hi:g}{')' if hi_open else ']'}")
-        return v
-
+def check_path_limits(p, limits):
+    """The commanded path within the robot's limits (the bridge rejects the same); raises UsageError."""
     max_speed = math.hypot(limits[0], limits[1])
 
     def speed_ok(peak, what):
@@ -157,61 +119,43 @@ def path_from_spec(spec, limits):
             raise UsageError(f"path: {what} {abs(peak):.3g} m/s exceeds the limit {max_speed:.3g} m/s "
                              "(hypot of safety.max_velocity vx, vy)")
 
-    waypoints = []
-    if typ == "lemniscate":
-        p0 = num("length", 0.0, 100.0, lo_open=True)
-        p1 = num("angular_speed", -10.0, 10.0)
-        if p1 == 0.0:
-            raise UsageError("path.angular_speed: must be non-zero")
-        p2 = num("start_phase", -100.0, 100.0)
+    t, p0, p1 = p["type"], p["p0"], p["p1"]
+    if t == 1:
         speed_ok(p0 / 2.0 * p1, "peak speed (length / 2 x angular_speed)")
-        t = 1
-    elif typ == "circle":
-        p0 = num("radius", 0.0, 100.0, lo_open=True)
-        p1 = num("speed", -5.0, 5.0)
-        if p1 == 0.0:
-            raise UsageError("path.speed: must be non-zero")
-        p2 = num("start_angle", -100.0, 100.0)
+    elif t == 2:
         speed_ok(p1, "speed")
-        t = 2
-    elif typ == "line":
-        p0 = num("speed", 0.0, 5.0)
-        p1 = p2 = 0.0
-        speed_ok(p0, "speed")
-        t = 3
     else:
-        p0 = num("speed", 0.0, 5.0, lo_open=True)
-        p1 = p2 = 0.0
         speed_ok(p0, "speed")
-        pts = spec["points"]
-        if not isinstance(pts, list) or not 2 <= len(pts) <= MAX_WAYPOINTS:
-            raise UsageError(f"path.points: expected a list of 2 to {MAX_WAYPOINTS} [x, y] points")
-        for i, p in enumerate(pts):
-            if not isinstance(p, (list, tuple)) or len(p) != 2:
-                raise UsageError(f"path.points[{i}]: expected [x, y]")
-            xy = tuple(num(None, -1e4, 1e4, value=c, name=f"path.points[{i}]") for c in p)
-            if math.hypot(*xy) > MAX_PATH_EXTENT:
-                raise UsageError(f"path.points[{i}] is more than {MAX_PATH_EXTENT:g} m from the origin")
-            if waypoints and math.dist(waypoints[-1], xy) < 1e-9:
-                raise UsageError(f"path.points[{i}] coincides with the point before it")
-            waypoints.append(xy)
-        t = 4
-    return t, p0, p1, p2, waypoints
+    for i, xy in enumerate(p["waypoints"]):
+        if math.hypot(*xy) > MAX_PATH_EXTENT:
+            raise UsageError(f"path.points[{i}] is more than {MAX_PATH_EXTENT:g} m from the origin")
+
+
+def path_from_spec(spec, limits):
+    """path_command_t fields from a dict in the path file format, read by the executable's own
+    strict reader (cpp/app/config.cpp): (type, p0, p1, p2, waypoints); raises UsageError naming
+    the key."""
+    import yaml
+    if not isinstance(spec, dict):
+        raise UsageError("path: expected a mapping with a 'type'")
+    try:
+        p = _core.load_path_from_string(yaml.safe_dump(spec))
+    except RuntimeError as e:
+        raise UsageError(str(e).removeprefix("path: ")) from None
+    check_path_limits(p, limits)
+    return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 
 
 def load_path_file(path, limits):
-    import yaml
     try:
-        with open(path) as f:
-            spec = yaml.safe_load(f)
-    except OSError as e:
-        raise UsageError(f"--file {path}: {e.strerror}")
-    except yaml.YAMLError as e:
-        raise UsageError(f"--file {path}: not valid YAML: {e}")
-    try:
-        return path_from_spec(spec, limits)
-    except UsageError as e:
-        raise UsageError(f"{path}: {e}")
+        p = _core.load_path_file(str(path))
+    except RuntimeError as e:
+        msg = str(e)
+        if "cannot open" in msg:
+            raise UsageError(f"--file {path}: No such file or cannot be read") from None
+        raise UsageError(msg) from None
+    check_path_limits(p, limits)
+    return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 
 
 def path_message(t, p0, p1, p2, waypoints, origin=(0.0, 0.0), rotation=0.0):
