@@ -162,7 +162,7 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
         import time, lcm
         from quadctl.lcm_channels import CONTROLLER_STATE, default_url
         from quadctl.msgs.quadctl_lcm import controller_state_t
-        lc = lcm.LCM(default_url())
+        lc = lcm.LCM(default_url() + "&recv_buf_size=8388608")  # a bigger socket buffer for the burst
         ticks = []
         sub = lc.subscribe(CONTROLLER_STATE,
                            lambda ch, d: ticks.append(controller_state_t.decode(d).tick))
@@ -178,8 +178,10 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
         try:
             assert sub.stdout.readline().strip() == "ready", sub.stderr.read()
             from quadctl.lcm_channels import default_url
-            # The test wrote its 300 ticks in a few ms: replay 50x slower so Python keeps up.
-            play = ns.run(["lcm-logplayer", "-s", "0.02", "-l", default_url(), str(log)],
+            # The test wrote its 300 ticks in a few ms: replay 200x slower so Python keeps up even
+            # on a loaded machine (UDP drops what the receiver cannot take; at 50x a loaded CI
+            # machine lost 23 of 300).
+            play = ns.run(["lcm-logplayer", "-s", "0.005", "-l", default_url(), str(log)],
                           capture_output=True, text=True, timeout=60)
             out, err = sub.communicate(timeout=30)
         finally:
