@@ -13,7 +13,6 @@ exits 2 with nothing on the wire. The controller runs with
 """
 import argparse
 import math
-import pathlib
 import signal
 import sys
 import time

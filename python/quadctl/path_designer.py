@@ -19,7 +19,6 @@ import numpy as np
 
 from . import robot_config
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
 MAX_WAYPOINTS = 64  # kMaxPathWaypoints (cpp/core/reference_paths.hpp)
 SAMPLE_DT = 0.005   # [s] check sampling
