@@ -1,44 +1,65 @@
 #include "app/allocation_counter.hpp"
 
-#include <cstdlib>
-#include <new>
+#include <cerrno>
+#include <cstddef>
 
-// The replacements below are malloc / aligned_alloc, so free() is their match; GCC 12 cannot see
-// that once it inlines a pair and warns (-Wmismatched-new-delete) wrongly.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+// Every heap allocation of the process goes through glibc's malloc family; defining these symbols
+// in the executable interposes them for every library it loads (libstdc++'s operator new, Eigen,
+// MuJoCo, LCM, yaml-cpp, libc itself), so the count below sees C and C++ allocations alike. Each
+// replacement counts on the calling thread and forwards to glibc's own implementation.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void __libc_free(void*);
+void* __libc_memalign(std::size_t, std::size_t);
+void* __libc_valloc(std::size_t);
+void* __libc_pvalloc(std::size_t);
+}
 
 namespace {
+// Plain integer, initial-exec TLS of the executable: reading it never allocates.
 thread_local long t_allocations = 0;
-void* checked(void* p) {
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) / a * a; }
 }  // namespace
 
 long quadctl::thread_allocations() { return t_allocations; }
 
-void* operator new(std::size_t n) {
+extern "C" {
+void* malloc(std::size_t n) {
   ++t_allocations;
-  return checked(std::malloc(n ? n : 1));
+  return __libc_malloc(n);
 }
-void* operator new[](std::size_t n) {
+void* calloc(std::size_t n, std::size_t size) {
   ++t_allocations;
-  return checked(std::malloc(n ? n : 1));
+  return __libc_calloc(n, size);
 }
-void* operator new(std::size_t n, std::align_val_t a) {
+void* realloc(void* p, std::size_t n) {
   ++t_allocations;
-  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
+  return __libc_realloc(p, n);
 }
-void* operator new[](std::size_t n, std::align_val_t a) {
+void free(void* p) { __libc_free(p); }
+void* memalign(std::size_t alignment, std::size_t n) {
   ++t_allocations;
-  return checked(std::aligned_alloc(std::size_t(a), round_up(n ? n : 1, std::size_t(a))));
+  return __libc_memalign(alignment, n);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void* aligned_alloc(std::size_t alignment, std::size_t n) {
+  ++t_allocations;
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) {
+  if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
+  ++t_allocations;
+  void* p = __libc_memalign(alignment, n);
+  if (!p && n) return ENOMEM;
+  *out = p;
+  return 0;
+}
+void* valloc(std::size_t n) {
+  ++t_allocations;
+  return __libc_valloc(n);
+}
+void* pvalloc(std::size_t n) {
+  ++t_allocations;
+  return __libc_pvalloc(n);
+}
+}

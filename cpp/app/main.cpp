@@ -77,7 +77,10 @@ options:
   --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
   --quantize           apply the Go1 wire quantisation of tau/Kp/Kd in the simulation
   --log FILE           LCM log of every telemetry message at full rate (lcm-logplayer format)
-  --log-timing         also log the timing channel (wall-clock compute times: not deterministic)
+  --log-timing         also log the measured timing (timing_t, compute time and period error in
+                       controller_state_t; wall clock: the log is no longer deterministic). Without
+                       it a run that is not --realtime logs no timing_t and zero timing fields;
+                       LCM subscribers always get the measured values
   --summary FILE       write the end-of-run summary as JSON
   --lcm-url URL        LCM provider (default udpm://239.255.76.67:7667?ttl=0, host only)
   --no-lcm             no network: LCM in-process only (memq://); --log still works
@@ -293,6 +296,7 @@ int run_sim(const Options& o) {
   lo.url = o.no_lcm ? "memq://" : o.lcm_url;
   lo.log_path = o.log;
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
+  lo.log_timing = o.realtime || o.log_timing;
   lo.limits.max_vx = config.safety.max_velocity[0];
   lo.limits.max_vy = config.safety.max_velocity[1];
   lo.limits.max_wz = config.safety.max_velocity[2];
@@ -378,11 +382,9 @@ int run_sim(const Options& o) {
     const double compute = now_s() - t0;
     backend.write(out.commands);
     Telemetry& tel = out.telemetry;
-    if (o.realtime || o.log_timing) {
-      tel.compute_time = compute;
-      tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
-      tel.overruns = static_cast<uint64_t>(overruns);
-    }
+    tel.compute_time = compute;
+    tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
+    tel.overruns = static_cast<uint64_t>(overruns);
     last_t0 = t0;
     // status events and robot state before the telemetry: the publish thread orders by it
     for (int i = 0; i < out.num_events; ++i) {

@@ -575,7 +575,7 @@ void LcmBridge::write_log(const char* channel, const void* data, int size, int64
 }
 
 template <class Msg>
-void LcmBridge::send(const char* channel, const Msg& msg, bool to_network) {
+void LcmBridge::send(const char* channel, const Msg& msg, bool to_network, bool to_log) {
   const int n = msg.getEncodedSize();
   if (encode_buffer_.size() < std::size_t(n)) encode_buffer_.resize(n);
   if (msg.encode(encode_buffer_.data(), 0, n) != n) {
@@ -588,7 +588,8 @@ void LcmBridge::send(const char* channel, const Msg& msg, bool to_network) {
     else
       publish_errors_.fetch_add(1);
   }
-  write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());
+  if (to_log)
+    write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());
 }
 
 void LcmBridge::publish_loop() {
@@ -629,9 +630,17 @@ void LcmBridge::publish_loop() {
       last_time_.store(t->time);
       last_mode_.store(static_cast<uint8_t>(t->mode));
       to_message(*t, cs);
-      send(channels::kControllerState, cs, telemetry_count_++ % decimation == 0);
+      const bool cs_to_network = telemetry_count_++ % decimation == 0;
+      if (options_.log_timing) {
+        send(channels::kControllerState, cs, cs_to_network);
+      } else {  // measured timing to the network, zeros to the log (deterministic logs)
+        if (cs_to_network) send(channels::kControllerState, cs, true, false);
+        cs.compute_time = 0.0;
+        cs.period_error = 0.0;
+        send(channels::kControllerState, cs, false, true);
+      }
       to_message(*t, tm);
-      send(channels::kTiming, tm, true);
+      send(channels::kTiming, tm, true, options_.log_timing);
     }
     while (robot_states_.try_pop(*s)) {  // states without telemetry (e.g. a tool pushing only states)
       any = true;

@@ -57,6 +57,10 @@ struct LcmBridgeOptions {
   // Log event timestamps: the message's own utime (controller time; deterministic logs of
   // simulated runs) instead of the wall clock when the publish thread wrote it.
   bool log_message_time = false;
+  // Log the wall-clock timing (timing_t, and compute_time / period_error of controller_state_t).
+  // Off: those channels still go to the network with their measured values, but the log gets no
+  // timing_t and zeros in controller_state_t, so that a simulated run logs the same bytes.
+  bool log_timing = true;
 };
 
 struct LcmBridgeStats {
@@ -109,7 +113,7 @@ class LcmBridge {
   void reject(const std::string& channel, const std::string& why);
   void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
   template <class Msg>
-  void send(const char* channel, const Msg& msg, bool to_network);
+  void send(const char* channel, const Msg& msg, bool to_network, bool to_log = true);
   void write_log(const char* channel, const void* data, int size, int64_t timestamp);
 
   LcmBridgeOptions options_;

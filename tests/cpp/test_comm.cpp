@@ -651,3 +651,53 @@ TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
   std::sort(status_codes.begin(), status_codes.end());
   EXPECT_EQ(status_codes, (std::vector<std::string>{"bad_command", "done"}));
 }
+
+TEST(LcmBridge, DeterministicLogKeepsTimingOffTheLogButNotOffTheNetwork) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("quadctl_test_timing_" + std::to_string(::getpid()) + ".lcmlog"))
+                               .string();
+  constexpr int kTicks = 50;
+  {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.log_path = path;
+    opt.log_timing = false;
+    LcmBridge bridge(opt);
+    Sink sink;
+    sink.subscribe(bridge.lcm());
+    bridge.start();
+    Telemetry t;
+    for (int i = 0; i < kTicks; ++i) {
+      t.tick = i;
+      t.time = i * 1e-3;
+      t.compute_time = (i + 1) * 1e-6;
+      t.period_error = -2e-6;
+      while (!bridge.push_telemetry(t)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    }
+    ASSERT_TRUE(wait_for([&] {
+      std::lock_guard<std::mutex> l(sink.m);
+      return sink.timing.size() == std::size_t(kTicks) && sink.controller.size() == std::size_t(kTicks);
+    }));
+    bridge.stop();
+    std::lock_guard<std::mutex> l(sink.m);
+    // The network gets the measured values on both channels.
+    EXPECT_EQ(sink.timing.back().compute_time, kTicks * 1e-6);
+    EXPECT_EQ(sink.controller.back().compute_time, kTicks * 1e-6);
+    EXPECT_EQ(sink.controller.back().period_error, -2e-6);
+  }
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  int controller = 0, timing = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == channels::kTiming) ++timing;
+    if (ev->channel != channels::kControllerState) continue;
+    ++controller;
+    lcmt::controller_state_t m{};
+    ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+    EXPECT_EQ(m.compute_time, 0.0);
+    EXPECT_EQ(m.period_error, 0.0);
+  }
+  std::filesystem::remove(path);
+  EXPECT_EQ(controller, kTicks);  // every tick logged once, not twice
+  EXPECT_EQ(timing, 0);
+}

@@ -12,6 +12,9 @@
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
+#include <cstdlib>
+#include <thread>
+
 #include "core/impedance.hpp"
 #include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
@@ -25,6 +28,25 @@ TEST(NoAllocation, CounterSeesAllocations) {
   std::vector<double>* v = new std::vector<double>(100);
   delete v;
   EXPECT_GE(thread_allocations() - before, 1);
+  // Plain C allocations count as well (volatile: the compiler may not elide the pair).
+  const long before_c = thread_allocations();
+  void* volatile p = std::malloc(64);
+  std::free(p);
+  EXPECT_EQ(thread_allocations() - before_c, 1);
+  // The count is per thread: another thread's allocations are not ours.
+  const long before_t = thread_allocations();
+  long other = 0;
+  std::thread t([&] {
+    const long b = thread_allocations();
+    for (int i = 0; i < 1000; ++i) {
+      void* volatile q = std::calloc(8, 8);
+      std::free(q);
+    }
+    other = thread_allocations() - b;
+  });
+  t.join();
+  EXPECT_EQ(other, 1000);
+  EXPECT_LT(thread_allocations() - before_t, 10);  // only std::thread's own start-up state
 }
 
 TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {

@@ -794,6 +794,12 @@ TEST(MujocoBackendNoAllocation, CounterSeesAllocations) {
   std::vector<double>* v = new std::vector<double>(100);
   delete v;
   EXPECT_GE(thread_allocations() - before, 1);
+  // C allocations inside a library are seen too: MuJoCo's mj_makeData allocates with malloc.
+  MujocoBackend b(go1_options(InitialPose::Standing));
+  const long before_c = thread_allocations();
+  mjData* d = mj_makeData(b.model());
+  EXPECT_GE(thread_allocations() - before_c, 1);
+  mj_deleteData(d);
 }
 
 TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
