@@ -242,16 +242,45 @@ ControllerSettings controller_settings(const QuadctlConfig& c) {
   s.gait_switch_duration = c.controller.gait_switch_duration;
   s.lying_joint_angles = c.controller.lying_joint_angles;
   s.velocity_source = c.controller.velocity_source;
+  s.pose_source = c.controller.pose_source;
+  s.auto_walk_delay = c.controller.auto_walk_delay;
   s.path = c.path;
   s.path_from_start = c.path_from_start;
   s.max_tilt = c.safety.max_tilt;
+  s.joint_limit_margin = c.safety.joint_limit_margin;
   s.command_timeout = c.safety.command_timeout;
   s.max_velocity = c.safety.max_velocity;
   return s;
 }
 
+namespace {
+
+// `KEY=VALUE` overrides (KEY = section.name) applied to the parsed tree in place, so that the
+// strict reader sees each value as it was typed (a quoted number stays a quoted string).
+void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides) {
+  for (const std::string& kv : overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::runtime_error("--set '" + kv + "': expected KEY=VALUE");
+    const std::string key = kv.substr(0, eq), val = kv.substr(eq + 1);
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) throw std::runtime_error("--set '" + kv + "': KEY is section.name");
+    const std::string sec = key.substr(0, dot), name = key.substr(dot + 1);
+    if (!root.IsMap() || !root[sec] || !root[sec].IsMap())
+      throw std::runtime_error("--set " + key + ": unknown section '" + sec + "'");
+    if (!root[sec][name]) throw std::runtime_error("--set " + key + ": unknown key");
+    try {
+      root[sec][name] = YAML::Load(val);
+    } catch (const YAML::Exception& e) {
+      throw std::runtime_error("--set " + key + ": value is not valid YAML: " + e.what());
+    }
+  }
+}
+
+}  // namespace
+
 QuadctlConfig load_config_from_string(const std::string& yaml, const std::string& base_dir,
-                                      const std::string& source) {
+                                      const std::string& source,
+                                      const std::vector<std::string>& overrides) {
   Reader r("config '" + source + "'");
   YAML::Node root;
   try {
@@ -259,6 +288,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   } catch (const YAML::Exception& e) {
     r.fail("(file)", std::string("not valid YAML: ") + e.what());
   }
+  apply_overrides(root, overrides);
   QuadctlConfig c;
   c.source = source;
   r.section(root, "", {"model", "gait", "body_controller", "impedance", "controller", "safety", "path"});
@@ -310,11 +340,12 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   const YAML::Node ctl = r.section(root, "controller",
                                    {"stand_up_duration", "lie_down_duration", "gait_blend_duration",
                                     "gait_switch_duration", "lying_joint_angles", "velocity_source",
-                                    "pose_source"});
+                                    "pose_source", "auto_walk_delay"});
   c.controller.stand_up_duration = r.number(ctl, "controller", "stand_up_duration", 0.1, 60.0);
   c.controller.lie_down_duration = r.number(ctl, "controller", "lie_down_duration", 0.1, 60.0);
   c.controller.gait_blend_duration = r.number(ctl, "controller", "gait_blend_duration", 0.01, 10.0);
   c.controller.gait_switch_duration = r.number(ctl, "controller", "gait_switch_duration", 0.01, 10.0);
+  c.controller.auto_walk_delay = r.number(ctl, "controller", "auto_walk_delay", 0.0, 60.0);
   const auto lying = r.triple(ctl, "controller", "lying_joint_angles", -M_PI, M_PI);
   c.controller.lying_joint_angles = LegVector(lying[0], lying[1], lying[2]);
   c.controller.velocity_source = r.choice(ctl, "controller", "velocity_source", [](const std::string& v) {
@@ -327,8 +358,9 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
     throw std::invalid_argument("unknown pose source '" + v + "' (only ground_truth exists so far)");
   });
 
-  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "command_timeout", "max_velocity"});
+  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "joint_limit_margin", "command_timeout", "max_velocity"});
   c.safety.max_tilt = r.number(saf, "safety", "max_tilt", 0.0, M_PI / 2, true, true);
+  c.safety.joint_limit_margin = r.number(saf, "safety", "joint_limit_margin", 0.0, 0.5);
   c.safety.command_timeout = r.number(saf, "safety", "command_timeout", 0.0, 60.0, true);
   const auto vmax = r.triple(saf, "safety", "max_velocity", 0.0, 5.0);
   c.safety.max_velocity = Eigen::Vector3d(vmax[0], vmax[1], vmax[2]);
@@ -347,14 +379,14 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   return c;
 }
 
-QuadctlConfig load_config(const std::string& path) {
+QuadctlConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("config '" + path + "': cannot open the file");
   std::stringstream ss;
   ss << in.rdbuf();
   const auto slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return load_config_from_string(ss.str(), dir, path);
+  return load_config_from_string(ss.str(), dir, path, overrides);
 }
 
 }  // namespace quadctl

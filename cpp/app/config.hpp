@@ -5,6 +5,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 #include "control/controller_io.hpp"
 #include "control/quadruped_controller.hpp"
@@ -29,6 +30,7 @@ struct ModeMachineConfig {
   double lie_down_duration = 2.0;
   double gait_blend_duration = 0.5;
   double gait_switch_duration = 1.0;
+  double auto_walk_delay = 1.0;
   LegVector lying_joint_angles = LegVector(0.0, 1.2, -2.7);
   VelocitySource velocity_source = VelocitySource::Path;
   PoseSource pose_source = PoseSource::GroundTruth;
@@ -36,6 +38,7 @@ struct ModeMachineConfig {
 
 struct SafetyConfig {
   double max_tilt = 0.7;
+  double joint_limit_margin = 0.1;
   double command_timeout = 0.5;
   Eigen::Vector3d max_velocity = Eigen::Vector3d(0.4, 0.3, 1.0);
 };
@@ -70,10 +73,12 @@ PathConfig load_path_file(const std::string& path);
 PathConfig load_path_from_string(const std::string& yaml, const std::string& source_name = "path");
 
 // Reads and validates a config file; relative model paths are resolved against its folder and
-// must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>".
-QuadctlConfig load_config(const std::string& path);
+// must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>". `overrides`:
+// "section.key=VALUE" strings (VALUE is YAML), applied before validation, as by `quadctl --set`.
+QuadctlConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
 // The same from YAML text; relative paths resolve against base_dir.
 QuadctlConfig load_config_from_string(const std::string& yaml, const std::string& base_dir,
-                                      const std::string& source_name = "<string>");
+                                      const std::string& source_name = "<string>",
+                                      const std::vector<std::string>& overrides = {});
 
 }  // namespace quadctl

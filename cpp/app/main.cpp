@@ -19,12 +19,10 @@
 #include <filesystem>
 #include <fstream>
 #include <new>
-#include <sstream>
 #include <thread>
 #include <string>
 #include <vector>
 
-#include <yaml-cpp/yaml.h>
 
 #include "app/allocation_counter.hpp"
 #include "app/config.hpp"
@@ -68,11 +66,14 @@ options:
                        (with --suspended: the paper's leg-tracking experiment, Fig. 8)
   --start MODE         passive: wait for LCM mode commands; stand: stand up and wait;
                        walk: stand up, then start the configured gait (default)
-  --duration S         simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM)
+  --at T:MODE          at simulated time T [s] request MODE (stand, walk, trot, lie_down, estop,
+                       resume), as an LCM mode command would; repeatable, e.g. --at 10:walk
+                       --at 20:trot for a scripted gait switch
+  --duration S         simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM; at most 1e7)
   --realtime           pace ticks on the wall clock (absolute-time sleeps); default: as fast as
                        possible and deterministic (same inputs, same log, bit for bit)
   --suspended          trunk held fixed in the air (leg-tracking tests, paper Fig. 8)
-  --suspended-height M trunk height when suspended (default 0.6)
+  --suspended-height M trunk height when suspended [m] (default 0.6; 0.4 to 5)
   --standing           start in the standing keyframe instead of lying on the floor
   --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
   --quantize           apply the Go1 wire quantisation of tau/Kp/Kd in the simulation
@@ -94,6 +95,7 @@ struct Options {
   std::string command;
   std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
   std::vector<std::string> sets;
+  std::vector<std::pair<double, ModeRequest>> schedule;  // --at T:MODE, sorted by T
   std::string path_file;
   std::string start = "walk";
   bool has_velocity = false, has_fixed_step = false;
@@ -155,12 +157,32 @@ Options parse(int argc, char** argv) {
       o.start = value();
       if (o.start != "passive" && o.start != "stand" && o.start != "walk")
         usage_error("--start: expected passive, stand or walk, got '" + o.start + "'");
+    } else if (a == "--at") {
+      const std::string v = value();
+      const auto colon = v.find(':');
+      if (colon == std::string::npos) usage_error("--at: expected T:MODE, got '" + v + "'");
+      const double t = parse_number(a, v.substr(0, colon).c_str());
+      if (t < 0) usage_error("--at: the time must be >= 0");
+      const std::string name = v.substr(colon + 1);
+      ModeRequest r = ModeRequest::None;
+      for (ModeRequest c : {ModeRequest::Stand, ModeRequest::Walk, ModeRequest::Trot, ModeRequest::LieDown,
+                            ModeRequest::EStop, ModeRequest::Resume})
+        if (name == mode_request_name(c)) r = c;
+      if (r == ModeRequest::None)
+        usage_error("--at: unknown mode '" + name + "' (stand, walk, trot, lie_down, estop, resume)");
+      o.schedule.emplace_back(t, r);
+      std::stable_sort(o.schedule.begin(), o.schedule.end(),
+                       [](const auto& x, const auto& y) { return x.first < y.first; });
     } else if (a == "--duration") {
       o.duration = parse_number(a, value());
-      if (o.duration < 0) usage_error("--duration must be >= 0");
+      if (o.duration < 0 || o.duration > 1e7) usage_error("--duration must be in [0, 1e7] s");
     } else if (a == "--realtime") o.realtime = true;
     else if (a == "--suspended") o.suspended = true;
-    else if (a == "--suspended-height") o.suspended_height = parse_number(a, value());
+    else if (a == "--suspended-height") {
+      o.suspended_height = parse_number(a, value());
+      if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
+        usage_error("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
+    }
     else if (a == "--standing") o.standing = true;
     else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
     else if (a == "--quantize") o.quantize = true;
@@ -177,47 +199,34 @@ Options parse(int argc, char** argv) {
     }
     else usage_error("unknown option '" + a + "'");
   }
+  if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   return o;
 }
 
-// The config file with the --set overrides applied, validated by the strict loader.
-QuadctlConfig load_with_overrides(const Options& o) {
-  std::ifstream in(o.config);
-  if (!in) throw std::runtime_error("config '" + o.config + "': cannot open the file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(o.config);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error("config '" + o.config + "': not valid YAML: " + e.what());
+// Tick compute times in 0.1 us bins up to 10 ms (and one bin beyond): fixed memory, so the
+// statistics cover a run of any length; percentiles to 0.1 us, the maximum exact.
+struct TickTimeHistogram {
+  static constexpr double kBin = 1e-7;
+  static constexpr std::size_t kBins = 100000;
+  std::vector<uint32_t> count = std::vector<uint32_t>(kBins + 1, 0);
+  long n = 0, over_half_period = 0;
+  double max = 0.0;
+  void add(double t, double half_period) {
+    const double b = std::max(t, 0.0) / kBin;
+    ++count[b >= double(kBins) ? kBins : static_cast<std::size_t>(b)];
+    ++n;
+    if (t > half_period) ++over_half_period;
+    max = std::max(max, t);
   }
-  for (const std::string& kv : o.sets) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::runtime_error("--set '" + kv + "': expected KEY=VALUE");
-    const std::string key = kv.substr(0, eq), val = kv.substr(eq + 1);
-    const auto dot = key.find('.');
-    if (dot == std::string::npos) throw std::runtime_error("--set '" + kv + "': KEY is section.name");
-    const std::string sec = key.substr(0, dot), name = key.substr(dot + 1);
-    if (!root[sec] || !root[sec].IsMap()) throw std::runtime_error("--set " + key + ": unknown section '" + sec + "'");
-    if (!root[sec][name]) throw std::runtime_error("--set " + key + ": unknown key");
-    try {
-      root[sec][name] = YAML::Load(val);
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error("--set " + key + ": value is not valid YAML: " + e.what());
-    }
+  double percentile(double p) const {  // upper edge of the bin holding the p-quantile
+    if (n == 0) return 0.0;
+    const long rank = std::max(1L, static_cast<long>(std::ceil(p * n)));
+    long seen = 0;
+    for (std::size_t i = 0; i <= kBins; ++i)
+      if ((seen += count[i]) >= rank) return i == kBins ? max : std::min(max, (i + 1) * kBin);
+    return max;
   }
-  std::stringstream ss;
-  ss << root;
-  const auto slash = o.config.rfind('/');
-  const std::string dir = slash == std::string::npos ? "." : o.config.substr(0, slash);
-  return load_config_from_string(ss.str(), dir, o.config);
-}
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5));
-  return v[i];
-}
+};
 
 void sleep_until(const timespec& t) {
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !g_stop.load()) {
@@ -232,7 +241,7 @@ double now_s() {
 
 int run_sim(const Options& o) {
   // ---- start-up: everything that can fail or allocate happens here -------------------------
-  QuadctlConfig config = load_with_overrides(o);
+  QuadctlConfig config = load_config(o.config, o.sets);
   if (!o.path_file.empty()) {
     const PathConfig p = load_path_file(o.path_file);
     config.path = p.spec;
@@ -292,6 +301,8 @@ int run_sim(const Options& o) {
     std::error_code ec;
     if (!f.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
   }
+  if (!o.summary.empty() && !std::ofstream(o.summary))  // fail now, not after the run
+    throw std::runtime_error("--summary '" + o.summary + "': cannot write the file");
   LcmBridgeOptions lo;
   lo.url = o.no_lcm ? "memq://" : o.lcm_url;
   lo.log_path = o.log;
@@ -306,9 +317,13 @@ int run_sim(const Options& o) {
 
   const double dt = backend.control_period();
   const long max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
-  std::vector<double> compute_times;
-  compute_times.reserve(max_ticks > 0 ? static_cast<size_t>(max_ticks) : 600000);
+  TickTimeHistogram compute_times;
   std::array<double, kNumJoints> peak_torque{};
+  std::array<long, kNumJoints> saturated_ticks{};  // ticks whose command was clamped at the effort limit
+  // --at: scheduled mode requests merged with the LCM ones (whichever came last wins).
+  std::size_t next_scheduled = 0;
+  uint64_t lcm_mode_seq = 0, mode_seq = 0, extra_estops = 0;
+  ModeRequest mode_request = ModeRequest::None;
   double distance = 0.0, walk_time = 0.0, err2 = 0.0;
   long err_n = 0, falls = 0, overruns = 0, events = 0;
   long allocations = 0, allocation_ticks = 0;
@@ -372,11 +387,24 @@ int run_sim(const Options& o) {
   for (; (max_ticks < 0 || tick < max_ticks) && !g_stop.load(); ++tick) {
     const long alloc_before = thread_allocations();
     if (backend.read(state) == BackendStatus::Error) {
-      std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
       exit_code = 1;
       break;
     }
     bridge.latest_commands(command);
+    if (command.mode_seq != lcm_mode_seq) {
+      lcm_mode_seq = command.mode_seq;
+      mode_request = command.mode;
+      ++mode_seq;
+    }
+    for (; next_scheduled < o.schedule.size() && o.schedule[next_scheduled].first <= state.time + 1e-9;
+         ++next_scheduled) {
+      mode_request = o.schedule[next_scheduled].second;
+      ++mode_seq;
+      if (mode_request == ModeRequest::EStop) ++extra_estops;
+    }
+    command.mode_seq = mode_seq;
+    command.mode = mode_request;
+    command.estop_seq += extra_estops;
     const double t0 = now_s();
     controller.step(state, command, state.time, out);
     const double compute = now_s() - t0;
@@ -402,7 +430,6 @@ int run_sim(const Options& o) {
       while (!bridge.push_telemetry(tel)) std::this_thread::yield();
     }
     if (backend.wait_next_tick() == BackendStatus::Error) {
-      std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
       exit_code = 1;
       break;
     }
@@ -411,8 +438,11 @@ int run_sim(const Options& o) {
       ++allocation_ticks;
     }
     // statistics (preallocated; no I/O)
-    if (tick > 0 && compute_times.size() < compute_times.capacity()) compute_times.push_back(compute);
-    for (int j = 0; j < kNumJoints; ++j) peak_torque[j] = std::max(peak_torque[j], std::abs(state.tau[j]));
+    if (tick > 0) compute_times.add(compute, 0.5 * dt);
+    for (int j = 0; j < kNumJoints; ++j) {
+      peak_torque[j] = std::max(peak_torque[j], state.tau_peak[j]);
+      saturated_ticks[j] += tel.saturated[j] ? 1 : 0;
+    }
     const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
     if (walking) {
       if (gait_start < 0) gait_start = tel.time;
@@ -466,6 +496,17 @@ int run_sim(const Options& o) {
   MotorCommands damping;
   damping.damping = true;
   backend.write(damping);
+  if (exit_code != 0) {  // the simulation failed: say so on the status channel and here
+    StatusEvent e;
+    e.time = state.time;
+    e.severity = Severity::Fault;
+    e.mode = ControlMode::Damping;
+    std::snprintf(e.code, sizeof(e.code), "simulation_error");
+    std::snprintf(e.text, sizeof(e.text), "%s", backend.error_message());
+    for (int i = 0; i < 1000 && !bridge.push_status(e); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ++events;
+    std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
+  }
   loop_done.store(true);
   if (progress.joinable()) progress.join();
   bridge.stop();
@@ -474,8 +515,8 @@ int run_sim(const Options& o) {
   // ---- summary ---------------------------------------------------------------------------------
   const double sim_time = tick * dt;
   const double rms = err_n ? std::sqrt(err2 / err_n) : NAN;
-  const double med = percentile(compute_times, 0.5), p99 = percentile(compute_times, 0.99),
-               mx = compute_times.empty() ? 0.0 : *std::max_element(compute_times.begin(), compute_times.end());
+  const double med = compute_times.percentile(0.5), p99 = compute_times.percentile(0.99),
+               mx = compute_times.max;
   std::printf("quadctl sim summary\n");
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, tick);
@@ -485,7 +526,7 @@ int run_sim(const Options& o) {
               distance, walk_time, walk_time > 0 ? distance / walk_time : 0.0, displacement,
               walk_time > 0 ? displacement / walk_time : 0.0);
   std::printf("  RMS path error after the first 5 s of walking: %.4f m\n", rms);
-  const long slow = std::count_if(compute_times.begin(), compute_times.end(), [dt](double c) { return c > 0.5 * dt; });
+  const long slow = compute_times.over_half_period;
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n", med * 1e6, p99 * 1e6, mx * 1e6, slow, overruns);
   if (o.realtime)
@@ -495,16 +536,21 @@ int run_sim(const Options& o) {
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
   if (g_mujoco_warnings.load() > 0)
     std::printf("  MuJoCo warnings: %ld, last: %s\n", g_mujoco_warnings.load(), g_mujoco_warning);
-  std::printf("  peak |torque| / limit per joint:\n");
+  std::printf("  peak |torque| / limit per joint (applied, over every physics step; [ticks the command was "
+              "clamped at the limit]):\n");
   for (int leg = 0; leg < kNumLegs; ++leg) {
     std::printf("    %s", leg_name(leg));
     for (int j = 0; j < 3; ++j)
-      std::printf("  %s %5.2f/%5.2f", joint_suffix(j), peak_torque[3 * leg + j], model.legs[leg].limits[j].effort);
+      std::printf("  %s %5.2f/%5.2f [%ld]", joint_suffix(j), peak_torque[3 * leg + j], model.legs[leg].limits[j].effort,
+                  saturated_ticks[3 * leg + j]);
     std::printf("\n");
   }
-  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged, %llu telemetry dropped\n",
+  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged; dropped: %llu telemetry, "
+              "%llu robot states, %llu status events\n",
               static_cast<unsigned long long>(st.received), static_cast<unsigned long long>(st.rejected),
-              static_cast<unsigned long long>(st.logged), static_cast<unsigned long long>(st.dropped_telemetry));
+              static_cast<unsigned long long>(st.logged), static_cast<unsigned long long>(st.dropped_telemetry),
+              static_cast<unsigned long long>(st.dropped_robot_state),
+              static_cast<unsigned long long>(st.dropped_status));
   if (!o.summary.empty()) {
     std::ofstream js(o.summary);
     if (!js) {
@@ -524,10 +570,14 @@ int run_sim(const Options& o) {
        << ",\n  \"worst_period_error\": " << worst_period_error << ",\n  \"allocations\": " << allocations
        << ",\n  \"allocation_ticks\": " << allocation_ticks << ",\n  \"peak_torque\": [";
     for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << peak_torque[j];
+    js << "],\n  \"saturated_ticks\": [";
+    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << saturated_ticks[j];
     js << "],\n  \"torque_limit\": [";
     for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
     js << "],\n  \"lcm_received\": " << st.received << ",\n  \"lcm_rejected\": " << st.rejected
-       << ",\n  \"logged\": " << st.logged << "\n}\n";
+       << ",\n  \"logged\": " << st.logged << ",\n  \"dropped_telemetry\": " << st.dropped_telemetry
+       << ",\n  \"dropped_robot_state\": " << st.dropped_robot_state
+       << ",\n  \"dropped_status\": " << st.dropped_status << "\n}\n";
   }
   return exit_code;
 }

@@ -265,6 +265,7 @@ void MujocoBackend::reset(InitialPose pose) {
   for (int a = 0; a < m_->nu; ++a) d_->ctrl[a] = 0.0;
   law_.fill(ServoLaw{});  // zero torque, no gains
   tau_applied_.fill(0.0);
+  tau_peak_.fill(0.0);
   command_rejected_ = false;
   damping_active_ = false;
   rejected_count_ = 0;
@@ -336,6 +337,7 @@ void MujocoBackend::apply_motor_law() {
     double tau = l.tau_ff + l.kp * (l.q_des - q) + l.kd * (l.dq_des - dq);
     tau = std::min(std::max(tau, tau_min_[i]), tau_max_[i]);
     tau_applied_[i] = tau;
+    tau_peak_[i] = std::max(tau_peak_[i], std::abs(tau));
     d_->ctrl[actuator_[i]] = tau;
   }
 }
@@ -389,6 +391,8 @@ BackendStatus MujocoBackend::read(RobotState& state) {
     state.q[i] = d_->qpos[qpos_adr_[i]];
     state.dq[i] = d_->qvel[dof_adr_[i]];
     state.tau[i] = tau_applied_[i];
+    state.tau_peak[i] = std::max(tau_peak_[i], std::abs(tau_applied_[i]));
+    tau_peak_[i] = 0.0;
   }
   const mjtNum* s = d_->sensordata;
   const mjtNum* quat = s + imu_quat_adr_;  // w, x, y, z: site (body) -> world

@@ -139,6 +139,7 @@ class MujocoBackend : public RobotBackend {
 
   std::array<ServoLaw, kNumJoints> law_{};
   std::array<double, kNumJoints> tau_applied_{};
+  std::array<double, kNumJoints> tau_peak_{};  // max |tau| over the sub-steps since the last read
   bool command_rejected_ = false;
   bool damping_active_ = false;
   uint64_t rejected_count_ = 0;

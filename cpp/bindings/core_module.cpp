@@ -591,10 +591,12 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_path_from_string",
         [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
         py::arg("yaml"), "load_path_file for YAML text.");
-  m.def("load_config", &load_config, py::arg("path"),
-        "Read and validate a quadctl YAML config; raises RuntimeError naming the key or file.");
+  m.def("load_config", &load_config, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
+        "Read and validate a quadctl YAML config; overrides: ['section.key=VALUE', ...] as by "
+        "`quadctl --set`; raises RuntimeError naming the key or file.");
   m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),
-        py::arg("source_name") = "<string>");
+        py::arg("source_name") = "<string>", py::arg("overrides") = std::vector<std::string>{},
+        "load_config for YAML text; relative model paths resolve against base_dir.");
   m.def(
       "load_model_from_config",
       [](const QuadctlConfig& c) {

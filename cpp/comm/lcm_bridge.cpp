@@ -329,6 +329,7 @@ void to_message(const Telemetry& t, lcmt::controller_state_t& m) {
     m.dq[j] = t.dq[j];
     m.tau[j] = t.tau[j];
     m.tau_cmd[j] = t.tau_cmd[j];
+    m.saturated[j] = t.saturated[j];
   }
   for (int i = 0; i < 3; ++i) {
     m.base_position[i] = t.base_position[i];

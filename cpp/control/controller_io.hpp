@@ -105,6 +105,9 @@ struct Telemetry {
   std::array<LegTelemetry, kNumLegs> legs{};
   // joints: measured and the motor torque the command produces at this state
   std::array<double, kNumJoints> q{}, dq{}, tau{}, tau_cmd{};
+  // The command demands more than the effort limit at this state (tau_ff or the motor law
+  // clamped): the torque the legs get is less than the impedance law asks for.
+  std::array<bool, kNumJoints> saturated{};
   // ground truth (simulation)
   Eigen::Vector3d base_position = Eigen::Vector3d::Zero(), base_velocity = Eigen::Vector3d::Zero();
   double roll = 0.0, pitch = 0.0;

@@ -94,6 +94,7 @@ void validate(const ControllerSettings& s) {
   need(s.lying_joint_angles.allFinite(), "lying joint angles must be finite");
   need(s.auto_walk_delay >= 0, "auto_walk_delay must be >= 0");
   need(s.max_tilt > 0 && s.max_tilt < M_PI / 2, "max_tilt must be in (0, pi/2)");
+  need(s.joint_limit_margin >= 0 && s.joint_limit_margin <= 0.5, "joint_limit_margin must be in [0, 0.5] rad");
   need(s.command_timeout > 0, "command_timeout must be > 0");
   need(s.max_velocity.allFinite() && (s.max_velocity.array() >= 0).all(), "max_velocity must be >= 0");
   if (s.velocity_source == VelocitySource::Path)
@@ -146,6 +147,7 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       curves_{StepCurve(s.curve_support_share), StepCurve(s.curve_support_share),
               StepCurve(s.curve_support_share), StepCurve(s.curve_support_share)} {
   validate(s);
+  last_saturation_event_.fill(-INFINITY);
   for (int leg = 0; leg < kNumLegs; ++leg) {
     nominal_feet_[leg] = nominal_foot_position(model.legs[leg], s.base_height);
     if (leg_inverse_kinematics(model.legs[leg], nominal_feet_[leg]).status != IkStatus::Ok)
@@ -229,7 +231,8 @@ bool QuadrupedController::state_is_sane(const RobotState& s, ControllerOutput& o
 }
 
 void QuadrupedController::planar_pose(const RobotState& s, PlanarPose& pose) const {
-  // PoseSource::GroundTruth: the robot frame point of the planar model, from the simulator.
+  // PoseSource::GroundTruth (the only source so far; an estimator adds a case here): the robot
+  // frame point of the planar model, from the simulator.
   double roll, pitch, yaw;
   roll_pitch_yaw(s.base_orientation, roll, pitch, yaw);
   const Eigen::Vector3d p = s.base_position + s.base_orientation * frame_point_;
@@ -568,6 +571,16 @@ void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput
       m.kd = c.kd[j];
       m.tau = c.tau_ff[j];
       out.telemetry.tau_cmd[3 * leg + j] = imp.tau_expected[j];
+      out.telemetry.saturated[3 * leg + j] = imp.clamped[j];
+      // Saturation is reported (status warning, at most once a second per joint), not a fault:
+      // the motor clamps the torque and the leg gets less than the impedance law asks for.
+      if (imp.clamped[j] && imp.ok && time - last_saturation_event_[3 * leg + j] >= 1.0) {
+        last_saturation_event_[3 * leg + j] = time;
+        char text[kStatusTextSize];
+        std::snprintf(text, sizeof(text), "%s: the command asks for more than the %.2f N m effort limit (clamped)",
+                      model_.legs[leg].joint_names[j].c_str(), model_.legs[leg].limits[j].effort);
+        event(out, time, Severity::Warning, mode_, "torque_limit", text);
+      }
     }
     LegTelemetry& lt = out.telemetry.legs[leg];
     lt.foot_des = x_d_[leg];
@@ -645,6 +658,18 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
       std::snprintf(text, sizeof(text), "fall: roll %.2f rad, pitch %.2f rad beyond %.2f", roll,
                     pitch, settings_.max_tilt);
       enter(ControlMode::Damping, time, out, Severity::Fault, "fall", text);
+    }
+    // A measured joint angle past its limit (plus a margin: a lying robot rests its calves
+    // slightly past the soft stop) while the legs are driven: a leg is caught or broken loose.
+    for (int j = 0; j < kNumJoints && loaded && mode_ != ControlMode::Damping; ++j) {
+      const JointLimits& lim = model_.legs[j / 3].limits[j % 3];
+      const double m = settings_.joint_limit_margin;
+      if (s.q[j] < lim.lower - m || s.q[j] > lim.upper + m) {
+        char text[kStatusTextSize];
+        std::snprintf(text, sizeof(text), "%s at %.3f rad, beyond its limits [%.3f, %.3f] by more than %.2f",
+                      model_.legs[j / 3].joint_names[j % 3].c_str(), s.q[j], lim.lower, lim.upper, m);
+        enter(ControlMode::Damping, time, out, Severity::Fault, "joint_limit", text);
+      }
     }
   }
 

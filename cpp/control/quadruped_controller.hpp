@@ -21,6 +21,10 @@
 
 namespace quadctl {
 
+// Where the planar pose for the body controller comes from. Only ground truth exists so far; an
+// estimator plugs in here (config controller.pose_source).
+enum class PoseSource : uint8_t { GroundTruth = 0 };
+
 struct ControllerSettings {
   // gait and step curve (config "gait")
   GaitType gait = GaitType::Trot;
@@ -44,6 +48,7 @@ struct ControllerSettings {
   bool auto_walk = false;               // Passive -> StandUp -> gait without commands (sim runs)
   double auto_walk_delay = 1.0;         // [s] standing before the gait starts
   VelocitySource velocity_source = VelocitySource::Path;
+  PoseSource pose_source = PoseSource::GroundTruth;
   PathSpec path;                        // used when velocity_source == Path
   Eigen::Vector3d constant_velocity = Eigen::Vector3d::Zero();  // VelocitySource::Constant
   double fixed_step_length = 0.0;       // VelocitySource::FixedStep: d [m], theta [rad], f [Hz]
@@ -52,6 +57,7 @@ struct ControllerSettings {
   bool path_from_start = true;          // place the path at the robot's pose when walking starts
   // safety (config "safety")
   double max_tilt = 0.7;                // [rad] roll or pitch beyond this = fall -> Damping
+  double joint_limit_margin = 0.1;      // [rad] a measured joint angle this far past a limit -> Damping
   double command_timeout = 0.5;         // [s] no velocity command -> stop walking, stand
   Eigen::Vector3d max_velocity = Eigen::Vector3d(0.4, 0.3, 1.0);  // |v_x|, |v_y|, |omega_z| commands
 };
@@ -65,9 +71,6 @@ using AnyPath = std::variant<std::monostate, LemniscatePath, CirclePath, LinePat
 AnyPath make_path(const PathSpec& spec, const PathPlacement& placement = {});
 const ReferencePath* path_of(const AnyPath& p);  // nullptr for none
 
-// Where the planar pose for the body controller comes from. Only ground truth exists so far; an
-// estimator plugs in here.
-enum class PoseSource : uint8_t { GroundTruth = 0 };
 
 constexpr int kMaxEventsPerStep = 8;  // the last slot is kept for a fault
 struct ControllerOutput {
@@ -124,6 +127,7 @@ class QuadrupedController {
 
   // command bookkeeping
   uint64_t seen_estop_seq_ = 0;
+  std::array<double, kNumJoints> last_saturation_event_;  // time of the last torque_limit event
   uint64_t seen_velocity_seq_ = 0, seen_mode_seq_ = 0, seen_path_seq_ = 0, seen_params_seq_ = 0;
   double last_velocity_time_ = -1e300;
   Eigen::Vector3d command_velocity_ = Eigen::Vector3d::Zero();

@@ -44,6 +44,9 @@ struct RobotState {
   std::array<double, kNumJoints> q{};
   std::array<double, kNumJoints> dq{};
   std::array<double, kNumJoints> tau{};  // torque the motor applied (sim) or estimated (robot)
+  // Largest |torque| applied since the previous read (sim: over the tick's physics sub-steps;
+  // robot: |tau|): what peak-torque statistics take, so no sub-step's peak is missed.
+  std::array<double, kNumJoints> tau_peak{};
   ImuState imu;
   std::array<bool, kNumLegs> foot_contact{};
   std::array<double, kNumLegs> foot_force{};  // normal contact force [N] (sim; robot: footForce)

@@ -43,9 +43,11 @@ controller:
   lying_joint_angles: [0.0, 1.14, -2.70]  # ours: foot targets of lie-down (hip, thigh, calf) [rad]
   velocity_source: path          # path (built-in path follower) | command (LCM body velocity)
   pose_source: ground_truth      # ground_truth (simulation); an estimator comes later
+  auto_walk_delay: 1.0           # ours: with --start walk, standing time before the gait starts [s]
 
 safety:
   max_tilt: 0.7                  # ours: roll or pitch beyond this [rad] is a fall -> damping
+  joint_limit_margin: 0.1        # ours: a measured joint angle this far [rad] past its URDF limit -> damping
   command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
   max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
 

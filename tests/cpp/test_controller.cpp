@@ -33,6 +33,7 @@ struct Fixture {
   std::string events;  // codes of all events so far, space separated
 
   Fixture() {
+    events.reserve(1 << 16);  // appending event codes must not allocate on the ticking thread
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < 3; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
     state.has_ground_truth = true;
@@ -42,7 +43,7 @@ struct Fixture {
   void tick(QuadrupedController& c) {
     state.time = t;
     c.step(state, command, t, out);
-    for (int i = 0; i < out.num_events; ++i) events += std::string(out.events[i].code) + " ";
+    for (int i = 0; i < out.num_events; ++i) events.append(out.events[i].code).append(" ");
     if (!out.commands.damping)
       for (int j = 0; j < kNumJoints; ++j)
         if (out.commands.joint[j].kp > 0) state.q[j] = out.commands.joint[j].q;
@@ -81,7 +82,13 @@ TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
   EXPECT_GT(f.out.telemetry.step_frequency, 1.0);
   f.run(c, 2.0);
   EXPECT_EQ(thread_allocations() - before, 0) << "the controller step allocated";
-  EXPECT_EQ(f.events, "mode mode mode ");
+  // The fake robot's joints jump to q_d with zero velocity, so the motor law's damping term can
+  // exceed a limit now and then (torque_limit warnings); the mode changes are exactly these.
+  std::string modes;
+  for (std::size_t p = f.events.find("mode"); p != std::string::npos; p = f.events.find("mode", p + 1)) modes += "mode ";
+  EXPECT_EQ(modes, "mode mode mode ") << f.events;
+  EXPECT_EQ(f.events.find("unsafe"), std::string::npos) << f.events;
+  EXPECT_EQ(f.events.find("unreachable"), std::string::npos) << f.events;
   // trot: diagonal legs in phase, the pairs half a cycle apart
   const auto& L = f.out.telemetry.legs;
   EXPECT_NEAR(L[FR].phase, L[RL].phase, 1e-12);
@@ -100,6 +107,56 @@ TEST(Controller, NonFiniteStateGoesToDamping) {
   EXPECT_EQ(c.mode(), ControlMode::Damping);
   EXPECT_TRUE(f.out.commands.damping);
   EXPECT_NE(f.events.find("bad_state"), std::string::npos);
+}
+
+TEST(Controller, MeasuredJointBeyondItsLimitGoesToDamping) {
+  Fixture f;
+  // Lying, passive: the calves may rest past the soft stop; that is no fault.
+  for (int leg = 0; leg < kNumLegs; ++leg) f.state.q[3 * leg + 2] = f.model.legs[leg].limits[2].lower - 0.3;
+  QuadrupedController passive(f.model, f.settings);
+  f.run(passive, 0.1);
+  EXPECT_EQ(passive.mode(), ControlMode::Passive);
+  EXPECT_EQ(f.events.find("joint_limit"), std::string::npos);
+
+  Fixture g;
+  g.settings.auto_stand = true;
+  QuadrupedController c(g.model, g.settings);
+  g.run(c, 2.5);
+  ASSERT_EQ(c.mode(), ControlMode::Stand);
+  const JointLimits& lim = g.model.legs[1].limits[2];  // FL calf
+  const double margin = g.settings.joint_limit_margin;
+  ASSERT_GT(margin, 0.0);
+  g.state.q[5] = lim.lower - 0.5 * margin;  // within the margin: still standing
+  g.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Stand);
+  g.state.q[5] = lim.lower - 1.5 * margin;
+  g.tick(c);
+  EXPECT_EQ(c.mode(), ControlMode::Damping);
+  EXPECT_TRUE(g.out.commands.damping);
+  EXPECT_NE(g.events.find("joint_limit"), std::string::npos) << g.events;
+}
+
+TEST(Controller, TorqueSaturationIsFlaggedAndReportedNotAFault) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  ASSERT_EQ(c.mode(), ControlMode::Stand);
+  for (bool s : f.out.telemetry.saturated) EXPECT_FALSE(s);
+  f.events.clear();
+  // The FR thigh knocked 0.5 rad off its reference: Kp (q_d - q) far beyond 23.7 N m.
+  for (int k = 0; k < 1500; ++k) {
+    f.state.q[1] += 0.5;
+    f.tick(c);
+    ASSERT_EQ(c.mode(), ControlMode::Stand) << f.events;
+    EXPECT_TRUE(f.out.telemetry.saturated[1]);
+    EXPECT_LE(std::abs(f.out.telemetry.tau_cmd[1]), f.model.legs[0].limits[1].effort + 1e-12);
+    EXPECT_LE(std::abs(f.out.commands.joint[1].tau), f.model.legs[0].limits[1].effort + 1e-12);
+  }
+  // once a second at most: 1.5 s of saturation, two warnings
+  std::size_t n = 0;
+  for (std::size_t p = f.events.find("torque_limit"); p != std::string::npos; p = f.events.find("torque_limit", p + 1)) ++n;
+  EXPECT_EQ(n, 2u) << f.events;
 }
 
 TEST(Controller, FallGoesToDampingAndResumeReturnsToPassive) {

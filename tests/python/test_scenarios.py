@@ -104,9 +104,13 @@ def test_lemniscate_one_loop(quadctl, tmp_path, gait, mode, max_rms):
     print(f"lemniscate {gait} {mode}: RMS path error after 5 s = {summary['rms_path_error']:.4f} m")
     assert summary["rms_path_error"] < max_rms
     assert summary["allocations"] == 0 and summary["allocation_ticks"] > 27000
-    for tau, lim in zip(summary["peak_torque"], summary["torque_limit"]):
-        assert tau <= lim + 1e-9
+    # the command rarely asks for more than a motor can give (the thigh at the swing's start)
     d = lcm_log.controller_states(log)
+    sat = np.asarray(summary["saturated_ticks"])
+    assert np.array_equal(sat, d["saturated"].sum(axis=0)), (sat, d["saturated"].sum(axis=0))
+    assert sat.max() < 0.005 * summary["ticks"], sat
+    warnings = [e for e in lcm_log.status_events(log) if e.code == "torque_limit"]
+    assert (len(warnings) > 0) == (sat.sum() > 0)
     w = gait_window(d, after=5.0)
     # the robot really went round: the reference covers the figure eight and the robot follows it
     ref = d["ref_position"][w]
@@ -165,13 +169,14 @@ def test_log_is_standard_lcm_with_every_tick(quadctl, tmp_path):
     assert any(e.code == "mode" for e in events)
 
 
-def test_sigint_stops_cleanly_and_flushes_the_log(quadctl, tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     log = tmp_path / "run.lcm"
     p = subprocess.Popen([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "0", "--realtime",
                           "--log", str(log), "--summary", str(tmp_path / "s.json")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
-    p.send_signal(signal.SIGINT)
+    p.send_signal(sig)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 0, err
     assert "quadctl sim summary" in out
@@ -191,6 +196,13 @@ def test_sigint_stops_cleanly_and_flushes_the_log(quadctl, tmp_path):
     (["--velocity", "9", "0", "0"], "exceeds safety.max_velocity"),
     (["--bogus"], "unknown option '--bogus'"),
     (["--set", "model.rotor_armature=[0.01, 0.01, 0.01]"], "but the MJCF joint FR_hip_joint has armature"),
+    (["--set", 'gait.occupancy="0.8"'], "gait.occupancy: expected a number, got the quoted string '0.8'"),
+    (["--rt-priority", "5"], "--rt-priority needs --realtime"),
+    (["--suspended", "--suspended-height", "-5"], "--suspended-height must be in [0.4, 5] m"),
+    (["--at", "3:gallop"], "--at: unknown mode 'gallop'"),
+    (["--at", "soon:walk"], "--at: expected a number"),
+    (["--duration", "1e12"], "--duration must be in [0, 1e7] s"),
+    (["--summary", "/proc/no/such/summary.json"], "--summary '/proc/no/such/summary.json': cannot write"),
 ])
 def test_bad_start_up_is_a_clear_error(quadctl, args, message):
     r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", *args],
@@ -211,9 +223,43 @@ def test_missing_model_file_is_named(quadctl, tmp_path, repo):
     assert "model.urdf: model file" in r.stderr and "missing.urdf" in r.stderr
 
 
-def test_help_lists_every_option(quadctl):
+def test_help_lists_every_option(quadctl, repo):
     r = subprocess.run([str(quadctl), "--help"], capture_output=True, text=True)
     assert r.returncode == 0
-    for opt in ("--config", "--set", "--realtime", "--duration", "--log", "--summary", "--suspended",
-                "--lcm-url", "--velocity", "--fixed-step", "--path", "--start"):
-        assert opt in r.stdout
+    # every option the parser accepts (read from its source) is explained in --help
+    import re
+    source = (repo / "cpp/app/main.cpp").read_text()
+    accepted = set(re.findall(r'a == "(--[a-z-]+)"', source))
+    assert len(accepted) >= 20
+    documented = set(re.findall(r"^\s+(--[a-z-]+)", r.stdout, re.M))
+    assert accepted <= documented, f"not in --help: {sorted(accepted - documented)}"
+
+
+def test_quoted_number_in_a_config_file_is_rejected(quadctl, tmp_path, repo):
+    cfg = (repo / "models/go1/quadctl.yaml").read_text()
+    assert "occupancy: 0.8" in cfg
+    f = tmp_path / "quadctl.yaml"
+    f.write_text(cfg.replace("occupancy: 0.8", 'occupancy: "0.8"'))
+    for name in ("go1.urdf", "go1.xml", "scene.xml"):
+        (tmp_path / name).write_text((repo / "models/go1" / name).read_text())
+    r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--config", str(f), "--duration", "1"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "gait.occupancy: expected a number, got the quoted string" in r.stderr
+
+
+def test_gait_switch_walk_trot_walk_on_the_ground(quadctl, tmp_path):
+    """Scripted mode requests (--at), as LCM would send them: walk -> trot -> walk, then lie down."""
+    summary, log, _ = sim(quadctl, tmp_path, "--start", "stand", "--at", "3:walk", "--at", "12:trot",
+                          "--at", "20:walk", "--at", "27:lie_down", "--duration", "30")
+    assert summary["falls"] == 0 and summary["final_mode"] == "passive"
+    d = lcm_log.controller_states(log)
+    modes = d["mode"]
+    # the sequence of modes, collapsed
+    seq = [int(modes[0])] + [int(m) for a, m in zip(modes[:-1], modes[1:]) if m != a]
+    walk, trot = 3, 4  # controller_state_t MODE_WALK / MODE_TROT
+    assert seq.count(walk) == 2 and seq.count(trot) == 1, seq
+    i_trot = seq.index(trot)
+    assert seq[i_trot - 1] == walk and seq[i_trot + 1] == walk, seq
+    # still walking forward after each switch: the trunk height never sagged to a fall
+    assert np.min(d["base_position"][:, 2][(d["t"] > 3) & (d["t"] < 27)]) > 0.2
