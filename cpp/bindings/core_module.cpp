@@ -25,6 +25,12 @@ struct IkError : std::invalid_argument {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// A core std::array as an Eigen vector, so that Python gets a numpy array rather than a list.
+template <std::size_t N>
+Eigen::Matrix<double, static_cast<int>(N), 1> as_vector(const std::array<double, N>& a) {
+  return Eigen::Map<const Eigen::Matrix<double, static_cast<int>(N), 1>>(a.data());
+}
+
 // Accept a 1-D array as a column (n x 1 curve in R^1).
 Eigen::MatrixXd weights_from_array(py::array_t<double, py::array::c_style | py::array::forcecast> a) {
   if (a.ndim() == 1) {
@@ -54,7 +60,8 @@ py::tuple path_sample_many(const ReferencePath& p, const Eigen::Ref<const Eigen:
 PYBIND11_MODULE(_core, m) {
   m.doc() = "quadctl core (C++): Bezier step curves, gaits, Algorithm 1, planar body kinematics "
             "and control, reference paths (Pedro et al., Sensors 2024).";
-  py::register_exception<std::runtime_error>(m, "CoreError", PyExc_RuntimeError);
+  py::register_exception<std::runtime_error>(m, "CoreError", PyExc_RuntimeError).attr("__doc__") =
+      "A core computation failed at run time (e.g. Algorithm 1 did not converge, a file did not load).";
 
   // ---- Bezier (Eq. 12-15) ---------------------------------------------------------------
   m.attr("BEZIER_MAX_DEGREE") = kBezierMaxDegree;
@@ -135,8 +142,10 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("p3"), py::arg("length"), py::arg("height"), py::arg("direction"),
       "The seven fit points P0..P6 of Eq. 19 (7 x 3) for P3, step length d, height h, direction theta.");
-  m.def("step_fit_parameters", &step_fit_parameters, py::arg("beta_u") = 0.6,
-        "The seven u_i of the fit points: [0, (1-bu)/4, (1-bu)/2, 1/2, (1+bu)/2, 1-(1-bu)/4, 1].");
+  m.def(
+      "step_fit_parameters", [](double beta_u) { return as_vector(step_fit_parameters(beta_u)); },
+      py::arg("beta_u") = 0.6,
+      "The seven u_i of the fit points: [0, (1-bu)/4, (1-bu)/2, 1/2, (1+bu)/2, 1-(1-bu)/4, 1].");
   m.def(
       "step_time_map",
       [](double s, double beta_u, double beta_t) {
@@ -158,7 +167,9 @@ PYBIND11_MODULE(_core, m) {
                         "points, traversed in time by Eq. 20.")
       .def(py::init<double>(), py::arg("beta_u") = 0.6)
       .def_property_readonly("beta_u", &StepCurve::beta_u)
-      .def_property_readonly("fit_parameters", &StepCurve::fit_parameters)
+      .def_property_readonly(
+          "fit_parameters", [](const StepCurve& c) { return as_vector(c.fit_parameters()); },
+          "The seven u_i at which the curve passes the fit points (see step_fit_parameters).")
       .def(
           "set_shape",
           [](StepCurve& c, const Eigen::Vector3d& p3, double d, double h, double theta) {
@@ -168,7 +179,7 @@ PYBIND11_MODULE(_core, m) {
           "Refit for P3, step length d [m], height h [m], direction theta [rad].")
       .def_property_readonly("points", [](const StepCurve& c) { return Eigen::MatrixXd(c.points()); })
       .def_property_readonly("weights", [](const StepCurve& c) { return Eigen::MatrixXd(c.weights()); })
-      .def("position_at", &StepCurve::position_at, py::arg("u"), "B(u) (Eq. 16).")
+      .def("position_at", &StepCurve::position_at, py::arg("u"), "B(u) (Eq. 12).")
       .def("derivative_at", &StepCurve::derivative_at, py::arg("u"), "dB/du (Eq. 17).")
       .def("second_derivative_at", &StepCurve::second_derivative_at, py::arg("u"), "d2B/du2 (Eq. 18).")
       .def(
@@ -180,6 +191,16 @@ PYBIND11_MODULE(_core, m) {
           },
           py::arg("s"), py::arg("frequency"), py::arg("beta_t") = 0.8,
           "Foot reference at phase s = t/T_p for step frequency f [Hz] and duty factor beta_t.")
+      .def(
+          "evaluate_at_time",
+          [](const StepCurve& c, double t, double f, double beta_t, double phase_offset) {
+            FootReference r;
+            c.evaluate_at_time(t, f, beta_t, phase_offset, r);
+            return r;
+          },
+          py::arg("t"), py::arg("frequency"), py::arg("beta_t") = 0.8, py::arg("phase_offset") = 0.0,
+          "Foot reference at any time t [s]: t wrapped by T_p = 1/f into s = frac(t f - phase_offset) "
+          "(Eq. 20), velocity and acceleration with respect to t (chain rule through du/dt).")
       .def(
           "evaluate_many",
           [](const StepCurve& c, const Eigen::Ref<const Eigen::VectorXd>& s, double f, double beta_t) {
@@ -203,12 +224,15 @@ PYBIND11_MODULE(_core, m) {
 
   // ---- Gait and Algorithm 1 ------------------------------------------------------------------
   m.attr("LEG_NAMES") = py::make_tuple("FR", "FL", "RR", "RL");
-  py::enum_<GaitType>(m, "Gait")
+  py::enum_<GaitType>(m, "Gait", "Gait type: static walk or trot (Sec. 2.4, Fig. 3/4).")
       .value("STATIC_WALK", GaitType::StaticWalk)
       .value("TROT", GaitType::Trot);
-  m.def("gait_from_name", &gait_from_name, py::arg("name"));
-  m.def("gait_phase_offsets", &gait_phase_offsets, py::arg("gait"),
-        "Relative phase (cycle fraction) by which each leg (FR, FL, RR, RL) lags the gait clock.");
+  m.def("gait_from_name", &gait_from_name, py::arg("name"),
+        "Gait for a config name: 'walk' / 'static_walk' or 'trot'; raises ValueError otherwise.");
+  m.def(
+      "gait_phase_offsets", [](GaitType g) { return as_vector(gait_phase_offsets(g)); },
+      py::arg("gait"),
+      "Relative phase (cycle fraction) by which each leg (FR, FL, RR, RL) lags the gait clock.");
   m.def("leg_phase", &leg_phase, py::arg("clock_phase"), py::arg("offset"),
         "frac(clock_phase - offset): the leg's phase s in [0, 1); s = 0 is mid-swing.");
   py::class_<StepLimits>(m, "StepLimits", "Limits of Algorithm 1.")
@@ -242,17 +266,21 @@ PYBIND11_MODULE(_core, m) {
       "plan_steps",
       [](const std::array<double, kNumLegs>& speeds, const StepLimits& l) {
         const StepPlan p = plan_steps(speeds, l);
-        return py::make_tuple(p.frequency, p.length);
+        return py::make_tuple(p.frequency, as_vector(p.length));
       },
       py::arg("leg_speeds"), py::arg("limits") = StepLimits{},
       "Shared frequency from the fastest leg (Algorithm 1) and d_i = v_i / f (Eq. 21): "
       "(frequency, [d_FR, d_FL, d_RR, d_RL]).");
 
   // ---- Planar body kinematics (Eq. 33-42) -------------------------------------------------
-  py::enum_<BodyFrame>(m, "BodyFrame")
+  py::enum_<BodyFrame>(m, "BodyFrame",
+                       "Origin of the planar body model: the front shoulders (Eq. 33/38) or the "
+                       "body centre (Eq. 39/40).")
       .value("FRONT_SHOULDERS", BodyFrame::FrontShoulders)
       .value("BODY_CENTRE", BodyFrame::BodyCentre);
-  m.def("body_frame_from_name", &body_frame_from_name, py::arg("name"));
+  m.def("body_frame_from_name", &body_frame_from_name, py::arg("name"),
+        "Body frame for a config name: 'front_shoulders' or 'body_centre'; raises ValueError "
+        "otherwise.");
   py::class_<BodyGeometry>(m, "BodyGeometry", "Width L and length C of the planar body model.")
       .def(py::init([](double width, double length) {
              BodyGeometry g{width, length};
@@ -270,19 +298,23 @@ PYBIND11_MODULE(_core, m) {
         "Side velocities [v_d, v_e, v_f, v_t] from the twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).");
   m.def("body_forward_kinematics", &body_forward_kinematics, py::arg("frame"), py::arg("geometry"),
         py::arg("sides"), "Twist [v_rx, v_ry, omega_r] from [v_d, v_e, v_f, v_t] (Eq. 33 / 39).");
-  m.def("body_forward_matrix", &body_forward_matrix, py::arg("frame"), py::arg("geometry"));
-  m.def("body_inverse_matrix", &body_inverse_matrix, py::arg("frame"), py::arg("geometry"));
+  m.def("body_forward_matrix", &body_forward_matrix, py::arg("frame"), py::arg("geometry"),
+        "The 3 x 4 matrix of Eq. 33 / 39 (side velocities to twist).");
+  m.def("body_inverse_matrix", &body_inverse_matrix, py::arg("frame"), py::arg("geometry"),
+        "The 4 x 3 matrix of Eq. 38 / 40 (twist to side velocities).");
   m.def(
       "leg_velocities",
       [](const Eigen::Vector4d& sides) {
         const LegVelocities lv = leg_velocities(sides);
-        return py::make_tuple(lv.speed, lv.direction);
+        return py::make_tuple(as_vector(lv.speed), as_vector(lv.direction));
       },
       py::arg("sides"),
       "Speeds (Eq. 41) and directions (Eq. 42) of the legs FR, FL, RR, RL from [v_d, v_e, v_f, v_t].");
 
   // ---- Body controller (Eq. 43-47) ----------------------------------------------------------
-  py::class_<BodyControllerGains>(m, "BodyControllerGains")
+  py::class_<BodyControllerGains>(m, "BodyControllerGains",
+                                  "Gains k_x, k_y, k_theta of Eq. 45 and the speed below which "
+                                  "the heading reference fades to the current heading.")
       .def(py::init([](double k_x, double k_y, double k_theta, double min_speed) {
              BodyControllerGains g{k_x, k_y, k_theta, min_speed};
              validate(g);
@@ -294,7 +326,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("k_y", &BodyControllerGains::k_y)
       .def_readonly("k_theta", &BodyControllerGains::k_theta)
       .def_readonly("min_speed_for_heading", &BodyControllerGains::min_speed_for_heading);
-  py::class_<BodyControlOutput>(m, "BodyControlOutput")
+  py::class_<BodyControlOutput>(m, "BodyControlOutput",
+                                "One body-controller step: twist (Eq. 44), auxiliary control "
+                                "(Eq. 45), heading reference (Eq. 46) and errors.")
       .def_readonly("twist", &BodyControlOutput::twist, "[v_rx, v_ry, omega_r] in the robot frame (Eq. 44)")
       .def_readonly("auxiliary", &BodyControlOutput::auxiliary, "[u_ax, u_ay, u_aw] (Eq. 45)")
       .def_readonly("heading_reference", &BodyControlOutput::heading_reference, "theta_d (Eq. 46)")
@@ -309,10 +343,11 @@ PYBIND11_MODULE(_core, m) {
       "One body-controller step (Eq. 44-46) for pose [x, y, theta] and the path's p_d, v_d.");
   m.def("body_twist_to_world", &body_twist_to_world, py::arg("theta"), py::arg("twist"),
         "World velocity [v_x, v_y, omega] from the robot-frame twist (Eq. 43).");
-  m.def("wrap_angle", &wrap_angle, py::arg("angle"));
+  m.def("wrap_angle", &wrap_angle, py::arg("angle"), "The angle wrapped into (-pi, pi].");
 
   // ---- Reference paths --------------------------------------------------------------------
-  py::class_<ReferencePath>(m, "ReferencePath")
+  py::class_<ReferencePath>(m, "ReferencePath",
+                            "Base of the reference paths: p_d(t), v_d(t) in the world plane.")
       .def(
           "sample",
           [](const ReferencePath& p, double t) {
@@ -322,7 +357,8 @@ PYBIND11_MODULE(_core, m) {
           py::arg("t"), "(p_d, v_d) at time t >= 0.")
       .def("sample_many", &path_sample_many, py::arg("t"),
            "(positions N x 2, velocities N x 2) at the times of a 1-D array.")
-      .def_property_readonly("duration", &ReferencePath::duration);
+      .def_property_readonly("duration", &ReferencePath::duration,
+                             "Time of one loop or to the end [s]; infinity for a line.");
   auto placement = [](const Eigen::Vector2d& origin, double rotation) {
     return PathPlacement{origin, rotation};
   };
@@ -336,18 +372,24 @@ PYBIND11_MODULE(_core, m) {
            py::arg("length"), py::arg("angular_speed"), py::arg("phase0") = 0.0,
            py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0)
       .def_property_readonly("arc_length", &LemniscatePath::arc_length);
-  py::class_<CirclePath, ReferencePath>(m, "CirclePath")
+  py::class_<CirclePath, ReferencePath>(
+      m, "CirclePath",
+      "Circle of a radius [m] about the origin at a speed [m/s] (negative: clockwise), from a "
+      "start angle.")
       .def(py::init([placement](double r, double v, double a0, const Eigen::Vector2d& o, double rot) {
              return CirclePath(r, v, a0, placement(o, rot));
            }),
            py::arg("radius"), py::arg("speed"), py::arg("start_angle") = 0.0,
            py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0);
-  py::class_<LinePath, ReferencePath>(m, "LinePath")
+  py::class_<LinePath, ReferencePath>(
+      m, "LinePath", "Straight line from the origin along its rotation at a speed [m/s] (>= 0).")
       .def(py::init([placement](double v, const Eigen::Vector2d& o, double rot) {
              return LinePath(v, placement(o, rot));
            }),
            py::arg("speed"), py::arg("origin") = Eigen::Vector2d::Zero(), py::arg("rotation") = 0.0);
-  py::class_<WaypointPath, ReferencePath>(m, "WaypointPath")
+  py::class_<WaypointPath, ReferencePath>(
+      m, "WaypointPath",
+      "Straight segments through N x 2 waypoints at a constant speed [m/s]; holds the last one.")
       .def(py::init([](const Eigen::Ref<const RowMatrix>& pts, double v) {
              if (pts.cols() != 2) throw std::invalid_argument("waypoints must be an N x 2 array");
              std::vector<Eigen::Vector2d> w;
@@ -359,17 +401,20 @@ PYBIND11_MODULE(_core, m) {
 
   // ---- Leg model from the URDF (Eq. 1) and impedance control (Eq. 48-50) ---------------------
   m.attr("JOINT_SUFFIXES") = py::make_tuple("hip", "thigh", "calf");
-  py::register_exception<IkError>(m, "IkError", PyExc_ValueError);
-  py::class_<LinkInertia>(m, "LinkInertia")
+  py::register_exception<IkError>(m, "IkError", PyExc_ValueError).attr("__doc__") =
+      "Inverse kinematics failed: the foot target is out of reach or beyond the joint limits.";
+  py::class_<LinkInertia>(m, "LinkInertia", "Mass [kg], centre of mass and inertia of one link.")
       .def_readonly("mass", &LinkInertia::mass)
       .def_readonly("com", &LinkInertia::com)
       .def_readonly("inertia", &LinkInertia::inertia);
-  py::class_<JointLimits>(m, "JointLimits")
+  py::class_<JointLimits>(m, "JointLimits",
+                          "URDF joint limits: position [rad], velocity [rad/s], effort [N m].")
       .def_readonly("lower", &JointLimits::lower)
       .def_readonly("upper", &JointLimits::upper)
       .def_readonly("velocity", &JointLimits::velocity)
       .def_readonly("effort", &JointLimits::effort);
-  py::class_<LegModel>(m, "LegModel")
+  py::class_<LegModel>(m, "LegModel",
+                       "Constant model of one 3-DoF leg (hip, thigh, calf) read from the URDF.")
       .def_readonly("name", &LegModel::name)
       .def_readonly("joint_names", &LegModel::joint_names)
       .def_readonly("links", &LegModel::link)
@@ -389,7 +434,7 @@ PYBIND11_MODULE(_core, m) {
       .def(py::init([](const std::string& path) { return load_quadruped_model(path); }), py::arg("urdf_path"))
       .def_static("from_string",
                   [](const std::string& xml) { return load_quadruped_model_from_string(xml); },
-                  py::arg("urdf_xml"))
+                  py::arg("urdf_xml"), "QuadrupedModel from URDF text.")
       .def_readonly("source", &QuadrupedModel::source)
       .def_readonly("legs", &QuadrupedModel::legs)
       .def_readonly("trunk", &QuadrupedModel::trunk)
@@ -492,7 +537,9 @@ PYBIND11_MODULE(_core, m) {
       py::arg("J"), py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02,
       "Damped inverse of a 3x3 Jacobian and its smallest singular value.");
 
-  py::enum_<ImpedanceMode>(m, "ImpedanceMode")
+  py::enum_<ImpedanceMode>(m, "ImpedanceMode",
+                           "JOINT_PD: Eq. 50 as motor gains (the paper); TASK_TORQUE: the full "
+                           "law Eq. 48 + 49 as torque.")
       .value("JOINT_PD", ImpedanceMode::JointPd)
       .value("TASK_TORQUE", ImpedanceMode::TaskTorque);
   py::class_<ImpedanceSettings>(m, "ImpedanceSettings", "Impedance gains (paper: K = 1000 I, B = 44 I).")
@@ -517,13 +564,15 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("feed_forward", &ImpedanceSettings::feed_forward)
       .def_property_readonly("inverse_epsilon", [](const ImpedanceSettings& s) { return s.inverse.epsilon; })
       .def_property_readonly("inverse_lambda_max", [](const ImpedanceSettings& s) { return s.inverse.lambda_max; });
-  py::class_<LegMotorCommand>(m, "LegMotorCommand")
+  py::class_<LegMotorCommand>(m, "LegMotorCommand",
+                              "One leg's motor command: tau_ff + kp (q_des - q) + kd (qd_des - qd).")
       .def_readonly("tau_ff", &LegMotorCommand::tau_ff)
       .def_readonly("q_des", &LegMotorCommand::q_des)
       .def_readonly("qd_des", &LegMotorCommand::qd_des)
       .def_readonly("kp", &LegMotorCommand::kp)
       .def_readonly("kd", &LegMotorCommand::kd);
-  py::class_<ImpedanceOutput>(m, "ImpedanceOutput")
+  py::class_<ImpedanceOutput>(m, "ImpedanceOutput",
+                              "Result of the impedance law of one leg: motor command and its terms.")
       .def_readonly("command", &ImpedanceOutput::command)
       .def_readonly("tau_ff", &ImpedanceOutput::tau_ff, "Eq. 48 (before clamping)")
       .def_readonly("tau_fb", &ImpedanceOutput::tau_fb, "Eq. 49")
@@ -550,14 +599,14 @@ PYBIND11_MODULE(_core, m) {
       "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame.");
 
   // ---- Run configuration (YAML) ---------------------------------------------------------------
-  py::class_<GaitConfig>(m, "GaitConfig")
+  py::class_<GaitConfig>(m, "GaitConfig", "The gait section of a run configuration.")
       .def_readonly("type", &GaitConfig::type)
       .def_readonly("occupancy", &GaitConfig::occupancy, "beta_t")
       .def_readonly("curve_support_share", &GaitConfig::curve_support_share, "beta_u")
       .def_readonly("step_height", &GaitConfig::step_height)
       .def_readonly("base_height", &GaitConfig::base_height)
       .def_readonly("step_limits", &GaitConfig::step_limits);
-  py::class_<SafetyConfig>(m, "SafetyConfig")
+  py::class_<SafetyConfig>(m, "SafetyConfig", "The safety section of a run configuration.")
       .def_readonly("max_tilt", &SafetyConfig::max_tilt)
       .def_readonly("command_timeout", &SafetyConfig::command_timeout)
       .def_readonly("max_velocity", &SafetyConfig::max_velocity, "|v_x|, |v_y| [m/s], |omega_z| [rad/s]");
@@ -594,7 +643,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_config", &load_config, py::arg("path"),
         "Read and validate a quadctl YAML config; raises RuntimeError naming the key or file.");
   m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),
-        py::arg("source_name") = "<string>");
+        py::arg("source_name") = "<string>",
+        "load_config for YAML text; relative paths in it are resolved against base_dir.");
   m.def(
       "load_model_from_config",
       [](const QuadctlConfig& c) {

@@ -1,23 +1,11 @@
 #include "core/bezier.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 namespace quadctl {
-
-double binomial(int n, int i) {
-  if (n < 0 || i < 0 || i > n) return 0.0;
-  if (i > n - i) i = n - i;
-  double c = 1.0;
-  for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;  // Eq. 13, multiplicative form
-  return c;
-}
-
-double bernstein(int n, int i, double u) {
-  if (i < 0 || i > n) return 0.0;
-  return binomial(n, i) * std::pow(1.0 - u, n - i) * std::pow(u, i);  // Eq. 12 term
-}
 
 namespace {
 
@@ -26,6 +14,32 @@ void check_u(double u) {
     throw std::invalid_argument("Bezier: parameter u must be a finite number in [0, 1], got " +
                                 std::to_string(u));
 }
+
+}  // namespace
+
+double binomial(int n, int i) {
+  if (n < 0 || i < 0 || i > n) return 0.0;
+  const int n_in = n, i_in = i;
+  if (i > n - i) i = n - i;
+  double c = 1.0;
+  for (int k = 1; k <= i; ++k) {
+    const double num = n - i + k;
+    c = c > DBL_MAX / num ? c / k * num : c * num / k;  // Eq. 13, multiplicative form
+  }
+  if (!std::isfinite(c))
+    throw std::invalid_argument("binomial: C(" + std::to_string(n_in) + ", " + std::to_string(i_in) +
+                                ") overflows a double (degree n too large; every C(n, i) is finite "
+                                "only up to n = 1029)");
+  return c;
+}
+
+double bernstein(int n, int i, double u) {
+  check_u(u);
+  if (i < 0 || i > n) return 0.0;
+  return binomial(n, i) * std::pow(1.0 - u, n - i) * std::pow(u, i);  // Eq. 12 term
+}
+
+namespace {
 
 // All Bernstein basis values b_{i,n}(u), i = 0..n, into b (size >= n+1), by the triangular
 // recurrence b_{i,k} = (1-u) b_{i,k-1} + u b_{i-1,k-1} (de Casteljau on the basis): only products
@@ -51,6 +65,7 @@ void bezier_evaluate(const Eigen::Ref<const Eigen::MatrixXd>& W, double u, int o
     throw std::invalid_argument("Bezier: degree " + std::to_string(n) + " exceeds the maximum " +
                                 std::to_string(kBezierMaxDegree));
   if (order < 0) throw std::invalid_argument("Bezier: derivative order must be >= 0");
+  if (!W.allFinite()) throw std::invalid_argument("Bezier: the weights W contain NaN or infinity");
   if (out.size() != W.cols())
     throw std::invalid_argument("Bezier: output has " + std::to_string(out.size()) +
                                 " entries, the curve dimension is " + std::to_string(W.cols()));

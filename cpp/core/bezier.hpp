@@ -14,15 +14,18 @@ namespace quadctl {
 // evaluation never allocates). Degree 6 is what the step curve uses.
 constexpr int kBezierMaxDegree = 64;
 
-// Binomial coefficient C(n, i) of Eq. 13, as a double.
+// Binomial coefficient C(n, i) of Eq. 13, as a double (0 for i outside [0, n]). Throws
+// std::invalid_argument where it overflows a double (n > 1029 and i near n/2).
 double binomial(int n, int i);
 
 // Bernstein basis value b_{i,n}(u) = C(n,i) (1-u)^(n-i) u^i (the scalar factor of Eq. 12).
+// Throws std::invalid_argument for u outside [0, 1] or not finite, and where C(n, i) overflows.
 double bernstein(int n, int i, double u);
 
 // B^(order)(u): the curve (order 0, Eq. 12) or its derivative of the given order (Eq. 14 applied
 // `order` times) at u in [0, 1]. W: (n+1) x m weights, out: m entries. Throws std::invalid_argument
-// on bad input (u outside [0,1] or not finite, empty W, degree > kBezierMaxDegree, wrong out size).
+// on bad input (u outside [0,1] or not finite, empty or non-finite W, degree > kBezierMaxDegree,
+// wrong out size).
 void bezier_evaluate(const Eigen::Ref<const Eigen::MatrixXd>& W, double u, int order,
                      Eigen::Ref<Eigen::VectorXd> out);
 

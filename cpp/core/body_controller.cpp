@@ -19,6 +19,8 @@ void validate(const BodyControllerGains& g) {
 }
 
 Eigen::Vector3d body_twist_to_world(double theta, const Eigen::Vector3d& t) {
+  if (!std::isfinite(theta) || !t.allFinite())
+    throw std::invalid_argument("body twist to world: theta and twist must be finite");
   const double c = std::cos(theta), s = std::sin(theta);
   return {c * t[0] - s * t[1], s * t[0] + c * t[1], t[2]};  // Eq. 43
 }

@@ -34,7 +34,8 @@ BodyControlOutput body_control(const BodyControllerGains& gains, const PlanarPos
                                const Eigen::Vector2d& ref_position,
                                const Eigen::Vector2d& ref_velocity);
 
-// World-frame body velocity from the robot-frame twist (Eq. 43).
+// World-frame body velocity from the robot-frame twist (Eq. 43). Throws std::invalid_argument on a
+// non-finite theta or twist.
 Eigen::Vector3d body_twist_to_world(double theta, const Eigen::Vector3d& twist);
 
 // Angle wrapped into (-pi, pi].

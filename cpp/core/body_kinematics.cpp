@@ -61,15 +61,22 @@ Eigen::Matrix<double, 4, 3> body_inverse_matrix(BodyFrame frame, const BodyGeome
 
 Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g,
                                         const Eigen::Vector3d& twist) {
+  if (!twist.allFinite())
+    throw std::invalid_argument("body inverse kinematics: twist [v_rx, v_ry, omega_r] must be finite");
   return body_inverse_matrix(frame, g) * twist;  // Eq. 38 / 40
 }
 
 Eigen::Vector3d body_forward_kinematics(BodyFrame frame, const BodyGeometry& g,
                                         const Eigen::Vector4d& sides) {
+  if (!sides.allFinite())
+    throw std::invalid_argument(
+        "body forward kinematics: side velocities [v_d, v_e, v_f, v_t] must be finite");
   return body_forward_matrix(frame, g) * sides;  // Eq. 33 / 39
 }
 
 LegVelocities leg_velocities(const Eigen::Vector4d& s) {
+  if (!s.allFinite())
+    throw std::invalid_argument("leg velocities: side velocities [v_d, v_e, v_f, v_t] must be finite");
   const double v_d = s[0], v_e = s[1], v_f = s[2], v_t = s[3];
   LegVelocities out;
   // Each leg sits at a vertex: its longitudinal velocity is its side's (v_d right, v_e left), its

@@ -33,6 +33,7 @@ void validate(const BodyGeometry& g);  // both finite and > 0, else std::invalid
 BodyGeometry body_geometry_from_feet(const std::array<Eigen::Vector3d, kNumLegs>& feet);
 
 // Side velocities [v_d, v_e, v_f, v_t] from the body twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).
+// These and leg_velocities throw std::invalid_argument on a non-finite input vector.
 Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g,
                                         const Eigen::Vector3d& twist);
 // Body twist from the side velocities (Eq. 33 / 39).

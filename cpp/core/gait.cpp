@@ -30,6 +30,8 @@ std::array<double, kNumLegs> gait_phase_offsets(GaitType gait) {
 }
 
 double leg_phase(double clock_phase, double offset) {
+  if (!std::isfinite(clock_phase) || !std::isfinite(offset))
+    throw std::invalid_argument("leg phase: clock_phase and offset must be finite");
   double s = clock_phase - offset;
   s -= std::floor(s);
   return s >= 1.0 ? 0.0 : s;

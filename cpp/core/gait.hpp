@@ -24,7 +24,8 @@ const char* gait_name(GaitType gait);
 std::array<double, kNumLegs> gait_phase_offsets(GaitType gait);
 
 // Phase of one leg in [0, 1) from the shared clock phase: s_leg = frac(clock - offset).
-// s = 0 is the middle of the leg's swing (P0 of Eq. 19).
+// s = 0 is the middle of the leg's swing (P0 of Eq. 19). Throws std::invalid_argument for a
+// non-finite clock_phase or offset.
 double leg_phase(double clock_phase, double offset);
 
 // Step length and frequency for one leg speed (Algorithm 1, "calc_cp_freqP").

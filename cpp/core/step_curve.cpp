@@ -14,6 +14,12 @@ void check_beta(double beta, const char* name) {
                                 " must be in the open interval (0, 1), got " + std::to_string(beta));
 }
 
+void check_frequency(double frequency) {
+  if (!std::isfinite(frequency) || frequency < 0.0)
+    throw std::invalid_argument("step curve: step frequency must be finite and >= 0, got " +
+                                std::to_string(frequency));
+}
+
 Eigen::VectorXd as_vector(const std::array<double, kStepCurvePoints>& a) {
   Eigen::VectorXd v(kStepCurvePoints);
   for (int i = 0; i < kStepCurvePoints; ++i) v[i] = a[i];
@@ -91,7 +97,7 @@ void StepCurve::set_shape(const StepShape& shape) {
 
 Eigen::Vector3d StepCurve::position_at(double u) const {
   Eigen::Vector3d x;
-  bezier_evaluate(W_, u, 0, x);  // Eq. 16
+  bezier_evaluate(W_, u, 0, x);  // Eq. 12
   return x;
 }
 
@@ -108,9 +114,7 @@ Eigen::Vector3d StepCurve::second_derivative_at(double u) const {
 }
 
 void StepCurve::evaluate(double s, double frequency, double beta_t, FootReference& out) const {
-  if (!std::isfinite(frequency) || frequency < 0.0)
-    throw std::invalid_argument("step curve: step frequency must be finite and >= 0, got " +
-                                std::to_string(frequency));
+  check_frequency(frequency);
   const TimeMap m = step_time_map(s, beta_u_, beta_t);  // Eq. 20
   const double du_dt = m.du_ds * frequency;             // t = s T_p, T_p = 1/f
   // The Bernstein bases of degree 4, 5 and 6 are successive stages of one triangular recurrence
@@ -127,9 +131,20 @@ void StepCurve::evaluate(double s, double frequency, double beta_t, FootReferenc
     else if (k == kStepCurveDegree - 1)
       out.velocity.noalias() = du_dt * (W1_.transpose() * b.head<kStepCurveDegree>());  // Eq. 17, x' = B'(u) du/dt
   }
-  out.position.noalias() = W_.transpose() * b;  // Eq. 16
+  out.position.noalias() = W_.transpose() * b;  // Eq. 12
   out.u = m.u;
   out.support = m.support;
+}
+
+void StepCurve::evaluate_at_time(double t, double frequency, double beta_t, double phase_offset,
+                                 FootReference& out) const {
+  check_frequency(frequency);
+  if (!std::isfinite(t)) throw std::invalid_argument("step curve: time t must be finite");
+  if (!std::isfinite(phase_offset))
+    throw std::invalid_argument("step curve: phase_offset must be finite");
+  // Eq. 20's t/T_p wrapped into one period, T_p = 1/f: s = frac(t f - offset), the same wrap as a
+  // leg's phase on the gait clock. ds/dt = f, which evaluate() carries through du/dt = du/ds f.
+  evaluate(leg_phase(t * frequency, phase_offset), frequency, beta_t, out);
 }
 
 }  // namespace quadctl

@@ -7,6 +7,7 @@
 #include <array>
 
 #include "core/bezier.hpp"
+#include "core/gait.hpp"
 
 namespace quadctl {
 
@@ -80,6 +81,13 @@ class StepCurve {
   // factor beta_t: x = B(u(s)), x' = B'(u) du/ds f, x'' = B''(u) (du/ds f)^2 (chain rule through
   // Eq. 20; u(s) is piecewise linear, so d2u/dt2 = 0 inside each piece).
   void evaluate(double s, double frequency, double beta_t, FootReference& out) const;
+
+  // Foot reference at any time t [s]: t is wrapped by the period T_p = 1/f into the phase
+  // s = frac(t f - phase_offset) (leg_phase of gait.hpp; phase_offset in cycles, as the gait's
+  // relative phases), then evaluate(s, ...). The derivatives are with respect to t. Throws
+  // std::invalid_argument for a non-finite t or phase_offset and as evaluate() does.
+  void evaluate_at_time(double t, double frequency, double beta_t, double phase_offset,
+                        FootReference& out) const;
 
  private:
   double beta_u_;

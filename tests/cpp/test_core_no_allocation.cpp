@@ -56,6 +56,8 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
       curve.set_shape({Eigen::Vector3d(0.0, -0.085, -0.3), plan.length[leg], 0.08, lv.direction[leg]});
       curve.evaluate(leg_phase(clock, offsets[leg]), plan.frequency, 0.8, ref);
       sink += ref.acceleration.sum();
+      curve.evaluate_at_time(t, plan.frequency, 0.8, offsets[leg], ref);
+      sink += ref.velocity.sum();
     }
     bezier_evaluate(W, 0.37, 2, out);
     sink += out.sum() + step_length_frequency(0.1, limits).frequency;

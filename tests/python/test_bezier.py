@@ -69,6 +69,13 @@ def test_derivative_weights_eq14_17_18(rng):
                                    c.bezier_evaluate(W, u, 1), atol=1e-10)
 
 
+def test_binomial_is_exact_and_finite_up_to_overflow():
+    for n, i in [(6, 3), (64, 32), (200, 7), (1029, 514), (2000, 1), (2000, 2000), (5000, 60)]:
+        assert c.binomial(n, i) == pytest.approx(float(math.comb(n, i)), rel=1e-12)
+    assert c.binomial(6, 7) == 0.0 and c.binomial(6, -1) == 0.0
+    assert c.bernstein(3, 1, 0.25) == pytest.approx(3 * 0.75**2 * 0.25)
+
+
 def test_derivative_beyond_degree_is_zero():
     W = np.arange(8.0).reshape(4, 2)
     np.testing.assert_array_equal(c.bezier_evaluate(W, 0.3, 4), [0.0, 0.0])
@@ -125,6 +132,16 @@ def test_fit_is_better_conditioned_than_normal_equations():
         (lambda: c.bezier_evaluate(np.eye(3), 1.2), r"\[0, 1\]"),
         (lambda: c.bezier_evaluate(np.eye(3), 0.5, -1), "order"),
         (lambda: c.bezier_evaluate(np.zeros((66, 1)), 0.5), "exceeds the maximum"),
+        (lambda: c.bezier_evaluate([[0.0, 1.0], [float("nan"), 0.0]], 0.5), "weights W"),
+        (lambda: c.bezier_evaluate([0.0, float("inf"), 1.0], 0.2, 1), "weights W"),
+        (lambda: c.bezier_evaluate_many([0.0, -float("inf")], [0.1, 0.2]), "weights W"),
+        (lambda: c.bernstein(3, 1, float("nan")), "parameter u"),
+        (lambda: c.bernstein(3, 1, float("inf")), "parameter u"),
+        (lambda: c.bernstein(3, 1, 2.0), r"parameter u .*\[0, 1\]"),
+        (lambda: c.bernstein(3, 1, -0.1), r"parameter u .*\[0, 1\]"),
+        (lambda: c.binomial(2000, 1000), r"C\(2000, 1000\) overflows"),
+        (lambda: c.binomial(1030, 515), "overflows"),
+        (lambda: c.bernstein(2000, 1000, 0.5), "overflows"),
     ],
 )
 def test_bad_input_raises_value_error(call, match):

@@ -79,7 +79,7 @@ def test_workspace_check_catches_an_unreachable_step(repo):
     (["--limit", "no_such_check=1"], "unknown check 'no_such_check'"),
     (["--limit", "fit_residual=abc"], "must be a number"),
     (["--config", "/nonexistent.yaml"], "cannot open"),
-    (["--body-velocity", "nan", "0", "0"], "leg speed"),
+    (["--body-velocity", "nan", "0", "0"], "twist [v_rx, v_ry, omega_r] must be finite"),
 ])
 def test_bad_input_is_a_clear_error(repo, args, message):
     r = run(repo, *args, "--no-plots")

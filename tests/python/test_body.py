@@ -42,6 +42,7 @@ def test_side_velocities_are_rigid_body_velocities_of_the_feet(rng, frame):
         assert v_f == pytest.approx(vel["FR"][1]) and v_f == pytest.approx(vel["FL"][1])
         assert v_t == pytest.approx(vel["RR"][1]) and v_t == pytest.approx(vel["RL"][1])
         speed, direction = c.leg_velocities([v_d, v_e, v_f, v_t])
+        assert isinstance(speed, np.ndarray) and isinstance(direction, np.ndarray)
         for i, leg in enumerate(c.LEG_NAMES):
             assert speed[i] == pytest.approx(np.linalg.norm(vel[leg]))  # Eq. 41
             assert direction[i] == pytest.approx(math.atan2(vel[leg][1], vel[leg][0]))  # Eq. 42
@@ -65,8 +66,40 @@ def test_bad_geometry_and_frame():
         c.body_frame_from_name("tail")
 
 
-def simulate(path, pose0, T, gains=c.BodyControllerGains(), dt=1e-3, frame=c.BodyFrame.FRONT_SHOULDERS):
-    """Kinematic body: integrates its own velocity output (twist -> sides -> twist -> world, Eq. 43)."""
+def rotation(theta):
+    """Planar rotation of the robot frame into the world (the 2 x 2 block of Eq. 43), in numpy."""
+    ct, st = math.cos(theta), math.sin(theta)
+    return np.array([[ct, -st], [st, ct]])
+
+
+def test_body_twist_to_world_is_eq43(rng):
+    for _ in range(50):
+        theta, twist = rng.uniform(-7, 7), rng.normal(size=3)
+        R = np.eye(3)
+        R[:2, :2] = rotation(theta)
+        np.testing.assert_allclose(c.body_twist_to_world(theta, twist), R @ twist, atol=1e-14)
+
+
+def test_body_control_is_eq44_of_eq45(rng):
+    """twist = R(theta)^T u_a (Eq. 44), u_a = v_d + K e and u_aw = k_theta e_theta (Eq. 45, with the
+    feedback sign of item 15 in docs/paper-notes.md); Eq. 43 of the twist gives back u_a."""
+    g = c.BodyControllerGains(k_x=0.4, k_y=0.9, k_theta=2.0)
+    for _ in range(50):
+        pose, p_d, v_d = rng.normal(size=3) * [1, 1, 3], rng.normal(size=2), rng.normal(size=2)
+        out = c.body_control(g, pose, p_d, v_d)
+        e = p_d - pose[:2]
+        np.testing.assert_allclose(out.error[:2], e, atol=1e-15)
+        np.testing.assert_allclose(out.auxiliary, [v_d[0] + g.k_x * e[0], v_d[1] + g.k_y * e[1],
+                                                   g.k_theta * out.error[2]], atol=1e-14)
+        np.testing.assert_allclose(out.twist[:2], rotation(pose[2]).T @ out.auxiliary[:2], atol=1e-14)
+        assert out.twist[2] == pytest.approx(out.auxiliary[2], abs=1e-15)
+        np.testing.assert_allclose(c.body_twist_to_world(pose[2], out.twist), out.auxiliary, atol=1e-14)
+
+
+def simulate(path, pose0, T, gains=c.BodyControllerGains(), dt=1e-3, twist_of=None):
+    """Kinematic planar body, integrated here in numpy (explicit Euler): the pose (x, y, theta)
+    moves with the world velocity R(theta) [v_rx, v_ry] and the rate omega_r of the body twist that
+    the C++ controller outputs (or that twist_of(pose, p_d, v_d, output) forms from it)."""
     pose = np.array(pose0, float)
     n = int(round(T / dt))
     log = np.zeros((n + 1, 5))  # t, e_x, e_y, e_theta, |e|
@@ -75,10 +108,9 @@ def simulate(path, pose0, T, gains=c.BodyControllerGains(), dt=1e-3, frame=c.Bod
         p_d, v_d = path.sample(t)
         out = c.body_control(gains, pose, p_d, v_d)
         log[k] = [t, *out.error, math.hypot(out.error[0], out.error[1])]
-        sides = c.body_inverse_kinematics(frame, GEOM, out.twist)  # Eq. 38
-        twist = c.body_forward_kinematics(frame, GEOM, sides)  # Eq. 33
-        vx, vy, w = c.body_twist_to_world(pose[2], twist)  # Eq. 43
-        pose += dt * np.array([vx, vy, w])
+        twist = out.twist if twist_of is None else twist_of(pose, p_d, v_d, out)
+        pose[:2] += dt * (rotation(pose[2]) @ twist[:2])
+        pose[2] += dt * twist[2]
     return log
 
 
@@ -102,12 +134,47 @@ def test_closed_loop_converges_as_eq47(path):
     assert np.abs(eth[t > 5.0]).max() < 0.3
 
 
-def test_printed_sign_of_eq45_diverges():
-    """The print's u_a = v_d - K (p_d - p) gives e' = +K e: the error grows (why we flipped it)."""
-    k, dt, e = 0.55, 1e-3, 0.1
-    for _ in range(5000):
-        e += dt * (k * e)  # e' = v_d - u_a = +K e
-    assert e > 0.1 * math.exp(0.55 * 5.0) * 0.99
+def printed_eq45_twist(pose, p_d, v_d, out):
+    """The twist of the print's Eq. 45, u_a = v_d - K e, formed from the C++ controller: its
+    feed-forward twist R^T v_d (its output with zero gains) and its twist R^T (v_d + K e):
+    R^T (v_d - K e) = 2 R^T v_d - R^T (v_d + K e). The heading row is the controller's."""
+    feed_forward = c.body_control(c.BodyControllerGains(0.0, 0.0, 0.0), pose, p_d, v_d).twist
+    return np.r_[2 * feed_forward[:2] - out.twist[:2], out.twist[2]]
+
+
+@pytest.mark.parametrize("printed", [True, False], ids=["printed_sign", "our_sign"])
+def test_printed_sign_of_eq45_diverges(printed):
+    """Closed loop from an offset start: the print's u_a = v_d - K (p_d - p) gives e' = +K e, the
+    error grows as e(0) exp(k t) (why we flipped the sign); ours decays as e(0) exp(-k t)."""
+    path = c.CirclePath(0.8, 0.25, 0.0, origin=[0.3, 0.2])
+    p0, _ = path.sample(0.0)
+    log = simulate(path, [p0[0] - 0.04, p0[1] + 0.03, 1.2], T=6.0,
+                   twist_of=printed_eq45_twist if printed else None)
+    t, ex, ey, _, e = log.T
+    rate = 0.55 if printed else -0.55
+    # tolerances: the explicit Euler step, relative while the error grows, absolute while it decays
+    tol = dict(rtol=5e-3, atol=0) if printed else dict(rtol=0, atol=2e-3 * e[0])
+    np.testing.assert_allclose(ex, ex[0] * np.exp(rate * t), **tol)
+    np.testing.assert_allclose(ey, ey[0] * np.exp(rate * t), **tol)
+    if printed:
+        assert e[-1] > 25 * e[0]  # exp(0.55 * 6) = 27
+    else:
+        assert e[-1] < 0.04 * e[0]
+
+
+@pytest.mark.parametrize("offset", [0.8, -2.5])
+def test_heading_row_of_eq47_decays_exponentially(offset):
+    """Eq. 47, third row: on a straight line (constant theta_d) started on the line with a heading
+    offset, e_theta(t) = e_theta(0) exp(-k_theta t), while the position error stays zero."""
+    direction = 0.3
+    path = c.LinePath(0.2, origin=[0.5, -0.2], rotation=direction)
+    gains = c.BodyControllerGains()
+    log = simulate(path, [0.5, -0.2, direction + offset], T=3.0, gains=gains)
+    t, _, _, eth, e = log.T
+    assert eth[0] == pytest.approx(-offset)
+    # explicit Euler deviates from the exponential by at most k_theta dt / (2 e) ~ 6e-4 of e(0)
+    np.testing.assert_allclose(eth, eth[0] * np.exp(-gains.k_theta * t), rtol=0, atol=1e-3 * abs(offset))
+    assert np.abs(e).max() < 1e-12
 
 
 def test_heading_uses_atan2_y_x():
@@ -120,6 +187,26 @@ def test_heading_held_at_rest():
     out = c.body_control(c.BodyControllerGains(), [1.0, 2.0, 0.7], [1.0, 2.0], [0.0, 0.0])
     assert out.heading_reference == pytest.approx(0.7)
     np.testing.assert_allclose(out.twist, 0, atol=1e-15)
+
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: c.leg_velocities([NAN, 0, 0, 0]), "side velocities"),
+    (lambda: c.leg_velocities([0, 0, -INF, 0]), "side velocities"),
+    (lambda: c.body_inverse_kinematics(FRAMES[0], GEOM, [0, NAN, 0]), "twist"),
+    (lambda: c.body_inverse_kinematics(FRAMES[1], GEOM, [0, 0, INF]), "twist"),
+    (lambda: c.body_forward_kinematics(FRAMES[0], GEOM, [0, 0, 0, NAN]), "side velocities"),
+    (lambda: c.body_forward_kinematics(FRAMES[1], GEOM, [INF, 0, 0, 0]), "side velocities"),
+    (lambda: c.body_twist_to_world(NAN, [0, 0, 0]), "theta"),
+    (lambda: c.body_twist_to_world(INF, [0, 0, 0]), "theta"),
+    (lambda: c.body_twist_to_world(0.3, [0, NAN, 0]), "twist"),
+], ids=["legvel_nan", "legvel_inf", "ik_nan", "ik_inf", "fk_nan", "fk_inf", "world_theta_nan",
+        "world_theta_inf", "world_twist_nan"])
+def test_non_finite_kinematics_input_raises(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
 
 
 def test_body_control_bad_input():
@@ -181,7 +268,8 @@ def test_waypoints_timing_and_arrival():
     p, v = path.sample(4.0)  # 1 m along: the corner
     np.testing.assert_allclose(p, [1, 0], atol=1e-12)
     p, v = path.sample(100.0)
-    np.testing.assert_allclose(p, [0, 1.5]) and np.testing.assert_allclose(v, [0, 0])
+    np.testing.assert_allclose(p, [0, 1.5])
+    np.testing.assert_allclose(v, [0, 0])
 
 
 def test_path_bad_input():

@@ -42,8 +42,9 @@ def test_other_limits_agree_too():
 def test_plan_steps_fastest_leg_sets_frequency():
     speeds = [0.2, 0.1, 0.05, 0.0]
     f, d = c.plan_steps(speeds, LIM)
+    assert isinstance(d, np.ndarray) and d.shape == (4,)
     assert f == pytest.approx(c.step_length_frequency(0.2, LIM)[1])
-    np.testing.assert_allclose(np.array(d) * f, speeds, atol=1e-12)  # Eq. 21 for every leg
+    np.testing.assert_allclose(d * f, speeds, atol=1e-12)  # Eq. 21 for every leg
 
 
 @pytest.mark.parametrize("bad", [-0.1, float("nan"), float("inf")])
@@ -74,6 +75,7 @@ def swing_intervals(offsets, duty, n=4000):
 
 def test_static_walk_one_leg_at_a_time_lateral_sequence():
     offsets = c.gait_phase_offsets(c.Gait.STATIC_WALK)
+    assert isinstance(offsets, np.ndarray) and offsets.shape == (4,)
     clock, swing = swing_intervals(offsets, 0.8)
     assert swing.sum(axis=0).max() == 1  # never more than one foot in the air
     assert swing.mean(axis=1) == pytest.approx([0.2] * 4, abs=1e-3)
@@ -94,6 +96,13 @@ def test_leg_phase_wraps():
     assert c.leg_phase(0.1, 0.25) == pytest.approx(0.85)
     assert c.leg_phase(1.75, 0.75) == pytest.approx(0.0)
     assert 0.0 <= c.leg_phase(-1e-17, 0.0) < 1.0
+
+
+@pytest.mark.parametrize("clock,offset", [(float("nan"), 0.0), (float("inf"), 0.25),
+                                          (-float("inf"), 0.0), (0.3, float("nan"))])
+def test_leg_phase_non_finite_raises(clock, offset):
+    with pytest.raises(ValueError, match="clock_phase and offset must be finite"):
+        c.leg_phase(clock, offset)
 
 
 def test_gait_names():

@@ -237,7 +237,8 @@ def test_impedance_task_torque_mode(model):
     x = model.foot_position(0, q)
     out = c.impedance_control(model, 0, s, q, np.zeros(3), x + 0.01, np.zeros(3), np.zeros(3))
     np.testing.assert_allclose(out.command.tau_ff, out.tau_ff + out.tau_fb)
-    np.testing.assert_array_equal(out.command.kp, 0) and np.testing.assert_array_equal(out.command.kd, 0)
+    np.testing.assert_array_equal(out.command.kp, 0)
+    np.testing.assert_array_equal(out.command.kd, 0)
 
 
 def test_impedance_unreachable_target_gives_damping_command(model):

@@ -39,6 +39,8 @@ def test_eq19_points(rng):
 
 def test_fit_parameters_span_beta_u():
     u = c.step_fit_parameters(0.6)
+    assert isinstance(u, np.ndarray) and u.shape == (7,)
+    np.testing.assert_array_equal(c.StepCurve(0.6).fit_parameters, u)
     np.testing.assert_allclose(u, [0, 0.1, 0.2, 0.5, 0.8, 0.9, 1.0], atol=1e-15)
     for bu in (0.3, 0.5, 0.75):
         u = c.step_fit_parameters(bu)
@@ -101,6 +103,51 @@ def test_foot_reference_chain_rule_against_finite_differences():
         np.testing.assert_allclose(r.position, sc.position_at(r.u), atol=1e-15)
 
 
+def time_curve():
+    sc = c.StepCurve(0.6)
+    sc.set_shape([0.02, -0.085, -0.3], 0.12, 0.08, -0.5)
+    return sc
+
+
+def test_foot_reference_at_time_wraps_by_the_period_with_the_phase_offset():
+    sc, f, bt, offset = time_curve(), 1.7, 0.8, 0.25
+    for t in np.linspace(-2.0, 5.0, 113):
+        r = sc.evaluate_at_time(t, f, bt, offset)
+        s = (t * f - offset) % 1.0  # t / T_p - offset, wrapped into one period
+        ref = sc.evaluate(s, f, bt)
+        assert r.u == pytest.approx(ref.u, abs=1e-12) and r.support == ref.support
+        np.testing.assert_allclose(r.position, ref.position, atol=1e-12)
+        # periodic in T_p = 1/f; the offset is a shift by offset T_p
+        for k in (1, 3, -2):
+            np.testing.assert_allclose(sc.evaluate_at_time(t + k / f, f, bt, offset).position, r.position,
+                                       atol=1e-12)
+        shifted = sc.evaluate_at_time(t - offset / f, f, bt)
+        np.testing.assert_allclose(shifted.position, r.position, atol=1e-12)
+        np.testing.assert_allclose(shifted.velocity, r.velocity, atol=1e-9)
+
+
+def test_foot_reference_at_time_derivatives_against_finite_differences():
+    sc, f, bt, offset = time_curve(), 1.3, 0.7, 0.6
+    kinks = np.array([0.0, (1 - bt) / 2, (1 + bt) / 2, 1.0])  # Eq. 20 pieces, closure of the curve
+    h = 1e-6
+    checked = 0
+    for t in np.linspace(-1.0, 4.0, 301):
+        s = (t * f - offset) % 1.0
+        if np.abs(s - kinks).min() < 0.01:
+            continue
+        r = sc.evaluate_at_time(t, f, bt, offset)
+        lo, hi = sc.evaluate_at_time(t - h, f, bt, offset), sc.evaluate_at_time(t + h, f, bt, offset)
+        np.testing.assert_allclose(r.velocity, (hi.position - lo.position) / (2 * h), atol=1e-6)
+        np.testing.assert_allclose(r.acceleration, (hi.velocity - lo.velocity) / (2 * h), atol=1e-4)
+        checked += 1
+    assert checked > 250
+    # d/dt = f d/ds: at a higher frequency the same phase is traversed faster
+    r1, r2 = sc.evaluate_at_time(0.4 / 1.0, 1.0, bt), sc.evaluate_at_time(0.4 / 2.0, 2.0, bt)
+    np.testing.assert_allclose(r2.position, r1.position, atol=1e-12)
+    np.testing.assert_allclose(r2.velocity, 2 * r1.velocity, atol=1e-12)
+    np.testing.assert_allclose(r2.acceleration, 4 * r1.acceleration, atol=1e-9)
+
+
 def test_support_moves_foot_backwards_along_theta():
     sc = c.StepCurve(0.6)
     th = 0.7
@@ -126,6 +173,12 @@ def test_support_moves_foot_backwards_along_theta():
         (lambda: c.StepCurve().set_shape([0, 0, float("nan")], 0.1, 0.05, 0), "finite"),
         (lambda: c.StepCurve().set_shape([0, 0, 0], -0.1, 0.05, 0), "step length"),
         (lambda: c.StepCurve().set_shape([0, 0, 0], 0.1, -0.05, 0), "step height"),
+        (lambda: c.StepCurve().evaluate_at_time(float("nan"), 1.0), "time t"),
+        (lambda: c.StepCurve().evaluate_at_time(float("inf"), 1.0), "time t"),
+        (lambda: c.StepCurve().evaluate_at_time(0.3, 1.0, 0.8, float("nan")), "phase_offset"),
+        (lambda: c.StepCurve().evaluate_at_time(0.3, float("nan")), "frequency"),
+        (lambda: c.StepCurve().evaluate_at_time(0.3, -2.0), "frequency"),
+        (lambda: c.StepCurve().evaluate_at_time(0.3, 1.0, 1.2), "duty factor"),
     ],
 )
 def test_bad_input_raises(call, match):
