@@ -231,7 +231,7 @@ def test_help_lists_every_option(quadctl, repo):
     source = (repo / "cpp/app/main.cpp").read_text()
     accepted = set(re.findall(r'a == "(--[a-z-]+)"', source))
     assert len(accepted) >= 20
-    documented = set(re.findall(r"^\s+(--[a-z-]+)", r.stdout, re.M))
+    documented = set(re.findall(r"^\s+(?:-h, )?(--[a-z-]+)", r.stdout, re.M))
     assert accepted <= documented, f"not in --help: {sorted(accepted - documented)}"
 
 
