@@ -16,31 +16,32 @@
 
 namespace quadctl {
 
+// Filled by the loader from the YAML file, where every key is required (the values live there only).
 struct GaitConfig {
   GaitType type = GaitType::Trot;
-  double occupancy = 0.8;            // beta_t
-  double curve_support_share = 0.6;  // beta_u
-  double step_height = 0.06;
-  double base_height = 0.30;
+  double occupancy = 0.0;            // beta_t
+  double curve_support_share = 0.0;  // beta_u
+  double step_height = 0.0;
+  double base_height = 0.0;
   StepLimits step_limits;
 };
 
 struct ModeMachineConfig {
-  double stand_up_duration = 2.0;
-  double lie_down_duration = 2.0;
-  double gait_blend_duration = 0.5;
-  double gait_switch_duration = 1.0;
-  double auto_walk_delay = 1.0;
-  LegVector lying_joint_angles = LegVector(0.0, 1.2, -2.7);
+  double stand_up_duration = 0.0;
+  double lie_down_duration = 0.0;
+  double gait_blend_duration = 0.0;
+  double gait_switch_duration = 0.0;
+  double auto_walk_delay = 0.0;
+  LegVector lying_joint_angles = LegVector::Zero();
   VelocitySource velocity_source = VelocitySource::Path;
   PoseSource pose_source = PoseSource::GroundTruth;
 };
 
 struct SafetyConfig {
-  double max_tilt = 0.7;
-  double joint_limit_margin = 0.1;
-  double command_timeout = 0.5;
-  Eigen::Vector3d max_velocity = Eigen::Vector3d(0.4, 0.3, 1.0);
+  double max_tilt = 0.0;
+  double joint_limit_margin = 0.0;
+  double command_timeout = 0.0;
+  Eigen::Vector3d max_velocity = Eigen::Vector3d::Zero();
 };
 
 struct QuadctlConfig {

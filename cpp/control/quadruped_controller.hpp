@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <variant>
 
 #include "control/controller_io.hpp"
@@ -25,13 +26,18 @@ namespace quadctl {
 // estimator plugs in here (config controller.pose_source).
 enum class PoseSource : uint8_t { GroundTruth = 0 };
 
+// Every value comes from the run configuration (controller_settings() in app/config.hpp fills
+// each field from models/go1/quadctl.yaml); the numbers are not repeated here: a field left unset
+// (NaN) fails validate(). The core structs (StepLimits, BodyControllerGains, ImpedanceSettings)
+// default to the paper's printed values for the bindings and unit tests; the config sets them too.
 struct ControllerSettings {
+  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
   // gait and step curve (config "gait")
   GaitType gait = GaitType::Trot;
-  double occupancy = 0.8;            // beta_t
-  double curve_support_share = 0.6;  // beta_u
-  double step_height = 0.06;
-  double base_height = 0.30;
+  double occupancy = kUnset;         // beta_t
+  double curve_support_share = kUnset;  // beta_u
+  double step_height = kUnset;
+  double base_height = kUnset;
   StepLimits step_limits;
   // body control (config "body_controller")
   BodyFrame body_frame = BodyFrame::FrontShoulders;
@@ -39,14 +45,14 @@ struct ControllerSettings {
   // legs (config "impedance")
   ImpedanceSettings impedance;
   // mode machine (config "controller")
-  double stand_up_duration = 2.0;       // [s] lying -> standing feet
-  double lie_down_duration = 2.0;       // [s]
-  double gait_blend_duration = 0.5;     // [s] step curves fade in/out around P3 (ours)
-  double gait_switch_duration = 1.0;    // [s] relative phases move walk <-> trot (ours)
-  LegVector lying_joint_angles = LegVector(0.0, 1.2, -2.7);  // per leg (hip, thigh, calf)
+  double stand_up_duration = kUnset;    // [s] lying -> standing feet
+  double lie_down_duration = kUnset;    // [s]
+  double gait_blend_duration = kUnset;  // [s] step curves fade in/out around P3 (ours)
+  double gait_switch_duration = kUnset; // [s] relative phases move walk <-> trot (ours)
+  LegVector lying_joint_angles = LegVector::Constant(kUnset);  // per leg (hip, thigh, calf)
   bool auto_stand = false;              // Passive -> StandUp at the first tick, then wait in Stand
   bool auto_walk = false;               // Passive -> StandUp -> gait without commands (sim runs)
-  double auto_walk_delay = 1.0;         // [s] standing before the gait starts
+  double auto_walk_delay = kUnset;      // [s] standing before the gait starts
   VelocitySource velocity_source = VelocitySource::Path;
   PoseSource pose_source = PoseSource::GroundTruth;
   PathSpec path;                        // used when velocity_source == Path
@@ -56,10 +62,10 @@ struct ControllerSettings {
   double fixed_step_frequency = 1.0;
   bool path_from_start = true;          // place the path at the robot's pose when walking starts
   // safety (config "safety")
-  double max_tilt = 0.7;                // [rad] roll or pitch beyond this = fall -> Damping
-  double joint_limit_margin = 0.1;      // [rad] a measured joint angle this far past a limit -> Damping
-  double command_timeout = 0.5;         // [s] no velocity command -> stop walking, stand
-  Eigen::Vector3d max_velocity = Eigen::Vector3d(0.4, 0.3, 1.0);  // |v_x|, |v_y|, |omega_z| commands
+  double max_tilt = kUnset;             // [rad] roll or pitch beyond this = fall -> Damping
+  double joint_limit_margin = kUnset;   // [rad] a measured joint angle this far past a limit -> Damping
+  double command_timeout = kUnset;      // [s] no velocity command -> stop walking, stand
+  Eigen::Vector3d max_velocity = Eigen::Vector3d::Constant(kUnset);  // |v_x|, |v_y|, |omega_z| commands
 };
 void validate(const ControllerSettings& s);  // throws std::invalid_argument
 

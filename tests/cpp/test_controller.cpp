@@ -355,4 +355,18 @@ TEST(Controller, BadSettingsAreRejected) {
   Fixture k;
   k.settings.lying_joint_angles = LegVector(0.0, 1.1, -3.0);  // calf beyond its limit
   EXPECT_THROW(QuadrupedController(k.model, k.settings), std::invalid_argument);
+  // The values live in the config only: settings not filled from it are refused, field by field.
+  ControllerSettings unset;
+  unset.path = f.settings.path;
+  EXPECT_THROW(validate(unset), std::invalid_argument);
+  const ControllerSettings full = controller_settings(f.config);
+  EXPECT_NO_THROW(validate(full));
+  for (int field = 0; field < 4; ++field) {
+    ControllerSettings s = full;
+    if (field == 0) s.max_tilt = ControllerSettings::kUnset;
+    if (field == 1) s.command_timeout = ControllerSettings::kUnset;
+    if (field == 2) s.lying_joint_angles[1] = ControllerSettings::kUnset;
+    if (field == 3) s.joint_limit_margin = ControllerSettings::kUnset;
+    EXPECT_THROW(validate(s), std::invalid_argument) << field;
+  }
 }
