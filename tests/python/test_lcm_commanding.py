@@ -77,17 +77,25 @@ CLIENT = textwrap.dedent(r"""
     out["advance"] = last["m"].base_position[0] - x0
     out["mode_while_driving"] = int(last["m"].mode)
     # a truncated message and a NaN velocity: rejected, nothing changes
-    good = velocity_command_t(); good.utime = 0; good.vx = 0.2
-    lc.publish(ch.CMD_VEL, good.encode()[:-5])
+    # (sent without good commands in between: the twist must stay the last good one, 0.2)
+    vel(0.2)
+    trunc = velocity_command_t(); trunc.utime = 0; trunc.vx = 0.35
+    lc.publish(ch.CMD_VEL, trunc.encode()[:-5])
     bad = velocity_command_t(); bad.utime = 0; bad.vx = float("nan")
     lc.publish(ch.CMD_VEL, bad.encode())
-    spin(0.3, each=lambda: vel(0.2))
+    spin(0.25)
     out["twist_after_bad"] = list(last["m"].twist_cmd)
+    spin(0.2, each=lambda: vel(0.2))
     # switch to the static walk while driving
     mode(2)  # WALK
     spin(4.0, each=lambda: vel(0.15))
     out["mode_after_switch"] = int(last["m"].mode)
     out["gait_after_switch"] = int(last["m"].gait)
+    # and back to the trot while driving
+    mode(3)  # TROT
+    spin(3.0, each=lambda: vel(0.15))
+    out["mode_after_switch_back"] = int(last["m"].mode)
+    out["gait_after_switch_back"] = int(last["m"].gait)
     # go quiet: the watchdog stops the gait and the robot stands
     out["stood_after_silence"] = wait_for(lambda m: m.mode == 2, 5.0)
     # lie down (-> passive), stand up again, e-stop, resume
@@ -136,8 +144,11 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert any("nan" in t.lower() or "not finite" in t for t in bad)
     assert "watchdog" in codes
     assert r["mode_after_switch"] == 3 and r["gait_after_switch"] == 0  # walking, static walk
+    assert r["mode_after_switch_back"] == 4 and r["gait_after_switch_back"] == 1  # trotting again
     assert r["stood_after_silence"]
     assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
     assert "estop" in codes and "resume" in codes
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0
+    # the real-time loop with LCM commands, mode changes and gait switches never allocated
+    assert summary["allocations"] == 0 and summary["allocation_ticks"] > 10000, summary
