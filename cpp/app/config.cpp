@@ -294,11 +294,14 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 
   const YAML::Node imp = r.section(root, "impedance",
                                    {"mode", "stiffness", "damping", "feed_forward",
-                                    "inverse_epsilon", "inverse_lambda_max"});
+                                    "joint_coupling_feed_forward", "inverse_epsilon",
+                                    "inverse_lambda_max"});
   c.impedance.mode = r.choice(imp, "impedance", "mode", impedance_mode_from_name);
   c.impedance.K = r.gain_matrix(imp, "impedance", "stiffness");
   c.impedance.B = r.gain_matrix(imp, "impedance", "damping");
   c.impedance.feed_forward = r.boolean(imp, "impedance", "feed_forward");
+  c.impedance.joint_coupling_feed_forward =
+      r.boolean(imp, "impedance", "joint_coupling_feed_forward");
   c.impedance.inverse.epsilon = r.number(imp, "impedance", "inverse_epsilon", 0.0, 1.0, true);
   c.impedance.inverse.lambda_max = r.number(imp, "impedance", "inverse_lambda_max", 0.0, 1.0, true);
   try {

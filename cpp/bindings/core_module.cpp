@@ -497,24 +497,28 @@ PYBIND11_MODULE(_core, m) {
       .value("TASK_TORQUE", ImpedanceMode::TaskTorque);
   py::class_<ImpedanceSettings>(m, "ImpedanceSettings", "Impedance gains (paper: K = 1000 I, B = 44 I).")
       .def(py::init([](ImpedanceMode mode, const Eigen::Matrix3d& K, const Eigen::Matrix3d& B,
-                       bool ff, double eps, double lam) {
+                       bool ff, double eps, double lam, bool coupling) {
              ImpedanceSettings s;
              s.mode = mode;
              s.K = K;
              s.B = B;
              s.feed_forward = ff;
              s.inverse = {eps, lam};
+             s.joint_coupling_feed_forward = coupling;
              validate(s);
              return s;
            }),
            py::arg("mode") = ImpedanceMode::JointPd,
            py::arg("K") = Eigen::Matrix3d(1000.0 * Eigen::Matrix3d::Identity()),
            py::arg("B") = Eigen::Matrix3d(44.0 * Eigen::Matrix3d::Identity()),
-           py::arg("feed_forward") = true, py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02)
+           py::arg("feed_forward") = true, py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02,
+           py::arg("joint_coupling_feed_forward") = false)
       .def_readonly("mode", &ImpedanceSettings::mode)
       .def_readonly("K", &ImpedanceSettings::K)
       .def_readonly("B", &ImpedanceSettings::B)
       .def_readonly("feed_forward", &ImpedanceSettings::feed_forward)
+      .def_readonly("joint_coupling_feed_forward", &ImpedanceSettings::joint_coupling_feed_forward,
+                    "ours: off-diagonal part of Eq. 50 added to tau_ff (false = paper)")
       .def_property_readonly("inverse_epsilon", [](const ImpedanceSettings& s) { return s.inverse.epsilon; })
       .def_property_readonly("inverse_lambda_max", [](const ImpedanceSettings& s) { return s.inverse.lambda_max; });
   py::class_<LegMotorCommand>(m, "LegMotorCommand")
@@ -527,6 +531,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("command", &ImpedanceOutput::command)
       .def_readonly("tau_ff", &ImpedanceOutput::tau_ff, "Eq. 48 (before clamping)")
       .def_readonly("tau_fb", &ImpedanceOutput::tau_fb, "Eq. 49")
+      .def_readonly("K_theta", &ImpedanceOutput::K_theta, "Eq. 50: J^T K_xd J")
+      .def_readonly("B_theta", &ImpedanceOutput::B_theta, "Eq. 50: J^T B_xd J")
       .def_readonly("tau_expected", &ImpedanceOutput::tau_expected)
       .def_readonly("clamped", &ImpedanceOutput::clamped)
       .def_readonly("foot", &ImpedanceOutput::foot)

@@ -38,7 +38,6 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
       !xdd_d.allFinite()) {
     out.ok = false;
     out.ik = IkStatus::NotFinite;
-    out.command.kd.setZero();
     return;  // all-zero command: the caller's safety layer switches to damping
   }
   leg_compute_all(leg, gravity, q, qd, ws);  // x, J, J'q', M, Cq' + g
@@ -56,6 +55,9 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
     out.tau_ff.noalias() = ws.M * (J_inv * (xdd_d - ws.Jdot_qdot)) + ws.nonlinear;
   // Eq. 49: tau_fb = J^T (K (x_d - x) + B (x'_d - x'))
   out.tau_fb.noalias() = J.transpose() * (s.K * out.error + s.B * out.error_velocity);
+  // Eq. 50: K_theta = J^T K J, B_theta = J^T B J
+  out.K_theta.noalias() = J.transpose() * s.K * J;
+  out.B_theta.noalias() = J.transpose() * s.B * J;
 
   LegMotorCommand& cmd = out.command;
   if (s.mode == ImpedanceMode::TaskTorque) {
@@ -74,13 +76,20 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
       cmd.q_des = q;
       cmd.qd_des.setZero();
       cmd.kp.setZero();
-      cmd.kd = (J.transpose() * s.B * J).diagonal();
+      cmd.kd = out.B_theta.diagonal();
     } else {
       cmd.tau_ff = out.tau_ff;
       cmd.q_des = ik.q;
-      cmd.qd_des.noalias() = J_inv * xd_d;                 // Eq. 50: q'_d = J^-1 x'_d
-      cmd.kp = (J.transpose() * s.K * J).diagonal();       // Eq. 50: diag(J^T K J)
-      cmd.kd = (J.transpose() * s.B * J).diagonal();       // Eq. 50: diag(J^T B J)
+      cmd.qd_des.noalias() = J_inv * xd_d;  // Eq. 50: q'_d = J^-1 x'_d
+      cmd.kp = out.K_theta.diagonal();      // Eq. 50: diag(J^T K J) (paper, Sec. 2.7)
+      cmd.kd = out.B_theta.diagonal();      // Eq. 50: diag(J^T B J)
+      if (s.joint_coupling_feed_forward) {
+        // Ours: the off-diagonal part of Eq. 50 at this tick's state, sent as torque.
+        Eigen::Matrix3d K_off = out.K_theta, B_off = out.B_theta;
+        K_off.diagonal().setZero();
+        B_off.diagonal().setZero();
+        cmd.tau_ff.noalias() += K_off * (cmd.q_des - q) + B_off * (cmd.qd_des - qd);
+      }
     }
   }
   // Clamp to the effort limits and report it; also the torque the motor law will produce now.

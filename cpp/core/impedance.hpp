@@ -23,6 +23,11 @@ struct ImpedanceSettings {
   Eigen::Matrix3d K = 1000.0 * Eigen::Matrix3d::Identity();  // K_xd [N/m] (paper: 1000 I)
   Eigen::Matrix3d B = 44.0 * Eigen::Matrix3d::Identity();    // B_xd [N s/m] (paper: 44 I)
   bool feed_forward = true;                                  // include tau_ff of Eq. 48
+  // Ours (false = the paper): JointPd adds the off-diagonal part of Eq. 50 that the motors'
+  // single gains cannot take, (K_theta - diag K_theta)(q_d - q) + (B_theta - diag B_theta)
+  // (q'_d - q'), evaluated at this tick's state, to tau_ff; the motor law then reproduces
+  // tau_ff + tau_fb (Eq. 48 + 49) at the tick to first order in the foot error.
+  bool joint_coupling_feed_forward = false;
   DampedInverseSettings inverse;                             // J^-1 near the straight knee
 };
 void validate(const ImpedanceSettings& s);  // throws std::invalid_argument
@@ -40,6 +45,8 @@ struct ImpedanceOutput {
   LegMotorCommand command;
   LegVector tau_ff = LegVector::Zero();  // Eq. 48 before clamping
   LegVector tau_fb = LegVector::Zero();  // Eq. 49 (task-space feedback torque, for reporting)
+  Eigen::Matrix3d K_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T K_xd J (kp is its diagonal)
+  Eigen::Matrix3d B_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T B_xd J (kd is its diagonal)
   LegVector tau_expected = LegVector::Zero();  // motor law at the current state, after clamping
   std::array<bool, kJointsPerLeg> clamped{};   // a torque hit the effort limit
   Vector3 foot = Vector3::Zero();              // x
@@ -48,8 +55,13 @@ struct ImpedanceOutput {
   Vector3 error_velocity = Vector3::Zero();    // x'_d - x'
   double sigma_min = 0.0;                      // smallest singular value of J
   IkStatus ik = IkStatus::Ok;                  // JointPd only
-  bool ok = true;  // false: the target cannot be commanded (IK failed or non-finite input);
-                   // the command is then a damping command (Kp = 0, q'_d = 0, tau_ff = g(q))
+  // false: the target cannot be commanded. The caller's safety layer then switches the motors
+  // to damping. The command returned with it:
+  //  - IK failed (JointPd): a damping command, q_d = q, q'_d = 0, Kp = 0, Kd = diag(J^T B_xd J),
+  //    tau_ff = g(q) (clamped to the effort limits);
+  //  - non-finite q, q', x_d, x'_d or x''_d (ik = NotFinite): nothing is computed from the
+  //    input; the command and every other field are zero (tau_ff = 0, Kp = Kd = 0).
+  bool ok = true;
 };
 
 // One leg's impedance law at joint state (q, q') for the foot reference (x_d, x'_d, x''_d) in the

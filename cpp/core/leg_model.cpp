@@ -264,18 +264,26 @@ void leg_jdot_qdot(const LegModel& leg, const LegVector& q, const LegVector& qd,
 
 void leg_mass_matrix(const LegModel& leg, const LegVector& q, LegWorkspace& ws) {
   leg_forward_kinematics(leg, q, ws);
-  // M = sum_b m_b Jv_b^T Jv_b + Jw_b^T I_b Jw_b (composite of the bodies' COM Jacobians).
-  ws.M.setZero();
-  for (int b = 0; b < kJointsPerLeg; ++b) {
-    const LinkInertia& body = leg.link[b];
-    const Vector3 c = ws.p[b] + ws.R[b] * body.com;
-    const Matrix3 I = ws.R[b] * body.inertia * ws.R[b].transpose();
-    Eigen::Matrix3d Jv = Eigen::Matrix3d::Zero(), Jw = Eigen::Matrix3d::Zero();
-    for (int j = 0; j <= b; ++j) {
-      Jv.col(j) = ws.z[j].cross(c - ws.p[j]);
-      Jw.col(j) = ws.z[j];
-    }
-    ws.M.noalias() += body.mass * Jv.transpose() * Jv + Jw.transpose() * I * Jw;
+  // M(q) of Eq. 1 by the Composite Rigid Body Algorithm. The spatial inertia of body b in the
+  // trunk frame about the trunk origin is (m, h = m c, I_O = I_c + m [c]x [c]x^T); in one frame
+  // spatial inertias add, so the composite of bodies i..2 is summed from the tip. Joint i's
+  // motion subspace is S_i = (z_i, p_i x z_i) (angular; linear velocity of the origin), and the
+  // spatial force the composite needs for a unit q''_i is f_i = I^c_i S_i; M_ji = S_j^T f_i, j <= i.
+  double m = 0.0;
+  Vector3 h = Vector3::Zero();
+  Matrix3 I_O = Matrix3::Zero();
+  for (int i = kJointsPerLeg - 1; i >= 0; --i) {
+    const LinkInertia& body = leg.link[i];
+    const Vector3 c = ws.p[i] + ws.R[i] * body.com;
+    m += body.mass;
+    h += body.mass * c;
+    I_O += ws.R[i] * body.inertia * ws.R[i].transpose() +
+           body.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
+    const Vector3 v = ws.p[i].cross(ws.z[i]);
+    const Vector3 n = I_O * ws.z[i] + h.cross(v);  // moment about the trunk origin
+    const Vector3 f = m * v - h.cross(ws.z[i]);     // force
+    for (int j = 0; j <= i; ++j)
+      ws.M(j, i) = ws.M(i, j) = ws.z[j].dot(n) + ws.p[j].cross(ws.z[j]).dot(f);
   }
   for (int j = 0; j < kJointsPerLeg; ++j) ws.M(j, j) += leg.armature[j];
 }

@@ -1,7 +1,8 @@
 // Leg model of the Go1 built from the URDF (urdfdom + Eigen): per leg, a constant 3-link chain
 // (hip about x, thigh about y, calf about y) fixed to the trunk, and free functions that compute
-// the foot position, the foot Jacobian J, J'q', and the joint-space dynamics M(q), C(q,q')q' and
-// g(q) of Eq. 1 by recursive Newton-Euler, plus the analytic inverse kinematics.
+// the foot position, the foot Jacobian J, J'q', and the joint-space dynamics of Eq. 1: M(q) by
+// the composite rigid body algorithm, C(q,q')q' and g(q) by recursive Newton-Euler; plus the
+// analytic inverse kinematics.
 //
 // Style after Pinocchio: a constant model built once (QuadrupedModel) and a mutable workspace
 // (LegWorkspace) passed to small free functions. Nothing allocates after the model is built.
@@ -101,7 +102,7 @@ void leg_forward_kinematics(const LegModel& leg, const LegVector& q, LegWorkspac
 void leg_jacobian(const LegModel& leg, const LegVector& q, LegWorkspace& ws);
 // J'(q, q') q': the foot acceleration at zero joint acceleration.
 void leg_jdot_qdot(const LegModel& leg, const LegVector& q, const LegVector& qd, LegWorkspace& ws);
-// Joint-space inertia M(q) (plus the armature diagonal).
+// Joint-space inertia M(q) by the composite rigid body algorithm (plus the armature diagonal).
 void leg_mass_matrix(const LegModel& leg, const LegVector& q, LegWorkspace& ws);
 // C(q,q')q' + g(q) (RNEA at zero joint acceleration), with the trunk fixed.
 void leg_nonlinear_effects(const LegModel& leg, const Vector3& gravity, const LegVector& q,
@@ -115,8 +116,11 @@ LegVector leg_inverse_dynamics(const LegModel& leg, const Vector3& gravity, cons
 void leg_compute_all(const LegModel& leg, const Vector3& gravity, const LegVector& q,
                      const LegVector& qd, LegWorkspace& ws);
 
-// Analytic inverse kinematics of the foot position (trunk frame), knee-backward branch
-// (calf angle < 0, as on the Go1). Does not throw and does not allocate.
+// Analytic inverse kinematics of the foot position (trunk frame): the knee-backward branch
+// (calf angle < 0, as on the Go1) with the foot below the thigh joint in the leg plane. A foot
+// above the thigh joint (a large thigh angle, the leg folded up) is reached by the other hip
+// branch only: IK returns OutsideJointLimits (hip) or a different hip angle for it.
+// Does not throw and does not allocate.
 enum class IkStatus { Ok, Unreachable, OutsideJointLimits, NotFinite };
 const char* ik_status_text(IkStatus s);
 struct IkResult {
@@ -128,8 +132,14 @@ IkResult leg_inverse_kinematics(const LegModel& leg, const Vector3& foot);
 
 // Damped inverse of the foot Jacobian: J^-1 when its smallest singular value is >= epsilon;
 // below that, the damped least-squares inverse J^T (J J^T + lambda^2 I)^-1 with
-// lambda^2 = (1 - (sigma_min/epsilon)^2) lambda_max^2, so that it stays bounded (|J^+| <=
-// 1/(2 lambda_max)) at a straight knee and never produces NaN. Returns sigma_min.
+// lambda^2 = (1 - (sigma_min/epsilon)^2) lambda_max^2. It is continuous at sigma_min = epsilon
+// (lambda = 0 there), never produces NaN, and stays bounded:
+//   |J^+|_2 <= 1/epsilon                                        if lambda_max >= epsilon/sqrt(2),
+//   |J^+|_2 <= 1/(2 lambda_max sqrt(1 - lambda_max^2/epsilon^2))  otherwise.
+// The first is |J^-1| at sigma_min = epsilon, reached as sigma_min -> epsilon from below (50 with
+// the defaults); 1/(2 lambda_max) holds only at sigma_min = 0 (straight knee).
+// Derivation: docs/paper-notes.md item 22.
+// Returns sigma_min.
 struct DampedInverseSettings {
   double epsilon = 0.02;     // [m/rad]
   double lambda_max = 0.02;  // [m/rad]

@@ -32,6 +32,9 @@ impedance:
   stiffness: [1000, 1000, 1000]  # K_xd [N/m]: a diagonal (3 numbers) or a full 3x3 matrix
   damping: [44, 44, 44]          # B_xd [N s/m]
   feed_forward: true             # tau_ff of Eq. 48
+  # Ours: joint_pd also sends the off-diagonal part of J^T K J and J^T B J (Eq. 50) as feed-forward
+  # torque at the tick's state. false = the paper (diagonals only). docs/paper-notes.md item 21.
+  joint_coupling_feed_forward: false
   inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]
   inverse_lambda_max: 0.02       # ours: its largest damping [m/rad]
 

@@ -67,8 +67,10 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
 
 TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
   const QuadrupedModel model = load_quadruped_model(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/go1.urdf");
-  ImpedanceSettings joint_pd, task;
+  ImpedanceSettings joint_pd, task, coupled;
   task.mode = ImpedanceMode::TaskTorque;
+  coupled.joint_coupling_feed_forward = true;
+  const ImpedanceSettings* settings[3] = {&joint_pd, &task, &coupled};
   std::array<LegWorkspace, kNumLegs> ws;
   ImpedanceOutput out;
   double sink = 0;
@@ -79,9 +81,9 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
       const LegVector q(0.05 * std::sin(tick * 1e-3), 0.9, -1.8 + 0.1 * std::cos(tick * 1e-3));
       const LegVector qd(0.3, -0.2, 0.5);
       const Vector3 x_d = nominal_foot_position(lm, 0.27) + Vector3(0.01, 0.0, 0.01);
-      impedance_control(lm, model.gravity, tick % 2 ? joint_pd : task, q, qd, x_d,
+      impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d,
                         Vector3(0.1, 0, 0), Vector3(0, 0, 1), ws[leg], out);
-      sink += out.command.tau_ff.sum() + out.command.kp.sum();
+      sink += out.command.tau_ff.sum() + out.command.kp.sum() + out.K_theta.sum();
       // an unreachable target takes the error path, which must not allocate either
       impedance_control(lm, model.gravity, joint_pd, q, qd, Vector3(0, 0, -2), Vector3::Zero(),
                         Vector3::Zero(), ws[leg], out);
@@ -89,6 +91,8 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
       Eigen::Matrix3d Ji;
       sink += damped_inverse(Eigen::Matrix3d::Identity() * 1e-3, DampedInverseSettings{}, Ji);
       sink += leg_inverse_dynamics(lm, model.gravity, q, qd, qd).sum();
+      leg_mass_matrix(lm, q, ws[leg]);  // the CRBA on its own
+      sink += ws[leg].M.sum();
     }
   }
   const long allocations = thread_allocations() - before;

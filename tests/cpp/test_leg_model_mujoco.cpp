@@ -41,8 +41,11 @@ mjModel* load_fixed_base_mjcf() {
   return m;
 }
 
-double max_rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).cwiseAbs().maxCoeff() / std::max(1.0, b.cwiseAbs().maxCoeff());
+// Per element: |a - b| <= kAtol + kRtol |b| (numpy's allclose rule). tolerance_ratio returns the
+// largest |a - b| / (kAtol + kRtol |b|); the comparison passes when it is <= 1.
+constexpr double kRtol = 1e-9, kAtol = 1e-12;
+double tolerance_ratio(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return ((a - b).cwiseAbs().array() / (kAtol + kRtol * b.cwiseAbs().array())).maxCoeff();
 }
 
 }  // namespace
@@ -113,10 +116,10 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
         }
       }
       J_mj = R.transpose() * J_mj;
-      worst_M = std::max(worst_M, max_rel(ws.M, M_mj));
-      worst_bias = std::max(worst_bias, max_rel(ws.nonlinear, bias_mj));
-      worst_J = std::max(worst_J, max_rel(ws.J, J_mj));
-      worst_foot = std::max(worst_foot, (ws.foot - foot_mj).cwiseAbs().maxCoeff());
+      worst_M = std::max(worst_M, tolerance_ratio(ws.M, M_mj));
+      worst_bias = std::max(worst_bias, tolerance_ratio(ws.nonlinear, bias_mj));
+      worst_J = std::max(worst_J, tolerance_ratio(ws.J, J_mj));
+      worst_foot = std::max(worst_foot, tolerance_ratio(ws.foot, foot_mj));
       ++checks;
       // The legs are independent: no coupling terms between this leg's dofs and the others'.
       for (int a = 0; a < 3; ++a)
@@ -125,12 +128,13 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
             ASSERT_EQ(M[dof[a] * m->nv + other], 0.0);
     }
   }
-  std::printf("[ leg model vs MuJoCo ] %d poses: worst relative error M %.2e, C q' + g %.2e, "
-              "J %.2e; foot %.2e m\n", checks, worst_M, worst_bias, worst_J, worst_foot);
-  EXPECT_LT(worst_M, 1e-9);
-  EXPECT_LT(worst_bias, 1e-9);
-  EXPECT_LT(worst_J, 1e-9);
-  EXPECT_LT(worst_foot, 1e-9);
+  std::printf("[ leg model vs MuJoCo ] %d poses: worst |ours - MuJoCo| / (%g + %g |MuJoCo|) per "
+              "element: M %.2e, C q' + g %.2e, J %.2e, foot %.2e (pass <= 1)\n",
+              checks, kAtol, kRtol, worst_M, worst_bias, worst_J, worst_foot);
+  EXPECT_LE(worst_M, 1.0);
+  EXPECT_LE(worst_bias, 1.0);
+  EXPECT_LE(worst_J, 1.0);
+  EXPECT_LE(worst_foot, 1.0);
   mj_deleteData(d);
   mj_deleteModel(m);
 }
@@ -149,7 +153,7 @@ TEST(LegModelVsMuJoCo, ComparisonDetectsAWrongModel) {
   LegWorkspace ws;
   leg_gravity(lm, Vector3(0, 0, -9.81), q, ws);
   Eigen::Vector3d g_mj(d->qfrc_bias[0], d->qfrc_bias[1], d->qfrc_bias[2]);
-  EXPECT_GT(max_rel(ws.gravity, g_mj), 1e-6);
+  EXPECT_GT(tolerance_ratio(ws.gravity, g_mj), 1.0);  // the comparison above rejects it
   mj_deleteData(d);
   mj_deleteModel(m);
 }

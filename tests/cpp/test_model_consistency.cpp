@@ -53,6 +53,18 @@ constexpr double kGearRatio[3] = {6.0, 6.0, 9.0};
 constexpr double kRotorInertia = 0.000111842;  // kg m^2 about the spin axis
 constexpr double kMassTrunk = 5.561, kMassHip = 0.680, kMassThigh = 1.009, kMassCalf = 0.195862;
 constexpr double kTotalMass = kMassTrunk + 4 * (kMassHip + kMassThigh + kMassCalf);  // 13.100448
+// Lumped FR leg bodies (FACTS §4b): COM [m] and inertia about the COM [kg m^2] as
+// {Ixx, Iyy, Izz, Ixy, Ixz, Iyz}, hip / thigh / calf. FACTS prints them to 5-7 digits (COMs to
+// 1e-7..1e-8 m, inertias to 1e-9..1e-11 kg m^2), hence the tolerances.
+constexpr double kTolFactsCom = 1e-6;       // m
+constexpr double kTolFactsInertia = 1e-9;   // kg m^2
+const std::array<Vector3d, 3> kFactsComFR = {Vector3d(-0.0049166, 0.00762615, -8.865e-05),
+                                             Vector3d(-0.00304722, 0.019315, -0.0305004),
+                                             Vector3d(0.00429862, 0.00097668, -0.146197)};
+constexpr double kFactsInertiaFR[3][6] = {
+    {3.99380e-4, 7.33419e-4, 4.68422e-4, 1.45901e-5, 1.2461e-6, -1.5753e-6},
+    {4.598796e-3, 4.689224e-3, 8.17448e-4, -6.1374e-5, -2.27529e-4, -6.10808e-4},
+    {1.484484e-3, 1.497635e-3, 3.60683e-5, -6.19e-7, -1.77209e-5, -3.5663e-6}};
 
 std::vector<std::string> JointNamesSdkOrder() {
   std::vector<std::string> names;
@@ -540,13 +552,30 @@ TEST_F(ModelConsistency, MassesComsInertiaTensors) {
     if (kv.second->inertial) urdf_total += kv.second->inertial->mass;
   EXPECT_TRUE(Near("total mass URDF vs mj_getTotalmass", mj_getTotalmass(m_), urdf_total, 1e-12));
   EXPECT_TRUE(Near("total mass (FACTS lumps)", urdf_total, kTotalMass, 1e-12));
-  // mirror symmetry of the legs (FACTS §4a table applied to the lumps)
-  const Lump fr_hip = UrdfLump(*urdf_, "FR_hip"), rl_hip = UrdfLump(*urdf_, "RL_hip");
-  Matrix3d I = fr_hip.inertia;
-  I(0, 2) = I(2, 0) = -I(0, 2);
-  I(1, 2) = I(2, 1) = -I(1, 2);
-  EXPECT_TRUE(NearMat("RL hip = FR hip mirrored in x and y", rl_hip.inertia, I, kTolExact));
-  EXPECT_TRUE(NearMat("RL hip COM", rl_hip.com, Vector3d(-fr_hip.com.x(), -fr_hip.com.y(), fr_hip.com.z()), kTolExact));
+  // lumped COMs and inertias of the FR leg against FACTS §4b
+  for (int k = 0; k < 3; ++k) {
+    const Lump fr = UrdfLump(*urdf_, "FR_" + kParts[k]);
+    const double* f = kFactsInertiaFR[k];
+    Matrix3d I;
+    I << f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2];
+    EXPECT_TRUE(NearMat("FR " + kParts[k] + " COM (FACTS)", fr.com, kFactsComFR[k], kTolFactsCom));
+    EXPECT_TRUE(NearMat("FR " + kParts[k] + " inertia (FACTS)", fr.inertia, I, kTolFactsInertia));
+  }
+  // mirror symmetry of the legs (FACTS §4a table applied to the lumps): leg = S FR with the
+  // reflection S = diag(sx, sy, 1), COM -> S c, inertia -> S I S. Hip: mirrored left/right and
+  // front/rear; thigh: left/right only; calf: identical on all four legs.
+  for (int l = 0; l < 4; ++l) {
+    const double sx = (l < 2) ? 1 : -1, sy = (l % 2 == 1) ? -1 : 1;  // relative to FR
+    const std::array<Vector3d, 3> S = {Vector3d(sx, sy, 1), Vector3d(1, sy, 1), Vector3d(1, 1, 1)};
+    for (int k = 0; k < 3; ++k) {
+      const Lump fr = UrdfLump(*urdf_, "FR_" + kParts[k]), leg = UrdfLump(*urdf_, kLegs[l] + "_" + kParts[k]);
+      const Matrix3d R = S[k].asDiagonal();
+      const std::string what = kLegs[l] + " " + kParts[k] + " = FR mirrored";
+      EXPECT_TRUE(Near(what + " (mass)", leg.mass, fr.mass, kTolExact));
+      EXPECT_TRUE(NearMat(what + " (COM)", leg.com, R * fr.com, kTolExact));
+      EXPECT_TRUE(NearMat(what + " (inertia)", leg.inertia, R * fr.inertia * R, kTolExact));
+    }
+  }
 }
 
 TEST_F(ModelConsistency, CollisionPrimitivesAndSites) {

@@ -181,7 +181,8 @@ def test_waypoints_timing_and_arrival():
     p, v = path.sample(4.0)  # 1 m along: the corner
     np.testing.assert_allclose(p, [1, 0], atol=1e-12)
     p, v = path.sample(100.0)
-    np.testing.assert_allclose(p, [0, 1.5]) and np.testing.assert_allclose(v, [0, 0])
+    np.testing.assert_allclose(p, [0, 1.5])
+    np.testing.assert_allclose(v, [0, 0])
 
 
 def test_path_bad_input():

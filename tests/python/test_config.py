@@ -17,6 +17,7 @@ def test_shipped_config_has_the_paper_values(config_path):
     np.testing.assert_array_equal(cfg.impedance.K, 1000 * np.eye(3))  # K_xd = 1000 I
     np.testing.assert_array_equal(cfg.impedance.B, 44 * np.eye(3))  # B_xd = 44 I
     assert cfg.impedance.mode == c.ImpedanceMode.JOINT_PD
+    assert cfg.impedance.joint_coupling_feed_forward is False  # Eq. 50 diagonals only (paper)
     g = cfg.body_controller
     assert (g.k_x, g.k_y, g.k_theta) == (0.55, 0.55, 3.5)
     assert cfg.gait.occupancy == 0.8 and cfg.gait.curve_support_share == 0.6
@@ -35,6 +36,11 @@ def test_full_gain_matrix(config_path):
     np.testing.assert_array_equal(cfg.impedance.K, [[1000, 10, 0], [10, 900, 0], [0, 0, 800]])
 
 
+def test_joint_coupling_option_is_read(config_path):
+    text = config_path.read_text().replace("joint_coupling_feed_forward: false", "joint_coupling_feed_forward: true")
+    assert c.load_config_from_string(text, str(config_path.parent)).impedance.joint_coupling_feed_forward is True
+
+
 @pytest.mark.parametrize("old,new,message", [
     ("  k_theta: 3.5", "  k_theta: 3.5\n  k_thetta: 1", "body_controller.k_thetta: unknown key"),
     ("  k_theta: 3.5\n", "", "body_controller.k_theta: missing key"),
@@ -47,6 +53,9 @@ def test_full_gain_matrix(config_path):
     ("damping: [44, 44, 44]", "damping: [44, -1, 44]", "impedance.damping.v: value -1 is out of range"),
     ("stiffness: [1000, 1000, 1000]", "stiffness: [[1, 2, 0], [0, 1, 0], [0, 0, 1]]", "must be symmetric"),
     ("feed_forward: true", "feed_forward: 3", "impedance.feed_forward: expected true or false"),
+    ("joint_coupling_feed_forward: false", "joint_coupling_feed_forward: maybe",
+     "impedance.joint_coupling_feed_forward: expected true or false"),
+    ("  joint_coupling_feed_forward: false\n", "", "impedance.joint_coupling_feed_forward: missing key"),
     ("urdf: go1.urdf", "urdf: nowhere.urdf", "model.urdf: model file"),
     ("max_frequency: 2.0", "max_frequency: 0.5", "gait.max_frequency: must be >= gait.min_frequency"),
     ("rotor_armature: [0.00403, 0.00403, 0.00906]", "rotor_armature: 0.004", "model.rotor_armature: expected a list of 3"),

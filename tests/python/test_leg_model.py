@@ -54,10 +54,13 @@ def pin_leg(pm, pd, model, leg, q, qd):
                 jdqd=acc.linear.copy())
 
 
-def close(a, b, rel=1e-9, abs_=1e-12):
-    a, b = np.asarray(a), np.asarray(b)
-    scale = max(np.abs(b).max(), 1.0)
-    return np.abs(a - b).max() <= rel * scale + abs_
+RTOL, ATOL = 1e-9, 1e-12  # per element: |ours - ref| <= ATOL + RTOL |ref| (numpy's allclose rule)
+
+
+def tolerance_ratio(a, b, rtol=RTOL, atol=ATOL):
+    """max over the elements of |a - b| / (atol + rtol |b|): the comparison passes when <= 1."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / (atol + rtol * np.abs(b))))
 
 
 def test_model_facts(model):
@@ -82,11 +85,10 @@ def test_against_pinocchio(model, pinocchio_model, rng):
                         g=model.gravity_torque(leg, q), foot=model.foot_position(leg, q),
                         J=model.jacobian(leg, q), jdqd=model.jdot_qdot(leg, q, qd))
             for k in ours:
-                err = np.abs(ours[k] - ref[k]).max() / max(np.abs(ref[k]).max(), 1.0)
-                worst[k] = max(worst.get(k, 0.0), err)
-    print("worst relative error vs Pinocchio:", worst)
+                worst[k] = max(worst.get(k, 0.0), tolerance_ratio(ours[k], ref[k]))
+    print(f"worst |ours - Pinocchio| / ({ATOL:g} + {RTOL:g} |Pinocchio|) per element:", worst)
     for k, v in worst.items():
-        assert v < 1e-9, (k, v)
+        assert v <= 1.0, (k, v)
 
 
 def test_jacobian_and_jdot_against_finite_differences(model, rng):
@@ -104,7 +106,7 @@ def test_jacobian_and_jdot_against_finite_differences(model, rng):
 
 
 def test_dynamics_cross_checked_by_energy_and_rnea(model, rng):
-    """M from the composite-body sum against RNEA columns; C q' from dM/dt (q'^T M' q' = 2 q'^T (C q'))."""
+    """M from the CRBA against RNEA columns; C q' from dM/dt (q'^T M' q' = 2 q'^T (C q'))."""
     g0 = model.gravity.copy()
     h = 1e-6
     for leg in range(4):
@@ -124,18 +126,28 @@ def test_dynamics_cross_checked_by_energy_and_rnea(model, rng):
 
 
 def test_ik_fk_identity_over_workspace(model, rng):
+    """IK(FK(q)) over random angles within the limits. The IK takes the branch with the foot below
+    the thigh joint (leg_model.hpp); the calf limits are all negative, so the knee branch always
+    matches. A pose with the foot above the thigh joint is reached by the other hip branch only,
+    whose hip angle can lie beyond the hip limits: that is the only failure allowed."""
     for leg in range(4):
-        for _ in range(300):
+        lg = model.legs[leg]
+        n, failures = 300, 0
+        for _ in range(n):
             q = random_q(model, leg, rng, margin=1e-3)
             foot = model.foot_position(leg, q)
-            ok, qs = model.inverse_kinematics_status(leg, foot)[1:3]
-            if not ok:
-                continue  # a pose can also be reached by the other (knee) branch only
-            np.testing.assert_allclose(model.foot_position(leg, qs), foot, atol=1e-12)
-            lg = model.legs[leg]
+            status, ok, qs, limit_joint = model.inverse_kinematics_status(leg, foot)
             z_leg = -lg.thigh_length * math.cos(q[1]) - lg.calf_length * math.cos(q[1] + q[2])
+            if not ok:
+                failures += 1
+                assert "outside its limits" in status and limit_joint == 0, (q, status, limit_joint)
+                assert z_leg > 0.0, (q, z_leg)  # foot above the thigh joint: the other hip branch
+                continue
+            np.testing.assert_allclose(model.foot_position(leg, qs), foot, atol=1e-12)
             if z_leg < -1e-3:  # foot below the thigh joint (the branch IK picks): the same angles
                 np.testing.assert_allclose(qs, q, atol=1e-9)
+        print(f"{c.LEG_NAMES[leg]}: IK(FK(q)) solved {n - failures}/{n}")
+        assert (n - failures) / n >= 0.8  # measured 0.89 (the rest: foot above the thigh joint)
 
 
 def test_ik_errors_are_clear(model):
@@ -155,12 +167,80 @@ def test_damped_inverse_at_straight_knee(model):
     Ji, sigma = c.damped_inverse(J, 0.02, 0.02)
     assert sigma < 1e-8
     assert np.all(np.isfinite(Ji))
-    assert np.linalg.norm(Ji, 2) <= 1 / (2 * 0.02) + 1e-9
+    assert np.linalg.norm(Ji, 2) <= 1 / (2 * 0.02) + 1e-9  # at sigma_min = 0 (lambda = lambda_max)
     q = np.array([0.1, 0.8, -1.6])
     J = model.jacobian(0, q)
     Ji, sigma = c.damped_inverse(J)
     assert sigma > 0.02
     np.testing.assert_allclose(Ji, np.linalg.inv(J), atol=1e-12)
+
+
+def damped_inverse_bound(eps, lam):
+    """sup |J^+|_2 of the damped inverse documented in leg_model.hpp (docs/paper-notes.md item 22):
+    with s = sigma_min < eps and a = 1 - lam^2/eps^2, the largest damped value is
+    s / (lam^2 + a s^2); its maximum over [0, eps] is 1/eps at s = eps when lam >= eps/sqrt(2), else
+    1/(2 lam sqrt(a)) at s = lam/sqrt(a); the other singular values give no more."""
+    if lam >= eps / math.sqrt(2.0):
+        return 1.0 / eps
+    return 1.0 / (2.0 * lam * math.sqrt(1.0 - lam**2 / eps**2))
+
+
+@pytest.mark.parametrize("eps,lam", [(0.02, 0.02), (0.02, 0.03), (0.02, 0.005), (0.03, 0.01)])
+def test_damped_inverse_bound_over_a_knee_sweep(model, eps, lam):
+    """Knee toward straight (beyond the calf limit: the algebra, not the robot): sigma_min from 0.09
+    to 1e-7. |J^+| never exceeds the bound and reaches it; J^+ is continuous across sigma = eps."""
+    leg, thigh = 0, 0.8
+    knees = -np.geomspace(1.0, 1e-6, 3001)
+    sigmas, norms = [], []
+    for k in knees:
+        Ji, sigma = c.damped_inverse(model.jacobian(leg, [0.0, thigh, k]), eps, lam)
+        sigmas.append(sigma)
+        norms.append(np.linalg.norm(Ji, 2))
+    bound = damped_inverse_bound(eps, lam)
+    print(f"eps {eps}, lambda_max {lam}: max |J^+| {max(norms):.3f}, bound {bound:.3f}, "
+          f"1/(2 lambda_max) {1 / (2 * lam):.3f}")
+    assert min(sigmas) < 1e-6 and max(sigmas) > 2 * eps
+    assert max(norms) <= bound * (1 + 1e-9)
+    assert max(norms) >= 0.99 * bound
+    # continuity at sigma_min = eps (where the damping starts): find that knee angle by bisection
+    lo, hi = -1.0, -1e-6  # sigma_min(lo) > eps > sigma_min(hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if c.damped_inverse(model.jacobian(leg, [0.0, thigh, mid]), eps, lam)[1] > eps:
+            lo = mid
+        else:
+            hi = mid
+    slopes = []
+    for d in (1e-4, 1e-5, 1e-6):
+        above = c.damped_inverse(model.jacobian(leg, [0.0, thigh, lo - d]), eps, lam)
+        below = c.damped_inverse(model.jacobian(leg, [0.0, thigh, hi + d]), eps, lam)
+        assert above[1] >= eps > below[1]
+        slopes.append(np.linalg.norm(above[0] - below[0], 2) / (2 * d + hi - lo))
+    print("|J+(above) - J+(below)| / dq across sigma = eps:", slopes)
+    assert max(slopes) < 2 * min(slopes)  # a jump would grow like 1/dq
+
+
+def test_sigma_min_in_the_walking_envelope_and_within_the_joint_limits(model, repo):
+    """paper-notes item 22: sigma_min >= 0.08 m/rad where the feet walk (the step envelope the
+    controller checks, the longest step in 8 directions, +-4 cm in z for the impedance's sag), but
+    not over all joint limits, where the damped inverse is needed."""
+    cfg = c.load_config(str(repo / "models" / "go1" / "quadctl.yaml"))
+    curve = c.StepCurve(cfg.gait.curve_support_share)
+    smin = lambda leg, q: np.linalg.svd(model.jacobian(leg, q), compute_uv=False)[-1]
+    walking = np.inf
+    for leg in range(4):
+        p3 = model.nominal_foot_position(leg, cfg.gait.base_height)
+        for k in range(8):
+            curve.set_shape(p3, cfg.gait.step_limits.max_length, cfg.gait.step_height, k * math.pi / 4)
+            for u in np.linspace(0.0, 1.0, 41):
+                for dz in (-0.04, 0.0, 0.04):
+                    walking = min(walking, smin(leg, model.inverse_kinematics(leg, curve.position_at(u) + [0, 0, dz])))
+    lim = model.legs[0].limits
+    grid = [np.linspace(l.lower, l.upper, 25) for l in lim]
+    limits = min(smin(0, [a, b, k]) for a in grid[0] for b in grid[1] for k in grid[2])
+    print(f"sigma_min: walking envelope {walking:.4f}, within the joint limits (25^3 grid) {limits:.5f}")
+    assert walking >= 0.08
+    assert limits < 0.02  # the damping acts somewhere inside the limits (knee folded, foot near the hip axis)
 
 
 def ref_damped_inverse(J, eps=0.02, lam=0.02):
@@ -190,45 +270,108 @@ def test_impedance_equations(model, rng):
             tau_fb = J.T @ (1000 * (x_d - x) + 44 * (xd_d - J @ qd))  # Eq. 49
             np.testing.assert_allclose(out.tau_ff, tau_ff, rtol=1e-9, atol=1e-9)
             np.testing.assert_allclose(out.tau_fb, tau_fb, rtol=1e-9, atol=1e-9)
+            np.testing.assert_allclose(out.K_theta, J.T @ (1000 * J), rtol=1e-12, atol=1e-12)  # Eq. 50
+            np.testing.assert_allclose(out.B_theta, J.T @ (44 * J), rtol=1e-12, atol=1e-12)
             if not out.ok:
                 continue
             cmd = out.command
             np.testing.assert_allclose(model.foot_position(leg, cmd.q_des), x_d, atol=1e-12)  # IK
             np.testing.assert_allclose(cmd.qd_des, J_inv @ xd_d, atol=1e-9)
-            np.testing.assert_allclose(cmd.kp, np.diag(J.T @ (1000 * J)), rtol=1e-12)  # Eq. 50
-            np.testing.assert_allclose(cmd.kd, np.diag(J.T @ (44 * J)), rtol=1e-12)
+            np.testing.assert_array_equal(cmd.kp, np.diag(out.K_theta))  # Eq. 50, the paper's diagonal
+            np.testing.assert_array_equal(cmd.kd, np.diag(out.B_theta))
 
 
-def test_eq50_reproduces_eq49_to_first_order(model, rng):
-    """With the full J^T K J and J^T B J, Eq. 50 equals Eq. 49 up to O(|e|^2)."""
-    leg, K, B = 1, 1000.0, 44.0
-    q = np.array([0.05, 0.85, -1.7])
+EFFORT = np.array([23.7, 23.7, 35.55])  # FACTS.md §6
+
+
+def motor_law(cmd, q, qd):
+    """What a Go1 motor produces at (q, q') from the command: tau_ff + Kp (q_d - q) + Kd (q'_d - q')."""
+    return cmd.tau_ff + cmd.kp * (cmd.q_des - q) + cmd.kd * (cmd.qd_des - qd)
+
+
+def feedback_residuals(model, settings, leg, q, qd, rng, scales=(1e-2, 1e-3, 1e-4)):
+    """For foot errors e of shrinking size (position e u, velocity e w), the library's output and
+    |K_theta (q_d - q) + B_theta (q'_d - q') - tau_fb| / |tau_fb| and
+    |motor law - (tau_ff + tau_fb)| / |tau_fb| (Eq. 48 + 49 at the current state)."""
+    u, w = rng.normal(size=3), rng.normal(size=3)
+    u, w = u / np.linalg.norm(u), w / np.linalg.norm(w)
+    x, xdot = model.foot_position(leg, q), model.jacobian(leg, q) @ qd
+    rows = []
+    for e in scales:
+        out = c.impedance_control(model, leg, settings, q, qd, x + e * u, xdot + e * w, np.zeros(3))
+        assert out.ok and not any(out.clamped)
+        cmd = out.command
+        full50 = out.K_theta @ (cmd.q_des - q) + out.B_theta @ (cmd.qd_des - qd)
+        fb = np.linalg.norm(out.tau_fb)
+        rows.append((e, out, np.linalg.norm(full50 - out.tau_fb) / fb,
+                     np.linalg.norm(motor_law(cmd, q, qd) - (out.tau_ff + out.tau_fb)) / fb))
+    return rows
+
+
+@pytest.mark.parametrize("leg,q", [(1, [0.05, 0.85, -1.7]), (0, [0.0, 0.9, -1.8]), (3, [-0.1, 0.6, -1.2])])
+def test_eq50_full_matrices_reproduce_eq49_to_first_order(model, rng, leg, q):
+    """K_theta (q_d - q) + B_theta (q'_d - q') from the library equals its tau_fb (Eq. 49) up to
+    O(e^2): relative to |tau_fb| ~ e the residual shrinks like e."""
+    q = np.array(q)
+    rows = feedback_residuals(model, c.ImpedanceSettings(), leg, q, rng.normal(size=3), rng)
+    ratios = [r[2] for r in rows]
+    print("relative residual of the full Eq. 50 at e = 1e-2, 1e-3, 1e-4:", ratios)
+    assert ratios[0] < 0.1
+    for a, b in zip(ratios, ratios[1:]):
+        assert 0.05 < b / a < 0.2  # ~0.1: first order in e
+
+
+def test_joint_coupling_feed_forward_reproduces_eq48_plus_eq49(model, rng):
+    """Ours (impedance.joint_coupling_feed_forward): the motor law at the current state equals
+    tau_ff (Eq. 48) + tau_fb (Eq. 49) to first order. The paper's diagonal gains (option off) miss
+    the thigh-calf coupling: a relative error of order one that does not shrink with e."""
+    leg, q = 0, np.array([0.0, 0.8, -1.6])
     qd = rng.normal(size=3)
-    J = model.jacobian(leg, q)
-    for eps in (1e-3, 1e-4):
-        dq = rng.normal(size=3)
-        dq *= eps / np.linalg.norm(dq)
-        q_d = q + dq
-        x_d = model.foot_position(leg, q_d)
-        x = model.foot_position(leg, q)
-        xd_d = J @ (qd + dq)
-        tau49 = J.T @ (K * (x_d - x) + B * (xd_d - J @ qd))
-        qd_d = np.linalg.solve(J, xd_d)
-        tau50 = J.T @ (K * J) @ (q_d - q) + J.T @ (B * J) @ (qd_d - qd)
-        err = np.linalg.norm(tau49 - tau50)
-        assert err < 50 * K * eps**2 * 10, (eps, err)
-        if eps == 1e-3:
-            err_big = err
-    assert err < err_big / 20  # second order: 10x smaller error -> ~100x smaller residual
+    on = c.ImpedanceSettings(joint_coupling_feed_forward=True)
+    off = c.ImpedanceSettings()
+    seed = rng.integers(1 << 31)
+    rows_on = feedback_residuals(model, on, leg, q, qd, np.random.default_rng(seed))
+    rows_off = feedback_residuals(model, off, leg, q, qd, np.random.default_rng(seed))
+    K = rows_on[0][1].K_theta
+    coupling = K[1, 2] / math.sqrt(K[1, 1] * K[2, 2])
+    for (e, out, _, rel_on), (_, out_off, _, rel_off) in zip(rows_on, rows_off):
+        cmd = out.command
+        # exactly the full Eq. 50 at this state, through the single motor gains
+        np.testing.assert_allclose(motor_law(cmd, q, qd),
+                                   out.tau_ff + out.K_theta @ (cmd.q_des - q) + out.B_theta @ (cmd.qd_des - qd),
+                                   rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(out.tau_expected, motor_law(cmd, q, qd), rtol=1e-12, atol=1e-12)
+        # only tau_ff changes; kp, kd, q_d, q'_d stay the paper's
+        for f in ("kp", "kd", "q_des", "qd_des"):
+            np.testing.assert_array_equal(getattr(cmd, f), getattr(out_off.command, f))
+        print(f"e = {e:g}: |motor law - (tau_ff + tau_fb)| / |tau_fb| = {rel_on:.2e} with the coupling "
+              f"option, {rel_off:.3f} with the paper's diagonal gains (thigh-calf coupling {coupling:.2f})")
+    assert coupling > 0.5  # strongly coupled pose
+    on_ratios = [r[3] for r in rows_on]
+    assert on_ratios[0] < 0.1 and all(0.05 < b / a < 0.2 for a, b in zip(on_ratios, on_ratios[1:]))
+    assert all(r[3] > 0.1 for r in rows_off)  # the paper's approximation: not small, not vanishing
+    # over many error directions at e = 1 mm (the figure in docs/paper-notes.md item 21)
+    rel = [feedback_residuals(model, off, leg, q, np.zeros(3), rng, scales=(1e-3,))[0][3] for _ in range(200)]
+    print(f"diagonal approximation, 200 directions, e = 1 mm: median {np.median(rel):.2f}, max {np.max(rel):.2f}")
+    assert np.median(rel) > 0.3
 
 
 def test_impedance_clamps_and_reports(model):
+    # joint_pd, K = 1e6 N/m, a 5 cm error straight up: the motor law saturates thigh and calf. The
+    # hip angle does not change (the foot stays below the thigh joint at hip angle 0).
     s = c.ImpedanceSettings(K=1e6 * np.eye(3))
     q = np.array([0.0, 0.8, -1.6])
     x = model.foot_position(0, q)
     out = c.impedance_control(model, 0, s, q, np.zeros(3), x + [0.0, 0.0, 0.05], np.zeros(3), np.zeros(3))
-    assert any(out.clamped)
-    assert np.all(np.abs(out.tau_expected) <= np.array([23.7, 23.7, 35.55]) + 1e-12)
+    cmd = out.command
+    assert out.ok
+    law = motor_law(cmd, q, np.zeros(3))
+    assert list(out.clamped) == [False, True, True], (out.clamped, law)
+    assert list(out.clamped) == list(np.abs(law) > EFFORT)
+    assert np.all(np.abs(cmd.tau_ff) <= EFFORT)
+    np.testing.assert_array_equal(cmd.tau_ff, out.tau_ff)  # Eq. 48 itself is within the limits
+    np.testing.assert_allclose(out.tau_expected, np.clip(law, -EFFORT, EFFORT), rtol=1e-12)
+    assert np.all(np.abs(out.tau_expected) <= EFFORT)
 
 
 def test_impedance_task_torque_mode(model):
@@ -237,7 +380,29 @@ def test_impedance_task_torque_mode(model):
     x = model.foot_position(0, q)
     out = c.impedance_control(model, 0, s, q, np.zeros(3), x + 0.01, np.zeros(3), np.zeros(3))
     np.testing.assert_allclose(out.command.tau_ff, out.tau_ff + out.tau_fb)
-    np.testing.assert_array_equal(out.command.kp, 0) and np.testing.assert_array_equal(out.command.kd, 0)
+    np.testing.assert_array_equal(out.command.kp, 0)
+    np.testing.assert_array_equal(out.command.kd, 0)
+    assert not any(out.clamped)
+    # the coupling option is for joint_pd only: pure torque already is Eq. 48 + 49
+    on = c.ImpedanceSettings(mode=c.ImpedanceMode.TASK_TORQUE, joint_coupling_feed_forward=True)
+    out_on = c.impedance_control(model, 0, on, q, np.zeros(3), x + 0.01, np.zeros(3), np.zeros(3))
+    np.testing.assert_array_equal(out_on.command.tau_ff, out.command.tau_ff)
+
+
+def test_impedance_task_torque_clamps_a_large_acceleration(model):
+    # x''_d = 1500 m/s^2 up: Eq. 48 needs ~31 / 44 / 30 N m; hip and thigh exceed 23.7, the calf
+    # stays within its 35.55.
+    s = c.ImpedanceSettings(mode=c.ImpedanceMode.TASK_TORQUE)
+    q = np.array([0.0, 0.8, -1.6])
+    x = model.foot_position(0, q)
+    out = c.impedance_control(model, 0, s, q, np.zeros(3), x, np.zeros(3), [0.0, 0.0, 1500.0])
+    want = out.tau_ff + out.tau_fb
+    print("task_torque wants", want)
+    assert list(out.clamped) == [True, True, False]
+    assert list(out.clamped) == list(np.abs(want) > EFFORT)
+    np.testing.assert_allclose(out.command.tau_ff, np.clip(want, -EFFORT, EFFORT), rtol=1e-12)
+    assert np.all(np.abs(out.command.tau_ff) <= EFFORT)
+    np.testing.assert_array_equal(out.tau_expected, out.command.tau_ff)  # kp = kd = 0
 
 
 def test_impedance_unreachable_target_gives_damping_command(model):
@@ -245,12 +410,19 @@ def test_impedance_unreachable_target_gives_damping_command(model):
     out = c.impedance_control(model, 0, c.ImpedanceSettings(), q, np.zeros(3), [0.19, -0.13, -0.8],
                               np.zeros(3), np.zeros(3))
     assert not out.ok and "reach" in out.ik_status
-    np.testing.assert_array_equal(out.command.kp, 0)
-    np.testing.assert_array_equal(out.command.qd_des, 0)
-    out = c.impedance_control(model, 0, c.ImpedanceSettings(), q, [np.nan, 0, 0], [0.19, -0.13, -0.3],
-                              np.zeros(3), np.zeros(3))
-    assert not out.ok and out.ik_status == "foot target is not finite"
-    assert np.all(np.isfinite(out.command.tau_ff)) and np.all(out.command.kp == 0)
+    cmd = out.command
+    np.testing.assert_array_equal(cmd.kp, 0)
+    np.testing.assert_array_equal(cmd.qd_des, 0)
+    np.testing.assert_array_equal(cmd.q_des, q)
+    np.testing.assert_allclose(cmd.tau_ff, model.gravity_torque(0, q), rtol=1e-12)
+    J = model.jacobian(0, q)
+    np.testing.assert_allclose(cmd.kd, np.diag(J.T @ (44 * J)), rtol=1e-12)
+    # non-finite input: nothing is computed from it; an all-zero command (impedance.hpp)
+    for args in (([np.nan, 0, 0], [0.19, -0.13, -0.3]), (np.zeros(3), [0.19, np.inf, -0.3])):
+        out = c.impedance_control(model, 0, c.ImpedanceSettings(), q, *args, np.zeros(3), np.zeros(3))
+        assert not out.ok and out.ik_status == "foot target is not finite"
+        for f in ("tau_ff", "q_des", "qd_des", "kp", "kd"):
+            np.testing.assert_array_equal(getattr(out.command, f), 0)
 
 
 def test_bad_settings():
