@@ -123,9 +123,11 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
       ++checks;
       // The legs are independent: no coupling terms between this leg's dofs and the others'.
       for (int a = 0; a < 3; ++a)
-        for (int other = 0; other < m->nv; ++other)
-          if (other != dof[0] && other != dof[1] && other != dof[2])
+        for (int other = 0; other < m->nv; ++other) {
+          if (other != dof[0] && other != dof[1] && other != dof[2]) {
             ASSERT_EQ(M[dof[a] * m->nv + other], 0.0);
+          }
+        }
     }
   }
   std::printf("[ leg model vs MuJoCo ] %d poses: worst |ours - MuJoCo| / (%g + %g |MuJoCo|) per "
