@@ -130,17 +130,23 @@ def check_path_limits(p, limits):
             raise UsageError(f"path.points[{i}] is more than {MAX_PATH_EXTENT:g} m from the origin")
 
 
-def path_from_spec(spec, limits):
-    """path_command_t fields from a dict in the path file format, read by the executable's own
-    strict reader (cpp/app/config.cpp): (type, p0, p1, p2, waypoints); raises UsageError naming
-    the key."""
+def parse_path_spec(spec):
+    """A dict in the path file format read by the executable's own strict reader
+    (cpp/app/config.cpp): {type, p0, p1, p2, waypoints, from_start}; raises UsageError naming the
+    key. Checks the file format only, not the robot's limits (check_path_limits)."""
     import yaml
     if not isinstance(spec, dict):
         raise UsageError("path: expected a mapping with a 'type'")
     try:
-        p = _core.load_path_from_string(yaml.safe_dump(spec))
+        return _core.load_path_from_string(yaml.safe_dump(spec))
     except RuntimeError as e:
         raise UsageError(str(e).removeprefix("path: ")) from None
+
+
+def path_from_spec(spec, limits):
+    """path_command_t fields (type, p0, p1, p2, waypoints) from a dict in the path file format,
+    read by parse_path_spec and checked by check_path_limits; raises UsageError."""
+    p = parse_path_spec(spec)
     check_path_limits(p, limits)
     return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 

@@ -4,16 +4,20 @@
     python -m quadctl monitor --duration 10   # for 10 s
     python -m quadctl monitor --once          # one snapshot after the first telemetry, exit 0
                                               # (exit 1 with "no telemetry" after --timeout)
+    python -m quadctl monitor | head -40      # not a terminal: frames separated by blank lines
 
 Shows mode, gait, body speed against the command, path error, per-leg phase / support / contact /
-foot tracking error, joint torques against the Go1 effort limits, tick timing (timing_t) and the
-last status messages. When nothing arrives it says "no telemetry for N s".
+foot tracking error, joint torques against the effort limits of the run configuration's URDF
+(--config), tick timing (timing_t) and the last status messages. When nothing arrives it says
+"no telemetry for N s". Bad options exit 2 with a one-line message; so does a closed output.
 """
 import argparse
 import collections
 import math
+import os
 import select
 import sys
+import textwrap
 import time
 
 from quadctl import lcm_channels as ch
@@ -25,13 +29,16 @@ GAIT_NAMES = {0: "static walk", 1: "trot"}
 SOURCE_NAMES = {0: "path", 1: "command"}
 SEVERITY = {0: "INFO", 1: "WARN", 2: "FAULT"}
 LEGS = ("FR", "FL", "RR", "RL")
-TORQUE_LIMITS = robot_config.effort_limits()  # hip, thigh, calf [N m], from the URDF
+WIDTH = 80  # every line fits an 80-column terminal
 
 
 class Dashboard:
-    """Collects telemetry; controller_state_t is decoded only when drawn (it arrives at 1 kHz)."""
+    """Collects telemetry; controller_state_t is decoded only when drawn (it arrives at 1 kHz).
 
-    def __init__(self, lc):
+    torque_limits: hip, thigh, calf effort limits [N m] (default: the default configuration's URDF)."""
+
+    def __init__(self, lc, torque_limits=None):
+        self.torque_limits = tuple(torque_limits or robot_config.effort_limits())
         self.raw_state = None
         self.state = None
         self.state_time = None       # time.monotonic() of the last controller_state_t
@@ -77,7 +84,7 @@ class Dashboard:
         m = self.state
         if m is None:
             out.append(f"no telemetry for {now - self.started:.1f} s "
-                       f"(is quadctl sim running with LCM on {url or 'this URL'}?)")
+                       "(is quadctl sim running, with LCM on the URL above?)")
             return out + self._status_lines()
         age = now - self.state_time
         stale = age > 0.5
@@ -91,9 +98,9 @@ class Dashboard:
         bvx, bvy = c * vw[0] + s * vw[1], -s * vw[0] + c * vw[1]
         out.append(f"body  x {m.x:+7.3f} m  y {m.y:+7.3f} m  yaw {math.degrees(m.yaw):+7.1f} deg"
                    f"   roll {math.degrees(m.roll):+5.1f}  pitch {math.degrees(m.pitch):+5.1f} deg")
-        out.append(f"speed measured v_x {bvx:+.3f} v_y {bvy:+.3f} m/s ({math.hypot(bvx, bvy):.3f})"
-                   f"   command v_x {m.twist_cmd[0]:+.3f} v_y {m.twist_cmd[1]:+.3f} m/s"
-                   f" w_z {m.twist_cmd[2]:+.3f} rad/s")
+        out.append(f"speed measured v_x {bvx:+.3f}  v_y {bvy:+.3f} m/s   |v| {math.hypot(bvx, bvy):.3f} m/s")
+        out.append(f"      command  v_x {m.twist_cmd[0]:+.3f}  v_y {m.twist_cmd[1]:+.3f} m/s"
+                   f"   w_z {m.twist_cmd[2]:+.3f} rad/s")
         if m.velocity_source == 0:
             err = math.hypot(m.ref_position[0] - m.x, m.ref_position[1] - m.y)
             out.append(f"path  error {err * 100:6.1f} cm   ref ({m.ref_position[0]:+.3f}, "
@@ -113,18 +120,22 @@ class Dashboard:
             cells = []
             for j in range(3):
                 tau = abs(m.tau_cmd[3 * i + j])
-                frac = tau / TORQUE_LIMITS[j]
+                lim = self.torque_limits[j]
+                frac = tau / lim
                 worst = max(worst, frac)
-                cells.append(f"{('hip', 'thigh', 'calf')[j]:>5} {tau:5.1f}/{TORQUE_LIMITS[j]:<5g}"
+                cells.append(f"{('hip', 'thigh', 'calf')[j]:>5} {tau:5.1f}/{lim:<5g}"
                              f"{'!' if frac >= 0.9 else ' '}")
             out.append(f"  {name}  " + "  ".join(cells))
         out.append(f"       peak {worst * 100:.0f} % of the limit")
         if self.timing:
             comp = [t[1] for t in self.timing]
             per = [t[2] for t in self.timing]
-            out.append(f"timing compute mean {sum(comp) / len(comp) * 1e6:6.0f} us  max "
-                       f"{max(comp) * 1e6:6.0f} us   period error max {max(per) * 1e3:+6.2f} ms"
-                       f"   overruns {self.timing[-1][3]}   ({len(self.timing)} timing_t/s received)")
+            span = self.timing[-1][0] - self.timing[0][0]
+            rate = f"{(len(self.timing) - 1) / span:.0f}" if span > 0.05 else "-"
+            out.append(f"timing compute mean {sum(comp) / len(comp) * 1e6:5.0f} us   max "
+                       f"{max(comp) * 1e6:5.0f} us   period error max {max(per) * 1e3:+6.2f} ms")
+            out.append(f"       overruns {self.timing[-1][3]}   timing_t received at {rate} Hz "
+                       f"(last {len(self.timing)}, {span:.1f} s)")
         else:
             out.append(f"timing (no timing_t; controller step {m.compute_time * 1e6:.0f} us,"
                        f" overruns {m.overruns})")
@@ -133,8 +144,11 @@ class Dashboard:
     def _status_lines(self):
         if not self.status:
             return ["status -"]
-        return ["status " + f"{u * 1e-6:8.3f} s  {sev:<5} {code}: {text}"
-                for u, sev, code, text in self.status]
+        out = []
+        for u, sev, code, text in self.status:  # wrapped to 80 columns
+            out += textwrap.wrap(f"status {u * 1e-6:8.3f} s  {sev:<5} {code}: {text}", WIDTH,
+                                 subsequent_indent=" " * 7) or ["status"]
+        return out
 
 
 def spin(lc, seconds):
@@ -153,6 +167,9 @@ def run(argv) -> int:
         description="Live text dashboard of the controller's telemetry (controller_state_t, "
                     "timing_t, status_t) at ~10 Hz.")
     p.add_argument("--lcm-url", default=ch.default_url(), help="LCM provider (default %(default)s)")
+    p.add_argument("--config", default=None,
+                   help="run configuration whose URDF gives the torque limits shown "
+                        "(default models/go1/quadctl.yaml)")
     p.add_argument("--once", action="store_true",
                    help="print one snapshot after the first telemetry and exit 0 (1: none arrived)")
     p.add_argument("--timeout", type=float, default=5.0, metavar="S",
@@ -169,14 +186,31 @@ def run(argv) -> int:
         if not math.isfinite(v) or v < 0 or (name == "rate" and not 0.1 <= v <= 100):
             print(f"{p.prog}: error: --{name} {v} is out of range", file=sys.stderr)
             return 2
+    try:
+        limits = robot_config.effort_limits(args.config)
+    except ValueError as e:
+        print(f"{p.prog}: error: --config: {e}", file=sys.stderr)
+        return 2
     from quadctl import commander
     try:
         lc = commander.open_lcm(args.lcm_url)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    dash = Dashboard(lc)
+    dash = Dashboard(lc, limits)
+    try:
+        return _show(args, lc, dash)
+    except BrokenPipeError:
+        # the reader went away (monitor | head): stop quietly on stdout, say so on stderr
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except OSError:
+            pass
+        print(f"{p.prog}: error: output closed (broken pipe), stopped", file=sys.stderr)
+        return 2
 
+
+def _show(args, lc, dash):
     if args.once:
         end = time.monotonic() + args.timeout
         while dash.state_count == 0 and time.monotonic() < end:
@@ -186,6 +220,7 @@ def run(argv) -> int:
             return 1
         spin(lc, 0.3)  # timing and status too
         print("\n".join(dash.render(args.lcm_url)))
+        sys.stdout.flush()
         return 0
 
     tty = sys.stdout.isatty()

@@ -3,10 +3,13 @@
 Builds the reference path with quadctl's C++ core (quadctl._core, the code the controller runs),
 previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
 safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
-run configuration) and writes the path YAML file that `quadctl sim --path FILE` reads. Waypoint
-corners can be rounded with arcs of a given radius (--corner-radius), giving a denser polyline.
+run configuration; also the limits `send path` and the controller's LCM bridge apply, by the same
+function, commander.check_path_limits) and writes the path YAML file that `quadctl sim --path FILE`
+reads (checked by the executable's own strict reader first). Waypoint corners can be rounded with
+arcs of a given radius (--corner-radius), giving a denser polyline. Angles and angular speeds are
+given in degrees (--angular-speed-deg, the options of `send path`) or in radians (--angular-speed).
 Exit status: 0 all checks pass, 1 a check fails (the file is then written only with --force),
-2 bad input.
+2 bad input (a one-line message).
 """
 from __future__ import annotations
 
@@ -17,11 +20,14 @@ import sys
 
 import numpy as np
 
-from . import robot_config
+from . import commander, robot_config
+from .commander import finite, positive
 
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
 MAX_WAYPOINTS = 64  # kMaxPathWaypoints (cpp/core/reference_paths.hpp)
 SAMPLE_DT = 0.005   # [s] check sampling
+MAX_PREVIEW_TIME = 3600.0  # [s] at most this much of a path is sampled, checked and drawn
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
 
 class BadInput(ValueError):
@@ -29,13 +35,10 @@ class BadInput(ValueError):
 
 
 def parse_point(text):
-    try:
-        x, y = (float(v) for v in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y, got '{text}'") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise argparse.ArgumentTypeError(f"non-finite point '{text}'")
-    return (x, y)
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected X,Y, got '{text}'")
+    return tuple(finite(v) for v in parts)
 
 
 def parse_args(argv):
@@ -45,11 +48,13 @@ def parse_args(argv):
 
     def common(sp):
         sp.add_argument("--out", type=pathlib.Path, default=pathlib.Path("path.yaml"), help="path YAML file to write")
-        sp.add_argument("--png", type=pathlib.Path, default=None, help="preview figure (default: OUT with .png)")
+        sp.add_argument("--png", type=pathlib.Path, default=None,
+                        help="preview figure, .png, .svg or .pdf (default: OUT with .png)")
         sp.add_argument("--no-png", action="store_true", help="no preview figure")
-        sp.add_argument("--marks", type=float, default=1.0, help="a timing dot every this many seconds")
-        sp.add_argument("--preview-time", type=float, default=None,
-                        help="time span shown and checked [s] (default: the path's duration; 10 s for a line)")
+        sp.add_argument("--marks", type=positive, default=1.0, help="a timing dot every this many seconds")
+        sp.add_argument("--preview-time", type=positive, default=None,
+                        help="time span shown and checked [s] (default: the path's duration, at most "
+                             f"{MAX_PREVIEW_TIME:g} s; 10 s for a line)")
         sp.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG, help="run configuration (limits)")
         sp.add_argument("--no-from-start", dest="from_start", action="store_false",
                         help="use the path's own coordinates instead of placing it at the robot")
@@ -59,22 +64,38 @@ def parse_args(argv):
         sp.add_argument("--lcm-url", default=None, help="LCM URL for --send (default: host-only udpm)")
         return sp
 
+    def angle(sp, name, deg_default, what, rate=False):
+        """--NAME-deg (as in `send path`) and --NAME in radians, one of them."""
+        unit = "deg/s" if rate else "deg"
+        g = sp.add_mutually_exclusive_group()
+        g.add_argument(f"--{name}-deg", dest=f"{name.replace('-', '_')}_deg", type=finite, default=None,
+                       metavar=unit.upper(), help=f"{what} [{unit}] (default {deg_default:g})")
+        g.add_argument(f"--{name}", dest=name.replace("-", "_"), type=finite, default=None,
+                       metavar="RAD/S" if rate else "RAD", help=f"the same in {'rad/s' if rate else 'rad'}")
+        sp.set_defaults(**{f"{name.replace('-', '_')}_default_deg": deg_default})
+
     s = common(sub.add_parser("lemniscate", help="Bernoulli lemniscate (the paper's path)"))
-    s.add_argument("--length", type=float, default=2.0, help="tip-to-tip length [m]")
-    s.add_argument("--angular-speed", type=float, default=math.radians(15.0), help="angle parameter rate [rad/s]")
-    s.add_argument("--start-phase", type=float, default=math.pi / 2, help="angle at t = 0 [rad]")
+    s.add_argument("--length", type=positive, default=2.0, help="tip-to-tip length [m]")
+    angle(s, "angular-speed", 15.0, "rate of the angle parameter", rate=True)
+    angle(s, "start-phase", 90.0, "angle at t = 0 (90: the centre crossing)")
     s = common(sub.add_parser("circle", help="circle"))
-    s.add_argument("--radius", type=float, default=1.0, help="[m]")
-    s.add_argument("--speed", type=float, default=0.2, help="[m/s], negative = clockwise")
-    s.add_argument("--start-angle", type=float, default=0.0, help="[rad]")
+    s.add_argument("--radius", type=positive, default=1.0, help="[m]")
+    s.add_argument("--speed", type=finite, default=0.2, help="[m/s], negative = clockwise")
+    angle(s, "start-angle", 0.0, "angle of the start point on the circle")
     s = common(sub.add_parser("line", help="straight line"))
-    s.add_argument("--speed", type=float, default=0.2, help="[m/s]")
+    s.add_argument("--speed", type=finite, default=0.2, help="[m/s]")
     s = common(sub.add_parser("waypoints", help="polyline through waypoints at a constant speed"))
-    s.add_argument("--speed", type=float, default=0.2, help="[m/s]")
+    s.add_argument("--speed", type=finite, default=0.2, help="[m/s]")
     s.add_argument("--points", type=parse_point, nargs="+", required=True, metavar="X,Y", help="waypoints [m]")
-    s.add_argument("--corner-radius", type=float, default=0.0, help="round corners with arcs of this radius [m]")
-    s.add_argument("--arc-step-deg", type=float, default=15.0, help="arc sampling of the rounded corners [deg]")
-    return p.parse_args(argv)
+    s.add_argument("--corner-radius", type=finite, default=0.0, help="round corners with arcs of this radius [m]")
+    s.add_argument("--arc-step-deg", type=positive, default=15.0, help="arc sampling of the rounded corners [deg]")
+    args = p.parse_args(argv)
+    for name in ("angular_speed", "start_phase", "start_angle"):  # radians from either option
+        if hasattr(args, name):
+            deg = getattr(args, name + "_deg")
+            if getattr(args, name) is None:
+                setattr(args, name, math.radians(getattr(args, name + "_default_deg") if deg is None else deg))
+    return args
 
 
 def load_limits(config):
@@ -83,7 +104,7 @@ def load_limits(config):
         mv = robot_config.max_velocity(config)
     except ValueError as e:
         raise BadInput(str(e)) from None
-    return {"max_speed": mv[0], "max_turn_rate": mv[2]}
+    return {"max_speed": mv[0], "max_turn_rate": mv[2], "max_velocity": mv}
 
 
 def round_corners(points, radius, arc_step_deg=15.0):
@@ -127,48 +148,60 @@ def round_corners(points, radius, arc_step_deg=15.0):
 
 
 def build(args):
-    """(core path, spec dict for the YAML, preview time span)."""
+    """(core path, spec dict for the YAML, preview time span, reader's path dict).
+
+    The spec is read by the executable's own strict path reader (commander.parse_path_spec): what
+    it rejects is bad input here too."""
     from . import _core
     if args.type == "lemniscate":
-        if not args.length > 0 or args.angular_speed == 0:
-            raise BadInput("lemniscate: --length must be > 0 and --angular-speed non-zero")
-        path = _core.LemniscatePath(args.length, args.angular_speed, args.start_phase)
+        if args.angular_speed == 0:
+            raise BadInput("lemniscate: --angular-speed-deg must be non-zero")
         spec = {"length": args.length, "angular_speed": args.angular_speed, "start_phase": args.start_phase}
     elif args.type == "circle":
-        if not args.radius > 0 or args.speed == 0:
-            raise BadInput("circle: --radius must be > 0 and --speed non-zero")
-        path = _core.CirclePath(args.radius, args.speed, args.start_angle)
+        if args.speed == 0:
+            raise BadInput("circle: --speed must be non-zero")
         spec = {"radius": args.radius, "speed": args.speed, "start_angle": args.start_angle}
     elif args.type == "line":
         if not args.speed > 0:
             raise BadInput("line: --speed must be > 0")
-        path = _core.LinePath(args.speed)
         spec = {"speed": args.speed}
     else:
         if not args.speed > 0:
             raise BadInput("waypoints: --speed must be > 0")
         if len(args.points) < 2:
             raise BadInput("waypoints: at least 2 points")
-        if args.corner_radius < 0 or not args.arc_step_deg > 0:
+        if not (args.corner_radius >= 0 and math.isfinite(args.corner_radius)) or not args.arc_step_deg > 0:
             raise BadInput("waypoints: --corner-radius must be >= 0 and --arc-step-deg > 0")
         pts = round_corners(args.points, args.corner_radius, args.arc_step_deg)
         if len(pts) > MAX_WAYPOINTS:
             raise BadInput(f"waypoints: {len(pts)} points after corner rounding, at most {MAX_WAYPOINTS} "
                            "(raise --arc-step-deg)")
-        try:
-            path = _core.WaypointPath(pts, args.speed)
-        except (ValueError, RuntimeError) as e:
-            raise BadInput(f"waypoints: {e}") from None
         spec = {"speed": args.speed, "points": [[float(x), float(y)] for x, y in pts]}
     for k, v in spec.items():
-        if k != "points" and not math.isfinite(v):
+        if not np.all(np.isfinite(v)):
             raise BadInput(f"{args.type}: {k} is not finite")
+    try:
+        parsed = commander.parse_path_spec({"type": args.type, "from_start": args.from_start, **spec})
+    except commander.UsageError as e:
+        raise BadInput(str(e)) from None
+    try:
+        if args.type == "lemniscate":
+            path = _core.LemniscatePath(args.length, args.angular_speed, args.start_phase)
+        elif args.type == "circle":
+            path = _core.CirclePath(args.radius, args.speed, args.start_angle)
+        elif args.type == "line":
+            path = _core.LinePath(args.speed)
+        else:
+            path = _core.WaypointPath(np.asarray(spec["points"]), args.speed)
+    except (ValueError, RuntimeError) as e:
+        raise BadInput(f"{args.type}: {e}") from None
     span = args.preview_time
     if span is None:
         span = path.duration if math.isfinite(path.duration) else 10.0
-    if not span > 0 or not math.isfinite(span):
-        raise BadInput("--preview-time must be > 0")
-    return path, spec, span
+        span = min(span, MAX_PREVIEW_TIME)
+    if not (0 < span <= MAX_PREVIEW_TIME):
+        raise BadInput(f"--preview-time must be in (0, {MAX_PREVIEW_TIME:g}] s")
+    return path, spec, span, parsed
 
 
 def analyse(path, span, dt=SAMPLE_DT):
@@ -214,6 +247,16 @@ def checks(a, limits):
             ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]")]
 
 
+def command_check(parsed, limits):
+    """'' when the path passes the limits `send path` and the LCM bridge apply (the same function,
+    commander.check_path_limits: peak speed, distance of the waypoints), else the reason."""
+    try:
+        commander.check_path_limits(parsed, limits["max_velocity"])
+    except commander.UsageError as e:
+        return str(e)
+    return ""
+
+
 def write_yaml(path, ptype, spec, from_start):
     lines = [f"# written by python -m quadctl path {ptype}", f"type: {ptype}",
              f"from_start: {'true' if from_start else 'false'}"]
@@ -232,7 +275,8 @@ def plot(a, marks, title, out):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 6))
     ax.plot(a["pos"][:, 0], a["pos"][:, 1], color="tab:green", lw=2, label="reference path")
-    idx = np.arange(0, len(a["t"]), max(1, int(round(marks / SAMPLE_DT))))
+    step = max(1, int(round(min(marks, a["t"][-1] + SAMPLE_DT) / SAMPLE_DT)))
+    idx = np.arange(0, len(a["t"]), step)
     ax.plot(a["pos"][idx, 0], a["pos"][idx, 1], "o", color="k", ms=3, label=f"every {marks:g} s")
     ax.plot(*a["pos"][0], "s", color="tab:blue", label="start")
     ax.set_aspect("equal", adjustable="datalim")
@@ -250,12 +294,13 @@ def run(argv=None) -> int:
     try:
         args = parse_args(argv)
     except SystemExit as e:
-        return int(e.code or 0)
+        return e.code if isinstance(e.code, int) else 2
     try:
         limits = load_limits(args.config)
-        path, spec, span = build(args)
-        if not args.marks > 0:
-            raise BadInput("--marks must be > 0")
+        path, spec, span, parsed = build(args)
+        png = None if args.no_png else (args.png or args.out.with_suffix(".png"))
+        if png is not None and png.suffix.lower() not in FIGURE_SUFFIXES:
+            raise BadInput(f"--png {png}: the preview must be a .png, .svg or .pdf file")
     except BadInput as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -265,32 +310,42 @@ def run(argv=None) -> int:
             spec["points"], args.speed, max(args.arc_step_deg, 1.0) if args.corner_radius > 0 else 1.0)
     rows = checks(a, limits)
     ok = True
-    print(f"{args.type}: {a['length']:.3f} m in {span:.2f} s (shown and checked)")
+    note = (f" (the first {span:g} s of {path.duration:.0f} s)"
+            if args.preview_time is None and math.isfinite(path.duration) and path.duration > span else "")
+    print(f"{args.type}: {a['length']:.3f} m in {span:.2f} s (shown and checked){note}")
     print(f"{'check':<16}{'value':>10}{'limit':>10}  unit   result")
     for name, value, limit, unit, key in rows:
         good = math.isfinite(value) and value <= limit + 1e-9
         ok &= good
         print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {'ok' if good else 'FAIL'} ({key})")
+    refused = command_check(parsed, limits)
+    ok &= not refused
+    print(f"{'send limits':<16}{'':>28} {'FAIL' if refused else 'ok'} (what `send path` and the "
+          f"controller accept){': ' + refused if refused else ''}")
     if a["sharp_corners"]:
         print(f"sharp corners at waypoints {a['sharp_corners']}: round them with --corner-radius R "
               f"(turn rate speed / R)")
-    if not args.no_png:
-        png = args.png or args.out.with_suffix(".png")
-        png.parent.mkdir(parents=True, exist_ok=True)
-        plot(a, args.marks, f"{args.type} path: peak speed {a['peak_speed']:.3f} m/s, "
-             f"peak turn rate {a['peak_turn_rate']:.3f} rad/s ({'ok' if ok else 'FAILS the limits'})", png)
-        print(f"preview: {png}")
-    if ok or args.force:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        write_yaml(args.out, args.type, spec, args.from_start)
-        print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
-    else:
-        print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    try:
+        if png is not None:
+            png.parent.mkdir(parents=True, exist_ok=True)
+            plot(a, args.marks, f"{args.type} path: peak speed {a['peak_speed']:.3f} m/s, "
+                 f"peak turn rate {a['peak_turn_rate']:.3f} rad/s ({'ok' if ok else 'FAILS the limits'})", png)
+            print(f"preview: {png}")
+        if ok or args.force:
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            write_yaml(args.out, args.type, spec, args.from_start)
+            print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
+        else:
+            print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    except (OSError, ValueError) as e:
+        print(f"error: cannot write {getattr(e, 'filename', None) or 'the output'}: "
+              f"{getattr(e, 'strerror', None) or e}", file=sys.stderr)
+        return 2
     if args.send:
         if not ok:
             print("not sent: a check failed", file=sys.stderr)
             return 1
-        from . import commander, lcm_channels
+        from . import lcm_channels
         send = ["path", "--file", str(args.out), "--config", str(args.config),
                 "--lcm-url", args.lcm_url or lcm_channels.default_url()]
         rc = commander.run(send)

@@ -1,14 +1,16 @@
-"""Figures from a quadctl LCM log: python -m quadctl plot LOG [--out DIR].
+"""Figures from a quadctl LCM log: python -m quadctl plot LOG [--out DIR] [--format png|svg|pdf].
 
-Writes, one PNG per figure (Pedro et al., Sensors 2024): the foot trajectory against the Bezier
+Writes, one file per figure (Pedro et al., Sensors 2024): the foot trajectory against the Bezier
 reference in the leg's x-z and y-z planes (Fig. 8, meant for a suspended run), the body position
 over time (Fig. 9/13), the foot trajectories against their references (Fig. 10/14), the joint
-torques with their limits (Fig. 11/15), the foot position errors (Fig. 12/16), the body path
-against its reference (Fig. 17), the gait diagram from the foot contacts, the controller mode and
-the tick timing histogram.
+torques with their effort limits (Fig. 11/15), the foot position errors (Fig. 12/16), the body path
+against its reference with time marks (Fig. 17/25), the gait diagram from the foot contacts, the
+controller mode and the tick timing histogram against the 1 ms budget (a note instead when the log
+carries no timing: runs without --realtime or --log-timing). Bad input exits 2 with a one-line
+message.
 
-Every plot function saves its PNG and returns the matplotlib Figure (closed for pyplot, its data
-still readable), so tests can check what was drawn.
+Every plot function saves its figure and returns the matplotlib Figure (closed for pyplot, its
+data still readable), so tests can check what was drawn.
 """
 from __future__ import annotations
 
@@ -64,11 +66,12 @@ def _scan(path, channels):
     return out
 
 
-def _dtype_from_lcm(text):
-    """numpy structured dtype (big-endian, packed) of a fixed-size LCM struct definition."""
+def _layout_from_lcm(text):
+    """(numpy structured dtype, big-endian and packed; names of the boolean fields) of a
+    fixed-size LCM struct definition."""
     body = text[text.index("{") + 1:text.rindex("}")]
     body = re.sub(r"//[^\n]*", "", body)
-    fields = []
+    fields, booleans = [], []
     for decl in body.split(";"):
         decl = decl.strip()
         if not decl or decl.startswith("const"):
@@ -78,7 +81,9 @@ def _dtype_from_lcm(text):
             raise ValueError(f"unsupported LCM declaration '{decl}'")
         dims = tuple(int(x) for x in re.findall(r"\d+", m.group(3)))
         fields.append((m.group(2), _SCALARS[m.group(1)], dims) if dims else (m.group(2), _SCALARS[m.group(1)]))
-    return np.dtype(fields)
+        if m.group(1) == "boolean":
+            booleans.append(m.group(2))
+    return np.dtype(fields), tuple(booleans)
 
 
 def load_log(path):
@@ -96,8 +101,9 @@ def load_log(path):
     if not raw:
         return {}, status
     cls = quadctl_lcm.controller_state_t
+    booleans = ("support", "contact")
     try:
-        dt = _dtype_from_lcm(LCM_FILE.read_text())
+        dt, booleans = _layout_from_lcm(LCM_FILE.read_text())
         fp = cls._get_packed_fingerprint()
         if any(len(m) != dt.itemsize + 8 for m in raw) or bytes(raw[0][:8]) != fp:
             raise ValueError("controller_state_t size or fingerprint mismatch")
@@ -106,20 +112,20 @@ def load_log(path):
         d = {}
         for name in dt.names:
             a = rec[name]
-            if name in ("support", "contact"):
+            if name in booleans:
                 a = a.astype(bool)
             else:
                 a = a.astype(a.dtype.newbyteorder("="))
             d[name] = a
         ref = cls.decode(bytes(raw[0]))
         for name in dt.names:  # cross-check the layout on the first message
-            want = np.asarray(list(getattr(ref, name)) if name in ("support", "contact") else getattr(ref, name))
+            want = np.asarray(list(getattr(ref, name)) if name in booleans else getattr(ref, name))
             if not np.array_equal(np.asarray(d[name][0]).astype(want.dtype), want):
                 raise ValueError(f"layout mismatch at field {name}")
     except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
         print(f"note: fast reader unavailable ({e}); using lcm's decoder", file=sys.stderr)
         d = lcm_log.controller_states(path)
-        for name in ("support", "contact"):
+        for name in booleans:
             if name in d:
                 d[name] = np.array([list(v) for v in d[name]], dtype=bool)
         return d, status
@@ -148,31 +154,70 @@ def _walking(d):
     return (d["mode"] == 3) | (d["mode"] == 4)
 
 
-def _save(fig, path):
+def _placed(d):
+    """Walking with the reference p_d placed (it is (0, 0) on the gait's first tick, before)."""
+    return _walking(d) & np.any(d["ref_position"] != 0.0, axis=1)
+
+
+def _save(fig, path, layout=True):
     plt = _plt()
-    fig.tight_layout()
+    if layout:
+        fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return fig
 
 
 # ---- figures --------------------------------------------------------------------------------------
+def _time_marks(t, every):
+    """Indices of the first samples at or after each multiple of `every` seconds within t."""
+    if len(t) == 0:
+        return np.array([], dtype=int)
+    ticks = np.arange(np.ceil(t[0] / every) * every, t[-1] + 1e-9, every)
+    return np.unique(np.searchsorted(t, ticks - 1e-9))
+
+
 def plot_path(d, path):
+    """Fig. 17/25: the robot frame's path against p_d, both with time marks, seen from above."""
     plt = _plt()
     walking = _walking(d)
-    fig, ax = plt.subplots(figsize=(7, 6))
+    placed = _placed(d)
+    fig, ax = plt.subplots(figsize=(7, 6.4))
+    ax.plot(d["x"], d["y"], color="0.7", lw=0.8, zorder=0, label="robot frame, whole run")
+    note = []
     if walking.any():
-        ref = d["ref_position"][walking]
-        if np.abs(ref).sum() > 0:
+        i0 = int(np.argmax(walking))
+        t = d["t"]
+        if placed.any():
+            ref = d["ref_position"][placed]
             ax.plot(ref[:, 0], ref[:, 1], color="tab:green", lw=2, label="reference p_d")
         ax.plot(d["x"][walking], d["y"][walking], color="tab:red", lw=1.2, label="robot frame (ground truth)")
-    ax.plot(d["x"], d["y"], color="0.7", lw=0.8, zorder=0, label="whole run")
+        span = t[walking][-1] - t[i0]
+        every = next(e for e in (1, 2, 5, 10, 20, 30, 60, 120, 300, 600, 1e9) if span / e <= 12)
+        idx = np.flatnonzero(placed)[_time_marks(t[placed], every)] if placed.any() else []
+        if len(idx):
+            ax.plot(d["ref_position"][idx, 0], d["ref_position"][idx, 1], "o", color="tab:green", ms=5,
+                    mec="k", mew=0.6, label=f"p_d every {every:g} s")
+            ax.plot(d["x"][idx], d["y"][idx], "o", color="tab:red", ms=3.5, label="robot at the same times")
+            for k in idx:
+                ax.annotate(f"{t[k]:.0f} s", d["ref_position"][k], textcoords="offset points", xytext=(4, 4),
+                            fontsize=7, color="tab:green")
+        trunk, frame = d["base_position"][i0, :2], np.array([d["x"][i0], d["y"][i0]])
+        ax.plot(*trunk, "x", color="tab:blue", ms=8, mew=2, label="trunk centre at the gait start")
+        ax.plot(*frame, "s", color="tab:red", ms=6, mfc="none", mew=1.5, label="robot frame at the gait start")
+        offset = float(np.linalg.norm(frame - trunk))
+        note.append(f"The robot frame is the planar model's point (body_controller.frame), {offset:.2f} m from "
+                    "the trunk centre;\nthe path is placed to start there at the gait start "
+                    f"(t = {t[i0]:.1f} s), not at the trunk centre.")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]")
-    ax.set_title("Body path and reference (paper Fig. 17)")
+    ax.set_title("Body path and reference, world frame (paper Fig. 17/25)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    return _save(fig, path)
+    ax.legend(fontsize=7, loc="best")
+    if note:
+        fig.text(0.01, 0.005, note[0], fontsize=7, va="bottom", ha="left", color="0.25")
+        fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return _save(fig, path, layout=not note)
 
 
 def plot_foot_errors(d, path):
@@ -198,10 +243,12 @@ def plot_torques(d, path, limits=TORQUE_LIMITS):
         for leg in range(4):
             ax.plot(d["t"][::s], d["tau"][::s, 3 * leg + j], lw=0.7, label=LEGS[leg])
         for sign in (-1, 1):
-            ax.axhline(sign * limits[j], color="k", ls="--", lw=0.8)
+            ax.axhline(sign * limits[j], color="k", ls="--", lw=0.8,
+                       label=f"effort limit ±{limits[j]:g} N m" if sign > 0 else None)
         ax.set_ylabel(f"{JOINTS[j]} [N m]")
+        ax.set_ylim(-1.15 * limits[j], 1.35 * limits[j])  # room for the legend above the limit
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7, ncol=4, loc="upper right")
+        ax.legend(fontsize=7, ncol=5, loc="upper right")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Joint torques applied, with the effort limits (paper Fig. 11/15)")
     return _save(fig, path)
@@ -258,7 +305,7 @@ def plot_body(d, path):
         if k < 2 and np.abs(d["ref_position"]).sum() > 0:
             # p_d is for the robot frame of the planar model (front shoulders by default), so it is
             # compared with that frame's position, not with the trunk origin
-            w = _walking(d)[::s]
+            w = _placed(d)[::s]
             ref = np.where(w, d["ref_position"][::s, k], np.nan)
             frame = np.where(w, (d["x"], d["y"])[k][::s], np.nan)
             ax.plot(d["t"][::s], frame, lw=1.0, color="tab:red", label="robot frame (planar model)")
@@ -313,7 +360,7 @@ def plot_gait(d, path):
         ax.broken_barh(contact_intervals(d["t"], d["support"][:, leg]), (y + 0.2, 0.15),
                        facecolors="tab:orange", label="planned support" if leg == 0 else None)
     ax.set_yticks([3, 2, 1, 0], list(LEGS))
-    ax.set_ylim(-0.6, 3.6)
+    ax.set_ylim(-0.6, 4.2)  # the top band holds the legend, clear of the bars
     ax.set_xlim(d["t"][0], d["t"][-1])
     ax.set_xlabel("time [s]")
     ax.set_title("Gait diagram: foot contacts (blue) and planned support (orange)")
@@ -326,25 +373,40 @@ def timing_logged(d):
     return bool(np.any(d["compute_time"] > 0))
 
 
+TICK_BUDGET = 1e-3  # [s] the 1 kHz tick period
+
+
 def plot_timing(d, path):
-    """Histogram of the controller step's compute time per tick."""
+    """Histogram of the controller step's compute time per tick against the 1 ms tick budget
+    (logarithmic bins: every tick counted); a text panel when the log has no timing."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4))
     ct = d["compute_time"] * 1e6
     if timing_logged(d):
+        ax.set_xlabel("compute time [us]")
+        ax.set_ylabel("ticks")
         p50, p99, mx = np.percentile(ct, 50), np.percentile(ct, 99), ct.max()
-        ax.hist(ct, bins=100, color="tab:blue")
+        budget = TICK_BUDGET * 1e6
+        lo = max(0.1, ct[ct > 0].min() / 1.1)
+        bins = np.geomspace(lo, max(mx * 1.1, budget * 1.3), 120)
+        ax.hist(np.clip(ct, lo, None), bins=bins, color="tab:blue", label="ticks")
+        ax.set_xscale("log")
         ax.set_yscale("log")
         ax.axvline(p99, color="tab:red", ls="--", lw=0.8, label=f"p99 {p99:.1f} us")
+        ax.axvline(budget, color="k", lw=1.2, label=f"tick budget {budget:.0f} us (1 kHz)")
         ax.legend(fontsize=8)
+        over = int(np.sum(ct > budget))
         ax.set_title(f"Tick compute time: median {p50:.1f} us, p99 {p99:.1f} us, max {mx:.1f} us "
-                     f"({len(ct)} ticks)")
+                     f"({len(ct)} ticks, {over} over budget)", fontsize=10)
+        ax.grid(alpha=0.3)
     else:
-        ax.hist(ct, bins=10, color="0.6")
-        ax.set_title("Tick compute time: NOT LOGGED (non-realtime run logs 0; use --realtime)")
-    ax.set_xlabel("compute time [us]")
-    ax.set_ylabel("ticks")
-    ax.grid(alpha=0.3)
+        ax.set_xticks([]), ax.set_yticks([])
+        ax.text(0.5, 0.55, "timing not logged: run with --realtime or --log-timing", ha="center",
+                va="center", fontsize=13, transform=ax.transAxes)
+        ax.text(0.5, 0.35, f"(this log's {len(ct)} ticks carry compute time 0: the deterministic log of a "
+                "run as fast as possible)", ha="center", va="center", fontsize=8, color="0.35",
+                transform=ax.transAxes)
+        ax.set_title("Tick compute time: NOT LOGGED")
     return _save(fig, path)
 
 
@@ -355,34 +417,55 @@ FIGURES = {
     "feet.png": (plot_feet, "Foot trajectories (Fig. 10/14)"),
     "torques.png": (plot_torques, "Joint torques (Fig. 11/15)"),
     "foot_errors.png": (plot_foot_errors, "Foot position errors (Fig. 12/16)"),
-    "path.png": (plot_path, "Path vs reference (Fig. 17)"),
+    "path.png": (plot_path, "Path vs reference (Fig. 17/25)"),
     "gait.png": (plot_gait, "Gait diagram"),
     "modes.png": (plot_modes, "Controller mode"),
     "timing.png": (plot_timing, "Tick timing"),
 }
 
 
-def write_all(d, out):
-    """Writes every figure into the folder out; {file name: Figure}."""
+FORMATS = ("png", "svg", "pdf")
+
+
+def write_all(d, out, fmt="png"):
+    """Writes every figure into the folder out (as PNG, SVG or PDF); {file name: Figure}.
+    Raises OSError when the folder cannot be made or written."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format '{fmt}': one of {', '.join(FORMATS)}")
     out = pathlib.Path(out)
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"--out {out}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    return {name: fn(d, out / name) for name, (fn, _) in FIGURES.items()}
+    figs = {}
+    for name, (fn, _) in FIGURES.items():
+        file = pathlib.Path(name).with_suffix("." + fmt).name
+        figs[file] = fn(d, out / file)
+    return figs
 
 
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl plot", description=__doc__.split("\n\n")[0])
     p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
     p.add_argument("--out", type=pathlib.Path, default=None, help="figure folder (default: next to the log)")
-    args = p.parse_args(argv)
+    p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
+    try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
     try:
         d = load(args.log)
-    except (FileNotFoundError, OSError, ValueError) as e:
+    except (OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     if not d:
         print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
         return 2
     out = args.out or args.log.parent
-    figs = write_all(d, out)
+    try:
+        figs = write_all(d, out, args.format)
+    except OSError as e:
+        print(f"error: {e if isinstance(e, NotADirectoryError) else f'cannot write into {out}: {e.strerror}'}",
+              file=sys.stderr)
+        return 2
     print("figures: " + ", ".join(str(out / n) for n in figs))
     return 0

@@ -92,7 +92,7 @@ def metric_rows(m: dict, timing_logged: bool):
     for key, label, unit, scale in ROWS:
         if key not in m:
             if key.startswith("compute_time") and key.endswith("median"):
-                rows.append(("tick compute time", "not logged (non-realtime run)"))
+                rows.append(("tick compute time", "not logged (run with --realtime or --log-timing)"))
             continue
         v = m[key]
         if isinstance(v, (int, float)) and not isinstance(v, bool) and scale != 1:
@@ -153,26 +153,63 @@ def build_html(log, d, events, summary=None, figures=KEY_FIGURES) -> str:
     return "\n".join(parts)
 
 
+NUMBER_KEYS = tuple(k for k, *_ in ROWS if k != "final_mode")
+PER_JOINT_KEYS = ("peak_torque", "torque_limit")
+
+
+def check_summary(summary):
+    """Raises ValueError naming the key unless the summary JSON is an object whose metrics are
+    numbers (and peak_torque / torque_limit lists of 12 numbers)."""
+    if not isinstance(summary, dict):
+        raise ValueError("is not a JSON object")
+
+    def number(v):
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+    for k in NUMBER_KEYS:
+        if k in summary and not number(summary[k]):
+            raise ValueError(f"'{k}' is {json.dumps(summary[k])}, not a number")
+    for k in PER_JOINT_KEYS:
+        v = summary.get(k)
+        if v is not None and not (isinstance(v, list) and len(v) == 12 and all(map(number, v))):
+            raise ValueError(f"'{k}' is not a list of 12 numbers (one per joint)")
+    if "final_mode" in summary and not isinstance(summary["final_mode"], str):
+        raise ValueError("'final_mode' is not a string")
+
+
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl report", description=__doc__.split("\n\n")[0])
     p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
     p.add_argument("--summary", type=pathlib.Path, default=None, help="summary JSON of quadctl sim --summary")
     p.add_argument("--out", type=pathlib.Path, default=None, help="HTML file (default: report.html next to the log)")
-    args = p.parse_args(argv)
     try:
+        args = p.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
+    out = args.out or args.log.parent / "report.html"
+    if out.is_dir():
+        print(f"error: --out {out} is a folder: give the HTML file's name", file=sys.stderr)
+        return 2
+    try:
+        summary = None
+        if args.summary:
+            try:
+                summary = json.loads(args.summary.read_text())
+                check_summary(summary)
+            except (OSError, ValueError) as exc:  # json.JSONDecodeError is a ValueError
+                raise ValueError(f"--summary {args.summary}: {getattr(exc, 'strerror', None) or exc}") from None
         d, events = plot_log.load_log(args.log)
-        summary = json.loads(args.summary.read_text()) if args.summary else None
-    except (FileNotFoundError, OSError, ValueError) as exc:
+    except (OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if not d:
         print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
         return 2
-    if summary is not None and not isinstance(summary, dict):
-        print(f"error: {args.summary} is not a JSON object", file=sys.stderr)
+    page = build_html(args.log, d, events, summary)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(page)
+    except OSError as exc:
+        print(f"error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
         return 2
-    out = args.out or args.log.parent / "report.html"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(build_html(args.log, d, events, summary))
     print(f"report: {out}")
     return 0

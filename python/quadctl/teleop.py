@@ -12,17 +12,21 @@ Keys (shown on screen):
     q, ESC, Ctrl-C        quit (zero velocity is sent first)
 
 The current velocity is sent at 20 Hz so the controller's 0.5 s watchdog stays fed; on quit, on
-SIGTERM and when the terminal goes away (SIGHUP) one zero-velocity message is sent. The screen
+SIGTERM and when the terminal goes away (SIGHUP, or its input hangs up or ends) the zero velocity
+is sent ZERO_REPEATS times. The screen
 shows the controller's mode, its commanded twist and the measured body speed (controller_state_t).
 The controller runs with --set controller.velocity_source=command.
 """
 import argparse
 import curses
 import dataclasses
+import fcntl
 import math
 import select
 import signal
+import struct
 import sys
+import termios
 import time
 
 from quadctl import lcm_channels as ch
@@ -30,6 +34,7 @@ from quadctl import commander, robot_config
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
 SEND_RATE = 20.0
+ZERO_REPEATS = 3  # zero-velocity messages on the way out (UDP may lose one)
 MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
               6: "DAMPING (e-stop/fault)"}
 
@@ -148,8 +153,9 @@ def draw(scr, state, tel, url, sent):
     rows, cols = scr.getmaxyx()
     lines = [f"quadctl teleop  {url}", ""]
     lines.append(f"command   v_x {state.vx:+.2f} m/s   v_y {state.vy:+.2f} m/s   "
-                 f"w_z {state.wz:+.2f} rad/s   (limits {state.limits[0]:g}/{state.limits[1]:g}/"
-                 f"{state.limits[2]:g})  sent {sent}")
+                 f"w_z {state.wz:+.2f} rad/s   sent {sent}")
+    lines.append(f"limits    |v_x| {state.limits[0]:g} m/s   |v_y| {state.limits[1]:g} m/s   "
+                 f"|w_z| {state.limits[2]:g} rad/s")
     age = None if tel.received is None else time.monotonic() - tel.received
     if tel.state is None or age > 1.0:
         lines.append("robot     no telemetry" + ("" if age is None else f" for {age:.1f} s"))
@@ -179,8 +185,43 @@ class _HangUp(Exception):
     pass
 
 
+class _TerminalLost(Exception):
+    """stdin hung up (POLLHUP/POLLERR) or reached its end: the terminal is gone."""
+
+
 def _hang_up(signum, frame):
     raise _HangUp()
+
+
+def _check_terminal(poller, fd=0):
+    """Raises _TerminalLost when stdin has hung up or is at its end (checked between keys:
+    curses' getch says -1 both for "no key" and for a dead terminal). Reads nothing."""
+    for _, ev in poller.poll(0):
+        if ev & (select.POLLHUP | select.POLLERR | select.POLLNVAL):
+            raise _TerminalLost("the terminal hung up")
+        if ev & select.POLLIN:  # readable with nothing to read: end of input
+            try:
+                waiting = struct.unpack("i", fcntl.ioctl(fd, termios.FIONREAD, b"\0\0\0\0"))[0]
+            except OSError as e:
+                raise _TerminalLost(f"terminal error ({e.strerror})") from None
+            if waiting == 0:
+                raise _TerminalLost("end of input")
+
+
+def _with_curses(fn):
+    """curses.wrapper, except that restoring a terminal that is gone is no error (the reason the
+    loop ended is kept)."""
+    scr = curses.initscr()
+    try:
+        curses.noecho()
+        curses.cbreak()
+        return fn(scr)
+    finally:
+        for undo in (curses.echo, curses.nocbreak, curses.endwin):
+            try:
+                undo()
+            except curses.error:
+                pass
 
 
 def loop(scr, lc, state, url):
@@ -188,6 +229,8 @@ def loop(scr, lc, state, url):
     scr.keypad(True)
     scr.timeout(10)
     tel = Telemetry(lc)
+    poller = select.poll()
+    poller.register(0, select.POLLIN)
     period = 1.0 / SEND_RATE
     next_send = time.monotonic()
     next_draw = 0.0
@@ -203,6 +246,7 @@ def loop(scr, lc, state, url):
             if state.quit:
                 return state
             key = scr.getch()
+        _check_terminal(poller)
         now = time.monotonic()
         if now >= next_send:
             lc.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz).encode())
@@ -225,7 +269,7 @@ def run(argv) -> int:
         description="Drive the robot from the keyboard over LCM (the controller runs with "
                     "--set controller.velocity_source=command).",
         epilog="keys:\n  " + "\n  ".join(HELP) + "\nVelocity is sent at 20 Hz; zero on quit, "
-               "SIGTERM or a lost terminal (SIGHUP).",
+               "SIGTERM or a lost terminal (SIGHUP, hang-up or end of input).",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--lcm-url", default=ch.default_url(), help="LCM provider (default %(default)s)")
     p.add_argument("--config", default=None,
@@ -253,21 +297,30 @@ def run(argv) -> int:
     signal.signal(signal.SIGHUP, _hang_up)
     signal.signal(signal.SIGTERM, _hang_up)
     try:
-        curses.wrapper(lambda scr: loop(scr, lc, state, args.lcm_url))
+        _with_curses(lambda scr: loop(scr, lc, state, args.lcm_url))
     except KeyboardInterrupt:
         how = "Ctrl-C"
     except _HangUp:
         how = "hang-up/terminate"
-    except curses.error as e:
+    except _TerminalLost as e:
+        how = f"terminal lost: {e}"
+    except (curses.error, OSError) as e:
         how = f"terminal error ({e})"
     finally:
-        # First thing on every way out: stop the robot.
-        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0).encode())
+        # First thing on every way out: stop the robot (a few times: UDP may drop one).
+        stop_robot(lc)
     try:
-        print(f"teleop: {how}; sent zero velocity", file=sys.stderr)
+        print(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times", file=sys.stderr)
     except OSError:
         pass
     return 0
+
+
+def stop_robot(lc, repeats=ZERO_REPEATS, gap=0.02):
+    for i in range(repeats):
+        if i:
+            time.sleep(gap)
+        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0).encode())
 
 
 if __name__ == "__main__":

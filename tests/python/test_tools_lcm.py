@@ -8,6 +8,7 @@ import json
 import math
 import os
 import pty
+import re
 import select
 import shutil
 import signal
@@ -21,45 +22,64 @@ import time
 import pytest
 
 from conftest import REPO
+from quadctl.msgs.quadctl_lcm import controller_state_t
 
 ENV = {**os.environ, "PYTHONPATH": str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", ""),
        "TERM": "xterm"}
 PY = sys.executable
 
-# Records, with wall-clock stamps, every velocity and mode command on the wire and the
-# controller's state at ~20 Hz, until its stdin closes; then prints JSON.
+# Records, with wall-clock stamps, every velocity and mode command and status event on the wire,
+# and the controller's state at ~20 Hz (every controller_state_t is decoded: the foot reference's
+# height range over each 50 ms window is kept, for the step height). Answers "dump SINCE" on stdin
+# with one JSON line of what it recorded from wall time SINCE on; "stop" ends it.
 RECORDER = textwrap.dedent(r"""
     import json, select, sys, time
     import lcm
     from quadctl import lcm_channels as ch
-    from quadctl.msgs.quadctl_lcm import controller_state_t, mode_command_t, velocity_command_t
+    from quadctl.msgs.quadctl_lcm import (controller_state_t, mode_command_t, status_t,
+                                          velocity_command_t)
     lc = lcm.LCM(ch.default_url())
-    out = {"vel": [], "mode": [], "state": []}
-    raw = {}
+    out = {"vel": [], "mode": [], "state": [], "status": []}
+    win = {}
     def on_vel(c, d):
         m = velocity_command_t.decode(d); out["vel"].append([time.time(), m.vx, m.vy, m.wz])
     def on_mode(c, d):
         out["mode"].append([time.time(), mode_command_t.decode(d).mode])
+    def on_status(c, d):
+        s = status_t.decode(d); out["status"].append([time.time(), s.severity, s.mode, s.code, s.text])
     def on_state(c, d):
-        raw["s"] = d
+        m = controller_state_t.decode(d)
+        z = [m.foot_des[leg][2] for leg in range(4)]
+        win["zmax"] = [max(a, b) for a, b in zip(win.get("zmax", z), z)]
+        win["zmin"] = [min(a, b) for a, b in zip(win.get("zmin", z), z)]
+        win["m"] = m
     lc.subscribe(ch.CMD_VEL, on_vel)
     lc.subscribe(ch.CMD_MODE, on_mode)
+    lc.subscribe(ch.STATUS, on_status)
     lc.subscribe(ch.CONTROLLER_STATE, on_state)
     print("ready", flush=True)
     last = 0.0
     while True:
         r, _, _ = select.select([lc.fileno(), sys.stdin], [], [], 0.01)
         if sys.stdin in r:
-            break
+            cmd = sys.stdin.readline().split()
+            if not cmd or cmd[0] == "stop":
+                break
+            since = float(cmd[1])
+            print(json.dumps({k: [e for e in v if e[0] >= since] if k != "state" else
+                              [e for e in v if e["t"] >= since] for k, v in out.items()}), flush=True)
         if lc.fileno() in r:
             lc.handle()
-        if "s" in raw and time.time() - last > 0.05:
-            m = controller_state_t.decode(raw.pop("s"))
+        if "m" in win and time.time() - last > 0.05:
+            m = win["m"]
             last = time.time()
-            out["state"].append([last, m.mode, list(m.twist_cmd), list(m.base_velocity)])
-    print(json.dumps(out), flush=True)
+            out["state"].append({"t": last, "mode": m.mode, "gait": m.gait, "source": m.velocity_source,
+                                 "twist": list(m.twist_cmd), "vel": list(m.base_velocity),
+                                 "xy": [m.x, m.y], "ref": list(m.ref_position),
+                                 "ref_vel": list(m.ref_velocity), "kp": list(m.kp[:3]),
+                                 "kd": list(m.kd[:3]), "zmax": win["zmax"], "zmin": win["zmin"]})
+            win.clear()
 """)
-
 
 def quadctl(*args):
     return [PY, "-m", "quadctl", *args]
@@ -199,10 +219,49 @@ def test_teleop_keys():
     assert s.vx == pytest.approx(0.35)  # the input state is never changed
 
 
+# ---- monitor without a controller -----------------------------------------------------------------
+
+def test_monitor_without_a_sim():
+    """No controller: `monitor --once` says so and exits 1; the live loop says "no telemetry for
+    N s" in every frame; `monitor | head` stops with a one-line message (exit 2), no traceback."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, why
+    with netns.Namespace() as ns:
+        once = ns.run(quadctl("monitor", "--once", "--timeout", "1"), env=ENV, capture_output=True,
+                      text=True, timeout=30)
+        loop = ns.run(quadctl("monitor", "--duration", "1"), env=ENV, capture_output=True, text=True,
+                      timeout=30)
+        head = ns.popen(quadctl("monitor", "--rate", "20"), env=ENV, stdout=subprocess.PIPE,
+                        stderr=subprocess.PIPE, text=True)
+        first = [head.stdout.readline() for _ in range(3)]
+        head.stdout.close()  # as `head -3` does
+        head.wait(timeout=10)
+        head_err = head.stderr.read()
+    assert once.returncode == 1, once.stderr
+    assert once.stdout.strip() == "no telemetry on QUADCTL_CONTROLLER_STATE for 1 s (url udpm://239.255.76.67:7667?ttl=0)"
+    assert loop.returncode == 0, loop.stderr
+    frames = [f.splitlines() for f in loop.stdout.split("\n\n") if f.strip()]
+    assert 5 <= len(frames) <= 11  # 10 Hz for 1 s
+    ages = []
+    for f in frames:
+        assert f[0] == "quadctl monitor  udpm://239.255.76.67:7667?ttl=0" and f[2] == "status -", f
+        m = re.fullmatch(r"no telemetry for (\d+\.\d) s \(is quadctl sim running, with LCM on the URL above\?\)",
+                         f[1])
+        assert m, f
+        ages.append(float(m[1]))
+    assert ages == sorted(ages) and ages[-1] >= 0.8
+    assert max(len(line) for f in frames for line in f) <= 80
+    assert first[0].startswith("quadctl monitor") and "no telemetry" in first[1]
+    assert head.returncode == 2, head_err
+    assert head_err.strip() == "python -m quadctl monitor: error: output closed (broken pipe), stopped", head_err
+
+
 # ---- end to end in one namespace ------------------------------------------------------------------
 
 def _spawn_in_pty(ns, argv):
-    """(pid, master fd) of argv inside the namespace on a new pseudo-terminal (80x24)."""
+    """(pid, master fd) of argv inside the namespace on a new pseudo-terminal (80x24) that is its
+    controlling terminal (closing the master sends it SIGHUP)."""
     pid, fd = pty.fork()
     if pid == 0:  # child: the pty is its controlling terminal
         try:
@@ -244,117 +303,451 @@ def _wait(pid, timeout):
     raise AssertionError(f"pid {pid} did not exit within {timeout} s")
 
 
-@pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
-def test_tools_against_running_sim(repo):
+class Screen:
+    """What a terminal shows after the given output: enough of VT100/xterm for curses (cursor
+    addressing and moves, erase in line / display, erase / repeat / insert / delete characters);
+    attributes, modes and character sets are ignored."""
+
+    CSI = re.compile(r"\x1b\[([?>=]?)([\d;]*)([ -/]*)([@-~])")
+
+    def __init__(self, rows=24, cols=80):
+        self.rows, self.cols = rows, cols
+        self.grid = [[" "] * cols for _ in range(rows)]
+        self.y = self.x = 0
+        self.last = " "
+
+    def _put(self, ch):
+        if self.x >= self.cols:
+            self.x, self.y = 0, min(self.y + 1, self.rows - 1)
+        self.grid[self.y][self.x] = ch
+        self.last = ch
+        self.x += 1
+
+    def feed(self, text):
+        i = 0
+        while i < len(text):
+            c = text[i]
+            if c == "\x1b":
+                m = self.CSI.match(text, i)
+                if m:
+                    self._csi(m.group(1), [int(v) if v else None for v in m.group(2).split(";")], m.group(4))
+                    i = m.end()
+                    continue
+                nxt = text[i + 1:i + 2]
+                i += 3 if nxt in ("(", ")", "*", "+", "#") else 2  # charset designations and the like
+                if nxt == "M":
+                    self.y = max(0, self.y - 1)
+                continue
+            if c == "\r":
+                self.x = 0
+            elif c == "\n":
+                self.y = min(self.y + 1, self.rows - 1)
+            elif c == "\b":
+                self.x = max(0, self.x - 1)
+            elif c == "\t":
+                self.x = min(self.cols - 1, (self.x // 8 + 1) * 8)
+            elif c >= " ":
+                self._put(c)
+            i += 1
+
+    def _csi(self, private, args, final):
+        n = args[0] if args and args[0] is not None else None
+        one = n or 1
+        row = self.grid[self.y]
+        if private:
+            return  # modes (?1049h, ?25l, ...)
+        if final in "Hf":
+            self.y = min(self.rows - 1, (n or 1) - 1)
+            self.x = min(self.cols - 1, ((args[1] if len(args) > 1 and args[1] else 1) - 1))
+        elif final == "A":
+            self.y = max(0, self.y - one)
+        elif final == "B":
+            self.y = min(self.rows - 1, self.y + one)
+        elif final == "C":
+            self.x = min(self.cols - 1, self.x + one)
+        elif final == "D":
+            self.x = max(0, self.x - one)
+        elif final == "G":
+            self.x = min(self.cols - 1, one - 1)
+        elif final == "d":
+            self.y = min(self.rows - 1, one - 1)
+        elif final == "K":
+            lo, hi = {0: (self.x, self.cols), 1: (0, self.x + 1), 2: (0, self.cols)}[n or 0]
+            row[lo:hi] = [" "] * (hi - lo)
+        elif final == "J":
+            if (n or 0) == 0:
+                row[self.x:] = [" "] * (self.cols - self.x)
+                rows = range(self.y + 1, self.rows)
+            else:
+                rows = range(self.rows) if n == 2 else range(self.y)
+            for r in rows:
+                self.grid[r] = [" "] * self.cols
+        elif final == "X":
+            end = min(self.cols, self.x + one)
+            row[self.x:end] = [" "] * (end - self.x)
+        elif final == "b":
+            for _ in range(one):
+                self._put(self.last)
+        elif final == "@":
+            row[self.x:self.x] = [" "] * one
+            del row[self.cols:]
+        elif final == "P":
+            del row[self.x:self.x + one]
+            row += [" "] * (self.cols - len(row))
+
+    def lines(self):
+        return ["".join(r).rstrip() for r in self.grid]
+
+
+MODE = {name: getattr(controller_state_t, "MODE_" + name)
+        for name in ("PASSIVE", "STAND_UP", "STAND", "WALK", "TROT", "LIE_DOWN", "DAMPING")}
+
+
+class Live:
+    """One `quadctl sim --realtime` (standing, velocity commands) and the recorder in one namespace."""
+
+    def __init__(self, ns, sim, rec):
+        self.ns, self.sim, self.rec = ns, sim, rec
+
+    def run(self, *args, timeout=30):
+        return self.ns.run(quadctl(*args), env=ENV, capture_output=True, text=True, timeout=timeout)
+
+    def popen(self, *args):
+        return self.ns.popen(quadctl(*args), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def send(self, *args):
+        """Runs `send ARGS`; the wall time just before it."""
+        t = time.time()
+        r = self.run("send", *args)
+        assert r.returncode == 0, r.stderr
+        return t
+
+    def dump(self, since=0.0):
+        self.rec.stdin.write(f"dump {since!r}\n")
+        self.rec.stdin.flush()
+        return json.loads(self.rec.stdout.readline())
+
+    def wait(self, pred, timeout, since):
+        """The first state recorded from `since` on that satisfies pred (within timeout s)."""
+        end = time.time() + timeout
+        while True:
+            for s in self.dump(since)["state"]:
+                if pred(s):
+                    return s
+            if time.time() > end:
+                states = self.dump(since)["state"]
+                raise AssertionError(f"no such state within {timeout} s; modes seen "
+                                     f"{sorted({x['mode'] for x in states})}, last {states[-1:]}")
+            time.sleep(0.1)
+
+    def wait_sending(self, since, timeout=5):
+        """Until a few velocity commands sent from `since` on have arrived."""
+        end = time.time() + timeout
+        while len(self.dump(since)["vel"]) < 3:
+            assert time.time() < end, "no velocity commands"
+            time.sleep(0.05)
+
+    def wait_mode(self, mode, timeout, since):
+        return self.wait(lambda s: s["mode"] == MODE[mode], timeout, since)
+
+    def status(self, since, code):
+        return [e for e in self.dump(since)["status"] if e[3] == code]
+
+
+@pytest.fixture(scope="module")
+def live(repo):
     from quadctl import netns
+    if shutil.which("unshare") is None:
+        pytest.skip("unshare not available")
     ok, why = netns.available()
     assert ok, f"cannot make a private network namespace: {why}"
-    exe = repo / "build" / "quadctl"
     with netns.Namespace() as ns:
-        sim = ns.popen([str(exe), "sim", "--realtime", "--start", "stand", "--quiet",
-                        "--set", "controller.velocity_source=command", "--duration", "40"],
+        sim = ns.popen([str(repo / "build" / "quadctl"), "sim", "--realtime", "--start", "stand", "--quiet",
+                        "--set", "controller.velocity_source=command", "--duration", "300"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         rec = ns.popen([PY, "-c", RECORDER], env=ENV, stdin=subprocess.PIPE,
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             assert rec.stdout.readline().strip() == "ready"
-
-            def run(*args, timeout=30):
-                return ns.run(quadctl(*args), env=ENV, capture_output=True, text=True, timeout=timeout)
-
-            # monitor --once: a snapshot as soon as telemetry flows; wait until standing
-            first = run("monitor", "--once", "--timeout", "15")
+            lv = Live(ns, sim, rec)
+            # monitor --once: a snapshot as soon as telemetry flows
+            first = lv.run("monitor", "--once", "--timeout", "15")
             assert first.returncode == 0, first.stdout + first.stderr
             assert "mode " in first.stdout and "torque" in first.stdout
-            end = time.time() + 15
-            snap = first.stdout
-            while "mode STAND " not in snap and time.time() < end:
-                time.sleep(0.3)
-                snap = run("monitor", "--once").stdout
-            assert "mode STAND " in snap, snap
-
-            # send mode trot, then drive; monitor --once while driving
-            r = run("send", "mode", "trot")
-            assert r.returncode == 0, r.stderr
-            # at once: in command mode the 0.5 s watchdog returns a gait without commands to stand
-            t_drive = time.time()
-            drive = ns.popen(quadctl("send", "velocity", "0.2", "0", "0", "--duration", "3"),
-                             env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-            time.sleep(2.0)
-            during = run("monitor", "--once")
-            _, drive_err = drive.communicate(timeout=15)
-            t_drive_end = time.time()
-            assert drive.returncode == 0, drive_err
-            assert "mode TROT " in during.stdout, during.stdout
-            assert "command v_x +0.200" in during.stdout, during.stdout
-
-            # teleop on a pseudo-terminal: t (trot), w w w w (0.2 m/s), a (0.05 left), then q
-            time.sleep(0.3)
-            pid, fd = _spawn_in_pty(ns, quadctl("teleop"))
-            screen = _read_for(fd, 2.0)
-            t_keys = time.time()
-            for k in "twwwwa":
-                os.write(fd, k.encode())
-                time.sleep(0.05)
-            screen += _read_for(fd, 1.5)
-            t_quit = time.time()
-            os.write(fd, b"q")
-            screen += _read_for(fd, 2.0)
-            teleop_rc = _wait(pid, 10)
-            t_exit1 = time.time()
-            os.close(fd)
-            assert teleop_rc == 0, screen[-2000:]
-            assert "quadctl teleop" in screen and "TROT" in screen, screen[-2000:]
-
-            # teleop again, the terminal goes away (SIGHUP) while driving
-            pid2, fd2 = _spawn_in_pty(ns, quadctl("teleop"))
-            _read_for(fd2, 2.0)
-            os.write(fd2, b"ww")
-            _read_for(fd2, 0.8)
-            t_hup = time.time()
-            os.close(fd2)  # hang up
-            hup_rc = _wait(pid2, 10)
-            time.sleep(0.3)
+            lv.wait_mode("STAND", 15, since=0.0)
+            yield lv
         finally:
             if rec.poll() is None:
-                out, rec_err = rec.communicate("stop\n", timeout=20)
-            else:
-                out, rec_err = rec.communicate()
+                rec.communicate("stop\n", timeout=20)
             sim.send_signal(signal.SIGINT)
             _, sim_err = sim.communicate(timeout=30)
     assert sim.returncode == 0, sim_err
-    rec_data = json.loads(out.strip().splitlines()[-1])
-    vel, modes, states = rec_data["vel"], rec_data["mode"], rec_data["state"]
 
-    # send velocity: ~20 Hz for 3 s, then one zero; the robot trotted at about 0.2 m/s
-    sent = [v for v in vel if t_drive <= v[0] <= t_drive_end]
+
+def test_send_mode_walk_stand_lie_down_estop_resume(live):
+    """Every `send mode` request, seen in the telemetry's mode (and the status events)."""
+    # walk, with velocity commands from before the gait starts (the 0.5 s watchdog stays fed)
+    t = time.time()
+    drive = live.popen("send", "velocity", "0.1", "0", "0", "--duration", "5")
+    live.wait_sending(t)
+    t = live.send("mode", "walk")
+    s = live.wait_mode("WALK", 3, since=t)
+    assert s["gait"] == 0  # GAIT_STATIC_WALK
+    time.sleep(1.0)
+    walking = live.dump(t + 0.5)["state"]
+    assert walking and all(x["mode"] == MODE["WALK"] for x in walking)
+    assert any(abs(x["twist"][0] - 0.1) < 1e-9 for x in walking)
+    # stand while the velocity commands still flow: the request stops the gait, not the watchdog
+    t = live.send("mode", "stand")
+    s = live.wait_mode("STAND", 3, since=t)
+    _, err = drive.communicate(timeout=15)
+    assert drive.returncode == 0, err
+    vel_end = live.dump(t)["vel"][-1][0]
+    assert s["t"] < vel_end - 0.2, "stood only when the velocity commands stopped"
+    assert not live.status(t, "watchdog")
+    # lie down: LIE_DOWN, then PASSIVE once down (2 s)
+    t = live.send("mode", "lie-down")
+    live.wait_mode("LIE_DOWN", 2, since=t)
+    live.wait_mode("PASSIVE", 5, since=t)
+    # e-stop: DAMPING, latched: a stand request is ignored until resume
+    t = live.send("mode", "estop")
+    live.wait_mode("DAMPING", 2, since=t)
+    assert live.status(t, "estop")
+    t = live.send("mode", "stand")
+    time.sleep(0.5)
+    assert {x["mode"] for x in live.dump(t)["state"]} == {MODE["DAMPING"]}
+    assert any("send resume first" in e[4] for e in live.status(t, "ignored"))
+    t = live.send("mode", "resume")
+    live.wait_mode("PASSIVE", 2, since=t)
+    assert live.status(t, "resume")
+    t = live.send("mode", "stand")
+    live.wait_mode("STAND_UP", 2, since=t)
+    live.wait_mode("STAND", 6, since=t)
+
+
+def _trot_while_driving(live, vx, seconds):
+    """send velocity VX for `seconds` with a trot requested once the commands flow; (t_drive,
+    t_trot, t_end)."""
+    t_drive = time.time()
+    drive = live.popen("send", "velocity", str(vx), "0", "0", "--duration", str(seconds))
+    live.wait_sending(t_drive)
+    t_trot = live.send("mode", "trot")
+    _, err = drive.communicate(timeout=seconds + 15)
+    assert drive.returncode == 0, err
+    assert f"sent velocity ({vx:g}, 0, 0)" in err and "then zero" in err
+    return t_drive, t_trot, time.time()
+
+
+def test_send_params_and_velocity(live):
+    """send params: the gains show at once in the joint gains kp = diag(J^T K J), kd = diag(J^T B J);
+    the step height in the foot reference of the next gait. send velocity: ~20 Hz, then zero."""
+    live.wait_mode("STAND", 5, since=0.0)
+    before = live.dump(time.time() - 0.3)["state"][-1]
+    t = live.send("params", "--stiffness", "500", "--damping", "22")
+    live.wait(lambda s: s["kp"][2] < 0.75 * before["kp"][2], 2, since=t)
+    time.sleep(0.3)
+    soft = live.dump(time.time() - 0.2)["state"][-1]
+    # the calf's column of J is the calf's length whatever the pose: its gains scale exactly; hip and
+    # thigh roughly (J changes as the legs settle, softer)
+    assert soft["kp"][2] / before["kp"][2] == pytest.approx(0.5, rel=1e-6), (soft, before)
+    assert soft["kd"][2] / before["kd"][2] == pytest.approx(0.5, rel=1e-6), (soft, before)
+    for j in range(2):
+        assert soft["kp"][j] / before["kp"][j] == pytest.approx(0.5, rel=0.2), (soft, before)
+        assert soft["kd"][j] / before["kd"][j] == pytest.approx(0.5, rel=0.2), (soft, before)
+    assert any(e[4] == "parameters updated" for e in live.status(t, "parameters"))
+    t = live.send("params", "--stiffness", "1000", "--damping", "44", "--step-height", "0.04")
+    live.wait(lambda s: s["kp"][2] == pytest.approx(before["kp"][2], rel=1e-6), 2, since=t)
+
+    t_drive, t_trot, t_end = _trot_while_driving(live, 0.2, 3.0)
+    data = live.dump(t_drive)
+    vel, states = data["vel"], data["state"]
+    # send velocity: ~20 Hz for 3 s, then one zero
+    sent = [v for v in vel if v[0] <= t_end]
     nonzero = [v for v in sent if v[1] == 0.2]
     assert 50 <= len(nonzero) <= 66, len(nonzero)
     assert sent[-1][1:] == [0.0, 0.0, 0.0]
     gaps = [b[0] - a[0] for a, b in zip(nonzero, nonzero[1:])]
     assert max(gaps) < 0.25, max(gaps)  # the watchdog (0.5 s) stays fed
-    driving = [s for s in states if t_drive + 1.5 <= s[0] <= t_drive + 3.0]
-    assert driving and all(s[1] == 4 for s in driving)  # TROT
-    assert all(abs(s[2][0] - 0.2) < 1e-9 for s in driving)
-    speed = sum(s[3][0] for s in driving) / len(driving)
+    # trotting at about 0.2 m/s
+    driving = [s for s in states if t_trot + 1.0 <= s["t"] <= nonzero[-1][0]]
+    assert len(driving) > 15 and all(s["mode"] == MODE["TROT"] for s in driving)
+    assert all(abs(s["twist"][0] - 0.2) < 1e-9 for s in driving)
+    speed = sum(s["vel"][0] for s in driving) / len(driving)
     assert 0.1 < speed < 0.3, speed
-    assert [m for m in modes if m[0] < t_drive] and modes[0][1] == 3  # the trot request
+    # the new step height: the feet's reference rises 0.04 m (not the configured 0.06)
+    zmax = [max(s["zmax"][leg] for s in driving) for leg in range(4)]
+    zmin = [min(s["zmin"][leg] for s in driving) for leg in range(4)]
+    for leg in range(4):
+        assert zmax[leg] - zmin[leg] == pytest.approx(0.04, abs=0.004), (zmax, zmin)
+    # after the commands stop the watchdog brings it back to stand; restore the step height there
+    live.wait_mode("STAND", 5, since=t_end)
+    t = live.send("params", "--step-height", "0.06")
+    assert live.status(t, "parameters")
 
-    # teleop: the trot request, then 0.2 (then 0.2, 0.05) at ~20 Hz, zero on quit
-    tele = [v for v in vel if t_keys <= v[0] <= t_exit1]  # the second teleop starts later
-    assert any(m[1] == 3 for m in modes if t_keys <= m[0] <= t_quit)
+
+MONITOR_LINES = {  # the dashboard lines that carry values, as regular expressions
+    "mode": r"mode TROT\s+gait trot\s+velocity source path",
+    "path": r"path  error\s+(?P<err>[\d.]+) cm   ref \((?P<rx>[-+\d.]+), (?P<ry>[-+\d.]+)\) m"
+            r"   step frequency (?P<f>[\d.]+) Hz",
+    "timing": r"timing compute mean\s+(?P<mean>\d+) us   max\s+(?P<max>\d+) us   period error max\s+"
+              r"(?P<per>[-+\d.]+) ms\n       overruns (?P<over>\d+)   timing_t received at (?P<hz>\d+) Hz "
+              r"\(last (?P<n>\d+), (?P<span>[\d.]+) s\)",
+    "speed": r"speed measured v_x (?P<vx>[-+\d.]+)  v_y (?P<vy>[-+\d.]+) m/s   \|v\| (?P<v>[\d.]+) m/s\n"
+             r"      command  v_x (?P<cx>[-+\d.]+)  v_y (?P<cy>[-+\d.]+) m/s   w_z (?P<cw>[-+\d.]+) rad/s",
+    "status": r"status\s+(?P<t>[\d.]+) s  INFO  parameters: \w",
+}
+LEG_LINE = (r"{leg}\s+(?P<phase>[\d.]+)\s+(?P<sup>[S-])\s+(?P<cont>[C-])\s+(?P<d>[-\d.]+) cm\s+"
+            r"(?P<ex>[-+\d.]+)\s+(?P<ey>[-+\d.]+)\s+(?P<ez>[-+\d.]+)\s+(?P<e>[\d.]+)")
+TORQUE_LINE = r"  {leg}\s+" + r"\s+".join(rf"{j}\s+(?P<{j}>[\d.]+)/(?P<{j}_lim>[\d.]+)!?" for j in ("hip", "thigh", "calf"))
+
+
+def test_send_path_and_the_monitor_loop(live):
+    """send path: the telemetry switches to the path follower and its reference p_d moves along
+    the circle at the commanded speed; `monitor --duration` meanwhile shows it with values."""
+    live.wait_mode("STAND", 5, since=0.0)
+    t = live.send("path", "circle", "--radius", "0.5", "--speed", "0.15")
+    live.wait(lambda s: s["source"] == 0, 2, since=t)  # SOURCE_PATH
+    assert live.status(t, "velocity_source")
+    t_trot = live.send("mode", "trot")
+    live.wait_mode("TROT", 2, since=t_trot)
+    time.sleep(0.5)
+    mon = live.popen("monitor", "--duration", "1.5")
+    time.sleep(0.7)
+    t_params = live.send("params", "--damping", "44")  # a status event while the monitor runs
+    mon_out, mon_err = mon.communicate(timeout=30)
+    t_mon = time.time()
+    time.sleep(0.5)
+    states = [s for s in live.dump(t_trot + 0.5)["state"] if s["mode"] == MODE["TROT"]]
+    t_stand = live.send("mode", "stand")
+    live.wait_mode("STAND", 5, since=t_stand)
+
+    # p_d moves along a circle of radius 0.5 m at 0.15 m/s; the robot follows it
+    assert len(states) > 30 and all(s["source"] == 0 for s in states)
+    assert all(math.hypot(*s["ref_vel"]) == pytest.approx(0.15, rel=1e-6) for s in states)
+    dt = states[-1]["t"] - states[0]["t"]
+    turned = math.atan2(states[-1]["ref_vel"][1], states[-1]["ref_vel"][0]) - \
+        math.atan2(states[0]["ref_vel"][1], states[0]["ref_vel"][0])
+    turned = (turned + math.pi) % (2 * math.pi) - math.pi
+    assert abs(turned) == pytest.approx(0.3 * dt, rel=0.15)  # speed / radius = 0.3 rad/s
+    moved = math.dist(states[0]["ref"], states[-1]["ref"])
+    assert moved == pytest.approx(2 * 0.5 * math.sin(0.15 * dt / (2 * 0.5)), rel=0.15)  # the chord
+    assert max(math.dist(s["ref"], s["xy"]) for s in states) < 0.2
+
+    # monitor: frames of the dashboard (not a terminal: separated by blank lines), with values
+    assert mon.returncode == 0, mon_err
+    frames = [f for f in mon_out.split("\n\n") if f.strip()]
+    assert 8 <= len(frames) <= 17, len(frames)  # ~10 Hz for 1.5 s
+    last = frames[-1]
+    found = {k: re.search(v, last) for k, v in MONITOR_LINES.items()}
+    assert all(found.values()), (found, last)
+    assert float(found["path"]["err"]) < 15 and 1.0 <= float(found["path"]["f"]) <= 2.0
+    ref_shown = (float(found["path"]["rx"]), float(found["path"]["ry"]))
+    during = [s for s in states if t_mon - 1.0 <= s["t"] <= t_mon]
+    assert min(math.dist(ref_shown, s["ref"]) for s in during) < 0.02  # the reference of that time
+    assert 0 < int(found["timing"]["mean"]) <= int(found["timing"]["max"]) < 1000
+    assert 700 < int(found["timing"]["hz"]) < 1300 and 0.9 <= float(found["timing"]["span"]) <= 1.0  # 1 kHz
+    sp = found["speed"]
+    assert float(sp["v"]) == pytest.approx(math.hypot(float(sp["vx"]), float(sp["vy"])), abs=0.002)
+    assert 0 < float(sp["v"]) < 0.4 and abs(float(sp["cw"])) > 0  # it turns along the circle
+    assert max(len(line) for line in last.splitlines()) <= 80  # fits an 80-column terminal
+    status_t = float(found["status"]["t"])  # controller time of the event, as the recorder saw it
+    assert live.status(t_params, "parameters") and status_t > 0
+    for leg in ("FR", "FL", "RR", "RL"):
+        m = re.search(LEG_LINE.format(leg=leg), last)
+        assert m, (leg, last)
+        assert 0 <= float(m["phase"]) < 1 and 0 <= float(m["d"]) <= 18.0 and float(m["e"]) < 150
+        e = [float(m[k]) for k in ("ex", "ey", "ez")]
+        assert float(m["e"]) == pytest.approx(math.hypot(*e), abs=0.15)  # |e| of the x / y / z shown
+        tq = re.search(TORQUE_LINE.format(leg=leg), last)
+        assert tq, (leg, last)
+        assert [float(tq[j + "_lim"]) for j in ("hip", "thigh", "calf")] == [23.7, 23.7, 35.55]
+        assert 0 < float(tq["thigh"]) < 35.55
+    phases = {float(re.search(LEG_LINE.format(leg=leg), f)["phase"]) for f in frames for leg in ("FR",)}
+    assert len(phases) > 5  # the gait runs between frames
+
+
+def test_teleop_drives_and_shows_the_speed(live):
+    """teleop on a pseudo-terminal: t (trot), w w w w (0.2 m/s), a (0.05 left), then q. The screen
+    shows the command, the controller's twist and the measured speed."""
+    pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
+    screen = Screen()
+    screen.feed(_read_for(fd, 2.0))
+    t_keys = time.time()
+    for k in "twwwwa":
+        os.write(fd, k.encode())
+        time.sleep(0.05)
+    screen.feed(_read_for(fd, 2.5))
+    shown = screen.lines()
+    t_quit = time.time()
+    os.write(fd, b"q")
+    _read_for(fd, 2.0)
+    rc = _wait(pid, 10)
+    t_exit = time.time()
+    os.close(fd)
+    assert rc == 0, "\n".join(shown)
+    text = "\n".join(shown)
+    assert shown[0].startswith("quadctl teleop"), text
+    m = re.search(r"command   v_x \+0\.20 m/s   v_y \+0\.05 m/s   w_z \+0\.00 rad/s   sent (\d+)", text)
+    assert m and int(m[1]) >= 40, text  # 20 Hz for 2 s and more
+    assert "limits    |v_x| 0.4 m/s   |v_y| 0.3 m/s   |w_z| 1 rad/s" in text, text
+    assert max(len(line) for line in shown) < 79  # nothing cut off at the 79 columns drawn
+    assert "robot     mode TROT   source command" in text, text
+    assert re.search(r"twist     v_x \+0\.20   v_y \+0\.05   w_z \+0\.00   \(controller\)", text), text
+    m = re.search(r"measured  v_x (?P<vx>[-+]\d\.\d\d)   v_y (?P<vy>[-+]\d\.\d\d)   w_z [-+]\d\.\d\d", text)
+    assert m, text
+    assert 0.03 <= float(m["vx"]) <= 0.35 and abs(float(m["vy"])) < 0.2, m.group(0)
+
+    data = live.dump(t_keys)
+    vel, modes, states = data["vel"], data["mode"], data["state"]
+    tele = [v for v in vel if v[0] <= t_exit]
+    assert any(m[1] == 3 for m in modes if m[0] <= t_quit)  # the trot request
     at = [v for v in tele if abs(v[1] - 0.2) < 1e-9 and abs(v[2] - 0.05) < 1e-9 and v[3] == 0.0]
     assert len(at) >= 15, tele[-30:]  # >= 0.75 s at 20 Hz
-    assert tele[-1][1:] == [0.0, 0.0, 0.0]
-    assert tele[-2][1:] == [0.2, 0.05, 0.0]  # it drove right up to the quit
-    moving = [s for s in states if t_quit - 0.5 <= s[0] <= t_quit]
-    assert moving and all(abs(s[2][0] - 0.2) < 1e-9 for s in moving)
+    assert [v[1:] for v in tele[-3:]] == [[0.0, 0.0, 0.0]] * 3  # zero, three times, on quit
+    assert tele[-4][1:] == [0.2, 0.05, 0.0]  # it drove right up to the quit
+    moving = [s for s in states if t_quit - 0.5 <= s["t"] <= t_quit]
+    assert moving and all(abs(s["twist"][0] - 0.2) < 1e-9 for s in moving)
 
-    # teleop after the hang-up: it was sending 0.1, and the last message is zero
-    hup = [v for v in vel if t_hup - 0.6 <= v[0] <= t_hup + 3.0]
-    assert hup_rc == 0
-    assert any(abs(v[1] - 0.1) < 1e-9 for v in hup)
-    assert hup[-1][1:] == [0.0, 0.0, 0.0] and vel[-1][1:] == [0.0, 0.0, 0.0]
+
+def test_teleop_stops_the_robot_on_sighup(live):
+    """The controlling terminal goes away while driving: SIGHUP, then zero velocity 3 times."""
+    pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
+    _read_for(fd, 2.0)
+    os.write(fd, b"ww")
+    _read_for(fd, 0.8)
+    t_hup = time.time()
+    os.close(fd)  # hang up
+    assert _wait(pid, 10) == 0
+    time.sleep(0.3)
+    hup = [v for v in live.dump(t_hup - 0.6)["vel"]]
+    assert any(abs(v[1] - 0.1) < 1e-9 for v in hup)  # it was sending 0.1
+    assert [v[1:] for v in hup[-3:]] == [[0.0, 0.0, 0.0]] * 3
+
+
+def test_teleop_stops_the_robot_when_its_input_hangs_up(live):
+    """A terminal that is not the controlling one (no SIGHUP) closes: teleop sees the hang-up on
+    stdin, sends zero velocity 3 times and exits 0."""
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    proc = subprocess.Popen(live.ns.wrap(quadctl("teleop")), stdin=slave, stdout=slave,
+                            stderr=subprocess.PIPE, env=ENV, text=True, start_new_session=True)
+    os.close(slave)
+    try:
+        _read_for(master, 2.0)
+        os.write(master, b"www")
+        _read_for(master, 0.8)
+        t_close = time.time()
+    finally:
+        os.close(master)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "teleop: terminal lost: the terminal hung up; sent zero velocity 3 times" in err, err
+    assert "Traceback" not in err
+    time.sleep(0.3)
+    vel = live.dump(t_close - 0.6)["vel"]
+    assert any(abs(v[1] - 0.15) < 1e-9 for v in vel)  # it was sending 0.15
+    assert [v[1:] for v in vel[-3:]] == [[0.0, 0.0, 0.0]] * 3
+    assert vel[-1][0] - t_close < 1.0  # at once
 
 
 def test_path_designer_sends_the_path_live(tmp_path):

@@ -1,15 +1,18 @@
 """The offline tools against real logs of build/quadctl: plot (the paper's figures), report (one
-page HTML) and the path designer (its file must load in the executable)."""
+page HTML) and the path designer (its file must load in the executable, and `send path` must
+accept what it passes)."""
 import base64
 import json
 import math
 import re
 import subprocess
+import sys
 
 import numpy as np
 import pytest
 
-from quadctl import lcm_log, path_designer, plot_log, report
+from conftest import REPO
+from quadctl import commander, lcm_log, path_designer, plot_log, report
 
 LIMITS = plot_log.TORQUE_LIMITS
 
@@ -84,8 +87,12 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
         assert limits == pytest.approx([-LIMITS[j], LIMITS[j]])
         peak = max(np.abs(ln.get_ydata()).max() for ln in lines)
         assert 1.0 < peak <= LIMITS[j] + 1e-9
-        assert peak == pytest.approx(max(summary["peak_torque"][3 * leg + j] for leg in range(4)), rel=1e-6)
+        # the log has the torque of each tick; the summary's peak is over every physics step
+        summary_peak = max(summary["peak_torque"][3 * leg + j] for leg in range(4))
+        assert 0.8 * summary_peak < peak <= summary_peak + 1e-6
         assert ax.get_ylabel().endswith("[N m]")
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert legend == [*plot_log.LEGS, f"effort limit ±{LIMITS[j]:g} N m"]
 
     # body (Fig. 9/13): x, y, z over the whole run; the base stands up to about 0.3 m
     axes = figs["body.png"].axes
@@ -101,6 +108,8 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     frame, ref = (np.asarray(ln.get_ydata(), float) for ln in lines[1:])
     both = np.isfinite(frame) & np.isfinite(ref)
     assert both.sum() > 100 and np.median(np.abs(frame[both] - ref[both])) < 0.15  # same frame as p_d
+    first = np.flatnonzero(both)[0]  # p_d starts where the frame is (not at an unplaced (0, 0))
+    assert abs(frame[first] - ref[first]) < 0.01 and abs(ref[first]) > 0.1
 
     # feet (Fig. 10/14): 4 legs x 3 axes, reference and measured; the foot tracks its reference
     axes = figs["feet.png"].axes
@@ -119,12 +128,32 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     assert len(axes) == 4 and all(len(_data_lines(ax)) == 3 for ax in axes)
     assert all(ax.get_ylabel().endswith("[mm]") for ax in axes)
 
-    # path (Fig. 17): reference and robot; the robot stays near the reference
-    ax = figs["path.png"].axes[0]
+    # path (Fig. 17/25): reference and robot; the robot stays near the reference
+    fig = figs["path.png"]
+    ax = fig.axes[0]
+    assert "Fig. 17/25" in ax.get_title()
     lines = {ln.get_label(): ln for ln in ax.get_lines()}
     ref, robot = lines["reference p_d"], lines["robot frame (ground truth)"]
-    gap = np.hypot(np.asarray(ref.get_xdata()) - robot.get_xdata(), np.asarray(ref.get_ydata()) - robot.get_ydata())
+    assert np.all(np.hypot(ref.get_xdata(), ref.get_ydata()) > 0)  # no unplaced (0, 0) sample
+    walking = plot_log._walking(d)
+    placed = plot_log._placed(d)
+    assert len(ref.get_xdata()) == placed.sum() >= walking.sum() - 1
+    gap = np.hypot(np.asarray(ref.get_xdata()) - d["x"][placed], np.asarray(ref.get_ydata()) - d["y"][placed])
     assert np.median(gap) < 0.15
+    # time marks: p_d at every 1 s (a 6 s gait), labelled with the time, the robot at the same ticks
+    marks, robot_marks = lines["p_d every 1 s"], lines["robot at the same times"]
+    t_marks = [float(a.get_text().removesuffix(" s")) for a in ax.texts]
+    assert len(t_marks) == len(marks.get_xdata()) >= 5 and np.allclose(np.diff(t_marks), 1.0)
+    for t, x, y, rx in zip(t_marks, marks.get_xdata(), marks.get_ydata(), robot_marks.get_xdata()):
+        k = np.searchsorted(d["t"], t - 1e-9)
+        assert (x, y, rx) == (d["ref_position"][k, 0], d["ref_position"][k, 1], d["x"][k])
+    # the start offset: the path starts at the robot frame (front shoulders), not the trunk centre
+    i0 = np.argmax(walking)
+    trunk, frame = lines["trunk centre at the gait start"], lines["robot frame at the gait start"]
+    offset = math.hypot(frame.get_xdata()[0] - trunk.get_xdata()[0], frame.get_ydata()[0] - trunk.get_ydata()[0])
+    assert 0.15 < offset < 0.25  # half the Go1's shoulder-to-shoulder length
+    assert math.hypot(ref.get_xdata()[0] - d["x"][i0], ref.get_ydata()[0] - d["y"][i0]) < 0.01
+    assert f"{offset:.2f} m from the trunk centre" in " ".join(t.get_text() for t in fig.texts)
 
     # gait diagram: per leg the contact bars; all four feet down while standing, a trot after
     ax = figs["gait.png"].axes[0]
@@ -138,9 +167,33 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
         paths = ax.collections[2 * leg].get_paths()
         assert len(paths) == len(bars)
 
-    # timing: a non-realtime run logs no compute time, and the title says so
-    title = figs["timing.png"].axes[0].get_title()
-    assert not plot_log.timing_logged(d) and "NOT LOGGED" in title
+    # timing: a non-realtime run logs no compute time: a text panel says so, no histogram of zeros
+    ax = figs["timing.png"].axes[0]
+    assert not plot_log.timing_logged(d) and "NOT LOGGED" in ax.get_title()
+    assert not ax.patches
+    assert "timing not logged: run with --realtime or --log-timing" in [t.get_text() for t in ax.texts]
+
+
+def test_plot_timing_histogram_of_a_timed_run(exe, tmp_path):
+    """--log-timing: the histogram counts every tick once, with the 1 ms tick budget drawn."""
+    log, summary = _sim(exe, tmp_path, "--duration", "2", "--log-timing")
+    d = plot_log.load(log)
+    assert plot_log.timing_logged(d) and len(d["t"]) == summary["ticks"] == 2000
+    fig = plot_log.plot_timing(d, tmp_path / "timing.png")
+    ax = fig.axes[0]
+    counts = [p.get_height() for p in ax.patches]
+    assert sum(counts) == len(d["t"])
+    assert ax.get_xscale() == "log" and ax.get_xlabel() == "compute time [us]" and ax.get_ylabel() == "ticks"
+    budget = [ln for ln in ax.get_lines() if ln.get_label().startswith("tick budget")]
+    assert len(budget) == 1 and budget[0].get_xdata()[0] == 1000.0
+    assert max(p.get_x() + p.get_width() for p in ax.patches) > 1000.0  # the budget is on the axis
+    assert f"({len(d['t'])} ticks" in ax.get_title()
+    # the same log as SVG and PDF figures
+    for fmt, magic in (("svg", b"<?xml"), ("pdf", b"%PDF")):
+        assert plot_log.run([str(log), "--out", str(tmp_path / fmt), "--format", fmt]) == 0
+        files = sorted(f.name for f in (tmp_path / fmt).iterdir())
+        assert files == sorted(n.replace(".png", "." + fmt) for n in plot_log.FIGURES)
+        assert all((tmp_path / fmt / f).read_bytes().startswith(magic) for f in files)
 
 
 def test_plot_fig8_of_a_suspended_run(suspended, tmp_path):
@@ -162,10 +215,26 @@ def test_plot_fig8_of_a_suspended_run(suspended, tmp_path):
         assert np.ptp(ry) < 1e-3  # frontal step: no sideways motion in the reference
 
 
-def test_plot_bad_input(tmp_path):
+def _one_line_error(r, text):
+    """The tool exited 2 with a message (its last line) naming the problem, and no traceback."""
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "Traceback" not in r.stderr and text in r.stderr.strip().splitlines()[-1], r.stderr
+
+
+def _tool(*args):
+    return subprocess.run([sys.executable, "-m", "quadctl", *map(str, args)], capture_output=True, text=True,
+                          timeout=120, cwd=REPO, env={"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"})
+
+
+def test_plot_bad_input(trot, tmp_path):
+    log = trot[0]
     assert plot_log.run([str(tmp_path / "missing.lcm")]) == 2
     (tmp_path / "junk.lcm").write_bytes(b"not an lcm log at all" * 10)
     assert plot_log.run([str(tmp_path / "junk.lcm"), "--out", str(tmp_path)]) == 2
+    (tmp_path / "a_file").write_text("x")
+    _one_line_error(_tool("plot", log, "--out", tmp_path / "a_file"), "exists and is not a folder")
+    _one_line_error(_tool("plot", log, "--out", "/proc/nope/figs"), "No such file or directory")
+    _one_line_error(_tool("plot", log, "--format", "jpg"), "invalid choice: 'jpg'")
 
 
 # ---- report -------------------------------------------------------------------------------------
@@ -199,7 +268,9 @@ def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
     for k in ("distance", "displacement", "walk_time", "mean_speed", "rms_path_error"):
         assert m[k] == pytest.approx(summary[k], rel=1e-3, abs=1e-6), k
     assert m["falls"] == summary["falls"] == 0 and m["faults"] == 0
-    assert np.allclose(m["peak_torque"], summary["peak_torque"], rtol=1e-6)
+    # the log has each tick's torque, the summary the peak over every physics step
+    assert np.all(np.asarray(m["peak_torque"]) <= np.asarray(summary["peak_torque"]) + 1e-6)
+    assert np.all(np.asarray(m["peak_torque"]) > 0.8 * np.asarray(summary["peak_torque"]))
     assert m["ticks"] == summary["ticks"]
     out = tmp_path / "r.html"
     assert report.run([str(log), "--out", str(out)]) == 0
@@ -208,6 +279,23 @@ def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
     assert "computed from the log" in html and "not logged" in html
     assert f"<td>{m['rms_path_error']:.4g} m</td>" in html
     assert report.run([str(tmp_path / "missing.lcm")]) == 2
+
+
+def test_report_bad_input(trot, tmp_path):
+    log, summary = trot[0], trot[1]
+    _one_line_error(_tool("report", log, "--out", tmp_path), "is a folder")
+    _one_line_error(_tool("report", log, "--out", "/proc/nope/r.html"), "No such file or directory")
+    cases = {'{"peak_torque": "abc"}': "'peak_torque' is not a list of 12 numbers",
+             '{"peak_torque": [1, 2]}': "'peak_torque' is not a list of 12 numbers",
+             '{"distance": "far"}': "'distance' is \"far\", not a number",
+             '[1, 2]': "is not a JSON object",
+             '{"ticks": 3': "Expecting ',' delimiter"}
+    for i, (text, want) in enumerate(cases.items()):
+        f = tmp_path / f"s{i}.json"
+        f.write_text(text)
+        _one_line_error(_tool("report", log, "--summary", f, "--out", tmp_path / "r.html"), want)
+        assert not (tmp_path / "r.html").exists()
+    _one_line_error(_tool("report", log, "--summary", tmp_path / "none.json"), "No such file or directory")
 
 
 # ---- path designer ------------------------------------------------------------------------------
@@ -222,9 +310,34 @@ def test_path_designer_lemniscate_loads_in_the_executable(exe, tmp_path, capsys)
     assert path_designer.run(["lemniscate", "--length", "1.5", "--angular-speed", "0.2", "--out", str(out)]) == 0
     text = out.read_text()
     assert "type: lemniscate" in text and "length: 1.5" in text and "from_start: true" in text
+    assert "angular_speed: 0.2\n" in text  # --angular-speed is in rad/s
     assert (tmp_path / "lem.png").stat().st_size > 10_000
     rc, log = _accepts(exe, out)
     assert rc == 0, log
+
+
+def test_path_designer_angles_in_degrees_as_send(tmp_path, monkeypatch):
+    """--angular-speed-deg / --start-phase-deg / --start-angle-deg: the options of `send path`, the
+    same numbers in the file as in the message send builds."""
+    import yaml
+    out = tmp_path / "lem.yaml"
+    assert path_designer.run(["lemniscate", "--angular-speed-deg", "12", "--start-phase-deg", "45",
+                              "--out", str(out), "--no-png"]) == 0
+    spec = yaml.safe_load(out.read_text())
+    assert spec["angular_speed"] == math.radians(12) and spec["start_phase"] == math.radians(45)
+    t, p0, p1, p2, _ = commander.path_from_spec(
+        {"type": "lemniscate", "from_start": True, "length": 2.0, "angular_speed": math.radians(12),
+         "start_phase": math.radians(45)}, commander.load_max_velocity())
+    assert (p1, p2) == (spec["angular_speed"], spec["start_phase"])
+    args = commander.build_parser().parse_args(["path", "lemniscate", "--angular-speed-deg", "12",
+                                                "--start-phase-deg", "45"])
+    assert (args.angular_speed_deg, args.start_phase_deg) == (12.0, 45.0)
+    # the defaults are those of send path: 15 deg/s from the centre crossing (90 deg)
+    assert path_designer.run(["lemniscate", "--out", str(out), "--no-png"]) == 0
+    spec = yaml.safe_load(out.read_text())
+    assert spec["angular_speed"] == math.radians(15) and spec["start_phase"] == math.radians(90)
+    assert path_designer.run(["circle", "--start-angle-deg", "90", "--out", str(out), "--no-png"]) == 0
+    assert yaml.safe_load(out.read_text())["start_angle"] == math.radians(90)
 
 
 def test_path_designer_rounded_waypoints(exe, tmp_path, capsys):
@@ -284,8 +397,71 @@ def test_path_designer_bad_input(tmp_path, argv, capsys):
 
 def test_path_designer_limits_come_from_the_config(tmp_path, repo):
     lim = path_designer.load_limits(repo / "models" / "go1" / "quadctl.yaml")
-    assert lim == {"max_speed": 0.4, "max_turn_rate": 1.0}
+    assert lim == {"max_speed": 0.4, "max_turn_rate": 1.0, "max_velocity": (0.4, 0.3, 1.0)}
     bad = tmp_path / "c.yaml"
     bad.write_text("safety: {}\n")
     assert path_designer.run(["line", "--config", str(bad), "--out", str(tmp_path / "p.yaml")]) == 2
     assert math.isfinite(path_designer.analyse(__import__("quadctl")._core.LinePath(0.2), 2.0)["peak_speed"])
+
+
+@pytest.mark.parametrize("argv,text", [
+    (["lemniscate", "--marks", "inf"], "'inf' is not a finite number"),
+    (["lemniscate", "--length", "inf"], "'inf' is not a finite number"),
+    (["lemniscate", "--angular-speed-deg", "nan"], "'nan' is not a finite number"),
+    (["circle", "--radius", "inf"], "'inf' is not a finite number"),
+    (["circle", "--radius", "1e9"], "path.radius: value 1000000000.0 is out of range (0, 100]"),
+    (["line", "--preview-time", "1e9"], "--preview-time must be in (0, 3600] s"),
+    (["lemniscate", "--png", "{tmp}/x.txt"], "the preview must be a .png, .svg or .pdf file"),
+    (["line", "--out", "/proc/nope/p.yaml", "--no-png"], "cannot write /proc/nope: No such file or directory"),
+    (["line", "--png", "/proc/nope/p.png"], "cannot write /proc/nope: No such file or directory"),
+    (["waypoints", "--points", "0,0", "1e9,0"], "path.points[1]"),
+    (["waypoints", "--points", "0,0", "1,0", "1,1", "--corner-radius", "nan"], "'nan' is not a finite number"),
+    (["waypoints", "--points", "0,0", "inf,1"], "'inf' is not a finite number"),
+    (["lemniscate", "--angular-speed-deg", "15", "--angular-speed", "0.2"], "not allowed with"),
+], ids=lambda v: " ".join(v) if isinstance(v, list) else None)
+def test_path_designer_bad_values_exit_2_in_one_line(tmp_path, argv, text):
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    if "--out" not in argv:
+        argv += ["--out", str(tmp_path / "p.yaml")]
+    _one_line_error(_tool("path", *argv), text)
+    assert not (tmp_path / "p.yaml").exists() and not (tmp_path / "x.txt").exists()
+
+
+def test_path_designer_caps_the_time_it_samples(tmp_path, capsys):
+    """A nearly still path is checked over its first hour, not over 1e9 s."""
+    out = tmp_path / "slow.yaml"
+    assert path_designer.run(["waypoints", "--points", "0,0", "1,0", "--speed", "1e-9", "--out", str(out),
+                              "--no-png"]) == 0
+    assert f"in {path_designer.MAX_PREVIEW_TIME:.2f} s (shown and checked) (the first 3600 s of" \
+        in capsys.readouterr().out
+    # a timing dot every 1e300 s: one dot, at the start
+    assert path_designer.run(["circle", "--marks", "1e300", "--out", str(out)]) == 0
+    assert out.with_suffix(".png").stat().st_size > 10_000
+
+
+def test_path_designer_applies_the_limits_of_send(exe, tmp_path, capsys, monkeypatch):
+    """One check function: a path the designer passes, `send path --file` accepts; one it refuses
+    (200 m away, more than the controller's 100 m), send refuses with the same message."""
+    monkeypatch.setattr(commander, "open_lcm", lambda url: pytest.fail("LCM opened"))
+    out = tmp_path / "far.yaml"
+    assert path_designer.run(["waypoints", "--points", "0,0", "200,0", "--out", str(out), "--no-png"]) == 1
+    printed = capsys.readouterr()
+    assert not out.exists() and "not written" in printed.err
+    refusal = "path.points[1] is more than 100 m from the origin"
+    assert re.search(r"send limits\s+FAIL .*: " + re.escape(refusal), printed.out), printed.out
+    assert path_designer.run(["waypoints", "--points", "0,0", "200,0", "--out", str(out), "--no-png",
+                              "--force"]) == 1
+    capsys.readouterr()
+    assert commander.run(["path", "--file", str(out)]) == 2
+    assert refusal in capsys.readouterr().err
+    # 99 m passes both
+    assert path_designer.run(["waypoints", "--points", "0,0", "99,0", "--out", str(out), "--no-png"]) == 0
+    assert re.search(r"send limits\s+ok", capsys.readouterr().out)
+    t, p0, *_ = commander.load_path_file(out, commander.load_max_velocity())
+    assert (t, p0) == (4, 0.2)
+    # the check is the very function send uses
+    calls = []
+    real = commander.check_path_limits
+    monkeypatch.setattr(commander, "check_path_limits", lambda p, lim: calls.append(lim) or real(p, lim))
+    assert path_designer.run(["line", "--out", str(out), "--no-png"]) == 0
+    assert calls == [(0.4, 0.3, 1.0)]
