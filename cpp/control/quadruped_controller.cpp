@@ -288,7 +288,18 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
   }
   if (c.params_seq != seen_params_seq_) {
     seen_params_seq_ = c.params_seq;
-    const ParameterUpdate& p = c.params;
+    // The bridge merges every parameter message into one state (so two messages within a tick
+    // are both kept): act only on the fields that changed since the last one seen.
+    auto fresh = [](double now, double& seen) {
+      const bool changed = std::isfinite(now) && !(now == seen);
+      seen = now;
+      return changed ? now : NAN;
+    };
+    ParameterUpdate p;
+    p.stiffness = fresh(c.params.stiffness, seen_params_.stiffness);
+    p.damping = fresh(c.params.damping, seen_params_.damping);
+    p.step_height = fresh(c.params.step_height, seen_params_.step_height);
+    p.occupancy = fresh(c.params.occupancy, seen_params_.occupancy);
     if (std::isfinite(p.stiffness)) settings_.impedance.K = p.stiffness * Eigen::Matrix3d::Identity();
     if (std::isfinite(p.damping)) settings_.impedance.B = p.damping * Eigen::Matrix3d::Identity();
     // The step shape and timing change the foot reference: they wait until no gait is running.
@@ -551,6 +562,7 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
 }
 
 void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput& out, double time) {
+  legs_reported_ = true;
   bool ok = true;
   // Gravity in the trunk frame (the legs' dynamics are those of a chain fixed to the trunk): the
   // model's world gravity turned by the IMU's orientation, so g(q) stays right when tilted.
@@ -623,6 +635,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
                                          ControllerOutput& out) {
   out.num_events = 0;
   out.commands.damping = false;
+  legs_reported_ = false;
   Telemetry& tel = out.telemetry;
   tel = Telemetry{};
   tel.time = time;
@@ -783,7 +796,13 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
     tel.dq[j] = s.dq[j];
     tel.tau[j] = s.tau[j];
   }
-  for (int leg = 0; leg < kNumLegs; ++leg) tel.legs[leg].contact = s.foot_contact[leg];
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    tel.legs[leg].contact = s.foot_contact[leg];
+    if (!legs_reported_ && sane) {  // passive or damping: no reference; report where the feet are
+      tel.legs[leg].foot = measured_feet_[leg];
+      tel.legs[leg].foot_des = measured_feet_[leg];
+    }
+  }
   last_time_ = time;
 }
 

@@ -257,6 +257,22 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   ++f.command.params_seq;
   f.run(c, 0.1);
   EXPECT_EQ(c.settings().step_height, 0.08);
+  // The bridge's merged state still carries the step height when only the gains change: the
+  // controller acts on the changed field only (no step-height retry, no "next stand" notice).
+  f.events.clear();
+  f.request(ModeRequest::Trot);
+  f.run(c, 1.0);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.command.params.damping = 30.0;
+  ++f.command.params_seq;
+  f.run(c, 0.01);
+  EXPECT_EQ(c.settings().impedance.B(0, 0), 30.0);
+  EXPECT_EQ(c.settings().step_height, 0.08);
+  const std::size_t at = f.events.find("parameters");
+  ASSERT_NE(at, std::string::npos) << f.events;
+  f.request(ModeRequest::Stand);
+  f.run(c, 1.5);
+  EXPECT_EQ(f.events.find("bad_parameter"), std::string::npos) << f.events;
 }
 
 TEST(Controller, StoppingNeverJumpsTheFootReference) {
