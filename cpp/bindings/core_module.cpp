@@ -646,6 +646,24 @@ PYBIND11_MODULE(_core, m) {
   m.def("load_path_from_string",
         [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
         py::arg("yaml"), "load_path_file for YAML text.");
+  py::class_<CommandLimits>(m, "CommandLimits",
+                            "What an LCM command may ask for (the bridge rejects anything outside); "
+                            "quadctl sim sets max_vx, max_vy, max_wz and max_path_speed from "
+                            "safety.max_velocity, the rest are these defaults.")
+      .def(py::init<>())
+      .def_readonly("max_vx", &CommandLimits::max_vx, "|v_x| [m/s]")
+      .def_readonly("max_vy", &CommandLimits::max_vy, "|v_y| [m/s]")
+      .def_readonly("max_wz", &CommandLimits::max_wz, "|omega_z| [rad/s]")
+      .def_readonly("max_path_speed", &CommandLimits::max_path_speed, "peak speed along a path [m/s]")
+      .def_readonly("max_path_extent", &CommandLimits::max_path_extent,
+                    "|origin|, |waypoints|, radius, half length [m]")
+      .def_readonly("min_step_height", &CommandLimits::min_step_height, "[m], closed range")
+      .def_readonly("max_step_height", &CommandLimits::max_step_height, "[m], closed range")
+      .def_readonly("min_occupancy", &CommandLimits::min_occupancy, "beta_t, open range")
+      .def_readonly("max_occupancy", &CommandLimits::max_occupancy, "beta_t, open range")
+      .def_readonly("max_stiffness", &CommandLimits::max_stiffness, "K_xd in (0, max] [N/m]")
+      .def_readonly("max_damping", &CommandLimits::max_damping, "B_xd in [0, max] [N s/m]")
+      .def_readonly("max_body_gain", &CommandLimits::max_body_gain, "k_x, k_y, k_theta in (0, max] [1/s]");
   m.def("load_config", &load_config, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
         "Read and validate a quadctl YAML config; overrides: ['section.key=VALUE', ...] as by "
         "`quadctl --set`; raises RuntimeError naming the key or file.");

@@ -243,6 +243,9 @@ std::string check_command(const lcmt::parameter_command_t& m, const CommandLimit
       {"occupancy", m.occupancy, lim.min_occupancy, lim.max_occupancy, true, true, ""},
       {"stiffness", m.stiffness, 0.0, lim.max_stiffness, true, false, "N/m"},
       {"damping", m.damping, 0.0, lim.max_damping, false, false, "N s/m"},
+      {"k_x", m.k_x, 0.0, lim.max_body_gain, true, false, "1/s"},
+      {"k_y", m.k_y, 0.0, lim.max_body_gain, true, false, "1/s"},
+      {"k_theta", m.k_theta, 0.0, lim.max_body_gain, true, false, "1/s"},
   };
   int set = 0;
   for (const Field& f : fields) {
@@ -277,6 +280,9 @@ void merge_parameters(const lcmt::parameter_command_t& m, ParameterUpdate& p) {
   if (!std::isnan(m.occupancy)) p.occupancy = m.occupancy;
   if (!std::isnan(m.stiffness)) p.stiffness = m.stiffness;
   if (!std::isnan(m.damping)) p.damping = m.damping;
+  if (!std::isnan(m.k_x)) p.k_x = m.k_x;
+  if (!std::isnan(m.k_y)) p.k_y = m.k_y;
+  if (!std::isnan(m.k_theta)) p.k_theta = m.k_theta;
 }
 
 // ---- conversions ----------------------------------------------------------------------------------

@@ -29,19 +29,6 @@
 
 namespace quadctl {
 
-// What a command may ask for; anything outside is rejected. Ours (the paper has no such limits):
-// set them from the run configuration where it has the matching values.
-struct CommandLimits {
-  double max_vx = 1.0;   // |v_x| [m/s]
-  double max_vy = 0.5;   // |v_y| [m/s]
-  double max_wz = 2.0;   // |omega_z| [rad/s]
-  double max_path_speed = 1.0;   // peak speed along a commanded path [m/s]
-  double max_path_extent = 100.0;  // |origin|, |waypoints|, radius, half length [m]
-  double min_step_height = 0.0, max_step_height = 0.3;    // [m], closed range
-  double min_occupancy = 0.0, max_occupancy = 1.0;        // beta_t, open range
-  double max_stiffness = 1e4;  // K_xd in (0, max] [N/m]
-  double max_damping = 1e3;    // B_xd in [0, max] [N s/m]
-};
 
 struct LcmBridgeOptions {
   std::string url = channels::kDefaultUrl;  // memq:// for in-process tests

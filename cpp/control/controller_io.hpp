@@ -57,7 +57,24 @@ struct ParameterUpdate {
   double occupancy = NAN;
   double stiffness = NAN;  // K_xd diagonal, all three axes [N/m]
   double damping = NAN;    // B_xd diagonal [N s/m]
+  double k_x = NAN, k_y = NAN, k_theta = NAN;  // body controller gains of Eq. 45 [1/s]
 };
+
+// What a command may ask for; anything outside is rejected. Ours (the paper has no such limits):
+// set them from the run configuration where it has the matching values.
+struct CommandLimits {
+  double max_vx = 1.0;   // |v_x| [m/s]
+  double max_vy = 0.5;   // |v_y| [m/s]
+  double max_wz = 2.0;   // |omega_z| [rad/s]
+  double max_path_speed = 1.0;   // peak speed along a commanded path [m/s]
+  double max_path_extent = 100.0;  // |origin|, |waypoints|, radius, half length [m]
+  double min_step_height = 0.0, max_step_height = 0.3;    // [m], closed range
+  double min_occupancy = 0.0, max_occupancy = 1.0;        // beta_t, open range
+  double max_stiffness = 1e4;  // K_xd in (0, max] [N/m]
+  double max_damping = 1e3;    // B_xd in [0, max] [N s/m]
+  double max_body_gain = 20.0;  // k_x, k_y, k_theta of Eq. 45 in (0, max] [1/s]
+};
+
 
 // The latest accepted operator commands. Each kind carries a sequence number that increases
 // when a new message of that kind is accepted, so the controller acts on each once.

@@ -300,6 +300,12 @@ void QuadrupedController::handle_commands(const CommandState& c, double time, Co
     p.damping = fresh(c.params.damping, seen_params_.damping);
     p.step_height = fresh(c.params.step_height, seen_params_.step_height);
     p.occupancy = fresh(c.params.occupancy, seen_params_.occupancy);
+    p.k_x = fresh(c.params.k_x, seen_params_.k_x);
+    p.k_y = fresh(c.params.k_y, seen_params_.k_y);
+    p.k_theta = fresh(c.params.k_theta, seen_params_.k_theta);
+    if (std::isfinite(p.k_x)) settings_.body_gains.k_x = p.k_x;  // Eq. 45 gains: at once
+    if (std::isfinite(p.k_y)) settings_.body_gains.k_y = p.k_y;
+    if (std::isfinite(p.k_theta)) settings_.body_gains.k_theta = p.k_theta;
     if (std::isfinite(p.stiffness)) settings_.impedance.K = p.stiffness * Eigen::Matrix3d::Identity();
     if (std::isfinite(p.damping)) settings_.impedance.B = p.damping * Eigen::Matrix3d::Identity();
     // The step shape and timing change the foot reference: they wait until no gait is running.

@@ -23,13 +23,16 @@ from quadctl import _core, robot_config
 
 MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
 
-# The controller's command limits (cpp/comm/lcm_bridge.hpp CommandLimits; max_path_speed is
-# hypot(max_vx, max_vy), set by quadctl sim from the configuration).
-MAX_PATH_EXTENT = 100.0
-STEP_HEIGHT_RANGE = (0.0, 0.3)       # closed
-OCCUPANCY_RANGE = (0.0, 1.0)         # open
-MAX_STIFFNESS = 1e4                  # (0, max]
-MAX_DAMPING = 1e3                    # [0, max]
+# The controller's command limits, read from the C++ struct the LCM bridge checks with
+# (cpp/control/controller_io.hpp CommandLimits; the velocity limits and max_path_speed =
+# hypot(max_vx, max_vy) come from the configuration's safety.max_velocity).
+_LIMITS = _core.CommandLimits()
+MAX_PATH_EXTENT = _LIMITS.max_path_extent
+STEP_HEIGHT_RANGE = (_LIMITS.min_step_height, _LIMITS.max_step_height)  # closed
+OCCUPANCY_RANGE = (_LIMITS.min_occupancy, _LIMITS.max_occupancy)        # open
+MAX_STIFFNESS = _LIMITS.max_stiffness                                   # (0, max]
+MAX_DAMPING = _LIMITS.max_damping                                       # [0, max]
+MAX_BODY_GAIN = _LIMITS.max_body_gain                                   # (0, max]
 
 
 class UsageError(ValueError):
@@ -282,6 +285,10 @@ def build_parser():
     pr.add_argument("--occupancy", type=finite, metavar="B", help="duty factor beta_t, in (0, 1)")
     pr.add_argument("--stiffness", type=finite, metavar="K", help="K_xd, all axes, in (0, 1e4] N/m")
     pr.add_argument("--damping", type=finite, metavar="B", help="B_xd, all axes, in [0, 1e3] N s/m")
+    pr.add_argument("--kx", type=finite, metavar="K", help="body controller gain k_x of Eq. 45, in (0, 20] 1/s")
+    pr.add_argument("--ky", type=finite, metavar="K", help="body controller gain k_y of Eq. 45, in (0, 20] 1/s")
+    pr.add_argument("--ktheta", type=finite, metavar="K",
+                    help="body controller heading gain k_theta of Eq. 45, in (0, 20] 1/s")
     return p
 
 
@@ -325,10 +332,13 @@ def plan(args):
         checks = [("--step-height", args.step_height, *STEP_HEIGHT_RANGE, False, False, "m"),
                   ("--occupancy", args.occupancy, *OCCUPANCY_RANGE, True, True, ""),
                   ("--stiffness", args.stiffness, 0.0, MAX_STIFFNESS, True, False, "N/m"),
-                  ("--damping", args.damping, 0.0, MAX_DAMPING, False, False, "N s/m")]
+                  ("--damping", args.damping, 0.0, MAX_DAMPING, False, False, "N s/m"),
+                  ("--kx", args.kx, 0.0, MAX_BODY_GAIN, True, False, "1/s"),
+                  ("--ky", args.ky, 0.0, MAX_BODY_GAIN, True, False, "1/s"),
+                  ("--ktheta", args.ktheta, 0.0, MAX_BODY_GAIN, True, False, "1/s")]
         if all(c[1] is None for c in checks):
             raise UsageError("nothing to change: give at least one of --step-height, --occupancy, "
-                             "--stiffness, --damping")
+                             "--stiffness, --damping, --kx, --ky, --ktheta")
         for name, v, lo, hi, lo_open, hi_open, unit in checks:
             if v is None:
                 continue
@@ -339,7 +349,7 @@ def plan(args):
                                  f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}")
         m = parameter_command_t()
         m.utime = now_us()
-        m.step_height, m.occupancy, m.stiffness, m.damping = (
+        m.step_height, m.occupancy, m.stiffness, m.damping, m.k_x, m.k_y, m.k_theta = (
             nan if c[1] is None else float(c[1]) for c in checks)
         return [(ch.CMD_PARAMS, m)]
     raise UsageError(f"unknown command {args.command}")
@@ -354,7 +364,8 @@ def describe(channel, msg):
         return (f"path {name} p = ({msg.p0:g}, {msg.p1:g}, {msg.p2:g})"
                 + (f", {msg.num_waypoints} waypoints" if msg.num_waypoints else ""))
     if channel == ch.CMD_PARAMS:
-        fields = [(n, getattr(msg, n)) for n in ("step_height", "occupancy", "stiffness", "damping")]
+        fields = [(n, getattr(msg, n)) for n in ("step_height", "occupancy", "stiffness", "damping",
+                                                  "k_x", "k_y", "k_theta")]
         return "params " + ", ".join(f"{n} = {v:g}" for n, v in fields if not math.isnan(v))
     return channel
 

@@ -315,7 +315,7 @@ lcmt::velocity_command_t velocity(double vx, double vy, double wz) {
 
 lcmt::parameter_command_t no_parameters() {
   lcmt::parameter_command_t p{};
-  p.step_height = p.occupancy = p.stiffness = p.damping = NAN;
+  p.step_height = p.occupancy = p.stiffness = p.damping = p.k_x = p.k_y = p.k_theta = NAN;
   return p;
 }
 
@@ -479,6 +479,18 @@ TEST_F(BridgeTest, ParameterCommandsMerge) {
   p = no_parameters();
   p.damping = -1.0;
   expect_rejected([&] { send(channels::kCmdParams, p); }, "damping = -1 N s/m is outside [0, 1000]");
+  p = no_parameters();
+  p.k_theta = 0.0;
+  expect_rejected([&] { send(channels::kCmdParams, p); }, "k_theta = 0 1/s is outside (0, 20]");
+  p = no_parameters();
+  p.k_x = 0.8;
+  p.k_y = 0.9;
+  send(channels::kCmdParams, p);
+  ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c) && c.params_seq == 3u; }));
+  EXPECT_EQ(c.params.k_x, 0.8);
+  EXPECT_EQ(c.params.k_y, 0.9);
+  EXPECT_TRUE(std::isnan(c.params.k_theta));
+  EXPECT_EQ(c.params.occupancy, 0.7);
 }
 
 TEST_F(BridgeTest, TelemetryComesOutAsControllerState) {

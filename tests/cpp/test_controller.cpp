@@ -264,9 +264,12 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   f.run(c, 1.0);
   ASSERT_EQ(c.mode(), ControlMode::Trot);
   f.command.params.damping = 30.0;
+  f.command.params.k_theta = 4.0;  // Eq. 45's heading gain: at once, mid-gait
   ++f.command.params_seq;
   f.run(c, 0.01);
   EXPECT_EQ(c.settings().impedance.B(0, 0), 30.0);
+  EXPECT_EQ(c.settings().body_gains.k_theta, 4.0);
+  EXPECT_EQ(c.settings().body_gains.k_x, f.settings.body_gains.k_x);
   EXPECT_EQ(c.settings().step_height, 0.08);
   const std::size_t at = f.events.find("parameters");
   ASSERT_NE(at, std::string::npos) << f.events;

@@ -139,6 +139,11 @@ def test_bad_path_files(tmp_path, monkeypatch, capsys):
         assert want in capsys.readouterr().err, text
 
 
+def c_limits():
+    from quadctl import _core
+    return _core.CommandLimits()
+
+
 def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     from quadctl import commander
     from quadctl.msgs.quadctl_lcm import parameter_command_t, path_command_t
@@ -163,6 +168,11 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     assert commander.run(["params", "--stiffness", "800"]) == 0
     m = parameter_command_t.decode(fake.sent[-1][1])
     assert m.stiffness == 800.0 and math.isnan(m.step_height) and math.isnan(m.occupancy)
+    assert commander.run(["params", "--kx", "0.8", "--ktheta", "4"]) == 0
+    m = parameter_command_t.decode(fake.sent[-1][1])
+    assert (m.k_x, m.k_theta) == (0.8, 4.0) and math.isnan(m.k_y) and math.isnan(m.stiffness)
+    assert commander.run(["params", "--ky", "25"]) == 2  # beyond CommandLimits.max_body_gain
+    assert commander.MAX_BODY_GAIN == c_limits().max_body_gain
     # --lcm-url before the subcommand is kept
     urls = []
     monkeypatch.setattr(commander, "open_lcm", lambda url: urls.append(url) or fake)
