@@ -662,6 +662,7 @@ def test_send_path_and_the_monitor_loop(live):
     assert max(len(line) for line in last.splitlines()) <= 80  # fits an 80-column terminal
     status_t = float(found["status"]["t"])  # controller time of the event, as the recorder saw it
     assert live.status(t_params, "parameters") and status_t > 0
+    thigh_torques = []
     for leg in ("FR", "FL", "RR", "RL"):
         m = re.search(LEG_LINE.format(leg=leg), last)
         assert m, (leg, last)
@@ -671,7 +672,9 @@ def test_send_path_and_the_monitor_loop(live):
         tq = re.search(TORQUE_LINE.format(leg=leg), last)
         assert tq, (leg, last)
         assert [float(tq[j + "_lim"]) for j in ("hip", "thigh", "calf")] == [23.7, 23.7, 35.55]
-        assert 0 < float(tq["thigh"]) < 35.55
+        assert 0 <= float(tq["thigh"]) <= 23.7  # |tau| may pass through 0.0 at the instant shown
+        thigh_torques.append(float(tq["thigh"]))
+    assert max(thigh_torques) > 0  # the legs carry the robot
     phases = {float(re.search(LEG_LINE.format(leg=leg), f)["phase"]) for f in frames for leg in ("FR",)}
     assert len(phases) > 5  # the gait runs between frames
 
