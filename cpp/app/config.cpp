@@ -233,9 +233,12 @@ ControllerSettings controller_settings(const QuadctlConfig& c) {
   s.step_height = c.gait.step_height;
   s.base_height = c.gait.base_height;
   s.step_limits = c.gait.step_limits;
+  s.support_stroke_matches_speed = c.gait.support_stroke_matches_speed;
   s.body_frame = c.body_frame;
   s.body_gains = c.body_controller;
   s.impedance = c.impedance;
+  s.stance_force_feed_forward = c.stance_force.feed_forward;
+  s.stance_force_ramp = c.stance_force.ramp;
   s.stand_up_duration = c.controller.stand_up_duration;
   s.lie_down_duration = c.controller.lie_down_duration;
   s.gait_blend_duration = c.controller.gait_blend_duration;
@@ -301,7 +304,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   const YAML::Node gait = r.section(root, "gait",
                                     {"type", "occupancy", "curve_support_share", "step_height",
                                      "base_height", "max_step_length", "min_frequency",
-                                     "max_frequency"});
+                                     "max_frequency", "support_stroke_matches_speed"});
   c.gait.type = r.choice(gait, "gait", "type", gait_from_name);
   c.gait.occupancy = r.number(gait, "gait", "occupancy", 0.0, 1.0, true, true);
   c.gait.curve_support_share = r.number(gait, "gait", "curve_support_share", 0.0, 1.0, true, true);
@@ -310,6 +313,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   c.gait.step_limits.max_length = r.number(gait, "gait", "max_step_length", 0.0, 1.0, true);
   c.gait.step_limits.min_frequency = r.number(gait, "gait", "min_frequency", 0.0, 10.0, true);
   c.gait.step_limits.max_frequency = r.number(gait, "gait", "max_frequency", 0.0, 10.0, true);
+  c.gait.support_stroke_matches_speed = r.boolean(gait, "gait", "support_stroke_matches_speed");  // ours
   if (c.gait.step_limits.max_frequency < c.gait.step_limits.min_frequency)
     r.fail("gait.max_frequency", "must be >= gait.min_frequency");
 
@@ -324,14 +328,16 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 
   const YAML::Node imp = r.section(root, "impedance",
                                    {"mode", "stiffness", "damping", "feed_forward",
-                                    "joint_coupling_feed_forward", "inverse_epsilon",
-                                    "inverse_lambda_max"});
+                                    "joint_coupling_feed_forward", "stance_force_feed_forward",
+                                    "stance_force_ramp", "inverse_epsilon", "inverse_lambda_max"});
   c.impedance.mode = r.choice(imp, "impedance", "mode", impedance_mode_from_name);
   c.impedance.K = r.gain_matrix(imp, "impedance", "stiffness");
   c.impedance.B = r.gain_matrix(imp, "impedance", "damping");
   c.impedance.feed_forward = r.boolean(imp, "impedance", "feed_forward");
   c.impedance.joint_coupling_feed_forward =
       r.boolean(imp, "impedance", "joint_coupling_feed_forward");
+  c.stance_force.feed_forward = r.boolean(imp, "impedance", "stance_force_feed_forward");  // ours
+  c.stance_force.ramp = r.number(imp, "impedance", "stance_force_ramp", 0.0, 1.0, true);   // ours
   c.impedance.inverse.epsilon = r.number(imp, "impedance", "inverse_epsilon", 0.0, 1.0, true);
   c.impedance.inverse.lambda_max = r.number(imp, "impedance", "inverse_lambda_max", 0.0, 1.0, true);
   try {

@@ -24,6 +24,7 @@ struct GaitConfig {
   double step_height = 0.0;
   double base_height = 0.0;
   StepLimits step_limits;
+  bool support_stroke_matches_speed = false;  // ours
 };
 
 struct ModeMachineConfig {
@@ -44,6 +45,13 @@ struct SafetyConfig {
   Eigen::Vector3d max_velocity = Eigen::Vector3d::Zero();
 };
 
+// Ours: the stance-force feed-forward (config "impedance": stance_force_feed_forward,
+// stance_force_ramp); ControllerSettings documents it.
+struct StanceForceConfig {
+  bool feed_forward = false;
+  double ramp = 0.0;  // [s]
+};
+
 struct QuadctlConfig {
   std::string source;  // the file it was read from
   std::string urdf_path;
@@ -53,6 +61,7 @@ struct QuadctlConfig {
   BodyFrame body_frame = BodyFrame::FrontShoulders;
   BodyControllerGains body_controller;
   ImpedanceSettings impedance;
+  StanceForceConfig stance_force;
   ModeMachineConfig controller;
   SafetyConfig safety;
   PathSpec path;

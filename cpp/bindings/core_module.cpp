@@ -162,6 +162,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("u", &FootReference::u)
       .def_readonly("support", &FootReference::support);
 
+  m.def("stance_weight", &stance_weight, py::arg("s"), py::arg("beta_t"), py::arg("ramp"),
+        "Ours (stance force): planned support weight in [0, 1] at phase s; 0 outside the support "
+        "window of Eq. 20, minimum-jerk ramps of `ramp` (phase) after touchdown and before lift-off.");
   py::class_<StepCurve>(m, "StepCurve",
                         "Closed sixth-degree Bezier step curve (Sec. 2.3-2.4) fitted to Eq. 19's "
                         "points, traversed in time by Eq. 20.")
@@ -580,6 +583,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("command", &ImpedanceOutput::command)
       .def_readonly("tau_ff", &ImpedanceOutput::tau_ff, "Eq. 48 (before clamping)")
       .def_readonly("tau_fb", &ImpedanceOutput::tau_fb, "Eq. 49")
+      .def_readonly("tau_stance", &ImpedanceOutput::tau_stance, "ours: J^T foot_force (0 = paper)")
       .def_readonly("K_theta", &ImpedanceOutput::K_theta, "Eq. 50: J^T K_xd J")
       .def_readonly("B_theta", &ImpedanceOutput::B_theta, "Eq. 50: J^T B_xd J")
       .def_readonly("tau_expected", &ImpedanceOutput::tau_expected)
@@ -594,15 +598,28 @@ PYBIND11_MODULE(_core, m) {
   m.def(
       "impedance_control",
       [](const QuadrupedModel& model, int leg, const ImpedanceSettings& s, const LegVector& q,
-         const LegVector& qd, const Vector3& x_d, const Vector3& xd_d, const Vector3& xdd_d) {
+         const LegVector& qd, const Vector3& x_d, const Vector3& xd_d, const Vector3& xdd_d,
+         const Vector3& foot_force) {
         LegWorkspace ws;
         ImpedanceOutput out;
-        impedance_control(model.legs.at(leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, ws, out);
+        impedance_control(model.legs.at(leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, foot_force, ws, out);
         return out;
       },
       py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"),
-      py::arg("x_d"), py::arg("xd_d"), py::arg("xdd_d"),
-      "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame.");
+      py::arg("x_d"), py::arg("xd_d"), py::arg("xdd_d"), py::arg("foot_force") = Vector3(Vector3::Zero()),
+      "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame; foot_force "
+      "(ours, trunk frame, default 0 = the paper) adds J^T foot_force to the torque sent.");
+  m.def(
+      "stance_foot_forces",
+      [](const std::array<double, kNumLegs>& w, const std::array<double, kNumLegs>& contact, double mass,
+         const Vector3& gravity) {
+        std::array<Vector3, kNumLegs> f;
+        stance_foot_forces(w, contact, mass, gravity, f);
+        return f;
+      },
+      py::arg("support_weight"), py::arg("contact_weight"), py::arg("mass"), py::arg("gravity"),
+      "Ours (impedance.stance_force_feed_forward): foot forces f_i = w_i c_i / sum w * mass * gravity "
+      "(trunk frame), legs FR, FL, RR, RL.");
 
   // ---- Run configuration (YAML) ---------------------------------------------------------------
   py::class_<GaitConfig>(m, "GaitConfig", "The gait section of a run configuration.")
@@ -611,7 +628,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("curve_support_share", &GaitConfig::curve_support_share, "beta_u")
       .def_readonly("step_height", &GaitConfig::step_height)
       .def_readonly("base_height", &GaitConfig::base_height)
-      .def_readonly("step_limits", &GaitConfig::step_limits);
+      .def_readonly("step_limits", &GaitConfig::step_limits)
+      .def_readonly("support_stroke_matches_speed", &GaitConfig::support_stroke_matches_speed,
+                    "ours: the curve's d = Eq. 21's d beta_t / 1.4 (false = paper)");
   py::class_<SafetyConfig>(m, "SafetyConfig", "The safety section of a run configuration.")
       .def_readonly("max_tilt", &SafetyConfig::max_tilt)
       .def_readonly("command_timeout", &SafetyConfig::command_timeout)
@@ -625,6 +644,11 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("body_frame", &QuadctlConfig::body_frame)
       .def_readonly("body_controller", &QuadctlConfig::body_controller)
       .def_readonly("impedance", &QuadctlConfig::impedance)
+      .def_property_readonly("stance_force_feed_forward",
+                             [](const QuadctlConfig& c) { return c.stance_force.feed_forward; },
+                             "ours: impedance.stance_force_feed_forward (false = paper)")
+      .def_property_readonly("stance_force_ramp", [](const QuadctlConfig& c) { return c.stance_force.ramp; },
+                             "ours: impedance.stance_force_ramp [s]")
       .def_readonly("safety", &QuadctlConfig::safety);
   auto path_dict = [](const PathConfig& p) {
     py::dict d;

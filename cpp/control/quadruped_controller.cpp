@@ -91,6 +91,7 @@ void validate(const ControllerSettings& s) {
   validate(s.impedance);
   need(s.stand_up_duration > 0 && s.lie_down_duration > 0, "stand-up/lie-down durations must be > 0");
   need(s.gait_blend_duration > 0 && s.gait_switch_duration > 0, "gait blend/switch durations must be > 0");
+  need(s.stance_force_ramp > 0 && s.stance_force_ramp <= 1, "stance_force_ramp must be in (0, 1] s");
   need(s.lying_joint_angles.allFinite(), "lying joint angles must be finite");
   need(s.auto_walk_delay >= 0, "auto_walk_delay must be >= 0");
   need(s.max_tilt > 0 && s.max_tilt < M_PI / 2, "max_tilt must be in (0, pi/2)");
@@ -180,6 +181,7 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
     x_d_[leg] = nominal_feet_[leg];
     xd_d_[leg].setZero();
     xdd_d_[leg].setZero();
+    stance_force_[leg].setZero();
   }
 }
 
@@ -522,9 +524,16 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
                ddb = smoothstep_accel(blend_) * dblend * dblend;
 
   // 5. Step curves (Eq. 19, 15, 20) per leg, in the trunk frame.
+  // Ours (gait.support_stroke_matches_speed): Eq. 19's support stroke P2 -> P4 is 1.4 d, covered in
+  // beta_t / f; the curve gets d beta_t / 1.4 so that the foot moves at v = d f (Eq. 21) relative
+  // to the trunk while in support. Not for --fixed-step, where d is the curve's own (Fig. 8).
+  const double stroke_scale =
+      settings_.support_stroke_matches_speed && settings_.velocity_source != VelocitySource::FixedStep
+          ? settings_.occupancy / kStepSupportStroke
+          : 1.0;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const Vector3& p3 = nominal_feet_[leg];
-    curves_[leg].set_shape({p3, plan.length[leg], settings_.step_height, lv.direction[leg]});
+    curves_[leg].set_shape({p3, plan.length[leg] * stroke_scale, settings_.step_height, lv.direction[leg]});
     const double s_leg = leg_phase(clock_phase_, offsets_[leg]);
     FootReference ref;
     curves_[leg].evaluate(s_leg, plan.frequency, settings_.occupancy, ref);
@@ -532,6 +541,9 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
     x_d_[leg] = p3 + b * rel;
     xd_d_[leg] = b * ref.velocity + db * rel;
     xdd_d_[leg] = b * ref.acceleration + 2.0 * db * ref.velocity + ddb * rel;
+    // Ours (stance force): standing weight 1 blended into the gait's support window with the curves.
+    stance_weight_[leg] =
+        (1.0 - b) + b * stance_weight(s_leg, settings_.occupancy, plan.frequency * settings_.stance_force_ramp);
     LegTelemetry& lt = tel.legs[leg];
     lt.phase = s_leg;
     lt.support = ref.support;
@@ -555,12 +567,21 @@ void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput
   // Gravity in the trunk frame (the legs' dynamics are those of a chain fixed to the trunk): the
   // model's world gravity turned by the IMU's orientation, so g(q) stays right when tilted.
   const Vector3 gravity = s.imu.orientation.conjugate() * model_.gravity;
+  // Ours (impedance.stance_force_feed_forward): the support feet push the robot's weight down
+  // (along the IMU's gravity), shared by the planned support and confirmed by measured contact.
+  if (settings_.stance_force_feed_forward) {
+    std::array<double, kNumLegs> confirmed;
+    for (int leg = 0; leg < kNumLegs; ++leg) confirmed[leg] = stance_scale_ * smoothstep(contact_ramp_[leg]);
+    stance_foot_forces(stance_weight_, confirmed, model_.total_mass, gravity, stance_force_);
+  } else {
+    for (Vector3& f : stance_force_) f.setZero();  // the paper
+  }
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const LegVector q(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
     const LegVector qd(s.dq[3 * leg], s.dq[3 * leg + 1], s.dq[3 * leg + 2]);
     ImpedanceOutput imp;
     impedance_control(model_.legs[leg], gravity, settings_.impedance, q, qd, x_d_[leg],
-                      xd_d_[leg], xdd_d_[leg], ws_[leg], imp);  // Eq. 48-50
+                      xd_d_[leg], xdd_d_[leg], stance_force_[leg], ws_[leg], imp);  // Eq. 48-50 (+ ours)
     ok = ok && imp.ok;
     const LegMotorCommand& c = imp.command;
     for (int j = 0; j < kJointsPerLeg; ++j) {
@@ -588,7 +609,7 @@ void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput
     lt.foot = imp.foot;
     lt.foot_vel = imp.foot_velocity;
     lt.error = imp.error;
-    lt.tau_ff = imp.tau_ff;
+    lt.tau_ff = imp.tau_ff + imp.tau_stance;  // Eq. 48 (+ ours: the stance force J^T f)
     lt.tau_fb = imp.tau_fb;
     lt.q_des = c.q_des;
     lt.qd_des = c.qd_des;
@@ -645,6 +666,9 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
       }
       leg_forward_kinematics(model_.legs[leg], q, ws_[leg]);
       measured_feet_[leg] = ws_[leg].foot;
+      // Ours (stance force): measured contact, ramped over stance_force_ramp so it never jumps.
+      const double step = std::max(0.0, time - last_time_) / settings_.stance_force_ramp;
+      contact_ramp_[leg] = std::clamp(contact_ramp_[leg] + (s.foot_contact[leg] ? step : -step), 0.0, 1.0);
     }
     handle_commands(cmd, time, out);
     double roll, pitch, yaw;
@@ -699,7 +723,9 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
         x_d_[leg] = from_feet_[leg] + w * delta;
         xd_d_[leg] = dw * delta;
         xdd_d_[leg].setZero();
+        stance_weight_[leg] = 1.0;
       }
+      stance_scale_ = up ? w : 1.0 - w;  // ours: the stance force fades in / out with the motion
       legs_to_commands(s, out, time);
       if (a >= 1.0 && mode_ != ControlMode::Damping) {
         if (up) {
@@ -721,7 +747,9 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
         x_d_[leg] = from_feet_[leg] + w * delta;
         xd_d_[leg] = dw * delta;
         xdd_d_[leg].setZero();
+        stance_weight_[leg] = 1.0;  // ours: every foot carries its share
       }
+      stance_scale_ = 1.0;
       legs_to_commands(s, out, time);
       if (settings_.auto_walk && !auto_walk_started_ && mode_ == ControlMode::Stand &&
           time - mode_start_ >= settings_.auto_walk_delay) {
@@ -732,6 +760,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
     }
     case ControlMode::Walk:
     case ControlMode::Trot:
+      stance_scale_ = 1.0;
       gait_references(s, time, out);
       legs_to_commands(s, out, time);
       break;

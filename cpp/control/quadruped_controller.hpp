@@ -39,11 +39,23 @@ struct ControllerSettings {
   double step_height = kUnset;
   double base_height = kUnset;
   StepLimits step_limits;
+  // Ours (config gait.support_stroke_matches_speed, false = the paper): the step curve takes
+  // d beta_t / 1.4 instead of Eq. 21's d, so the support stroke (1.4 d of Eq. 19 in beta_t / f)
+  // moves the foot at the commanded leg speed v = d f. Not applied to VelocitySource::FixedStep.
+  bool support_stroke_matches_speed = false;
   // body control (config "body_controller")
   BodyFrame body_frame = BodyFrame::FrontShoulders;
   BodyControllerGains body_gains;
   // legs (config "impedance")
   ImpedanceSettings impedance;
+  // Ours (config impedance.stance_force_feed_forward, false = the paper): support legs add J^T f to
+  // tau_ff, f their share of the robot's weight (model total mass) pushed down along the IMU's
+  // gravity (stance_foot_forces). The share fades in/out over stance_force_ramp [s] after
+  // touchdown / before lift-off of the planned support (stance_weight), with the measured foot
+  // contact (a foot without contact, e.g. a suspended robot, gets none), and over stand-up /
+  // lie-down; gait start/stop blend between the standing and the gait's weights.
+  bool stance_force_feed_forward = false;
+  double stance_force_ramp = kUnset;  // [s] (config impedance.stance_force_ramp)
   // mode machine (config "controller")
   double stand_up_duration = kUnset;    // [s] lying -> standing feet
   double lie_down_duration = kUnset;    // [s]
@@ -162,6 +174,12 @@ class QuadrupedController {
 
   // per-leg references this tick (trunk frame)
   std::array<Vector3, kNumLegs> x_d_, xd_d_, xdd_d_;
+  // Ours: stance-force feed-forward. Planned support weight of each leg this tick, the fade of the
+  // whole weight (stand-up / lie-down) and the measured contact of each foot, ramped in [0, 1].
+  std::array<double, kNumLegs> stance_weight_{};
+  double stance_scale_ = 0.0;
+  std::array<double, kNumLegs> contact_ramp_{};
+  std::array<Vector3, kNumLegs> stance_force_;
   std::array<LegWorkspace, kNumLegs> ws_;
 };
 

@@ -33,9 +33,27 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
                        const LegVector& q, const LegVector& qd, const Vector3& x_d,
                        const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
                        ImpedanceOutput& out) {
+  impedance_control(leg, gravity, s, q, qd, x_d, xd_d, xdd_d, Vector3::Zero(), ws, out);
+}
+
+void stance_foot_forces(const std::array<double, kNumLegs>& w, const std::array<double, kNumLegs>& c,
+                        double mass, const Vector3& gravity, std::array<Vector3, kNumLegs>& force) {
+  // ours: share of the weight on each planned support foot, confirmed by contact
+  double sum = 0.0;
+  for (int leg = 0; leg < kNumLegs; ++leg) sum += std::max(0.0, w[leg]);
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double share = sum > 0.0 ? std::max(0.0, w[leg]) * std::clamp(c[leg], 0.0, 1.0) / sum : 0.0;
+    force[leg] = share * mass * gravity;
+  }
+}
+
+void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
+                       const Vector3& xd_d, const Vector3& xdd_d, const Vector3& foot_force,
+                       LegWorkspace& ws, ImpedanceOutput& out) {
   out = ImpedanceOutput{};
   if (!q.allFinite() || !qd.allFinite() || !x_d.allFinite() || !xd_d.allFinite() ||
-      !xdd_d.allFinite()) {
+      !xdd_d.allFinite() || !foot_force.allFinite()) {
     out.ok = false;
     out.ik = IkStatus::NotFinite;
     return;  // all-zero command: the caller's safety layer switches to damping
@@ -55,13 +73,15 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
     out.tau_ff.noalias() = ws.M * (J_inv * (xdd_d - ws.Jdot_qdot)) + ws.nonlinear;
   // Eq. 49: tau_fb = J^T (K (x_d - x) + B (x'_d - x'))
   out.tau_fb.noalias() = J.transpose() * (s.K * out.error + s.B * out.error_velocity);
+  // Ours: the feed-forward foot force (stance force), J^T f; zero = the paper.
+  out.tau_stance.noalias() = J.transpose() * foot_force;
   // Eq. 50: K_theta = J^T K J, B_theta = J^T B J
   out.K_theta.noalias() = J.transpose() * s.K * J;
   out.B_theta.noalias() = J.transpose() * s.B * J;
 
   LegMotorCommand& cmd = out.command;
   if (s.mode == ImpedanceMode::TaskTorque) {
-    cmd.tau_ff = out.tau_ff + out.tau_fb;  // Eq. 9, sent as pure torque
+    cmd.tau_ff = out.tau_ff + out.tau_fb + out.tau_stance;  // Eq. 9, sent as pure torque (+ ours)
     cmd.q_des = q;
     cmd.qd_des.setZero();
     cmd.kp.setZero();
@@ -71,6 +91,7 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
     out.ik = ik.status;
     if (ik.status != IkStatus::Ok) {
       out.ok = false;
+      out.tau_stance.setZero();  // not applied to the damping command
       leg_gravity(leg, gravity, q, ws);
       cmd.tau_ff = ws.gravity;
       cmd.q_des = q;
@@ -78,7 +99,7 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
       cmd.kp.setZero();
       cmd.kd = out.B_theta.diagonal();
     } else {
-      cmd.tau_ff = out.tau_ff;
+      cmd.tau_ff = out.tau_ff + out.tau_stance;  // Eq. 50 tau_ff (+ ours: J^T f, zero = paper)
       cmd.q_des = ik.q;
       cmd.qd_des.noalias() = J_inv * xd_d;  // Eq. 50: q'_d = J^-1 x'_d
       cmd.kp = out.K_theta.diagonal();      // Eq. 50: diag(J^T K J) (paper, Sec. 2.7)

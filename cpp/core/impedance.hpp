@@ -45,6 +45,7 @@ struct ImpedanceOutput {
   LegMotorCommand command;
   LegVector tau_ff = LegVector::Zero();  // Eq. 48 before clamping
   LegVector tau_fb = LegVector::Zero();  // Eq. 49 (task-space feedback torque, for reporting)
+  LegVector tau_stance = LegVector::Zero();  // ours: J^T f of the foot force feed-forward (0 = paper)
   Eigen::Matrix3d K_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T K_xd J (kp is its diagonal)
   Eigen::Matrix3d B_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T B_xd J (kd is its diagonal)
   LegVector tau_expected = LegVector::Zero();  // motor law at the current state, after clamping
@@ -70,5 +71,25 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
                        const LegVector& q, const LegVector& qd, const Vector3& x_d,
                        const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
                        ImpedanceOutput& out);
+// The same with a feed-forward foot force (ours): `foot_force` [N], trunk frame, is the force the
+// leg is to exert on its foot (the foot pushes the ground with it) on top of Eq. 48-49; it adds
+// tau_stance = J^T foot_force to the torque sent (tau_ff in joint_pd, tau_ff + tau_fb in
+// task_torque; clamped at the effort limits with the rest). Zero is the paper's law. Not applied to
+// the damping command of a failed IK; a non-finite force is treated as non-finite input.
+void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
+                       const Vector3& xd_d, const Vector3& xdd_d, const Vector3& foot_force,
+                       LegWorkspace& ws, ImpedanceOutput& out);
+
+// Ours (impedance.stance_force_feed_forward): the foot forces that carry the robot's weight, in the
+// trunk frame: f_i = w_i c_i / sum_j w_j * mass * gravity (gravity: the trunk-frame gravity vector,
+// i.e. "down" from the IMU; the foot pushes down on the ground, so f_i points along gravity).
+// w_i in [0, 1]: the planned support weight of leg i (stance_weight); c_i in [0, 1]: how far its
+// load is confirmed (measured contact, faded). The shares are normalised by the planned support
+// only, so with every c_i = 1 the forces sum to mass * gravity, and a foot without contact (e.g. a
+// suspended robot) gets none. All zero when sum_j w_j = 0. Does not allocate or throw.
+void stance_foot_forces(const std::array<double, kNumLegs>& support_weight,
+                        const std::array<double, kNumLegs>& contact_weight, double mass,
+                        const Vector3& gravity, std::array<Vector3, kNumLegs>& force);
 
 }  // namespace quadctl

@@ -1,5 +1,6 @@
 #include "core/step_curve.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -34,8 +35,9 @@ StepPoints step_fit_points(const StepShape& s) {
     throw std::invalid_argument("step curve: P3, d, h and theta must be finite");
   if (s.length < 0.0) throw std::invalid_argument("step curve: step length d must be >= 0");
   if (s.height < 0.0) throw std::invalid_argument("step curve: step height h must be >= 0");
-  const double dx = s.length * 0.7 * std::cos(s.direction);  // Eq. 19: d_x = 0.7 d cos(theta)
-  const double dy = s.length * 0.7 * std::sin(s.direction);  // Eq. 19: d_y = 0.7 d sin(theta)
+  const double half_stroke = 0.5 * kStepSupportStroke;  // 0.7
+  const double dx = s.length * half_stroke * std::cos(s.direction);  // Eq. 19: d_x = 0.7 d cos(theta)
+  const double dy = s.length * half_stroke * std::sin(s.direction);  // Eq. 19: d_y = 0.7 d sin(theta)
   const double h = s.height;
   const Eigen::Vector3d& p = s.p3;
   StepPoints P;
@@ -78,6 +80,23 @@ TimeMap step_time_map(double s, double bu, double bt) {
   // Rounding can leave u a few ulps outside [0, 1] at s = 0 or 1.
   m.u = std::min(1.0, std::max(0.0, m.u));
   return m;
+}
+
+double stance_weight(double s, double bt, double ramp) {  // ours
+  check_beta(bt, "beta_t (duty factor)");
+  if (!std::isfinite(s) || s < 0.0 || s > 1.0)
+    throw std::invalid_argument("stance weight: phase must be in [0, 1], got " + std::to_string(s));
+  if (!std::isfinite(ramp) || ramp < 0.0)
+    throw std::invalid_argument("stance weight: ramp must be finite and >= 0, got " + std::to_string(ramp));
+  const double s0 = (1.0 - bt) / 2.0, s1 = (1.0 + bt) / 2.0;  // support window of Eq. 20
+  if (s <= s0 || s >= s1) return 0.0;
+  const double r = std::min(ramp, bt / 2.0);
+  if (r <= 0.0) return 1.0;
+  auto smooth = [](double a) {  // minimum-jerk 0 -> 1 on [0, 1]
+    a = std::min(1.0, std::max(0.0, a));
+    return std::min(1.0, a * a * a * (10.0 + a * (-15.0 + 6.0 * a)));  // rounding: <= 1
+  };
+  return smooth((s - s0) / r) * smooth((s1 - s) / r);
 }
 
 StepCurve::StepCurve(double beta_u)

@@ -16,6 +16,9 @@ constexpr int kStepCurvePoints = 7;
 using StepPoints = Eigen::Matrix<double, kStepCurvePoints, 3>;   // rows P_0..P_6
 using StepWeights = Eigen::Matrix<double, kStepCurveDegree + 1, 3>;
 
+// Eq. 19: the support stroke P2 -> P4 is 2 * 0.7 d = 1.4 d long (d_x = 0.7 d cos theta).
+constexpr double kStepSupportStroke = 1.4;
+
 // Shape of one step (Fig. 1): P3 is the lowest point (mid-support, the nominal foot position in
 // the leg's frame), d the step length, h the step height, theta the step direction in the x-y
 // plane of the body (0 = forward, pi/2 = left).
@@ -46,6 +49,13 @@ struct TimeMap {
   bool support;  // s inside the support window [(1-beta_t)/2, (1+beta_t)/2]
 };
 TimeMap step_time_map(double s, double beta_u, double beta_t);
+
+// Ours (impedance.stance_force_feed_forward): how much a leg at phase s in [0, 1] is planned to
+// carry, in [0, 1]: 0 outside the support window [(1-beta_t)/2, (1+beta_t)/2] of Eq. 20, 1 inside
+// it, with a minimum-jerk ramp of `ramp` (phase units, capped at beta_t/2) after touchdown and
+// before lift-off, so that it is continuous (C2) in s. Throws std::invalid_argument for s outside
+// [0, 1], beta_t outside (0, 1) or a negative or non-finite ramp.
+double stance_weight(double s, double beta_t, double ramp);
 
 // Desired foot motion at one instant: x_d, x_d', x_d'' of the impedance law, in the frame of P3.
 struct FootReference {

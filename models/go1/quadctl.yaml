@@ -19,6 +19,10 @@ gait:
   max_step_length: 0.18          # cp_max of Algorithm 1 [m]
   min_frequency: 1.0             # Algorithm 1 [Hz]
   max_frequency: 2.0             # Algorithm 1 [Hz]
+  # Ours: the step curve gets d beta_t / 1.4 instead of Eq. 21's d = v / f, so its support stroke
+  # (1.4 d of Eq. 19 in beta_t / f) moves the foot at v. false = the paper (1.75 v on average).
+  # Not for --fixed-step. On with impedance.stance_force_feed_forward (docs/paper-notes.md items 7, 28).
+  support_stroke_matches_speed: true
 
 body_controller:
   frame: front_shoulders         # front_shoulders (Eq. 33/38, Fig. 6) | body_centre (Eq. 39/40)
@@ -35,6 +39,15 @@ impedance:
   # Ours: joint_pd also sends the off-diagonal part of J^T K J and J^T B J (Eq. 50) as feed-forward
   # torque at the tick's state. false = the paper (diagonals only). docs/paper-notes.md item 21.
   joint_coupling_feed_forward: false
+  # Ours: support legs add J^T f to tau_ff, f = their share of the robot's weight (URDF total mass)
+  # pushed down along the IMU's gravity, faded in/out at touchdown/lift-off and gated by measured
+  # foot contact (none when suspended), so the trunk's weight is no longer carried by the K_xd
+  # spring's deflection alone. false = the paper (Eq. 48 is the leg's own fixed-base dynamics). On
+  # by measurement, with gait.support_stroke_matches_speed (only the two together help): stepping
+  # in place drifts 6 mm/s instead of 6 cm/s, lemniscate 3.7 / 3.5 cm instead of 4.6 / 11.6 cm
+  # (trot / walk). docs/paper-notes.md item 28.
+  stance_force_feed_forward: true
+  stance_force_ramp: 0.05        # ours: the stance force's fade at touchdown/lift-off and contact [s]
   inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]
   inverse_lambda_max: 0.02       # ours: its largest damping [m/rad]
 

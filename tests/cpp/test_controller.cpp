@@ -282,6 +282,154 @@ TEST(Controller, StoppingNeverJumpsTheFootReference) {
   EXPECT_LT(worst, 0.01) << "largest foot reference step in one tick [m]";
 }
 
+// Ours (impedance.stance_force_feed_forward): two controllers, off and on, see the same state; the
+// on one's torque differs by J^T f on each leg, the f sum to m g along the IMU's gravity, are zero
+// on swing legs and on feet without contact, and change smoothly (no jump at any support edge).
+TEST(Controller, StanceForceFeedForwardIsJTransposeOfTheWeightShare) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.15, 0, 0.1);
+  ControllerSettings off = f.settings, on = f.settings;
+  off.stance_force_feed_forward = false;
+  on.stance_force_feed_forward = true;
+  QuadrupedController c_off(f.model, off), c_on(f.model, on);
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(-0.03, Eigen::Vector3d::UnitX()));
+  f.state.imu.orientation = tilt;
+  f.state.base_orientation = tilt;
+  f.state.foot_contact.fill(true);
+  const Vector3 g = tilt.conjugate() * f.model.gravity;  // trunk frame
+  const double m = f.model.total_mass;
+  ControllerOutput out_on;
+  std::array<LegWorkspace, kNumLegs> ws;
+  std::array<LegVector, kNumLegs> last{};
+  double worst_step = 0.0, largest = 0.0, worst_sum = 0.0, worst_parallel = 0.0, worst_swing = 0.0,
+         worst_edge = 0.0;
+  int checked = 0, edges = 0;
+  std::array<bool, kNumLegs> last_support{};
+  // One tick of both controllers from the same state; the torque difference per leg.
+  auto tick = [&]() {
+    f.state.time = f.t;
+    c_on.step(f.state, f.command, f.t, out_on);
+    f.tick(c_off);  // then the fake robot follows the off controller (q_des is the same for both)
+    std::array<LegVector, kNumLegs> d;
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      for (int j = 0; j < 3; ++j) {
+        const MotorCommand &a = out_on.commands.joint[3 * leg + j], &b = f.out.commands.joint[3 * leg + j];
+        d[leg][j] = a.tau - b.tau;
+        EXPECT_TRUE(a.q == b.q && a.dq == b.dq && a.kp == b.kp && a.kd == b.kd);
+      }
+    return d;
+  };
+  // J of the state both controllers stepped from (tick() moves the joints after the step).
+  auto jacobians = [&]() {
+    std::array<Matrix3, kNumLegs> J;
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const LegVector q(f.state.q[3 * leg], f.state.q[3 * leg + 1], f.state.q[3 * leg + 2]);
+      leg_jacobian(f.model.legs[leg], q, ws[leg]);
+      J[leg] = ws[leg].J;
+    }
+    return J;
+  };
+  auto check = [&](bool in_gait, bool contact) {
+    const auto J = jacobians();
+    const auto d = tick();
+    Vector3 sum = Vector3::Zero();
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      const Vector3 fl = J[leg].transpose().fullPivLu().solve(d[leg]);  // f = J^-T (tau_on - tau_off)
+      sum += fl;
+      worst_parallel = std::max(worst_parallel, fl.cross(g.normalized()).norm());
+      EXPECT_GE(fl.dot(g), -1e-9) << "the foot must push along gravity (down)";
+      if (checked > 0) worst_step = std::max(worst_step, (d[leg] - last[leg]).cwiseAbs().maxCoeff());
+      largest = std::max(largest, d[leg].cwiseAbs().maxCoeff());
+      last[leg] = d[leg];
+      const bool support = out_on.telemetry.legs[leg].support;
+      if (in_gait && !support) worst_swing = std::max(worst_swing, d[leg].cwiseAbs().maxCoeff());
+      if (in_gait && support != last_support[leg]) {  // a touchdown or lift-off of the plan
+        ++edges;
+        worst_edge = std::max(worst_edge, d[leg].cwiseAbs().maxCoeff());
+      }
+      last_support[leg] = support;
+    }
+    if (contact) worst_sum = std::max(worst_sum, (sum - m * g).norm());
+    ++checked;
+  };
+  for (int k = 0; k < 2500; ++k) tick();  // stand up, stand
+  ASSERT_EQ(c_on.mode(), ControlMode::Stand);
+  ASSERT_EQ(c_off.mode(), ControlMode::Stand);
+  for (int k = 0; k < 400; ++k) check(false, true);  // standing: each foot m g / 4
+  for (int leg = 0; leg < kNumLegs; ++leg) last_support[leg] = true;
+  while (c_on.mode() == ControlMode::Stand) check(false, true);
+  ASSERT_EQ(c_on.mode(), ControlMode::Trot);
+  for (int k = 0; k < 600; ++k) check(false, true);  // the step curves fade in
+  for (int leg = 0; leg < kNumLegs; ++leg) last_support[leg] = out_on.telemetry.legs[leg].support;
+  const long before_alloc = thread_allocations();
+  for (int k = 0; k < 3000; ++k) check(true, true);  // trot: 3 s, several support edges per leg
+  EXPECT_EQ(thread_allocations() - before_alloc, 0) << "the stance force allocated";
+  EXPECT_EQ(c_on.mode(), ControlMode::Trot);
+  EXPECT_LT(worst_sum, 1e-6) << "the foot forces carry m g";
+  EXPECT_LT(worst_parallel, 1e-6) << "each foot force is along the IMU's gravity";
+  EXPECT_EQ(worst_swing, 0.0) << "a swing leg gets no stance force";
+  EXPECT_GE(edges, 8);
+  EXPECT_LT(worst_edge, 0.01) << "N m at a support edge (the share fades to 0 there)";
+  EXPECT_GT(largest, 3.0) << "N m: the stance force is there";
+  EXPECT_LT(worst_step, 0.1 * largest) << "largest change of J^T f in one tick [N m]";
+  // The feet lose contact (a suspended robot): the stance force fades out in stance_force_ramp
+  // without a jump and is then exactly zero.
+  f.state.foot_contact.fill(false);
+  for (int k = 0; k < std::lround(on.stance_force_ramp / 0.001); ++k) check(true, false);
+  EXPECT_LT(worst_step, 0.1 * largest);
+  for (int k = 0; k < 500; ++k) {
+    const auto d = tick();
+    for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(d[leg].cwiseAbs().maxCoeff(), 0.0);
+  }
+  std::printf("stance force: %d ticks, %d support edges, largest |J^T f| %.2f N m, worst step %.3f N m, "
+              "at an edge %.2e N m, |sum f - m g| %.1e N\n",
+              checked, edges, largest, worst_step, worst_edge, worst_sum);
+}
+
+// Ours (gait.support_stroke_matches_speed): the curve's d is Eq. 21's d beta_t / 1.4, so the support
+// stroke P2 -> P4 (1.4 d) is covered at v; the telemetry's step length stays Eq. 21's. Not for
+// --fixed-step (the curve's own d).
+TEST(Controller, SupportStrokeOptionScalesTheCurveNotTheStepLength) {
+  auto stroke = [](bool option, bool fixed_step, double& step_length) {
+    Fixture f;
+    f.settings.auto_walk = true;
+    f.settings.support_stroke_matches_speed = option;
+    if (fixed_step) {
+      f.settings.velocity_source = VelocitySource::FixedStep;
+      f.settings.fixed_step_length = 0.1;
+      f.settings.fixed_step_frequency = 1.0;
+    } else {
+      f.settings.velocity_source = VelocitySource::Constant;
+      f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);
+    }
+    QuadrupedController c(f.model, f.settings);
+    f.run(c, 5.0);
+    EXPECT_EQ(c.mode(), ControlMode::Trot);
+    double lo = 1e9, hi = -1e9;
+    for (int k = 0; k < 1500; ++k) {
+      f.tick(c);
+      const LegTelemetry& l = f.out.telemetry.legs[FR];
+      if (l.support) {
+        lo = std::min(lo, l.foot_des.x());
+        hi = std::max(hi, l.foot_des.x());
+      }
+    }
+    step_length = f.out.telemetry.legs[FR].step_length;
+    return hi - lo;
+  };
+  double d_paper, d_option, d_fixed, d_fixed_option;
+  const double paper = stroke(false, false, d_paper), option = stroke(true, false, d_option);
+  EXPECT_EQ(d_paper, d_option);  // Eq. 21's d in both
+  EXPECT_NEAR(paper, kStepSupportStroke * d_paper, 0.002);  // 1 ms samples of the stroke
+  const double beta_t = Fixture().settings.occupancy;
+  EXPECT_NEAR(option / paper, beta_t / kStepSupportStroke, 1e-3);  // the curve's d = d beta_t / 1.4
+  EXPECT_EQ(stroke(true, true, d_fixed_option), stroke(false, true, d_fixed));
+  EXPECT_EQ(d_fixed, 0.1);
+}
+
 TEST(Controller, EStopIsNotLostBehindALaterModeMessage) {
   Fixture f;
   f.settings.auto_stand = true;

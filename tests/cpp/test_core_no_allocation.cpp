@@ -4,6 +4,7 @@
 #include "app/allocation_counter.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <new>
 #include <vector>
@@ -108,6 +109,14 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
       impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d,
                         Vector3(0.1, 0, 0), Vector3(0, 0, 1), ws[leg], out);
       sink += out.command.tau_ff.sum() + out.command.kp.sum() + out.K_theta.sum();
+      // ours: the stance-force feed-forward (weights, shares, J^T f)
+      std::array<double, kNumLegs> w, contact{1.0, 1.0, 0.5, 1.0};
+      for (int i = 0; i < kNumLegs; ++i) w[i] = stance_weight(std::fmod(tick * 1e-3 + 0.25 * i, 1.0), 0.8, 0.05);
+      std::array<Vector3, kNumLegs> forces;
+      stance_foot_forces(w, contact, model.total_mass, model.gravity, forces);
+      impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d, Vector3(0.1, 0, 0),
+                        Vector3(0, 0, 1), forces[leg], ws[leg], out);
+      sink += out.command.tau_ff.sum() + out.tau_stance.sum();
       // an unreachable target takes the error path, which must not allocate either
       impedance_control(lm, model.gravity, joint_pd, q, qd, Vector3(0, 0, -2), Vector3::Zero(),
                         Vector3::Zero(), ws[leg], out);

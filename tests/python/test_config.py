@@ -18,6 +18,9 @@ def test_shipped_config_has_the_paper_values(config_path):
     np.testing.assert_array_equal(cfg.impedance.B, 44 * np.eye(3))  # B_xd = 44 I
     assert cfg.impedance.mode == c.ImpedanceMode.JOINT_PD
     assert cfg.impedance.joint_coupling_feed_forward is False  # Eq. 50 diagonals only (paper)
+    # ours, on by measurement (docs/paper-notes.md item 28); false/false is the paper
+    assert cfg.stance_force_feed_forward is True and cfg.stance_force_ramp == 0.05
+    assert cfg.gait.support_stroke_matches_speed is True
     g = cfg.body_controller
     assert (g.k_x, g.k_y, g.k_theta) == (0.55, 0.55, 3.5)
     assert cfg.gait.occupancy == 0.8 and cfg.gait.curve_support_share == 0.6
@@ -41,6 +44,19 @@ def test_joint_coupling_option_is_read(config_path):
     assert c.load_config_from_string(text, str(config_path.parent)).impedance.joint_coupling_feed_forward is True
 
 
+def test_stance_force_and_stroke_options_are_read(config_path):
+    text = (config_path.read_text()
+            .replace("stance_force_feed_forward: true", "stance_force_feed_forward: false")
+            .replace("stance_force_ramp: 0.05", "stance_force_ramp: 0.1")
+            .replace("support_stroke_matches_speed: true", "support_stroke_matches_speed: false"))
+    cfg = c.load_config_from_string(text, str(config_path.parent))
+    assert cfg.stance_force_feed_forward is False and cfg.stance_force_ramp == 0.1
+    assert cfg.gait.support_stroke_matches_speed is False
+    cfg = c.load_config(str(config_path), ["impedance.stance_force_feed_forward=false",
+                                           "gait.support_stroke_matches_speed=false"])
+    assert cfg.stance_force_feed_forward is False and cfg.gait.support_stroke_matches_speed is False
+
+
 @pytest.mark.parametrize("old,new,message", [
     ("  k_theta: 3.5", "  k_theta: 3.5\n  k_thetta: 1", "body_controller.k_thetta: unknown key"),
     ("  k_theta: 3.5\n", "", "body_controller.k_theta: missing key"),
@@ -56,6 +72,12 @@ def test_joint_coupling_option_is_read(config_path):
     ("joint_coupling_feed_forward: false", "joint_coupling_feed_forward: maybe",
      "impedance.joint_coupling_feed_forward: expected true or false"),
     ("  joint_coupling_feed_forward: false\n", "", "impedance.joint_coupling_feed_forward: missing key"),
+    ("  stance_force_feed_forward: true\n", "", "impedance.stance_force_feed_forward: missing key"),
+    ("stance_force_feed_forward: true", "stance_force_feed_forward: 1",
+     "impedance.stance_force_feed_forward: expected true or false"),
+    ("  stance_force_ramp: 0.05", "", "impedance.stance_force_ramp: missing key"),
+    ("stance_force_ramp: 0.05", "stance_force_ramp: 0", "impedance.stance_force_ramp: value 0 is out of range"),
+    ("  support_stroke_matches_speed: true\n", "", "gait.support_stroke_matches_speed: missing key"),
     ("urdf: go1.urdf", "urdf: nowhere.urdf", "model.urdf: model file"),
     ("max_frequency: 2.0", "max_frequency: 0.5", "gait.max_frequency: must be >= gait.min_frequency"),
     ("rotor_armature: [0.00403, 0.00403, 0.00906]", "rotor_armature: 0.004", "model.rotor_armature: expected a list of 3"),

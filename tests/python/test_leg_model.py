@@ -405,6 +405,61 @@ def test_impedance_task_torque_clamps_a_large_acceleration(model):
     np.testing.assert_array_equal(out.tau_expected, out.command.tau_ff)  # kp = kd = 0
 
 
+@pytest.mark.parametrize("mode", [c.ImpedanceMode.JOINT_PD, c.ImpedanceMode.TASK_TORQUE])
+def test_foot_force_feed_forward_adds_jacobian_transpose_force(model, rng, mode):
+    """Ours (stance force): a foot force f adds exactly J^T f to the torque sent; nothing else changes."""
+    s = c.ImpedanceSettings(mode=mode)
+    for _ in range(20):
+        leg = int(rng.integers(4))
+        q = np.array([0.05, 0.8, -1.6]) + rng.uniform(-0.1, 0.1, 3)
+        qd = rng.uniform(-1, 1, 3)
+        x_d = model.foot_position(leg, q) + rng.uniform(-0.005, 0.005, 3)
+        f = rng.uniform(-40, 40, 3)
+        args = (model, leg, s, q, qd, x_d, rng.uniform(-0.1, 0.1, 3), rng.uniform(-1, 1, 3))
+        off, on = c.impedance_control(*args), c.impedance_control(*args, foot_force=f)
+        J = model.jacobian(leg, q)
+        np.testing.assert_allclose(on.tau_stance, J.T @ f, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(off.tau_stance, 0)
+        assert not any(on.clamped) and not any(off.clamped)
+        np.testing.assert_allclose(on.command.tau_ff - off.command.tau_ff, J.T @ f, rtol=1e-9, atol=1e-9)
+        np.testing.assert_array_equal(on.tau_ff, off.tau_ff)  # Eq. 48 itself is reported unchanged
+        for field in ("q_des", "qd_des", "kp", "kd"):
+            np.testing.assert_array_equal(getattr(on.command, field), getattr(off.command, field))
+    # still clamped at the effort limits
+    q = np.array([0.0, 0.8, -1.6])
+    x = model.foot_position(0, q)
+    big = c.impedance_control(model, 0, s, q, np.zeros(3), x, np.zeros(3), np.zeros(3), foot_force=[0, 0, -2000])
+    assert np.all(np.abs(big.command.tau_ff) <= EFFORT) and any(big.clamped)
+    # non-finite force: the all-zero command of non-finite input
+    bad = c.impedance_control(model, 0, s, q, np.zeros(3), x, np.zeros(3), np.zeros(3), foot_force=[0, np.nan, 0])
+    assert not bad.ok
+    np.testing.assert_array_equal(bad.command.tau_ff, 0)
+
+
+def test_stance_foot_forces_share_the_weight_along_gravity(model):
+    """Ours: f_i = w_i c_i / sum w * m * g: the support feet carry m g, the swing and unloaded none."""
+    m = model.total_mass
+    g = np.array([0.3, -0.2, -9.8])  # gravity in a tilted trunk frame
+    f = np.array(c.stance_foot_forces([1, 1, 1, 1], [1, 1, 1, 1], m, g))
+    np.testing.assert_allclose(f, np.tile(m * g / 4, (4, 1)), rtol=1e-14)
+    f = np.array(c.stance_foot_forces([1, 0, 0, 1], [1, 1, 1, 1], m, g))  # trot pair FR + RL
+    np.testing.assert_allclose(f.sum(axis=0), m * g, rtol=1e-14)
+    np.testing.assert_array_equal(f[1], 0)
+    np.testing.assert_array_equal(f[2], 0)
+    f = np.array(c.stance_foot_forces([1, 0.5, 0.25, 1], [1, 1, 1, 1], m, g))  # during the ramps
+    np.testing.assert_allclose(f.sum(axis=0), m * g, rtol=1e-14)
+    np.testing.assert_allclose(f[2], 0.25 / 2.75 * m * g, rtol=1e-14)
+    # a foot without measured contact gets nothing, and the others do not take its share
+    f = np.array(c.stance_foot_forces([1, 1, 1, 1], [1, 0, 1, 1], m, g))
+    np.testing.assert_array_equal(f[1], 0)
+    np.testing.assert_allclose(f[0], m * g / 4, rtol=1e-14)
+    np.testing.assert_array_equal(np.array(c.stance_foot_forces([1, 1, 1, 1], [0] * 4, m, g)), 0)  # suspended
+    np.testing.assert_array_equal(np.array(c.stance_foot_forces([0] * 4, [1] * 4, m, g)), 0)
+    for fi in np.array(c.stance_foot_forces([1, 1, 0.3, 1], [1, 0.7, 1, 1], m, g)):  # along gravity
+        np.testing.assert_allclose(np.cross(fi, g), 0, atol=1e-12)
+        assert fi @ g >= 0
+
+
 def test_impedance_unreachable_target_gives_damping_command(model):
     q = np.array([0.0, 0.8, -1.6])
     out = c.impedance_control(model, 0, c.ImpedanceSettings(), q, np.zeros(3), [0.19, -0.13, -0.8],

@@ -92,6 +92,33 @@ def test_walks_straight_30_s_without_falling(quadctl, tmp_path, gait):
     assert abs(d["yaw"][w][-1] - d["yaw"][w][0]) < 0.5
 
 
+# ---- stepping in place: the stance-force feed-forward (ours) against the paper's law -----------
+PAPER_LEG_LAW = ("--set", "impedance.stance_force_feed_forward=false", "--set", "gait.support_stroke_matches_speed=false")
+
+
+@pytest.mark.parametrize("gait,max_drift", [("trot", 0.20), ("walk", 0.60)])
+def test_stepping_in_place_barely_drifts_with_the_stance_force(quadctl, tmp_path, gait, max_drift):
+    """Zero twist for 20 s (17 s of gait). With the paper's leg law the K_xd spring alone carries
+    the trunk; its diagonal joint gains (Eq. 50) couple the sag to a fore-aft deflection, and the
+    robot walks backwards ~6 cm/s (0.90 m trot / 1.04 m walk over the last 15 s, measured). With the
+    stance force (default) 0.09 m / 0.30 m. docs/paper-notes.md item 28."""
+    def drift(tag, *extra):
+        d_ = tmp_path / tag
+        d_.mkdir()
+        summary, log, _ = sim(quadctl, d_, "--gait", gait, "--velocity", "0", "0", "0", "--duration", "20", *extra)
+        assert summary["falls"] == 0 and summary["final_mode"] == gait
+        d = lcm_log.controller_states(log)
+        w = d["t"] >= d["t"][-1] - 15.0
+        p = d["base_position"][w]
+        return np.hypot(*(p[-1, :2] - p[0, :2])), p[:, 2].mean(), d["pitch"][w].mean()
+    on, off = drift("stance_force"), drift("paper", *PAPER_LEG_LAW)
+    print(f"{gait} in place, last 15 s: stance force: drift {on[0]:.3f} m, trunk z {on[1]:.4f} m, "
+          f"pitch {on[2]:.4f} rad; paper: {off[0]:.3f} m, {off[1]:.4f} m, {off[2]:.4f} rad")
+    assert on[0] < max_drift and off[0] > 0.6  # the paper's law drifts; the option fixes most of it
+    assert on[1] > off[1] + 0.015  # the sag is gone (~3 cm with the spring alone)
+    assert abs(on[2]) < 0.015 and abs(off[2]) > 0.02
+
+
 # ---- scenario 3: the lemniscate, 2 m at 15 deg/s, one full loop (paper Fig. 17) ----------------
 @pytest.mark.parametrize("gait,mode,max_rms", [("trot", "joint_pd", 0.10), ("walk", "joint_pd", 0.20),
                                                ("trot", "task_torque", 0.20)])

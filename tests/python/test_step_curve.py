@@ -158,6 +158,34 @@ def test_support_moves_foot_backwards_along_theta():
     np.testing.assert_allclose(direction, [-math.cos(th), -math.sin(th)], atol=1e-9)
 
 
+@pytest.mark.parametrize("bt,ramp", [(0.8, 0.05), (0.8, 0.0), (0.6, 0.2), (0.8, 0.9)])
+def test_stance_weight_is_the_support_window_with_smooth_edges(bt, ramp):
+    """Ours (stance force): 0 in swing (the support window of Eq. 20), 1 deep in support, and
+    minimum-jerk ramps of `ramp` (capped at beta_t / 2) after touchdown and before lift-off."""
+    s = np.linspace(0.0, 1.0, 20001)
+    w = np.array([c.stance_weight(x, bt, ramp) for x in s])
+    support = np.array([c.step_time_map(x, 0.6, bt)[2] for x in s])
+    s0, s1, r = (1 - bt) / 2, (1 + bt) / 2, min(ramp, bt / 2)
+    assert np.all(w[~support] == 0.0) and np.all((w >= 0) & (w <= 1))
+    assert np.all(w[(s > s0) & (s < s1) & (s >= s0 + r) & (s <= s1 - r)] == pytest.approx(1.0))
+    if r > 0:
+        # continuous across both edges: the largest step between neighbours is the ramp's slope
+        # (at most 1.875 / r per unit phase) times the grid spacing
+        assert np.abs(np.diff(w)).max() <= 1.875 / r * (s[1] - s[0]) * 1.001
+        assert c.stance_weight(s0 + 1e-9, bt, ramp) < 1e-12 and c.stance_weight(s1 - 1e-9, bt, ramp) < 1e-12
+        # rises monotonically after touchdown, falls before lift-off, symmetric about mid-support
+        rise = w[(s >= s0) & (s <= 0.5)]
+        assert np.all(np.diff(rise) >= -1e-15)
+        np.testing.assert_allclose([c.stance_weight(0.5 - x, bt, ramp) for x in (0.1, 0.3)],
+                                   [c.stance_weight(0.5 + x, bt, ramp) for x in (0.1, 0.3)], atol=1e-12)
+    with pytest.raises(ValueError, match="ramp"):
+        c.stance_weight(0.5, bt, -0.1)
+    with pytest.raises(ValueError, match="phase"):
+        c.stance_weight(1.5, bt, ramp)
+    with pytest.raises(ValueError, match="duty factor"):
+        c.stance_weight(0.5, 1.0, ramp)
+
+
 @pytest.mark.parametrize(
     "call,match",
     [
