@@ -346,6 +346,15 @@ int run_sim(const Options& o) {
                                                                         : "fixed step",
                  o.start.c_str(), o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
+  // Before any thread starts (a refusal must end start-up cleanly).
+  if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+      throw std::runtime_error(std::string("--rt-priority: mlockall failed: ") + std::strerror(errno));
+    sched_param sp{};
+    sp.sched_priority = o.rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+      throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
+  }
   // The progress line is printed by its own thread from a few atomics: no I/O on the loop.
   std::atomic<double> progress_time{0.0}, progress_x{0.0}, progress_y{0.0}, progress_distance{0.0};
   std::atomic<int> progress_mode{0};
@@ -365,14 +374,6 @@ int run_sim(const Options& o) {
         }
       }
     });
-  if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-      throw std::runtime_error(std::string("--rt-priority: mlockall failed: ") + std::strerror(errno));
-    sched_param sp{};
-    sp.sched_priority = o.rt_priority;
-    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-      throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
-  }
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const double wall_start = now_s();

@@ -46,6 +46,7 @@ class Dashboard:
         self.timing = collections.deque()  # (monotonic, compute_time, period_error, overruns)
         self.status = collections.deque(maxlen=6)
         self.started = time.monotonic()
+        self.bad_messages = 0        # telemetry that did not decode (shown, never fatal)
         lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
         lc.subscribe(ch.TIMING, self._on_timing)
         lc.subscribe(ch.STATUS, self._on_status)
@@ -57,7 +58,11 @@ class Dashboard:
 
     def _on_timing(self, channel, data):
         from quadctl.msgs.quadctl_lcm import timing_t
-        t = timing_t.decode(data)
+        try:
+            t = timing_t.decode(data)
+        except ValueError:
+            self.bad_messages += 1
+            return
         now = time.monotonic()
         self.timing.append((now, t.compute_time, t.period_error, t.overruns))
         while self.timing and now - self.timing[0][0] > 1.0:
@@ -65,13 +70,22 @@ class Dashboard:
 
     def _on_status(self, channel, data):
         from quadctl.msgs.quadctl_lcm import status_t
-        s = status_t.decode(data)
+        try:
+            s = status_t.decode(data)
+        except ValueError:
+            self.bad_messages += 1
+            return
         self.status.append((s.utime, SEVERITY.get(s.severity, str(s.severity)), s.code, s.text))
 
     def decode(self):
         if self.raw_state is not None:
             from quadctl.msgs.quadctl_lcm import controller_state_t
-            m = controller_state_t.decode(self.raw_state)
+            raw, self.raw_state = self.raw_state, None
+            try:
+                m = controller_state_t.decode(raw)
+            except ValueError:
+                self.bad_messages += 1
+                return
             m.support, m.contact = list(m.support), list(m.contact)  # lcm-gen: map objects
             self.state = m
             self.raw_state = None
@@ -142,9 +156,10 @@ class Dashboard:
         return out + self._status_lines()
 
     def _status_lines(self):
+        bad = [f"!! {self.bad_messages} telemetry messages did not decode (skipped)"] if self.bad_messages else []
         if not self.status:
-            return ["status -"]
-        out = []
+            return bad + ["status -"]
+        out = bad
         for u, sev, code, text in self.status:  # wrapped to 80 columns
             out += textwrap.wrap(f"status {u * 1e-6:8.3f} s  {sev:<5} {code}: {text}", WIDTH,
                                  subsequent_indent=" " * 7) or ["status"]

@@ -95,6 +95,9 @@ def metric_rows(m: dict, timing_logged: bool):
                 rows.append(("tick compute time", "not logged (run with --realtime or --log-timing)"))
             continue
         v = m[key]
+        if v is None:
+            rows.append((label, "n/a (not measured in this run)"))
+            continue
         if isinstance(v, (int, float)) and not isinstance(v, bool) and scale != 1:
             v = float(v) * scale
         if key.startswith("compute_time") and not timing_logged:
@@ -165,8 +168,8 @@ def check_summary(summary):
 
     def number(v):
         return isinstance(v, (int, float)) and not isinstance(v, bool)
-    for k in NUMBER_KEYS:
-        if k in summary and not number(summary[k]):
+    for k in NUMBER_KEYS:  # null: not measured in this run (e.g. no path error without a path)
+        if k in summary and summary[k] is not None and not number(summary[k]):
             raise ValueError(f"'{k}' is {json.dumps(summary[k])}, not a number")
     for k in PER_JOINT_KEYS:
         v = summary.get(k)

@@ -105,6 +105,7 @@ class Telemetry:
         self.state = None
         self.status = []
         self._yaw_hist = []   # (utime, yaw) for a measured yaw rate
+        self.bad_messages = 0  # telemetry that did not decode
         lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
         lc.subscribe(ch.STATUS, self._on_status)
 
@@ -114,7 +115,11 @@ class Telemetry:
 
     def _on_status(self, channel, data):
         from quadctl.msgs.quadctl_lcm import status_t
-        s = status_t.decode(data)
+        try:
+            s = status_t.decode(data)
+        except ValueError:  # a malformed message on the channel: skipped, teleop goes on
+            self.bad_messages += 1
+            return
         self.status.append(f"{s.code}: {s.text}")
         del self.status[:-3]
 
@@ -122,8 +127,12 @@ class Telemetry:
         if self._raw is None:
             return
         from quadctl.msgs.quadctl_lcm import controller_state_t
-        self.state = controller_state_t.decode(self._raw)
-        self._raw = None
+        raw, self._raw = self._raw, None
+        try:
+            self.state = controller_state_t.decode(raw)
+        except ValueError:
+            self.bad_messages += 1
+            return
         self._yaw_hist.append((self.state.utime, self.state.yaw))
         while len(self._yaw_hist) > 2 and self._yaw_hist[-1][0] - self._yaw_hist[0][0] > 500_000:
             self._yaw_hist.pop(0)

@@ -290,3 +290,14 @@ def test_gait_switch_walk_trot_walk_on_the_ground(quadctl, tmp_path):
     assert seq[i_trot - 1] == walk and seq[i_trot + 1] == walk, seq
     # still walking forward after each switch: the trunk height never sagged to a fall
     assert np.min(d["base_position"][:, 2][(d["t"] > 3) & (d["t"] < 27)]) > 0.2
+
+
+def test_refused_real_time_priority_is_a_clear_error(quadctl):
+    """In a user namespace SCHED_FIFO / mlockall are refused: a message and exit 2, not a crash."""
+    import shutil
+    if shutil.which("unshare") is None or subprocess.run(["unshare", "-rn", "true"]).returncode != 0:
+        pytest.skip("no user namespaces here")
+    r = subprocess.run(["unshare", "-rn", str(quadctl), "sim", "--no-lcm", "--realtime", "--rt-priority", "5",
+                        "--duration", "1"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "--rt-priority:" in r.stderr and "terminate" not in r.stderr

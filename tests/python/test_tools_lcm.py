@@ -267,6 +267,32 @@ def test_monitor_without_a_sim():
     assert head_err.strip() == "python -m quadctl monitor: error: output closed (broken pipe), stopped", head_err
 
 
+def test_monitor_survives_malformed_telemetry():
+    """Garbage on the telemetry channels is counted and shown, never a traceback."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, why
+    spam = ("import lcm, time\n"
+            "from quadctl import lcm_channels as ch\n"
+            "lc = lcm.LCM(ch.default_url())\n"
+            "end = time.time() + 3\n"
+            "while time.time() < end:\n"
+            "    for c in (ch.STATUS, ch.CONTROLLER_STATE, ch.TIMING):\n"
+            "        lc.publish(c, b'not an lcm message')\n"
+            "    time.sleep(0.02)\n")
+    with netns.Namespace() as ns:
+        junk = ns.popen([sys.executable, "-c", spam], env=ENV)
+        try:
+            time.sleep(0.3)
+            mon = ns.run(quadctl("monitor", "--duration", "1"), env=ENV, capture_output=True, text=True,
+                         timeout=30)
+        finally:
+            junk.wait(timeout=10)
+    assert mon.returncode == 0, mon.stderr
+    assert "Traceback" not in mon.stderr
+    assert re.search(r"!! \d+ telemetry messages did not decode \(skipped\)", mon.stdout), mon.stdout[-800:]
+
+
 # ---- end to end in one namespace ------------------------------------------------------------------
 
 def _spawn_in_pty(ns, argv):

@@ -262,6 +262,15 @@ def test_report_with_summary(trot, tmp_path):
     assert "gait started" in events_table
 
 
+def test_report_of_a_run_without_a_path(suspended, tmp_path):
+    """A suspended (or command-mode) run has no path error: quadctl writes null, the report says n/a."""
+    log, summary, d, events = suspended
+    assert summary["rms_path_error"] is None
+    out = tmp_path / "report.html"
+    assert report.run([str(log), "--summary", str(log.parent / "summary.json"), "--out", str(out)]) == 0
+    assert "<td>RMS path error</td><td>n/a" in out.read_text()
+
+
 def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
     log, summary, d, events = trot
     m = report.metrics_from_log(d, events)
