@@ -617,7 +617,11 @@ void LcmBridge::publish_loop() {
     bool any = false;
     while (rx_raw_ && rx_raw_->try_pop(*raw)) {
       any = true;
-      write_log(kCommandChannels[raw->channel], raw->data, raw->size, raw->timestamp);
+      // With message time stamps (simulated runs) a received command is stamped with the
+      // controller time it arrived at, so the log's clock stays one clock.
+      write_log(kCommandChannels[raw->channel], raw->data, raw->size,
+                options_.log_message_time ? static_cast<int64_t>(std::llround(last_time_.load() * 1e6))
+                                          : raw->timestamp);
     }
     // One tick at a time, in a fixed order, so that a simulated run gives the same log: the
     // control thread pushes the tick's status events and robot state before its telemetry, so

@@ -41,8 +41,12 @@ void stance_foot_forces(const std::array<double, kNumLegs>& w, const std::array<
   // ours: share of the weight on each planned support foot, confirmed by contact
   double sum = 0.0;
   for (int leg = 0; leg < kNumLegs; ++leg) sum += std::max(0.0, w[leg]);
+  // Normalised by at least one full support foot: while the planned support adds up to less than
+  // one foot (a duty factor below 0.5, or a foot ramping in alone) the total tapers with it instead
+  // of a ramping foot taking the whole weight at once.
+  sum = std::max(sum, 1.0);
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const double share = sum > 0.0 ? std::max(0.0, w[leg]) * std::clamp(c[leg], 0.0, 1.0) / sum : 0.0;
+    const double share = std::max(0.0, w[leg]) * std::clamp(c[leg], 0.0, 1.0) / sum;
     force[leg] = share * mass * gravity;
   }
 }

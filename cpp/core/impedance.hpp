@@ -87,7 +87,9 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
 // w_i in [0, 1]: the planned support weight of leg i (stance_weight); c_i in [0, 1]: how far its
 // load is confirmed (measured contact, faded). The shares are normalised by the planned support
 // only, so with every c_i = 1 the forces sum to mass * gravity, and a foot without contact (e.g. a
-// suspended robot) gets none. All zero when sum_j w_j = 0. Does not allocate or throw.
+// suspended robot) gets none. The divisor is max(sum_j w_j, 1): less planned support than one
+// foot carries proportionally less, so the force never jumps (e.g. a trot with beta_t < 0.5).
+// Does not allocate or throw.
 void stance_foot_forces(const std::array<double, kNumLegs>& support_weight,
                         const std::array<double, kNumLegs>& contact_weight, double mass,
                         const Vector3& gravity, std::array<Vector3, kNumLegs>& force);

@@ -55,6 +55,8 @@ def _scan(path, channels):
         if magic != _LCM_MAGIC:
             raise ValueError(f"{path}: not an LCM log (bad event header at byte {pos})")
         pos += head.size
+        if pos + clen + dlen > n:  # the last event was cut short (a killed run): it is dropped
+            break
         cb = bytes(buf[pos:pos + clen])
         ch = names.get(cb)
         if ch is None:

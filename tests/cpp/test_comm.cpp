@@ -713,3 +713,36 @@ TEST(LcmBridge, DeterministicLogKeepsTimingOffTheLogButNotOffTheNetwork) {
   EXPECT_EQ(controller, kTicks);  // every tick logged once, not twice
   EXPECT_EQ(timing, 0);
 }
+
+TEST(LcmBridge, SimulatedTimeLogStampsReceivedCommandsWithControllerTime) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("quadctl_test_stamps_" + std::to_string(::getpid()) + ".lcmlog"))
+                               .string();
+  {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.log_path = path;
+    opt.log_message_time = true;
+    LcmBridge bridge(opt);
+    bridge.start();
+    Telemetry t;
+    t.time = 12.5;
+    t.tick = 12500;
+    ASSERT_TRUE(bridge.push_telemetry(t));
+    ASSERT_TRUE(wait_for([&] { return bridge.stats().logged >= 1; }));
+    lcmt::velocity_command_t v = velocity(0.1, 0.0, 0.0);
+    bridge.lcm().publish(channels::kCmdVel, &v);
+    ASSERT_TRUE(wait_for([&] { return bridge.stats().received >= 1; }));
+    bridge.stop();
+  }
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  int commands = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel != channels::kCmdVel) continue;
+    ++commands;
+    EXPECT_EQ(ev->timestamp, 12500000);  // controller time [us], not the wall clock
+  }
+  std::filesystem::remove(path);
+  EXPECT_EQ(commands, 1);
+}

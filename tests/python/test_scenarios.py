@@ -120,8 +120,9 @@ def test_stepping_in_place_barely_drifts_with_the_stance_force(quadctl, tmp_path
 
 
 # ---- scenario 3: the lemniscate, 2 m at 15 deg/s, one full loop (paper Fig. 17) ----------------
-@pytest.mark.parametrize("gait,mode,max_rms", [("trot", "joint_pd", 0.10), ("walk", "joint_pd", 0.20),
-                                               ("trot", "task_torque", 0.20)])
+# bounds about 1.6x the measured 3.7 / 3.5 / 6.0 cm (the paper's law alone: 4.6 / 11.6 / 10.7 cm)
+@pytest.mark.parametrize("gait,mode,max_rms", [("trot", "joint_pd", 0.06), ("walk", "joint_pd", 0.06),
+                                               ("trot", "task_torque", 0.10)])
 def test_lemniscate_one_loop(quadctl, tmp_path, gait, mode, max_rms):
     """joint_pd is the paper's Eq. 50 on the motors; task_torque the full law as pure torque."""
     summary, log, out = sim(quadctl, tmp_path, "--gait", gait, "--duration", "28",

@@ -237,6 +237,19 @@ def test_plot_bad_input(trot, tmp_path):
     _one_line_error(_tool("plot", log, "--format", "jpg"), "invalid choice: 'jpg'")
 
 
+def test_a_log_cut_short_loads_fast_without_its_last_event(trot, tmp_path, capsys):
+    """A killed run leaves a partial last event: the fast reader drops it (no fallback, no note)."""
+    log, summary, d, events = trot
+    raw = log.read_bytes()
+    cut = tmp_path / "cut.lcm"
+    cut.write_bytes(raw[:-100])
+    d2, _ = plot_log.load_log(cut)
+    assert "mismatch" not in capsys.readouterr().err
+    n = len(d2["t"])
+    assert len(d["t"]) - 2 <= n < len(d["t"])
+    np.testing.assert_array_equal(d2["foot"], d["foot"][:n])
+
+
 # ---- report -------------------------------------------------------------------------------------
 def _images(html):
     imgs = re.findall(r"src='data:image/png;base64,([A-Za-z0-9+/=]+)'", html)
