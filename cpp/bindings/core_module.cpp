@@ -4,6 +4,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
 #include "app/config.hpp"
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"
@@ -43,6 +47,30 @@ Eigen::MatrixXd weights_from_array(py::array_t<double, py::array::c_style | py::
   for (py::ssize_t i = 0; i < a.shape(0); ++i)
     for (py::ssize_t j = 0; j < a.shape(1); ++j) W(i, j) = a.at(i, j);
   return W;
+}
+
+// Bad input from Python is a ValueError naming the argument, never NaN out.
+template <typename Derived>
+void require_finite(const Eigen::MatrixBase<Derived>& v, const char* name) {
+  if (!v.allFinite()) throw std::invalid_argument(std::string(name) + " must be finite");
+}
+
+const LegModel& leg_of(const QuadrupedModel& m, int leg) {
+  if (leg < 0 || leg >= kNumLegs)
+    throw std::invalid_argument("leg must be 0..3 (FR, FL, RR, RL), got " + std::to_string(leg));
+  return m.legs[leg];
+}
+
+// py::enum_'s constructor from int takes any value (Gait(7) is "Gait.???"): take only the
+// declared ones, 0..last.
+template <typename E>
+void reject_unknown_values(py::enum_<E>& e, const char* name, E last) {
+  e.def(py::init([name, last](int v) {
+          if (v < 0 || v > static_cast<int>(last))
+            throw std::invalid_argument(std::string(name) + ": unknown value " + std::to_string(v));
+          return static_cast<E>(v);
+        }),
+        py::arg("value"), py::prepend());
 }
 
 py::tuple path_sample_many(const ReferencePath& p, const Eigen::Ref<const Eigen::VectorXd>& t) {
@@ -135,6 +163,7 @@ PYBIND11_MODULE(_core, m) {
       "Least-squares Bezier weights for points P_i reached at u_i (Eq. 15).");
 
   // ---- Step curve (Eq. 19, 20) ------------------------------------------------------------
+  m.attr("STEP_SUPPORT_STROKE") = kStepSupportStroke;  // Eq. 19: the support stroke is 1.4 d
   m.def(
       "step_fit_points",
       [](const Eigen::Vector3d& p3, double d, double h, double theta) {
@@ -227,9 +256,9 @@ PYBIND11_MODULE(_core, m) {
 
   // ---- Gait and Algorithm 1 ------------------------------------------------------------------
   m.attr("LEG_NAMES") = py::make_tuple("FR", "FL", "RR", "RL");
-  py::enum_<GaitType>(m, "Gait", "Gait type: static walk or trot (Sec. 2.4, Fig. 3/4).")
-      .value("STATIC_WALK", GaitType::StaticWalk)
-      .value("TROT", GaitType::Trot);
+  py::enum_<GaitType> gait(m, "Gait", "Gait type: static walk or trot (Sec. 2.4, Fig. 3/4).");
+  gait.value("STATIC_WALK", GaitType::StaticWalk).value("TROT", GaitType::Trot);
+  reject_unknown_values(gait, "Gait", GaitType::Trot);
   m.def("gait_from_name", &gait_from_name, py::arg("name"),
         "Gait for a config name: 'walk' / 'static_walk' or 'trot'; raises ValueError otherwise.");
   m.def(
@@ -276,11 +305,11 @@ PYBIND11_MODULE(_core, m) {
       "(frequency, [d_FR, d_FL, d_RR, d_RL]).");
 
   // ---- Planar body kinematics (Eq. 33-42) -------------------------------------------------
-  py::enum_<BodyFrame>(m, "BodyFrame",
-                       "Origin of the planar body model: the front shoulders (Eq. 33/38) or the "
-                       "body centre (Eq. 39/40).")
-      .value("FRONT_SHOULDERS", BodyFrame::FrontShoulders)
-      .value("BODY_CENTRE", BodyFrame::BodyCentre);
+  py::enum_<BodyFrame> body_frame(m, "BodyFrame",
+                                  "Origin of the planar body model: the front shoulders (Eq. 33/38) "
+                                  "or the body centre (Eq. 39/40).");
+  body_frame.value("FRONT_SHOULDERS", BodyFrame::FrontShoulders).value("BODY_CENTRE", BodyFrame::BodyCentre);
+  reject_unknown_values(body_frame, "BodyFrame", BodyFrame::BodyCentre);
   m.def("body_frame_from_name", &body_frame_from_name, py::arg("name"),
         "Body frame for a config name: 'front_shoulders' or 'body_centre'; raises ValueError "
         "otherwise.");
@@ -442,66 +471,85 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("legs", &QuadrupedModel::legs)
       .def_readonly("trunk", &QuadrupedModel::trunk)
       .def_readonly("total_mass", &QuadrupedModel::total_mass)
-      .def_readwrite("gravity", &QuadrupedModel::gravity)
+      .def_property(
+          "gravity", [](const QuadrupedModel& m) { return m.gravity; },
+          [](QuadrupedModel& m, const Vector3& g) {
+            require_finite(g, "QuadrupedModel.gravity");
+            m.gravity = g;
+          },
+          "Gravity [m/s^2] in the trunk frame for the dynamics (a copy: assign a whole vector).")
       .def("set_armature", &set_armature, py::arg("armature"),
            "Rotor armature [kg m^2] for (hip, thigh, calf), added to M's diagonal.")
       .def(
           "foot_position",
           [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            require_finite(q, "foot_position: q");
             LegWorkspace ws;
-            leg_forward_kinematics(m.legs.at(leg), q, ws);
+            leg_forward_kinematics(leg_of(m, leg), q, ws);
             return ws.foot;
           },
           py::arg("leg"), py::arg("q"), "Foot centre in the trunk frame.")
       .def(
           "jacobian",
           [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            require_finite(q, "jacobian: q");
             LegWorkspace ws;
-            leg_jacobian(m.legs.at(leg), q, ws);
+            leg_jacobian(leg_of(m, leg), q, ws);
             return ws.J;
           },
           py::arg("leg"), py::arg("q"), "Linear foot Jacobian J (3x3).")
       .def(
           "jdot_qdot",
           [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd) {
+            require_finite(q, "jdot_qdot: q");
+            require_finite(qd, "jdot_qdot: qd");
             LegWorkspace ws;
-            leg_jdot_qdot(m.legs.at(leg), q, qd, ws);
+            leg_jdot_qdot(leg_of(m, leg), q, qd, ws);
             return ws.Jdot_qdot;
           },
           py::arg("leg"), py::arg("q"), py::arg("qd"), "J'(q,q') q'.")
       .def(
           "mass_matrix",
           [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            require_finite(q, "mass_matrix: q");
             LegWorkspace ws;
-            leg_mass_matrix(m.legs.at(leg), q, ws);
+            leg_mass_matrix(leg_of(m, leg), q, ws);
             return ws.M;
           },
           py::arg("leg"), py::arg("q"), "M(q) of Eq. 1 (with the armature, if set).")
       .def(
           "nonlinear_effects",
           [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd) {
+            require_finite(q, "nonlinear_effects: q");
+            require_finite(qd, "nonlinear_effects: qd");
             LegWorkspace ws;
-            leg_nonlinear_effects(m.legs.at(leg), m.gravity, q, qd, ws);
+            leg_nonlinear_effects(leg_of(m, leg), m.gravity, q, qd, ws);
             return ws.nonlinear;
           },
           py::arg("leg"), py::arg("q"), py::arg("qd"), "C(q,q')q' + g(q) of Eq. 1.")
       .def(
           "gravity_torque",
           [](const QuadrupedModel& m, int leg, const LegVector& q) {
+            require_finite(q, "gravity_torque: q");
             LegWorkspace ws;
-            leg_gravity(m.legs.at(leg), m.gravity, q, ws);
+            leg_gravity(leg_of(m, leg), m.gravity, q, ws);
             return ws.gravity;
           },
           py::arg("leg"), py::arg("q"), "g(q) of Eq. 1.")
       .def(
           "inverse_dynamics",
           [](const QuadrupedModel& m, int leg, const LegVector& q, const LegVector& qd,
-             const LegVector& qdd) { return leg_inverse_dynamics(m.legs.at(leg), m.gravity, q, qd, qdd); },
+             const LegVector& qdd) {
+            require_finite(q, "inverse_dynamics: q");
+            require_finite(qd, "inverse_dynamics: qd");
+            require_finite(qdd, "inverse_dynamics: qdd");
+            return leg_inverse_dynamics(leg_of(m, leg), m.gravity, q, qd, qdd);
+          },
           py::arg("leg"), py::arg("q"), py::arg("qd"), py::arg("qdd"), "M q'' + C q' + g (RNEA).")
       .def(
           "inverse_kinematics",
           [](const QuadrupedModel& m, int leg, const Vector3& foot) {
-            const LegModel& lm = m.legs.at(leg);
+            const LegModel& lm = leg_of(m, leg);
             const IkResult r = leg_inverse_kinematics(lm, foot);
             if (r.status != IkStatus::Ok) {
               std::string msg = std::string("inverse kinematics of leg ") + lm.name + ": " +
@@ -520,31 +568,37 @@ PYBIND11_MODULE(_core, m) {
       .def(
           "inverse_kinematics_status",
           [](const QuadrupedModel& m, int leg, const Vector3& foot) {
-            const IkResult r = leg_inverse_kinematics(m.legs.at(leg), foot);
+            const IkResult r = leg_inverse_kinematics(leg_of(m, leg), foot);
             return py::make_tuple(std::string(ik_status_text(r.status)), r.status == IkStatus::Ok, r.q,
                                   r.limit_joint);
           },
           py::arg("leg"), py::arg("foot"), "(status text, ok, q, joint index beyond its limit or -1).")
       .def(
           "nominal_foot_position",
-          [](const QuadrupedModel& m, int leg, double h) { return nominal_foot_position(m.legs.at(leg), h); },
+          [](const QuadrupedModel& m, int leg, double h) {
+            if (!(h > 0.0) || !std::isfinite(h))
+              throw std::invalid_argument("nominal_foot_position: base_height must be finite and > 0");
+            return nominal_foot_position(leg_of(m, leg), h);
+          },
           py::arg("leg"), py::arg("base_height"),
           "Foot straight below the thigh joint (hip angle 0) at z = -base_height.");
   m.def(
       "damped_inverse",
       [](const Eigen::Matrix3d& J, double eps, double lam) {
+        const DampedInverseSettings settings{eps, lam};
+        validate(settings);
         Eigen::Matrix3d Ji;
-        const double s = damped_inverse(J, DampedInverseSettings{eps, lam}, Ji);
+        const double s = damped_inverse(J, settings, Ji);
         return py::make_tuple(Ji, s);
       },
       py::arg("J"), py::arg("epsilon") = 0.02, py::arg("lambda_max") = 0.02,
       "Damped inverse of a 3x3 Jacobian and its smallest singular value.");
 
-  py::enum_<ImpedanceMode>(m, "ImpedanceMode",
-                           "JOINT_PD: Eq. 50 as motor gains (the paper); TASK_TORQUE: the full "
-                           "law Eq. 48 + 49 as torque.")
-      .value("JOINT_PD", ImpedanceMode::JointPd)
-      .value("TASK_TORQUE", ImpedanceMode::TaskTorque);
+  py::enum_<ImpedanceMode> impedance_mode(m, "ImpedanceMode",
+                                          "JOINT_PD: Eq. 50 as motor gains (the paper); TASK_TORQUE: "
+                                          "the full law Eq. 48 + 49 as torque.");
+  impedance_mode.value("JOINT_PD", ImpedanceMode::JointPd).value("TASK_TORQUE", ImpedanceMode::TaskTorque);
+  reject_unknown_values(impedance_mode, "ImpedanceMode", ImpedanceMode::TaskTorque);
   py::class_<ImpedanceSettings>(m, "ImpedanceSettings", "Impedance gains (paper: K = 1000 I, B = 44 I).")
       .def(py::init([](ImpedanceMode mode, const Eigen::Matrix3d& K, const Eigen::Matrix3d& B,
                        bool ff, double eps, double lam, bool coupling) {
@@ -587,7 +641,12 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("K_theta", &ImpedanceOutput::K_theta, "Eq. 50: J^T K_xd J")
       .def_readonly("B_theta", &ImpedanceOutput::B_theta, "Eq. 50: J^T B_xd J")
       .def_readonly("tau_expected", &ImpedanceOutput::tau_expected)
-      .def_readonly("clamped", &ImpedanceOutput::clamped)
+      .def_property_readonly(
+          "clamped",
+          [](const ImpedanceOutput& o) {
+            return Eigen::Map<const Eigen::Matrix<bool, kJointsPerLeg, 1>>(o.clamped.data()).eval();
+          },
+          "per joint (hip, thigh, calf): the torque hit the effort limit (numpy bool array)")
       .def_readonly("foot", &ImpedanceOutput::foot)
       .def_readonly("foot_velocity", &ImpedanceOutput::foot_velocity)
       .def_readonly("error", &ImpedanceOutput::error)
@@ -602,7 +661,7 @@ PYBIND11_MODULE(_core, m) {
          const Vector3& foot_force) {
         LegWorkspace ws;
         ImpedanceOutput out;
-        impedance_control(model.legs.at(leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, foot_force, ws, out);
+        impedance_control(leg_of(model, leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, foot_force, ws, out);
         return out;
       },
       py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"),
@@ -613,13 +672,20 @@ PYBIND11_MODULE(_core, m) {
       "stance_foot_forces",
       [](const std::array<double, kNumLegs>& w, const std::array<double, kNumLegs>& contact, double mass,
          const Vector3& gravity) {
+        require_finite(as_vector(w), "stance_foot_forces: support_weight");
+        require_finite(as_vector(contact), "stance_foot_forces: contact_weight");
+        if (!(mass > 0.0) || !std::isfinite(mass))
+          throw std::invalid_argument("stance_foot_forces: mass must be finite and > 0");
+        require_finite(gravity, "stance_foot_forces: gravity");
         std::array<Vector3, kNumLegs> f;
         stance_foot_forces(w, contact, mass, gravity, f);
-        return f;
+        Eigen::Matrix<double, kNumLegs, 3, Eigen::RowMajor> out;
+        for (int leg = 0; leg < kNumLegs; ++leg) out.row(leg) = f[leg].transpose();
+        return out;
       },
       py::arg("support_weight"), py::arg("contact_weight"), py::arg("mass"), py::arg("gravity"),
       "Ours (impedance.stance_force_feed_forward): foot forces f_i = w_i c_i / sum w * mass * gravity "
-      "(trunk frame), legs FR, FL, RR, RL.");
+      "(trunk frame): a 4 x 3 array, rows FR, FL, RR, RL.");
 
   // ---- Run configuration (YAML) ---------------------------------------------------------------
   py::class_<GaitConfig>(m, "GaitConfig", "The gait section of a run configuration.")

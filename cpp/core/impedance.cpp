@@ -24,9 +24,7 @@ void validate(const ImpedanceSettings& s) {
   };
   if (!spd(s.K)) throw std::invalid_argument("impedance: stiffness K_xd must be symmetric positive semi-definite");
   if (!spd(s.B)) throw std::invalid_argument("impedance: damping B_xd must be symmetric positive semi-definite");
-  if (!(s.inverse.epsilon > 0.0) || !(s.inverse.lambda_max > 0.0) ||
-      !std::isfinite(s.inverse.epsilon) || !std::isfinite(s.inverse.lambda_max))
-    throw std::invalid_argument("impedance: damped inverse epsilon and lambda_max must be > 0");
+  validate(s.inverse);
 }
 
 void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,

@@ -53,20 +53,46 @@ void add_inertia(LinkInertia& a, const LinkInertia& b) {
   a.mass = m;
 }
 
+// A physical inertia tensor: finite, and each principal moment at most the sum of the other two
+// (the triangle inequality, which also makes them >= 0); all > 0 when `positive` (a moving link).
+// urdfdom leaves the tensor at zero when an <inertia> value does not parse (it only logs that).
+void check_inertia(const Matrix3& I, const std::string& link, const std::string& source,
+                   bool positive) {
+  if (!I.allFinite()) model_error(source, "link '" + link + "' has a non-finite inertia");
+  const Vector3 e = Eigen::SelfAdjointEigenSolver<Matrix3>(I, Eigen::EigenvaluesOnly).eigenvalues();
+  const double tol = 1e-9 * e.cwiseAbs().sum();  // rounding of the principal moments
+  if (e[0] + e[1] < e[2] - tol) {
+    std::ostringstream msg;
+    msg << "link '" << link << "' has a non-physical inertia: principal moments " << e[0] << ", "
+        << e[1] << ", " << e[2] << " (each must be >= 0 and <= the sum of the other two)";
+    model_error(source, msg.str());
+  }
+  if (positive && !(e[0] > 0.0))
+    model_error(source, "link '" + link + "' moves and needs a positive definite inertia (is an "
+                        "<inertia> value missing or not a number?)");
+}
+
 // The link's own inertial plus, recursively, every child attached by a fixed joint, in the
-// link's frame.
+// link's frame. A moving link (a joint's child) must have its own <inertial> with a positive mass
+// and a positive definite inertia.
 LinkInertia lumped_inertia(const urdf::ModelInterface& model, const urdf::Link& link,
-                           const std::string& source) {
+                           const std::string& source, bool moving = false) {
   LinkInertia out;
+  if (moving && !link.inertial)
+    model_error(source, "link '" + link.name + "' moves and needs an <inertial> (it is missing or "
+                                               "does not parse)");
   if (link.inertial) {
     const urdf::Inertial& in = *link.inertial;
     if (!(in.mass >= 0.0) || !std::isfinite(in.mass))
       model_error(source, "link '" + link.name + "' has an invalid mass");
+    if (moving && !(in.mass > 0.0))
+      model_error(source, "link '" + link.name + "' must have a positive mass");
     const Matrix3 Rin = to_eigen(in.origin.rotation);
     Matrix3 I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     out.mass = in.mass;
     out.com = to_eigen(in.origin.position);
+    check_inertia(I, link.name, source, moving);
     out.inertia = Rin * I * Rin.transpose();
   }
   for (const auto& joint : link.child_joints) {
@@ -118,9 +144,7 @@ LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name
     }
     const auto link = model.getLink(joint->child_link_name);
     if (!link) model_error(source, "joint '" + jname + "' names a missing child link");
-    leg.link[j] = lumped_inertia(model, *link, source);
-    if (!(leg.link[j].mass > 0.0))
-      model_error(source, "link '" + link->name + "' must have a positive mass");
+    leg.link[j] = lumped_inertia(model, *link, source, true);
     parent = link->name;
   }
   const std::string foot_link = leg_name + "_foot";
@@ -360,8 +384,15 @@ IkResult leg_inverse_kinematics(const LegModel& leg, const Vector3& foot) {
   return r;
 }
 
+void validate(const DampedInverseSettings& s) {
+  if (!(s.epsilon > 0.0) || !(s.lambda_max > 0.0) || !std::isfinite(s.epsilon) ||
+      !std::isfinite(s.lambda_max))
+    throw std::invalid_argument("damped inverse: epsilon and lambda_max must be finite and > 0");
+}
+
 double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s,
                       Eigen::Matrix3d& Jinv) {
+  if (!J.allFinite()) throw std::invalid_argument("damped inverse: J must be finite");
   // sigma_min^2 is the smallest eigenvalue of J^T J (closed-form 3x3 solver: cheap); the SVD is
   // only needed near the singularity.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;

@@ -70,9 +70,11 @@ struct QuadrupedModel {
 // Builds the model from a URDF file. Joints and links are looked up by name
 // ("<LEG>_<hip|thigh|calf>_joint", foot link "<LEG>_foot"), never by urdfdom's (alphabetical)
 // map order. Throws std::runtime_error naming the file and the joint/link when the file is
-// missing, does not parse, lacks a joint, has the wrong joint type or chain, has a non-positive
-// mass or a zero axis, or when a leg does not have the hip-x / thigh-y / calf-y layout that the
-// analytic inverse kinematics assumes.
+// missing, does not parse, lacks a joint, has the wrong joint type or chain, has a zero axis, when
+// a moving link (hip, thigh, calf) lacks an <inertial> or has a non-positive mass or an inertia
+// that is not positive definite, when any link's inertia breaks the triangle inequality of its
+// principal moments (I1 + I2 >= I3, ...), or when a leg does not have the hip-x / thigh-y / calf-y
+// layout that the analytic inverse kinematics assumes.
 QuadrupedModel load_quadruped_model(const std::string& urdf_path);
 QuadrupedModel load_quadruped_model_from_string(const std::string& urdf_xml,
                                                 const std::string& source_name = "<string>");
@@ -139,11 +141,13 @@ IkResult leg_inverse_kinematics(const LegModel& leg, const Vector3& foot);
 // The first is |J^-1| at sigma_min = epsilon, reached as sigma_min -> epsilon from below (50 with
 // the defaults); 1/(2 lambda_max) holds only at sigma_min = 0 (straight knee).
 // Derivation: docs/paper-notes.md item 22.
-// Returns sigma_min.
+// Returns sigma_min. Throws std::invalid_argument for a non-finite J (does not allocate
+// otherwise).
 struct DampedInverseSettings {
   double epsilon = 0.02;     // [m/rad]
   double lambda_max = 0.02;  // [m/rad]
 };
+void validate(const DampedInverseSettings& s);  // throws std::invalid_argument
 double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s,
                       Eigen::Matrix3d& J_inverse);
 

@@ -43,9 +43,10 @@ impedance:
   # pushed down along the IMU's gravity, faded in/out at touchdown/lift-off and gated by measured
   # foot contact (none when suspended), so the trunk's weight is no longer carried by the K_xd
   # spring's deflection alone. false = the paper (Eq. 48 is the leg's own fixed-base dynamics). On
-  # by measurement, with gait.support_stroke_matches_speed (only the two together help): stepping
-  # in place drifts 6 mm/s instead of 6 cm/s, lemniscate 3.7 / 3.5 cm instead of 4.6 / 11.6 cm
-  # (trot / walk). docs/paper-notes.md item 28.
+  # by measurement, with gait.support_stroke_matches_speed (alone it fixes the drift but doubles
+  # the speed): stepping in place drifts trot 6 mm/s instead of 6 cm/s, walk 2 instead of
+  # 6.9 cm/s; lemniscate 3.7 / 3.5 cm instead of 4.6 / 11.6 cm (trot / walk). docs/paper-notes.md
+  # item 28.
   stance_force_feed_forward: true
   stance_force_ramp: 0.05        # ours: the stance force's fade at touchdown/lift-off and contact [s]
   inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]

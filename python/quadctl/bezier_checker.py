@@ -34,6 +34,8 @@ LIMITS = {
     "peak_foot_speed": (None, "m/s", "max |x'| over the cycle"),
     "peak_foot_acceleration": (None, "m/s^2", "max |x''| over the cycle (inside the pieces of Eq. 20)"),
     "support_speed_error": (None, "", "| |mean support velocity| / (d f) - 1 | (Eq. 21)"),
+    "leg_speed_achievable": (1.0, "", "commanded leg speed / the fastest step max_length f_max "
+                                      "(Algorithm 1 caps the speed beyond 1); body velocity only"),
     "workspace_violations": (0, "samples", "curve samples out of reach or beyond the joint limits"),
     "joint_speed_ratio": (1.0, "", "max |q'| / joint velocity limit along the curve"),
 }
@@ -44,10 +46,16 @@ class Step:
     """One leg's step: the curve and its timing."""
     leg: int
     p3: np.ndarray  # trunk frame
-    length: float
+    length: float  # d (Eq. 21 for a body velocity)
     height: float
     direction: float
     frequency: float
+    stroke_scale: float = 1.0  # ours (gait.support_stroke_matches_speed): beta_t / 1.4, else 1
+
+    @property
+    def curve_length(self) -> float:
+        """The d the step curve gets, as in the controller (quadruped_controller.cpp, step 5)."""
+        return self.length * self.stroke_scale
 
 
 @dataclasses.dataclass
@@ -63,17 +71,28 @@ class CheckRow:
         return self.limit is None or (math.isfinite(self.value) and self.value <= self.limit)
 
 
+def finite_positive(text):
+    """argparse type: a finite number > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return v
+
+
 def parse_args(argv):
-    p = argparse.ArgumentParser(
+    p = one_line_errors(argparse.ArgumentParser(
         prog="python -m quadctl bezier",
         description=__doc__.split("\n\n")[0] + " Figures go to --out; the check table to stdout.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
+    ))
     g = p.add_argument_group("one step (default)")
     g.add_argument("--length", "-d", type=float, default=0.10, help="step length d [m]")
     g.add_argument("--height", type=float, default=None, help="step height h [m] (default: config gait.step_height)")
     g.add_argument("--direction-deg", type=float, default=0.0, help="step direction theta [deg], 0 = forward")
-    g.add_argument("--frequency", "-f", type=float, default=1.0, help="step frequency [Hz]")
+    g.add_argument("--frequency", "-f", type=finite_positive, default=1.0, help="step frequency [Hz]")
     g.add_argument("--p3", type=float, nargs=3, metavar=("X", "Y", "Z"), default=None,
                    help="P3 relative to the leg's hip joint [m]; default: the nominal foot "
                         "(straight below the thigh joint) at the base height")
@@ -86,6 +105,10 @@ def parse_args(argv):
     b.add_argument("--max-step-length", type=float, default=None, help="Algorithm 1 cp_max [m] (default: config)")
     b.add_argument("--min-frequency", type=float, default=None, help="Algorithm 1 [Hz] (default: config)")
     b.add_argument("--max-frequency", type=float, default=None, help="Algorithm 1 [Hz] (default: config)")
+    b.add_argument("--support-stroke-matches-speed", action=argparse.BooleanOptionalAction, default=None,
+                   help="ours: the curve gets Eq. 21's d beta_t / 1.4 as the controller does (default: "
+                        "config gait.support_stroke_matches_speed); the one-step options are the "
+                        "controller's --fixed-step, where d is the curve's own")
     c = p.add_argument_group("common (defaults from the config file)")
     c.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG,
                    help="quadctl YAML config: gait parameters and the robot model")
@@ -99,6 +122,14 @@ def parse_args(argv):
     c.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/bezier"), help="figure folder")
     c.add_argument("--no-plots", action="store_true", help="only print the checks")
     return p.parse_args(argv)
+
+
+def one_line_errors(parser):
+    """argparse errors as one line on stderr (exit 2), like the checker's other input errors."""
+    def error(message):
+        parser.exit(2, f"error: {message} (see {parser.prog} --help)\n")
+    parser.error = error
+    return parser
 
 
 def resolve_limits(args) -> dict:
@@ -143,7 +174,7 @@ def apply_config(args, config):
                     base_height=g.base_height, max_step_length=g.step_limits.max_length,
                     min_frequency=g.step_limits.min_frequency, max_frequency=g.step_limits.max_frequency,
                     frame="front_shoulders" if config.body_frame == _core.BodyFrame.FRONT_SHOULDERS
-                    else "body_centre")
+                    else "body_centre", support_stroke_matches_speed=g.support_stroke_matches_speed)
     for key, value in defaults.items():
         if getattr(args, key) is None:
             setattr(args, key, value)
@@ -165,7 +196,8 @@ def plan(args, model):
     speeds, directions = _core.leg_velocities(sides)  # Eq. 41, 42
     limits = _core.StepLimits(args.max_step_length, args.min_frequency, args.max_frequency)
     f, lengths = _core.plan_steps(speeds, limits)  # Algorithm 1 + Eq. 21
-    steps = [Step(i, feet[i], lengths[i], args.height, directions[i], f) for i in range(4)]
+    scale = args.beta_t / _core.STEP_SUPPORT_STROKE if args.support_stroke_matches_speed else 1.0
+    steps = [Step(i, feet[i], lengths[i], args.height, directions[i], f, scale) for i in range(4)]
     info = dict(geometry=geometry, sides=sides, speeds=speeds, directions=directions, frequency=f,
                 lengths=lengths, limits=limits)
     return steps, info
@@ -173,13 +205,13 @@ def plan(args, model):
 
 def sample_step(step: Step, beta_u, beta_t):
     curve = _core.StepCurve(beta_u)
-    curve.set_shape(step.p3, step.length, step.height, step.direction)
+    curve.set_shape(step.p3, step.curve_length, step.height, step.direction)
     s = np.linspace(0.0, 1.0, SAMPLES + 1)
     x, v, a, u, support = curve.evaluate_many(s, step.frequency, beta_t)
     return curve, s, x, v, a, u, support
 
 
-def check_step(step: Step, args, model, limits) -> list[CheckRow]:
+def check_step(step: Step, args, model, limits, info=None) -> list[CheckRow]:
     bu, bt, f = args.beta_u, args.beta_t, step.frequency
     curve, s, x, v, a, u, support = sample_step(step, bu, bt)
     leg = _core.LEG_NAMES[step.leg]
@@ -215,6 +247,9 @@ def check_step(step: Step, args, model, limits) -> list[CheckRow]:
                      eq21_speed=eq21)
     if eq21 > 0:
         row("support_speed_error", abs(rows_info["support_speed"] / eq21 - 1.0))
+    if info is not None:  # the commanded leg speed (Eq. 41) against what Algorithm 1 can give
+        lim = info["limits"]
+        row("leg_speed_achievable", info["speeds"][step.leg] / (lim.max_length * lim.max_frequency))
     # Workspace and joint limits along the curve, and the joint speed q' = J^-1 x'.
     violations, joint_ratio, margin = 0, 0.0, math.inf
     lims = model.legs[step.leg].limits
@@ -258,7 +293,8 @@ def plot_curves_3d(steps, args, path):
     for st in steps:
         curve, s, x, v, a, u, support = sample_step(st, args.beta_u, args.beta_t)
         leg = _core.LEG_NAMES[st.leg]
-        ax.plot(x[:, 0], x[:, 1], x[:, 2], lw=2, label=f"{leg}: d={st.length*1000:.0f} mm, "
+        curve_d = f" (curve {st.curve_length*1000:.0f} mm)" if st.stroke_scale != 1.0 else ""
+        ax.plot(x[:, 0], x[:, 1], x[:, 2], lw=2, label=f"{leg}: d={st.length*1000:.0f} mm{curve_d}, "
                 f"θ={math.degrees(st.direction):.0f}°")
         xs = np.where(support, x[:, 2], np.nan)
         ax.plot(x[:, 0], x[:, 1], xs, lw=4, alpha=0.4, color="k")
@@ -368,7 +404,7 @@ def run(argv=None) -> int:
         steps, info = plan(args, model)
         all_rows, infos = [], []
         for st in steps:
-            rows, extra = check_step(st, args, model, limits)
+            rows, extra = check_step(st, args, model, limits, info)
             all_rows += rows
             infos.append((st, extra))
     except (ValueError, RuntimeError) as e:
@@ -382,10 +418,13 @@ def run(argv=None) -> int:
         print("side velocities v_d, v_e, v_f, v_t = " + ", ".join(f"{x:+.4f}" for x in info["sides"]) + " m/s")
         print(f"shared step frequency {info['frequency']:.4f} Hz (Algorithm 1 on the fastest leg, "
               f"{max(info['speeds']):.4f} m/s)")
-    print(f"{'leg':<4}{'d [m]':>8}{'θ [deg]':>9}{'f [Hz]':>8}{'support length':>16}{'v=d·f':>8}"
+        print("step curve d = Eq. 21's d · β_t / 1.4 (ours, gait.support_stroke_matches_speed)"
+              if args.support_stroke_matches_speed else "step curve d = Eq. 21's d (the paper)")
+    print(f"{'leg':<4}{'d [m]':>8}{'curve d':>9}{'θ [deg]':>9}{'f [Hz]':>8}{'support length':>16}{'v=d·f':>8}"
           f"{'mean support v':>16}{'v at P3':>9}{'joint margin':>14}")
     for st, x in infos:
-        print(f"{_core.LEG_NAMES[st.leg]:<4}{st.length:8.4f}{math.degrees(st.direction):9.1f}{st.frequency:8.3f}"
+        print(f"{_core.LEG_NAMES[st.leg]:<4}{st.length:8.4f}{st.curve_length:9.4f}"
+              f"{math.degrees(st.direction):9.1f}{st.frequency:8.3f}"
               f"{x['support_length']:14.4f} m{x['eq21_speed']:8.4f}{x['support_speed']:14.4f}  "
               f"{x['mid_support_speed']:9.4f}{x['joint_limit_margin']:12.3f} rad")
     print()

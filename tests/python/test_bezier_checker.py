@@ -86,3 +86,73 @@ def test_bad_input_is_a_clear_error(repo, args, message):
     assert r.returncode == 2, r.stdout + r.stderr
     assert message in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def step_table(stdout):
+    """The per-leg step table: leg -> (d, curve d, support length, v = d f, mean support v)."""
+    rows = {}
+    for line in stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 12 and parts[-1] == "rad" and parts[6] == "m":
+            rows[parts[0]] = tuple(float(parts[i]) for i in (1, 2, 5, 7, 8))
+    return rows
+
+
+def config_with_stroke_option(repo, tmp_path, on):
+    """A copy of the Go1 config with gait.support_stroke_matches_speed set, model paths absolute."""
+    text = (repo / "models" / "go1" / "quadctl.yaml").read_text()
+    model = repo / "models" / "go1"
+    text = (text.replace("urdf: go1.urdf", f"urdf: {model / 'go1.urdf'}")
+            .replace("mjcf: scene.xml", f"mjcf: {model / 'scene.xml'}")
+            .replace("support_stroke_matches_speed: true", f"support_stroke_matches_speed: {str(on).lower()}"))
+    path = tmp_path / f"stroke_{on}.yaml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("on", [True, False])
+def test_body_velocity_draws_the_curve_the_controller_runs(repo, tmp_path, on):
+    """gait.support_stroke_matches_speed from the config: the curve gets Eq. 21's d beta_t / 1.4
+    (quadruped_controller.cpp), so its support moves the foot at v = d f; off, the paper's 1.75 v."""
+    cfg = config_with_stroke_option(repo, tmp_path, on)
+    r = run(repo, "--config", str(cfg), "--body-velocity", "0.2", "0", "0", "--no-plots")
+    assert r.returncode == 0, r.stderr + r.stdout
+    rows, steps = table(r.stdout), step_table(r.stdout)
+    assert set(steps) == {"FR", "FL", "RR", "RL"}
+    for leg, (d, curve_d, support, v, mean_v) in steps.items():
+        assert curve_d == pytest.approx(d * 0.8 / 1.4 if on else d, abs=1e-4)
+        assert support == pytest.approx(1.4 * curve_d, abs=1e-4)  # the stroke P2 -> P4 (Eq. 19)
+        assert mean_v == pytest.approx(v * (1.0 if on else 1.75), abs=1e-4)
+        assert rows[(leg, "support_speed_error")][0] == pytest.approx(0.0 if on else 0.75, abs=1e-9)
+    assert ("Eq. 21's d · β_t / 1.4" if on else "Eq. 21's d (the paper)") in r.stdout
+
+
+@pytest.mark.parametrize("flag,on", [("--support-stroke-matches-speed", True),
+                                     ("--no-support-stroke-matches-speed", False)])
+def test_stroke_option_flag_overrides_the_config(repo, tmp_path, flag, on):
+    cfg = config_with_stroke_option(repo, tmp_path, not on)
+    r = run(repo, "--config", str(cfg), "--body-velocity", "0.2", "0", "0", flag, "--no-plots")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert table(r.stdout)[("FR", "support_speed_error")][0] == pytest.approx(0.0 if on else 0.75, abs=1e-9)
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "inf", "abc"])
+def test_non_positive_frequency_is_a_one_line_error(repo, value):
+    r = run(repo, "--frequency", value)  # with the figures: f = 0 divided by zero there
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert r.stderr.count("\n") == 1 and "--frequency" in r.stderr and "must be a finite number > 0" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("vx,ok", [(0.2, True), (0.36, True), (0.5, False), (1e9, False)])
+def test_leg_speed_beyond_what_the_step_can_produce_fails(repo, vx, ok):
+    """Algorithm 1 caps the step at max_length f_max = 0.36 m/s (config): every other check passes
+    a capped step, so a faster command has its own check."""
+    r = run(repo, "--body-velocity", str(vx), "0", "0", "--no-plots")
+    rows = table(r.stdout)
+    value, result = rows[("FR", "leg_speed_achievable")]
+    assert value == pytest.approx(vx / 0.36, rel=1e-5)  # printed to 6 digits
+    assert result == ("PASS" if ok else "FAIL")
+    assert r.returncode == (0 if ok else 1), r.stdout + r.stderr
+    others = {k: v for k, v in rows.items() if k[1] != "leg_speed_achievable"}
+    assert all(res != "FAIL" for _, res in others.values())

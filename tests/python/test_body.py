@@ -64,6 +64,11 @@ def test_bad_geometry_and_frame():
         c.BodyGeometry(float("nan"), 0.3)
     with pytest.raises(ValueError, match="unknown body frame"):
         c.body_frame_from_name("tail")
+    # an enum from an int: only the declared values (pybind's own constructor takes any int)
+    assert c.BodyFrame(1) == c.BodyFrame.BODY_CENTRE
+    for bad in (7, -1, 2):
+        with pytest.raises(ValueError, match=f"BodyFrame: unknown value {bad}"):
+            c.BodyFrame(bad)
 
 
 def rotation(theta):

@@ -110,3 +110,7 @@ def test_gait_names():
     assert c.gait_from_name("walk") == c.Gait.STATIC_WALK
     with pytest.raises(ValueError, match="unknown gait 'gallop'"):
         c.gait_from_name("gallop")
+    assert c.Gait(1) == c.Gait.TROT
+    for bad in (2, -1):
+        with pytest.raises(ValueError, match=f"Gait: unknown value {bad}"):
+            c.Gait(bad)

@@ -1,12 +1,11 @@
 """Leg model from the URDF against Pinocchio, finite differences and itself; impedance law."""
 import math
+import re
 
 import numpy as np
 import pytest
 
 from quadctl import _core as c
-
-pin = pytest.importorskip("pinocchio")  # installed by tools/setup.sh (tools/requirements-test.txt)
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +19,18 @@ def model(urdf):
 
 
 @pytest.fixture(scope="module")
-def pinocchio_model(urdf):
+def pin():
+    """Pinocchio, for the cross-check only. tools/setup.sh --test installs it
+    (tools/requirements-test.txt): missing, the cross-check fails rather than skips."""
+    try:
+        import pinocchio
+    except ImportError as e:
+        pytest.fail(f"pinocchio is not installed (run tools/setup.sh --test): {e}")
+    return pinocchio
+
+
+@pytest.fixture(scope="module")
+def pinocchio_model(pin, urdf):
     pm = pin.buildModelFromUrdf(urdf)  # fixed base: the trunk is the universe frame
     return pm, pm.createData()
 
@@ -34,7 +44,7 @@ def pin_index(pm, name):
     return pm.joints[pm.getJointId(name)].idx_q
 
 
-def pin_leg(pm, pd, model, leg, q, qd):
+def pin_leg(pin, pm, pd, model, leg, q, qd):
     """Pinocchio quantities of one leg, reordered by joint name to hip, thigh, calf."""
     idx = [pin_index(pm, n) for n in model.legs[leg].joint_names]
     Q = pin.neutral(pm)
@@ -73,14 +83,14 @@ def test_model_facts(model):
         assert model.legs[leg].hip_offset == pytest.approx(-0.08 if leg in (0, 2) else 0.08)
 
 
-def test_against_pinocchio(model, pinocchio_model, rng):
+def test_against_pinocchio(pin, model, pinocchio_model, rng):
     pm, pd = pinocchio_model
     worst = {}
     for leg in range(4):
         for _ in range(50):
             q = random_q(model, leg, rng)
             qd = rng.normal(scale=5.0, size=3)
-            ref = pin_leg(pm, pd, model, leg, q, qd)
+            ref = pin_leg(pin, pm, pd, model, leg, q, qd)
             ours = dict(M=model.mass_matrix(leg, q), nle=model.nonlinear_effects(leg, q, qd),
                         g=model.gravity_torque(leg, q), foot=model.foot_position(leg, q),
                         J=model.jacobian(leg, q), jdqd=model.jdot_qdot(leg, q, qd))
@@ -161,6 +171,50 @@ def test_ik_errors_are_clear(model):
         model.inverse_kinematics(0, [np.nan, 0, -0.3])
 
 
+Q, NAN, INF = [0.0, 0.8, -1.6], float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("method,args,match", [
+    ("foot_position", ([NAN, 0.8, -1.6],), "foot_position: q must be finite"),
+    ("jacobian", ([0.0, INF, -1.6],), "jacobian: q must be finite"),
+    ("jdot_qdot", ([0.0, 0.8, NAN], [0, 0, 0]), "jdot_qdot: q must be finite"),
+    ("jdot_qdot", (Q, [0, NAN, 0]), "jdot_qdot: qd must be finite"),
+    ("mass_matrix", ([NAN, 0.8, -1.6],), "mass_matrix: q must be finite"),
+    ("nonlinear_effects", ([NAN, 0.8, -1.6], [0, 0, 0]), "nonlinear_effects: q must be finite"),
+    ("nonlinear_effects", (Q, [0, 0, -INF]), "nonlinear_effects: qd must be finite"),
+    ("gravity_torque", ([0.0, NAN, -1.6],), "gravity_torque: q must be finite"),
+    ("inverse_dynamics", ([NAN, 0.8, -1.6], [0, 0, 0], [0, 0, 0]), "inverse_dynamics: q must be finite"),
+    ("inverse_dynamics", (Q, [NAN, 0, 0], [0, 0, 0]), "inverse_dynamics: qd must be finite"),
+    ("inverse_dynamics", (Q, [0, 0, 0], [0, INF, 0]), "inverse_dynamics: qdd must be finite"),
+    ("nominal_foot_position", (NAN,), "base_height must be finite and > 0"),
+    ("nominal_foot_position", (-0.27,), "base_height must be finite and > 0"),
+])
+def test_leg_model_non_finite_input_raises(model, method, args, match):
+    with pytest.raises(ValueError, match=match):
+        getattr(model, method)(0, *args)
+
+
+@pytest.mark.parametrize("leg", [-1, 4])
+def test_leg_index_out_of_range_raises(model, leg):
+    with pytest.raises(ValueError, match=r"leg must be 0..3 \(FR, FL, RR, RL\), got " + str(leg)):
+        model.foot_position(leg, Q)
+    with pytest.raises(ValueError, match="leg must be 0..3"):
+        c.impedance_control(model, leg, c.ImpedanceSettings(), Q, np.zeros(3), np.zeros(3), np.zeros(3),
+                            np.zeros(3))
+
+
+@pytest.mark.parametrize("g", [[0, 0, NAN], [INF, 0, -9.81]])
+def test_gravity_setter_rejects_non_finite(urdf, g):
+    m = c.QuadrupedModel(urdf)
+    with pytest.raises(ValueError, match="gravity must be finite"):
+        m.gravity = g
+    np.testing.assert_array_equal(m.gravity, [0, 0, -9.81])  # unchanged
+    m.gravity = [0.0, 0.0, -9.0]  # a finite one is taken
+    np.testing.assert_array_equal(m.gravity, [0, 0, -9.0])
+    m.gravity[2] = NAN  # the getter returns a copy: no way around the check
+    np.testing.assert_array_equal(m.gravity, [0, 0, -9.0])
+
+
 def test_damped_inverse_at_straight_knee(model):
     q = np.array([0.0, 0.0, -1e-9])  # calf nearly straight: J singular
     J = model.jacobian(0, q)
@@ -173,6 +227,20 @@ def test_damped_inverse_at_straight_knee(model):
     Ji, sigma = c.damped_inverse(J)
     assert sigma > 0.02
     np.testing.assert_allclose(Ji, np.linalg.inv(J), atol=1e-12)
+
+
+@pytest.mark.parametrize("J,eps,lam,match", [
+    (np.full((3, 3), np.nan), 0.02, 0.02, "J must be finite"),
+    (np.diag([1.0, np.inf, 1.0]), 0.02, 0.02, "J must be finite"),
+    (np.eye(3), 0.0, 0.02, "epsilon and lambda_max"),
+    (np.eye(3), -0.02, 0.02, "epsilon and lambda_max"),
+    (np.eye(3), np.nan, 0.02, "epsilon and lambda_max"),
+    (np.eye(3), 0.02, 0.0, "epsilon and lambda_max"),
+    (np.eye(3), 0.02, np.inf, "epsilon and lambda_max"),
+], ids=["J_nan", "J_inf", "eps_0", "eps_neg", "eps_nan", "lam_0", "lam_inf"])
+def test_damped_inverse_bad_input_raises(J, eps, lam, match):
+    with pytest.raises(ValueError, match=match):
+        c.damped_inverse(J, eps, lam)
 
 
 def damped_inverse_bound(eps, lam):
@@ -366,6 +434,7 @@ def test_impedance_clamps_and_reports(model):
     cmd = out.command
     assert out.ok
     law = motor_law(cmd, q, np.zeros(3))
+    assert isinstance(out.clamped, np.ndarray) and out.clamped.dtype == bool and out.clamped.shape == (3,)
     assert list(out.clamped) == [False, True, True], (out.clamped, law)
     assert list(out.clamped) == list(np.abs(law) > EFFORT)
     assert np.all(np.abs(cmd.tau_ff) <= EFFORT)
@@ -440,24 +509,39 @@ def test_stance_foot_forces_share_the_weight_along_gravity(model):
     """Ours: f_i = w_i c_i / sum w * m * g: the support feet carry m g, the swing and unloaded none."""
     m = model.total_mass
     g = np.array([0.3, -0.2, -9.8])  # gravity in a tilted trunk frame
-    f = np.array(c.stance_foot_forces([1, 1, 1, 1], [1, 1, 1, 1], m, g))
+    f = c.stance_foot_forces([1, 1, 1, 1], [1, 1, 1, 1], m, g)
+    assert isinstance(f, np.ndarray) and f.shape == (4, 3)  # rows FR, FL, RR, RL
     np.testing.assert_allclose(f, np.tile(m * g / 4, (4, 1)), rtol=1e-14)
-    f = np.array(c.stance_foot_forces([1, 0, 0, 1], [1, 1, 1, 1], m, g))  # trot pair FR + RL
+    f = c.stance_foot_forces([1, 0, 0, 1], [1, 1, 1, 1], m, g)  # trot pair FR + RL
     np.testing.assert_allclose(f.sum(axis=0), m * g, rtol=1e-14)
     np.testing.assert_array_equal(f[1], 0)
     np.testing.assert_array_equal(f[2], 0)
-    f = np.array(c.stance_foot_forces([1, 0.5, 0.25, 1], [1, 1, 1, 1], m, g))  # during the ramps
+    f = c.stance_foot_forces([1, 0.5, 0.25, 1], [1, 1, 1, 1], m, g)  # during the ramps
     np.testing.assert_allclose(f.sum(axis=0), m * g, rtol=1e-14)
     np.testing.assert_allclose(f[2], 0.25 / 2.75 * m * g, rtol=1e-14)
     # a foot without measured contact gets nothing, and the others do not take its share
-    f = np.array(c.stance_foot_forces([1, 1, 1, 1], [1, 0, 1, 1], m, g))
+    f = c.stance_foot_forces([1, 1, 1, 1], [1, 0, 1, 1], m, g)
     np.testing.assert_array_equal(f[1], 0)
     np.testing.assert_allclose(f[0], m * g / 4, rtol=1e-14)
-    np.testing.assert_array_equal(np.array(c.stance_foot_forces([1, 1, 1, 1], [0] * 4, m, g)), 0)  # suspended
-    np.testing.assert_array_equal(np.array(c.stance_foot_forces([0] * 4, [1] * 4, m, g)), 0)
-    for fi in np.array(c.stance_foot_forces([1, 1, 0.3, 1], [1, 0.7, 1, 1], m, g)):  # along gravity
+    np.testing.assert_array_equal(c.stance_foot_forces([1, 1, 1, 1], [0] * 4, m, g), 0)  # suspended
+    np.testing.assert_array_equal(c.stance_foot_forces([0] * 4, [1] * 4, m, g), 0)
+    for fi in c.stance_foot_forces([1, 1, 0.3, 1], [1, 0.7, 1, 1], m, g):  # along gravity
         np.testing.assert_allclose(np.cross(fi, g), 0, atol=1e-12)
         assert fi @ g >= 0
+
+
+@pytest.mark.parametrize("w,contact,mass,g,match", [
+    ([1, 1, INF, 1], [1] * 4, 13.1, [0, 0, -9.81], "support_weight must be finite"),
+    ([1, NAN, 1, 1], [1] * 4, 13.1, [0, 0, -9.81], "support_weight must be finite"),
+    ([1] * 4, [1, 1, 1, NAN], 13.1, [0, 0, -9.81], "contact_weight must be finite"),
+    ([1] * 4, [1] * 4, NAN, [0, 0, -9.81], "mass must be finite and > 0"),
+    ([1] * 4, [1] * 4, INF, [0, 0, -9.81], "mass must be finite and > 0"),
+    ([1] * 4, [1] * 4, -1.0, [0, 0, -9.81], "mass must be finite and > 0"),
+    ([1] * 4, [1] * 4, 13.1, [0, NAN, -9.81], "gravity must be finite"),
+], ids=["w_inf", "w_nan", "contact_nan", "mass_nan", "mass_inf", "mass_neg", "gravity_nan"])
+def test_stance_foot_forces_bad_input_raises(w, contact, mass, g, match):
+    with pytest.raises(ValueError, match="stance_foot_forces: " + match):
+        c.stance_foot_forces(w, contact, mass, g)
 
 
 def test_impedance_unreachable_target_gives_damping_command(model):
@@ -481,6 +565,11 @@ def test_impedance_unreachable_target_gives_damping_command(model):
 
 
 def test_bad_settings():
+    with pytest.raises(ValueError, match="ImpedanceMode: unknown value 2"):
+        c.ImpedanceSettings(mode=c.ImpedanceMode(2))
+    assert c.ImpedanceMode(1) == c.ImpedanceMode.TASK_TORQUE
+    with pytest.raises(ValueError, match="damped inverse: epsilon and lambda_max"):
+        c.ImpedanceSettings(epsilon=float("nan"))
     with pytest.raises(ValueError, match="stiffness"):
         c.ImpedanceSettings(K=-np.eye(3))
     with pytest.raises(ValueError, match="damping"):
@@ -512,3 +601,49 @@ def test_inconsistent_urdf_names_the_problem(urdf, edit, match):
     assert bad != text
     with pytest.raises(RuntimeError, match=match):
         c.QuadrupedModel.from_string(bad)
+
+
+FR_HIP_INERTIAL = re.compile(r'(<link name="FR_hip">\s*)<inertial>.*?</inertial>', re.S)
+THIGH_IXX = 'ixx="0.004598796461"'  # first: FR_thigh
+CALF_INERTIA = ('<inertia ixx="0.001484483955" iyy="0.001497635448" izz="3.606826942e-05" '
+                'ixy="-6.188266348e-07" ixz="-1.77209168e-05" iyz="-3.566262379e-06"/>')  # first: FR_calf
+
+
+@pytest.mark.parametrize("edit,link,match", [
+    (lambda s: s.replace(THIGH_IXX, 'ixx="-0.004598796461"', 1), "FR_thigh", "non-physical inertia"),
+    # urdfdom drops a tensor it cannot parse (a message on stderr only): the link would have none
+    (lambda s: s.replace(THIGH_IXX, 'ixx="0.0045x"', 1), "FR_thigh", "positive definite inertia"),
+    (lambda s: s.replace(CALF_INERTIA, '<inertia ixx="0.001" iyy="0.001" izz="0.0025" ixy="0" ixz="0" iyz="0"/>', 1),
+     "FR_calf", "non-physical inertia"),  # positive moments, but Ixx + Iyy < Izz
+    (lambda s: s.replace(CALF_INERTIA, '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/>', 1),
+     "FR_calf", "positive definite inertia"),  # a point mass cannot be a moving link
+    (lambda s: FR_HIP_INERTIAL.sub(r"\1", s, count=1), "FR_hip", "needs an <inertial>"),
+    (lambda s: s.replace('<mass value="0.68"/>', '<mass value="-0.68"/>', 1), "FR_hip", "invalid mass"),
+    # the checks hold for a fixed (lumped) link and the trunk too
+    (lambda s: s.replace('<link name="FR_foot">', '<link name="FR_foot"><inertial><mass value="0.06"/>'
+                         '<inertia ixx="-1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial>', 1),
+     "FR_foot", "non-physical inertia"),
+    (lambda s: s.replace('izz="0.07742208169"', 'izz="0.09"', 1), "trunk", "non-physical inertia"),
+], ids=["negative_ixx", "unparsable_ixx", "triangle", "zero_tensor", "no_inertial", "negative_mass",
+        "fixed_child", "trunk"])
+def test_non_physical_inertia_names_the_link_and_file(urdf, tmp_path, edit, link, match):
+    text = open(urdf).read()
+    good = tmp_path / "go1.urdf"
+    good.write_text(text)
+    c.QuadrupedModel(str(good))  # the file itself loads from a tmp path
+    bad = edit(text)
+    assert bad != text
+    path = tmp_path / "bad.urdf"
+    path.write_text(bad)
+    with pytest.raises(RuntimeError, match=rf"robot model '{re.escape(str(path))}': link '{link}' .*{match}"):
+        c.QuadrupedModel(str(path))
+
+
+def test_a_fixed_point_mass_is_physical(urdf):
+    """A massive fixed child without rotational inertia (a point mass) is allowed: it is lumped."""
+    text = open(urdf).read()
+    point = text.replace('<link name="FR_foot">', '<link name="FR_foot"><inertial><mass value="0.1"/>'
+                         '<inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>', 1)
+    m, m0 = c.QuadrupedModel.from_string(point), c.QuadrupedModel.from_string(text)
+    assert m.total_mass == pytest.approx(m0.total_mass + 0.1, abs=1e-12)
+    assert m.legs[0].links[2].mass == pytest.approx(m0.legs[0].links[2].mass + 0.1, abs=1e-12)
