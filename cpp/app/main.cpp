@@ -407,7 +407,9 @@ int run_sim(const Options& o) {
     command.mode = mode_request;
     command.estop_seq += extra_estops;
     const double t0 = now_s();
-    controller.step(state, command, state.time, out);
+    // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
+    // replay of the logged states through the bindings reproduces the run bit for bit).
+    controller.step(state, command, static_cast<double>(tick) * dt, out);
     const double compute = now_s() - t0;
     backend.write(out.commands);
     Telemetry& tel = out.telemetry;
