@@ -458,7 +458,10 @@ void LcmBridge::stop() {
 }
 
 bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
-bool LcmBridge::push_telemetry(const Telemetry& t) { return telemetry_.try_push(t); }
+bool LcmBridge::push_telemetry(const Telemetry& t) {
+  telemetry_pushed_.store(true, std::memory_order_relaxed);
+  return telemetry_.try_push(t);
+}
 bool LcmBridge::push_robot_state(const RobotState& s) { return robot_states_.try_push(s); }
 bool LcmBridge::push_status(const StatusEvent& e) { return status_.try_push(e); }
 
@@ -599,6 +602,10 @@ void LcmBridge::send(const char* channel, const Msg& msg, bool to_network, bool 
     write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());
 }
 
+// A backend's state time and the controller's clock (ticks x period) agree to rounding; this
+// much apart is still the same tick.
+constexpr double kSameTick = 1e-7;  // [s]
+
 void LcmBridge::publish_loop() {
   auto t = std::make_unique<Telemetry>();
   auto s = std::make_unique<RobotState>();
@@ -628,12 +635,12 @@ void LcmBridge::publish_loop() {
     // they are visible here once the telemetry is.
     while (telemetry_.try_pop(*t)) {
       any = true;
-      for (const StatusEvent* f = status_.front(); f && f->time <= t->time; f = status_.front()) {
+      for (const StatusEvent* f = status_.front(); f && f->time <= t->time + kSameTick; f = status_.front()) {
         status_.try_pop(e);
         to_message(e, st);
         send(channels::kStatus, st, true);
       }
-      for (const RobotState* f = robot_states_.front(); f && f->time <= t->time; f = robot_states_.front()) {
+      for (const RobotState* f = robot_states_.front(); f && f->time <= t->time + kSameTick; f = robot_states_.front()) {
         robot_states_.try_pop(*s);
         to_message(*s, rs);
         send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
@@ -653,12 +660,16 @@ void LcmBridge::publish_loop() {
       to_message(*t, tm);
       send(channels::kTiming, tm, true, options_.log_timing);
     }
-    while (robot_states_.try_pop(*s)) {  // states without telemetry (e.g. a tool pushing only states)
+    // States and control-thread events without telemetry (a tool pushing only states, the events
+    // after the last tick). Once telemetry flows they go out with their tick above, never ahead
+    // of it (the next tick's state may already be queued): the log's order stays deterministic.
+    const bool unordered = !telemetry_pushed_.load(std::memory_order_relaxed) || stopping;
+    while (unordered && robot_states_.try_pop(*s)) {
       any = true;
       to_message(*s, rs);
       send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
     }
-    while (status_.try_pop(e) || rx_status_.try_pop(e)) {
+    while ((unordered && status_.try_pop(e)) || rx_status_.try_pop(e)) {
       any = true;
       to_message(e, st);
       send(channels::kStatus, st, true);

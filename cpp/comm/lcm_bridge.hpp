@@ -125,6 +125,7 @@ class LcmBridge {
 
   // Last controller time and mode seen by the publish thread, for the receive thread's events.
   std::atomic<double> last_time_{0.0};
+  std::atomic<bool> telemetry_pushed_{false};  // the control thread publishes telemetry
   std::atomic<uint8_t> last_mode_{0};
 
   std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0};
