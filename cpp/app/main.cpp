@@ -171,8 +171,6 @@ Options parse(int argc, char** argv) {
       if (r == ModeRequest::None)
         usage_error("--at: unknown mode '" + name + "' (stand, walk, trot, lie_down, estop, resume)");
       o.schedule.emplace_back(t, r);
-      std::stable_sort(o.schedule.begin(), o.schedule.end(),
-                       [](const auto& x, const auto& y) { return x.first < y.first; });
     } else if (a == "--duration") {
       o.duration = parse_number(a, value());
       if (o.duration < 0 || o.duration > 1e7) usage_error("--duration must be in [0, 1e7] s");
@@ -200,6 +198,8 @@ Options parse(int argc, char** argv) {
     else usage_error("unknown option '" + a + "'");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
+  std::stable_sort(o.schedule.begin(), o.schedule.end(),  // same time: in the order given
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
   return o;
 }
 
@@ -392,12 +392,15 @@ int run_sim(const Options& o) {
       break;
     }
     bridge.latest_commands(command);
+    // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
+    // replay of the logged states through the bindings reproduces the run bit for bit).
+    const double now = static_cast<double>(tick) * dt;
     if (command.mode_seq != lcm_mode_seq) {
       lcm_mode_seq = command.mode_seq;
       mode_request = command.mode;
       ++mode_seq;
     }
-    for (; next_scheduled < o.schedule.size() && o.schedule[next_scheduled].first <= state.time + 1e-9;
+    for (; next_scheduled < o.schedule.size() && o.schedule[next_scheduled].first <= now + 1e-9;
          ++next_scheduled) {
       mode_request = o.schedule[next_scheduled].second;
       ++mode_seq;
@@ -407,9 +410,7 @@ int run_sim(const Options& o) {
     command.mode = mode_request;
     command.estop_seq += extra_estops;
     const double t0 = now_s();
-    // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
-    // replay of the logged states through the bindings reproduces the run bit for bit).
-    controller.step(state, command, static_cast<double>(tick) * dt, out);
+    controller.step(state, command, now, out);
     const double compute = now_s() - t0;
     backend.write(out.commands);
     Telemetry& tel = out.telemetry;

@@ -580,7 +580,6 @@ void QuadrupedController::gait_references(const RobotState& s, double time, Cont
 }
 
 void QuadrupedController::legs_to_commands(const RobotState& s, ControllerOutput& out, double time) {
-  legs_reported_ = true;
   bool ok = true;
   // Gravity in the trunk frame (the legs' dynamics are those of a chain fixed to the trunk): the
   // model's world gravity turned by the IMU's orientation, so g(q) stays right when tilted.
@@ -662,7 +661,6 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
                                          ControllerOutput& out) {
   out.num_events = 0;
   out.commands.damping = false;
-  legs_reported_ = false;
   Telemetry& tel = out.telemetry;
   tel = Telemetry{};
   tel.time = time;
@@ -685,6 +683,10 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
       }
       leg_forward_kinematics(model_.legs[leg], q, ws_[leg]);
       measured_feet_[leg] = ws_[leg].foot;
+      // Where the feet are; legs_to_commands overwrites both with the impedance law's values
+      // (passive, damping: no reference, so the reference reported is the foot itself).
+      tel.legs[leg].foot = measured_feet_[leg];
+      tel.legs[leg].foot_des = measured_feet_[leg];
       // Ours (stance force): measured contact, ramped over stance_force_ramp so it never jumps.
       const double step = std::max(0.0, time - last_time_) / settings_.stance_force_ramp;
       contact_ramp_[leg] = std::clamp(contact_ramp_[leg] + (s.foot_contact[leg] ? step : -step), 0.0, 1.0);
@@ -831,13 +833,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
     tel.dq[j] = s.dq[j];
     tel.tau[j] = s.tau[j];
   }
-  for (int leg = 0; leg < kNumLegs; ++leg) {
-    tel.legs[leg].contact = s.foot_contact[leg];
-    if (!legs_reported_ && sane) {  // passive or damping: no reference; report where the feet are
-      tel.legs[leg].foot = measured_feet_[leg];
-      tel.legs[leg].foot_des = measured_feet_[leg];
-    }
-  }
+  for (int leg = 0; leg < kNumLegs; ++leg) tel.legs[leg].contact = s.foot_contact[leg];
   last_time_ = time;
 }
 

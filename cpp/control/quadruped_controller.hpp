@@ -145,7 +145,6 @@ class QuadrupedController {
 
   // command bookkeeping
   uint64_t seen_estop_seq_ = 0;
-  bool legs_reported_ = false;  // this tick's leg telemetry came from the impedance law
   ParameterUpdate seen_params_;  // the merged parameter state last seen (fields NaN = never sent)
   std::array<double, kNumJoints> last_saturation_event_;  // time of the last torque_limit event
   uint64_t seen_velocity_seq_ = 0, seen_mode_seq_ = 0, seen_path_seq_ = 0, seen_params_seq_ = 0;
