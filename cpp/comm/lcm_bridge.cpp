@@ -410,6 +410,9 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
       telemetry_(options.telemetry_capacity),
       robot_states_(options.robot_state_capacity),
       status_(options.status_capacity),
+      // Never full: a tag is pushed after its element and popped before it, so there are never
+      // more tags than elements in the three rings.
+      push_order_(options.telemetry_capacity + options.robot_state_capacity + options.status_capacity),
       rx_status_(options.status_capacity) {
   if (options_.publish_decimation < 1)
     throw std::invalid_argument("LcmBridge: publish_decimation must be >= 1, got " +
@@ -458,12 +461,16 @@ void LcmBridge::stop() {
 }
 
 bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
+// The element first, then its tag: once the publish thread sees the tag, the element is there.
 bool LcmBridge::push_telemetry(const Telemetry& t) {
-  telemetry_pushed_.store(true, std::memory_order_relaxed);
-  return telemetry_.try_push(t);
+  return telemetry_.try_push(t) && push_order_.try_push(Pushed::Telemetry);
 }
-bool LcmBridge::push_robot_state(const RobotState& s) { return robot_states_.try_push(s); }
-bool LcmBridge::push_status(const StatusEvent& e) { return status_.try_push(e); }
+bool LcmBridge::push_robot_state(const RobotState& s) {
+  return robot_states_.try_push(s) && push_order_.try_push(Pushed::RobotState);
+}
+bool LcmBridge::push_status(const StatusEvent& e) {
+  return status_.try_push(e) && push_order_.try_push(Pushed::Status);
+}
 
 LcmBridgeStats LcmBridge::stats() const {
   LcmBridgeStats s;
@@ -602,15 +609,12 @@ void LcmBridge::send(const char* channel, const Msg& msg, bool to_network, bool 
     write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());
 }
 
-// A backend's state time and the controller's clock (ticks x period) agree to rounding; this
-// much apart is still the same tick.
-constexpr double kSameTick = 1e-7;  // [s]
-
 void LcmBridge::publish_loop() {
   auto t = std::make_unique<Telemetry>();
   auto s = std::make_unique<RobotState>();
   auto raw = std::make_unique<RawCommand>();
   StatusEvent e;
+  Pushed which{};
   lcmt::controller_state_t cs{};
   lcmt::timing_t tm{};
   lcmt::robot_state_t rs{};
@@ -630,46 +634,42 @@ void LcmBridge::publish_loop() {
                 options_.log_message_time ? static_cast<int64_t>(std::llround(last_time_.load() * 1e6))
                                           : raw->timestamp);
     }
-    // One tick at a time, in a fixed order, so that a simulated run gives the same log: the
-    // control thread pushes the tick's status events and robot state before its telemetry, so
-    // they are visible here once the telemetry is.
-    while (telemetry_.try_pop(*t)) {
+    // The control thread's messages in the order it pushed them (a simulated run gives the
+    // same log every time).
+    while (push_order_.try_pop(which)) {
       any = true;
-      for (const StatusEvent* f = status_.front(); f && f->time <= t->time + kSameTick; f = status_.front()) {
-        status_.try_pop(e);
-        to_message(e, st);
-        send(channels::kStatus, st, true);
+      switch (which) {
+        case Pushed::Status:
+          status_.try_pop(e);
+          to_message(e, st);
+          send(channels::kStatus, st, true);
+          break;
+        case Pushed::RobotState:
+          robot_states_.try_pop(*s);
+          to_message(*s, rs);
+          send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
+          break;
+        case Pushed::Telemetry: {
+          telemetry_.try_pop(*t);
+          last_time_.store(t->time);
+          last_mode_.store(static_cast<uint8_t>(t->mode));
+          to_message(*t, cs);
+          const bool cs_to_network = telemetry_count_++ % decimation == 0;
+          if (options_.log_timing) {
+            send(channels::kControllerState, cs, cs_to_network);
+          } else {  // measured timing to the network, zeros to the log (deterministic logs)
+            if (cs_to_network) send(channels::kControllerState, cs, true, false);
+            cs.compute_time = 0.0;
+            cs.period_error = 0.0;
+            send(channels::kControllerState, cs, false, true);
+          }
+          to_message(*t, tm);
+          send(channels::kTiming, tm, true, options_.log_timing);
+          break;
+        }
       }
-      for (const RobotState* f = robot_states_.front(); f && f->time <= t->time + kSameTick; f = robot_states_.front()) {
-        robot_states_.try_pop(*s);
-        to_message(*s, rs);
-        send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
-      }
-      last_time_.store(t->time);
-      last_mode_.store(static_cast<uint8_t>(t->mode));
-      to_message(*t, cs);
-      const bool cs_to_network = telemetry_count_++ % decimation == 0;
-      if (options_.log_timing) {
-        send(channels::kControllerState, cs, cs_to_network);
-      } else {  // measured timing to the network, zeros to the log (deterministic logs)
-        if (cs_to_network) send(channels::kControllerState, cs, true, false);
-        cs.compute_time = 0.0;
-        cs.period_error = 0.0;
-        send(channels::kControllerState, cs, false, true);
-      }
-      to_message(*t, tm);
-      send(channels::kTiming, tm, true, options_.log_timing);
     }
-    // States and control-thread events without telemetry (a tool pushing only states, the events
-    // after the last tick). Once telemetry flows they go out with their tick above, never ahead
-    // of it (the next tick's state may already be queued): the log's order stays deterministic.
-    const bool unordered = !telemetry_pushed_.load(std::memory_order_relaxed) || stopping;
-    while (unordered && robot_states_.try_pop(*s)) {
-      any = true;
-      to_message(*s, rs);
-      send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
-    }
-    while ((unordered && status_.try_pop(e)) || rx_status_.try_pop(e)) {
+    while (rx_status_.try_pop(e)) {  // the receive thread's events (rejected commands)
       any = true;
       to_message(e, st);
       send(channels::kStatus, st, true);

@@ -82,7 +82,8 @@ class LcmBridge {
   // Copies the latest accepted commands into `out` (a default CommandState before the first);
   // true if they changed since the previous call.
   bool latest_commands(CommandState& out);
-  // Queue for publication; false (and counted) when the ring is full.
+  // Queue for publication; false (and counted) when the ring is full. Call all three from one
+  // thread (the control thread): they are published and logged in the order they were pushed.
   bool push_telemetry(const Telemetry& t);     // controller_state_t + timing_t
   bool push_robot_state(const RobotState& s);  // robot_state_t
   bool push_status(const StatusEvent& e);      // status_t
@@ -114,6 +115,10 @@ class LcmBridge {
   SpscRing<Telemetry> telemetry_;
   SpscRing<RobotState> robot_states_;
   SpscRing<StatusEvent> status_;
+  // Which ring each accepted push went to, in push order: the publish thread follows it, so the
+  // log's order is the control thread's order whatever the two threads' timing (bit-for-bit logs).
+  enum class Pushed : uint8_t { Telemetry, RobotState, Status };
+  SpscRing<Pushed> push_order_;
   // receive thread -> publish thread
   SpscRing<StatusEvent> rx_status_;
   std::unique_ptr<SpscRing<RawCommand>> rx_raw_;  // received commands, for the log
@@ -125,7 +130,6 @@ class LcmBridge {
 
   // Last controller time and mode seen by the publish thread, for the receive thread's events.
   std::atomic<double> last_time_{0.0};
-  std::atomic<bool> telemetry_pushed_{false};  // the control thread publishes telemetry
   std::atomic<uint8_t> last_mode_{0};
 
   std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0};

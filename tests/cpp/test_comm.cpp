@@ -746,3 +746,77 @@ TEST(LcmBridge, SimulatedTimeLogStampsReceivedCommandsWithControllerTime) {
   std::filesystem::remove(path);
   EXPECT_EQ(commands, 1);
 }
+
+TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
+  // The control thread pushes a tick's status events and robot state before its telemetry; the
+  // log must keep that order however the publish thread's wake-ups fall between the pushes
+  // (a simulated run's log is compared bit for bit). Pauses longer than the publish thread's
+  // idle sleep put its wake-ups between the pushes, the first tick's included.
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("quadctl_test_order_" + std::to_string(::getpid()) + ".lcmlog"))
+                               .string();
+  std::vector<std::string> pushed;
+  {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.log_path = path;
+    opt.log_timing = false;
+    opt.log_message_time = true;
+    LcmBridge bridge(opt);
+    bridge.start();
+    Telemetry t;
+    RobotState s;
+    StatusEvent e;
+    uint32_t lcg = 12345;
+    auto pause = [&] {
+      lcg = lcg * 1664525u + 1013904223u;
+      if ((lcg >> 24) % 3 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));
+    };
+    for (int tick = 0; tick < 200; ++tick) {
+      const int events = tick == 0 ? 2 : static_cast<int>((lcg >> 20) % 3);
+      for (int k = 0; k < events; ++k) {
+        e.time = tick * 1e-3;
+        std::snprintf(e.code, sizeof e.code, "e%d.%d", tick, k);
+        ASSERT_TRUE(bridge.push_status(e));
+        pushed.push_back(std::string("S ") + e.code);
+        pause();
+      }
+      s.time = tick * 1e-3;
+      ASSERT_TRUE(bridge.push_robot_state(s));
+      pushed.push_back("R " + std::to_string(tick));
+      if (tick == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // before any telemetry
+      pause();
+      t.tick = tick;
+      t.time = s.time;
+      ASSERT_TRUE(bridge.push_telemetry(t));
+      pushed.push_back("C " + std::to_string(tick));
+      pause();
+    }
+    e.time = 0.2;
+    std::snprintf(e.code, sizeof e.code, "after_last_tick");
+    ASSERT_TRUE(bridge.push_status(e));
+    pushed.push_back(std::string("S ") + e.code);
+    bridge.stop();
+  }
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  std::vector<std::string> logged;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == channels::kStatus) {
+      lcmt::status_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      logged.push_back("S " + m.code);
+    } else if (ev->channel == channels::kRobotState) {
+      lcmt::robot_state_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      logged.push_back("R " + std::to_string(std::llround(m.utime / 1000.0)));
+    } else if (ev->channel == channels::kControllerState) {
+      lcmt::controller_state_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      logged.push_back("C " + std::to_string(m.tick));
+    }
+  }
+  std::filesystem::remove(path);
+  ASSERT_EQ(logged.size(), pushed.size());
+  for (std::size_t i = 0; i < pushed.size(); ++i) ASSERT_EQ(logged[i], pushed[i]) << "at " << i;
+}
