@@ -198,7 +198,14 @@ class _TerminalLost(Exception):
     """stdin hung up (POLLHUP/POLLERR) or reached its end: the terminal is gone."""
 
 
+def _ignore_stop_signals():
+    """A second SIGHUP/SIGTERM/Ctrl-C (a hang-up may signal twice) must not cut stopping short."""
+    for sig in (signal.SIGHUP, signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, signal.SIG_IGN)
+
+
 def _hang_up(signum, frame):
+    _ignore_stop_signals()
     raise _HangUp()
 
 
@@ -317,6 +324,7 @@ def run(argv) -> int:
         how = f"terminal error ({e})"
     finally:
         # First thing on every way out: stop the robot (a few times: UDP may drop one).
+        _ignore_stop_signals()
         stop_robot(lc)
     try:
         print(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times", file=sys.stderr)

@@ -327,6 +327,37 @@ def _read_for(fd, seconds):
     return out.decode(errors="replace")
 
 
+class Terminal:
+    """The master side of a pseudo-terminal and everything read from it. until() waits on what
+    the screen shows, not for a fixed time, which keeps the tests right on a loaded machine."""
+
+    def __init__(self, fd):
+        self.fd, self.raw = fd, ""
+
+    def read_for(self, seconds):
+        self.raw += _read_for(self.fd, seconds)
+
+    def screen(self):
+        screen = Screen()  # the whole output again: curses only redraws what changed
+        screen.feed(self.raw)
+        return screen
+
+    def until(self, pred, timeout, what):
+        """The screen once pred(its text) holds; an AssertionError showing it after timeout s."""
+        end = time.time() + timeout
+        while True:
+            self.read_for(0.1)
+            screen = self.screen()
+            text = "\n".join(screen.lines())
+            if pred(text):
+                return screen
+            if time.time() > end:
+                raise AssertionError(f"not shown within {timeout} s: {what}\n{text}")
+
+
+TELEOP_UP = ("teleop's first screen", lambda text: text.startswith("quadctl teleop"))
+
+
 def _wait(pid, timeout):
     end = time.time() + timeout
     while time.time() < end:
@@ -712,13 +743,19 @@ def test_teleop_drives_and_shows_the_speed(live):
     """teleop on a pseudo-terminal: t (trot), w w w w (0.2 m/s), a (0.05 left), then q. The screen
     shows the command, the controller's twist and the measured speed."""
     pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
-    screen = Screen()
-    screen.feed(_read_for(fd, 2.0))
+    term = Terminal(fd)
+    term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
     t_keys = time.time()
     for k in "twwwwa":
         os.write(fd, k.encode())
         time.sleep(0.05)
-    screen.feed(_read_for(fd, 2.5))
+    sent = r"command   v_x \+0\.20 m/s   v_y \+0\.05 m/s   w_z \+0\.00 rad/s   sent (\d+)"
+    twist = r"twist     v_x \+0\.20   v_y \+0\.05   w_z \+0\.00   \(controller\)"
+    screen = term.until(lambda text: re.search(sent, text) and re.search(twist, text)
+                         and "mode TROT" in text, 30, "the command, the controller's twist, the trot")
+    n = int(re.search(sent, "\n".join(screen.lines()))[1])
+    screen = term.until(lambda text: int(re.search(sent, text)[1]) >= max(40, n + 16), 30,
+                         "0.8 s more of trotting at the command")
     shown = screen.lines()
     t_quit = time.time()
     os.write(fd, b"q")
@@ -729,8 +766,6 @@ def test_teleop_drives_and_shows_the_speed(live):
     assert rc == 0, "\n".join(shown)
     text = "\n".join(shown)
     assert shown[0].startswith("quadctl teleop"), text
-    m = re.search(r"command   v_x \+0\.20 m/s   v_y \+0\.05 m/s   w_z \+0\.00 rad/s   sent (\d+)", text)
-    assert m and int(m[1]) >= 40, text  # 20 Hz for 2 s and more
     assert "limits    |v_x| 0.4 m/s   |v_y| 0.3 m/s   |w_z| 1 rad/s" in text, text
     assert max(len(line) for line in shown) < 79  # nothing cut off at the 79 columns drawn
     assert "robot     mode TROT   source command" in text, text
@@ -754,9 +789,11 @@ def test_teleop_drives_and_shows_the_speed(live):
 def test_teleop_stops_the_robot_on_sighup(live):
     """The controlling terminal goes away while driving: SIGHUP, then zero velocity 3 times."""
     pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
-    _read_for(fd, 2.0)
+    term = Terminal(fd)
+    term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
     os.write(fd, b"ww")
-    _read_for(fd, 0.8)
+    term.until(lambda text: "command   v_x +0.10" in text, 30, "v_x 0.10 commanded")
+    term.read_for(0.3)  # sent a few times
     t_hup = time.time()
     os.close(fd)  # hang up
     assert _wait(pid, 10) == 0
@@ -775,9 +812,11 @@ def test_teleop_stops_the_robot_when_its_input_hangs_up(live):
                             stderr=subprocess.PIPE, env=ENV, text=True, start_new_session=True)
     os.close(slave)
     try:
-        _read_for(master, 2.0)
+        term = Terminal(master)
+        term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
         os.write(master, b"www")
-        _read_for(master, 0.8)
+        term.until(lambda text: "command   v_x +0.15" in text, 30, "v_x 0.15 commanded")
+        term.read_for(0.3)  # sent a few times
         t_close = time.time()
     finally:
         os.close(master)
