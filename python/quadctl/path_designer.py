@@ -22,9 +22,11 @@ import numpy as np
 
 from . import commander, robot_config
 from .commander import finite, positive
+from .msgs.quadctl_lcm import path_command_t
 
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
-MAX_WAYPOINTS = 64  # kMaxPathWaypoints (cpp/core/reference_paths.hpp)
+# The message's bound (lcm_types/path_command_t.lcm), which the C++ asserts equal to kMaxPathWaypoints.
+MAX_WAYPOINTS = path_command_t.MAX_WAYPOINTS
 SAMPLE_DT = 0.005   # [s] check sampling
 MAX_PREVIEW_TIME = 3600.0  # [s] at most this much of a path is sampled, checked and drawn
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
