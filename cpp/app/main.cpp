@@ -418,7 +418,7 @@ int run_sim(const Options& o) {
     tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
     tel.overruns = static_cast<uint64_t>(overruns);
     last_t0 = t0;
-    // status events and robot state before the telemetry: the publish thread orders by it
+    // status events and robot state before the telemetry: the log keeps this push order
     for (int i = 0; i < out.num_events; ++i) {
       while (!bridge.push_status(out.events[i]) && !o.realtime) std::this_thread::yield();
       if (std::strcmp(out.events[i].code, "fall") == 0) ++falls;

@@ -41,6 +41,13 @@ bool wait_for(Pred pred, double timeout_s = 5.0) {
 }
 
 // A payload that shows tearing: every word must equal the sequence number.
+// A per-process log file name in the temporary directory.
+std::string temp_log_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("quadctl_test_" + name + "_" + std::to_string(::getpid()) + ".lcmlog"))
+      .string();
+}
+
 struct Payload {
   uint64_t seq = 0;
   uint64_t words[61] = {};
@@ -585,11 +592,7 @@ TEST(LcmBridge, BadUrlAndLogPathAreClearErrors) {
 TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
   // QUADCTL_TEST_LOG=<file> keeps the log (tests/python/test_lcm_netns.py replays it).
   const char* keep = std::getenv("QUADCTL_TEST_LOG");
-  const std::string path =
-      keep && *keep ? std::string(keep)
-                    : (std::filesystem::temp_directory_path() /
-                       ("quadctl_test_comm_" + std::to_string(::getpid()) + ".lcmlog"))
-                          .string();
+  const std::string path = keep && *keep ? std::string(keep) : temp_log_path("comm");
   constexpr int kTicks = 300;
   {
     LcmBridgeOptions opt;
@@ -665,9 +668,7 @@ TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
 }
 
 TEST(LcmBridge, DeterministicLogKeepsTimingOffTheLogButNotOffTheNetwork) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("quadctl_test_timing_" + std::to_string(::getpid()) + ".lcmlog"))
-                               .string();
+  const std::string path = temp_log_path("timing");
   constexpr int kTicks = 50;
   {
     LcmBridgeOptions opt;
@@ -715,9 +716,7 @@ TEST(LcmBridge, DeterministicLogKeepsTimingOffTheLogButNotOffTheNetwork) {
 }
 
 TEST(LcmBridge, SimulatedTimeLogStampsReceivedCommandsWithControllerTime) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("quadctl_test_stamps_" + std::to_string(::getpid()) + ".lcmlog"))
-                               .string();
+  const std::string path = temp_log_path("stamps");
   {
     LcmBridgeOptions opt;
     opt.url = "memq://";
@@ -752,9 +751,7 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
   // log must keep that order however the publish thread's wake-ups fall between the pushes
   // (a simulated run's log is compared bit for bit). Pauses longer than the publish thread's
   // idle sleep put its wake-ups between the pushes, the first tick's included.
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("quadctl_test_order_" + std::to_string(::getpid()) + ".lcmlog"))
-                               .string();
+  const std::string path = temp_log_path("order");
   std::vector<std::string> pushed;
   {
     LcmBridgeOptions opt;

@@ -354,8 +354,14 @@ class Terminal:
             if time.time() > end:
                 raise AssertionError(f"not shown within {timeout} s: {what}\n{text}")
 
+    def until_teleop_up(self):
+        return self.until(lambda text: text.startswith("quadctl teleop"), 30, "teleop's first screen")
 
-TELEOP_UP = ("teleop's first screen", lambda text: text.startswith("quadctl teleop"))
+    def drive(self, keys, vx):
+        """Types keys at teleop, waits until it shows v_x commanded, then lets it send a few times."""
+        os.write(self.fd, keys)
+        self.until(lambda text: f"command   v_x {vx:+.2f}" in text, 30, f"v_x {vx:.2f} commanded")
+        self.read_for(0.3)
 
 
 def _wait(pid, timeout):
@@ -744,7 +750,7 @@ def test_teleop_drives_and_shows_the_speed(live):
     shows the command, the controller's twist and the measured speed."""
     pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
     term = Terminal(fd)
-    term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
+    term.until_teleop_up()
     t_keys = time.time()
     for k in "twwwwa":
         os.write(fd, k.encode())
@@ -790,10 +796,8 @@ def test_teleop_stops_the_robot_on_sighup(live):
     """The controlling terminal goes away while driving: SIGHUP, then zero velocity 3 times."""
     pid, fd = _spawn_in_pty(live.ns, quadctl("teleop"))
     term = Terminal(fd)
-    term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
-    os.write(fd, b"ww")
-    term.until(lambda text: "command   v_x +0.10" in text, 30, "v_x 0.10 commanded")
-    term.read_for(0.3)  # sent a few times
+    term.until_teleop_up()
+    term.drive(b"ww", 0.10)
     t_hup = time.time()
     os.close(fd)  # hang up
     assert _wait(pid, 10) == 0
@@ -813,10 +817,8 @@ def test_teleop_stops_the_robot_when_its_input_hangs_up(live):
     os.close(slave)
     try:
         term = Terminal(master)
-        term.until(TELEOP_UP[1], 30, TELEOP_UP[0])
-        os.write(master, b"www")
-        term.until(lambda text: "command   v_x +0.15" in text, 30, "v_x 0.15 commanded")
-        term.read_for(0.3)  # sent a few times
+        term.until_teleop_up()
+        term.drive(b"www", 0.15)
         t_close = time.time()
     finally:
         os.close(master)
