@@ -40,7 +40,6 @@ bool wait_for(Pred pred, double timeout_s = 5.0) {
   return pred();
 }
 
-// A payload that shows tearing: every word must equal the sequence number.
 // A per-process log file name in the temporary directory.
 std::string temp_log_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() /
@@ -48,6 +47,7 @@ std::string temp_log_path(const std::string& name) {
       .string();
 }
 
+// A payload that shows tearing: every word must equal the sequence number.
 struct Payload {
   uint64_t seq = 0;
   uint64_t words[61] = {};
@@ -82,21 +82,29 @@ TEST(LatestValue, SingleThreadSemantics) {
 }
 
 TEST(LatestValue, TwoThreadsNeverTornLatestWins) {
+  // The writer starts once the reader is reading and goes on until it has written kWrites values
+  // and the reader has taken kFreshReads of them, so the two threads overlap however the machine
+  // schedules them (a writer finishing before the reader's first read would test nothing).
   LatestValue<Payload> slot;
-  constexpr uint64_t kWrites = 200000;
-  std::atomic<bool> done{false};
+  constexpr uint64_t kWrites = 200000, kFreshReads = 1000;
+  std::atomic<bool> reading{false}, done{false};
+  std::atomic<uint64_t> fresh_reads{0}, last_written{0};
   std::thread writer([&] {
+    while (!reading.load()) std::this_thread::yield();
     Payload p;
-    for (uint64_t s = 1; s <= kWrites; ++s) {
-      p.fill(s);
+    uint64_t s = 0;
+    while (s < kWrites || fresh_reads.load(std::memory_order_relaxed) < kFreshReads) {
+      p.fill(++s);
       slot.write(p);
     }
+    last_written = s;
     done = true;
   });
   Payload p;
-  uint64_t last = 0, fresh_reads = 0, torn = 0, backwards = 0;
+  uint64_t last = 0, torn = 0, backwards = 0;
+  reading = true;
   while (!done.load()) {
-    if (slot.read(p)) ++fresh_reads;
+    if (slot.read(p)) fresh_reads.fetch_add(1, std::memory_order_relaxed);
     if (!p.intact()) ++torn;
     if (p.seq < last) ++backwards;
     last = p.seq;
@@ -105,8 +113,8 @@ TEST(LatestValue, TwoThreadsNeverTornLatestWins) {
   slot.read(p);
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);
-  EXPECT_GT(fresh_reads, 0u);
-  EXPECT_EQ(p.seq, kWrites);  // after the writer stops the reader sees its last value
+  EXPECT_GE(fresh_reads.load(), kFreshReads);
+  EXPECT_EQ(p.seq, last_written.load());  // after the writer stops the reader sees its last value
   EXPECT_TRUE(p.intact());
 }
 
