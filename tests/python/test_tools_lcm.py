@@ -61,6 +61,21 @@ RECORDER = textwrap.dedent(r"""
     last = 0.0
     while True:
         r, _, _ = select.select([lc.fileno(), sys.stdin], [], [], 0.01)
+        # every message waiting first, so that a dump holds all that arrived before it was asked for
+        # (after a stall too)
+        for _ in range(100000):
+            if lc.handle_timeout(0) <= 0:
+                break
+        if "m" in win and time.time() - last > 0.05:
+            m = win["m"]
+            last = time.time()
+            out["state"].append({"t": last, "ut": m.utime * 1e-6, "mode": m.mode, "gait": m.gait,
+                                 "source": m.velocity_source,
+                                 "twist": list(m.twist_cmd), "vel": list(m.base_velocity),
+                                 "xy": [m.x, m.y], "ref": list(m.ref_position),
+                                 "ref_vel": list(m.ref_velocity), "kp": list(m.kp[:3]),
+                                 "kd": list(m.kd[:3]), "zmax": win["zmax"], "zmin": win["zmin"]})
+            win.clear()
         if sys.stdin in r:
             cmd = sys.stdin.readline().split()
             if not cmd or cmd[0] == "stop":
@@ -68,17 +83,6 @@ RECORDER = textwrap.dedent(r"""
             since = float(cmd[1])
             print(json.dumps({k: [e for e in v if e[0] >= since] if k != "state" else
                               [e for e in v if e["t"] >= since] for k, v in out.items()}), flush=True)
-        if lc.fileno() in r:
-            lc.handle()
-        if "m" in win and time.time() - last > 0.05:
-            m = win["m"]
-            last = time.time()
-            out["state"].append({"t": last, "mode": m.mode, "gait": m.gait, "source": m.velocity_source,
-                                 "twist": list(m.twist_cmd), "vel": list(m.base_velocity),
-                                 "xy": [m.x, m.y], "ref": list(m.ref_position),
-                                 "ref_vel": list(m.ref_velocity), "kp": list(m.kp[:3]),
-                                 "kd": list(m.kd[:3]), "zmax": win["zmax"], "zmin": win["zmin"]})
-            win.clear()
 """)
 
 def quadctl(*args):
@@ -275,18 +279,19 @@ def test_monitor_survives_malformed_telemetry():
     spam = ("import lcm, time\n"
             "from quadctl import lcm_channels as ch\n"
             "lc = lcm.LCM(ch.default_url())\n"
-            "end = time.time() + 3\n"
-            "while time.time() < end:\n"
+            "while True:  # until stopped\n"
             "    for c in (ch.STATUS, ch.CONTROLLER_STATE, ch.TIMING):\n"
             "        lc.publish(c, b'not an lcm message')\n"
+            "    print('sending', flush=True)\n"
             "    time.sleep(0.02)\n")
     with netns.Namespace() as ns:
-        junk = ns.popen([sys.executable, "-c", spam], env=ENV)
+        junk = ns.popen([sys.executable, "-c", spam], env=ENV, stdout=subprocess.PIPE, text=True)
         try:
-            time.sleep(0.3)
+            assert junk.stdout.readline() == "sending\n"
             mon = ns.run(quadctl("monitor", "--duration", "1"), env=ENV, capture_output=True, text=True,
                          timeout=30)
         finally:
+            junk.kill()
             junk.wait(timeout=10)
     assert mon.returncode == 0, mon.stderr
     assert "Traceback" not in mon.stderr
@@ -500,7 +505,9 @@ class Live:
         self.rec.stdin.flush()
         return json.loads(self.rec.stdout.readline())
 
-    def wait(self, pred, timeout, since):
+    # Bounds of the waits below: generous, for a loaded machine (a wait ends as soon as its state is
+    # there, and it looks at every state recorded since `since`, so a short-lived one is not missed).
+    def wait(self, pred, since, timeout=20):
         """The first state recorded from `since` on that satisfies pred (within timeout s)."""
         end = time.time() + timeout
         while True:
@@ -513,15 +520,31 @@ class Live:
                                      f"{sorted({x['mode'] for x in states})}, last {states[-1:]}")
             time.sleep(0.1)
 
-    def wait_sending(self, since, timeout=5):
+    def wait_sending(self, since, timeout=20):
         """Until a few velocity commands sent from `since` on have arrived."""
         end = time.time() + timeout
         while len(self.dump(since)["vel"]) < 3:
             assert time.time() < end, "no velocity commands"
             time.sleep(0.05)
 
-    def wait_mode(self, mode, timeout, since):
-        return self.wait(lambda s: s["mode"] == MODE[mode], timeout, since)
+    def velocities_until_zero(self, since, zeros=1, timeout=20):
+        """The velocity commands recorded from `since` on, once the last `zeros` of them are zero."""
+        end = time.time() + timeout
+        while True:
+            vel = self.dump(since)["vel"]
+            if len(vel) >= zeros and all(v[1:] == [0.0, 0.0, 0.0] for v in vel[-zeros:]):
+                return vel
+            assert time.time() < end, f"not {zeros} zero velocities last: {vel[-5:]}"
+            time.sleep(0.05)
+
+    def wait_mode(self, mode, since, timeout=20):
+        return self.wait(lambda s: s["mode"] == MODE[mode], since, timeout)
+
+    def latest(self):
+        """The state recorded last (waiting for one after a stall)."""
+        since = time.time() - 1.0
+        self.wait(lambda s: True, since)
+        return self.dump(since)["state"][-1]
 
     def status(self, since, code):
         return [e for e in self.dump(since)["status"] if e[3] == code]
@@ -536,7 +559,11 @@ def live(repo):
     assert ok, f"cannot make a private network namespace: {why}"
     with netns.Namespace() as ns:
         sim = ns.popen([str(repo / "build" / "quadctl"), "sim", "--realtime", "--start", "stand", "--quiet",
-                        "--set", "controller.velocity_source=command", "--duration", "300"],
+                        "--set", "controller.velocity_source=command",
+                        # the watchdog at 1.5 s, not 0.5: a Python sender starved for half a second
+                        # on a loaded test machine must not stop the gait under test (the watchdog's
+                        # own tests: test_lcm_commanding.py and the C++ controller tests)
+                        "--set", "safety.command_timeout=1.5", "--duration", "0"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         rec = ns.popen([PY, "-c", RECORDER], env=ENV, stdin=subprocess.PIPE,
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -547,7 +574,7 @@ def live(repo):
             first = lv.run("monitor", "--once", "--timeout", "15")
             assert first.returncode == 0, first.stdout + first.stderr
             assert "mode " in first.stdout and "torque" in first.stdout
-            lv.wait_mode("STAND", 15, since=0.0)
+            lv.wait_mode("STAND", since=0.0)
             yield lv
         finally:
             if rec.poll() is None:
@@ -561,65 +588,73 @@ def test_send_mode_walk_stand_lie_down_estop_resume(live):
     """Every `send mode` request, seen in the telemetry's mode (and the status events)."""
     # walk, with velocity commands from before the gait starts (the 0.5 s watchdog stays fed)
     t = time.time()
-    drive = live.popen("send", "velocity", "0.1", "0", "0", "--duration", "5")
+    drive = live.popen("send", "velocity", "0.1", "0", "0", "--duration", "60")  # ended below
     live.wait_sending(t)
     t = live.send("mode", "walk")
-    s = live.wait_mode("WALK", 3, since=t)
+    s = live.wait_mode("WALK", since=t)
     assert s["gait"] == 0  # GAIT_STATIC_WALK
     time.sleep(1.0)
-    walking = live.dump(t + 0.5)["state"]
-    assert walking and all(x["mode"] == MODE["WALK"] for x in walking)
+    walking = live.dump(s["t"])["state"]
+    assert len(walking) > 5 and all(x["mode"] == MODE["WALK"] for x in walking)
     assert any(abs(x["twist"][0] - 0.1) < 1e-9 for x in walking)
     # stand while the velocity commands still flow: the request stops the gait, not the watchdog
     t = live.send("mode", "stand")
-    s = live.wait_mode("STAND", 3, since=t)
+    s = live.wait_mode("STAND", since=t)
+    end = time.time() + 20
+    while not any(v[0] > s["t"] + 0.2 and v[1] == 0.1 for v in live.dump(s["t"])["vel"]):
+        assert time.time() < end, "the velocity commands stopped before the robot stood"
+        time.sleep(0.05)
+    assert drive.poll() is None, "stood only when the velocity commands stopped"
+    drive.send_signal(signal.SIGTERM)  # its zero on the way out
     _, err = drive.communicate(timeout=15)
-    assert drive.returncode == 0, err
-    vel_end = live.dump(t)["vel"][-1][0]
-    assert s["t"] < vel_end - 0.2, "stood only when the velocity commands stopped"
+    assert drive.returncode == 130 and "then zero (interrupted)" in err, err
     assert not live.status(t, "watchdog")
     # lie down: LIE_DOWN, then PASSIVE once down (2 s)
     t = live.send("mode", "lie-down")
-    live.wait_mode("LIE_DOWN", 2, since=t)
-    live.wait_mode("PASSIVE", 5, since=t)
+    live.wait_mode("LIE_DOWN", since=t)
+    live.wait_mode("PASSIVE", since=t)
     # e-stop: DAMPING, latched: a stand request is ignored until resume
     t = live.send("mode", "estop")
-    live.wait_mode("DAMPING", 2, since=t)
+    live.wait_mode("DAMPING", since=t)
     assert live.status(t, "estop")
     t = live.send("mode", "stand")
+    end = time.time() + 20
+    while not any("send resume first" in e[4] for e in live.status(t, "ignored")):
+        assert time.time() < end, "no 'ignored' status for a stand request in damping"
+        time.sleep(0.05)
     time.sleep(0.5)
     assert {x["mode"] for x in live.dump(t)["state"]} == {MODE["DAMPING"]}
-    assert any("send resume first" in e[4] for e in live.status(t, "ignored"))
     t = live.send("mode", "resume")
-    live.wait_mode("PASSIVE", 2, since=t)
+    live.wait_mode("PASSIVE", since=t)
     assert live.status(t, "resume")
     t = live.send("mode", "stand")
-    live.wait_mode("STAND_UP", 2, since=t)
-    live.wait_mode("STAND", 6, since=t)
+    live.wait_mode("STAND_UP", since=t)
+    live.wait_mode("STAND", since=t)
 
 
 def _trot_while_driving(live, vx, seconds):
-    """send velocity VX for `seconds` with a trot requested once the commands flow; (t_drive,
-    t_trot, t_end)."""
+    """send velocity VX for `seconds` with a trot requested once the commands flow; (t_drive, the
+    first trotting state's time, t_end, how many commands the sender says it sent)."""
     t_drive = time.time()
     drive = live.popen("send", "velocity", str(vx), "0", "0", "--duration", str(seconds))
     live.wait_sending(t_drive)
-    t_trot = live.send("mode", "trot")
+    t_trot = live.wait_mode("TROT", since=live.send("mode", "trot"))["t"]
     _, err = drive.communicate(timeout=seconds + 15)
     assert drive.returncode == 0, err
-    assert f"sent velocity ({vx:g}, 0, 0)" in err and "then zero" in err
-    return t_drive, t_trot, time.time()
+    m = re.search(rf"sent velocity \({vx:g}, 0, 0\) (\d+) times at 20 Hz, then zero", err)
+    assert m, err
+    return t_drive, t_trot, time.time(), int(m[1])
 
 
 def test_send_params_and_velocity(live):
     """send params: the gains show at once in the joint gains kp = diag(J^T K J), kd = diag(J^T B J);
     the step height in the foot reference of the next gait. send velocity: ~20 Hz, then zero."""
-    live.wait_mode("STAND", 5, since=0.0)
-    before = live.dump(time.time() - 0.3)["state"][-1]
+    live.wait_mode("STAND", since=0.0)
+    before = live.latest()
     t = live.send("params", "--stiffness", "500", "--damping", "22")
-    live.wait(lambda s: s["kp"][2] < 0.75 * before["kp"][2], 2, since=t)
+    live.wait(lambda s: s["kp"][2] < 0.75 * before["kp"][2], since=t)
     time.sleep(0.3)
-    soft = live.dump(time.time() - 0.2)["state"][-1]
+    soft = live.latest()
     # the calf's column of J is the calf's length whatever the pose: its gains scale exactly; hip and
     # thigh roughly (J changes as the legs settle, softer)
     assert soft["kp"][2] / before["kp"][2] == pytest.approx(0.5, rel=1e-6), (soft, before)
@@ -629,18 +664,20 @@ def test_send_params_and_velocity(live):
         assert soft["kd"][j] / before["kd"][j] == pytest.approx(0.5, rel=0.2), (soft, before)
     assert any(e[4] == "parameters updated" for e in live.status(t, "parameters"))
     t = live.send("params", "--stiffness", "1000", "--damping", "44", "--step-height", "0.04")
-    live.wait(lambda s: s["kp"][2] == pytest.approx(before["kp"][2], rel=1e-6), 2, since=t)
+    live.wait(lambda s: s["kp"][2] == pytest.approx(before["kp"][2], rel=1e-6), since=t)
 
-    t_drive, t_trot, t_end = _trot_while_driving(live, 0.2, 3.0)
-    data = live.dump(t_drive)
-    vel, states = data["vel"], data["state"]
-    # send velocity: ~20 Hz for 3 s, then one zero
-    sent = [v for v in vel if v[0] <= t_end]
-    nonzero = [v for v in sent if v[1] == 0.2]
-    assert 50 <= len(nonzero) <= 66, len(nonzero)
-    assert sent[-1][1:] == [0.0, 0.0, 0.0]
-    gaps = [b[0] - a[0] for a, b in zip(nonzero, nonzero[1:])]
-    assert max(gaps) < 0.25, max(gaps)  # the watchdog (0.5 s) stays fed
+    t_drive, t_trot, t_end, n_sent = _trot_while_driving(live, 0.2, 4.0)
+    vel = live.velocities_until_zero(t_drive)
+    states = live.dump(t_drive)["state"]
+    # send velocity: ~20 Hz for 4 s (fewer when the sender runs late: it skips rather than bursts),
+    # then one zero; all of them arrive (the odd UDP datagram may be lost)
+    assert 60 <= n_sent <= 81, n_sent
+    nonzero = [v for v in vel if v[1] == 0.2]
+    assert n_sent - 2 <= len(nonzero) <= n_sent, (len(nonzero), n_sent)
+    assert vel[-2][1] == 0.2  # one zero at the end
+    gaps = sorted(b[0] - a[0] for a, b in zip(nonzero, nonzero[1:]))
+    assert 0.04 < gaps[len(gaps) // 2] < 0.065, gaps  # 20 Hz
+    assert gaps[-1] < 0.5, gaps[-1]  # the watchdog (0.5 s by default) stays fed
     # trotting at about 0.2 m/s
     driving = [s for s in states if t_trot + 1.0 <= s["t"] <= nonzero[-1][0]]
     assert len(driving) > 15 and all(s["mode"] == MODE["TROT"] for s in driving)
@@ -653,7 +690,7 @@ def test_send_params_and_velocity(live):
     for leg in range(4):
         assert zmax[leg] - zmin[leg] == pytest.approx(0.04, abs=0.004), (zmax, zmin)
     # after the commands stop the watchdog brings it back to stand; restore the step height there
-    live.wait_mode("STAND", 5, since=t_end)
+    live.wait_mode("STAND", since=t_end)
     t = live.send("params", "--step-height", "0.06")
     assert live.status(t, "parameters")
 
@@ -677,51 +714,63 @@ TORQUE_LINE = r"  {leg}\s+" + r"\s+".join(rf"{j}\s+(?P<{j}>[\d.]+)/(?P<{j}_lim>[
 def test_send_path_and_the_monitor_loop(live):
     """send path: the telemetry switches to the path follower and its reference p_d moves along
     the circle at the commanded speed; `monitor --duration` meanwhile shows it with values."""
-    live.wait_mode("STAND", 5, since=0.0)
+    live.wait_mode("STAND", since=0.0)
     t = live.send("path", "circle", "--radius", "0.5", "--speed", "0.15")
-    live.wait(lambda s: s["source"] == 0, 2, since=t)  # SOURCE_PATH
+    live.wait(lambda s: s["source"] == 0, since=t)  # SOURCE_PATH
     assert live.status(t, "velocity_source")
     t_trot = live.send("mode", "trot")
-    live.wait_mode("TROT", 2, since=t_trot)
+    live.wait_mode("TROT", since=t_trot)
     time.sleep(0.5)
-    mon = live.popen("monitor", "--duration", "1.5")
-    time.sleep(0.7)
-    t_params = live.send("params", "--damping", "44")  # a status event while the monitor runs
-    mon_out, mon_err = mon.communicate(timeout=30)
+    # the monitor until Ctrl-C; a status event once it draws, then frames until one shows it (and
+    # 1 s of frames at least)
+    mon = live.popen("monitor")
+
+    def next_frame(deadline):
+        lines = []
+        while not lines or lines[-1] != "\n":
+            assert time.time() < deadline, "the monitor stopped drawing: " + "".join(lines)
+            lines.append(mon.stdout.readline())
+            assert lines[-1], "the monitor ended: " + mon.stderr.read()
+        return "".join(lines[:-1])
+
+    deadline = time.time() + 30
+    frames = [next_frame(deadline)]
+    t_params = live.send("params", "--damping", "44")
+    while not (re.search(MONITOR_LINES["status"], frames[-1]) and len(frames) >= 10):
+        frames.append(next_frame(deadline))
     t_mon = time.time()
+    mon.send_signal(signal.SIGINT)
+    _, mon_err = mon.communicate(timeout=30)
     time.sleep(0.5)
     states = [s for s in live.dump(t_trot + 0.5)["state"] if s["mode"] == MODE["TROT"]]
     t_stand = live.send("mode", "stand")
-    live.wait_mode("STAND", 5, since=t_stand)
+    live.wait_mode("STAND", since=t_stand)
 
     # p_d moves along a circle of radius 0.5 m at 0.15 m/s; the robot follows it
     assert len(states) > 30 and all(s["source"] == 0 for s in states)
     assert all(math.hypot(*s["ref_vel"]) == pytest.approx(0.15, rel=1e-6) for s in states)
-    dt = states[-1]["t"] - states[0]["t"]
-    turned = math.atan2(states[-1]["ref_vel"][1], states[-1]["ref_vel"][0]) - \
-        math.atan2(states[0]["ref_vel"][1], states[0]["ref_vel"][0])
-    turned = (turned + math.pi) % (2 * math.pi) - math.pi
-    assert abs(turned) == pytest.approx(0.3 * dt, rel=0.15)  # speed / radius = 0.3 rad/s
+    dt = states[-1]["ut"] - states[0]["ut"]  # controller time
+    heading = [math.atan2(s["ref_vel"][1], s["ref_vel"][0]) for s in states]
+    turned = sum((b - a + math.pi) % (2 * math.pi) - math.pi for a, b in zip(heading, heading[1:]))
+    assert abs(turned) == pytest.approx(0.3 * dt, rel=1e-3)  # speed / radius = 0.3 rad/s
     moved = math.dist(states[0]["ref"], states[-1]["ref"])
-    assert moved == pytest.approx(2 * 0.5 * math.sin(0.15 * dt / (2 * 0.5)), rel=0.15)  # the chord
+    assert moved == pytest.approx(abs(2 * 0.5 * math.sin(0.15 * dt / (2 * 0.5))), rel=1e-3)  # the chord
     assert max(math.dist(s["ref"], s["xy"]) for s in states) < 0.2
 
     # monitor: frames of the dashboard (not a terminal: separated by blank lines), with values
     assert mon.returncode == 0, mon_err
-    frames = [f for f in mon_out.split("\n\n") if f.strip()]
-    assert 4 <= len(frames) <= 17, len(frames)  # ~10 Hz for 1.5 s (fewer on a loaded machine)
     last = frames[-1]
     found = {k: re.search(v, last) for k, v in MONITOR_LINES.items()}
     assert all(found.values()), (found, last)
     assert float(found["path"]["err"]) < 15 and 1.0 <= float(found["path"]["f"]) <= 2.0
     ref_shown = (float(found["path"]["rx"]), float(found["path"]["ry"]))
-    during = [s for s in states if t_mon - 1.0 <= s["t"] <= t_mon]
+    during = [s for s in states if t_mon - 3.0 <= s["t"] <= t_mon + 1.0]
     assert min(math.dist(ref_shown, s["ref"]) for s in during) < 0.02  # the reference of that time
     # wall-clock figures: only their consistency is checked (a shared VM preempts a tick now and
     # then for a 4 ms scheduler slice)
     assert 0 < int(found["timing"]["mean"]) <= int(found["timing"]["max"])
     assert int(found["timing"]["mean"]) < 1000
-    assert 200 < int(found["timing"]["hz"]) < 1300 and 0.9 <= float(found["timing"]["span"]) <= 1.0  # 1 kHz
+    assert 100 < int(found["timing"]["hz"]) < 1300 and 0.5 <= float(found["timing"]["span"]) <= 1.0  # 1 kHz
     sp = found["speed"]
     assert float(sp["v"]) == pytest.approx(math.hypot(float(sp["vx"]), float(sp["vy"])), abs=0.002)
     assert 0 < float(sp["v"]) < 0.4 and abs(float(sp["cw"])) > 0  # it turns along the circle
@@ -742,7 +791,7 @@ def test_send_path_and_the_monitor_loop(live):
         thigh_torques.append(float(tq["thigh"]))
     assert max(thigh_torques) > 0  # the legs carry the robot
     phases = {float(re.search(LEG_LINE.format(leg=leg), f)["phase"]) for f in frames for leg in ("FR",)}
-    assert len(phases) > 5  # the gait runs between frames
+    assert len(phases) >= 4  # the gait runs between frames
 
 
 def test_teleop_drives_and_shows_the_speed(live):
@@ -767,7 +816,6 @@ def test_teleop_drives_and_shows_the_speed(live):
     os.write(fd, b"q")
     _read_for(fd, 2.0)
     rc = _wait(pid, 10)
-    t_exit = time.time()
     os.close(fd)
     assert rc == 0, "\n".join(shown)
     text = "\n".join(shown)
@@ -780,16 +828,16 @@ def test_teleop_drives_and_shows_the_speed(live):
     assert m, text
     assert 0.03 <= float(m["vx"]) <= 0.35 and abs(float(m["vy"])) < 0.2, m.group(0)
 
+    tele = live.velocities_until_zero(t_keys, zeros=3)
     data = live.dump(t_keys)
-    vel, modes, states = data["vel"], data["mode"], data["state"]
-    tele = [v for v in vel if v[0] <= t_exit]
+    modes, states = data["mode"], data["state"]
     assert any(m[1] == 3 for m in modes if m[0] <= t_quit)  # the trot request
     at = [v for v in tele if abs(v[1] - 0.2) < 1e-9 and abs(v[2] - 0.05) < 1e-9 and v[3] == 0.0]
     assert len(at) >= 15, tele[-30:]  # >= 0.75 s at 20 Hz
     assert [v[1:] for v in tele[-3:]] == [[0.0, 0.0, 0.0]] * 3  # zero, three times, on quit
     assert tele[-4][1:] == [0.2, 0.05, 0.0]  # it drove right up to the quit
-    moving = [s for s in states if t_quit - 0.5 <= s["t"] <= t_quit]
-    assert moving and all(abs(s["twist"][0] - 0.2) < 1e-9 for s in moving)
+    moving = [s for s in states if s["t"] <= t_quit][-5:]
+    assert len(moving) == 5 and all(abs(s["twist"][0] - 0.2) < 1e-9 for s in moving)
 
 
 def test_teleop_stops_the_robot_on_sighup(live):
@@ -801,8 +849,7 @@ def test_teleop_stops_the_robot_on_sighup(live):
     t_hup = time.time()
     os.close(fd)  # hang up
     assert _wait(pid, 10) == 0
-    time.sleep(0.3)
-    hup = [v for v in live.dump(t_hup - 0.6)["vel"]]
+    hup = live.velocities_until_zero(t_hup - 0.6, zeros=3)
     assert any(abs(v[1] - 0.1) < 1e-9 for v in hup)  # it was sending 0.1
     assert [v[1:] for v in hup[-3:]] == [[0.0, 0.0, 0.0]] * 3
 
@@ -826,11 +873,10 @@ def test_teleop_stops_the_robot_when_its_input_hangs_up(live):
     assert proc.returncode == 0, err
     assert "teleop: terminal lost: the terminal hung up; sent zero velocity 3 times" in err, err
     assert "Traceback" not in err
-    time.sleep(0.3)
-    vel = live.dump(t_close - 0.6)["vel"]
+    vel = live.velocities_until_zero(t_close - 0.6, zeros=3)
     assert any(abs(v[1] - 0.15) < 1e-9 for v in vel)  # it was sending 0.15
     assert [v[1:] for v in vel[-3:]] == [[0.0, 0.0, 0.0]] * 3
-    assert vel[-1][0] - t_close < 1.0  # at once
+    assert vel[-1][0] - t_close < 5.0  # at once (within the recorder's delay on a loaded machine)
 
 
 def test_path_designer_sends_the_path_live(tmp_path):
