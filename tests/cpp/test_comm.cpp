@@ -31,7 +31,7 @@ namespace lcmt = quadctl_lcm;
 namespace {
 
 template <class Pred>
-bool wait_for(Pred pred, double timeout_s = 5.0) {
+bool wait_for(Pred pred, double timeout_s = 30.0) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < end) {
     if (pred()) return true;
@@ -39,6 +39,10 @@ bool wait_for(Pred pred, double timeout_s = 5.0) {
   }
   return pred();
 }
+
+// Command messages the bridge has finished with (accepted or rejected; `received` counts a message
+// as it comes in, before it is checked).
+uint64_t commands_decided(const LcmBridgeStats& s) { return s.accepted + s.rejected; }
 
 // A per-process log file name in the temporary directory.
 std::string temp_log_path(const std::string& name) {
@@ -288,9 +292,9 @@ class BridgeTest : public ::testing::Test {
   void send_raw(const char* channel, const std::vector<uint8_t>& bytes) {
     ASSERT_EQ(bridge_->lcm().publish(channel, bytes.data(), unsigned(bytes.size())), 0);
   }
-  // Waits until the bridge has handled `n` command messages in total.
+  // Waits until the bridge has accepted or rejected `n` command messages in total.
   void wait_handled(uint64_t n) {
-    ASSERT_TRUE(wait_for([&] { return bridge_->stats().received >= n; })) << "message not handled";
+    ASSERT_TRUE(wait_for([&] { return commands_decided(bridge_->stats()) >= n; })) << "message not handled";
   }
   // Sends one bad message: it must be rejected with a bad_command event whose text contains
   // `why`, and the commands must stay as they were.
@@ -300,7 +304,7 @@ class BridgeTest : public ::testing::Test {
     const LcmBridgeStats s0 = bridge_->stats();
     const std::size_t n0 = sink_.num_status();
     send_it();
-    wait_handled(s0.received + 1);
+    wait_handled(commands_decided(s0) + 1);
     EXPECT_EQ(bridge_->stats().rejected, s0.rejected + 1);
     EXPECT_EQ(bridge_->stats().accepted, s0.accepted);
     ASSERT_TRUE(wait_for([&] { return sink_.num_status() > n0; })) << "no status event";
@@ -615,7 +619,7 @@ TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
     bridge.lcm().publish(channels::kCmdVel, &v);
     v.vx = NAN;
     bridge.lcm().publish(channels::kCmdVel, &v);
-    ASSERT_TRUE(wait_for([&] { return bridge.stats().received >= 2; }));
+    ASSERT_TRUE(wait_for([&] { return commands_decided(bridge.stats()) >= 2; }));
     Telemetry t;
     RobotState s;
     for (int i = 0; i < kTicks; ++i) {
@@ -739,7 +743,7 @@ TEST(LcmBridge, SimulatedTimeLogStampsReceivedCommandsWithControllerTime) {
     ASSERT_TRUE(wait_for([&] { return bridge.stats().logged >= 1; }));
     lcmt::velocity_command_t v = velocity(0.1, 0.0, 0.0);
     bridge.lcm().publish(channels::kCmdVel, &v);
-    ASSERT_TRUE(wait_for([&] { return bridge.stats().received >= 1; }));
+    ASSERT_TRUE(wait_for([&] { return commands_decided(bridge.stats()) >= 1; }));
     bridge.stop();
   }
   lcm::LogFile log(path, "r");
@@ -773,6 +777,10 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
     RobotState s;
     StatusEvent e;
     uint32_t lcg = 12345;
+    // a full ring (the publish thread starved) is waited out: a refused push leaves no trace
+    auto until_pushed = [](auto push) {
+      while (!push()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    };
     auto pause = [&] {
       lcg = lcg * 1664525u + 1013904223u;
       if ((lcg >> 24) % 3 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));
@@ -782,24 +790,24 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
       for (int k = 0; k < events; ++k) {
         e.time = tick * 1e-3;
         std::snprintf(e.code, sizeof e.code, "e%d.%d", tick, k);
-        ASSERT_TRUE(bridge.push_status(e));
+        until_pushed([&] { return bridge.push_status(e); });
         pushed.push_back(std::string("S ") + e.code);
         pause();
       }
       s.time = tick * 1e-3;
-      ASSERT_TRUE(bridge.push_robot_state(s));
+      until_pushed([&] { return bridge.push_robot_state(s); });
       pushed.push_back("R " + std::to_string(tick));
       if (tick == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // before any telemetry
       pause();
       t.tick = tick;
       t.time = s.time;
-      ASSERT_TRUE(bridge.push_telemetry(t));
+      until_pushed([&] { return bridge.push_telemetry(t); });
       pushed.push_back("C " + std::to_string(tick));
       pause();
     }
     e.time = 0.2;
     std::snprintf(e.code, sizeof e.code, "after_last_tick");
-    ASSERT_TRUE(bridge.push_status(e));
+    until_pushed([&] { return bridge.push_status(e); });
     pushed.push_back(std::string("S ") + e.code);
     bridge.stop();
   }

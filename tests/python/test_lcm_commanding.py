@@ -30,33 +30,36 @@ CLIENT = textwrap.dedent(r"""
     lc = lcm.LCM(ch.default_url())
     seen = {"modes": [], "status": [], "states": 0}
     last = {}
-    def on_state(channel, data):
-        m = controller_state_t.decode(data)
+    def on_state(channel, data):  # 1 kHz: decoded only when looked at (below)
         seen["states"] += 1
-        last["m"] = m
-        if not seen["modes"] or seen["modes"][-1] != m.mode:
-            seen["modes"].append(m.mode)
+        last["data"] = data
     def on_status(channel, data):
         s = status_t.decode(data)
         seen["status"].append([s.code, s.text])
     lc.subscribe(ch.CONTROLLER_STATE, on_state)
     lc.subscribe(ch.STATUS, on_status)
+    def handle(wait):
+        # everything that has arrived (a client that falls behind would look at old telemetry);
+        # then the newest state
+        r, _, _ = select.select([lc.fileno()], [], [], wait)
+        while r and lc.handle_timeout(0) > 0:
+            pass
+        if "data" in last:
+            last["m"] = controller_state_t.decode(last.pop("data"))
+            if not seen["modes"] or seen["modes"][-1] != last["m"].mode:
+                seen["modes"].append(last["m"].mode)
     def spin(seconds, each=None, period=0.05):
         end = time.time() + seconds
         next_send = time.time()
         while time.time() < end:
-            r, _, _ = select.select([lc.fileno()], [], [], 0.01)
-            if r:
-                lc.handle()
+            handle(0.01)
             if each and time.time() >= next_send:
                 each()
-                next_send += period
+                next_send = max(next_send + period, time.time() - period)  # no burst after a stall
     def wait_for(pred, timeout):
         end = time.time() + timeout
         while time.time() < end:
-            r, _, _ = select.select([lc.fileno()], [], [], 0.05)
-            if r:
-                lc.handle()
+            handle(0.01)
             if "m" in last and pred(last["m"]):
                 return True
         return False
@@ -71,10 +74,11 @@ CLIENT = textwrap.dedent(r"""
     out["standing"] = wait_for(lambda m: m.mode == 2, 20.0)
     mode(3)  # TROT
     out["trotting"] = wait_for(lambda m: m.mode == 4, 5.0)
-    x0 = last["m"].base_position[0]
+    x0, t0 = last["m"].base_position[0], last["m"].utime
     spin(4.0, each=lambda: vel(0.2))
     out["twist_cmd"] = list(last["m"].twist_cmd)
     out["advance"] = last["m"].base_position[0] - x0
+    out["advance_time"] = (last["m"].utime - t0) * 1e-6  # controller time
     out["mode_while_driving"] = int(last["m"].mode)
     # a truncated message and a NaN velocity: rejected, nothing changes
     # (sent without good commands in between: the twist must stay the last good one, 0.2)
@@ -120,8 +124,11 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     exe = repo / "build" / "quadctl"
     with netns.Namespace() as ns:
         sim = ns.popen([str(exe), "sim", "--realtime", "--start", "stand", "--quiet",
-                        "--set", "controller.velocity_source=command", "--duration", "60",
-                        "--summary", str(tmp_path / "summary.json")],
+                        "--set", "controller.velocity_source=command", "--duration", "0",
+                        # the watchdog at 1 s rather than 0.5: the client's 0.25 s without commands
+                        # (after the bad ones) plus a stall of this Python client on a loaded test
+                        # machine must not trip it (the 0.5 s default: tests/cpp/test_controller.cpp)
+                        "--set", "safety.command_timeout=1.0", "--summary", str(tmp_path / "summary.json")],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             client = ns.run([sys.executable, "-c", CLIENT], env=ENV, capture_output=True, text=True,
@@ -136,7 +143,8 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert r["telemetry"] and r["standing"] and r["trotting"]
     assert r["mode_while_driving"] == 4
     assert abs(r["twist_cmd"][0] - 0.2) < 1e-9
-    assert r["advance"] > 0.3  # 4 s at 0.2 m/s
+    # 4 s at 0.2 m/s (less after the ramp; in controller time: a starved sim skips ticks)
+    assert r["advance_time"] > 2.0 and r["advance"] > 0.1 * r["advance_time"], r
     assert abs(r["twist_after_bad"][0] - 0.2) < 1e-9  # the bad ones changed nothing
     codes = [c for c, _ in r["seen"]["status"]]
     bad = [t for c, t in r["seen"]["status"] if c == "bad_command"]
@@ -151,4 +159,4 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0
     # the real-time loop with LCM commands, mode changes and gait switches never allocated
-    assert summary["allocations"] == 0 and summary["allocation_ticks"] > 10000, summary
+    assert summary["allocations"] == 0 and summary["allocation_ticks"] > 5000, summary

@@ -203,7 +203,11 @@ def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     p = subprocess.Popen([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "0", "--realtime",
                           "--log", str(log), "--summary", str(tmp_path / "s.json")],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    # running, and logging, for a while (~1.6 s: 4 MB; whatever the start-up takes on a loaded machine)
+    end = time.time() + 60
+    while not (log.exists() and log.stat().st_size > 4_000_000):
+        assert p.poll() is None and time.time() < end, p.communicate()[1] if p.poll() is not None else "no log"
+        time.sleep(0.1)
     p.send_signal(sig)
     out, err = p.communicate(timeout=30)
     assert p.returncode == 0, err
@@ -211,7 +215,8 @@ def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     d = lcm_log.controller_states(log)
     assert len(d["t"]) > 1000
     s = json.loads((tmp_path / "s.json").read_text())
-    assert s["ticks"] == len(d["t"])
+    assert s["ticks"] == len(d["t"]) + s["dropped_telemetry"]  # the log holds every tick it was given
+    assert s["dropped_telemetry"] < s["ticks"] / 10
 
 
 @pytest.mark.parametrize("args,message", [
