@@ -124,7 +124,7 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     exe = repo / "build" / "quadctl"
     with netns.Namespace() as ns:
         sim = ns.popen([str(exe), "sim", "--realtime", "--start", "stand", "--quiet",
-                        "--set", "controller.velocity_source=command", "--duration", "0",
+                        "--set", "controller.velocity_source=command", "--duration", "600",
                         # the watchdog at 1 s rather than 0.5: the client's 0.25 s without commands
                         # (after the bad ones) plus a stall of this Python client on a loaded test
                         # machine must not trip it (the 0.5 s default: tests/cpp/test_controller.cpp)

@@ -563,7 +563,7 @@ def live(repo):
                         # the watchdog at 1.5 s, not 0.5: a Python sender starved for half a second
                         # on a loaded test machine must not stop the gait under test (the watchdog's
                         # own tests: test_lcm_commanding.py and the C++ controller tests)
-                        "--set", "safety.command_timeout=1.5", "--duration", "0"],
+                        "--set", "safety.command_timeout=1.5", "--duration", "3600"],  # SIGINT ends it
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         rec = ns.popen([PY, "-c", RECORDER], env=ENV, stdin=subprocess.PIPE,
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -586,7 +586,7 @@ def live(repo):
 
 def test_send_mode_walk_stand_lie_down_estop_resume(live):
     """Every `send mode` request, seen in the telemetry's mode (and the status events)."""
-    # walk, with velocity commands from before the gait starts (the 0.5 s watchdog stays fed)
+    # walk, with velocity commands from before the gait starts (the watchdog stays fed)
     t = time.time()
     drive = live.popen("send", "velocity", "0.1", "0", "0", "--duration", "60")  # ended below
     live.wait_sending(t)
@@ -713,7 +713,8 @@ TORQUE_LINE = r"  {leg}\s+" + r"\s+".join(rf"{j}\s+(?P<{j}>[\d.]+)/(?P<{j}_lim>[
 
 def test_send_path_and_the_monitor_loop(live):
     """send path: the telemetry switches to the path follower and its reference p_d moves along
-    the circle at the commanded speed; `monitor --duration` meanwhile shows it with values."""
+    the circle at the commanded speed; `monitor` meanwhile shows it with values (and a status event
+    sent while it runs), and stops cleanly on Ctrl-C."""
     live.wait_mode("STAND", since=0.0)
     t = live.send("path", "circle", "--radius", "0.5", "--speed", "0.15")
     live.wait(lambda s: s["source"] == 0, since=t)  # SOURCE_PATH
