@@ -593,7 +593,7 @@ def test_send_mode_walk_stand_lie_down_estop_resume(live):
     t = live.send("mode", "walk")
     s = live.wait_mode("WALK", since=t)
     assert s["gait"] == 0  # GAIT_STATIC_WALK
-    time.sleep(1.0)
+    live.wait(lambda x: x["t"] > s["t"] + 1.0, since=s["t"])  # 1 s of walking
     walking = live.dump(s["t"])["state"]
     assert len(walking) > 5 and all(x["mode"] == MODE["WALK"] for x in walking)
     assert any(abs(x["twist"][0] - 0.1) < 1e-9 for x in walking)
