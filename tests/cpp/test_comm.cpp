@@ -40,6 +40,13 @@ bool wait_for(Pred pred, double timeout_s = 30.0) {
   return pred();
 }
 
+// Retries a push_*() the bridge refused because its ring was full (the publish thread behind)
+// until it is taken; a refused push leaves no trace, so the order of the pushes is kept.
+template <class Push>
+void push_until_taken(Push push) {
+  while (!push()) std::this_thread::sleep_for(std::chrono::microseconds(100));
+}
+
 // Command messages the bridge has finished with (accepted or rejected; `received` counts a message
 // as it comes in, before it is checked).
 uint64_t commands_decided(const LcmBridgeStats& s) { return s.accepted + s.rejected; }
@@ -627,8 +634,8 @@ TEST(LcmBridge, LogFileHasEveryMessageAtFullRate) {
       t.time = i * 1e-3;
       s.time = t.time;
       // The publish thread keeps up easily; a full ring would only drop (and count).
-      while (!bridge.push_telemetry(t)) std::this_thread::sleep_for(std::chrono::microseconds(100));
-      while (!bridge.push_robot_state(s)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      push_until_taken([&] { return bridge.push_telemetry(t); });
+      push_until_taken([&] { return bridge.push_robot_state(s); });
     }
     StatusEvent e;
     std::snprintf(e.code, sizeof e.code, "done");
@@ -697,7 +704,7 @@ TEST(LcmBridge, DeterministicLogKeepsTimingOffTheLogButNotOffTheNetwork) {
       t.time = i * 1e-3;
       t.compute_time = (i + 1) * 1e-6;
       t.period_error = -2e-6;
-      while (!bridge.push_telemetry(t)) std::this_thread::sleep_for(std::chrono::microseconds(100));
+      push_until_taken([&] { return bridge.push_telemetry(t); });
     }
     ASSERT_TRUE(wait_for([&] {
       std::lock_guard<std::mutex> l(sink.m);
@@ -777,10 +784,6 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
     RobotState s;
     StatusEvent e;
     uint32_t lcg = 12345;
-    // a full ring (the publish thread starved) is waited out: a refused push leaves no trace
-    auto until_pushed = [](auto push) {
-      while (!push()) std::this_thread::sleep_for(std::chrono::microseconds(100));
-    };
     auto pause = [&] {
       lcg = lcg * 1664525u + 1013904223u;
       if ((lcg >> 24) % 3 == 0) std::this_thread::sleep_for(std::chrono::microseconds(300));
@@ -790,24 +793,24 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
       for (int k = 0; k < events; ++k) {
         e.time = tick * 1e-3;
         std::snprintf(e.code, sizeof e.code, "e%d.%d", tick, k);
-        until_pushed([&] { return bridge.push_status(e); });
+        push_until_taken([&] { return bridge.push_status(e); });
         pushed.push_back(std::string("S ") + e.code);
         pause();
       }
       s.time = tick * 1e-3;
-      until_pushed([&] { return bridge.push_robot_state(s); });
+      push_until_taken([&] { return bridge.push_robot_state(s); });
       pushed.push_back("R " + std::to_string(tick));
       if (tick == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // before any telemetry
       pause();
       t.tick = tick;
       t.time = s.time;
-      until_pushed([&] { return bridge.push_telemetry(t); });
+      push_until_taken([&] { return bridge.push_telemetry(t); });
       pushed.push_back("C " + std::to_string(tick));
       pause();
     }
     e.time = 0.2;
     std::snprintf(e.code, sizeof e.code, "after_last_tick");
-    until_pushed([&] { return bridge.push_status(e); });
+    push_until_taken([&] { return bridge.push_status(e); });
     pushed.push_back(std::string("S ") + e.code);
     bridge.stop();
   }
