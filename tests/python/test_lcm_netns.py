@@ -171,8 +171,7 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
         deadline = time.monotonic() + 20
         while len(ticks) < 300 and time.monotonic() < deadline:
             lc.handle_timeout(50)
-        print(len(ticks), ticks[0] if ticks else -1, ticks[-1] if ticks else -1,
-              ticks == sorted(set(ticks)))
+        print(len(ticks), ticks == sorted(set(ticks)))
     """)
     with netns.Namespace() as ns:
         sub = ns.popen(listener, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -192,5 +191,5 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
     assert play.returncode == 0, play.stderr
     # in order and (nearly) all: UDP may drop a datagram a starved receiver could not take; the
     # EventLog check above proves the log itself holds every tick
-    n, _, _, in_order = out.split()
+    n, in_order = out.split()
     assert in_order == "True" and 290 <= int(n) <= 300, (out, err)

@@ -505,37 +505,38 @@ class Live:
         self.rec.stdin.flush()
         return json.loads(self.rec.stdout.readline())
 
-    # Bounds of the waits below: generous, for a loaded machine (a wait ends as soon as its state is
-    # there, and it looks at every state recorded since `since`, so a short-lived one is not missed).
+    # Bounds of the waits below: generous, for a loaded machine (a wait ends as soon as what it
+    # waits for is there, and it looks at everything recorded since `since`, so a short-lived state
+    # is not missed).
+    @staticmethod
+    def until(take, what, timeout=20):
+        """take() again and again until it returns something true (within timeout s); that value.
+        `what`: what is awaited, for the failure (a string, or a function giving one)."""
+        end = time.time() + timeout
+        while not (got := take()):
+            assert time.time() < end, f"not within {timeout} s: " + (what() if callable(what) else what)
+            time.sleep(0.05)
+        return got
+
     def wait(self, pred, since, timeout=20):
         """The first state recorded from `since` on that satisfies pred (within timeout s)."""
-        end = time.time() + timeout
-        while True:
-            for s in self.dump(since)["state"]:
-                if pred(s):
-                    return s
-            if time.time() > end:
-                states = self.dump(since)["state"]
-                raise AssertionError(f"no such state within {timeout} s; modes seen "
-                                     f"{sorted({x['mode'] for x in states})}, last {states[-1:]}")
-            time.sleep(0.1)
+        def seen():
+            states = self.dump(since)["state"]
+            return f"such a state; modes seen {sorted({x['mode'] for x in states})}, last {states[-1:]}"
+        return self.until(lambda: next((s for s in self.dump(since)["state"] if pred(s)), None), seen,
+                          timeout)
 
     def wait_sending(self, since, timeout=20):
         """Until a few velocity commands sent from `since` on have arrived."""
-        end = time.time() + timeout
-        while len(self.dump(since)["vel"]) < 3:
-            assert time.time() < end, "no velocity commands"
-            time.sleep(0.05)
+        self.until(lambda: len(self.dump(since)["vel"]) >= 3, "velocity commands", timeout)
 
     def velocities_until_zero(self, since, zeros=1, timeout=20):
         """The velocity commands recorded from `since` on, once the last `zeros` of them are zero."""
-        end = time.time() + timeout
-        while True:
+        def zeros_last():
             vel = self.dump(since)["vel"]
-            if len(vel) >= zeros and all(v[1:] == [0.0, 0.0, 0.0] for v in vel[-zeros:]):
-                return vel
-            assert time.time() < end, f"not {zeros} zero velocities last: {vel[-5:]}"
-            time.sleep(0.05)
+            return vel if len(vel) >= zeros and all(v[1:] == [0.0, 0.0, 0.0] for v in vel[-zeros:]) else None
+        return self.until(zeros_last, lambda: f"{zeros} zero velocities last: {self.dump(since)['vel'][-5:]}",
+                          timeout)
 
     def wait_mode(self, mode, since, timeout=20):
         return self.wait(lambda s: s["mode"] == MODE[mode], since, timeout)
@@ -600,10 +601,8 @@ def test_send_mode_walk_stand_lie_down_estop_resume(live):
     # stand while the velocity commands still flow: the request stops the gait, not the watchdog
     t = live.send("mode", "stand")
     s = live.wait_mode("STAND", since=t)
-    end = time.time() + 20
-    while not any(v[0] > s["t"] + 0.2 and v[1] == 0.1 for v in live.dump(s["t"])["vel"]):
-        assert time.time() < end, "the velocity commands stopped before the robot stood"
-        time.sleep(0.05)
+    live.until(lambda: any(v[0] > s["t"] + 0.2 and v[1] == 0.1 for v in live.dump(s["t"])["vel"]),
+               "velocity commands after the robot stood (they stopped before it)")
     assert drive.poll() is None, "stood only when the velocity commands stopped"
     drive.send_signal(signal.SIGTERM)  # its zero on the way out
     _, err = drive.communicate(timeout=15)
@@ -618,10 +617,8 @@ def test_send_mode_walk_stand_lie_down_estop_resume(live):
     live.wait_mode("DAMPING", since=t)
     assert live.status(t, "estop")
     t = live.send("mode", "stand")
-    end = time.time() + 20
-    while not any("send resume first" in e[4] for e in live.status(t, "ignored")):
-        assert time.time() < end, "no 'ignored' status for a stand request in damping"
-        time.sleep(0.05)
+    live.until(lambda: any("send resume first" in e[4] for e in live.status(t, "ignored")),
+               "an 'ignored' status for the stand request in damping")
     time.sleep(0.5)
     assert {x["mode"] for x in live.dump(t)["state"]} == {MODE["DAMPING"]}
     t = live.send("mode", "resume")
