@@ -14,10 +14,17 @@ done
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 
-# libqhull-dev: the Debian mujoco CMake target names /usr/include/libqhull_r/ without depending on it.
-debs=(build-essential cmake pkg-config git
+# What the build and the tests need on a stock Debian 12, and nothing more (checked with
+# ../shared/tools/fresh-debian12, see the README's development notes):
+#   libqhull-dev             Debian's MuJoCo CMake target names /usr/include/libqhull_r/ without
+#                            depending on it;
+#   libgl-dev libopengl-dev  Debian's mujocoConfig.cmake calls find_dependency(OpenGL) (headers,
+#                            libOpenGL, libGLX), which libmujoco-dev does not depend on;
+#   iproute2 util-linux      ip and unshare: the private network namespaces of the LCM tests.
+# pybind11 comes from the venv (tools/requirements.txt), not from Debian's older pybind11-dev.
+debs=(build-essential cmake pkg-config
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
-      liblcm-dev liblcm-bin libmujoco-dev libqhull-dev pybind11-dev libyaml-cpp-dev
+      liblcm-dev liblcm-bin libmujoco-dev libqhull-dev libgl-dev libopengl-dev libyaml-cpp-dev
       libgtest-dev python3-dev python3-venv iproute2 util-linux)
 missing=()
 for p in "${debs[@]}"; do

@@ -22,6 +22,7 @@ import curses
 import dataclasses
 import fcntl
 import math
+import os
 import select
 import signal
 import struct
@@ -326,11 +327,20 @@ def run(argv) -> int:
         # First thing on every way out: stop the robot (a few times: UDP may drop one).
         _ignore_stop_signals()
         stop_robot(lc)
-    try:
-        print(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times", file=sys.stderr)
-    except OSError:
-        pass
+    _last_words(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times")
     return 0
+
+
+def _last_words(text):
+    """Print the exit line if the terminal is still there. After a hang-up the write fails (EIO)
+    and the text stays in the stream's buffer, where the interpreter's flush at exit would fail
+    again and turn exit 0 into 120 (unless PYTHONUNBUFFERED is set): a terminal that is gone gets
+    nothing more, so both streams are pointed at /dev/null."""
+    try:
+        sys.stdout.flush()
+        print(text, file=sys.stderr, flush=True)
+    except OSError:
+        sys.stdout = sys.stderr = open(os.devnull, "w")
 
 
 def stop_robot(lc, repeats=ZERO_REPEATS, gap=0.02):

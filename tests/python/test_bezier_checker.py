@@ -5,12 +5,14 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import tool_env
+
 
 def run(repo, *args, out=None):
     cmd = [sys.executable, "-m", "quadctl", "bezier", *args]
     if out is not None:
         cmd += ["--out", str(out)]
-    return subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=120)
+    return subprocess.run(cmd, cwd=repo, env=tool_env(), capture_output=True, text=True, timeout=120)
 
 
 def table(stdout):

@@ -16,10 +16,10 @@ import textwrap
 
 import pytest
 
-from conftest import REPO
+from conftest import REPO, tool_env
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+ENV = tool_env()
 
 CLIENT = textwrap.dedent(r"""
     import json, math, select, sys, time

@@ -13,12 +13,12 @@ import textwrap
 
 import pytest
 
-from conftest import REPO
+from conftest import REPO, tool_env
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
 
 PYTHON = sys.executable
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", "")}
+ENV = tool_env()
 
 
 @pytest.fixture(scope="module")
@@ -149,7 +149,7 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
         pytest.skip("lcm-logplayer not installed (Debian: liblcm-bin)")
     log = tmp_path / "bridge.lcmlog"
     r = subprocess.run([str(test_comm), "--gtest_filter=LcmBridge.LogFileHasEveryMessageAtFullRate"],
-                       env={**os.environ, "QUADCTL_TEST_LOG": str(log)}, capture_output=True,
+                       env=tool_env(QUADCTL_TEST_LOG=log), capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
     import lcm

@@ -21,11 +21,10 @@ import time
 
 import pytest
 
-from conftest import REPO
+from conftest import REPO, tool_env
 from quadctl.msgs.quadctl_lcm import controller_state_t
 
-ENV = {**os.environ, "PYTHONPATH": str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", ""),
-       "TERM": "xterm"}
+ENV = tool_env(TERM="xterm")
 PY = sys.executable
 
 # Records, with wall-clock stamps, every velocity and mode command and status event on the wire,

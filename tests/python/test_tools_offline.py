@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import REPO
+from conftest import REPO, tool_env
 from quadctl import commander, lcm_log, path_designer, plot_log, report
 
 LIMITS = plot_log.TORQUE_LIMITS
@@ -223,7 +223,7 @@ def _one_line_error(r, text):
 
 def _tool(*args):
     return subprocess.run([sys.executable, "-m", "quadctl", *map(str, args)], capture_output=True, text=True,
-                          timeout=120, cwd=REPO, env={"PYTHONPATH": str(REPO / "python"), "PATH": "/usr/bin:/bin"})
+                          timeout=120, cwd=REPO, env=tool_env())
 
 
 def test_plot_bad_input(trot, tmp_path):
