@@ -32,8 +32,9 @@ target_include_directories(quadctl_core PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 target_link_libraries(quadctl_core PUBLIC Eigen3::Eigen urdfdom::urdfdom_model)
 
 
-# --- control: the controller step (modes, safety, the paper's chain) ---------------------------
-file(GLOB QUADCTL_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/control/*.cpp)
+# --- control: the controller step (modes, safety, the paper's chain) and the state estimators ------
+file(GLOB QUADCTL_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/control/*.cpp
+     ${CMAKE_SOURCE_DIR}/cpp/estimation/*.cpp)
 if(QUADCTL_CONTROL_SOURCES)
   add_library(quadctl_control STATIC ${QUADCTL_CONTROL_SOURCES})
   target_link_libraries(quadctl_control PUBLIC quadctl_core)

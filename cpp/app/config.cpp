@@ -67,6 +67,12 @@ class Reader {
     return v;
   }
 
+  int integer(const YAML::Node& sec, const std::string& sec_name, const std::string& key, int lo, int hi) const {
+    const double v = number(sec, sec_name, key, lo, hi);
+    if (v != std::floor(v)) fail(sec_name + "." + key, "expected a whole number, got " + sec[key].Scalar());
+    return static_cast<int>(v);
+  }
+
   bool boolean(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
     const YAML::Node n = sec[key];
     try {
@@ -252,6 +258,7 @@ ControllerSettings controller_settings(const QuadctlConfig& c) {
   s.max_tilt = c.safety.max_tilt;
   s.joint_limit_margin = c.safety.joint_limit_margin;
   s.command_timeout = c.safety.command_timeout;
+  s.max_stale_ticks = c.safety.max_stale_ticks;
   s.max_velocity = c.safety.max_velocity;
   return s;
 }
@@ -362,15 +369,14 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
     if (v == "command") return VelocitySource::Command;
     throw std::invalid_argument("unknown velocity source '" + v + "' (expected path or command)");
   });
-  c.controller.pose_source = r.choice(ctl, "controller", "pose_source", [](const std::string& v) {
-    if (v == "ground_truth") return PoseSource::GroundTruth;
-    throw std::invalid_argument("unknown pose source '" + v + "' (only ground_truth exists so far)");
-  });
+  c.controller.pose_source = r.choice(ctl, "controller", "pose_source", pose_source_from_name);
 
-  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "joint_limit_margin", "command_timeout", "max_velocity"});
+  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "joint_limit_margin", "command_timeout",
+                                                    "max_stale_ticks", "max_velocity"});
   c.safety.max_tilt = r.number(saf, "safety", "max_tilt", 0.0, M_PI / 2, true, true);
   c.safety.joint_limit_margin = r.number(saf, "safety", "joint_limit_margin", 0.0, 0.5);
   c.safety.command_timeout = r.number(saf, "safety", "command_timeout", 0.0, 60.0, true);
+  c.safety.max_stale_ticks = r.integer(saf, "safety", "max_stale_ticks", 0, 1000);
   const auto vmax = r.triple(saf, "safety", "max_velocity", 0.0, 5.0);
   c.safety.max_velocity = Eigen::Vector3d(vmax[0], vmax[1], vmax[2]);
 

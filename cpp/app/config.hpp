@@ -42,6 +42,7 @@ struct SafetyConfig {
   double max_tilt = 0.0;
   double joint_limit_margin = 0.0;
   double command_timeout = 0.0;
+  int max_stale_ticks = 0;
   Eigen::Vector3d max_velocity = Eigen::Vector3d::Zero();
 };
 

@@ -385,6 +385,16 @@ BackendStatus MujocoBackend::wait_next_tick() {
   return BackendStatus::Ok;
 }
 
+BackendStatus MujocoBackend::configure() { return diverged_ ? BackendStatus::Error : BackendStatus::Ok; }
+
+BackendStatus MujocoBackend::activate() { return diverged_ ? BackendStatus::Error : BackendStatus::Ok; }
+
+BackendStatus MujocoBackend::deactivate() {
+  MotorCommands damping;
+  damping.damping = true;
+  return write(damping);
+}
+
 BackendStatus MujocoBackend::read(RobotState& state) {
   state.time = d_->time;
   for (int i = 0; i < kNumJoints; ++i) {

@@ -78,6 +78,10 @@ class MujocoBackend : public RobotBackend {
 
   const char* name() const override { return "mujoco"; }
   double control_period() const override { return control_period_; }
+  // The scene is loaded by the constructor: configure() only checks it has not diverged since.
+  BackendStatus configure() override;
+  BackendStatus activate() override;    // Ok (a simulated robot needs no start-up)
+  BackendStatus deactivate() override;  // every motor in damping mode
   // State after the last tick: joints, the torque applied at the last sub-step, IMU (quaternion
   // and gyro of the current state; accelerometer and touch from the last sub-step's forces),
   // foot contact and normal force (touch sensor), ground truth. Error once the sim diverged.
@@ -104,7 +108,7 @@ class MujocoBackend : public RobotBackend {
   bool damping_active() const { return damping_active_; }      // motors in damping mode now
   uint64_t rejected_commands() const { return rejected_count_; }
   bool diverged() const { return diverged_; }
-  const char* error_message() const { return error_; }  // why the sim diverged ("" if not)
+  const char* error_message() const override { return error_; }  // why the sim diverged ("" if not)
   // Actuator torque limits [Nm] from the model (forcerange, and ctrlrange when limited).
   const std::array<double, kNumJoints>& torque_min() const { return tau_min_; }
   const std::array<double, kNumJoints>& torque_max() const { return tau_max_; }

@@ -144,4 +144,18 @@ struct StatusEvent {
   char text[kStatusTextSize] = {0};
 };
 
+// What one controller step produces: the 12 motor commands, the telemetry and the status events.
+constexpr int kMaxEventsPerStep = 8;  // the last slot is kept for a fault
+struct ControllerOutput {
+  MotorCommands commands;
+  Telemetry telemetry;
+  std::array<StatusEvent, kMaxEventsPerStep> events{};
+  int num_events = 0;
+};
+
+// Appends a status event (printf-style text, cut to kStatusTextSize). When the slots are full
+// the event is dropped, except a fault, which may take the last slot. Never allocates.
+void add_event(ControllerOutput& out, double time, Severity severity, ControlMode mode, const char* code,
+               const char* format, ...) __attribute__((format(printf, 6, 7)));
+
 }  // namespace quadctl

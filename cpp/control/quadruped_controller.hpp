@@ -1,17 +1,24 @@
 // The whole control stack as one deterministic step (Pedro et al. 2024, Fig. 7):
-//   step(robot state, latest command, time) -> 12 motor commands + telemetry + status events.
-// Mode machine: Passive -> StandUp -> Stand -> Walk/Trot -> LieDown -> Passive; Damping on
-// e-stop or fault. The chain: body control (Eq. 43-47) -> body kinematics (Eq. 38/40-42) ->
-// Algorithm 1 / Eq. 21 -> step curves (Eq. 19-20) -> impedance (Eq. 48-50) -> motor commands.
-// Safety checks run before (state) and after (commands) every step. No allocation, no I/O.
+//   step(robot state, latest command, time) -> 12 motor commands + telemetry + status events,
+// read as its pipeline: safety before (SafetyMonitor) -> estimate (StateEstimator) -> commands
+// (CommandInbox, next_mode) -> body motion (BodyMotion: Eq. 43-47) -> gait (Locomotion:
+// Eq. 38/40-42, Algorithm 1 / Eq. 21, step curves Eq. 19-20) or foot transitions (FootTransition)
+// -> legs (LegDriver: Eq. 48-50) -> safety after -> telemetry. No allocation, no I/O.
 #pragma once
 
 #include <array>
 #include <limits>
-#include <variant>
+#include <memory>
 
+#include "control/body_motion.hpp"
+#include "control/command_inbox.hpp"
 #include "control/controller_io.hpp"
+#include "control/foot_transition.hpp"
+#include "control/leg_driver.hpp"
+#include "control/locomotion.hpp"
+#include "control/mode_machine.hpp"
 #include "control/robot_io.hpp"
+#include "control/safety_monitor.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
@@ -19,12 +26,9 @@
 #include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
+#include "estimation/state_estimator.hpp"
 
 namespace quadctl {
-
-// Where the planar pose for the body controller comes from. Only ground truth exists so far; an
-// estimator plugs in here (config controller.pose_source).
-enum class PoseSource : uint8_t { GroundTruth = 0 };
 
 // Every value comes from the run configuration (controller_settings() in app/config.hpp fills
 // each field from models/go1/quadctl.yaml); the numbers are not repeated here: a field left unset
@@ -77,25 +81,18 @@ struct ControllerSettings {
   double max_tilt = kUnset;             // [rad] roll or pitch beyond this = fall -> Damping
   double joint_limit_margin = kUnset;   // [rad] a measured joint angle this far past a limit -> Damping
   double command_timeout = kUnset;      // [s] no velocity command -> stop walking, stand
+  int max_stale_ticks = -1;             // ticks without a fresh robot state before Damping (>= 0)
   Eigen::Vector3d max_velocity = Eigen::Vector3d::Constant(kUnset);  // |v_x|, |v_y|, |omega_z| commands
 };
 void validate(const ControllerSettings& s);  // throws std::invalid_argument
 
-// A concrete reference path by value (fixed size, no heap).
-using AnyPath = std::variant<std::monostate, LemniscatePath, CirclePath, LinePath, WaypointPath>;
-// The path a PathSpec describes, placed by `placement` (composed with the spec's own origin and
-// rotation). Throws std::invalid_argument for an invalid spec. Does not allocate except for the
-// exception on failure.
-AnyPath make_path(const PathSpec& spec, const PathPlacement& placement = {});
-const ReferencePath* path_of(const AnyPath& p);  // nullptr for none
-
-
-constexpr int kMaxEventsPerStep = 8;  // the last slot is kept for a fault
-struct ControllerOutput {
-  MotorCommands commands;
-  Telemetry telemetry;
-  std::array<StatusEvent, kMaxEventsPerStep> events{};
-  int num_events = 0;
+// What LCM may change while the controller runs (the settings stay as configured): the gains at
+// once, the step shape and timing at the next stand (they are checked against the leg's reach).
+struct RuntimeParameters {
+  BodyControllerGains body_gains;  // k_x, k_y, k_theta of Eq. 45
+  ImpedanceSettings impedance;     // K_xd, B_xd of Eq. 49
+  double step_height = 0.0;        // h of Eq. 19 [m]
+  double occupancy = 0.0;          // beta_t
 };
 
 class QuadrupedController {
@@ -108,8 +105,12 @@ class QuadrupedController {
   void step(const RobotState& state, const CommandState& command, double time, ControllerOutput& out) noexcept;
 
   ControlMode mode() const { return mode_; }
-  GaitType gait() const { return gait_; }
-  const ControllerSettings& settings() const { return settings_; }
+  GaitType gait() const { return locomotion_.gait(); }
+  const ControllerSettings& settings() const { return settings_; }  // as configured, never changed
+  const RuntimeParameters& runtime() const { return runtime_; }     // as changed over LCM
+  VelocitySource velocity_source() const { return body_.source(); }
+  LocomotionPhase locomotion_phase() const { return is_gait_mode(mode_) ? locomotion_.phase() : LocomotionPhase::Idle; }
+  const BodyEstimate& estimate() const { return estimate_; }  // this tick's
   // Nominal (standing) foot positions in the trunk frame, legs FR, FL, RR, RL.
   const std::array<Vector3, kNumLegs>& nominal_feet() const { return nominal_feet_; }
   const BodyGeometry& body_geometry() const { return geometry_; }
@@ -117,72 +118,53 @@ class QuadrupedController {
  private:
   void enter(ControlMode mode, double time, ControllerOutput& out, Severity sev, const char* code,
              const char* text);
-  void handle_commands(const CommandState& c, double time, ControllerOutput& out);
-  bool state_is_sane(const RobotState& s, ControllerOutput& out, double time);
-  void planar_pose(const RobotState& s, PlanarPose& pose) const;
-  void start_gait(GaitType g, double time, ControllerOutput& out, const char* text);
+  void fault(const SafetyFault& f, double time, ControllerOutput& out);
   void step_unchecked(const RobotState& state, const CommandState& command, double time, ControllerOutput& out);
-  bool step_envelope_reachable(double step_height);
+  // The stages of the step, in their order.
+  void update_estimate(const RobotState& s, double dt);
+  void read_commands(const CommandState& c, double time, ControllerOutput& out);
+  void request_mode(ModeRequest r, double time, ControllerOutput& out);
+  void apply_parameters(const ParameterUpdate& p, double time, ControllerOutput& out);
   void apply_pending_parameters(double time, ControllerOutput& out);
-  void gait_references(const RobotState& s, double time, ControllerOutput& out);
-  void legs_to_commands(const RobotState& s, ControllerOutput& out, double time);
-  void place_path(const RobotState& s, double time);
-  void passive_commands(MotorCommands& c) const;
+  void start_gait(GaitType g, double time, ControllerOutput& out, const char* text);
+  void run_mode(const RobotState& s, double time, double dt, ControllerOutput& out);
+  void run_gait(const RobotState& s, double time, double dt, ControllerOutput& out);
+  void drive_legs(const RobotState& s, double stance_scale, const std::array<double, kNumLegs>& support,
+                  double time, ControllerOutput& out);
+  void fill_telemetry(const RobotState& s, ControllerOutput& out) const;
 
   const QuadrupedModel& model_;
-  ControllerSettings settings_;
+  const ControllerSettings settings_;
   std::array<Vector3, kNumLegs> nominal_feet_;
   std::array<Vector3, kNumLegs> lying_feet_;
   BodyGeometry geometry_;
   Vector3 frame_point_ = Vector3::Zero();  // robot frame of the planar model, in the trunk frame
+  RuntimeParameters runtime_;
+  ParameterUpdate pending_params_;  // step height / occupancy wait for the robot to stand
+  bool params_pending_ = false;
+
+  // the parts
+  SafetyMonitor safety_;
+  std::unique_ptr<StateEstimator> estimator_;
+  CommandInbox inbox_;
+  BodyMotion body_;
+  Locomotion locomotion_;
+  FootTransition transition_;  // stand-up, lie-down, settle into the stance
+  LegDriver legs_;
 
   ControlMode mode_ = ControlMode::Passive;
-  GaitType gait_;
   double mode_start_ = 0.0;
   double last_time_ = 0.0;
   bool have_time_ = false;
   uint64_t tick_ = 0;
+  bool auto_stand_pending_ = false;  // --start stand / walk: stand up at the first passive tick
+  bool auto_walk_pending_ = false;   // --start walk: start the gait once standing
 
-  // command bookkeeping
-  uint64_t seen_estop_seq_ = 0;
-  ParameterUpdate seen_params_;  // the merged parameter state last seen (fields NaN = never sent)
-  std::array<double, kNumJoints> last_saturation_event_;  // time of the last torque_limit event
-  uint64_t seen_velocity_seq_ = 0, seen_mode_seq_ = 0, seen_path_seq_ = 0, seen_params_seq_ = 0;
-  double last_velocity_time_ = -1e300;
-  Eigen::Vector3d command_velocity_ = Eigen::Vector3d::Zero();
-
-  // transitions: feet move from `from_feet_` to their targets
-  std::array<Vector3, kNumLegs> from_feet_;
-  // gait state
-  double clock_phase_ = 0.0;
-  std::array<double, kNumLegs> offsets_{}, offsets_from_{}, offsets_to_{};
-  double switch_start_ = -1.0;
-  double blend_ = 0.0;         // 0: feet at P3, 1: full step curves
-  double blend_target_ = 0.0;  // where blend_ is going
-  bool stopping_ = false;      // gait fading out towards Stand
-  bool lie_after_stop_ = false;
-  bool path_needs_placing_ = false;
-  bool watchdog_tripped_ = false;
-  bool auto_walk_started_ = false;
-  bool auto_started_ = false;
-  std::array<Vector3, kNumLegs> measured_feet_;
-  ParameterUpdate pending_params_;  // step height / occupancy wait for the robot to stand
-  bool params_pending_ = false;
-  double walk_start_ = 0.0;    // path time origin
-  std::array<StepCurve, kNumLegs> curves_;
-  AnyPath path_;  // the built-in path follower's path (PathSpec made concrete; no heap)
-  PathSpec path_spec_;
-
-  // per-leg references this tick (trunk frame)
-  std::array<Vector3, kNumLegs> x_d_, xd_d_, xdd_d_;
-  // Ours: stance-force feed-forward. Planned support weight of each leg this tick, the fade of the
-  // whole weight (stand-up / lie-down) and the measured contact of each foot, ramped in [0, 1].
-  std::array<double, kNumLegs> stance_weight_{};
-  double stance_scale_ = 0.0;
-  std::array<double, kNumLegs> contact_ramp_{};
-  std::array<Vector3, kNumLegs> stance_force_;
-  std::array<LegWorkspace, kNumLegs> ws_;
+  // this tick
+  BodyEstimate estimate_;
+  CommandNews news_;
+  FootReferences ref_;
+  std::array<double, kNumLegs> all_support_;  // every foot carries its share (standing)
 };
-
 
 }  // namespace quadctl

@@ -41,6 +41,9 @@ struct ImuState {
 
 struct RobotState {
   double time = 0.0;  // backend time [s]
+  // false: read() got nothing new this tick (lost packets on the robot) and the fields hold the
+  // last state received. The controller counts such ticks (safety.max_stale_ticks -> Damping).
+  bool fresh = true;
   std::array<double, kNumJoints> q{};
   std::array<double, kNumJoints> dq{};
   std::array<double, kNumJoints> tau{};  // torque the motor applied (sim) or estimated (robot)
@@ -60,24 +63,37 @@ struct RobotState {
 
 enum class BackendStatus : uint8_t {
   Ok = 0,
-  Timeout,  // no fresh state (lost packets on the robot)
+  Timeout,  // no fresh state this tick (lost packets on the robot): the state read is stale
   Error,    // unrecoverable (simulation diverged, socket error): the loop stops
 };
 const char* backend_status_name(BackendStatus s);
 
 // A robot the controller runs on (ros2_control style: read / write, each returning a status,
-// kept apart from the controller's update). Calls come from the control thread only; none may
-// allocate, lock or block longer than one tick.
+// kept apart from the controller's update). The loop (app/control_loop.hpp) is written against
+// this interface only.
+//
+// Lifecycle, in this order:
+//   configure()   open the connection / load the model; nothing moves. Error: start-up fails.
+//   activate()    the motors may move from now on (the first write() follows).
+//   read / write / wait_next_tick, once per tick, from the control thread only: none may
+//                 allocate, lock or block longer than one tick.
+//   deactivate()  safe stop: every motor in damping mode, then the connection may close.
+// error_message() says why the last call returned Error ("" when none did).
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
-  virtual const char* name() const = 0;
+  virtual const char* name() const = 0;  // "mujoco", "go1-low", ...
   virtual double control_period() const = 0;  // [s], 0.001
+  virtual BackendStatus configure() = 0;
+  virtual BackendStatus activate() = 0;
+  // Timeout: nothing fresh arrived; `state` then holds the last state with fresh = false.
   virtual BackendStatus read(RobotState& state) = 0;
   virtual BackendStatus write(const MotorCommands& commands) = 0;
   // Simulation: advance the physics by one control period (the motor law is applied at every
   // physics sub-step from the last written commands). Robot: nothing (the loop paces itself).
   virtual BackendStatus wait_next_tick() = 0;
+  virtual BackendStatus deactivate() = 0;
+  virtual const char* error_message() const = 0;
 };
 
 }  // namespace quadctl

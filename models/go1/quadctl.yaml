@@ -66,6 +66,7 @@ safety:
   max_tilt: 0.7                  # ours: roll or pitch beyond this [rad] is a fall -> damping
   joint_limit_margin: 0.1        # ours: a measured joint angle this far [rad] past its URDF limit -> damping
   command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
+  max_stale_ticks: 20            # ours: ticks (1 ms) without a fresh robot state (lost packets) -> damping
   max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
 
 path:                            # the built-in path follower's reference

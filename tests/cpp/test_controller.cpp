@@ -14,6 +14,7 @@
 
 #include "app/config.hpp"
 #include "control/quadruped_controller.hpp"
+#include "mode_table.hpp"
 
 
 using namespace quadctl;
@@ -242,21 +243,21 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   QuadrupedController c(f.model, f.settings);
   f.run(c, 4.0);
   ASSERT_EQ(c.mode(), ControlMode::Trot);
-  const double h0 = c.settings().step_height;
+  const double h0 = c.runtime().step_height;
   f.command.params.step_height = 0.3;  // apex at the thigh joint: beyond the knee's range
   ++f.command.params_seq;
   f.run(c, 1.0);
   EXPECT_EQ(c.mode(), ControlMode::Trot);  // not applied mid-stride
-  EXPECT_EQ(c.settings().step_height, h0);
+  EXPECT_EQ(c.runtime().step_height, h0);
   f.request(ModeRequest::Stand);
   f.run(c, 1.5);
   EXPECT_EQ(c.mode(), ControlMode::Stand);
   EXPECT_NE(f.events.find("bad_parameter"), std::string::npos);  // checked against the reach
-  EXPECT_EQ(c.settings().step_height, h0);
+  EXPECT_EQ(c.runtime().step_height, h0);
   f.command.params.step_height = 0.08;
   ++f.command.params_seq;
   f.run(c, 0.1);
-  EXPECT_EQ(c.settings().step_height, 0.08);
+  EXPECT_EQ(c.runtime().step_height, 0.08);
   // The bridge's merged state still carries the step height when only the gains change: the
   // controller acts on the changed field only (no step-height retry, no "next stand" notice).
   f.events.clear();
@@ -267,15 +268,19 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   f.command.params.k_theta = 4.0;  // Eq. 45's heading gain: at once, mid-gait
   ++f.command.params_seq;
   f.run(c, 0.01);
-  EXPECT_EQ(c.settings().impedance.B(0, 0), 30.0);
-  EXPECT_EQ(c.settings().body_gains.k_theta, 4.0);
-  EXPECT_EQ(c.settings().body_gains.k_x, f.settings.body_gains.k_x);
-  EXPECT_EQ(c.settings().step_height, 0.08);
+  EXPECT_EQ(c.runtime().impedance.B(0, 0), 30.0);
+  EXPECT_EQ(c.runtime().body_gains.k_theta, 4.0);
+  EXPECT_EQ(c.runtime().body_gains.k_x, f.settings.body_gains.k_x);
+  EXPECT_EQ(c.runtime().step_height, 0.08);
   const std::size_t at = f.events.find("parameters");
   ASSERT_NE(at, std::string::npos) << f.events;
   f.request(ModeRequest::Stand);
   f.run(c, 1.5);
   EXPECT_EQ(f.events.find("bad_parameter"), std::string::npos) << f.events;
+  // The configured settings never change: run-time values live in runtime() only.
+  EXPECT_EQ(c.settings().step_height, f.settings.step_height);
+  EXPECT_EQ(c.settings().impedance.B(0, 0), f.settings.impedance.B(0, 0));
+  EXPECT_EQ(c.settings().body_gains.k_theta, f.settings.body_gains.k_theta);
 }
 
 TEST(Controller, StoppingNeverJumpsTheFootReference) {
@@ -462,19 +467,36 @@ TEST(Controller, EStopIsNotLostBehindALaterModeMessage) {
 }
 
 TEST(Controller, CancelledLieDownDoesNotHappen) {
+  // Lie-down asked while trotting, then the trot asked again: the lie-down is cancelled. What ends
+  // the trot afterwards is the watchdog (no more velocity commands), which stops to Stand: had the
+  // trot request not cancelled the pending lie-down, the robot would lie down here.
   Fixture f;
-  f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
-  f.settings.constant_velocity = Eigen::Vector3d(0.1, 0, 0);
+  f.settings.auto_stand = true;
+  f.settings.velocity_source = VelocitySource::Command;
   QuadrupedController c(f.model, f.settings);
-  f.run(c, 4.0);
+  f.run(c, 2.5);
+  f.request(ModeRequest::Trot);
+  f.command.velocity = Eigen::Vector3d(0.1, 0, 0);
+  ++f.command.velocity_seq;
+  f.tick(c);
   ASSERT_EQ(c.mode(), ControlMode::Trot);
+  for (int k = 0; k < 1000; ++k) {  // fed at 20 Hz for 1 s: the step curves are fully in
+    if (k % 50 == 0) ++f.command.velocity_seq;
+    f.tick(c);
+  }
   f.request(ModeRequest::LieDown);
   f.tick(c);
+  EXPECT_EQ(c.locomotion_phase(), LocomotionPhase::StoppingToLieDown);
   f.request(ModeRequest::Trot);  // changed its mind
   f.tick(c);
-  f.request(ModeRequest::Stand);
-  f.run(c, 2.0);
+  EXPECT_EQ(c.locomotion_phase(), LocomotionPhase::Stepping);
+  bool lay_down = false;
+  for (int k = 0; k < 2500; ++k) {  // silent: the watchdog trips after 0.5 s
+    f.tick(c);
+    lay_down = lay_down || c.mode() == ControlMode::LieDown;
+  }
+  EXPECT_NE(f.events.find("watchdog"), std::string::npos) << f.events;
+  EXPECT_FALSE(lay_down);
   EXPECT_EQ(c.mode(), ControlMode::Stand);
 }
 
@@ -535,5 +557,62 @@ TEST(Controller, BadSettingsAreRejected) {
     if (field == 2) s.lying_joint_angles[1] = ControllerSettings::kUnset;
     if (field == 3) s.joint_limit_margin = ControllerSettings::kUnset;
     EXPECT_THROW(validate(s), std::invalid_argument) << field;
+  }
+}
+
+namespace {
+// A controller brought into `mode` the way an operator would (the gaits with a constant twist).
+void bring_into(Fixture& f, QuadrupedController*& c, ControlMode mode) {
+  f.settings.auto_stand = mode != ControlMode::Passive;
+  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
+  c = new QuadrupedController(f.model, f.settings);
+  switch (mode) {
+    case ControlMode::Passive: f.tick(*c); break;
+    case ControlMode::StandUp: f.run(*c, 1.0); break;
+    case ControlMode::Stand: f.run(*c, 2.6); break;
+    case ControlMode::Walk:
+    case ControlMode::Trot:
+      f.run(*c, 2.6);
+      f.request(mode == ControlMode::Walk ? ModeRequest::Walk : ModeRequest::Trot);
+      f.run(*c, 1.0);
+      break;
+    case ControlMode::LieDown:
+      f.run(*c, 2.6);
+      f.request(ModeRequest::LieDown);
+      f.run(*c, 0.5);
+      break;
+    case ControlMode::Damping:
+      f.run(*c, 1.0);
+      f.request(ModeRequest::EStop);
+      f.tick(*c);
+      break;
+  }
+}
+}  // namespace
+
+TEST(Controller, ModeTableHoldsThroughTheController) {
+  // Every (mode, request) of the hand-written table (tests/cpp/mode_table.hpp) on the whole
+  // controller: the mode after the tick, the status event it reports (an ignored request says
+  // "ignored"; a request that changes nothing reports nothing) and the gait's phase.
+  for (const ModeTableRow& row : kModeTable) {
+    Fixture f;
+    QuadrupedController* c = nullptr;
+    bring_into(f, c, row.mode);
+    const std::string where = std::string(control_mode_name(row.mode)) + " + " + mode_request_name(row.request);
+    ASSERT_EQ(c->mode(), row.mode) << where << ": could not reach the mode";
+    const LocomotionPhase before = c->locomotion_phase();
+    if (row.request != ModeRequest::None) f.request(row.request);
+    f.tick(*c);
+    EXPECT_EQ(c->mode(), row.next) << where << ": got " << control_mode_name(c->mode());
+    std::string codes;
+    for (int i = 0; i < f.out.num_events; ++i) codes += std::string(f.out.events[i].code) + " ";
+    if (row.code[0] != '\0')
+      EXPECT_NE(codes.find(std::string(row.code) + " "), std::string::npos) << where << ": events " << codes;
+    else
+      EXPECT_EQ(codes, "") << where;
+    const LocomotionPhase want = row.phase_after == kPhaseUnchanged ? before : row.phase_after;
+    EXPECT_EQ(c->locomotion_phase(), want) << where << ": got " << locomotion_phase_name(c->locomotion_phase());
+    delete c;
   }
 }

@@ -1,0 +1,71 @@
+// The planar body-motion stage (Sec. 2.6): the body twist [v_rx, v_ry, omega_r] the legs are
+// to produce this tick, from one of the velocity sources: the built-in path follower (Eq. 43-47
+// on the estimated pose), LCM velocity commands (with the watchdog), a constant twist, or none
+// (fixed-step leg tests). Every source is held within safety.max_velocity.
+#pragma once
+
+#include <variant>
+
+#include "control/controller_io.hpp"
+#include "core/body_controller.hpp"
+#include "core/reference_paths.hpp"
+#include "estimation/state_estimator.hpp"
+
+namespace quadctl {
+
+struct ControllerSettings;
+
+// A concrete reference path by value (fixed size, no heap).
+using AnyPath = std::variant<std::monostate, LemniscatePath, CirclePath, LinePath, WaypointPath>;
+// The path a PathSpec describes, placed by `placement` (composed with the spec's own origin and
+// rotation). Throws std::invalid_argument for an invalid spec. Does not allocate except for the
+// exception on failure.
+AnyPath make_path(const PathSpec& spec, const PathPlacement& placement = {});
+const ReferencePath* path_of(const AnyPath& p);  // nullptr for none
+
+// The planar pose of the robot frame (the point `frame_point` of the trunk frame: the front
+// shoulders' or the body centre's, Eq. 33/39) from a body estimate.
+PlanarPose robot_frame_pose(const BodyEstimate& estimate, const Vector3& frame_point);
+
+class BodyMotion {
+ public:
+  // The settings must outlive it. Throws std::invalid_argument for an invalid configured path.
+  BodyMotion(const ControllerSettings& settings, const Vector3& frame_point);
+
+  VelocitySource source() const { return source_; }
+
+  // Operator commands (the events they cause go to `out`, stamped with `mode`).
+  void command_velocity(const Eigen::Vector3d& twist, double time, ControlMode mode, ControllerOutput& out);
+  void command_path(const PathSpec& spec, double time, ControlMode mode, ControllerOutput& out);
+
+  // A gait starts: the path is placed at the robot on the next update, the watchdog counts from
+  // now, no stale velocity command from before the stand is kept.
+  void gait_started(double time);
+  // The running gait was asked again (or switched): the watchdog counts from now.
+  void gait_resumed(double time);
+
+  // The twist this tick (robot frame, within the safety limits; not yet faded for a stop). Sets
+  // `stop` when the source wants the gait to stop: the watchdog, the end of a waypoint path, or a
+  // path follower without a valid pose estimate (each reported once, with a status event).
+  Eigen::Vector3d update(const BodyEstimate& estimate, const BodyControllerGains& gains, double time,
+                         bool stopping, ControlMode mode, ControllerOutput& out, bool& stop);
+
+ private:
+  void place_path(const BodyEstimate& estimate, double time);
+
+  const ControllerSettings& settings_;
+  Vector3 frame_point_;
+  VelocitySource source_;
+  // path follower
+  PathSpec path_spec_;
+  AnyPath path_;  // placed (no heap)
+  double walk_start_ = 0.0;  // path time origin
+  bool path_needs_placing_ = false;
+  bool pose_refused_ = false;  // the "no_pose" stop was reported for this gait
+  // LCM velocity commands
+  Eigen::Vector3d command_ = Eigen::Vector3d::Zero();
+  double last_command_time_ = -1e300;
+  bool watchdog_tripped_ = false;
+};
+
+}  // namespace quadctl
