@@ -1,11 +1,11 @@
 // quadctl: the 1 kHz control stack as one executable.
 //   quadctl sim [options]       the Go1 in MuJoCo (headless)
 //   quadctl go1-low | go1-high  the real robot (not in this build yet)
-// The control thread runs read -> controller step -> write -> wait for the next tick; it never
-// allocates, locks, blocks or does I/O (LCM and the log run on the bridge's own threads).
+// main parses the options, loads the configuration and the model, builds the controller and the
+// backend (make_backend), runs the 1 kHz loop (app/control_loop.hpp, written against RobotBackend
+// only) and writes the summary.
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -18,14 +18,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <new>
+#include <memory>
 #include <thread>
 #include <string>
 #include <vector>
 
 
-#include "app/allocation_counter.hpp"
 #include "app/config.hpp"
+#include "app/control_loop.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "control/quadruped_controller.hpp"
@@ -40,15 +40,6 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
-
-// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT: I/O on the control
-// thread. Keep the last message instead (the backend detects divergence from mjData's counters).
-char g_mujoco_warning[256] = "";
-std::atomic<long> g_mujoco_warnings{0};
-void on_mujoco_warning(const char* msg) {
-  std::snprintf(g_mujoco_warning, sizeof(g_mujoco_warning), "%s", msg);
-  g_mujoco_warnings.fetch_add(1);
-}
 
 const char* kUsage = R"(usage: quadctl sim [options]
        quadctl go1-low | go1-high    (the real Go1: not in this build yet)
@@ -203,54 +194,28 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-// Tick compute times in 0.1 us bins up to 10 ms (and one bin beyond): fixed memory, so the
-// statistics cover a run of any length; percentiles to 0.1 us, the maximum exact.
-struct TickTimeHistogram {
-  static constexpr double kBin = 1e-7;
-  static constexpr std::size_t kBins = 100000;
-  std::vector<uint32_t> count = std::vector<uint32_t>(kBins + 1, 0);
-  long n = 0, over_half_period = 0;
-  double max = 0.0;
-  void add(double t, double half_period) {
-    const double b = std::max(t, 0.0) / kBin;
-    ++count[b >= double(kBins) ? kBins : static_cast<std::size_t>(b)];
-    ++n;
-    if (t > half_period) ++over_half_period;
-    max = std::max(max, t);
-  }
-  double percentile(double p) const {  // upper edge of the bin holding the p-quantile
-    if (n == 0) return 0.0;
-    const long rank = std::max(1L, static_cast<long>(std::ceil(p * n)));
-    long seen = 0;
-    for (std::size_t i = 0; i <= kBins; ++i)
-      if ((seen += count[i]) >= rank) return i == kBins ? max : std::min(max, (i + 1) * kBin);
-    return max;
-  }
-};
-
-void sleep_until(const timespec& t) {
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !g_stop.load()) {
-  }
+// The backend the command names, configured (open, nothing moves). MuJoCo's start-up checks
+// (model agreement with the controller's URDF and config) live with the backend.
+std::unique_ptr<RobotBackend> make_backend(const Options& o, const QuadctlConfig& config,
+                                           const QuadrupedModel& model) {
+  if (o.command != "sim") throw std::runtime_error("no backend for '" + o.command + "'");
+  MujocoBackendOptions bo;
+  bo.scene_path = config.mjcf_path;
+  bo.physics_timestep = o.physics_dt;
+  bo.suspended = o.suspended;
+  bo.suspended_height = o.suspended_height;
+  bo.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
+  bo.quantize_wire = o.quantize;
+  capture_mujoco_warnings();
+  auto backend = std::make_unique<MujocoBackend>(bo);
+  check_model_agreement(*backend, model, config.rotor_armature, config.source);
+  if (backend->configure() == BackendStatus::Error)
+    throw std::runtime_error(std::string(backend->name()) + " backend: " + backend->error_message());
+  return backend;
 }
 
-double now_s() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-int run_sim(const Options& o) {
-  // ---- start-up: everything that can fail or allocate happens here -------------------------
-  QuadctlConfig config = load_config(o.config, o.sets);
-  if (!o.path_file.empty()) {
-    const PathConfig p = load_path_file(o.path_file);
-    config.path = p.spec;
-    config.path_from_start = p.from_start;
-  }
-  QuadrupedModel model = load_quadruped_model(config.urdf_path);
-  set_armature(model, config.rotor_armature);
+ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
   ControllerSettings settings = controller_settings(config);
-  validate(settings);
   settings.auto_walk = o.start == "walk";
   settings.auto_stand = o.start == "stand";
   if (o.has_velocity && o.has_fixed_step) usage_error("--velocity and --fixed-step exclude each other");
@@ -267,34 +232,110 @@ int run_sim(const Options& o) {
     settings.fixed_step_direction = o.fixed_step[1] * M_PI / 180.0;
     settings.fixed_step_frequency = o.fixed_step[2];
   }
-  QuadrupedController controller(model, settings);
+  validate(settings);
+  return settings;
+}
 
-  MujocoBackendOptions bo;
-  bo.scene_path = config.mjcf_path;
-  bo.physics_timestep = o.physics_dt;
-  bo.suspended = o.suspended;
-  bo.suspended_height = o.suspended_height;
-  bo.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
-  bo.quantize_wire = o.quantize;
-  mju_user_warning = on_mujoco_warning;
-  MujocoBackend backend(bo);
-  // The controller and the simulator must agree on the robot: rotor armature (config vs MJCF)
-  // and effort limits (URDF vs MJCF).
-  for (int j = 0; j < kNumJoints; ++j) {
-    const int jid = mj_name2id(backend.model(), mjOBJ_JOINT, model.legs[j / 3].joint_names[j % 3].c_str());
-    const double mj_armature = jid >= 0 ? backend.model()->dof_armature[backend.model()->jnt_dofadr[jid]] : NAN;
-    if (!(std::abs(mj_armature - config.rotor_armature[j % 3]) <= 1e-12))
-      throw std::runtime_error("config '" + config.source + "': model.rotor_armature[" + std::to_string(j % 3) +
-                               "] = " + std::to_string(config.rotor_armature[j % 3]) + " but the MJCF joint " +
-                               model.legs[j / 3].joint_names[j % 3] + " has armature " + std::to_string(mj_armature));
+void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                   const QuadrupedController& controller, const QuadrupedModel& model, double dt) {
+  const double sim_time = st.ticks * dt, wall = st.wall_time;
+  const double rms = st.path_error_n ? std::sqrt(st.path_error_sq / st.path_error_n) : NAN;
+  const TickTimeHistogram& h = st.compute_times;
+  const double displacement = st.walk_from.allFinite() ? (st.walk_to - st.walk_from).norm() : 0.0;
+  const char* metrics_pose = st.metrics_from_ground_truth ? "ground truth" : "estimate";
+  std::printf("quadctl sim summary\n");
+  std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
+              wall > 0 ? sim_time / wall : 0.0, st.ticks);
+  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()), st.falls,
+              st.events);
+  std::printf("  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
+              st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
+              displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
+  std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
+              pose_source_name(controller.settings().pose_source));
+  std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
+              "%ld ticks over half a period; overruns %ld\n",
+              h.percentile(0.5) * 1e6, h.percentile(0.99) * 1e6, h.max * 1e6, h.over_half_period, st.overruns);
+  if (o.realtime)
+    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised); tick work (read to physics) "
+                "max %.1f us, %ld ticks over a period; worst wake-up lateness %.1f us\n",
+                st.worst_period_error * 1e6, st.missed_ticks, st.worst_work * 1e6, st.late_work,
+                st.worst_wake_late * 1e6);
+  if (st.stale_ticks > 0) std::printf("  stale robot states (no fresh state read): %ld ticks\n", st.stale_ticks);
+  std::printf("  allocations in the control loop: %ld over %ld ticks\n", st.allocations, st.allocation_ticks);
+  if (mujoco_warning_count() > 0)
+    std::printf("  MuJoCo warnings: %ld, last: %s\n", mujoco_warning_count(), last_mujoco_warning());
+  std::printf("  peak |torque| / limit per joint (applied, over every physics step; [ticks the command was "
+              "clamped at the limit]):\n");
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    std::printf("    %s", leg_name(leg));
+    for (int j = 0; j < 3; ++j)
+      std::printf("  %s %5.2f/%5.2f [%ld]", joint_suffix(j), st.peak_torque[3 * leg + j],
+                  model.legs[leg].limits[j].effort, st.saturated_ticks[3 * leg + j]);
+    std::printf("\n");
   }
-  for (int j = 0; j < kNumJoints; ++j) {
-    const double effort = model.legs[j / 3].limits[j % 3].effort;
-    if (std::abs(backend.torque_max()[j] - effort) > 1e-9 || std::abs(backend.torque_min()[j] + effort) > 1e-9)
-      throw std::runtime_error("model files disagree: " + model.legs[j / 3].joint_names[j % 3] +
-                               " effort limit " + std::to_string(effort) + " (URDF) vs actuator forcerange " +
-                               std::to_string(backend.torque_max()[j]) + " (MJCF)");
+  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged; dropped: %llu telemetry, "
+              "%llu robot states, %llu status events\n",
+              static_cast<unsigned long long>(lcm.received), static_cast<unsigned long long>(lcm.rejected),
+              static_cast<unsigned long long>(lcm.logged), static_cast<unsigned long long>(lcm.dropped_telemetry),
+              static_cast<unsigned long long>(lcm.dropped_robot_state),
+              static_cast<unsigned long long>(lcm.dropped_status));
+}
+
+bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                        const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
+                        double dt) {
+  std::ofstream js(path);
+  if (!js) return false;
+  const double sim_time = st.ticks * dt, wall = st.wall_time;
+  const double rms = st.path_error_n ? std::sqrt(st.path_error_sq / st.path_error_n) : NAN;
+  const double displacement = st.walk_from.allFinite() ? (st.walk_to - st.walk_from).norm() : 0.0;
+  const TickTimeHistogram& h = st.compute_times;
+  js.precision(9);
+  js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
+     << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
+     << ",\n  \"backend\": \"" << backend << "\""
+     << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << st.falls
+     << ",\n  \"status_events\": " << st.events
+     << ",\n  \"metrics_pose\": \"" << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
+     << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().pose_source) << "\""
+     << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement
+     << ",\n  \"walk_time\": " << st.walk_time
+     << ",\n  \"mean_speed\": " << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0) << ",\n  \"rms_path_error\": ";
+  if (std::isfinite(rms))
+    js << rms;
+  else
+    js << "null";
+  js << ",\n  \"compute_time_median\": " << h.percentile(0.5) << ",\n  \"compute_time_p99\": " << h.percentile(0.99)
+     << ",\n  \"compute_time_max\": " << h.max << ",\n  \"slow_ticks\": " << h.over_half_period
+     << ",\n  \"overruns\": " << st.overruns << ",\n  \"worst_period_error\": " << st.worst_period_error
+     << ",\n  \"stale_ticks\": " << st.stale_ticks << ",\n  \"allocations\": " << st.allocations
+     << ",\n  \"allocation_ticks\": " << st.allocation_ticks << ",\n  \"peak_torque\": [";
+  for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << st.peak_torque[j];
+  js << "],\n  \"saturated_ticks\": [";
+  for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << st.saturated_ticks[j];
+  js << "],\n  \"torque_limit\": [";
+  for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
+  js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
+     << ",\n  \"logged\": " << lcm.logged << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
+     << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state << ",\n  \"dropped_status\": " << lcm.dropped_status
+     << "\n}\n";
+  return static_cast<bool>(js);
+}
+
+int run(const Options& o) {
+  // ---- start-up: everything that can fail or allocate happens here -------------------------
+  QuadctlConfig config = load_config(o.config, o.sets);
+  if (!o.path_file.empty()) {
+    const PathConfig p = load_path_file(o.path_file);
+    config.path = p.spec;
+    config.path_from_start = p.from_start;
   }
+  QuadrupedModel model = load_quadruped_model(config.urdf_path);
+  set_armature(model, config.rotor_armature);
+  const ControllerSettings settings = run_settings(o, config);
+  QuadrupedController controller(model, settings);
+  std::unique_ptr<RobotBackend> backend = make_backend(o, config, model);
 
   for (const std::string& f : {o.log, o.summary}) {  // create the output folders
     const std::filesystem::path parent = std::filesystem::path(f).parent_path();
@@ -315,26 +356,12 @@ int run_sim(const Options& o) {
   LcmBridge bridge(lo);
   bridge.start();
 
-  const double dt = backend.control_period();
-  const long max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
-  TickTimeHistogram compute_times;
-  std::array<double, kNumJoints> peak_torque{};
-  std::array<long, kNumJoints> saturated_ticks{};  // ticks whose command was clamped at the effort limit
-  // --at: scheduled mode requests merged with the LCM ones (whichever came last wins).
-  std::size_t next_scheduled = 0;
-  uint64_t lcm_mode_seq = 0, mode_seq = 0, extra_estops = 0;
-  ModeRequest mode_request = ModeRequest::None;
-  double distance = 0.0, walk_time = 0.0, err2 = 0.0;
-  long err_n = 0, falls = 0, overruns = 0, events = 0;
-  long allocations = 0, allocation_ticks = 0;
-  Eigen::Vector2d last_xy = Eigen::Vector2d::Constant(NAN);
-  Eigen::Vector2d walk_from = Eigen::Vector2d::Constant(NAN), walk_to = Eigen::Vector2d::Constant(NAN);
-  double gait_start = -1.0;
-  double worst_period_error = 0.0;
-
-  RobotState state;
-  CommandState command;
-  ControllerOutput out;
+  const double dt = backend->control_period();
+  ControlLoopOptions loop_options;
+  loop_options.realtime = o.realtime;
+  loop_options.max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
+  loop_options.schedule = o.schedule;
+  ControlLoop loop(*backend, controller, bridge, loop_options);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 
@@ -356,236 +383,39 @@ int run_sim(const Options& o) {
       throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
   }
   // The progress line is printed by its own thread from a few atomics: no I/O on the loop.
-  std::atomic<double> progress_time{0.0}, progress_x{0.0}, progress_y{0.0}, progress_distance{0.0};
-  std::atomic<int> progress_mode{0};
+  ControlLoopProgress progress;
   std::atomic<bool> loop_done{false};
-  std::thread progress;
+  std::thread printer;
   if (!o.quiet)
-    progress = std::thread([&] {
+    printer = std::thread([&] {
       double printed = 0.0;
       while (!loop_done.load()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        const double t = progress_time.load();
+        const double t = progress.time.load();
         if (t - printed >= 5.0) {
           printed = t;
           std::fprintf(stderr, "  t = %6.1f s  %-9s x = %+6.2f y = %+6.2f  distance %.2f m\n", t,
-                       control_mode_name(static_cast<ControlMode>(progress_mode.load())), progress_x.load(),
-                       progress_y.load(), progress_distance.load());
+                       control_mode_name(static_cast<ControlMode>(progress.mode.load())), progress.x.load(),
+                       progress.y.load(), progress.distance.load());
         }
       }
     });
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const double wall_start = now_s();
-  double last_wake = wall_start;
-  double last_t0 = NAN;
-  long missed_ticks = 0;
-  double worst_work = 0.0, worst_wake_late = 0.0;  // realtime: tick work (read..physics), sleep overshoot
-  long late_work = 0;
-  int exit_code = 0;
-  long tick = 0;
   // ---- the 1 kHz loop ------------------------------------------------------------------------
-  for (; (max_ticks < 0 || tick < max_ticks) && !g_stop.load(); ++tick) {
-    const long alloc_before = thread_allocations();
-    if (backend.read(state) == BackendStatus::Error) {
-      exit_code = 1;
-      break;
-    }
-    bridge.latest_commands(command);
-    // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
-    // replay of the logged states through the bindings reproduces the run bit for bit).
-    const double now = static_cast<double>(tick) * dt;
-    if (command.mode_seq != lcm_mode_seq) {
-      lcm_mode_seq = command.mode_seq;
-      mode_request = command.mode;
-      ++mode_seq;
-    }
-    for (; next_scheduled < o.schedule.size() && o.schedule[next_scheduled].first <= now + 1e-9;
-         ++next_scheduled) {
-      mode_request = o.schedule[next_scheduled].second;
-      ++mode_seq;
-      if (mode_request == ModeRequest::EStop) ++extra_estops;
-    }
-    command.mode_seq = mode_seq;
-    command.mode = mode_request;
-    command.estop_seq += extra_estops;
-    const double t0 = now_s();
-    controller.step(state, command, now, out);
-    const double compute = now_s() - t0;
-    backend.write(out.commands);
-    Telemetry& tel = out.telemetry;
-    tel.compute_time = compute;
-    tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
-    tel.overruns = static_cast<uint64_t>(overruns);
-    last_t0 = t0;
-    // status events and robot state before the telemetry: the log keeps this push order
-    for (int i = 0; i < out.num_events; ++i) {
-      while (!bridge.push_status(out.events[i]) && !o.realtime) std::this_thread::yield();
-      if (std::strcmp(out.events[i].code, "fall") == 0) ++falls;
-      ++events;
-    }
-    if (o.realtime) {
-      bridge.push_robot_state(state);  // never waits: a full ring drops (counted)
-      bridge.push_telemetry(tel);
-    } else {
-      // As fast as possible, the simulation waits for the log writer instead of dropping, so the
-      // log is complete and the same every run (nothing is real-time here).
-      while (!bridge.push_robot_state(state)) std::this_thread::yield();
-      while (!bridge.push_telemetry(tel)) std::this_thread::yield();
-    }
-    if (backend.wait_next_tick() == BackendStatus::Error) {
-      exit_code = 1;
-      break;
-    }
-    if (tick > 0) {  // the first tick initialises function-local statics
-      allocations += thread_allocations() - alloc_before;
-      ++allocation_ticks;
-    }
-    // statistics (preallocated; no I/O)
-    if (tick > 0) compute_times.add(compute, 0.5 * dt);
-    for (int j = 0; j < kNumJoints; ++j) {
-      peak_torque[j] = std::max(peak_torque[j], state.tau_peak[j]);
-      saturated_ticks[j] += tel.saturated[j] ? 1 : 0;
-    }
-    const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
-    if (walking) {
-      if (gait_start < 0) gait_start = tel.time;
-      walk_time += dt;
-      const Eigen::Vector2d xy(state.base_position.x(), state.base_position.y());
-      if (last_xy.allFinite()) distance += (xy - last_xy).norm();
-      if (!walk_from.allFinite()) walk_from = xy;
-      walk_to = xy;
-      last_xy = xy;
-      if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start > 5.0) {
-        err2 += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
-        ++err_n;
-      }
-    } else {
-      last_xy.setConstant(NAN);
-    }
-    if (o.realtime) {
-      next.tv_nsec += 1000000;
-      if (next.tv_nsec >= 1000000000) {
-        next.tv_nsec -= 1000000000;
-        ++next.tv_sec;
-      }
-      const double target = next.tv_sec + 1e-9 * next.tv_nsec;
-      const double before_sleep = now_s();
-      const double work = before_sleep - last_wake;
-      worst_work = std::max(worst_work, work);
-      if (work > dt) ++late_work;
-      const double late = before_sleep - target;
-      if (late > 0.0) {
-        ++overruns;
-        if (late > dt) {  // more than a period behind: resynchronise instead of bursting ticks
-          missed_ticks += static_cast<long>(late / dt);
-          clock_gettime(CLOCK_MONOTONIC, &next);
-        }
-      } else {
-        sleep_until(next);
-        worst_wake_late = std::max(worst_wake_late, now_s() - target);
-      }
-      const double wake = now_s();
-      worst_period_error = std::max(worst_period_error, std::abs(wake - last_wake - dt));
-      last_wake = wake;
-    }
-    progress_time.store(state.time);
-    progress_x.store(tel.x);
-    progress_y.store(tel.y);
-    progress_distance.store(distance);
-    progress_mode.store(static_cast<int>(tel.mode));
-  }
-  const double wall = now_s() - wall_start;
-  // Leave the motors in damping mode (on the robot this is what a stop must do).
-  MotorCommands damping;
-  damping.damping = true;
-  backend.write(damping);
-  if (exit_code != 0) {  // the simulation failed: say so on the status channel and here
-    StatusEvent e;
-    e.time = state.time;
-    e.severity = Severity::Fault;
-    e.mode = ControlMode::Damping;
-    std::snprintf(e.code, sizeof(e.code), "simulation_error");
-    std::snprintf(e.text, sizeof(e.text), "%s", backend.error_message());
-    for (int i = 0; i < 1000 && !bridge.push_status(e); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    ++events;
-    std::fprintf(stderr, "quadctl: simulation error: %s\n", backend.error_message());
-  }
+  const int exit_code = loop.run(g_stop, &progress);
   loop_done.store(true);
-  if (progress.joinable()) progress.join();
+  if (printer.joinable()) printer.join();
   bridge.stop();
-  const LcmBridgeStats st = bridge.stats();
+  const LcmBridgeStats lcm = bridge.stats();
 
   // ---- summary ---------------------------------------------------------------------------------
-  const double sim_time = tick * dt;
-  const double rms = err_n ? std::sqrt(err2 / err_n) : NAN;
-  const double med = compute_times.percentile(0.5), p99 = compute_times.percentile(0.99),
-               mx = compute_times.max;
-  std::printf("quadctl sim summary\n");
-  std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
-              wall > 0 ? sim_time / wall : 0.0, tick);
-  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()), falls, events);
-  const double displacement = walk_from.allFinite() ? (walk_to - walk_from).norm() : 0.0;
-  std::printf("  walked %.3f m (trunk path) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
-              distance, walk_time, walk_time > 0 ? distance / walk_time : 0.0, displacement,
-              walk_time > 0 ? displacement / walk_time : 0.0);
-  std::printf("  RMS path error after the first 5 s of walking: %.4f m\n", rms);
-  const long slow = compute_times.over_half_period;
-  std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
-              "%ld ticks over half a period; overruns %ld\n", med * 1e6, p99 * 1e6, mx * 1e6, slow, overruns);
-  if (o.realtime)
-    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised); tick work (read to physics) "
-                "max %.1f us, %ld ticks over a period; worst wake-up lateness %.1f us\n",
-                worst_period_error * 1e6, missed_ticks, worst_work * 1e6, late_work, worst_wake_late * 1e6);
-  std::printf("  allocations in the control loop: %ld over %ld ticks\n", allocations, allocation_ticks);
-  if (g_mujoco_warnings.load() > 0)
-    std::printf("  MuJoCo warnings: %ld, last: %s\n", g_mujoco_warnings.load(), g_mujoco_warning);
-  std::printf("  peak |torque| / limit per joint (applied, over every physics step; [ticks the command was "
-              "clamped at the limit]):\n");
-  for (int leg = 0; leg < kNumLegs; ++leg) {
-    std::printf("    %s", leg_name(leg));
-    for (int j = 0; j < 3; ++j)
-      std::printf("  %s %5.2f/%5.2f [%ld]", joint_suffix(j), peak_torque[3 * leg + j], model.legs[leg].limits[j].effort,
-                  saturated_ticks[3 * leg + j]);
-    std::printf("\n");
-  }
-  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged; dropped: %llu telemetry, "
-              "%llu robot states, %llu status events\n",
-              static_cast<unsigned long long>(st.received), static_cast<unsigned long long>(st.rejected),
-              static_cast<unsigned long long>(st.logged), static_cast<unsigned long long>(st.dropped_telemetry),
-              static_cast<unsigned long long>(st.dropped_robot_state),
-              static_cast<unsigned long long>(st.dropped_status));
-  if (!o.summary.empty()) {
-    std::ofstream js(o.summary);
-    if (!js) {
-      std::fprintf(stderr, "quadctl: cannot write the summary '%s'\n", o.summary.c_str());
-      return 1;
-    }
-    js.precision(9);
-    js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
-       << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << tick
-       << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << falls
-       << ",\n  \"status_events\": " << events << ",\n  \"distance\": " << distance
-       << ",\n  \"displacement\": " << displacement << ",\n  \"walk_time\": " << walk_time << ",\n  \"mean_speed\": " << (walk_time > 0 ? distance / walk_time : 0.0)
-       << ",\n  \"rms_path_error\": " << (std::isfinite(rms) ? std::to_string(rms) : "null")
-       << ",\n  \"compute_time_median\": " << med << ",\n  \"compute_time_p99\": " << p99
-       << ",\n  \"compute_time_max\": " << mx << ",\n  \"slow_ticks\": " << slow
-       << ",\n  \"overruns\": " << overruns
-       << ",\n  \"worst_period_error\": " << worst_period_error << ",\n  \"allocations\": " << allocations
-       << ",\n  \"allocation_ticks\": " << allocation_ticks << ",\n  \"peak_torque\": [";
-    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << peak_torque[j];
-    js << "],\n  \"saturated_ticks\": [";
-    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << saturated_ticks[j];
-    js << "],\n  \"torque_limit\": [";
-    for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
-    js << "],\n  \"lcm_received\": " << st.received << ",\n  \"lcm_rejected\": " << st.rejected
-       << ",\n  \"logged\": " << st.logged << ",\n  \"dropped_telemetry\": " << st.dropped_telemetry
-       << ",\n  \"dropped_robot_state\": " << st.dropped_robot_state
-       << ",\n  \"dropped_status\": " << st.dropped_status << "\n}\n";
+  print_summary(o, loop.stats(), lcm, controller, model, dt);
+  if (!o.summary.empty() &&
+      !write_summary_json(o.summary, loop.stats(), lcm, controller, model, backend->name(), dt)) {
+    std::fprintf(stderr, "quadctl: cannot write the summary '%s'\n", o.summary.c_str());
+    return 1;
   }
   return exit_code;
 }
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -597,7 +427,7 @@ int main(int argc, char** argv) {
   }
   if (o.command != "sim") usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
   try {
-    return run_sim(o);
+    return run(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "quadctl: %s\n", e.what());
     return 2;

@@ -1,6 +1,9 @@
 #include "backends/mujoco_backend.hpp"
 
+#include "backends/go1_wire.hpp"
+
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -36,15 +39,6 @@ const char* warning_text(int w) {
 
 std::string part_name(int leg, int joint) {
   return std::string(leg_name(leg)) + "_" + joint_suffix(joint);
-}
-
-// Go1 wire encoding of one gain or torque (PROTOCOL.md section 4b): the SDK multiplies the float
-// by 2^k in float and stores trunc() in 16 bits. We saturate at the int16 range instead of
-// keeping the low 16 bits (the robot's signedness of Kp/Kd is unknown; such values are far
-// beyond the motor limits anyway).
-double wire_quantize(double value, float scale) {
-  const double counts = std::trunc(static_cast<double>(static_cast<float>(value) * scale));
-  return std::clamp(counts, -32768.0, 32767.0) / scale;
 }
 
 bool finite_command(const MotorCommand& c) {
@@ -308,14 +302,8 @@ BackendStatus MujocoBackend::write(const MotorCommands& commands) {
   }
   for (int i = 0; i < kNumJoints; ++i) {
     const MotorCommand& c = commands.joint[i];
-    double q = c.q, dq = c.dq, kp = c.kp, kd = c.kd, tau = c.tau;
-    if (options_.quantize_wire) {
-      q = static_cast<float>(q);  // f32 on the wire (PosStopF / VelStopF are exact in f32)
-      dq = static_cast<float>(dq);
-      tau = wire_quantize(tau, 256.0f);  // int16, 1/256 Nm
-      kp = wire_quantize(kp, 32.0f);     // 1/32 Nm/rad
-      kd = wire_quantize(kd, 16.0f);     // 1/16 Nm s/rad
-    }
+    const MotorCommand w = options_.quantize_wire ? as_received(c) : c;  // the Go1 wire (go1_wire.hpp)
+    const double q = w.q, dq = w.dq, kp = w.kp, kd = w.kd, tau = w.tau;
     ServoLaw& l = law_[i];
     const bool pos_off = (q == kPosStopF), vel_off = (dq == kVelStopF);  // SDK sentinels
     l.q_des = pos_off ? 0.0 : q;
@@ -424,5 +412,39 @@ BackendStatus MujocoBackend::read(RobotState& state) {
   state.base_angular_velocity = Eigen::Vector3d(bv[3], bv[4], bv[5]);
   return diverged_ ? BackendStatus::Error : BackendStatus::Ok;
 }
+
+void check_model_agreement(const MujocoBackend& backend, const QuadrupedModel& model,
+                           const std::array<double, 3>& rotor_armature, const std::string& config_source) {
+  const mjModel* m = backend.model();
+  for (int j = 0; j < kNumJoints; ++j) {
+    const std::string& name = model.legs[j / 3].joint_names[j % 3];
+    const int jid = mj_name2id(m, mjOBJ_JOINT, name.c_str());
+    const double mj_armature = jid >= 0 ? m->dof_armature[m->jnt_dofadr[jid]] : NAN;
+    if (!(std::abs(mj_armature - rotor_armature[j % 3]) <= 1e-12))
+      throw std::runtime_error("config '" + config_source + "': model.rotor_armature[" + std::to_string(j % 3) +
+                               "] = " + std::to_string(rotor_armature[j % 3]) + " but the MJCF joint " + name +
+                               " has armature " + std::to_string(mj_armature));
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double effort = model.legs[j / 3].limits[j % 3].effort;
+    if (std::abs(backend.torque_max()[j] - effort) > 1e-9 || std::abs(backend.torque_min()[j] + effort) > 1e-9)
+      throw std::runtime_error("model files disagree: " + model.legs[j / 3].joint_names[j % 3] + " effort limit " +
+                               std::to_string(effort) + " (URDF) vs actuator forcerange " +
+                               std::to_string(backend.torque_max()[j]) + " (MJCF)");
+  }
+}
+
+namespace {
+char g_last_warning[256] = "";
+std::atomic<long> g_warnings{0};
+void keep_warning(const char* msg) {
+  std::snprintf(g_last_warning, sizeof(g_last_warning), "%s", msg);
+  g_warnings.fetch_add(1);
+}
+}  // namespace
+
+void capture_mujoco_warnings() { mju_user_warning = keep_warning; }
+long mujoco_warning_count() { return g_warnings.load(); }
+const char* last_mujoco_warning() { return g_last_warning; }
 
 }  // namespace quadctl

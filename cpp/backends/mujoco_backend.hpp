@@ -152,4 +152,17 @@ class MujocoBackend : public RobotBackend {
   char error_[160] = "";
 };
 
+// Start-up check that the controller and the simulator agree on the robot: the rotor armature
+// of every joint (config model.rotor_armature vs the MJCF joint's armature) and the effort limits
+// (URDF vs the actuator forcerange). Throws std::runtime_error naming both values.
+void check_model_agreement(const MujocoBackend& backend, const QuadrupedModel& model,
+                           const std::array<double, 3>& rotor_armature, const std::string& config_source);
+
+// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT: I/O on the control
+// thread. capture_mujoco_warnings() replaces it (process-wide) with one that keeps a count and the
+// last message (the backend detects divergence from mjData's counters itself).
+void capture_mujoco_warnings();
+long mujoco_warning_count();
+const char* last_mujoco_warning();
+
 }  // namespace quadctl

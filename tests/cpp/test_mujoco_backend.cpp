@@ -236,6 +236,17 @@ TEST_F(TinyFixture, DampingMode) {
   for (int i = 0; i < kNumJoints; ++i) EXPECT_NEAR(tau[i], -4.0 * test_dq()[i], 1e-12) << sdk_name(i);
 }
 
+TEST_F(TinyFixture, LifecycleEndsInDamping) {
+  MujocoBackend b(options());
+  EXPECT_EQ(b.configure(), BackendStatus::Ok);
+  EXPECT_EQ(b.activate(), BackendStatus::Ok);
+  ASSERT_EQ(b.write(all_joints({1.0, 2.0, 100.0, 7.0, 3.0})), BackendStatus::Ok);
+  EXPECT_FALSE(b.damping_active());
+  EXPECT_EQ(b.deactivate(), BackendStatus::Ok);  // the safe stop: every motor in damping mode
+  EXPECT_TRUE(b.damping_active());
+  EXPECT_STREQ(b.error_message(), "");
+}
+
 TEST_F(TinyFixture, ClampsAtTheActuatorForceRange) {
   MujocoBackend b(options());
   MotorCommands c;

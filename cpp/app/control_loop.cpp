@@ -1,0 +1,219 @@
+#include "app/control_loop.hpp"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+#include "app/allocation_counter.hpp"
+
+namespace quadctl {
+
+namespace {
+
+double now_s() {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+void sleep_until(const timespec& t, const std::atomic<bool>& stop) {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !stop.load()) {
+  }
+}
+
+}  // namespace
+
+void TickTimeHistogram::add(double t, double half_period) {
+  const double b = std::max(t, 0.0) / kBin;
+  ++count[b >= double(kBins) ? kBins : static_cast<std::size_t>(b)];
+  ++n;
+  if (t > half_period) ++over_half_period;
+  max = std::max(max, t);
+}
+
+double TickTimeHistogram::percentile(double p) const {
+  if (n == 0) return 0.0;
+  const long rank = std::max(1L, static_cast<long>(std::ceil(p * n)));
+  long seen = 0;
+  for (std::size_t i = 0; i <= kBins; ++i)
+    if ((seen += count[i]) >= rank) return i == kBins ? max : std::min(max, (i + 1) * kBin);
+  return max;
+}
+
+ControlLoop::ControlLoop(RobotBackend& backend, QuadrupedController& controller, LcmBridge& bridge,
+                         const ControlLoopOptions& options)
+    : backend_(backend), controller_(controller), bridge_(bridge), options_(options) {}
+
+void ControlLoop::merge_schedule(CommandState& command, double now) {
+  if (command.mode_seq != lcm_mode_seq_) {
+    lcm_mode_seq_ = command.mode_seq;
+    mode_request_ = command.mode;
+    ++mode_seq_;
+  }
+  for (; next_scheduled_ < options_.schedule.size() && options_.schedule[next_scheduled_].first <= now + 1e-9;
+       ++next_scheduled_) {
+    mode_request_ = options_.schedule[next_scheduled_].second;
+    ++mode_seq_;
+    if (mode_request_ == ModeRequest::EStop) ++extra_estops_;
+  }
+  command.mode_seq = mode_seq_;
+  command.mode = mode_request_;
+  command.estop_seq += extra_estops_;
+}
+
+void ControlLoop::account(const RobotState& state, const Telemetry& tel, double dt) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    stats_.peak_torque[j] = std::max(stats_.peak_torque[j], state.tau_peak[j]);
+    stats_.saturated_ticks[j] += tel.saturated[j] ? 1 : 0;
+  }
+  const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
+  if (!walking) {
+    last_xy_.setConstant(NAN);
+    return;
+  }
+  if (gait_start_ < 0) gait_start_ = tel.time;
+  stats_.walk_time += dt;
+  // The trunk's path: ground truth where the backend has it, else the controller's estimate.
+  stats_.metrics_from_ground_truth = state.has_ground_truth;
+  const BodyEstimate& est = controller_.estimate();
+  const Eigen::Vector2d xy = state.has_ground_truth ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
+                                                    : Eigen::Vector2d(est.position.x(), est.position.y());
+  if (last_xy_.allFinite()) stats_.distance += (xy - last_xy_).norm();
+  if (!stats_.walk_from.allFinite()) stats_.walk_from = xy;
+  stats_.walk_to = xy;
+  last_xy_ = xy;
+  if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start_ > 5.0) {
+    stats_.path_error_sq += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
+    ++stats_.path_error_n;
+  }
+}
+
+void ControlLoop::report_backend_error(const RobotState& state, const char* what) {
+  StatusEvent e;
+  e.time = state.time;
+  e.severity = Severity::Fault;
+  e.mode = ControlMode::Damping;
+  std::snprintf(e.code, sizeof(e.code), "backend_error");
+  std::snprintf(e.text, sizeof(e.text), "%s %s: %s", backend_.name(), what, backend_.error_message());
+  for (int i = 0; i < 1000 && !bridge_.push_status(e); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  ++stats_.events;
+  std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what, backend_.error_message());
+}
+
+int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progress) {
+  RobotState state;
+  CommandState command;
+  ControllerOutput out;
+  const double dt = backend_.control_period();
+  const char* failed = nullptr;  // which backend call failed
+  if (backend_.activate() == BackendStatus::Error) failed = "activate";
+
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const double wall_start = now_s();
+  double last_wake = wall_start;
+  double last_t0 = NAN;
+  long tick = 0;
+  for (; !failed && (options_.max_ticks < 0 || tick < options_.max_ticks) && !stop.load(); ++tick) {
+    const long alloc_before = thread_allocations();
+    const BackendStatus read = backend_.read(state);
+    if (read == BackendStatus::Error) {
+      failed = "read";
+      break;
+    }
+    if (read == BackendStatus::Timeout) ++stats_.stale_ticks;  // state.fresh = false: the controller counts it
+    bridge_.latest_commands(command);
+    // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
+    // replay of the logged states through the bindings reproduces the run bit for bit).
+    const double now = static_cast<double>(tick) * dt;
+    merge_schedule(command, now);
+    const double t0 = now_s();
+    controller_.step(state, command, now, out);
+    const double compute = now_s() - t0;
+    if (backend_.write(out.commands) == BackendStatus::Error) failed = "write";
+    Telemetry& tel = out.telemetry;
+    tel.compute_time = compute;
+    tel.period_error = std::isfinite(last_t0) ? t0 - last_t0 - dt : 0.0;  // start-to-start period
+    tel.overruns = static_cast<uint64_t>(stats_.overruns);
+    last_t0 = t0;
+    // status events and robot state before the telemetry: the log keeps this push order
+    for (int i = 0; i < out.num_events; ++i) {
+      while (!bridge_.push_status(out.events[i]) && !options_.realtime) std::this_thread::yield();
+      if (std::strcmp(out.events[i].code, "fall") == 0) ++stats_.falls;
+      ++stats_.events;
+    }
+    if (options_.realtime) {
+      bridge_.push_robot_state(state);  // never waits: a full ring drops (counted)
+      bridge_.push_telemetry(tel);
+    } else {
+      // As fast as possible, the simulation waits for the log writer instead of dropping, so the
+      // log is complete and the same every run (nothing is real-time here).
+      while (!bridge_.push_robot_state(state)) std::this_thread::yield();
+      while (!bridge_.push_telemetry(tel)) std::this_thread::yield();
+    }
+    if (failed) break;
+    if (backend_.wait_next_tick() == BackendStatus::Error) {
+      failed = "step";
+      break;
+    }
+    if (tick > 0) {  // the first tick initialises function-local statics
+      stats_.allocations += thread_allocations() - alloc_before;
+      ++stats_.allocation_ticks;
+      stats_.compute_times.add(compute, 0.5 * dt);
+    }
+    account(state, tel, dt);
+    if (options_.realtime) {
+      next.tv_nsec += static_cast<long>(std::llround(dt * 1e9));
+      if (next.tv_nsec >= 1000000000) {
+        next.tv_nsec -= 1000000000;
+        ++next.tv_sec;
+      }
+      const double target = next.tv_sec + 1e-9 * next.tv_nsec;
+      const double before_sleep = now_s();
+      const double work = before_sleep - last_wake;
+      stats_.worst_work = std::max(stats_.worst_work, work);
+      if (work > dt) ++stats_.late_work;
+      const double late = before_sleep - target;
+      if (late > 0.0) {
+        ++stats_.overruns;
+        if (late > dt) {  // more than a period behind: resynchronise instead of bursting ticks
+          stats_.missed_ticks += static_cast<long>(late / dt);
+          clock_gettime(CLOCK_MONOTONIC, &next);
+        }
+      } else {
+        sleep_until(next, stop);
+        stats_.worst_wake_late = std::max(stats_.worst_wake_late, now_s() - target);
+      }
+      const double wake = now_s();
+      stats_.worst_period_error = std::max(stats_.worst_period_error, std::abs(wake - last_wake - dt));
+      last_wake = wake;
+    }
+    if (progress) {
+      progress->time.store(state.time);
+      progress->x.store(tel.x);
+      progress->y.store(tel.y);
+      progress->distance.store(stats_.distance);
+      progress->mode.store(static_cast<int>(tel.mode));
+    }
+  }
+  stats_.ticks = tick;
+  stats_.wall_time = now_s() - wall_start;
+  stats_.last_state_time = state.time;
+  // Leave the motors in damping mode (on the robot this is what a stop must do).
+  const BackendStatus stopped = backend_.deactivate();
+  if (!failed && stopped == BackendStatus::Error) failed = "deactivate";
+  if (failed) {
+    stats_.end_status = BackendStatus::Error;
+    report_backend_error(state, failed);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace quadctl

@@ -1,0 +1,100 @@
+// The 1 kHz control loop, written against RobotBackend only (MuJoCo, the Go1 over UDP, a fake in
+// the unit tests): read -> controller step -> write -> wait for the next tick, with the operator's
+// commands from the LCM bridge merged with a scripted --at schedule, the telemetry handed back to
+// the bridge, real-time pacing (absolute-time sleeps) or as fast as possible, and the run's
+// statistics. The loop never allocates, locks, blocks (beyond its pacing) or does I/O: the
+// bridge's threads do the LCM and the log, a progress thread the printing.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "comm/lcm_bridge.hpp"
+#include "control/quadruped_controller.hpp"
+#include "control/robot_io.hpp"
+
+namespace quadctl {
+
+struct ControlLoopOptions {
+  bool realtime = false;  // pace ticks on the wall clock; else as fast as possible, deterministic
+  long max_ticks = -1;    // < 0: until `stop`
+  // --at T:MODE, sorted by T (controller time [s]): merged with the LCM mode requests (whichever
+  // came last wins).
+  std::vector<std::pair<double, ModeRequest>> schedule;
+};
+
+// Tick compute times in 0.1 us bins up to 10 ms (and one bin beyond): fixed memory, so the
+// statistics cover a run of any length; percentiles to 0.1 us, the maximum exact.
+struct TickTimeHistogram {
+  static constexpr double kBin = 1e-7;
+  static constexpr std::size_t kBins = 100000;
+  std::vector<uint32_t> count = std::vector<uint32_t>(kBins + 1, 0);
+  long n = 0, over_half_period = 0;
+  double max = 0.0;
+  void add(double t, double half_period);
+  double percentile(double p) const;  // upper edge of the bin holding the p-quantile
+};
+
+struct ControlLoopStats {
+  long ticks = 0;
+  double wall_time = 0.0;  // [s]
+  TickTimeHistogram compute_times;
+  std::array<double, kNumJoints> peak_torque{};
+  std::array<long, kNumJoints> saturated_ticks{};  // ticks whose command was clamped at the effort limit
+  long falls = 0, events = 0, overruns = 0, missed_ticks = 0, late_work = 0;
+  long stale_ticks = 0;  // ticks whose read() said Timeout (no fresh state)
+  long allocations = 0, allocation_ticks = 0;
+  double worst_period_error = 0.0, worst_work = 0.0, worst_wake_late = 0.0;  // [s], realtime only
+  // Walking metrics, from the ground truth when the backend has it, else from the estimate.
+  bool metrics_from_ground_truth = true;
+  double distance = 0.0, walk_time = 0.0;
+  double path_error_sq = 0.0;  // sum over walking ticks after the first 5 s (path follower only)
+  long path_error_n = 0;
+  Eigen::Vector2d walk_from = Eigen::Vector2d::Constant(NAN), walk_to = Eigen::Vector2d::Constant(NAN);
+  double last_state_time = 0.0;
+  BackendStatus end_status = BackendStatus::Ok;  // Error: the backend failed and the loop stopped
+};
+
+// What the progress printer reads (atomics: no lock between the threads).
+struct ControlLoopProgress {
+  std::atomic<double> time{0.0}, x{0.0}, y{0.0}, distance{0.0};
+  std::atomic<int> mode{0};
+};
+
+class ControlLoop {
+ public:
+  // Everything must outlive the loop. Allocates its statistics here, never in run().
+  ControlLoop(RobotBackend& backend, QuadrupedController& controller, LcmBridge& bridge,
+              const ControlLoopOptions& options);
+
+  // activate(), then ticks until max_ticks, `stop` or a backend Error, then deactivate() (every
+  // motor in damping mode). Returns 0, or 1 when the backend failed (its error is pushed as a
+  // status event). Call once.
+  int run(const std::atomic<bool>& stop, ControlLoopProgress* progress = nullptr);
+
+  const ControlLoopStats& stats() const { return stats_; }
+
+ private:
+  void merge_schedule(CommandState& command, double now);
+  void account(const RobotState& state, const Telemetry& tel, double dt);
+  void report_backend_error(const RobotState& state, const char* what);
+
+  RobotBackend& backend_;
+  QuadrupedController& controller_;
+  LcmBridge& bridge_;
+  ControlLoopOptions options_;
+  ControlLoopStats stats_;
+  // --at schedule merged with the LCM mode requests
+  std::size_t next_scheduled_ = 0;
+  uint64_t lcm_mode_seq_ = 0, mode_seq_ = 0, extra_estops_ = 0;
+  ModeRequest mode_request_ = ModeRequest::None;
+  // walking metrics
+  Eigen::Vector2d last_xy_ = Eigen::Vector2d::Constant(NAN);
+  double gait_start_ = -1.0;
+};
+
+}  // namespace quadctl
