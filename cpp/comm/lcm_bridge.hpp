@@ -1,4 +1,4 @@
-// The LCM side of the controller (DESIGN.md "comm"). A receive thread decodes and validates the
+// The LCM side of the controller (docs/design.md §2 and §4). A receive thread decodes and validates the
 // command channels and hands the merged CommandState to the control thread through a latest-value
 // slot; a publish thread drains rings of telemetry, robot states and status events, publishes them
 // and (optionally) writes every message to an LCM log file. The control thread's calls

@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
 <!--
   Unitree Go1 model for quadctl (controller side: urdfdom 3.0, Pinocchio).
-  Written for quadctl from the figures in FACTS.md (shared Go1 reference notes); not a copy of
-  any vendor file. Choices (see docs/model-choices.md):
+  Written for quadctl from published figures (docs/model-choices.md §3); not a copy of any
+  vendor file. Choices (see docs/model-choices.md):
   * Lumped inertials: each moving body carries its fixed children (trunk = trunk + 4 hip rotors
     + IMU = 5.561 kg; hip = hip + thigh rotor; thigh = thigh + calf rotor; calf = calf + foot).
     No rotor or sensor links. Total mass 13.100448 kg.

@@ -1,4 +1,4 @@
-"""Run processes inside a private network namespace for LCM multicast (DESIGN.md, network rules).
+"""Run processes inside a private network namespace for LCM multicast (docs/design.md §8).
 
 The namespace's only interface is loopback, up, multicast on, with the route 224.0.0.0/4 on it,
 so ``udpm://`` LCM traffic can never leave it. As root the namespace is made with ``unshare -n``;

@@ -4,7 +4,8 @@
 //
 // The URDF side is read with urdfdom only; its forward kinematics is computed here (chained joint
 // origins and axis rotations with Eigen), independent of MuJoCo and of quadctl_core.
-// A few figures are also checked against the expected values (FACTS.md) written out below, so a
+// A few figures are also checked against the documented values (docs/model-choices.md §3,
+// docs/go1-protocol.md §11) written out below, so a
 // consistent-but-wrong edit of both files is caught too.
 
 #include <gtest/gtest.h>
@@ -42,7 +43,7 @@ constexpr double kTolInertia = 1e-12;  // kg m^2, tensor rebuilt from MuJoCo's p
 constexpr double kTolFk = 1e-9;        // m, foot / body positions after FK (brief: 1e-9 m)
 constexpr double kTolRot = 1e-9;       // rotation-matrix entries after FK
 
-// ---- expected figures (FACTS.md) ---------------------------------------------------------------
+// ---- expected figures (docs/model-choices.md §3, limits docs/go1-protocol.md §11) ------------
 const std::array<std::string, 4> kLegs = {"FR", "FL", "RR", "RL"};
 const std::array<std::string, 3> kParts = {"hip", "thigh", "calf"};
 constexpr double kLower[3] = {-0.863, -0.663, -2.721};
@@ -53,8 +54,8 @@ constexpr double kGearRatio[3] = {6.0, 6.0, 9.0};
 constexpr double kRotorInertia = 0.000111842;  // kg m^2 about the spin axis
 constexpr double kMassTrunk = 5.561, kMassHip = 0.680, kMassThigh = 1.009, kMassCalf = 0.195862;
 constexpr double kTotalMass = kMassTrunk + 4 * (kMassHip + kMassThigh + kMassCalf);  // 13.100448
-// Lumped FR leg bodies (FACTS §4b): COM [m] and inertia about the COM [kg m^2] as
-// {Ixx, Iyy, Izz, Ixy, Ixz, Iyz}, hip / thigh / calf. FACTS prints them to 5-7 digits (COMs to
+// Lumped FR leg bodies (docs/model-choices.md §3.2): COM [m] and inertia about the COM [kg m^2]
+// as {Ixx, Iyy, Izz, Ixy, Ixz, Iyz}, hip / thigh / calf. The doc gives them to 5-7 digits (COMs to
 // 1e-7..1e-8 m, inertias to 1e-9..1e-11 kg m^2), hence the tolerances.
 constexpr double kTolFactsCom = 1e-6;       // m
 constexpr double kTolFactsInertia = 1e-9;   // kg m^2
@@ -464,13 +465,13 @@ TEST_F(ModelConsistency, JointsNamesAxesOrderFrames) {
     EXPECT_TRUE(NearMat("axis", MjVec(m_->jnt_axis + 3 * j), V(uj->axis).normalized(), kTolExact));
     EXPECT_TRUE(NearMat("jnt_pos", MjVec(m_->jnt_pos + 3 * j), Vector3d::Zero(), kTolExact));
     const Vector3d expected_axis = (i % 3 == 0) ? Vector3d::UnitX() : Vector3d::UnitY();
-    EXPECT_TRUE(NearMat("axis (FACTS)", V(uj->axis), expected_axis, kTolExact));
+    EXPECT_TRUE(NearMat("axis (docs)", V(uj->axis), expected_axis, kTolExact));
     // body frame = joint origin
     const Isometry3d T = PoseToIso(uj->parent_to_joint_origin_transform);
     EXPECT_TRUE(NearMat("body_pos", MjVec(m_->body_pos + 3 * b), T.translation(), kTolExact));
     EXPECT_TRUE(NearMat("body_quat", MjQuatToMat(m_->body_quat + 4 * b), T.linear(), kTolExact));
   }
-  // Joint origins against FACTS §3
+  // Joint origins against docs/model-choices.md §3.1
   for (int l = 0; l < 4; ++l) {
     const double sx = (l < 2) ? 1 : -1, sy = (l % 2 == 1) ? 1 : -1;
     const auto o = [&](const std::string& part) {
@@ -493,10 +494,10 @@ TEST_F(ModelConsistency, LimitsDynamicsArmature) {
     EXPECT_TRUE(Same("MJCF joint limited", m_->jnt_limited[j] == 1));
     EXPECT_TRUE(Near("lower MJCF vs URDF", m_->jnt_range[2 * j], uj->limits->lower, kTolExact));
     EXPECT_TRUE(Near("upper MJCF vs URDF", m_->jnt_range[2 * j + 1], uj->limits->upper, kTolExact));
-    EXPECT_TRUE(Near("lower (FACTS)", uj->limits->lower, kLower[k], kTolExact));
-    EXPECT_TRUE(Near("upper (FACTS)", uj->limits->upper, kUpper[k], kTolExact));
-    EXPECT_TRUE(Near("effort (FACTS)", uj->limits->effort, kEffort[k], kTolExact));
-    EXPECT_TRUE(Near("velocity (FACTS)", uj->limits->velocity, kVelocity[k], kTolExact));
+    EXPECT_TRUE(Near("lower (docs)", uj->limits->lower, kLower[k], kTolExact));
+    EXPECT_TRUE(Near("upper (docs)", uj->limits->upper, kUpper[k], kTolExact));
+    EXPECT_TRUE(Near("effort (docs)", uj->limits->effort, kEffort[k], kTolExact));
+    EXPECT_TRUE(Near("velocity (docs)", uj->limits->velocity, kVelocity[k], kTolExact));
     EXPECT_TRUE(Near("damping MJCF vs URDF", m_->dof_damping[dof], uj->dynamics->damping, kTolExact));
     EXPECT_TRUE(Near("friction MJCF vs URDF", m_->dof_frictionloss[dof], uj->dynamics->friction, kTolExact));
     // armature = N^2 I_rotor, rounded to 3 significant figures in the MJCF
@@ -537,7 +538,7 @@ TEST_F(ModelConsistency, MassesComsInertiaTensors) {
     const auto bodies = MovingBodies(*urdf_);
     EXPECT_TRUE(Same("URDF has moving body " + name, std::find(bodies.begin(), bodies.end(), name) != bodies.end()));
   }
-  // lumped masses against FACTS §4b; feet and IMU carry no inertial of their own
+  // lumped masses against docs/model-choices.md §3.2; feet and IMU carry no inertial of their own
   EXPECT_TRUE(Near("trunk mass", UrdfLump(*urdf_, "trunk").mass, kMassTrunk, kTolExact));
   for (const auto& leg : kLegs) {
     EXPECT_TRUE(Near(leg + " hip mass", UrdfLump(*urdf_, leg + "_hip").mass, kMassHip, kTolExact));
@@ -551,17 +552,17 @@ TEST_F(ModelConsistency, MassesComsInertiaTensors) {
   for (const auto& kv : urdf_->links_)
     if (kv.second->inertial) urdf_total += kv.second->inertial->mass;
   EXPECT_TRUE(Near("total mass URDF vs mj_getTotalmass", mj_getTotalmass(m_), urdf_total, 1e-12));
-  EXPECT_TRUE(Near("total mass (FACTS lumps)", urdf_total, kTotalMass, 1e-12));
-  // lumped COMs and inertias of the FR leg against FACTS §4b
+  EXPECT_TRUE(Near("total mass (documented lumps)", urdf_total, kTotalMass, 1e-12));
+  // lumped COMs and inertias of the FR leg against docs/model-choices.md §3.2
   for (int k = 0; k < 3; ++k) {
     const Lump fr = UrdfLump(*urdf_, "FR_" + kParts[k]);
     const double* f = kFactsInertiaFR[k];
     Matrix3d I;
     I << f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2];
-    EXPECT_TRUE(NearMat("FR " + kParts[k] + " COM (FACTS)", fr.com, kFactsComFR[k], kTolFactsCom));
-    EXPECT_TRUE(NearMat("FR " + kParts[k] + " inertia (FACTS)", fr.inertia, I, kTolFactsInertia));
+    EXPECT_TRUE(NearMat("FR " + kParts[k] + " COM (docs)", fr.com, kFactsComFR[k], kTolFactsCom));
+    EXPECT_TRUE(NearMat("FR " + kParts[k] + " inertia (docs)", fr.inertia, I, kTolFactsInertia));
   }
-  // mirror symmetry of the legs (FACTS §4a table applied to the lumps): leg = S FR with the
+  // mirror symmetry of the legs (docs/model-choices.md §3.2, applied to the lumps): leg = S FR with the
   // reflection S = diag(sx, sy, 1), COM -> S c, inertia -> S I S. Hip: mirrored left/right and
   // front/rear; thigh: left/right only; calf: identical on all four legs.
   for (int l = 0; l < 4; ++l) {
@@ -619,7 +620,7 @@ TEST_F(ModelConsistency, CollisionPrimitivesAndSites) {
   const auto mb = MovingBodyOf(*urdf_, "imu_link");
   EXPECT_TRUE(Same("imu on trunk", mb.first == "trunk" && m_->site_bodyid[s] == MjId(m_, mjOBJ_BODY, "trunk")));
   EXPECT_TRUE(NearMat("imu pos", MjVec(m_->site_pos + 3 * s), mb.second.translation(), kTolExact));
-  EXPECT_TRUE(NearMat("imu pos (FACTS)", mb.second.translation(), Vector3d(-0.01592, -0.06659, -0.00617), kTolExact));
+  EXPECT_TRUE(NearMat("imu pos (docs)", mb.second.translation(), Vector3d(-0.01592, -0.06659, -0.00617), kTolExact));
   EXPECT_TRUE(NearMat("imu rot", MjQuatToMat(m_->site_quat + 4 * s), mb.second.linear(), kTolExact));
   for (const char* name : {"imu_quat", "imu_gyro", "imu_acc"}) {
     const int id = MjId(m_, mjOBJ_SENSOR, name);
@@ -643,7 +644,7 @@ TEST_F(ModelConsistency, ForwardKinematicsRandomPoses) {
     if (!r && ++failures <= 3) ADD_FAILURE() << "pose " << n << ":\n" << r.message();
   }
   EXPECT_EQ(failures, 0);
-  // Known pose (FACTS §8): (0, 0.9, -1.8) puts the foot 0.426 cos(0.9) below the hip, x offset 0.
+  // Known pose (docs/model-choices.md §3.4): (0, 0.9, -1.8) puts the foot 0.426 cos(0.9) below the hip, x offset 0.
   std::map<std::string, double> home;
   for (int i = 0; i < 12; ++i) home[names[i]] = (i % 3 == 0) ? 0.0 : (i % 3 == 1 ? 0.9 : -1.8);
   EXPECT_TRUE(NearMat("FR foot at home", UrdfFk(*urdf_, "FR_foot", home).translation(),

@@ -473,7 +473,7 @@ std::array<double, kNumJoints> home_joints(const mjModel* m) {
   return q;
 }
 
-// Stance PD of unitree_guide's Gazebo model (FACTS.md section 9): Kp 180 / 180 / 300, Kd 8 / 8 / 15.
+// Stance PD of unitree_guide's Gazebo model (docs/model-choices.md §3.5): Kp 180 / 180 / 300, Kd 8 / 8 / 15.
 MotorCommands stand_pd(const std::array<double, kNumJoints>& q_des) {
   const double kp[3] = {180.0, 180.0, 300.0}, kd[3] = {8.0, 8.0, 15.0};
   MotorCommands c;

@@ -1,5 +1,5 @@
 """Scenario 4: commanding a running `quadctl sim --realtime` over LCM (udpm, host-only) from a
-Python client, both inside one private network namespace (DESIGN.md network rules).
+Python client, both inside one private network namespace (docs/design.md §8).
 
 The client waits for the robot to stand, switches it to trot, drives it forward with velocity
 commands at 20 Hz, sends a malformed (truncated) and a NaN-carrying command (both must be rejected

@@ -1,4 +1,4 @@
-"""LCM over udpm:// inside a private network namespace (DESIGN.md, network rules).
+"""LCM over udpm:// inside a private network namespace (docs/design.md §8).
 
 Proves the build-time generated Python types (quadctl.msgs.quadctl_lcm), the host-only multicast
 URL and quadctl.netns work together: two Python processes in one namespace exchange messages,

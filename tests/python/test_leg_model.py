@@ -349,7 +349,7 @@ def test_impedance_equations(model, rng):
             np.testing.assert_array_equal(cmd.kd, np.diag(out.B_theta))
 
 
-EFFORT = np.array([23.7, 23.7, 35.55])  # FACTS.md §6
+EFFORT = np.array([23.7, 23.7, 35.55])  # docs/go1-protocol.md §11
 
 
 def motor_law(cmd, q, qd):

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   mjData* d = mj_makeData(m);
   const int home = mj_name2id(m, mjOBJ_KEY, "home");
   const long steps = std::lround(sim_seconds / m->opt.timestep);
-  // Stance PD of unitree_guide's Gazebo model (FACTS.md section 9), to the home pose.
+  // Stance PD of unitree_guide's Gazebo model (docs/model-choices.md §3.5), to the home pose.
   const double kp[3] = {180.0, 180.0, 300.0}, kd[3] = {8.0, 8.0, 15.0};
   double q_home[kNumJoints];
   for (int i = 0; i < kNumJoints; ++i) q_home[i] = m->key_qpos[home * m->nq + 7 + i];
