@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   Unitree Go1 model for quadctl (controller side: urdfdom 3.0, Pinocchio).
-  Written for quadctl from published figures (docs/model-choices.md §3); not a copy of any
+  Written for quadctl from published figures (docs/model-choices.md, section 3); not a copy of any
   vendor file. Choices (see docs/model-choices.md):
   * Lumped inertials: each moving body carries its fixed children (trunk = trunk + 4 hip rotors
     + IMU = 5.561 kg; hip = hip + thigh rotor; thigh = thigh + calf rotor; calf = calf + foot).

@@ -1,6 +1,7 @@
 <!--
   Unitree Go1 for MuJoCo 2.2.2 (quadctl simulation side).
-  Written for quadctl from published figures (docs/model-choices.md §3); not a copy of any vendor file.
+  Written for quadctl from published figures (docs/model-choices.md, section 3); not a copy of
+  any vendor file.
   Same bodies, joint names, inertials (principal axes of the URDF tensor), joint limits and collision
   primitives as go1.urdf; tests/cpp/test_model_consistency.cpp checks that.
   Choices (see docs/model-choices.md):
