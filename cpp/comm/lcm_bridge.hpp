@@ -1,8 +1,8 @@
-// The LCM side of the controller (docs/design.md §2 and §4). A receive thread decodes and validates the
-// command channels and hands the merged CommandState to the control thread through a latest-value
-// slot; a publish thread drains rings of telemetry, robot states and status events, publishes them
-// and (optionally) writes every message to an LCM log file. The control thread's calls
-// (latest_commands, push_*) never allocate, lock, block or do I/O.
+// The LCM side of the controller (docs/design.md §2 and §4). A receive thread decodes and
+// validates the command channels and hands the merged CommandState to the control thread through a
+// latest-value slot; a publish thread drains rings of telemetry, robot states and status events,
+// publishes them and (optionally) writes every message to an LCM log file. The control thread's
+// calls (latest_commands, push_*) never allocate, lock, block or do I/O.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
