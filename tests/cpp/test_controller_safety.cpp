@@ -1,0 +1,241 @@
+// The controller's safety checks before the step, at their edges (issue 17, items 1 and 4),
+// through QuadrupedController::step and its public outputs only (mode(), the status events, the
+// damping flag, the telemetry):
+//   - the fall check: |roll| or |pitch| of the IMU's orientation beyond safety.max_tilt ->
+//     Damping, code "fall"; each axis alone, both signs, just below and just past the threshold,
+//     in every mode that drives the legs (stand-up, stand, walk, trot, lie-down), never in passive;
+//   - the measured joint-limit check: a joint angle more than safety.joint_limit_margin past its
+//     URDF limit -> Damping, code "joint_limit"; every joint of every leg, lower and upper limit,
+//     just inside and just past the margin, in every mode that drives the legs, never in passive.
+// The robot is the kinematic fake of test_controller.cpp (each joint goes where it was commanded).
+// One tick carries the disturbance (a tilt, a joint pushed past its limit); the other checks of the
+// step (sane state, reachable references, finite commands within the limits) stay quiet, so the
+// fault seen is the one under test.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/config.hpp"
+#include "control/quadruped_controller.hpp"
+
+using namespace quadctl;
+
+namespace {
+
+const std::string kRepo = QUADCTL_SOURCE_DIR;
+constexpr double kDt = 0.001;
+// Past/inside the edge by this much: far above the rounding of the checks' arithmetic (1e-15),
+// far below any margin a change to the check would add.
+constexpr double kEps = 1e-6;
+
+const QuadctlConfig& config() {
+  static const QuadctlConfig c = load_config(kRepo + "/models/go1/quadctl.yaml");
+  return c;
+}
+const QuadrupedModel& model() {  // outlives every controller
+  static const QuadrupedModel m = load_quadruped_model(config().urdf_path);
+  return m;
+}
+
+const char* name(ControlMode m) {
+  switch (m) {
+    case ControlMode::Passive: return "Passive";
+    case ControlMode::StandUp: return "StandUp";
+    case ControlMode::Stand: return "Stand";
+    case ControlMode::Walk: return "Walk";
+    case ControlMode::Trot: return "Trot";
+    case ControlMode::LieDown: return "LieDown";
+    case ControlMode::Damping: return "Damping";
+  }
+  return "?";
+}
+
+// A controller brought into `target` on the kinematic fake robot, lying at the start.
+struct Rig {
+  ControllerSettings settings = controller_settings(config());
+  RobotState state;
+  CommandState command;
+  ControllerOutput out;
+  double t = 0.0;
+  std::unique_ptr<QuadrupedController> c;
+
+  explicit Rig(ControlMode target) {
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      for (int j = 0; j < kJointsPerLeg; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
+    state.has_ground_truth = true;
+    state.base_position = Eigen::Vector3d(0, 0, 0.3);
+    settings.auto_stand = target != ControlMode::Passive;
+    settings.velocity_source = VelocitySource::Constant;  // no path, no watchdog: the gait keeps going
+    settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
+    c = std::make_unique<QuadrupedController>(model(), settings);
+    // Mid-way through the 2 s stand-up and lie-down; a gait 1 s in (past the 0.5 s fade-in).
+    const double stand_up = settings.stand_up_duration, lie_down = settings.lie_down_duration;
+    switch (target) {
+      case ControlMode::Passive: run(0.1); break;
+      case ControlMode::StandUp: run(0.5 * stand_up); break;
+      case ControlMode::Stand: run(stand_up + 0.5); break;
+      case ControlMode::Walk:
+      case ControlMode::Trot:
+        run(stand_up + 0.5);
+        request(target == ControlMode::Walk ? ModeRequest::Walk : ModeRequest::Trot);
+        run(1.0);
+        break;
+      case ControlMode::LieDown:
+        run(stand_up + 0.5);
+        request(ModeRequest::LieDown);
+        run(0.5 * lie_down);
+        break;
+      case ControlMode::Damping: break;
+    }
+  }
+  // One tick: step, then the fake robot moves its joints to the commanded angles.
+  void tick() {
+    state.time = t;
+    c->step(state, command, t, out);
+    if (!out.commands.damping)
+      for (int j = 0; j < kNumJoints; ++j)
+        if (out.commands.joint[j].kp > 0) state.q[j] = out.commands.joint[j].q;
+    t += kDt;
+  }
+  void run(double seconds) {
+    for (long k = 0, n = std::lround(seconds / kDt); k < n; ++k) tick();
+  }
+  void request(ModeRequest r) {
+    command.mode = r;
+    ++command.mode_seq;
+  }
+  // The codes of this tick's events of a severity, space separated.
+  std::string codes(Severity sev) const {
+    std::string s;
+    for (int i = 0; i < out.num_events; ++i)
+      if (out.events[i].severity == sev) s.append(out.events[i].code).append(" ");
+    return s;
+  }
+  const StatusEvent* event(const char* code) const {
+    for (int i = 0; i < out.num_events; ++i)
+      if (std::string(out.events[i].code) == code) return &out.events[i];
+    return nullptr;
+  }
+};
+
+Eigen::Quaterniond tilt(int axis, double angle) {  // body -> world, about the trunk's x (roll) or y (pitch)
+  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()));
+}
+const char* kAxis[2] = {"roll", "pitch"};
+
+class LoadedMode : public ::testing::TestWithParam<ControlMode> {};
+
+std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) { return name(info.param); }
+
+}  // namespace
+
+// Item 1: roll alone or pitch alone, to one side: max_tilt - eps is no fall, max_tilt + eps is.
+// (A helper: an ASSERT ends this case only, the others still run and report.)
+namespace {
+void check_fall_edge(ControlMode mode, int axis, double sign) {
+  SCOPED_TRACE(std::string(name(mode)) + ", " + kAxis[axis] + (sign > 0 ? " +" : " -"));
+  Rig r(mode);
+  ASSERT_EQ(r.c->mode(), mode);
+  const double max_tilt = r.settings.max_tilt;
+  ASSERT_GT(max_tilt, 0.1);
+
+  r.state.imu.orientation = tilt(axis, sign * (max_tilt - kEps));
+  r.tick();
+  // the controller read the tilt about the axis meant, the other axis level
+  EXPECT_NEAR(axis == 0 ? r.out.telemetry.roll : r.out.telemetry.pitch, sign * (max_tilt - kEps), 1e-12);
+  EXPECT_NEAR(axis == 0 ? r.out.telemetry.pitch : r.out.telemetry.roll, 0.0, 1e-12);
+  EXPECT_EQ(r.c->mode(), mode) << "just below max_tilt is no fall";
+  EXPECT_EQ(r.codes(Severity::Fault), "");
+  EXPECT_FALSE(r.out.commands.damping);
+
+  r.state.imu.orientation = tilt(axis, sign * (max_tilt + kEps));
+  r.tick();
+  EXPECT_EQ(r.c->mode(), ControlMode::Damping) << "just past max_tilt is a fall";
+  EXPECT_EQ(r.codes(Severity::Fault), "fall ");
+  const StatusEvent* e = r.event("fall");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->mode, ControlMode::Damping);
+  EXPECT_TRUE(r.out.commands.damping);
+}
+}  // namespace
+
+TEST_P(LoadedMode, FallTripsJustPastMaxTiltOnEitherSideOfRollAndPitch) {
+  for (int axis = 0; axis < 2; ++axis)
+    for (double sign : {+1.0, -1.0}) check_fall_edge(GetParam(), axis, sign);
+}
+
+// Item 4: joint j, one limit (side -1 lower, +1 upper): a measured angle margin - eps past the
+// limit is no fault, margin + eps past it is a joint_limit fault naming that joint.
+namespace {
+void check_joint_limit_edge(ControlMode mode, int j, double side) {
+  const int leg = j / kJointsPerLeg, kind = j % kJointsPerLeg;
+  const JointLimits& lim = model().legs[leg].limits[kind];
+  const std::string joint = model().legs[leg].joint_names[kind];
+  SCOPED_TRACE(std::string(name(mode)) + ", " + joint + (side < 0 ? " lower" : " upper"));
+  Rig r(mode);
+  ASSERT_EQ(r.c->mode(), mode);
+  const double margin = r.settings.joint_limit_margin;
+  ASSERT_GT(margin, 10 * kEps);
+  const double limit = side < 0 ? lim.lower : lim.upper;
+  const double held = r.state.q[j];  // where the fake robot holds it (within its limits)
+  ASSERT_TRUE(held > lim.lower && held < lim.upper) << held;
+
+  r.state.q[j] = limit + side * (margin - kEps);
+  r.tick();
+  EXPECT_EQ(r.c->mode(), mode) << "just inside the margin is no fault";
+  EXPECT_EQ(r.codes(Severity::Fault), "");
+  EXPECT_FALSE(r.out.commands.damping);
+  EXPECT_EQ(r.out.telemetry.q[j], limit + side * (margin - kEps));  // the angle the check saw
+
+  r.state.q[j] = limit + side * (margin + kEps);
+  r.tick();
+  EXPECT_EQ(r.c->mode(), ControlMode::Damping) << "just past the margin is a fault";
+  EXPECT_EQ(r.codes(Severity::Fault), "joint_limit ");
+  const StatusEvent* e = r.event("joint_limit");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->mode, ControlMode::Damping);
+  EXPECT_NE(std::string(e->text).find(": " + joint + " at "), std::string::npos) << e->text;  // names the joint
+  EXPECT_TRUE(r.out.commands.damping);
+}
+}  // namespace
+
+// every joint (hip, thigh, calf) of every leg (FR, FL, RR, RL), both limits
+TEST_P(LoadedMode, JointLimitTripsJustPastTheMarginOnEveryJointAndBothLimits) {
+  for (int j = 0; j < kNumJoints; ++j)
+    for (double side : {-1.0, +1.0}) check_joint_limit_edge(GetParam(), j, side);
+}
+
+INSTANTIATE_TEST_SUITE_P(ControllerSafety, LoadedMode,
+                         ::testing::Values(ControlMode::StandUp, ControlMode::Stand, ControlMode::Walk,
+                                           ControlMode::Trot, ControlMode::LieDown),
+                         param_name);
+
+// Passive (motors off, the robot lying or carried): neither check applies, however far.
+TEST(ControllerSafety, PassiveHasNoFallAndNoJointLimitFault) {
+  Rig r(ControlMode::Passive);
+  ASSERT_EQ(r.c->mode(), ControlMode::Passive);
+  const double max_tilt = r.settings.max_tilt, margin = r.settings.joint_limit_margin;
+  for (int axis = 0; axis < 2; ++axis)
+    for (double angle : {max_tilt + kEps, -(max_tilt + kEps), 1.5, -1.5}) {
+      r.state.imu.orientation = tilt(axis, angle);
+      r.tick();
+      EXPECT_EQ(r.c->mode(), ControlMode::Passive) << kAxis[axis] << " " << angle;
+      EXPECT_EQ(r.codes(Severity::Fault), "") << kAxis[axis] << " " << angle;
+    }
+  r.state.imu.orientation = Eigen::Quaterniond::Identity();
+  const std::vector<double> lying(r.state.q.begin(), r.state.q.end());
+  for (int j = 0; j < kNumJoints; ++j) {
+    const JointLimits& lim = model().legs[j / kJointsPerLeg].limits[j % kJointsPerLeg];
+    for (double q : {lim.lower - margin - kEps, lim.upper + margin + kEps, lim.lower - 3 * margin,
+                     lim.upper + 3 * margin}) {
+      r.state.q[j] = q;
+      r.tick();
+      EXPECT_EQ(r.c->mode(), ControlMode::Passive) << model().legs[j / 3].joint_names[j % 3] << " at " << q;
+      EXPECT_EQ(r.codes(Severity::Fault), "") << model().legs[j / 3].joint_names[j % 3] << " at " << q;
+    }
+    r.state.q[j] = lying[j];  // passive: the fake robot does not move it back
+  }
+}
