@@ -1,7 +1,7 @@
 // The Go1 in MuJoCo 2.2.2: loads an MJCF scene, runs the Go1 motor law
 //   tau = tau_ff + Kp (q_des - q) + Kd (dq_des - dq)
 // at every physics sub-step from the last written MotorCommands (the motor MCU's inner loop,
-// FACTS.md section 12), clamps it to the actuator forcerange, and reports joints, IMU, foot
+// docs/go1-protocol.md §10.1), clamps it to the actuator forcerange, and reports joints, IMU, foot
 // contacts and ground truth in the Go1 SDK order. Headless; the viewer is not part of this.
 //
 // The scene must name its parts like models/go1/go1.xml (docs/model-choices.md): joints

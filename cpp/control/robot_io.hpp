@@ -13,7 +13,7 @@
 namespace quadctl {
 
 // Go1 SDK sentinels: q = PosStopF switches the motor's position term off, dq = VelStopF its
-// velocity term (PROTOCOL.md, FACTS.md section 12).
+// velocity term (docs/go1-protocol.md §10.2).
 constexpr double kPosStopF = 2.146e9;
 constexpr double kVelStopF = 16000.0;
 

@@ -14,6 +14,7 @@
 
 #include "app/config.hpp"
 #include "control/quadruped_controller.hpp"
+#include "controller_rig.hpp"
 #include "mode_table.hpp"
 
 
@@ -560,59 +561,25 @@ TEST(Controller, BadSettingsAreRejected) {
   }
 }
 
-namespace {
-// A controller brought into `mode` the way an operator would (the gaits with a constant twist).
-void bring_into(Fixture& f, QuadrupedController*& c, ControlMode mode) {
-  f.settings.auto_stand = mode != ControlMode::Passive;
-  f.settings.velocity_source = VelocitySource::Constant;
-  f.settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
-  c = new QuadrupedController(f.model, f.settings);
-  switch (mode) {
-    case ControlMode::Passive: f.tick(*c); break;
-    case ControlMode::StandUp: f.run(*c, 1.0); break;
-    case ControlMode::Stand: f.run(*c, 2.6); break;
-    case ControlMode::Walk:
-    case ControlMode::Trot:
-      f.run(*c, 2.6);
-      f.request(mode == ControlMode::Walk ? ModeRequest::Walk : ModeRequest::Trot);
-      f.run(*c, 1.0);
-      break;
-    case ControlMode::LieDown:
-      f.run(*c, 2.6);
-      f.request(ModeRequest::LieDown);
-      f.run(*c, 0.5);
-      break;
-    case ControlMode::Damping:
-      f.run(*c, 1.0);
-      f.request(ModeRequest::EStop);
-      f.tick(*c);
-      break;
-  }
-}
-}  // namespace
-
 TEST(Controller, ModeTableHoldsThroughTheController) {
   // Every (mode, request) of the hand-written table (tests/cpp/mode_table.hpp) on the whole
   // controller: the mode after the tick, the status event it reports (an ignored request says
   // "ignored"; a request that changes nothing reports nothing) and the gait's phase.
   for (const ModeTableRow& row : kModeTable) {
-    Fixture f;
-    QuadrupedController* c = nullptr;
-    bring_into(f, c, row.mode);
+    test::Rig r(row.mode);
     const std::string where = std::string(control_mode_name(row.mode)) + " + " + mode_request_name(row.request);
-    ASSERT_EQ(c->mode(), row.mode) << where << ": could not reach the mode";
-    const LocomotionPhase before = c->locomotion_phase();
-    if (row.request != ModeRequest::None) f.request(row.request);
-    f.tick(*c);
-    EXPECT_EQ(c->mode(), row.next) << where << ": got " << control_mode_name(c->mode());
+    ASSERT_EQ(r.c->mode(), row.mode) << where << ": could not reach the mode";
+    const LocomotionPhase before = r.c->locomotion_phase();
+    if (row.request != ModeRequest::None) r.request(row.request);
+    r.tick();
+    EXPECT_EQ(r.c->mode(), row.next) << where << ": got " << control_mode_name(r.c->mode());
     std::string codes;
-    for (int i = 0; i < f.out.num_events; ++i) codes += std::string(f.out.events[i].code) + " ";
+    for (int i = 0; i < r.out.num_events; ++i) codes += std::string(r.out.events[i].code) + " ";
     if (row.code[0] != '\0')
       EXPECT_NE(codes.find(std::string(row.code) + " "), std::string::npos) << where << ": events " << codes;
     else
       EXPECT_EQ(codes, "") << where;
     const LocomotionPhase want = row.phase_after == kPhaseUnchanged ? before : row.phase_after;
-    EXPECT_EQ(c->locomotion_phase(), want) << where << ": got " << locomotion_phase_name(c->locomotion_phase());
-    delete c;
+    EXPECT_EQ(r.c->locomotion_phase(), want) << where << ": got " << locomotion_phase_name(r.c->locomotion_phase());
   }
 }

@@ -20,106 +20,18 @@
 
 #include "app/config.hpp"
 #include "control/quadruped_controller.hpp"
+#include "controller_rig.hpp"
 
 using namespace quadctl;
+using quadctl::test::Rig;
+using quadctl::test::kDt;
+using quadctl::test::model;
 
 namespace {
 
-const std::string kRepo = QUADCTL_SOURCE_DIR;
-constexpr double kDt = 0.001;
 // Past/inside the edge by this much: far above the rounding of the checks' arithmetic (1e-15),
 // far below any margin a change to the check would add.
 constexpr double kEps = 1e-6;
-
-const QuadctlConfig& config() {
-  static const QuadctlConfig c = load_config(kRepo + "/models/go1/quadctl.yaml");
-  return c;
-}
-const QuadrupedModel& model() {  // outlives every controller
-  static const QuadrupedModel m = load_quadruped_model(config().urdf_path);
-  return m;
-}
-
-const char* name(ControlMode m) {
-  switch (m) {
-    case ControlMode::Passive: return "Passive";
-    case ControlMode::StandUp: return "StandUp";
-    case ControlMode::Stand: return "Stand";
-    case ControlMode::Walk: return "Walk";
-    case ControlMode::Trot: return "Trot";
-    case ControlMode::LieDown: return "LieDown";
-    case ControlMode::Damping: return "Damping";
-  }
-  return "?";
-}
-
-// A controller brought into `target` on the kinematic fake robot, lying at the start.
-struct Rig {
-  ControllerSettings settings = controller_settings(config());
-  RobotState state;
-  CommandState command;
-  ControllerOutput out;
-  double t = 0.0;
-  std::unique_ptr<QuadrupedController> c;
-
-  explicit Rig(ControlMode target) {
-    for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
-    state.has_ground_truth = true;
-    state.base_position = Eigen::Vector3d(0, 0, 0.3);
-    settings.auto_stand = target != ControlMode::Passive;
-    settings.velocity_source = VelocitySource::Constant;  // no path, no watchdog: the gait keeps going
-    settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
-    c = std::make_unique<QuadrupedController>(model(), settings);
-    // Mid-way through the 2 s stand-up and lie-down; a gait 1 s in (past the 0.5 s fade-in).
-    const double stand_up = settings.stand_up_duration, lie_down = settings.lie_down_duration;
-    switch (target) {
-      case ControlMode::Passive: run(0.1); break;
-      case ControlMode::StandUp: run(0.5 * stand_up); break;
-      case ControlMode::Stand: run(stand_up + 0.5); break;
-      case ControlMode::Walk:
-      case ControlMode::Trot:
-        run(stand_up + 0.5);
-        request(target == ControlMode::Walk ? ModeRequest::Walk : ModeRequest::Trot);
-        run(1.0);
-        break;
-      case ControlMode::LieDown:
-        run(stand_up + 0.5);
-        request(ModeRequest::LieDown);
-        run(0.5 * lie_down);
-        break;
-      case ControlMode::Damping: break;
-    }
-  }
-  // One tick: step, then the fake robot moves its joints to the commanded angles.
-  void tick() {
-    state.time = t;
-    c->step(state, command, t, out);
-    if (!out.commands.damping)
-      for (int j = 0; j < kNumJoints; ++j)
-        if (out.commands.joint[j].kp > 0) state.q[j] = out.commands.joint[j].q;
-    t += kDt;
-  }
-  void run(double seconds) {
-    for (long k = 0, n = std::lround(seconds / kDt); k < n; ++k) tick();
-  }
-  void request(ModeRequest r) {
-    command.mode = r;
-    ++command.mode_seq;
-  }
-  // The codes of this tick's events of a severity, space separated.
-  std::string codes(Severity sev) const {
-    std::string s;
-    for (int i = 0; i < out.num_events; ++i)
-      if (out.events[i].severity == sev) s.append(out.events[i].code).append(" ");
-    return s;
-  }
-  const StatusEvent* event(const char* code) const {
-    for (int i = 0; i < out.num_events; ++i)
-      if (std::string(out.events[i].code) == code) return &out.events[i];
-    return nullptr;
-  }
-};
 
 Eigen::Quaterniond tilt(int axis, double angle) {  // body -> world, about the trunk's x (roll) or y (pitch)
   return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()));
@@ -128,7 +40,7 @@ const char* kAxis[2] = {"roll", "pitch"};
 
 class LoadedMode : public ::testing::TestWithParam<ControlMode> {};
 
-std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) { return name(info.param); }
+std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) { return control_mode_name(info.param); }
 
 }  // namespace
 
@@ -136,7 +48,7 @@ std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) { retu
 // (A helper: an ASSERT ends this case only, the others still run and report.)
 namespace {
 void check_fall_edge(ControlMode mode, int axis, double sign) {
-  SCOPED_TRACE(std::string(name(mode)) + ", " + kAxis[axis] + (sign > 0 ? " +" : " -"));
+  SCOPED_TRACE(std::string(control_mode_name(mode)) + ", " + kAxis[axis] + (sign > 0 ? " +" : " -"));
   Rig r(mode);
   ASSERT_EQ(r.c->mode(), mode);
   const double max_tilt = r.settings.max_tilt;
@@ -174,7 +86,7 @@ void check_joint_limit_edge(ControlMode mode, int j, double side) {
   const int leg = j / kJointsPerLeg, kind = j % kJointsPerLeg;
   const JointLimits& lim = model().legs[leg].limits[kind];
   const std::string joint = model().legs[leg].joint_names[kind];
-  SCOPED_TRACE(std::string(name(mode)) + ", " + joint + (side < 0 ? " lower" : " upper"));
+  SCOPED_TRACE(std::string(control_mode_name(mode)) + ", " + joint + (side < 0 ? " lower" : " upper"));
   Rig r(mode);
   ASSERT_EQ(r.c->mode(), mode);
   const double margin = r.settings.joint_limit_margin;

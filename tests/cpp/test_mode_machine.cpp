@@ -34,7 +34,9 @@ TEST(ModeMachine, EveryModeRequestAndPhaseAgainstTheTable) {
         EXPECT_GT(std::strlen(t.text), 10u) << where << ": an ignored request says why";
         EXPECT_EQ(t.severity, row.request == ModeRequest::Resume ? Severity::Info : Severity::Warning) << where;
       }
-      if (row.action == ModeAction::EStop) EXPECT_EQ(t.severity, Severity::Warning) << where;
+      if (row.action == ModeAction::EStop) {
+        EXPECT_EQ(t.severity, Severity::Warning) << where;
+      }
       ++checked;
     }
   }
