@@ -59,7 +59,7 @@ file(GLOB QUADCTL_COMM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/comm/*.
 if(QUADCTL_COMM_SOURCES)
   add_library(quadctl_comm STATIC ${QUADCTL_COMM_SOURCES})
   target_include_directories(quadctl_comm PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
-  target_link_libraries(quadctl_comm PUBLIC quadctl_core)
+  target_link_libraries(quadctl_comm PUBLIC quadctl_control)
   if(TARGET quadctl_lcm_types)
     target_link_libraries(quadctl_comm PUBLIC quadctl_lcm_types)
   endif()
@@ -73,7 +73,8 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
 endif()
 
 # --- Python module quadctl._core, written next to the package sources -------------------------
-pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
+file(GLOB QUADCTL_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/bindings/*.cpp)
+pybind11_add_module(_core ${QUADCTL_BINDING_SOURCES})
 target_link_libraries(_core PRIVATE quadctl_app)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)

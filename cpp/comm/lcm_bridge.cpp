@@ -8,8 +8,6 @@
 #include <exception>
 #include <stdexcept>
 
-#include "core/reference_paths.hpp"
-
 namespace quadctl {
 
 namespace lcmt = quadctl_lcm;
@@ -38,6 +36,8 @@ static_assert(lcmt::controller_state_t::GAIT_STATIC_WALK == int(GaitType::Static
 static_assert(lcmt::controller_state_t::GAIT_TROT == int(GaitType::Trot));
 static_assert(lcmt::controller_state_t::SOURCE_PATH == int(VelocitySource::Path));
 static_assert(lcmt::controller_state_t::SOURCE_COMMAND == int(VelocitySource::Command));
+static_assert(lcmt::controller_state_t::SOURCE_CONSTANT == int(VelocitySource::Constant));
+static_assert(lcmt::controller_state_t::SOURCE_FIXED_STEP == int(VelocitySource::FixedStep));
 static_assert(lcmt::status_t::INFO == int(Severity::Info));
 static_assert(lcmt::status_t::WARNING == int(Severity::Warning));
 static_assert(lcmt::status_t::FAULT == int(Severity::Fault));
@@ -55,31 +55,12 @@ int path_fixed_size() {
 }
 constexpr int kMaxRawCommandBytes = 2048;
 
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
 int64_t utime_of(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
 
 int64_t wall_utime() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-// "" if finite, else "<name> = nan is not finite".
-std::string finite(const char* name, double v) {
-  return std::isfinite(v) ? std::string() : std::string(name) + " = " + num(v) + " is not finite";
-}
-
-std::string within(const char* name, double v, double max_abs, const char* unit) {
-  if (std::string f = finite(name, v); !f.empty()) return f;
-  if (std::abs(v) > max_abs)
-    return std::string(name) + " = " + num(v) + " " + unit + " exceeds the limit " + num(max_abs) +
-           " " + unit;
-  return {};
 }
 
 template <class Msg>
@@ -142,124 +123,32 @@ std::string text_of(const char (&a)[N]) {
 
 }  // namespace
 
-// ---- checks ---------------------------------------------------------------------------------------
+// ---- checks (control/command_checks.hpp, on the decoded fields) ---------------------------------
 
 std::string check_command(const lcmt::velocity_command_t& m, const CommandLimits& lim) {
-  for (const std::string& e : {within("vx", m.vx, lim.max_vx, "m/s"),
-                               within("vy", m.vy, lim.max_vy, "m/s"),
-                               within("wz", m.wz, lim.max_wz, "rad/s")})
-    if (!e.empty()) return "velocity command: " + e;
-  return {};
+  return check_velocity_command(m.vx, m.vy, m.wz, lim);
 }
 
-std::string check_command(const lcmt::mode_command_t& m) {
-  if (m.mode < lcmt::mode_command_t::STAND || m.mode > lcmt::mode_command_t::RESUME)
-    return "mode command: unknown mode " + std::to_string(int(m.mode)) +
-           " (1 stand, 2 walk, 3 trot, 4 lie down, 5 e-stop, 6 resume)";
-  return {};
-}
+std::string check_command(const lcmt::mode_command_t& m) { return check_mode_request(m.mode); }
 
 std::string check_command(const lcmt::path_command_t& m, const CommandLimits& lim) {
-  const std::string what = "path command: ";
-  if (m.num_waypoints < 0 || m.num_waypoints > kMaxWaypoints ||
-      m.waypoints_x.size() != std::size_t(m.num_waypoints) ||
-      m.waypoints_y.size() != std::size_t(m.num_waypoints))
-    return what + "num_waypoints = " + std::to_string(m.num_waypoints) + " is outside [0, " +
-           std::to_string(kMaxWaypoints) + "]";
-  for (const std::string& e : {finite("p0", m.p0), finite("p1", m.p1), finite("p2", m.p2),
-                               finite("origin[0]", m.origin[0]), finite("origin[1]", m.origin[1]),
-                               finite("rotation", m.rotation)})
-    if (!e.empty()) return what + e;
-  for (int i = 0; i < m.num_waypoints; ++i) {
-    const Eigen::Vector2d w(m.waypoints_x[i], m.waypoints_y[i]);
-    if (!w.allFinite()) return what + "waypoint " + std::to_string(i) + " is not finite";
-    if (w.norm() > lim.max_path_extent)
-      return what + "waypoint " + std::to_string(i) + " is " + num(w.norm()) +
-             " m from the origin, more than the limit " + num(lim.max_path_extent) + " m";
-  }
-  const Eigen::Vector2d origin(m.origin[0], m.origin[1]);
-  if (origin.norm() > lim.max_path_extent)
-    return what + "origin is " + num(origin.norm()) + " m away, more than the limit " +
-           num(lim.max_path_extent) + " m";
-  if (m.type != lcmt::path_command_t::WAYPOINTS && m.num_waypoints != 0)
-    return what + "path type " + std::to_string(int(m.type)) + " takes no waypoints, got " +
-           std::to_string(m.num_waypoints);
-  auto too_fast = [&](double peak) {
-    return std::abs(peak) > lim.max_path_speed
-               ? what + "peak speed " + num(std::abs(peak)) + " m/s exceeds the limit " +
-                     num(lim.max_path_speed) + " m/s"
-               : std::string();
-  };
-  auto too_big = [&](const char* name, double size) {
-    return std::abs(size) > lim.max_path_extent
-               ? what + name + " " + num(size) + " m exceeds the limit " +
-                     num(lim.max_path_extent) + " m"
-               : std::string();
-  };
-  // The core's constructors check their own parameters.
-  try {
-    const PathPlacement place{origin, m.rotation};
-    switch (m.type) {
-      case lcmt::path_command_t::NONE: return "path command: type NONE is not a path";
-      case lcmt::path_command_t::LEMNISCATE: {
-        LemniscatePath path(m.p0, m.p1, m.p2, place);
-        if (std::string e = too_big("half length", m.p0 / 2.0); !e.empty()) return e;
-        return too_fast(m.p0 / 2.0 * m.p1);  // |dp/dt| peaks at the tips: a |omega|
-      }
-      case lcmt::path_command_t::CIRCLE: {
-        CirclePath path(m.p0, m.p1, m.p2, place);
-        if (std::string e = too_big("radius", m.p0); !e.empty()) return e;
-        return too_fast(m.p1);
-      }
-      case lcmt::path_command_t::LINE: {
-        LinePath path(m.p0, place);
-        return too_fast(m.p0);
-      }
-      case lcmt::path_command_t::WAYPOINTS: {
-        std::array<Eigen::Vector2d, kMaxWaypoints> w;
-        for (int i = 0; i < m.num_waypoints; ++i) w[i] << m.waypoints_x[i], m.waypoints_y[i];
-        WaypointPath path(w.data(), m.num_waypoints, m.p0);
-        return too_fast(m.p0);
-      }
-      default:
-        return what + "unknown path type " + std::to_string(int(m.type)) +
-               " (0 none, 1 lemniscate, 2 circle, 3 line, 4 waypoints)";
-    }
-  } catch (const std::invalid_argument& e) {
-    return what + e.what();
-  }
+  PathCommand c;
+  c.type = m.type;
+  c.p0 = m.p0;
+  c.p1 = m.p1;
+  c.p2 = m.p2;
+  c.origin << m.origin[0], m.origin[1];
+  c.rotation = m.rotation;
+  c.num_waypoints = m.num_waypoints;
+  c.waypoints_x = m.waypoints_x;
+  c.waypoints_y = m.waypoints_y;
+  return check_path_command(c, lim);
 }
 
 std::string check_command(const lcmt::parameter_command_t& m, const CommandLimits& lim) {
-  const std::string what = "parameter command: ";
-  struct Field {
-    const char* name;
-    double v, lo, hi;
-    bool lo_open, hi_open;
-    const char* unit;
-  };
-  const Field fields[] = {
-      {"step_height", m.step_height, lim.min_step_height, lim.max_step_height, false, false, "m"},
-      {"occupancy", m.occupancy, lim.min_occupancy, lim.max_occupancy, true, true, ""},
-      {"stiffness", m.stiffness, 0.0, lim.max_stiffness, true, false, "N/m"},
-      {"damping", m.damping, 0.0, lim.max_damping, false, false, "N s/m"},
-      {"k_x", m.k_x, 0.0, lim.max_body_gain, true, false, "1/s"},
-      {"k_y", m.k_y, 0.0, lim.max_body_gain, true, false, "1/s"},
-      {"k_theta", m.k_theta, 0.0, lim.max_body_gain, true, false, "1/s"},
-  };
-  int set = 0;
-  for (const Field& f : fields) {
-    if (std::isnan(f.v)) continue;  // unchanged
-    ++set;
-    if (!std::isfinite(f.v)) return what + f.name + " = " + num(f.v) + " is not finite";
-    const bool below = f.lo_open ? !(f.v > f.lo) : !(f.v >= f.lo);
-    const bool above = f.hi_open ? !(f.v < f.hi) : !(f.v <= f.hi);
-    if (below || above)
-      return what + f.name + " = " + num(f.v) + (*f.unit ? " " : "") + f.unit + " is outside " +
-             (f.lo_open ? "(" : "[") + num(f.lo) + ", " + num(f.hi) + (f.hi_open ? ")" : "]");
-  }
-  if (set == 0) return what + "every field is NaN (nothing to change)";
-  return {};
+  ParameterUpdate p;
+  merge_parameters(m, p);
+  return check_parameter_update(p, lim);
 }
 
 PathSpec to_path_spec(const lcmt::path_command_t& m) {

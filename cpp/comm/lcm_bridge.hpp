@@ -16,6 +16,7 @@
 
 #include "comm/channels.hpp"
 #include "comm/lock_free.hpp"
+#include "control/command_checks.hpp"
 #include "control/controller_io.hpp"
 #include "control/robot_io.hpp"
 #include "quadctl_lcm/controller_state_t.hpp"
@@ -142,7 +143,8 @@ class LcmBridge {
 
 // --- conversions and checks (used by LcmBridge; public for tests and tools) ---------------------
 
-// Why a decoded command is invalid, or an empty string if it is valid.
+// Why a decoded command is invalid, or an empty string if it is valid: the checks of
+// control/command_checks.hpp on the message's fields.
 std::string check_command(const quadctl_lcm::velocity_command_t& m, const CommandLimits& lim);
 std::string check_command(const quadctl_lcm::mode_command_t& m);
 std::string check_command(const quadctl_lcm::path_command_t& m, const CommandLimits& lim);
