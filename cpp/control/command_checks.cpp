@@ -32,6 +32,8 @@ std::string within(const char* name, double v, double max_abs, const char* unit)
 }  // namespace
 
 CommandLimits command_limits(const Eigen::Vector3d& max_velocity) {
+  if (!max_velocity.allFinite() || (max_velocity.array() < 0.0).any())
+    throw std::invalid_argument("command limits: max_velocity must be finite and >= 0");
   CommandLimits l;
   l.max_vx = max_velocity[0];
   l.max_vy = max_velocity[1];

@@ -15,7 +15,7 @@ namespace quadctl {
 
 // The limits `quadctl sim` commands with: |v_x|, |v_y|, |omega_z| from the configuration's
 // safety.max_velocity, the peak path speed hypot(max v_x, max v_y); the rest CommandLimits'
-// defaults.
+// defaults. Throws std::invalid_argument unless max_velocity is finite and >= 0.
 CommandLimits command_limits(const Eigen::Vector3d& max_velocity);
 
 // A path command as it arrives (the fields of path_command_t), before it is trusted: the type and

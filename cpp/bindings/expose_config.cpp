@@ -1,0 +1,66 @@
+// The run configuration and the path files (YAML), read by the executable's own loader.
+#include "bindings/expose.hpp"
+
+#include "app/config.hpp"
+
+namespace quadctl::bindings {
+
+void expose_config(py::module_& m) {
+  // ---- Run configuration (YAML) ---------------------------------------------------------------
+  py::class_<GaitConfig>(m, "GaitConfig", "The gait section of a run configuration.")
+      .def_readonly("type", &GaitConfig::type)
+      .def_readonly("occupancy", &GaitConfig::occupancy, "beta_t")
+      .def_readonly("curve_support_share", &GaitConfig::curve_support_share, "beta_u")
+      .def_readonly("step_height", &GaitConfig::step_height)
+      .def_readonly("base_height", &GaitConfig::base_height)
+      .def_readonly("step_limits", &GaitConfig::step_limits)
+      .def_readonly("support_stroke_matches_speed", &GaitConfig::support_stroke_matches_speed,
+                    "ours: the curve's d = Eq. 21's d beta_t / 1.4 (false = paper)");
+  py::class_<SafetyConfig>(m, "SafetyConfig", "The safety section of a run configuration.")
+      .def_readonly("max_tilt", &SafetyConfig::max_tilt)
+      .def_readonly("command_timeout", &SafetyConfig::command_timeout)
+      .def_readonly("max_velocity", &SafetyConfig::max_velocity, "|v_x|, |v_y| [m/s], |omega_z| [rad/s]");
+  py::class_<QuadctlConfig>(m, "QuadctlConfig", "A validated run configuration.")
+      .def_readonly("source", &QuadctlConfig::source)
+      .def_readonly("urdf_path", &QuadctlConfig::urdf_path)
+      .def_readonly("mjcf_path", &QuadctlConfig::mjcf_path)
+      .def_readonly("rotor_armature", &QuadctlConfig::rotor_armature)
+      .def_readonly("gait", &QuadctlConfig::gait)
+      .def_readonly("body_frame", &QuadctlConfig::body_frame)
+      .def_readonly("body_controller", &QuadctlConfig::body_controller)
+      .def_readonly("impedance", &QuadctlConfig::impedance)
+      .def_property_readonly("stance_force_feed_forward",
+                             [](const QuadctlConfig& c) { return c.stance_force.feed_forward; },
+                             "ours: impedance.stance_force_feed_forward (false = paper)")
+      .def_property_readonly("stance_force_ramp", [](const QuadctlConfig& c) { return c.stance_force.ramp; },
+                             "ours: impedance.stance_force_ramp [s]")
+      .def_readonly("safety", &QuadctlConfig::safety);
+  auto path_dict = [](const PathConfig& p) {
+    py::dict d;
+    d["type"] = static_cast<int>(p.spec.type);  // a PathType: path_command_t NONE .. WAYPOINTS
+    d["p0"] = p.spec.p0;
+    d["p1"] = p.spec.p1;
+    d["p2"] = p.spec.p2;
+    py::list pts;
+    for (int i = 0; i < p.spec.num_waypoints; ++i)
+      pts.append(py::make_tuple(p.spec.waypoints[i].x(), p.spec.waypoints[i].y()));
+    d["waypoints"] = pts;
+    d["from_start"] = p.from_start;
+    return d;
+  };
+  m.def("load_path_file", [path_dict](const std::string& f) { return path_dict(load_path_file(f)); },
+        py::arg("path"),
+        "Read and validate a path file (the format of `quadctl sim --path`): a dict with type, p0, p1, "
+        "p2, waypoints, from_start; raises RuntimeError naming the key.");
+  m.def("load_path_from_string",
+        [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
+        py::arg("yaml"), "load_path_file for YAML text.");
+  m.def("load_config", &load_config, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
+        "Read and validate a quadctl YAML config; overrides: ['section.key=VALUE', ...] as by "
+        "`quadctl --set`; raises RuntimeError naming the key or file.");
+  m.def("load_config_from_string", &load_config_from_string, py::arg("yaml"), py::arg("base_dir"),
+        py::arg("source_name") = "<string>", py::arg("overrides") = std::vector<std::string>{},
+        "load_config for YAML text; relative model paths resolve against base_dir.");
+}
+
+}  // namespace quadctl::bindings
