@@ -6,9 +6,9 @@
     python -m quadctl send path --file my_path.yaml              # the format of quadctl sim --path
     python -m quadctl send params --step-height 0.08 --occupancy 0.75
 
-Every argument is checked before anything is sent (against the run configuration's
-safety.max_velocity and the controller's command limits): a bad one is reported and the tool
-exits 2 with nothing on the wire. The controller runs with
+Every argument is checked before anything is sent, by the checks the controller's LCM bridge
+applies (quadctl._core.check_*, with the limits quadctl sim derives from the run configuration's
+safety.max_velocity): a bad one is reported and the tool exits 2 with nothing on the wire. The controller runs with
 --set controller.velocity_source=command to take velocity commands.
 """
 import argparse
@@ -18,21 +18,14 @@ import sys
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import _core, robot_config
+from quadctl import _core, lcm_names, robot_config
 
 
-MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
-
-# The controller's command limits, read from the C++ struct the LCM bridge checks with
-# (cpp/control/controller_io.hpp CommandLimits; the velocity limits and max_path_speed =
-# hypot(max_vx, max_vy) come from the configuration's safety.max_velocity).
-_LIMITS = _core.CommandLimits()
-MAX_PATH_EXTENT = _LIMITS.max_path_extent
-STEP_HEIGHT_RANGE = (_LIMITS.min_step_height, _LIMITS.max_step_height)  # closed
-OCCUPANCY_RANGE = (_LIMITS.min_occupancy, _LIMITS.max_occupancy)        # open
-MAX_STIFFNESS = _LIMITS.max_stiffness                                   # (0, max]
-MAX_DAMPING = _LIMITS.max_damping                                       # [0, max]
-MAX_BODY_GAIN = _LIMITS.max_body_gain                                   # (0, max]
+# Mode requests by their command-line names (mode_command_t's constants): {"stand": 1, ...,
+# "lie-down": 4, ...}.
+MODES = {n.replace("_", "-"): v for v, n in lcm_names.MODE_REQUESTS.items()}
+# What a parameter command may set, {"occupancy": "(0, 1)", ...} (the bridge's ranges).
+PARAMETER_RANGES = _core.parameter_ranges()
 
 
 class UsageError(ValueError):
@@ -40,6 +33,12 @@ class UsageError(ValueError):
 
 
 # ---- limits and LCM ------------------------------------------------------------------------------
+
+def command_limits(max_velocity):
+    """The limits the LCM bridge of `quadctl sim` checks commands against, for a run configuration
+    with this safety.max_velocity [vx, vy, wz]."""
+    return _core.command_limits(list(max_velocity))
+
 
 def load_max_velocity(config=None):
     """safety.max_velocity [vx, vy, wz] of the run configuration (default: models/go1/quadctl.yaml),
@@ -82,13 +81,11 @@ def velocity_message(vx, vy, wz):
 
 
 def check_velocity(v, limits):
-    """UsageError unless every component of v = (vx, vy, wz) is finite and within limits."""
-    for name, value, lim, unit in zip(("VX", "VY", "WZ"), v, limits, ("m/s", "m/s", "rad/s")):
-        if not math.isfinite(value):
-            raise UsageError(f"{name} = {value} is not a finite number")
-        if abs(value) > lim:
-            raise UsageError(f"{name} = {value:g} {unit} is beyond the limit ±{lim:g} {unit} "
-                             "(safety.max_velocity of the run configuration)")
+    """UsageError unless the controller (run with safety.max_velocity = limits) accepts the
+    velocity command v = (vx, vy, wz): the LCM bridge's own check."""
+    why = _core.check_velocity_command(*v, command_limits(limits))
+    if why:
+        raise UsageError(f"{why} (safety.max_velocity of the run configuration)")
 
 
 # ---- argument types ------------------------------------------------------------------------------
@@ -112,25 +109,14 @@ def positive(text):
 
 # ---- paths ---------------------------------------------------------------------------------------
 
-def check_path_limits(p, limits):
-    """The commanded path within the robot's limits (the bridge rejects the same); raises UsageError."""
-    max_speed = math.hypot(limits[0], limits[1])
-
-    def speed_ok(peak, what):
-        if abs(peak) > max_speed + 1e-12:
-            raise UsageError(f"path: {what} {abs(peak):.3g} m/s exceeds the limit {max_speed:.3g} m/s "
-                             "(hypot of safety.max_velocity vx, vy)")
-
-    t, p0, p1 = p["type"], p["p0"], p["p1"]
-    if t == 1:
-        speed_ok(p0 / 2.0 * p1, "peak speed (length / 2 x angular_speed)")
-    elif t == 2:
-        speed_ok(p1, "speed")
-    else:
-        speed_ok(p0, "speed")
-    for i, xy in enumerate(p["waypoints"]):
-        if math.hypot(*xy) > MAX_PATH_EXTENT:
-            raise UsageError(f"path.points[{i}] is more than {MAX_PATH_EXTENT:g} m from the origin")
+def check_path_limits(p, limits, origin=(0.0, 0.0), rotation=0.0):
+    """UsageError unless the controller (run with safety.max_velocity = limits) accepts the path p
+    (a dict of load_path_file: type, p0, p1, p2, waypoints) placed at origin, rotation [rad]: the
+    LCM bridge's own check (its peak speed limit is hypot(vx, vy) of safety.max_velocity)."""
+    why = _core.check_path_command(p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"], origin,
+                                   rotation, command_limits(limits))
+    if why:
+        raise UsageError(why)
 
 
 def parse_path_spec(spec):
@@ -146,15 +132,15 @@ def parse_path_spec(spec):
         raise UsageError(str(e).removeprefix("path: ")) from None
 
 
-def path_from_spec(spec, limits):
+def path_from_spec(spec, limits, origin=(0.0, 0.0), rotation=0.0):
     """path_command_t fields (type, p0, p1, p2, waypoints) from a dict in the path file format,
     read by parse_path_spec and checked by check_path_limits; raises UsageError."""
     p = parse_path_spec(spec)
-    check_path_limits(p, limits)
+    check_path_limits(p, limits, origin, rotation)
     return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 
 
-def load_path_file(path, limits):
+def load_path_file(path, limits, origin=(0.0, 0.0), rotation=0.0):
     try:
         p = _core.load_path_file(str(path))
     except RuntimeError as e:
@@ -162,7 +148,7 @@ def load_path_file(path, limits):
         if "cannot open" in msg:
             raise UsageError(f"--file {path}: No such file or cannot be read") from None
         raise UsageError(msg) from None
-    check_path_limits(p, limits)
+    check_path_limits(p, limits, origin, rotation)
     return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 
 
@@ -275,20 +261,21 @@ def build_parser():
     wp = ptype.add_parser("waypoints", parents=[common, place], help="polyline through points (ends in stand)")
     wp.add_argument("--speed", type=positive, default=0.2, metavar="M/S", help="(default %(default)s m/s)")
     wp.add_argument("--points", required=True, metavar="'X,Y X,Y ...'",
-                    help="2 to 64 world-frame points, e.g. '0,0 1,0 1,1'")
+                    help=f"2 to {_core.MAX_PATH_WAYPOINTS} world-frame points, e.g. '0,0 1,0 1,1'")
 
     pr = sub.add_parser("params", parents=[common], help="change gait and impedance parameters",
                         description="Change run-time parameters; fields not given stay unchanged "
                                     "(sent as NaN). Gains apply at once; step height and "
                                     "occupancy when the robot stands.")
-    pr.add_argument("--step-height", type=finite, metavar="M", help="h, in [0, 0.3] m")
-    pr.add_argument("--occupancy", type=finite, metavar="B", help="duty factor beta_t, in (0, 1)")
-    pr.add_argument("--stiffness", type=finite, metavar="K", help="K_xd, all axes, in (0, 1e4] N/m")
-    pr.add_argument("--damping", type=finite, metavar="B", help="B_xd, all axes, in [0, 1e3] N s/m")
-    pr.add_argument("--kx", type=finite, metavar="K", help="body controller gain k_x of Eq. 45, in (0, 20] 1/s")
-    pr.add_argument("--ky", type=finite, metavar="K", help="body controller gain k_y of Eq. 45, in (0, 20] 1/s")
+    r = PARAMETER_RANGES
+    pr.add_argument("--step-height", type=finite, metavar="M", help=f"h, in {r['step_height']} m")
+    pr.add_argument("--occupancy", type=finite, metavar="B", help=f"duty factor beta_t, in {r['occupancy']}")
+    pr.add_argument("--stiffness", type=finite, metavar="K", help=f"K_xd, all axes, in {r['stiffness']} N/m")
+    pr.add_argument("--damping", type=finite, metavar="B", help=f"B_xd, all axes, in {r['damping']} N s/m")
+    pr.add_argument("--kx", type=finite, metavar="K", help=f"body controller gain k_x of Eq. 45, in {r['k_x']} 1/s")
+    pr.add_argument("--ky", type=finite, metavar="K", help=f"body controller gain k_y of Eq. 45, in {r['k_y']} 1/s")
     pr.add_argument("--ktheta", type=finite, metavar="K",
-                    help="body controller heading gain k_theta of Eq. 45, in (0, 20] 1/s")
+                    help=f"body controller heading gain k_theta of Eq. 45, in {r['k_theta']} 1/s")
     return p
 
 
@@ -297,60 +284,53 @@ def build_parser():
 def plan(args):
     """[(channel, message)] for mode/path/params; raises UsageError."""
     if args.command == "mode":
-        return [(ch.CMD_MODE, mode_message(args.mode))]
+        m = mode_message(args.mode)
+        why = _core.check_mode_request(m.mode)
+        if why:
+            raise UsageError(why)
+        return [(ch.CMD_MODE, m)]
     if args.command == "path":
         limits = load_max_velocity(args.config)
         if args.file and args.path_type:
             raise UsageError("give either a path type or --file, not both")
+        place = (args.origin, math.radians(args.rotation_deg))
         if args.file:
-            t, p0, p1, p2, pts = load_path_file(args.file, limits)
+            t, p0, p1, p2, pts = load_path_file(args.file, limits, *place)
         elif args.path_type == "lemniscate":
             spec = {"type": "lemniscate", "from_start": True, "length": args.length,
                     "angular_speed": math.radians(args.angular_speed_deg),
                     "start_phase": math.radians(args.start_phase_deg)}
-            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+            t, p0, p1, p2, pts = path_from_spec(spec, limits, *place)
         elif args.path_type == "circle":
             spec = {"type": "circle", "from_start": True, "radius": args.radius,
                     "speed": args.speed, "start_angle": math.radians(args.start_angle_deg)}
-            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+            t, p0, p1, p2, pts = path_from_spec(spec, limits, *place)
         elif args.path_type == "line":
             t, p0, p1, p2, pts = path_from_spec({"type": "line", "from_start": True,
-                                                 "speed": args.speed}, limits)
+                                                 "speed": args.speed}, limits, *place)
         elif args.path_type == "waypoints":
             spec = {"type": "waypoints", "from_start": True, "speed": args.speed,
                     "points": parse_points(args.points)}
-            t, p0, p1, p2, pts = path_from_spec(spec, limits)
+            t, p0, p1, p2, pts = path_from_spec(spec, limits, *place)
         else:
             raise UsageError("give a path type (lemniscate, circle, line, waypoints) or --file PATH.yaml")
-        if math.hypot(*args.origin) > MAX_PATH_EXTENT:
-            raise UsageError(f"--origin is more than {MAX_PATH_EXTENT:g} m away")
-        return [(ch.CMD_PATH, path_message(t, p0, p1, p2, pts, args.origin,
-                                           math.radians(args.rotation_deg)))]
+        return [(ch.CMD_PATH, path_message(t, p0, p1, p2, pts, *place))]
     if args.command == "params":
         from quadctl.msgs.quadctl_lcm import parameter_command_t
-        nan = float("nan")
-        checks = [("--step-height", args.step_height, *STEP_HEIGHT_RANGE, False, False, "m"),
-                  ("--occupancy", args.occupancy, *OCCUPANCY_RANGE, True, True, ""),
-                  ("--stiffness", args.stiffness, 0.0, MAX_STIFFNESS, True, False, "N/m"),
-                  ("--damping", args.damping, 0.0, MAX_DAMPING, False, False, "N s/m"),
-                  ("--kx", args.kx, 0.0, MAX_BODY_GAIN, True, False, "1/s"),
-                  ("--ky", args.ky, 0.0, MAX_BODY_GAIN, True, False, "1/s"),
-                  ("--ktheta", args.ktheta, 0.0, MAX_BODY_GAIN, True, False, "1/s")]
-        if all(c[1] is None for c in checks):
+        given = {"step_height": args.step_height, "occupancy": args.occupancy,
+                 "stiffness": args.stiffness, "damping": args.damping, "k_x": args.kx,
+                 "k_y": args.ky, "k_theta": args.ktheta}
+        if all(v is None for v in given.values()):
             raise UsageError("nothing to change: give at least one of --step-height, --occupancy, "
                              "--stiffness, --damping, --kx, --ky, --ktheta")
-        for name, v, lo, hi, lo_open, hi_open, unit in checks:
-            if v is None:
-                continue
-            below = not (v > lo) if lo_open else not (v >= lo)
-            above = not (v < hi) if hi_open else not (v <= hi)
-            if below or above:
-                raise UsageError(f"{name} {v:g}{' ' + unit if unit else ''} is outside "
-                                 f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}")
+        fields = {k: float("nan") if v is None else float(v) for k, v in given.items()}  # NaN: unchanged
+        why = _core.check_parameter_update(**fields)
+        if why:
+            raise UsageError(why)
         m = parameter_command_t()
         m.utime = now_us()
-        m.step_height, m.occupancy, m.stiffness, m.damping, m.k_x, m.k_y, m.k_theta = (
-            nan if c[1] is None else float(c[1]) for c in checks)
+        for k, v in fields.items():
+            setattr(m, k, v)
         return [(ch.CMD_PARAMS, m)]
     raise UsageError(f"unknown command {args.command}")
 
@@ -360,7 +340,7 @@ def describe(channel, msg):
         name = {v: k for k, v in MODES.items()}[msg.mode]
         return f"mode {name}"
     if channel == ch.CMD_PATH:
-        name = {1: "lemniscate", 2: "circle", 3: "line", 4: "waypoints"}[msg.type]
+        name = lcm_names.PATH_TYPES[msg.type]
         return (f"path {name} p = ({msg.p0:g}, {msg.p1:g}, {msg.p2:g})"
                 + (f", {msg.num_waypoints} waypoints" if msg.num_waypoints else ""))
     if channel == ch.CMD_PARAMS:
@@ -436,8 +416,7 @@ def run(argv) -> int:
         else:
             messages = plan(args)
     except UsageError as e:
-        parser_for = parser
-        print(f"{parser_for.prog} {args.command}: error: {e}", file=sys.stderr)
+        print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
         return 2
     try:
         lc = open_lcm(args.lcm_url)

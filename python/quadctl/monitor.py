@@ -21,13 +21,13 @@ import textwrap
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import robot_config
+from quadctl import lcm_names, robot_config
+from quadctl.msgs.quadctl_lcm import controller_state_t, status_t
 
-MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
-              6: "DAMPING"}
-GAIT_NAMES = {0: "static walk", 1: "trot"}
-SOURCE_NAMES = {0: "path", 1: "command"}
-SEVERITY = {0: "INFO", 1: "WARN", 2: "FAULT"}
+MODE_NAMES = lcm_names.shown(lcm_names.MODES)  # {1: "STAND-UP", ...}
+GAIT_NAMES = {v: n.replace("_", " ") for v, n in lcm_names.GAITS.items()}  # {0: "static walk", ...}
+SOURCE_NAMES = lcm_names.VELOCITY_SOURCES
+SEVERITY = {**lcm_names.shown(lcm_names.SEVERITIES), status_t.WARNING: "WARN"}  # 5 columns
 LEGS = ("FR", "FL", "RR", "RL")
 WIDTH = 80  # every line fits an 80-column terminal
 
@@ -69,7 +69,6 @@ class Dashboard:
             self.timing.popleft()
 
     def _on_status(self, channel, data):
-        from quadctl.msgs.quadctl_lcm import status_t
         try:
             s = status_t.decode(data)
         except ValueError:
@@ -79,7 +78,6 @@ class Dashboard:
 
     def decode(self):
         if self.raw_state is not None:
-            from quadctl.msgs.quadctl_lcm import controller_state_t
             raw, self.raw_state = self.raw_state, None
             try:
                 m = controller_state_t.decode(raw)
@@ -115,7 +113,7 @@ class Dashboard:
         out.append(f"speed measured v_x {bvx:+.3f}  v_y {bvy:+.3f} m/s   |v| {math.hypot(bvx, bvy):.3f} m/s")
         out.append(f"      command  v_x {m.twist_cmd[0]:+.3f}  v_y {m.twist_cmd[1]:+.3f} m/s"
                    f"   w_z {m.twist_cmd[2]:+.3f} rad/s")
-        if m.velocity_source == 0:
+        if m.velocity_source == controller_state_t.SOURCE_PATH:
             err = math.hypot(m.ref_position[0] - m.x, m.ref_position[1] - m.y)
             out.append(f"path  error {err * 100:6.1f} cm   ref ({m.ref_position[0]:+.3f}, "
                        f"{m.ref_position[1]:+.3f}) m   step frequency {m.step_frequency:.2f} Hz")

@@ -22,11 +22,10 @@ import sys
 
 import numpy as np
 
-from . import lcm_log, robot_config
+from . import lcm_log, lcm_names, robot_config
 
 LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = ("hip", "thigh", "calf")
-MODES = ("passive", "stand_up", "stand", "walk", "trot", "lie_down", "damping")
 TORQUE_LIMITS = robot_config.effort_limits()  # hip, thigh, calf [N m], from the URDF
 MAX_POINTS = 20000  # time-series plots are thinned to about this many samples per line
 DPI = 110
@@ -153,7 +152,7 @@ def _stride(d):
 
 
 def _walking(d):
-    return (d["mode"] == 3) | (d["mode"] == 4)
+    return np.isin(d["mode"], lcm_names.GAIT_MODES)
 
 
 def _placed(d):
@@ -260,7 +259,7 @@ def plot_modes(d, path):
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 2.8))
     ax.step(d["t"], d["mode"], where="post")
-    ax.set_yticks(range(len(MODES)), MODES)
+    ax.set_yticks(list(lcm_names.MODES), list(lcm_names.MODES.values()))
     ax.set_xlabel("time [s]")
     ax.set_title("Controller mode")
     ax.grid(alpha=0.3)

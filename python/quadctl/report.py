@@ -18,9 +18,10 @@ import sys
 
 import numpy as np
 
-from . import plot_log
+from . import lcm_names, plot_log
+from .msgs.quadctl_lcm import controller_state_t, status_t
 
-SEVERITY = ("INFO", "WARNING", "FAULT")
+SEVERITY = lcm_names.shown(lcm_names.SEVERITIES)  # {0: "INFO", 1: "WARNING", 2: "FAULT"}
 KEY_FIGURES = ("path.png", "body.png", "feet.png", "torques.png", "foot_errors.png", "gait.png",
                "timing.png")
 
@@ -39,7 +40,7 @@ def metrics_from_log(d, events) -> dict:
     iw = np.flatnonzero(walking)
     displacement = float(np.linalg.norm(base[iw[-1]] - base[iw[0]])) if iw.size else 0.0
     # RMS path error as the summary: path following, from 5 s after the gait started
-    sel = walking & (d["velocity_source"] == 0)
+    sel = walking & (d["velocity_source"] == controller_state_t.SOURCE_PATH)
     if iw.size:
         sel &= t - t[iw[0]] > 5.0
     err = np.linalg.norm(d["ref_position"][sel] - xy[sel], axis=1)
@@ -47,9 +48,9 @@ def metrics_from_log(d, events) -> dict:
     m = {
         "sim_time": float(t[-1] - t[0] + dt) if len(t) else 0.0,
         "ticks": int(len(t)),
-        "final_mode": plot_log.MODES[int(d["mode"][-1])] if 0 <= int(d["mode"][-1]) < len(plot_log.MODES) else str(d["mode"][-1]),
+        "final_mode": lcm_names.name_of(lcm_names.MODES, int(d["mode"][-1])),
         "falls": sum(1 for e in events if e.code == "fall"),
-        "faults": sum(1 for e in events if e.severity == 2),
+        "faults": sum(1 for e in events if e.severity == status_t.FAULT),
         "status_events": len(events),
         "distance": distance,
         "displacement": displacement,
@@ -140,9 +141,9 @@ def build_html(log, d, events, summary=None, figures=KEY_FIGURES) -> str:
     parts.append("</table><h2>Status events</h2><table id='events'>"
                  "<tr><th>time [s]</th><th>severity</th><th>mode after</th><th>code</th><th>text</th></tr>")
     for ev in events:
-        sev = SEVERITY[ev.severity] if 0 <= ev.severity < len(SEVERITY) else str(ev.severity)
-        mode = plot_log.MODES[ev.mode] if 0 <= ev.mode < len(plot_log.MODES) else str(ev.mode)
-        cls = " class='bad'" if ev.severity == 2 else ""
+        sev = lcm_names.name_of(SEVERITY, ev.severity)
+        mode = lcm_names.name_of(lcm_names.MODES, ev.mode)
+        cls = " class='bad'" if ev.severity == status_t.FAULT else ""
         parts.append(f"<tr{cls}><td>{ev.utime * 1e-6:.3f}</td><td>{sev}</td><td>{e(mode)}</td>"
                      f"<td>{e(ev.code)}</td><td>{e(ev.text)}</td></tr>")
     parts.append("</table><h2>Figures</h2>")

@@ -31,13 +31,13 @@ import termios
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import commander, robot_config
+from quadctl import commander, lcm_names, robot_config
+from quadctl.msgs.quadctl_lcm import controller_state_t
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
 SEND_RATE = 20.0
 ZERO_REPEATS = 3  # zero-velocity messages on the way out (UDP may lose one)
-MODE_NAMES = {0: "PASSIVE", 1: "STAND-UP", 2: "STAND", 3: "WALK", 4: "TROT", 5: "LIE-DOWN",
-              6: "DAMPING (e-stop/fault)"}
+MODE_NAMES = {**lcm_names.shown(lcm_names.MODES), controller_state_t.MODE_DAMPING: "DAMPING (e-stop/fault)"}
 
 KEY_ESC = 27
 KEY_CTRL_C = 3
@@ -127,7 +127,6 @@ class Telemetry:
     def update(self):
         if self._raw is None:
             return
-        from quadctl.msgs.quadctl_lcm import controller_state_t
         raw, self._raw = self._raw, None
         try:
             self.state = controller_state_t.decode(raw)
@@ -173,7 +172,7 @@ def draw(scr, state, tel, url, sent):
         m = tel.state
         meas = tel.measured()
         lines.append(f"robot     mode {MODE_NAMES.get(m.mode, m.mode)}   "
-                     f"source {'command' if m.velocity_source == 1 else 'PATH (velocity ignored)'}")
+                     f"source {'command' if m.velocity_source == controller_state_t.SOURCE_COMMAND else 'PATH (velocity ignored)'}")
         lines.append(f"twist     v_x {m.twist_cmd[0]:+.2f}   v_y {m.twist_cmd[1]:+.2f}   "
                      f"w_z {m.twist_cmd[2]:+.2f}   (controller)")
         lines.append(f"measured  v_x {meas[0]:+.2f}   v_y {meas[1]:+.2f}   w_z {meas[2]:+.2f}")

@@ -519,6 +519,164 @@ TEST_F(BridgeTest, ParameterCommandsMerge) {
   EXPECT_EQ(c.params.occupancy, 0.7);
 }
 
+// The bridge with the limits quadctl sim builds from the default configuration's
+// safety.max_velocity (models/go1/quadctl.yaml: 0.4 m/s, 0.3 m/s, 1 rad/s).
+class BoundaryTest : public BridgeTest {
+ protected:
+  void SetUp() override {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.limits = limits_;
+    bridge_ = std::make_unique<LcmBridge>(opt);
+    sink_.subscribe(bridge_->lcm());
+    bridge_->start();
+  }
+  // Sends one message; "" if the bridge accepted it, else the text of its bad_command event.
+  template <class Msg>
+  std::string verdict(const char* channel, const Msg& msg) {
+    const LcmBridgeStats s0 = bridge_->stats();
+    const std::size_t n0 = sink_.num_status();
+    send(channel, msg);
+    wait_handled(commands_decided(s0) + 1);
+    if (bridge_->stats().accepted == s0.accepted + 1) return {};
+    EXPECT_TRUE(wait_for([&] { return sink_.num_status() > n0; })) << "no status event";
+    return sink_.last_status().text;
+  }
+  // The bridge refuses `msg` exactly when `inside` is false, with the text of the check the
+  // bindings expose (`check`, on the message's fields).
+  template <class Msg>
+  void expect_verdict(const char* channel, const Msg& msg, bool inside, const std::string& check,
+                      const std::string& what) {
+    const std::string got = verdict(channel, msg);
+    EXPECT_EQ(got.empty(), inside) << what << ": " << got;
+    EXPECT_EQ(check.empty(), inside) << what << ": " << check;
+    EXPECT_EQ(got, check.empty() ? std::string() : std::string(channel) + ": " + check) << what;
+  }
+  const CommandLimits limits_ = command_limits(Eigen::Vector3d(0.4, 0.3, 1.0));
+};
+
+double above(double v) { return std::nextafter(v, INFINITY); }
+double below(double v) { return std::nextafter(v, -INFINITY); }
+
+TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
+  const CommandLimits& L = limits_;
+  EXPECT_EQ(L.max_path_speed, std::hypot(0.4, 0.3));
+  // velocity: closed ranges [-max, max]
+  const struct {
+    double vx, vy, wz;
+    bool inside;
+  } vel[] = {{0.4, 0, 0, true},         {above(0.4), 0, 0, false}, {-0.4, 0, 0, true},
+             {below(-0.4), 0, 0, false}, {0, -0.3, 0, true},        {0, below(-0.3), 0, false},
+             {0, 0, 1.0, true},          {0, 0, above(1.0), false}, {0, 0, -1.0, true}};
+  for (const auto& c : vel)
+    expect_verdict(channels::kCmdVel, velocity(c.vx, c.vy, c.wz), c.inside,
+                   check_velocity_command(c.vx, c.vy, c.wz, L),
+                   "velocity " + std::to_string(c.vx) + " " + std::to_string(c.vy) + " " + std::to_string(c.wz));
+  // mode: 1 (stand) .. 6 (resume)
+  for (int v = -1; v <= 8; ++v) {
+    lcmt::mode_command_t m{};
+    m.mode = static_cast<int8_t>(v);
+    expect_verdict(channels::kCmdMode, m, v >= 1 && v <= 6, check_mode_request(v), "mode " + std::to_string(v));
+  }
+  // paths: peak speed, radius, half length, waypoint distance and origin, each at its limit and
+  // the next double beyond
+  auto path = [](int8_t type, double p0, double p1) {
+    lcmt::path_command_t m{};
+    m.type = type;
+    m.p0 = p0;
+    m.p1 = p1;
+    return m;
+  };
+  auto two_points = [](double x) {
+    lcmt::path_command_t m{};
+    m.type = lcmt::path_command_t::WAYPOINTS;
+    m.p0 = 0.2;
+    m.num_waypoints = 2;
+    m.waypoints_x = {0.0, x};
+    m.waypoints_y = {0.0, 0.0};
+    return m;
+  };
+  auto placed = [](double x) {
+    lcmt::path_command_t m{};
+    m.type = lcmt::path_command_t::LINE;
+    m.p0 = 0.2;
+    m.origin[0] = x;
+    return m;
+  };
+  const struct {
+    lcmt::path_command_t m;
+    bool inside;
+    const char* what;
+  } paths[] = {
+      {path(lcmt::path_command_t::LINE, L.max_path_speed, 0), true, "line at the peak speed"},
+      {path(lcmt::path_command_t::LINE, above(L.max_path_speed), 0), false, "line beyond it"},
+      {path(lcmt::path_command_t::CIRCLE, 1.0, -L.max_path_speed), true, "circle at the peak speed"},
+      {path(lcmt::path_command_t::CIRCLE, 1.0, below(-L.max_path_speed)), false, "circle beyond it"},
+      {path(lcmt::path_command_t::CIRCLE, L.max_path_extent, 0.2), true, "circle of the largest radius"},
+      {path(lcmt::path_command_t::CIRCLE, above(L.max_path_extent), 0.2), false, "circle beyond it"},
+      {path(lcmt::path_command_t::LEMNISCATE, 2.0, L.max_path_speed), true, "lemniscate at the peak speed"},
+      {path(lcmt::path_command_t::LEMNISCATE, 2.0, above(L.max_path_speed)), false, "lemniscate beyond it"},
+      {path(lcmt::path_command_t::LEMNISCATE, 2.0 * L.max_path_extent, 0.001), true, "longest lemniscate"},
+      {path(lcmt::path_command_t::LEMNISCATE, above(2.0 * L.max_path_extent), 0.001), false, "beyond it"},
+      {two_points(L.max_path_extent), true, "waypoint at the largest distance"},
+      {two_points(above(L.max_path_extent)), false, "waypoint beyond it"},
+      {placed(L.max_path_extent), true, "origin at the largest distance"},
+      {placed(above(L.max_path_extent)), false, "origin beyond it"},
+  };
+  for (const auto& c : paths) {
+    PathCommand pc;
+    pc.type = c.m.type;
+    pc.p0 = c.m.p0;
+    pc.p1 = c.m.p1;
+    pc.p2 = c.m.p2;
+    pc.origin << c.m.origin[0], c.m.origin[1];
+    pc.rotation = c.m.rotation;
+    pc.num_waypoints = c.m.num_waypoints;
+    pc.waypoints_x = c.m.waypoints_x;
+    pc.waypoints_y = c.m.waypoints_y;
+    expect_verdict(channels::kCmdPath, c.m, c.inside, check_path_command(pc, L), c.what);
+  }
+  // parameters: closed [min, max] step height and damping, open (0, 1) occupancy, (0, max]
+  // stiffness and gains
+  const struct {
+    double lcmt::parameter_command_t::*field;
+    double ParameterUpdate::*update;
+    double v;
+    bool inside;
+  } params[] = {
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.min_step_height, true},
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, below(L.min_step_height), false},
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.max_step_height, true},
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, above(L.max_step_height), false},
+      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.min_occupancy, false},
+      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, above(L.min_occupancy), true},
+      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.max_occupancy, false},
+      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, below(L.max_occupancy), true},
+      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, 0.0, false},
+      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, L.max_stiffness, true},
+      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, above(L.max_stiffness), false},
+      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, 0.0, true},
+      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, below(0.0), false},
+      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, L.max_damping, true},
+      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, above(L.max_damping), false},
+      {&lcmt::parameter_command_t::k_x, &ParameterUpdate::k_x, 0.0, false},
+      {&lcmt::parameter_command_t::k_x, &ParameterUpdate::k_x, L.max_body_gain, true},
+      {&lcmt::parameter_command_t::k_y, &ParameterUpdate::k_y, above(L.max_body_gain), false},
+      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, 0.0, false},
+      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, L.max_body_gain, true},
+      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, above(L.max_body_gain), false},
+  };
+  for (const auto& c : params) {
+    lcmt::parameter_command_t m = no_parameters();
+    m.*c.field = c.v;
+    ParameterUpdate u;
+    u.*c.update = c.v;
+    char what[64];
+    std::snprintf(what, sizeof what, "parameter = %.17g", c.v);
+    expect_verdict(channels::kCmdParams, m, c.inside, check_parameter_update(u, L), what);
+  }
+}
+
 TEST_F(BridgeTest, TelemetryComesOutAsControllerState) {
   Telemetry t;
   t.time = 1.25;

@@ -9,7 +9,7 @@ import pytest
 
 from quadctl import _core as c
 from quadctl import lcm_channels as ch
-from quadctl import lcm_log
+from quadctl import lcm_log, lcm_names
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 CONFIG = REPO / "models/go1/quadctl.yaml"
@@ -47,12 +47,11 @@ def test_replayed_states_give_the_logged_commands(run):
     settings.auto_walk = True  # as `quadctl sim` (default --start walk)
     ctl = c.QuadrupedController(c.load_model_from_config(config), settings)
     commands = c.CommandState()  # --no-lcm: no commands
-    names = {0: "passive", 1: "stand_up", 2: "stand", 3: "walk", 4: "trot", 5: "lie_down", 6: "damping"}
     seen, compared = set(), 0
     for tick, (rs, cs) in enumerate(zip(states, logged)):
         assert cs.tick == tick
         out = ctl.step(robot_state(rs), commands, tick * 0.001)  # the executable's clock: tick x period
-        assert out.mode == names[cs.mode], (rs.utime, out.mode, cs.mode)
+        assert out.mode == lcm_names.MODES[cs.mode], (rs.utime, out.mode, cs.mode)
         seen.add(out.mode)
         if out.mode in ("passive", "damping") or out.q[0] > 1e8:  # PosStopF: no position command
             continue

@@ -17,6 +17,7 @@ import textwrap
 import pytest
 
 from conftest import REPO, tool_env
+from quadctl.msgs.quadctl_lcm import controller_state_t as S
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
 ENV = tool_env()
@@ -27,6 +28,7 @@ CLIENT = textwrap.dedent(r"""
     from quadctl import lcm_channels as ch
     from quadctl.msgs.quadctl_lcm import (controller_state_t, mode_command_t, status_t,
                                           velocity_command_t)
+    S, R = controller_state_t, mode_command_t
     lc = lcm.LCM(ch.default_url())
     seen = {"modes": [], "status": [], "states": 0}
     last = {}
@@ -71,9 +73,9 @@ CLIENT = textwrap.dedent(r"""
         lc.publish(ch.CMD_VEL, c.encode())
     out = {}
     out["telemetry"] = wait_for(lambda m: True, 20.0)
-    out["standing"] = wait_for(lambda m: m.mode == 2, 20.0)
-    mode(3)  # TROT
-    out["trotting"] = wait_for(lambda m: m.mode == 4, 5.0)
+    out["standing"] = wait_for(lambda m: m.mode == S.MODE_STAND, 20.0)
+    mode(R.TROT)
+    out["trotting"] = wait_for(lambda m: m.mode == S.MODE_TROT, 5.0)
     x0, t0 = last["m"].base_position[0], last["m"].utime
     spin(4.0, each=lambda: vel(0.2))
     out["twist_cmd"] = list(last["m"].twist_cmd)
@@ -91,26 +93,27 @@ CLIENT = textwrap.dedent(r"""
     out["twist_after_bad"] = list(last["m"].twist_cmd)
     spin(0.2, each=lambda: vel(0.2))
     # switch to the static walk while driving
-    mode(2)  # WALK
+    mode(R.WALK)
     spin(4.0, each=lambda: vel(0.15))
     out["mode_after_switch"] = int(last["m"].mode)
     out["gait_after_switch"] = int(last["m"].gait)
     # and back to the trot while driving
-    mode(3)  # TROT
+    mode(R.TROT)
     spin(3.0, each=lambda: vel(0.15))
     out["mode_after_switch_back"] = int(last["m"].mode)
     out["gait_after_switch_back"] = int(last["m"].gait)
     # go quiet: the watchdog stops the gait and the robot stands
-    out["stood_after_silence"] = wait_for(lambda m: m.mode == 2, 5.0)
+    out["stood_after_silence"] = wait_for(lambda m: m.mode == S.MODE_STAND, 5.0)
     # lie down (-> passive), stand up again, e-stop, resume
-    mode(4)
-    out["lying"] = wait_for(lambda m: m.mode == 5, 3.0) and wait_for(lambda m: m.mode == 0, 6.0)
-    mode(1)
-    out["standing_up"] = wait_for(lambda m: m.mode == 1, 3.0)
-    mode(5)
-    out["damping"] = wait_for(lambda m: m.mode == 6, 3.0)
-    mode(6)
-    out["resumed"] = wait_for(lambda m: m.mode == 0, 3.0)
+    mode(R.LIE_DOWN)
+    out["lying"] = (wait_for(lambda m: m.mode == S.MODE_LIE_DOWN, 3.0)
+                    and wait_for(lambda m: m.mode == S.MODE_PASSIVE, 6.0))
+    mode(R.STAND)
+    out["standing_up"] = wait_for(lambda m: m.mode == S.MODE_STAND_UP, 3.0)
+    mode(R.ESTOP)
+    out["damping"] = wait_for(lambda m: m.mode == S.MODE_DAMPING, 3.0)
+    mode(R.RESUME)
+    out["resumed"] = wait_for(lambda m: m.mode == S.MODE_PASSIVE, 3.0)
     spin(0.2)
     out["seen"] = seen
     print(json.dumps(out))
@@ -141,7 +144,7 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     r = json.loads(client.stdout.strip().splitlines()[-1])
     print(json.dumps(r, indent=1)[:3000])
     assert r["telemetry"] and r["standing"] and r["trotting"]
-    assert r["mode_while_driving"] == 4
+    assert r["mode_while_driving"] == S.MODE_TROT
     assert abs(r["twist_cmd"][0] - 0.2) < 1e-9
     # 4 s at 0.2 m/s (less after the ramp; in controller time: a starved sim skips ticks)
     assert r["advance_time"] > 2.0 and r["advance"] > 0.1 * r["advance_time"], r
@@ -151,8 +154,8 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert len(bad) >= 2, r["seen"]["status"]
     assert any("nan" in t.lower() or "not finite" in t for t in bad)
     assert "watchdog" in codes
-    assert r["mode_after_switch"] == 3 and r["gait_after_switch"] == 0  # walking, static walk
-    assert r["mode_after_switch_back"] == 4 and r["gait_after_switch_back"] == 1  # trotting again
+    assert r["mode_after_switch"] == S.MODE_WALK and r["gait_after_switch"] == S.GAIT_STATIC_WALK
+    assert r["mode_after_switch_back"] == S.MODE_TROT and r["gait_after_switch_back"] == S.GAIT_TROT
     assert r["stood_after_silence"]
     assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
     assert "estop" in codes and "resume" in codes

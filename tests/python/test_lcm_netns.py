@@ -76,13 +76,13 @@ def test_one_process_round_trip(netns):
 ECHO = """
     import sys, time, lcm
     from quadctl.lcm_channels import CMD_MODE, CMD_VEL, STATUS, default_url
-    from quadctl.msgs.quadctl_lcm import mode_command_t, status_t, velocity_command_t
+    from quadctl.msgs.quadctl_lcm import controller_state_t, mode_command_t, status_t, velocity_command_t
     lc = lcm.LCM(default_url())
     state = {"echoed": 0, "stop": False}
     def on_vel(channel, data):
         m = velocity_command_t.decode(data)
         r = status_t()
-        r.utime, r.severity, r.mode = m.utime, status_t.INFO, 0
+        r.utime, r.severity, r.mode = m.utime, status_t.INFO, controller_state_t.MODE_PASSIVE
         r.code, r.text = "echo", f"{m.vx} {m.vy} {m.wz}"
         lc.publish(STATUS, r.encode())
         state["echoed"] += 1

@@ -13,7 +13,8 @@ import time
 import numpy as np
 import pytest
 
-from quadctl import _core, lcm_log
+from quadctl import _core, lcm_log, lcm_names
+from quadctl.msgs.quadctl_lcm import controller_state_t, status_t
 
 LEGS = ("FR", "FL", "RR", "RL")
 
@@ -37,7 +38,7 @@ def sim(quadctl, tmp_path, *args, log=True, timeout=300):
 
 
 def gait_window(d, after=1.0):
-    walking = (d["mode"] == 3) | (d["mode"] == 4)
+    walking = np.isin(d["mode"], lcm_names.GAIT_MODES)
     assert walking.any(), "the gait never started"
     t0 = d["t"][np.argmax(walking)]
     return walking & (d["t"] >= t0 + after)
@@ -173,9 +174,9 @@ def test_fall_detection_goes_to_damping(quadctl, tmp_path):
     assert summary["falls"] == 1 and summary["final_mode"] == "damping"
     events = lcm_log.status_events(log)
     fall = [e for e in events if e.code == "fall"]
-    assert fall and fall[0].severity == 2 and "beyond 0.02" in fall[0].text
+    assert fall and fall[0].severity == status_t.FAULT and "beyond 0.02" in fall[0].text
     d = lcm_log.controller_states(log)
-    assert d["mode"][-1] == 6
+    assert d["mode"][-1] == controller_state_t.MODE_DAMPING
 
 
 # ---- run-level guarantees -------------------------------------------------------------------
@@ -290,7 +291,7 @@ def test_gait_switch_walk_trot_walk_on_the_ground(quadctl, tmp_path):
     modes = d["mode"]
     # the sequence of modes, collapsed
     seq = [int(modes[0])] + [int(m) for a, m in zip(modes[:-1], modes[1:]) if m != a]
-    walk, trot = 3, 4  # controller_state_t MODE_WALK / MODE_TROT
+    walk, trot = controller_state_t.MODE_WALK, controller_state_t.MODE_TROT
     assert seq.count(walk) == 2 and seq.count(trot) == 1, seq
     i_trot = seq.index(trot)
     assert seq[i_trot - 1] == walk and seq[i_trot + 1] == walk, seq

@@ -22,7 +22,7 @@ import time
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl.msgs.quadctl_lcm import controller_state_t
+from quadctl.msgs.quadctl_lcm import controller_state_t, mode_command_t, path_command_t
 
 ENV = tool_env(TERM="xterm")
 PY = sys.executable
@@ -91,9 +91,9 @@ def quadctl(*args):
 # ---- without a namespace: argument errors exit 2 and send nothing -------------------------------
 
 BAD = [
-    (["velocity", "0.5", "0", "0", "--duration", "1"], "beyond the limit"),
-    (["velocity", "0", "-0.31", "0", "--duration", "1"], "beyond the limit"),
-    (["velocity", "0", "0", "1.5", "--duration", "1"], "beyond the limit"),
+    (["velocity", "0.5", "0", "0", "--duration", "1"], "vx = 0.5 m/s exceeds the limit 0.4 m/s"),
+    (["velocity", "0", "-0.31", "0", "--duration", "1"], "vy = -0.31 m/s exceeds the limit 0.3 m/s"),
+    (["velocity", "0", "0", "1.5", "--duration", "1"], "wz = 1.5 rad/s exceeds the limit 1 rad/s"),
     (["velocity", "nan", "0", "0", "--duration", "1"], "not a finite number"),
     (["velocity", "0.1", "0", "0", "--duration", "-1"], "must be > 0"),
     (["velocity", "0.1", "0", "0"], "--duration"),
@@ -108,7 +108,7 @@ BAD = [
     (["path"], "give a path type"),
     (["path", "circle", "--speed", "0.6"], "exceeds the limit"),
     (["path", "lemniscate", "--length", "4", "--angular-speed-deg", "30"], "exceeds the limit"),
-    (["path", "waypoints", "--points", "0,0"], "2 to 64"),
+    (["path", "waypoints", "--points", "0,0"], f"2 to {path_command_t.MAX_WAYPOINTS}"),
     (["path", "--file", "/nonexistent/p.yaml"], "No such file"),
 ]
 
@@ -164,10 +164,10 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     assert commander.run(["path", "--file", str(f)]) == 0
     m = path_command_t.decode(fake.sent[-1][1])
     assert fake.sent[-1][0] == "QUADCTL_CMD_PATH"
-    assert (m.type, m.p0, m.num_waypoints, list(m.waypoints_y)) == (4, 0.25, 3, [0.0, 0.0, 1.0])
+    assert (m.type, m.p0, m.num_waypoints, list(m.waypoints_y)) == (path_command_t.WAYPOINTS, 0.25, 3, [0.0, 0.0, 1.0])
     assert commander.run(["path", "lemniscate", "--length", "2", "--angular-speed-deg", "15"]) == 0
     m = path_command_t.decode(fake.sent[-1][1])
-    assert m.type == 1 and m.p0 == 2.0 and abs(m.p1 - math.radians(15)) < 1e-12
+    assert m.type == path_command_t.LEMNISCATE and m.p0 == 2.0 and abs(m.p1 - math.radians(15)) < 1e-12
     assert commander.run(["params", "--stiffness", "800"]) == 0
     m = parameter_command_t.decode(fake.sent[-1][1])
     assert m.stiffness == 800.0 and math.isnan(m.step_height) and math.isnan(m.occupancy)
@@ -175,7 +175,7 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     m = parameter_command_t.decode(fake.sent[-1][1])
     assert (m.k_x, m.k_theta) == (0.8, 4.0) and math.isnan(m.k_y) and math.isnan(m.stiffness)
     assert commander.run(["params", "--ky", "25"]) == 2  # beyond CommandLimits.max_body_gain
-    assert commander.MAX_BODY_GAIN == c_limits().max_body_gain
+    assert commander.run(["params", "--ky", repr(c_limits().max_body_gain)]) == 0  # (0, max]: max is in
     # --lcm-url before the subcommand is kept
     urls = []
     monkeypatch.setattr(commander, "open_lcm", lambda url: urls.append(url) or fake)
@@ -592,7 +592,7 @@ def test_send_mode_walk_stand_lie_down_estop_resume(live):
     live.wait_sending(t)
     t = live.send("mode", "walk")
     s = live.wait_mode("WALK", since=t)
-    assert s["gait"] == 0  # GAIT_STATIC_WALK
+    assert s["gait"] == controller_state_t.GAIT_STATIC_WALK
     live.wait(lambda x: x["t"] > s["t"] + 1.0, since=s["t"])  # 1 s of walking
     walking = live.dump(s["t"])["state"]
     assert len(walking) > 5 and all(x["mode"] == MODE["WALK"] for x in walking)
@@ -713,7 +713,7 @@ def test_send_path_and_the_monitor_loop(live):
     sent while it runs), and stops cleanly on Ctrl-C."""
     live.wait_mode("STAND", since=0.0)
     t = live.send("path", "circle", "--radius", "0.5", "--speed", "0.15")
-    live.wait(lambda s: s["source"] == 0, since=t)  # SOURCE_PATH
+    live.wait(lambda s: s["source"] == controller_state_t.SOURCE_PATH, since=t)
     assert live.status(t, "velocity_source")
     t_trot = live.send("mode", "trot")
     live.wait_mode("TROT", since=t_trot)
@@ -744,7 +744,7 @@ def test_send_path_and_the_monitor_loop(live):
     live.wait_mode("STAND", since=t_stand)
 
     # p_d moves along a circle of radius 0.5 m at 0.15 m/s; the robot follows it
-    assert len(states) > 30 and all(s["source"] == 0 for s in states)
+    assert len(states) > 30 and all(s["source"] == controller_state_t.SOURCE_PATH for s in states)
     assert all(math.hypot(*s["ref_vel"]) == pytest.approx(0.15, rel=1e-6) for s in states)
     dt = states[-1]["ut"] - states[0]["ut"]  # controller time
     heading = [math.atan2(s["ref_vel"][1], s["ref_vel"][0]) for s in states]
@@ -828,7 +828,7 @@ def test_teleop_drives_and_shows_the_speed(live):
     tele = live.velocities_until_zero(t_keys, zeros=3)
     data = live.dump(t_keys)
     modes, states = data["mode"], data["state"]
-    assert any(m[1] == 3 for m in modes if m[0] <= t_quit)  # the trot request
+    assert any(m[1] == mode_command_t.TROT for m in modes if m[0] <= t_quit)
     at = [v for v in tele if abs(v[1] - 0.2) < 1e-9 and abs(v[2] - 0.05) < 1e-9 and v[3] == 0.0]
     assert len(at) >= 15, tele[-30:]  # >= 0.75 s at 20 Hz
     assert [v[1:] for v in tele[-3:]] == [[0.0, 0.0, 0.0]] * 3  # zero, three times, on quit
@@ -906,4 +906,4 @@ def test_path_designer_sends_the_path_live(tmp_path):
         out, _ = sub.communicate(timeout=30)
     assert r.returncode == 0, r.stdout + r.stderr
     t, p0, p1 = out.split()
-    assert int(t) == 2 and float(p0) == 1.0 and float(p1) == 0.2  # CIRCLE, radius, speed
+    assert int(t) == path_command_t.CIRCLE and float(p0) == 1.0 and float(p1) == 0.2  # radius, speed

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl import commander, lcm_log, path_designer, plot_log, report
+from quadctl import commander, lcm_log, lcm_names, path_designer, plot_log, report
 
 LIMITS = plot_log.TORQUE_LIMITS
 
@@ -158,7 +158,7 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     # gait diagram: per leg the contact bars; all four feet down while standing, a trot after
     ax = figs["gait.png"].axes[0]
     assert len(ax.collections) == 8
-    t_gait = d["t"][np.argmax((d["mode"] == 3) | (d["mode"] == 4))]
+    t_gait = d["t"][np.argmax(np.isin(d["mode"], lcm_names.GAIT_MODES))]
     for leg in range(4):
         bars = plot_log.contact_intervals(d["t"], d["contact"][:, leg])
         first_start, first_width = bars[0]
@@ -469,7 +469,7 @@ def test_path_designer_applies_the_limits_of_send(exe, tmp_path, capsys, monkeyp
     assert path_designer.run(["waypoints", "--points", "0,0", "200,0", "--out", str(out), "--no-png"]) == 1
     printed = capsys.readouterr()
     assert not out.exists() and "not written" in printed.err
-    refusal = "path.points[1] is more than 100 m from the origin"
+    refusal = "path command: waypoint 1 is 200 m from the origin, more than the limit 100 m"
     assert re.search(r"send limits\s+FAIL .*: " + re.escape(refusal), printed.out), printed.out
     assert path_designer.run(["waypoints", "--points", "0,0", "200,0", "--out", str(out), "--no-png",
                               "--force"]) == 1
