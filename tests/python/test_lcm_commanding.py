@@ -114,6 +114,49 @@ CLIENT = textwrap.dedent(r"""
     out["damping"] = wait_for(lambda m: m.mode == S.MODE_DAMPING, 3.0)
     mode(R.RESUME)
     out["resumed"] = wait_for(lambda m: m.mode == S.MODE_PASSIVE, 3.0)
+    # At the limits the sim derives from the run configuration's safety.max_velocity, and the next
+    # double beyond: the bridge refuses exactly what `send` refuses. Each case is followed by a
+    # marker the bridge refuses for sure (mode 100 + i), so that its events tell which it refused.
+    from quadctl import commander
+    from quadctl.msgs.quadctl_lcm import path_command_t
+    mv = commander.load_max_velocity()  # the configuration the sim runs with (the default)
+    beyond = lambda v: math.nextafter(v, math.copysign(math.inf, v))
+    speed = math.hypot(mv[0], mv[1])
+    cases = [("velocity", (mv[0], 0.0, 0.0)), ("velocity", (beyond(mv[0]), 0.0, 0.0)),
+             ("velocity", (0.0, -mv[1], 0.0)), ("velocity", (0.0, beyond(-mv[1]), 0.0)),
+             ("velocity", (0.0, 0.0, mv[2])), ("velocity", (0.0, 0.0, beyond(mv[2]))),
+             ("line", speed), ("line", beyond(speed))]
+    sent_refused, first = [], len(seen["status"])
+    for i, (kind, v) in enumerate(cases):
+        try:
+            if kind == "velocity":
+                commander.check_velocity(v, mv)
+                vel(*v)
+            else:
+                p = {"type": path_command_t.LINE, "p0": v, "p1": 0.0, "p2": 0.0, "waypoints": []}
+                commander.check_path_limits(p, mv)
+                lc.publish(ch.CMD_PATH, commander.path_message(p["type"], v, 0.0, 0.0, []).encode())
+            sent_refused.append(False)
+        except commander.UsageError:  # sent anyway: what does the bridge say?
+            sent_refused.append(True)
+            if kind == "velocity":
+                vel(*v)
+            else:
+                lc.publish(ch.CMD_PATH, commander.path_message(path_command_t.LINE, v, 0.0, 0.0, []).encode())
+        mode(100 + i)
+        spin(0.05)
+    spin(0.5)
+    bridge_refused, refused = [], False  # the bridge's events since the first case, in order
+    for code, text in seen["status"][first:]:
+        if code != "bad_command":
+            continue
+        if f"unknown mode {100 + len(bridge_refused)} " in text:  # the marker after the case
+            bridge_refused.append(refused)
+            refused = False
+        else:
+            refused = True
+    out["limits"] = [[repr(case), sent, bridge] for case, sent, bridge in zip(cases, sent_refused, bridge_refused)]
+    out["limit_events"] = [t for c, t in seen["status"][first:] if c == "bad_command"]
     spin(0.2)
     out["seen"] = seen
     print(json.dumps(out))
@@ -158,6 +201,10 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert r["mode_after_switch_back"] == S.MODE_TROT and r["gait_after_switch_back"] == S.GAIT_TROT
     assert r["stood_after_silence"]
     assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
+    # the sim's bridge and `send` agree at every limit: the limit in, the next double out
+    assert len(r["limits"]) == 8, r["limit_events"]
+    assert [refused for _, refused, _ in r["limits"]] == [False, True] * 4, r["limits"]
+    assert all(sent == bridge for _, sent, bridge in r["limits"]), (r["limits"], r["limit_events"])
     assert "estop" in codes and "resume" in codes
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0
