@@ -17,6 +17,7 @@ import textwrap
 import pytest
 
 from conftest import REPO, tool_env
+from quadctl.msgs.quadctl_lcm import controller_state_t as S
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
 ENV = tool_env()
@@ -27,6 +28,7 @@ CLIENT = textwrap.dedent(r"""
     from quadctl import lcm_channels as ch
     from quadctl.msgs.quadctl_lcm import (controller_state_t, mode_command_t, status_t,
                                           velocity_command_t)
+    S, R = controller_state_t, mode_command_t
     lc = lcm.LCM(ch.default_url())
     seen = {"modes": [], "status": [], "states": 0}
     last = {}
@@ -71,9 +73,9 @@ CLIENT = textwrap.dedent(r"""
         lc.publish(ch.CMD_VEL, c.encode())
     out = {}
     out["telemetry"] = wait_for(lambda m: True, 20.0)
-    out["standing"] = wait_for(lambda m: m.mode == 2, 20.0)
-    mode(3)  # TROT
-    out["trotting"] = wait_for(lambda m: m.mode == 4, 5.0)
+    out["standing"] = wait_for(lambda m: m.mode == S.MODE_STAND, 20.0)
+    mode(R.TROT)
+    out["trotting"] = wait_for(lambda m: m.mode == S.MODE_TROT, 5.0)
     x0, t0 = last["m"].base_position[0], last["m"].utime
     spin(4.0, each=lambda: vel(0.2))
     out["twist_cmd"] = list(last["m"].twist_cmd)
@@ -91,26 +93,70 @@ CLIENT = textwrap.dedent(r"""
     out["twist_after_bad"] = list(last["m"].twist_cmd)
     spin(0.2, each=lambda: vel(0.2))
     # switch to the static walk while driving
-    mode(2)  # WALK
+    mode(R.WALK)
     spin(4.0, each=lambda: vel(0.15))
     out["mode_after_switch"] = int(last["m"].mode)
     out["gait_after_switch"] = int(last["m"].gait)
     # and back to the trot while driving
-    mode(3)  # TROT
+    mode(R.TROT)
     spin(3.0, each=lambda: vel(0.15))
     out["mode_after_switch_back"] = int(last["m"].mode)
     out["gait_after_switch_back"] = int(last["m"].gait)
     # go quiet: the watchdog stops the gait and the robot stands
-    out["stood_after_silence"] = wait_for(lambda m: m.mode == 2, 5.0)
+    out["stood_after_silence"] = wait_for(lambda m: m.mode == S.MODE_STAND, 5.0)
     # lie down (-> passive), stand up again, e-stop, resume
-    mode(4)
-    out["lying"] = wait_for(lambda m: m.mode == 5, 3.0) and wait_for(lambda m: m.mode == 0, 6.0)
-    mode(1)
-    out["standing_up"] = wait_for(lambda m: m.mode == 1, 3.0)
-    mode(5)
-    out["damping"] = wait_for(lambda m: m.mode == 6, 3.0)
-    mode(6)
-    out["resumed"] = wait_for(lambda m: m.mode == 0, 3.0)
+    mode(R.LIE_DOWN)
+    out["lying"] = (wait_for(lambda m: m.mode == S.MODE_LIE_DOWN, 3.0)
+                    and wait_for(lambda m: m.mode == S.MODE_PASSIVE, 6.0))
+    mode(R.STAND)
+    out["standing_up"] = wait_for(lambda m: m.mode == S.MODE_STAND_UP, 3.0)
+    mode(R.ESTOP)
+    out["damping"] = wait_for(lambda m: m.mode == S.MODE_DAMPING, 3.0)
+    mode(R.RESUME)
+    out["resumed"] = wait_for(lambda m: m.mode == S.MODE_PASSIVE, 3.0)
+    # At the limits the sim derives from the run configuration's safety.max_velocity, and the next
+    # double beyond: the bridge refuses exactly what `send` refuses. Each case is followed by a
+    # marker the bridge refuses for sure (mode 100 + i), so that its events tell which it refused.
+    from quadctl import commander
+    from quadctl.msgs.quadctl_lcm import path_command_t
+    mv = commander.load_max_velocity()  # the configuration the sim runs with (the default)
+    beyond = lambda v: math.nextafter(v, math.copysign(math.inf, v))
+    speed = math.hypot(mv[0], mv[1])
+    cases = [("velocity", (mv[0], 0.0, 0.0)), ("velocity", (beyond(mv[0]), 0.0, 0.0)),
+             ("velocity", (0.0, -mv[1], 0.0)), ("velocity", (0.0, beyond(-mv[1]), 0.0)),
+             ("velocity", (0.0, 0.0, mv[2])), ("velocity", (0.0, 0.0, beyond(mv[2]))),
+             ("line", speed), ("line", beyond(speed))]
+    sent_refused, first = [], len(seen["status"])
+    for i, (kind, v) in enumerate(cases):
+        try:
+            if kind == "velocity":
+                commander.check_velocity(v, mv)
+                vel(*v)
+            else:
+                p = {"type": path_command_t.LINE, "p0": v, "p1": 0.0, "p2": 0.0, "waypoints": []}
+                commander.check_path_limits(p, mv)
+                lc.publish(ch.CMD_PATH, commander.path_message(p["type"], v, 0.0, 0.0, []).encode())
+            sent_refused.append(False)
+        except commander.UsageError:  # sent anyway: what does the bridge say?
+            sent_refused.append(True)
+            if kind == "velocity":
+                vel(*v)
+            else:
+                lc.publish(ch.CMD_PATH, commander.path_message(path_command_t.LINE, v, 0.0, 0.0, []).encode())
+        mode(100 + i)
+        spin(0.05)
+    spin(0.5)
+    bridge_refused, refused = [], False  # the bridge's events since the first case, in order
+    for code, text in seen["status"][first:]:
+        if code != "bad_command":
+            continue
+        if f"unknown mode {100 + len(bridge_refused)} " in text:  # the marker after the case
+            bridge_refused.append(refused)
+            refused = False
+        else:
+            refused = True
+    out["limits"] = [[repr(case), sent, bridge] for case, sent, bridge in zip(cases, sent_refused, bridge_refused)]
+    out["limit_events"] = [t for c, t in seen["status"][first:] if c == "bad_command"]
     spin(0.2)
     out["seen"] = seen
     print(json.dumps(out))
@@ -141,7 +187,7 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     r = json.loads(client.stdout.strip().splitlines()[-1])
     print(json.dumps(r, indent=1)[:3000])
     assert r["telemetry"] and r["standing"] and r["trotting"]
-    assert r["mode_while_driving"] == 4
+    assert r["mode_while_driving"] == S.MODE_TROT
     assert abs(r["twist_cmd"][0] - 0.2) < 1e-9
     # 4 s at 0.2 m/s (less after the ramp; in controller time: a starved sim skips ticks)
     assert r["advance_time"] > 2.0 and r["advance"] > 0.1 * r["advance_time"], r
@@ -151,10 +197,14 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert len(bad) >= 2, r["seen"]["status"]
     assert any("nan" in t.lower() or "not finite" in t for t in bad)
     assert "watchdog" in codes
-    assert r["mode_after_switch"] == 3 and r["gait_after_switch"] == 0  # walking, static walk
-    assert r["mode_after_switch_back"] == 4 and r["gait_after_switch_back"] == 1  # trotting again
+    assert r["mode_after_switch"] == S.MODE_WALK and r["gait_after_switch"] == S.GAIT_STATIC_WALK
+    assert r["mode_after_switch_back"] == S.MODE_TROT and r["gait_after_switch_back"] == S.GAIT_TROT
     assert r["stood_after_silence"]
     assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
+    # the sim's bridge and `send` agree at every limit: the limit in, the next double out
+    assert len(r["limits"]) == 8, r["limit_events"]
+    assert [refused for _, refused, _ in r["limits"]] == [False, True] * 4, r["limits"]
+    assert all(sent == bridge for _, sent, bridge in r["limits"]), (r["limits"], r["limit_events"])
     assert "estop" in codes and "resume" in codes
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["lcm_rejected"] >= 2 and summary["falls"] == 0
