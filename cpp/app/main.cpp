@@ -28,6 +28,7 @@
 #include "app/control_loop.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "control/command_checks.hpp"
 #include "control/quadruped_controller.hpp"
 
 #ifndef QUADCTL_SOURCE_DIR
@@ -349,10 +350,7 @@ int run(const Options& o) {
   lo.log_path = o.log;
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.log_timing = o.realtime || o.log_timing;
-  lo.limits.max_vx = config.safety.max_velocity[0];
-  lo.limits.max_vy = config.safety.max_velocity[1];
-  lo.limits.max_wz = config.safety.max_velocity[2];
-  lo.limits.max_path_speed = std::hypot(config.safety.max_velocity[0], config.safety.max_velocity[1]);
+  lo.limits = command_limits(config.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
   LcmBridge bridge(lo);
   bridge.start();
 
