@@ -1,8 +1,12 @@
 #include "app/config.hpp"
 
+#include "control/quadruped_controller.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -19,6 +23,9 @@ class Reader {
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
     throw std::runtime_error(source_ + ": " + key + ": " + what);
+  }
+  [[noreturn]] void fail_at(const std::string& key_and_what) const {  // "key: problem"
+    throw std::runtime_error(source_ + ": " + key_and_what);
   }
 
   // A mapping with exactly the given keys.
@@ -67,10 +74,38 @@ class Reader {
     return v;
   }
 
-  int integer(const YAML::Node& sec, const std::string& sec_name, const std::string& key, int lo, int hi) const {
-    const double v = number(sec, sec_name, key, lo, hi);
-    if (v != std::floor(v)) fail(sec_name + "." + key, "expected a whole number, got " + sec[key].Scalar());
+  // A number whose range validate(ControllerSettings) checks (ranges live there only).
+  double value(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
+    const double inf = std::numeric_limits<double>::infinity();
+    const YAML::Node n = sec[key];
+    if (n.IsScalar() && n.Tag() != "!") {
+      try {
+        const double v = n.as<double>();
+        if (!std::isfinite(v)) return v;  // validate() names it out of range
+      } catch (const YAML::Exception&) {
+      }
+    }
+    return number(sec, sec_name, key, -inf, inf);
+  }
+
+  int integer(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
+    const double v = value(sec, sec_name, key);
+    if (v != std::floor(v) || std::abs(v) > 1e9)
+      fail(sec_name + "." + key, "expected a whole number, got " + sec[key].Scalar());
     return static_cast<int>(v);
+  }
+
+  Eigen::Vector3d values3(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
+    const std::string full = sec_name + "." + key;
+    const YAML::Node n = sec[key];
+    if (!n.IsSequence() || n.size() != 3) fail(full, "expected a list of 3 numbers");
+    Eigen::Vector3d out;
+    for (int i = 0; i < 3; ++i) {
+      YAML::Node wrap;
+      wrap["v"] = n[i];
+      out[i] = value(wrap, full + "[" + std::to_string(i) + "]", "v");
+    }
+    return out;
   }
 
   bool boolean(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
@@ -113,7 +148,7 @@ class Reader {
     return out;
   }
 
-  // A 3x3 gain: 3 numbers (diagonal) or 3 lists of 3 numbers (full, symmetric).
+  // A 3x3 gain: 3 numbers (diagonal) or 3 lists of 3 numbers (full); validate() checks it.
   Eigen::Matrix3d gain_matrix(const YAML::Node& sec, const std::string& sec_name,
                               const std::string& key) const {
     const std::string full = sec_name + "." + key;
@@ -126,13 +161,10 @@ class Reader {
         if (!n[r].IsSequence() || n[r].size() != 3) fail(full, "each row must have 3 numbers");
         YAML::Node wrap;
         wrap["row"] = n[r];
-        const auto row = triple(wrap, full, "row", -1e7, 1e7);
-        for (int c = 0; c < 3; ++c) M(r, c) = row[c];
+        M.row(r) = values3(wrap, full, "row").transpose();
       }
-      if (!M.isApprox(M.transpose(), 1e-12)) fail(full, "the matrix must be symmetric");
     } else {
-      const auto d = triple(sec, sec_name, key, 0.0, 1e7);
-      M.diagonal() << d[0], d[1], d[2];
+      M.diagonal() = values3(sec, sec_name, key);
     }
     return M;
   }
@@ -231,38 +263,6 @@ PathConfig load_path_file(const std::string& path) {
   return load_path_from_string(ss.str(), "path file '" + path + "'");
 }
 
-ControllerSettings controller_settings(const QuadctlConfig& c) {
-  ControllerSettings s;
-  s.gait = c.gait.type;
-  s.occupancy = c.gait.occupancy;
-  s.curve_support_share = c.gait.curve_support_share;
-  s.step_height = c.gait.step_height;
-  s.base_height = c.gait.base_height;
-  s.step_limits = c.gait.step_limits;
-  s.support_stroke_matches_speed = c.gait.support_stroke_matches_speed;
-  s.body_frame = c.body_frame;
-  s.body_gains = c.body_controller;
-  s.impedance = c.impedance;
-  s.stance_force_feed_forward = c.stance_force.feed_forward;
-  s.stance_force_ramp = c.stance_force.ramp;
-  s.stand_up_duration = c.controller.stand_up_duration;
-  s.lie_down_duration = c.controller.lie_down_duration;
-  s.gait_blend_duration = c.controller.gait_blend_duration;
-  s.gait_switch_duration = c.controller.gait_switch_duration;
-  s.lying_joint_angles = c.controller.lying_joint_angles;
-  s.velocity_source = c.controller.velocity_source;
-  s.pose_source = c.controller.pose_source;
-  s.auto_walk_delay = c.controller.auto_walk_delay;
-  s.path = c.path;
-  s.path_from_start = c.path_from_start;
-  s.max_tilt = c.safety.max_tilt;
-  s.joint_limit_margin = c.safety.joint_limit_margin;
-  s.command_timeout = c.safety.command_timeout;
-  s.max_stale_ticks = c.safety.max_stale_ticks;
-  s.max_velocity = c.safety.max_velocity;
-  return s;
-}
-
 namespace {
 
 // `KEY=VALUE` overrides (KEY = section.name) applied to the parsed tree in place, so that the
@@ -308,89 +308,86 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   c.mjcf_path = r.model_file(model, "model", "mjcf", base_dir);
   c.rotor_armature = r.triple(model, "model", "rotor_armature", 0.0, 1.0);
 
+  ControllerSettings& k = c.controller;  // filled directly; validate() checks every range below
   const YAML::Node gait = r.section(root, "gait",
                                     {"type", "occupancy", "curve_support_share", "step_height",
                                      "base_height", "max_step_length", "min_frequency",
                                      "max_frequency", "support_stroke_matches_speed"});
-  c.gait.type = r.choice(gait, "gait", "type", gait_from_name);
-  c.gait.occupancy = r.number(gait, "gait", "occupancy", 0.0, 1.0, true, true);
-  c.gait.curve_support_share = r.number(gait, "gait", "curve_support_share", 0.0, 1.0, true, true);
-  c.gait.step_height = r.number(gait, "gait", "step_height", 0.0, 0.3);
-  c.gait.base_height = r.number(gait, "gait", "base_height", 0.05, 1.0);
-  c.gait.step_limits.max_length = r.number(gait, "gait", "max_step_length", 0.0, 1.0, true);
-  c.gait.step_limits.min_frequency = r.number(gait, "gait", "min_frequency", 0.0, 10.0, true);
-  c.gait.step_limits.max_frequency = r.number(gait, "gait", "max_frequency", 0.0, 10.0, true);
-  c.gait.support_stroke_matches_speed = r.boolean(gait, "gait", "support_stroke_matches_speed");  // ours
-  if (c.gait.step_limits.max_frequency < c.gait.step_limits.min_frequency)
-    r.fail("gait.max_frequency", "must be >= gait.min_frequency");
+  k.gait.type = r.choice(gait, "gait", "type", gait_from_name);
+  k.gait.occupancy = r.value(gait, "gait", "occupancy");
+  k.gait.curve_support_share = r.value(gait, "gait", "curve_support_share");
+  k.gait.step_height = r.value(gait, "gait", "step_height");
+  k.gait.base_height = r.value(gait, "gait", "base_height");
+  k.gait.step_limits.max_length = r.value(gait, "gait", "max_step_length");
+  k.gait.step_limits.min_frequency = r.value(gait, "gait", "min_frequency");
+  k.gait.step_limits.max_frequency = r.value(gait, "gait", "max_frequency");
+  k.gait.support_stroke_matches_speed = r.boolean(gait, "gait", "support_stroke_matches_speed");  // ours
 
   const YAML::Node body = r.section(root, "body_controller",
                                     {"frame", "k_x", "k_y", "k_theta", "min_speed_for_heading"});
-  c.body_frame = r.choice(body, "body_controller", "frame", body_frame_from_name);
-  c.body_controller.k_x = r.number(body, "body_controller", "k_x", 0.0, 100.0);
-  c.body_controller.k_y = r.number(body, "body_controller", "k_y", 0.0, 100.0);
-  c.body_controller.k_theta = r.number(body, "body_controller", "k_theta", 0.0, 100.0);
-  c.body_controller.min_speed_for_heading =
-      r.number(body, "body_controller", "min_speed_for_heading", 0.0, 1.0);
+  k.body_frame = r.choice(body, "body_controller", "frame", body_frame_from_name);
+  k.body_gains.k_x = r.value(body, "body_controller", "k_x");
+  k.body_gains.k_y = r.value(body, "body_controller", "k_y");
+  k.body_gains.k_theta = r.value(body, "body_controller", "k_theta");
+  k.body_gains.min_speed_for_heading = r.value(body, "body_controller", "min_speed_for_heading");
 
   const YAML::Node imp = r.section(root, "impedance",
                                    {"mode", "stiffness", "damping", "feed_forward",
                                     "joint_coupling_feed_forward", "stance_force_feed_forward",
                                     "stance_force_ramp", "inverse_epsilon", "inverse_lambda_max"});
-  c.impedance.mode = r.choice(imp, "impedance", "mode", impedance_mode_from_name);
-  c.impedance.K = r.gain_matrix(imp, "impedance", "stiffness");
-  c.impedance.B = r.gain_matrix(imp, "impedance", "damping");
-  c.impedance.feed_forward = r.boolean(imp, "impedance", "feed_forward");
-  c.impedance.joint_coupling_feed_forward =
-      r.boolean(imp, "impedance", "joint_coupling_feed_forward");
-  c.stance_force.feed_forward = r.boolean(imp, "impedance", "stance_force_feed_forward");  // ours
-  c.stance_force.ramp = r.number(imp, "impedance", "stance_force_ramp", 0.0, 1.0, true);   // ours
-  c.impedance.inverse.epsilon = r.number(imp, "impedance", "inverse_epsilon", 0.0, 1.0, true);
-  c.impedance.inverse.lambda_max = r.number(imp, "impedance", "inverse_lambda_max", 0.0, 1.0, true);
-  try {
-    validate(c.impedance);
-  } catch (const std::invalid_argument& e) {
-    r.fail("impedance", e.what());
-  }
+  k.impedance.mode = r.choice(imp, "impedance", "mode", impedance_mode_from_name);
+  k.impedance.K = r.gain_matrix(imp, "impedance", "stiffness");
+  k.impedance.B = r.gain_matrix(imp, "impedance", "damping");
+  k.impedance.feed_forward = r.boolean(imp, "impedance", "feed_forward");
+  k.impedance.joint_coupling_feed_forward = r.boolean(imp, "impedance", "joint_coupling_feed_forward");
+  k.stance_force.feed_forward = r.boolean(imp, "impedance", "stance_force_feed_forward");  // ours
+  k.stance_force.ramp = r.value(imp, "impedance", "stance_force_ramp");                    // ours
+  k.impedance.inverse.epsilon = r.value(imp, "impedance", "inverse_epsilon");
+  k.impedance.inverse.lambda_max = r.value(imp, "impedance", "inverse_lambda_max");
 
   const YAML::Node ctl = r.section(root, "controller",
                                    {"stand_up_duration", "lie_down_duration", "gait_blend_duration",
                                     "gait_switch_duration", "lying_joint_angles", "velocity_source",
                                     "pose_source", "auto_walk_delay"});
-  c.controller.stand_up_duration = r.number(ctl, "controller", "stand_up_duration", 0.1, 60.0);
-  c.controller.lie_down_duration = r.number(ctl, "controller", "lie_down_duration", 0.1, 60.0);
-  c.controller.gait_blend_duration = r.number(ctl, "controller", "gait_blend_duration", 0.01, 10.0);
-  c.controller.gait_switch_duration = r.number(ctl, "controller", "gait_switch_duration", 0.01, 10.0);
-  c.controller.auto_walk_delay = r.number(ctl, "controller", "auto_walk_delay", 0.0, 60.0);
-  const auto lying = r.triple(ctl, "controller", "lying_joint_angles", -M_PI, M_PI);
-  c.controller.lying_joint_angles = LegVector(lying[0], lying[1], lying[2]);
-  c.controller.velocity_source = r.choice(ctl, "controller", "velocity_source", [](const std::string& v) {
+  k.modes.stand_up_duration = r.value(ctl, "controller", "stand_up_duration");
+  k.modes.lie_down_duration = r.value(ctl, "controller", "lie_down_duration");
+  k.modes.gait_blend_duration = r.value(ctl, "controller", "gait_blend_duration");
+  k.modes.gait_switch_duration = r.value(ctl, "controller", "gait_switch_duration");
+  k.modes.auto_walk_delay = r.value(ctl, "controller", "auto_walk_delay");
+  k.modes.lying_joint_angles = r.values3(ctl, "controller", "lying_joint_angles");
+  k.modes.velocity_source = r.choice(ctl, "controller", "velocity_source", [](const std::string& v) {
     if (v == "path") return VelocitySource::Path;
     if (v == "command") return VelocitySource::Command;
     throw std::invalid_argument("unknown velocity source '" + v + "' (expected path or command)");
   });
-  c.controller.pose_source = r.choice(ctl, "controller", "pose_source", pose_source_from_name);
+  k.modes.pose_source = r.choice(ctl, "controller", "pose_source", pose_source_from_name);
 
   const YAML::Node saf = r.section(root, "safety", {"max_tilt", "joint_limit_margin", "command_timeout",
                                                     "max_stale_ticks", "max_velocity"});
-  c.safety.max_tilt = r.number(saf, "safety", "max_tilt", 0.0, M_PI / 2, true, true);
-  c.safety.joint_limit_margin = r.number(saf, "safety", "joint_limit_margin", 0.0, 0.5);
-  c.safety.command_timeout = r.number(saf, "safety", "command_timeout", 0.0, 60.0, true);
-  c.safety.max_stale_ticks = r.integer(saf, "safety", "max_stale_ticks", 0, 1000);
-  const auto vmax = r.triple(saf, "safety", "max_velocity", 0.0, 5.0);
-  c.safety.max_velocity = Eigen::Vector3d(vmax[0], vmax[1], vmax[2]);
+  k.safety.max_tilt = r.value(saf, "safety", "max_tilt");
+  k.safety.joint_limit_margin = r.value(saf, "safety", "joint_limit_margin");
+  k.safety.command_timeout = r.value(saf, "safety", "command_timeout");
+  k.safety.max_stale_ticks = r.integer(saf, "safety", "max_stale_ticks");
+  k.safety.max_velocity = r.values3(saf, "safety", "max_velocity");
 
   const PathConfig path = read_path(r, root, "path");
-  c.path = path.spec;
-  c.path_from_start = path.from_start;
-  // The settings against the robot: a controller built on the config's own model checks that
-  // the stance, the step envelope and the lying pose are reachable within the joint limits.
+  k.path = path.spec;
+  k.path_from_start = path.from_start;
   try {
-    const QuadrupedModel robot = load_quadruped_model(c.urdf_path);
-    const QuadrupedController check(robot, controller_settings(c));
+    validate(k);  // every range, named by its key
+  } catch (const std::invalid_argument& e) {
+    r.fail_at(e.what());
+  }
+  // The settings against the robot: the stance, the lying pose and the step envelope within the
+  // reach and joint limits of the config's own URDF, loaded here once for the whole run.
+  QuadrupedModel robot = load_quadruped_model(c.urdf_path);
+  set_armature(robot, c.rotor_armature);
+  try {
+    check_settings_reachable(robot, k);
   } catch (const std::invalid_argument& e) {
     r.fail("(settings)", e.what());
   }
+  c.model = std::make_shared<const QuadrupedModel>(std::move(robot));
   return c;
 }
 

@@ -221,14 +221,14 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
   settings.auto_stand = o.start == "stand";
   if (o.has_velocity && o.has_fixed_step) usage_error("--velocity and --fixed-step exclude each other");
   if (o.has_velocity) {
-    settings.velocity_source = VelocitySource::Constant;
+    settings.modes.velocity_source = VelocitySource::Constant;
     settings.constant_velocity = Eigen::Vector3d(o.velocity[0], o.velocity[1], o.velocity[2]);
     for (int i = 0; i < 3; ++i)
-      if (std::abs(o.velocity[i]) > config.safety.max_velocity[i])
+      if (std::abs(o.velocity[i]) > config.controller.safety.max_velocity[i])
         throw std::runtime_error("--velocity: component " + std::to_string(i) + " exceeds safety.max_velocity");
   }
   if (o.has_fixed_step) {
-    settings.velocity_source = VelocitySource::FixedStep;
+    settings.modes.velocity_source = VelocitySource::FixedStep;
     settings.fixed_step_length = o.fixed_step[0];
     settings.fixed_step_direction = o.fixed_step[1] * M_PI / 180.0;
     settings.fixed_step_frequency = o.fixed_step[2];
@@ -253,7 +253,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
               displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
   std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
-              pose_source_name(controller.settings().pose_source));
+              pose_source_name(controller.settings().modes.pose_source));
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n",
               h.percentile(0.5) * 1e6, h.percentile(0.99) * 1e6, h.max * 1e6, h.over_half_period, st.overruns);
@@ -295,11 +295,11 @@ bool write_summary_json(const std::string& path, const ControlLoopStats& st, con
   js.precision(9);
   js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
      << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
-     << ",\n  \"backend\": \"" << backend << "\""
+     << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \"" << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << st.falls
      << ",\n  \"status_events\": " << st.events
      << ",\n  \"metrics_pose\": \"" << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
-     << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().pose_source) << "\""
+     << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().modes.pose_source) << "\""
      << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement
      << ",\n  \"walk_time\": " << st.walk_time
      << ",\n  \"mean_speed\": " << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0) << ",\n  \"rms_path_error\": ";
@@ -329,11 +329,10 @@ int run(const Options& o) {
   QuadctlConfig config = load_config(o.config, o.sets);
   if (!o.path_file.empty()) {
     const PathConfig p = load_path_file(o.path_file);
-    config.path = p.spec;
-    config.path_from_start = p.from_start;
+    config.controller.path = p.spec;
+    config.controller.path_from_start = p.from_start;
   }
-  QuadrupedModel model = load_quadruped_model(config.urdf_path);
-  set_armature(model, config.rotor_armature);
+  const QuadrupedModel& model = *config.model;  // loaded once, by the config loader
   const ControllerSettings settings = run_settings(o, config);
   QuadrupedController controller(model, settings);
   std::unique_ptr<RobotBackend> backend = make_backend(o, config, model);
@@ -350,7 +349,7 @@ int run(const Options& o) {
   lo.log_path = o.log;
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.log_timing = o.realtime || o.log_timing;
-  lo.limits = command_limits(config.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
+  lo.limits = command_limits(config.controller.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -364,12 +363,13 @@ int run(const Options& o) {
   std::signal(SIGTERM, on_signal);
 
   if (!o.quiet)
-    std::fprintf(stderr, "quadctl sim: %s, %s, start %s, %s%s\n", gait_name(config.gait.type),
-                 settings.velocity_source == VelocitySource::Path       ? "path follower"
-                 : settings.velocity_source == VelocitySource::Command  ? "LCM velocity"
-                 : settings.velocity_source == VelocitySource::Constant ? "constant velocity"
+    std::fprintf(stderr, "quadctl sim: %s, %s, start %s from %s, %s%s\n", gait_name(config.controller.gait.type),
+                 settings.modes.velocity_source == VelocitySource::Path       ? "path follower"
+                 : settings.modes.velocity_source == VelocitySource::Command  ? "LCM velocity"
+                 : settings.modes.velocity_source == VelocitySource::Constant ? "constant velocity"
                                                                         : "fixed step",
-                 o.start.c_str(), o.realtime ? "real time" : "as fast as possible",
+                 o.start.c_str(), initial_pose_name(o.standing ? InitialPose::Standing : InitialPose::Lying),
+                 o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
   // Before any thread starts (a refusal must end start-up cleanly).
   if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads

@@ -7,34 +7,37 @@ namespace quadctl::bindings {
 
 void expose_config(py::module_& m) {
   // ---- Run configuration (YAML) ---------------------------------------------------------------
-  py::class_<GaitConfig>(m, "GaitConfig", "The gait section of a run configuration.")
-      .def_readonly("type", &GaitConfig::type)
-      .def_readonly("occupancy", &GaitConfig::occupancy, "beta_t")
-      .def_readonly("curve_support_share", &GaitConfig::curve_support_share, "beta_u")
-      .def_readonly("step_height", &GaitConfig::step_height)
-      .def_readonly("base_height", &GaitConfig::base_height)
-      .def_readonly("step_limits", &GaitConfig::step_limits)
-      .def_readonly("support_stroke_matches_speed", &GaitConfig::support_stroke_matches_speed,
+  py::class_<GaitSettings>(m, "GaitSettings", "The gait section of a run configuration.")
+      .def_readonly("type", &GaitSettings::type)
+      .def_readonly("occupancy", &GaitSettings::occupancy, "beta_t")
+      .def_readonly("curve_support_share", &GaitSettings::curve_support_share, "beta_u")
+      .def_readonly("step_height", &GaitSettings::step_height)
+      .def_readonly("base_height", &GaitSettings::base_height)
+      .def_readonly("step_limits", &GaitSettings::step_limits)
+      .def_readonly("support_stroke_matches_speed", &GaitSettings::support_stroke_matches_speed,
                     "ours: the curve's d = Eq. 21's d beta_t / 1.4 (false = paper)");
-  py::class_<SafetyConfig>(m, "SafetyConfig", "The safety section of a run configuration.")
-      .def_readonly("max_tilt", &SafetyConfig::max_tilt)
-      .def_readonly("command_timeout", &SafetyConfig::command_timeout)
-      .def_readonly("max_velocity", &SafetyConfig::max_velocity, "|v_x|, |v_y| [m/s], |omega_z| [rad/s]");
+  py::class_<SafetySettings>(m, "SafetySettings", "The safety section of a run configuration.")
+      .def_readonly("max_tilt", &SafetySettings::max_tilt)
+      .def_readonly("joint_limit_margin", &SafetySettings::joint_limit_margin)
+      .def_readonly("command_timeout", &SafetySettings::command_timeout)
+      .def_readonly("max_stale_ticks", &SafetySettings::max_stale_ticks)
+      .def_readonly("max_velocity", &SafetySettings::max_velocity, "|v_x|, |v_y| [m/s], |omega_z| [rad/s]");
+  // The sections are the controller's settings, which the loader fills directly.
   py::class_<QuadctlConfig>(m, "QuadctlConfig", "A validated run configuration.")
       .def_readonly("source", &QuadctlConfig::source)
       .def_readonly("urdf_path", &QuadctlConfig::urdf_path)
       .def_readonly("mjcf_path", &QuadctlConfig::mjcf_path)
       .def_readonly("rotor_armature", &QuadctlConfig::rotor_armature)
-      .def_readonly("gait", &QuadctlConfig::gait)
-      .def_readonly("body_frame", &QuadctlConfig::body_frame)
-      .def_readonly("body_controller", &QuadctlConfig::body_controller)
-      .def_readonly("impedance", &QuadctlConfig::impedance)
+      .def_property_readonly("gait", [](const QuadctlConfig& c) { return c.controller.gait; })
+      .def_property_readonly("body_frame", [](const QuadctlConfig& c) { return c.controller.body_frame; })
+      .def_property_readonly("body_controller", [](const QuadctlConfig& c) { return c.controller.body_gains; })
+      .def_property_readonly("impedance", [](const QuadctlConfig& c) { return c.controller.impedance; })
       .def_property_readonly("stance_force_feed_forward",
-                             [](const QuadctlConfig& c) { return c.stance_force.feed_forward; },
+                             [](const QuadctlConfig& c) { return c.controller.stance_force.feed_forward; },
                              "ours: impedance.stance_force_feed_forward (false = paper)")
-      .def_property_readonly("stance_force_ramp", [](const QuadctlConfig& c) { return c.stance_force.ramp; },
+      .def_property_readonly("stance_force_ramp", [](const QuadctlConfig& c) { return c.controller.stance_force.ramp; },
                              "ours: impedance.stance_force_ramp [s]")
-      .def_readonly("safety", &QuadctlConfig::safety);
+      .def_property_readonly("safety", [](const QuadctlConfig& c) { return c.controller.safety; });
   auto path_dict = [](const PathConfig& p) {
     py::dict d;
     d["type"] = static_cast<int>(p.spec.type);  // a PathType: path_command_t NONE .. WAYPOINTS

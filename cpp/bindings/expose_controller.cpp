@@ -124,11 +124,7 @@ void expose_controller(py::module_& m) {
 
   m.def(
       "load_model_from_config",
-      [](const QuadctlConfig& c) {
-        QuadrupedModel model = load_quadruped_model(c.urdf_path);
-        set_armature(model, c.rotor_armature);
-        return model;
-      },
+      [](const QuadctlConfig& c) { return QuadrupedModel(*c.model); },  // the loader's, loaded once
       py::arg("config"), "The leg models of the config's URDF, with its rotor armature.");
 }
 

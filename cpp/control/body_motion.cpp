@@ -45,13 +45,13 @@ PlanarPose robot_frame_pose(const BodyEstimate& e, const Vector3& frame_point) {
 }
 
 BodyMotion::BodyMotion(const ControllerSettings& s, const Vector3& frame_point)
-    : settings_(s), frame_point_(frame_point), source_(s.velocity_source), path_spec_(s.path) {
+    : settings_(s), frame_point_(frame_point), source_(s.modes.velocity_source), path_spec_(s.path) {
   if (s.path.type != PathType::None) path_ = make_path(s.path);  // validates
 }
 
 void BodyMotion::command_velocity(const Eigen::Vector3d& v, double time, ControlMode mode, ControllerOutput& out) {
   for (int i = 0; i < 3; ++i)
-    command_[i] = std::clamp(v[i], -settings_.max_velocity[i], settings_.max_velocity[i]);
+    command_[i] = std::clamp(v[i], -settings_.safety.max_velocity[i], settings_.safety.max_velocity[i]);
   last_command_time_ = time;
   if (source_ != VelocitySource::Command) {
     source_ = VelocitySource::Command;
@@ -115,7 +115,7 @@ Eigen::Vector3d BodyMotion::update(const BodyEstimate& est, const BodyController
       if (!pose_refused_ && !stopping) {
         add_event(out, time, Severity::Warning, mode, "no_pose",
                   "the path follower has no valid pose estimate (controller.pose_source %s): stopping",
-                  pose_source_name(settings_.pose_source));
+                  pose_source_name(settings_.modes.pose_source));
         pose_refused_ = true;
         stop = true;
       }
@@ -146,7 +146,7 @@ Eigen::Vector3d BodyMotion::update(const BodyEstimate& est, const BodyController
   } else if (source_ == VelocitySource::Constant) {
     twist = settings_.constant_velocity;
   } else if (source_ == VelocitySource::Command) {
-    if (time - last_command_time_ > settings_.command_timeout) {
+    if (time - last_command_time_ > settings_.safety.command_timeout) {
       if (!stopping && !watchdog_tripped_) {
         add_event(out, time, Severity::Warning, mode, "watchdog", "no velocity command: stopping to stand");
         watchdog_tripped_ = true;
@@ -159,7 +159,7 @@ Eigen::Vector3d BodyMotion::update(const BodyEstimate& est, const BodyController
     twist = command_;
   }
   for (int i = 0; i < 3; ++i)  // every source within the safety limits
-    twist[i] = std::clamp(twist[i], -settings_.max_velocity[i], settings_.max_velocity[i]);
+    twist[i] = std::clamp(twist[i], -settings_.safety.max_velocity[i], settings_.safety.max_velocity[i]);
   return twist;
 }
 

@@ -31,7 +31,7 @@ void LegDriver::measure(const RobotState& s, double dt, Telemetry& tel) {
     tel.legs[leg].foot = measured_feet_[leg];
     tel.legs[leg].foot_des = measured_feet_[leg];
     // Ours (stance force): measured contact, ramped over stance_force_ramp so it never jumps.
-    const double step = dt / settings_.stance_force_ramp;
+    const double step = dt / settings_.stance_force.ramp;
     contact_ramp_[leg] = std::clamp(contact_ramp_[leg] + (s.foot_contact[leg] ? step : -step), 0.0, 1.0);
   }
 }
@@ -45,7 +45,7 @@ bool LegDriver::drive(const RobotState& s, const FootReferences& ref, const std:
   const Vector3 gravity = s.imu.orientation.conjugate() * model_.gravity;
   // Ours (impedance.stance_force_feed_forward): the support feet push the robot's weight down
   // (along the IMU's gravity), shared by the planned support and confirmed by measured contact.
-  if (settings_.stance_force_feed_forward) {
+  if (settings_.stance_force.feed_forward) {
     std::array<double, kNumLegs> confirmed;
     for (int leg = 0; leg < kNumLegs; ++leg) confirmed[leg] = stance_scale * smoothstep(contact_ramp_[leg]);
     stance_foot_forces(support, confirmed, model_.total_mass, gravity, stance_force_);

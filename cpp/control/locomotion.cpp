@@ -15,9 +15,9 @@ double wrap01(double x) {
 }  // namespace
 
 Locomotion::Locomotion(const ControllerSettings& s, const std::array<Vector3, kNumLegs>& nominal_feet)
-    : settings_(s), nominal_feet_(nominal_feet), gait_(s.gait),
-      curves_{StepCurve(s.curve_support_share), StepCurve(s.curve_support_share),
-              StepCurve(s.curve_support_share), StepCurve(s.curve_support_share)} {
+    : settings_(s), nominal_feet_(nominal_feet), gait_(s.gait.type),
+      curves_{StepCurve(s.gait.curve_support_share), StepCurve(s.gait.curve_support_share),
+              StepCurve(s.gait.curve_support_share), StepCurve(s.gait.curve_support_share)} {
   offsets_ = offsets_to_ = offsets_from_ = gait_phase_offsets(gait_);
 }
 
@@ -54,7 +54,7 @@ LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv
   // The shared gait clock and the relative phases (moving between gaits during a switch).
   clock_phase_ = wrap01(clock_phase_ + plan.frequency * dt);
   if (switch_start_ >= 0.0) {
-    const double w = smoothstep((time - switch_start_) / settings_.gait_switch_duration);
+    const double w = smoothstep((time - switch_start_) / settings_.modes.gait_switch_duration);
     for (int leg = 0; leg < kNumLegs; ++leg) {
       double d = offsets_to_[leg] - offsets_from_[leg];
       d -= std::round(d);  // shortest way round the cycle
@@ -66,7 +66,7 @@ LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv
     }
   }
   // Fade the step curves in (gait start) or out (stop) around P3.
-  const double rate = 1.0 / settings_.gait_blend_duration;
+  const double rate = 1.0 / settings_.modes.gait_blend_duration;
   double dblend = 0.0;
   if (blend_ < blend_target_) {
     blend_ = std::min(blend_target_, blend_ + rate * dt);
@@ -91,7 +91,7 @@ LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv
     ref.acceleration[leg] = b * r.acceleration + 2.0 * db * r.velocity + ddb * rel;
     // Ours (stance force): standing weight 1 blended into the gait's support window with the curves.
     support_weight_[leg] =
-        (1.0 - b) + b * stance_weight(s_leg, occupancy, plan.frequency * settings_.stance_force_ramp);
+        (1.0 - b) + b * stance_weight(s_leg, occupancy, plan.frequency * settings_.stance_force.ramp);
     LegTelemetry& lt = tel.legs[leg];
     lt.phase = s_leg;
     lt.support = r.support;
@@ -106,17 +106,21 @@ LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv
   return LocomotionPhase::Idle;
 }
 
-bool Locomotion::step_envelope_reachable(const QuadrupedModel& model, double h) {
-  StepCurve& curve = curves_[0];
+bool step_envelope_reachable(const QuadrupedModel& model, const std::array<Vector3, kNumLegs>& nominal_feet,
+                             double max_length, double h, StepCurve& curve) {
   for (int leg = 0; leg < kNumLegs; ++leg) {
     for (int k = 0; k < 8; ++k) {
-      curve.set_shape({nominal_feet_[leg], settings_.step_limits.max_length, h, k * M_PI / 4.0});
+      curve.set_shape({nominal_feet[leg], max_length, h, k * M_PI / 4.0});
       for (int i = 0; i <= 40; ++i)
         if (leg_inverse_kinematics(model.legs[leg], curve.position_at(i / 40.0)).status != IkStatus::Ok)
           return false;
     }
   }
   return true;
+}
+
+bool Locomotion::step_envelope_reachable(const QuadrupedModel& model, double h) {
+  return quadctl::step_envelope_reachable(model, nominal_feet_, settings_.gait.step_limits.max_length, h, curves_[0]);
 }
 
 }  // namespace quadctl

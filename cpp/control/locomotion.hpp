@@ -17,6 +17,11 @@ namespace quadctl {
 
 struct ControllerSettings;
 
+// The step envelope of a step height: the longest step (max_length) in 8 directions, sampled in u,
+// within reach on every leg. `curve` is scratch (its shape is changed).
+bool step_envelope_reachable(const QuadrupedModel& model, const std::array<Vector3, kNumLegs>& nominal_feet,
+                             double max_length, double h, StepCurve& curve);
+
 class Locomotion {
  public:
   // The settings must outlive it. `nominal_feet`: P3 of each leg (the standing feet).

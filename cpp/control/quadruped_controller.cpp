@@ -7,40 +7,6 @@
 
 namespace quadctl {
 
-// ---- settings -------------------------------------------------------------------------------------
-
-void validate(const ControllerSettings& s) {
-  auto need = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("controller settings: ") + what);
-  };
-  need(s.occupancy > 0 && s.occupancy < 1, "occupancy must be in (0, 1)");
-  need(s.curve_support_share > 0 && s.curve_support_share < 1, "curve_support_share must be in (0, 1)");
-  need(std::isfinite(s.step_height) && s.step_height >= 0, "step_height must be >= 0");
-  need(std::isfinite(s.base_height) && s.base_height > 0, "base_height must be > 0");
-  validate(s.step_limits);
-  validate(s.body_gains);
-  validate(s.impedance);
-  need(s.stand_up_duration > 0 && s.lie_down_duration > 0, "stand-up/lie-down durations must be > 0");
-  need(s.gait_blend_duration > 0 && s.gait_switch_duration > 0, "gait blend/switch durations must be > 0");
-  need(s.stance_force_ramp > 0 && s.stance_force_ramp <= 1, "stance_force_ramp must be in (0, 1] s");
-  need(s.lying_joint_angles.allFinite(), "lying joint angles must be finite");
-  need(s.auto_walk_delay >= 0, "auto_walk_delay must be >= 0");
-  need(s.max_tilt > 0 && s.max_tilt < M_PI / 2, "max_tilt must be in (0, pi/2)");
-  need(s.joint_limit_margin >= 0 && s.joint_limit_margin <= 0.5, "joint_limit_margin must be in [0, 0.5] rad");
-  need(s.command_timeout > 0, "command_timeout must be > 0");
-  need(s.max_stale_ticks >= 0 && s.max_stale_ticks <= 1000, "max_stale_ticks must be in [0, 1000]");
-  need(s.max_velocity.allFinite() && (s.max_velocity.array() >= 0).all(), "max_velocity must be >= 0");
-  if (s.velocity_source == VelocitySource::Path)
-    need(s.path.type != PathType::None, "the path follower needs a path");
-  need(s.constant_velocity.allFinite(), "constant velocity must be finite");
-  need(std::isfinite(s.fixed_step_length) && s.fixed_step_length >= 0 &&
-           s.fixed_step_length <= s.step_limits.max_length,
-       "fixed step length must be in [0, max_step_length]");
-  need(std::isfinite(s.fixed_step_direction), "fixed step direction must be finite");
-  need(std::isfinite(s.fixed_step_frequency) && s.fixed_step_frequency > 0 && s.fixed_step_frequency <= 5,
-       "fixed step frequency must be in (0, 5] Hz");
-}
-
 namespace {
 
 const ControllerSettings& validated(const ControllerSettings& s) {
@@ -52,9 +18,9 @@ const ControllerSettings& validated(const ControllerSettings& s) {
 std::array<Vector3, kNumLegs> standing_feet(const QuadrupedModel& model, const ControllerSettings& s) {
   std::array<Vector3, kNumLegs> feet;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    feet[leg] = nominal_foot_position(model.legs[leg], s.base_height);
+    feet[leg] = nominal_foot_position(model.legs[leg], s.gait.base_height);
     if (leg_inverse_kinematics(model.legs[leg], feet[leg]).status != IkStatus::Ok)
-      throw std::invalid_argument(std::string("controller settings: base_height ") + std::to_string(s.base_height) +
+      throw std::invalid_argument(std::string("controller settings: base_height ") + std::to_string(s.gait.base_height) +
                                   " puts the " + leg_name(leg) + " foot out of reach");
   }
   return feet;
@@ -66,11 +32,11 @@ std::array<Vector3, kNumLegs> lying_feet(const QuadrupedModel& model, const Cont
   LegWorkspace ws;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     for (int j = 0; j < kJointsPerLeg; ++j)
-      if (s.lying_joint_angles[j] < model.legs[leg].limits[j].lower ||
-          s.lying_joint_angles[j] > model.legs[leg].limits[j].upper)
+      if (s.modes.lying_joint_angles[j] < model.legs[leg].limits[j].lower ||
+          s.modes.lying_joint_angles[j] > model.legs[leg].limits[j].upper)
         throw std::invalid_argument("controller settings: lying joint angle of " + model.legs[leg].joint_names[j] +
                                     " is beyond its limits");
-    leg_forward_kinematics(model.legs[leg], s.lying_joint_angles, ws);
+    leg_forward_kinematics(model.legs[leg], s.modes.lying_joint_angles, ws);
     feet[leg] = ws.foot;
   }
   return feet;
@@ -85,9 +51,23 @@ Vector3 robot_frame_point(BodyFrame frame, const std::array<Vector3, kNumLegs>& 
                  0.0);
 }
 
+std::string envelope_error(const ControllerSettings& s) {
+  return "controller settings: step_height " + std::to_string(s.gait.step_height) + " with max_step_length " +
+         std::to_string(s.gait.step_limits.max_length) + " takes a foot out of reach or beyond the joint limits";
+}
+
 GaitType gait_of(ControlMode m) { return m == ControlMode::Trot ? GaitType::Trot : GaitType::StaticWalk; }
 
 }  // namespace
+
+void check_settings_reachable(const QuadrupedModel& model, const ControllerSettings& s) {
+  validate(s);
+  const std::array<Vector3, kNumLegs> nominal = standing_feet(model, s);
+  lying_feet(model, s);
+  StepCurve scratch(s.gait.curve_support_share);
+  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, s.gait.step_height, scratch))
+    throw std::invalid_argument(envelope_error(s));
+}
 
 // ---- controller -------------------------------------------------------------------------------
 
@@ -98,16 +78,14 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       lying_feet_(lying_feet(model, settings_)),
       geometry_(body_geometry_from_feet(nominal_feet_)),  // L, C from the nominal feet
       frame_point_(robot_frame_point(settings_.body_frame, nominal_feet_)),
-      runtime_{settings_.body_gains, settings_.impedance, settings_.step_height, settings_.occupancy},
+      runtime_{settings_.body_gains, settings_.impedance, settings_.gait.step_height, settings_.gait.occupancy},
       safety_(model, settings_),
-      estimator_(make_state_estimator(settings_.pose_source)),
+      estimator_(make_state_estimator(settings_.modes.pose_source)),
       body_(settings_, frame_point_),
       locomotion_(settings_, nominal_feet_),
       legs_(model, settings_) {
-  if (!locomotion_.step_envelope_reachable(model, settings_.step_height))
-    throw std::invalid_argument("controller settings: step_height " + std::to_string(settings_.step_height) +
-                                " with max_step_length " + std::to_string(settings_.step_limits.max_length) +
-                                " takes a foot out of reach or beyond the joint limits");
+  if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
+    throw std::invalid_argument(envelope_error(settings_));
   ref_.position = nominal_feet_;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     ref_.velocity[leg].setZero();
@@ -260,11 +238,11 @@ void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOut
     case ModeAction::StandUpFromMeasured:
     case ModeAction::StandUpFromReference:
       transition_.begin(t.action == ModeAction::StandUpFromMeasured ? legs_.measured_feet() : ref_.position,
-                        nominal_feet_, time, settings_.stand_up_duration);
+                        nominal_feet_, time, settings_.modes.stand_up_duration);
       enter(t.mode, time, out, t.severity, t.code, t.text);
       return;
     case ModeAction::LieDown:
-      transition_.begin(ref_.position, lying_feet_, time, settings_.lie_down_duration);
+      transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
       enter(t.mode, time, out, t.severity, t.code, t.text);
       return;
     case ModeAction::StartGait:
@@ -297,7 +275,7 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
       LegDriver::passive(out.commands);
       if (auto_stand_pending_) {
         auto_stand_pending_ = false;
-        transition_.begin(legs_.measured_feet(), nominal_feet_, time, settings_.stand_up_duration);
+        transition_.begin(legs_.measured_feet(), nominal_feet_, time, settings_.modes.stand_up_duration);
         enter(ControlMode::StandUp, time, out, Severity::Info, "mode", "auto: standing up");
       }
       break;
@@ -313,7 +291,7 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
       drive_legs(s, up ? w : 1.0 - w, all_support_, time, out);  // ours: the stance force fades with the motion
       if (a >= 1.0 && mode_ != ControlMode::Damping) {
         if (up) {
-          transition_.begin(nominal_feet_, nominal_feet_, time, settings_.gait_blend_duration);
+          transition_.begin(nominal_feet_, nominal_feet_, time, settings_.modes.gait_blend_duration);
           enter(ControlMode::Stand, time, out, Severity::Info, "mode", "standing");
         } else {
           enter(ControlMode::Passive, time, out, Severity::Info, "mode", "lying");
@@ -325,9 +303,9 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
       apply_pending_parameters(time, out);
       transition_.evaluate(time, ref_);  // settle from wherever the feet were (end of a gait)
       drive_legs(s, 1.0, all_support_, time, out);
-      if (auto_walk_pending_ && mode_ == ControlMode::Stand && time - mode_start_ >= settings_.auto_walk_delay) {
+      if (auto_walk_pending_ && mode_ == ControlMode::Stand && time - mode_start_ >= settings_.modes.auto_walk_delay) {
         auto_walk_pending_ = false;
-        start_gait(settings_.gait, time, out, "auto: gait started");
+        start_gait(settings_.gait.type, time, out, "auto: gait started");
       }
       break;
     case ControlMode::Walk:
@@ -351,7 +329,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).
   const Eigen::Vector4d sides = body_inverse_kinematics(settings_.body_frame, geometry_, twist);
   LegVelocities lv = leg_velocities(sides);
-  StepPlan plan = plan_steps(lv.speed, settings_.step_limits);
+  StepPlan plan = plan_steps(lv.speed, settings_.gait.step_limits);
   const bool fixed_step = body_.source() == VelocitySource::FixedStep;
   if (fixed_step) {
     plan.frequency = settings_.fixed_step_frequency;
@@ -370,14 +348,14 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // beta_t / f; the curve gets d beta_t / 1.4 so that the foot moves at v = d f (Eq. 21) relative
   // to the trunk while in support. Not for --fixed-step, where d is the curve's own (Fig. 8).
   const double stroke_scale =
-      settings_.support_stroke_matches_speed && !fixed_step ? runtime_.occupancy / kStepSupportStroke : 1.0;
+      settings_.gait.support_stroke_matches_speed && !fixed_step ? runtime_.occupancy / kStepSupportStroke : 1.0;
   const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, runtime_.step_height,
                                                    runtime_.occupancy, ref_, tel);
   if (ended == LocomotionPhase::StoppingToLieDown) {
-    transition_.begin(ref_.position, lying_feet_, time, settings_.lie_down_duration);
+    transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
     enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");
   } else if (ended == LocomotionPhase::StoppingToStand) {
-    transition_.begin(ref_.position, nominal_feet_, time, settings_.gait_blend_duration);
+    transition_.begin(ref_.position, nominal_feet_, time, settings_.modes.gait_blend_duration);
     enter(ControlMode::Stand, time, out, Severity::Info, "mode", "stopped");
   }
   // 4. The legs.

@@ -13,6 +13,7 @@
 #include "control/body_motion.hpp"
 #include "control/command_inbox.hpp"
 #include "control/controller_io.hpp"
+#include "control/controller_settings.hpp"
 #include "control/foot_transition.hpp"
 #include "control/leg_driver.hpp"
 #include "control/locomotion.hpp"
@@ -30,62 +31,6 @@
 
 namespace quadctl {
 
-// Every value comes from the run configuration (controller_settings() in app/config.hpp fills
-// each field from models/go1/quadctl.yaml); the numbers are not repeated here: a field left unset
-// (NaN) fails validate(). The core structs (StepLimits, BodyControllerGains, ImpedanceSettings)
-// default to the paper's printed values for the bindings and unit tests; the config sets them too.
-struct ControllerSettings {
-  static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
-  // gait and step curve (config "gait")
-  GaitType gait = GaitType::Trot;
-  double occupancy = kUnset;         // beta_t
-  double curve_support_share = kUnset;  // beta_u
-  double step_height = kUnset;
-  double base_height = kUnset;
-  StepLimits step_limits;
-  // Ours (config gait.support_stroke_matches_speed, false = the paper): the step curve takes
-  // d beta_t / 1.4 instead of Eq. 21's d, so the support stroke (1.4 d of Eq. 19 in beta_t / f)
-  // moves the foot at the commanded leg speed v = d f. Not applied to VelocitySource::FixedStep.
-  bool support_stroke_matches_speed = false;
-  // body control (config "body_controller")
-  BodyFrame body_frame = BodyFrame::FrontShoulders;
-  BodyControllerGains body_gains;
-  // legs (config "impedance")
-  ImpedanceSettings impedance;
-  // Ours (config impedance.stance_force_feed_forward, false = the paper): support legs add J^T f to
-  // tau_ff, f their share of the robot's weight (model total mass) pushed down along the IMU's
-  // gravity (stance_foot_forces). The share fades in/out over stance_force_ramp [s] after
-  // touchdown / before lift-off of the planned support (stance_weight), with the measured foot
-  // contact (a foot without contact, e.g. a suspended robot, gets none), and over stand-up /
-  // lie-down; gait start/stop blend between the standing and the gait's weights.
-  bool stance_force_feed_forward = false;
-  double stance_force_ramp = kUnset;  // [s] (config impedance.stance_force_ramp)
-  // mode machine (config "controller")
-  double stand_up_duration = kUnset;    // [s] lying -> standing feet
-  double lie_down_duration = kUnset;    // [s]
-  double gait_blend_duration = kUnset;  // [s] step curves fade in/out around P3 (ours)
-  double gait_switch_duration = kUnset; // [s] relative phases move walk <-> trot (ours)
-  LegVector lying_joint_angles = LegVector::Constant(kUnset);  // per leg (hip, thigh, calf)
-  bool auto_stand = false;              // Passive -> StandUp at the first tick, then wait in Stand
-  bool auto_walk = false;               // Passive -> StandUp -> gait without commands (sim runs)
-  double auto_walk_delay = kUnset;      // [s] standing before the gait starts
-  VelocitySource velocity_source = VelocitySource::Path;
-  PoseSource pose_source = PoseSource::GroundTruth;
-  PathSpec path;                        // used when velocity_source == Path
-  Eigen::Vector3d constant_velocity = Eigen::Vector3d::Zero();  // VelocitySource::Constant
-  double fixed_step_length = 0.0;       // VelocitySource::FixedStep: d [m], theta [rad], f [Hz]
-  double fixed_step_direction = 0.0;
-  double fixed_step_frequency = 1.0;
-  bool path_from_start = true;          // place the path at the robot's pose when walking starts
-  // safety (config "safety")
-  double max_tilt = kUnset;             // [rad] roll or pitch beyond this = fall -> Damping
-  double joint_limit_margin = kUnset;   // [rad] a measured joint angle this far past a limit -> Damping
-  double command_timeout = kUnset;      // [s] no velocity command -> stop walking, stand
-  int max_stale_ticks = -1;             // ticks without a fresh robot state before Damping (>= 0)
-  Eigen::Vector3d max_velocity = Eigen::Vector3d::Constant(kUnset);  // |v_x|, |v_y|, |omega_z| commands
-};
-void validate(const ControllerSettings& s);  // throws std::invalid_argument
-
 // What LCM may change while the controller runs (the settings stay as configured): the gains at
 // once, the step shape and timing at the next stand (they are checked against the leg's reach).
 struct RuntimeParameters {
@@ -94,6 +39,11 @@ struct RuntimeParameters {
   double step_height = 0.0;        // h of Eq. 19 [m]
   double occupancy = 0.0;          // beta_t
 };
+
+// The settings against a robot, without building a controller: validate(), and the nominal
+// stance, the lying pose and the step envelope within the legs' reach and joint limits. Throws
+// std::invalid_argument saying which. The controller's constructor makes the same checks.
+void check_settings_reachable(const QuadrupedModel& model, const ControllerSettings& settings);
 
 class QuadrupedController {
  public:

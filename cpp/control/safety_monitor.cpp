@@ -31,23 +31,23 @@ bool SafetyMonitor::bad_state(const RobotState& s, SafetyFault& f) const {
 
 bool SafetyMonitor::stale_state(const RobotState& s, SafetyFault& f) {
   stale_ticks_ = s.fresh ? 0 : stale_ticks_ + 1;
-  if (stale_ticks_ <= settings_.max_stale_ticks) return false;
+  if (stale_ticks_ <= settings_.safety.max_stale_ticks) return false;
   std::snprintf(f.text, sizeof(f.text), "no fresh robot state for %ld ticks (safety.max_stale_ticks %d)",
-                stale_ticks_, settings_.max_stale_ticks);
+                stale_ticks_, settings_.safety.max_stale_ticks);
   return fail(f, "stale_state");
 }
 
 bool SafetyMonitor::unsafe_state(const RobotState& s, ControlMode mode, double roll, double pitch,
                                  SafetyFault& f) const {
   if (!legs_loaded(mode)) return false;
-  if (std::abs(roll) > settings_.max_tilt || std::abs(pitch) > settings_.max_tilt) {
+  if (std::abs(roll) > settings_.safety.max_tilt || std::abs(pitch) > settings_.safety.max_tilt) {
     std::snprintf(f.text, sizeof(f.text), "fall: roll %.2f rad, pitch %.2f rad beyond %.2f", roll, pitch,
-                  settings_.max_tilt);
+                  settings_.safety.max_tilt);
     return fail(f, "fall");
   }
   // A measured joint angle past its limit (plus a margin: a lying robot rests its calves
   // slightly past the soft stop) while the legs are driven: a leg is caught or broken loose.
-  const double m = settings_.joint_limit_margin;
+  const double m = settings_.safety.joint_limit_margin;
   for (int j = 0; j < kNumJoints; ++j) {
     const JointLimits& lim = model_.legs[j / 3].limits[j % 3];
     if (s.q[j] < lim.lower - m || s.q[j] > lim.upper + m) {

@@ -35,15 +35,15 @@ struct Rig {
 
   explicit Rig(ControlMode target) {
     for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < kJointsPerLeg; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
+      for (int j = 0; j < kJointsPerLeg; ++j) state.q[3 * leg + j] = settings.modes.lying_joint_angles[j];
     state.has_ground_truth = true;
     state.base_position = Eigen::Vector3d(0, 0, 0.3);
     settings.auto_stand = target != ControlMode::Passive;
-    settings.velocity_source = VelocitySource::Constant;  // no path, no watchdog: the gait keeps going
+    settings.modes.velocity_source = VelocitySource::Constant;  // no path, no watchdog: the gait keeps going
     settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
     c = std::make_unique<QuadrupedController>(model(), settings);
     // Mid-way through the 2 s stand-up and lie-down; a gait 1 s in (past the 0.5 s fade-in).
-    const double stand_up = settings.stand_up_duration, lie_down = settings.lie_down_duration;
+    const double stand_up = settings.modes.stand_up_duration, lie_down = settings.modes.lie_down_duration;
     switch (target) {
       case ControlMode::Passive: run(0.1); break;
       case ControlMode::StandUp: run(0.5 * stand_up); break;

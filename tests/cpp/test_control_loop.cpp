@@ -88,7 +88,7 @@ struct Rig {
 TEST(ControlLoop, RunsTheLifecycleAroundTheTicks) {
   Rig r;
   QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.lying_joint_angles);
+  FakeBackend backend(r.settings.modes.lying_joint_angles);
   ASSERT_EQ(backend.configure(), BackendStatus::Ok);
   r.bridge.start();
   ControlLoopOptions o;
@@ -110,9 +110,9 @@ TEST(ControlLoop, RunsTheLifecycleAroundTheTicks) {
 TEST(ControlLoop, StaleStateBeyondTheLimitGoesToDamping) {
   for (const int stale : {20, 21, 60}) {  // safety.max_stale_ticks = 20 in the shipped config
     Rig r;
-    ASSERT_EQ(r.settings.max_stale_ticks, 20);
+    ASSERT_EQ(r.settings.safety.max_stale_ticks, 20);
     QuadrupedController controller(r.model, r.settings);
-    FakeBackend backend(r.settings.lying_joint_angles);
+    FakeBackend backend(r.settings.modes.lying_joint_angles);
     backend.stale_from = 2600;  // standing
     backend.stale_until = 2600 + stale;
     r.bridge.start();
@@ -141,12 +141,12 @@ TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
   Rig r;
   QuadrupedController controller(r.model, r.settings);
   RobotState s;
-  for (int j = 0; j < kNumJoints; ++j) s.q[j] = r.settings.lying_joint_angles[j % 3];
+  for (int j = 0; j < kNumJoints; ++j) s.q[j] = r.settings.modes.lying_joint_angles[j % 3];
   s.fresh = false;
   CommandState c;
   ControllerOutput out;
   std::string codes, texts;
-  for (int k = 0; k <= r.settings.max_stale_ticks; ++k) {
+  for (int k = 0; k <= r.settings.safety.max_stale_ticks; ++k) {
     controller.step(s, c, k * 0.001, out);
     for (int i = 0; i < out.num_events; ++i) {
       codes += std::string(out.events[i].code) + " ";
@@ -162,7 +162,7 @@ TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
 TEST(ControlLoop, BackendErrorStopsTheLoopInDamping) {
   Rig r;
   QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.lying_joint_angles);
+  FakeBackend backend(r.settings.modes.lying_joint_angles);
   backend.error_at = 1500;
   r.bridge.start();
   ControlLoopOptions o;
@@ -179,7 +179,7 @@ TEST(ControlLoop, BackendErrorStopsTheLoopInDamping) {
 TEST(ControlLoop, StopFlagEndsTheRunBeforeTheFirstTick) {
   Rig r;
   QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.lying_joint_angles);
+  FakeBackend backend(r.settings.modes.lying_joint_angles);
   r.bridge.start();
   ControlLoop loop(backend, controller, r.bridge, ControlLoopOptions{});  // max_ticks < 0: until stop
   std::atomic<bool> stop{true};

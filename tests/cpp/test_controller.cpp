@@ -37,7 +37,7 @@ struct Fixture {
   Fixture() {
     events.reserve(1 << 16);  // appending event codes must not allocate on the ticking thread
     for (int leg = 0; leg < kNumLegs; ++leg)
-      for (int j = 0; j < 3; ++j) state.q[3 * leg + j] = settings.lying_joint_angles[j];
+      for (int j = 0; j < 3; ++j) state.q[3 * leg + j] = settings.modes.lying_joint_angles[j];
     state.has_ground_truth = true;
     state.base_position = Eigen::Vector3d(0, 0, 0.3);
   }
@@ -66,7 +66,7 @@ struct Fixture {
 TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
   Fixture f;
   f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);
   QuadrupedController c(f.model, f.settings);
   EXPECT_EQ(c.mode(), ControlMode::Passive);
@@ -126,7 +126,7 @@ TEST(Controller, MeasuredJointBeyondItsLimitGoesToDamping) {
   g.run(c, 2.5);
   ASSERT_EQ(c.mode(), ControlMode::Stand);
   const JointLimits& lim = g.model.legs[1].limits[2];  // FL calf
-  const double margin = g.settings.joint_limit_margin;
+  const double margin = g.settings.safety.joint_limit_margin;
   ASSERT_GT(margin, 0.0);
   g.state.q[5] = lim.lower - 0.5 * margin;  // within the margin: still standing
   g.tick(c);
@@ -188,7 +188,7 @@ TEST(Controller, FallGoesToDampingAndResumeReturnsToPassive) {
 TEST(Controller, WatchdogStopsTheGaitWithoutCommands) {
   Fixture f;
   f.settings.auto_stand = true;
-  f.settings.velocity_source = VelocitySource::Command;
+  f.settings.modes.velocity_source = VelocitySource::Command;
   QuadrupedController c(f.model, f.settings);
   f.run(c, 2.5);
   f.request(ModeRequest::Trot);
@@ -214,7 +214,7 @@ TEST(Controller, WatchdogStopsTheGaitWithoutCommands) {
 TEST(Controller, GaitSwitchMovesThePhasesSmoothly) {
   Fixture f;
   f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.1, 0, 0);
   QuadrupedController c(f.model, f.settings);
   f.run(c, 5.0);
@@ -240,7 +240,7 @@ TEST(Controller, GaitSwitchMovesThePhasesSmoothly) {
 TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   Fixture f;
   f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
   QuadrupedController c(f.model, f.settings);
   f.run(c, 4.0);
   ASSERT_EQ(c.mode(), ControlMode::Trot);
@@ -279,7 +279,7 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
   f.run(c, 1.5);
   EXPECT_EQ(f.events.find("bad_parameter"), std::string::npos) << f.events;
   // The configured settings never change: run-time values live in runtime() only.
-  EXPECT_EQ(c.settings().step_height, f.settings.step_height);
+  EXPECT_EQ(c.settings().gait.step_height, f.settings.gait.step_height);
   EXPECT_EQ(c.settings().impedance.B(0, 0), f.settings.impedance.B(0, 0));
   EXPECT_EQ(c.settings().body_gains.k_theta, f.settings.body_gains.k_theta);
 }
@@ -287,7 +287,7 @@ TEST(Controller, StepHeightChangesWaitForStandAndAreChecked) {
 TEST(Controller, StoppingNeverJumpsTheFootReference) {
   Fixture f;
   f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.35, 0, 0);
   QuadrupedController c(f.model, f.settings);
   f.run(c, 5.0);
@@ -313,11 +313,11 @@ TEST(Controller, StoppingNeverJumpsTheFootReference) {
 TEST(Controller, StanceForceFeedForwardIsJTransposeOfTheWeightShare) {
   Fixture f;
   f.settings.auto_walk = true;
-  f.settings.velocity_source = VelocitySource::Constant;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.15, 0, 0.1);
   ControllerSettings off = f.settings, on = f.settings;
-  off.stance_force_feed_forward = false;
-  on.stance_force_feed_forward = true;
+  off.stance_force.feed_forward = false;
+  on.stance_force.feed_forward = true;
   QuadrupedController c_off(f.model, off), c_on(f.model, on);
   const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()) *
                                 Eigen::AngleAxisd(-0.03, Eigen::Vector3d::UnitX()));
@@ -403,7 +403,7 @@ TEST(Controller, StanceForceFeedForwardIsJTransposeOfTheWeightShare) {
   // The feet lose contact (a suspended robot): the stance force fades out in stance_force_ramp
   // without a jump and is then exactly zero.
   f.state.foot_contact.fill(false);
-  for (int k = 0; k < std::lround(on.stance_force_ramp / 0.001); ++k) check(true, false);
+  for (int k = 0; k < std::lround(on.stance_force.ramp / 0.001); ++k) check(true, false);
   EXPECT_LT(worst_step, 0.1 * largest);
   for (int k = 0; k < 500; ++k) {
     const auto d = tick();
@@ -421,13 +421,13 @@ TEST(Controller, SupportStrokeOptionScalesTheCurveNotTheStepLength) {
   auto stroke = [](bool option, bool fixed_step, double& step_length) {
     Fixture f;
     f.settings.auto_walk = true;
-    f.settings.support_stroke_matches_speed = option;
+    f.settings.gait.support_stroke_matches_speed = option;
     if (fixed_step) {
-      f.settings.velocity_source = VelocitySource::FixedStep;
+      f.settings.modes.velocity_source = VelocitySource::FixedStep;
       f.settings.fixed_step_length = 0.1;
       f.settings.fixed_step_frequency = 1.0;
     } else {
-      f.settings.velocity_source = VelocitySource::Constant;
+      f.settings.modes.velocity_source = VelocitySource::Constant;
       f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);
     }
     QuadrupedController c(f.model, f.settings);
@@ -449,7 +449,7 @@ TEST(Controller, SupportStrokeOptionScalesTheCurveNotTheStepLength) {
   const double paper = stroke(false, false, d_paper), option = stroke(true, false, d_option);
   EXPECT_EQ(d_paper, d_option);  // Eq. 21's d in both
   EXPECT_NEAR(paper, kStepSupportStroke * d_paper, 0.002);  // 1 ms samples of the stroke
-  const double beta_t = Fixture().settings.occupancy;
+  const double beta_t = Fixture().settings.gait.occupancy;
   EXPECT_NEAR(option / paper, beta_t / kStepSupportStroke, 1e-3);  // the curve's d = d beta_t / 1.4
   EXPECT_EQ(stroke(true, true, d_fixed_option), stroke(false, true, d_fixed));
   EXPECT_EQ(d_fixed, 0.1);
@@ -473,7 +473,7 @@ TEST(Controller, CancelledLieDownDoesNotHappen) {
   // trot request not cancelled the pending lie-down, the robot would lie down here.
   Fixture f;
   f.settings.auto_stand = true;
-  f.settings.velocity_source = VelocitySource::Command;
+  f.settings.modes.velocity_source = VelocitySource::Command;
   QuadrupedController c(f.model, f.settings);
   f.run(c, 2.5);
   f.request(ModeRequest::Trot);
@@ -534,16 +534,16 @@ TEST(Controller, EStopAndLieDown) {
 
 TEST(Controller, BadSettingsAreRejected) {
   Fixture f;
-  f.settings.occupancy = 1.0;
+  f.settings.gait.occupancy = 1.0;
   EXPECT_THROW(QuadrupedController(f.model, f.settings), std::invalid_argument);
   Fixture g;
-  g.settings.base_height = 0.6;  // the feet cannot reach
+  g.settings.gait.base_height = 0.6;  // the feet cannot reach
   EXPECT_THROW(QuadrupedController(g.model, g.settings), std::invalid_argument);
   Fixture h;
-  h.settings.step_height = 0.3;  // the swing apex is out of reach
+  h.settings.gait.step_height = 0.3;  // the swing apex is out of reach
   EXPECT_THROW(QuadrupedController(h.model, h.settings), std::invalid_argument);
   Fixture k;
-  k.settings.lying_joint_angles = LegVector(0.0, 1.1, -3.0);  // calf beyond its limit
+  k.settings.modes.lying_joint_angles = LegVector(0.0, 1.1, -3.0);  // calf beyond its limit
   EXPECT_THROW(QuadrupedController(k.model, k.settings), std::invalid_argument);
   // The values live in the config only: settings not filled from it are refused, field by field.
   ControllerSettings unset;
@@ -553,10 +553,10 @@ TEST(Controller, BadSettingsAreRejected) {
   EXPECT_NO_THROW(validate(full));
   for (int field = 0; field < 4; ++field) {
     ControllerSettings s = full;
-    if (field == 0) s.max_tilt = ControllerSettings::kUnset;
-    if (field == 1) s.command_timeout = ControllerSettings::kUnset;
-    if (field == 2) s.lying_joint_angles[1] = ControllerSettings::kUnset;
-    if (field == 3) s.joint_limit_margin = ControllerSettings::kUnset;
+    if (field == 0) s.safety.max_tilt = ControllerSettings::kUnset;
+    if (field == 1) s.safety.command_timeout = ControllerSettings::kUnset;
+    if (field == 2) s.modes.lying_joint_angles[1] = ControllerSettings::kUnset;
+    if (field == 3) s.safety.joint_limit_margin = ControllerSettings::kUnset;
     EXPECT_THROW(validate(s), std::invalid_argument) << field;
   }
 }

@@ -51,7 +51,7 @@ void check_fall_edge(ControlMode mode, int axis, double sign) {
   SCOPED_TRACE(std::string(control_mode_name(mode)) + ", " + kAxis[axis] + (sign > 0 ? " +" : " -"));
   Rig r(mode);
   ASSERT_EQ(r.c->mode(), mode);
-  const double max_tilt = r.settings.max_tilt;
+  const double max_tilt = r.settings.safety.max_tilt;
   ASSERT_GT(max_tilt, 0.1);
 
   r.state.imu.orientation = tilt(axis, sign * (max_tilt - kEps));
@@ -89,7 +89,7 @@ void check_joint_limit_edge(ControlMode mode, int j, double side) {
   SCOPED_TRACE(std::string(control_mode_name(mode)) + ", " + joint + (side < 0 ? " lower" : " upper"));
   Rig r(mode);
   ASSERT_EQ(r.c->mode(), mode);
-  const double margin = r.settings.joint_limit_margin;
+  const double margin = r.settings.safety.joint_limit_margin;
   ASSERT_GT(margin, 10 * kEps);
   const double limit = side < 0 ? lim.lower : lim.upper;
   const double held = r.state.q[j];  // where the fake robot holds it (within its limits)
@@ -129,7 +129,7 @@ INSTANTIATE_TEST_SUITE_P(ControllerSafety, LoadedMode,
 TEST(ControllerSafety, PassiveHasNoFallAndNoJointLimitFault) {
   Rig r(ControlMode::Passive);
   ASSERT_EQ(r.c->mode(), ControlMode::Passive);
-  const double max_tilt = r.settings.max_tilt, margin = r.settings.joint_limit_margin;
+  const double max_tilt = r.settings.safety.max_tilt, margin = r.settings.safety.joint_limit_margin;
   for (int axis = 0; axis < 2; ++axis)
     for (double angle : {max_tilt + kEps, -(max_tilt + kEps), 1.5, -1.5}) {
       r.state.imu.orientation = tilt(axis, angle);

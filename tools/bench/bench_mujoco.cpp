@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
   set_armature(model, config.rotor_armature);
   ControllerSettings settings = controller_settings(config);
   settings.auto_walk = true;
-  settings.stand_up_duration = 0.5;
-  settings.auto_walk_delay = 0.2;
-  settings.velocity_source = VelocitySource::Constant;
+  settings.modes.stand_up_duration = 0.5;
+  settings.modes.auto_walk_delay = 0.2;
+  settings.modes.velocity_source = VelocitySource::Constant;
   settings.constant_velocity = Eigen::Vector3d(0.2, 0.0, 0.0);
   CommandState no_commands;
   ControllerOutput out;

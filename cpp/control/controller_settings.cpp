@@ -1,0 +1,109 @@
+#include "control/controller_settings.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace quadctl {
+
+namespace {
+
+// A closed or open interval, and the check of one value against it naming the config key.
+struct Range {
+  double lo, hi;
+  bool lo_open = false, hi_open = false;
+};
+constexpr Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr Range open(double lo, double hi) { return {lo, hi, true, true}; }
+constexpr Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+
+[[noreturn]] void fail(const std::string& key, const std::string& what) {
+  throw std::invalid_argument(key + ": " + what);
+}
+
+void check(double v, const Range& r, const std::string& key) {
+  const bool below = r.lo_open ? !(v > r.lo) : !(v >= r.lo);
+  const bool above = r.hi_open ? !(v < r.hi) : !(v <= r.hi);
+  if (std::isfinite(v) && !below && !above) return;
+  std::ostringstream os;
+  os << "value " << v << " is out of range " << (r.lo_open ? "(" : "[") << r.lo << ", " << r.hi
+     << (r.hi_open ? ")" : "]");
+  fail(key, os.str());
+}
+
+void check_each(const Eigen::Vector3d& v, const Range& r, const std::string& key) {
+  for (int i = 0; i < 3; ++i) check(v[i], r, key + "[" + std::to_string(i) + "]");
+}
+
+// K_xd, B_xd: symmetric, entries within +-1e7, the diagonal >= 0.
+void check_gain(const Eigen::Matrix3d& M, const std::string& key) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      check(M(r, c), r == c ? closed(0.0, 1e7) : closed(-1e7, 1e7),
+            key + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
+  if (!M.isApprox(M.transpose(), 1e-12)) fail(key, "the matrix must be symmetric");
+}
+
+template <typename T>
+void core_check(const T& core, const char* key) {  // the core's own validate, named by section
+  try {
+    validate(core);
+  } catch (const std::invalid_argument& e) {
+    fail(key, e.what());
+  }
+}
+
+}  // namespace
+
+void validate(const ControllerSettings& s) {
+  const GaitSettings& g = s.gait;
+  check(g.occupancy, open(0.0, 1.0), "gait.occupancy");
+  check(g.curve_support_share, open(0.0, 1.0), "gait.curve_support_share");
+  check(g.step_height, closed(0.0, 0.3), "gait.step_height");
+  check(g.base_height, closed(0.05, 1.0), "gait.base_height");
+  check(g.step_limits.max_length, open_closed(0.0, 1.0), "gait.max_step_length");
+  check(g.step_limits.min_frequency, open_closed(0.0, 10.0), "gait.min_frequency");
+  check(g.step_limits.max_frequency, open_closed(0.0, 10.0), "gait.max_frequency");
+  if (g.step_limits.max_frequency < g.step_limits.min_frequency)
+    fail("gait.max_frequency", "must be >= gait.min_frequency");
+  core_check(g.step_limits, "gait");
+
+  check(s.body_gains.k_x, closed(0.0, 100.0), "body_controller.k_x");
+  check(s.body_gains.k_y, closed(0.0, 100.0), "body_controller.k_y");
+  check(s.body_gains.k_theta, closed(0.0, 100.0), "body_controller.k_theta");
+  check(s.body_gains.min_speed_for_heading, closed(0.0, 1.0), "body_controller.min_speed_for_heading");
+  core_check(s.body_gains, "body_controller");
+
+  check_gain(s.impedance.K, "impedance.stiffness");
+  check_gain(s.impedance.B, "impedance.damping");
+  check(s.impedance.inverse.epsilon, open_closed(0.0, 1.0), "impedance.inverse_epsilon");
+  check(s.impedance.inverse.lambda_max, open_closed(0.0, 1.0), "impedance.inverse_lambda_max");
+  core_check(s.impedance, "impedance");
+  check(s.stance_force.ramp, open_closed(0.0, 1.0), "impedance.stance_force_ramp");
+
+  const ModeSettings& m = s.modes;
+  check(m.stand_up_duration, closed(0.1, 60.0), "controller.stand_up_duration");
+  check(m.lie_down_duration, closed(0.1, 60.0), "controller.lie_down_duration");
+  check(m.gait_blend_duration, closed(0.01, 10.0), "controller.gait_blend_duration");
+  check(m.gait_switch_duration, closed(0.01, 10.0), "controller.gait_switch_duration");
+  check(m.auto_walk_delay, closed(0.0, 60.0), "controller.auto_walk_delay");
+  check_each(m.lying_joint_angles, closed(-M_PI, M_PI), "controller.lying_joint_angles");
+
+  const SafetySettings& f = s.safety;
+  check(f.max_tilt, open(0.0, M_PI / 2), "safety.max_tilt");
+  check(f.joint_limit_margin, closed(0.0, 0.5), "safety.joint_limit_margin");
+  check(f.command_timeout, open_closed(0.0, 60.0), "safety.command_timeout");
+  check(f.max_stale_ticks, closed(0, 1000), "safety.max_stale_ticks");
+  check_each(f.max_velocity, closed(0.0, 5.0), "safety.max_velocity");
+
+  if (m.velocity_source == VelocitySource::Path && s.path.type == PathType::None)
+    fail("path", "the path follower (controller.velocity_source path) needs a path");
+  // what a run adds
+  if (!s.constant_velocity.allFinite()) fail("--velocity", "must be finite");
+  check(s.fixed_step_length, closed(0.0, g.step_limits.max_length), "--fixed-step length (<= gait.max_step_length)");
+  if (!std::isfinite(s.fixed_step_direction)) fail("--fixed-step direction", "must be finite");
+  check(s.fixed_step_frequency, open_closed(0.0, 5.0), "--fixed-step frequency");
+}
+
+}  // namespace quadctl
