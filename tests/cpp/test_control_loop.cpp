@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -71,75 +72,79 @@ class FakeBackend final : public RobotBackend {
   const char* error_ = "";
 };
 
+// The controller, the fake robot and the loop between them, with a real in-process LCM bridge.
 struct Rig {
   QuadctlConfig config = load_config(kRepo + "/models/go1/quadctl.yaml");
-  QuadrupedModel model = load_quadruped_model(config.urdf_path);
   ControllerSettings settings = controller_settings(config);
-  Rig() { settings.auto_stand = true; }
   LcmBridge bridge{[] {
     LcmBridgeOptions o;
     o.url = "memq://";
     return o;
   }()};
+  std::unique_ptr<QuadrupedController> controller;
+  std::unique_ptr<FakeBackend> backend;
+  std::unique_ptr<ControlLoop> loop;
+
+  Rig() {
+    settings.auto_stand = true;
+    controller = std::make_unique<QuadrupedController>(*config.model, settings);
+    backend = std::make_unique<FakeBackend>(settings.modes.lying_joint_angles);
+  }
+  // max_ticks < 0: until the stop flag, which `stop_at_once` raises before the first tick.
+  int run(long max_ticks, bool stop_at_once = false) {
+    bridge.start();
+    ControlLoopOptions o;
+    o.max_ticks = max_ticks;
+    loop = std::make_unique<ControlLoop>(*backend, *controller, bridge, o);
+    std::atomic<bool> stop{stop_at_once};
+    const int rc = loop->run(stop);
+    bridge.stop();
+    return rc;
+  }
+  const ControlLoopStats& stats() const { return loop->stats(); }
 };
 
 }  // namespace
 
 TEST(ControlLoop, RunsTheLifecycleAroundTheTicks) {
   Rig r;
-  QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.modes.lying_joint_angles);
-  ASSERT_EQ(backend.configure(), BackendStatus::Ok);
-  r.bridge.start();
-  ControlLoopOptions o;
-  o.max_ticks = 3000;
-  ControlLoop loop(backend, controller, r.bridge, o);
-  std::atomic<bool> stop{false};
-  EXPECT_EQ(loop.run(stop), 0);
-  r.bridge.stop();
-  EXPECT_EQ(backend.calls, (std::vector<std::string>{"configure", "activate", "deactivate"}));
-  EXPECT_EQ(loop.stats().ticks, 3000);
-  EXPECT_EQ(backend.writes, 3000);  // one command per tick
-  EXPECT_TRUE(backend.damping_at.empty());  // no damping while it ran
-  EXPECT_EQ(controller.mode(), ControlMode::Stand);  // stood up from the lying pose
-  EXPECT_EQ(loop.stats().allocations, 0);
-  EXPECT_EQ(loop.stats().allocation_ticks, 2999);
-  EXPECT_EQ(loop.stats().stale_ticks, 0);
+  ASSERT_EQ(r.backend->configure(), BackendStatus::Ok);
+  EXPECT_EQ(r.run(3000), 0);
+  EXPECT_EQ(r.backend->calls, (std::vector<std::string>{"configure", "activate", "deactivate"}));
+  EXPECT_EQ(r.stats().ticks, 3000);
+  EXPECT_EQ(r.backend->writes, 3000);  // one command per tick
+  EXPECT_TRUE(r.backend->damping_at.empty());  // no damping while it ran
+  EXPECT_EQ(r.controller->mode(), ControlMode::Stand);  // stood up from the lying pose
+  EXPECT_EQ(r.stats().allocations, 0);
+  EXPECT_EQ(r.stats().allocation_ticks, 2999);
+  EXPECT_EQ(r.stats().stale_ticks, 0);
 }
 
 TEST(ControlLoop, StaleStateBeyondTheLimitGoesToDamping) {
   for (const int stale : {20, 21, 60}) {  // safety.max_stale_ticks = 20 in the shipped config
     Rig r;
     ASSERT_EQ(r.settings.safety.max_stale_ticks, 20);
-    QuadrupedController controller(r.model, r.settings);
-    FakeBackend backend(r.settings.modes.lying_joint_angles);
-    backend.stale_from = 2600;  // standing
-    backend.stale_until = 2600 + stale;
-    r.bridge.start();
-    ControlLoopOptions o;
-    o.max_ticks = 3000;
-    ControlLoop loop(backend, controller, r.bridge, o);
-    std::atomic<bool> stop{false};
-    EXPECT_EQ(loop.run(stop), 0);
-    r.bridge.stop();
-    EXPECT_EQ(loop.stats().stale_ticks, stale);
+    r.backend->stale_from = 2600;  // standing
+    r.backend->stale_until = 2600 + stale;
+    EXPECT_EQ(r.run(3000), 0);
+    EXPECT_EQ(r.stats().stale_ticks, stale);
+    const std::vector<long>& damping = r.backend->damping_at;
     if (stale <= 20) {
-      EXPECT_EQ(controller.mode(), ControlMode::Stand) << stale << " stale ticks";
-      EXPECT_TRUE(backend.damping_at.empty()) << stale << " stale ticks";
+      EXPECT_EQ(r.controller->mode(), ControlMode::Stand) << stale << " stale ticks";
+      EXPECT_TRUE(damping.empty()) << stale << " stale ticks";
     } else {
       // The 21st stale tick in a row faults: damping from that tick on, until a resume.
-      EXPECT_EQ(controller.mode(), ControlMode::Damping) << stale << " stale ticks";
-      ASSERT_FALSE(backend.damping_at.empty());
-      EXPECT_EQ(backend.damping_at.front(), 2600 + 20) << stale << " stale ticks";
-      EXPECT_EQ(backend.damping_at.back(), 2999);
-      EXPECT_EQ(static_cast<long>(backend.damping_at.size()), 3000 - 2620);
+      EXPECT_EQ(r.controller->mode(), ControlMode::Damping) << stale << " stale ticks";
+      ASSERT_FALSE(damping.empty());
+      EXPECT_EQ(damping.front(), 2600 + 20) << stale << " stale ticks";
+      EXPECT_EQ(damping.back(), 2999);
+      EXPECT_EQ(static_cast<long>(damping.size()), 3000 - 2620);
     }
   }
 }
 
 TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
   Rig r;
-  QuadrupedController controller(r.model, r.settings);
   RobotState s;
   for (int j = 0; j < kNumJoints; ++j) s.q[j] = r.settings.modes.lying_joint_angles[j % 3];
   s.fresh = false;
@@ -147,7 +152,7 @@ TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
   ControllerOutput out;
   std::string codes, texts;
   for (int k = 0; k <= r.settings.safety.max_stale_ticks; ++k) {
-    controller.step(s, c, k * 0.001, out);
+    r.controller->step(s, c, k * 0.001, out);
     for (int i = 0; i < out.num_events; ++i) {
       codes += std::string(out.events[i].code) + " ";
       texts += out.events[i].text;
@@ -155,36 +160,22 @@ TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
   }
   EXPECT_NE(codes.find("stale_state"), std::string::npos) << codes;
   EXPECT_NE(texts.find("no fresh robot state for 21 ticks"), std::string::npos) << texts;
-  EXPECT_EQ(controller.mode(), ControlMode::Damping);
+  EXPECT_EQ(r.controller->mode(), ControlMode::Damping);
   EXPECT_TRUE(out.commands.damping);
 }
 
 TEST(ControlLoop, BackendErrorStopsTheLoopInDamping) {
   Rig r;
-  QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.modes.lying_joint_angles);
-  backend.error_at = 1500;
-  r.bridge.start();
-  ControlLoopOptions o;
-  o.max_ticks = 3000;
-  ControlLoop loop(backend, controller, r.bridge, o);
-  std::atomic<bool> stop{false};
-  EXPECT_EQ(loop.run(stop), 1);
-  r.bridge.stop();
-  EXPECT_EQ(loop.stats().ticks, 1500);
-  EXPECT_EQ(loop.stats().end_status, BackendStatus::Error);
-  EXPECT_EQ(backend.calls.back(), "deactivate");  // the motors still get their safe stop
+  r.backend->error_at = 1500;
+  EXPECT_EQ(r.run(3000), 1);
+  EXPECT_EQ(r.stats().ticks, 1500);
+  EXPECT_EQ(r.stats().end_status, BackendStatus::Error);
+  EXPECT_EQ(r.backend->calls.back(), "deactivate");  // the motors still get their safe stop
 }
 
 TEST(ControlLoop, StopFlagEndsTheRunBeforeTheFirstTick) {
   Rig r;
-  QuadrupedController controller(r.model, r.settings);
-  FakeBackend backend(r.settings.modes.lying_joint_angles);
-  r.bridge.start();
-  ControlLoop loop(backend, controller, r.bridge, ControlLoopOptions{});  // max_ticks < 0: until stop
-  std::atomic<bool> stop{true};
-  EXPECT_EQ(loop.run(stop), 0);
-  r.bridge.stop();
-  EXPECT_EQ(loop.stats().ticks, 0);
-  EXPECT_EQ(backend.calls.back(), "deactivate");
+  EXPECT_EQ(r.run(-1, true), 0);  // until stopped
+  EXPECT_EQ(r.stats().ticks, 0);
+  EXPECT_EQ(r.backend->calls.back(), "deactivate");
 }
