@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -33,7 +34,8 @@ struct Rig {
   double t = 0.0;
   std::unique_ptr<QuadrupedController> c;
 
-  explicit Rig(ControlMode target) {
+  // `setup` may change the settings and the fake's state before the controller is built.
+  explicit Rig(ControlMode target, const std::function<void(Rig&)>& setup = {}) {
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < kJointsPerLeg; ++j) state.q[3 * leg + j] = settings.modes.lying_joint_angles[j];
     state.has_ground_truth = true;
@@ -41,6 +43,7 @@ struct Rig {
     settings.auto_stand = target != ControlMode::Passive;
     settings.modes.velocity_source = VelocitySource::Constant;  // no path, no watchdog: the gait keeps going
     settings.constant_velocity = Eigen::Vector3d(0.1, 0.0, 0.0);
+    if (setup) setup(*this);
     c = std::make_unique<QuadrupedController>(model(), settings);
     // Mid-way through the 2 s stand-up and lie-down; a gait 1 s in (past the 0.5 s fade-in).
     const double stand_up = settings.modes.stand_up_duration, lie_down = settings.modes.lie_down_duration;
