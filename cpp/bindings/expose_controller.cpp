@@ -61,6 +61,8 @@ void expose_controller(py::module_& m) {
                     [](RobotState& s, const Eigen::Vector3d& v) { s.imu.gyro = v; }, "body frame [rad/s]")
       .def_property("foot_contact", [](const RobotState& s) { return s.foot_contact; },
                     [](RobotState& s, const std::array<bool, kNumLegs>& v) { s.foot_contact = v; }, "per leg")
+      .def_readwrite("fresh", &RobotState::fresh,
+                     "False: nothing new was read this tick (the controller counts stale ticks)")
       .def_readwrite("has_ground_truth", &RobotState::has_ground_truth, "base pose below is valid")
       .def_property("base_position", [](const RobotState& s) { return Eigen::Vector3d(s.base_position); },
                     [](RobotState& s, const Eigen::Vector3d& v) { s.base_position = v; }, "trunk origin, world [m]")

@@ -120,6 +120,36 @@ TEST_P(LoadedMode, JointLimitTripsJustPastTheMarginOnEveryJointAndBothLimits) {
     for (double side : {-1.0, +1.0}) check_joint_limit_edge(GetParam(), j, side);
 }
 
+// A measured joint speed beyond the URDF velocity limit: its own fault, joint_speed (it was
+// reported as unsafe_command before), just past the limit and not at it, either sign.
+namespace {
+void check_joint_speed_edge(ControlMode mode, int j, double sign) {
+  const int leg = j / kJointsPerLeg, kind = j % kJointsPerLeg;
+  const double limit = model().legs[leg].limits[kind].velocity;
+  const std::string joint = model().legs[leg].joint_names[kind];
+  SCOPED_TRACE(std::string(control_mode_name(mode)) + ", " + joint + (sign < 0 ? " -" : " +"));
+  Rig r(mode);
+  ASSERT_EQ(r.c->mode(), mode);
+  r.state.dq[j] = sign * limit;  // at the limit: no fault
+  r.tick();
+  EXPECT_EQ(r.c->mode(), mode);
+  EXPECT_EQ(r.codes(Severity::Fault), "");
+  r.state.dq[j] = sign * (limit + kEps);
+  r.tick();
+  EXPECT_EQ(r.c->mode(), ControlMode::Damping);
+  EXPECT_EQ(r.codes(Severity::Fault), "joint_speed ");
+  const StatusEvent* e = r.event("joint_speed");
+  ASSERT_NE(e, nullptr);
+  EXPECT_NE(std::string(e->text).find(": " + joint + " turning at "), std::string::npos) << e->text;
+  EXPECT_TRUE(r.out.commands.damping);
+}
+}  // namespace
+
+TEST_P(LoadedMode, MeasuredJointSpeedPastItsLimitIsAJointSpeedFault) {
+  for (int j = 0; j < kNumJoints; ++j)
+    for (double sign : {-1.0, +1.0}) check_joint_speed_edge(GetParam(), j, sign);
+}
+
 INSTANTIATE_TEST_SUITE_P(ControllerSafety, LoadedMode,
                          ::testing::Values(ControlMode::StandUp, ControlMode::Stand, ControlMode::Walk,
                                            ControlMode::Trot, ControlMode::LieDown),
