@@ -117,6 +117,13 @@ double parse_number(const std::string& opt, const char* v) {
   return x;
 }
 
+// Whether two paths name one file, also through symbolic links and when neither exists yet.
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ea, eb, e;
+  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb)) return std::filesystem::equivalent(a, b, e);
+  return std::filesystem::weakly_canonical(a, ea) == std::filesystem::weakly_canonical(b, eb);
+}
+
 Options parse(int argc, char** argv) {
   Options o;
   if (argc < 2) usage_error("missing command (sim, go1-low, go1-high)");
@@ -190,6 +197,8 @@ Options parse(int argc, char** argv) {
     else usage_error("unknown option '" + a + "'");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
+  if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
+    usage_error("--log and --summary name the same file ('" + o.log + "', '" + o.summary + "')");
   std::stable_sort(o.schedule.begin(), o.schedule.end(),  // same time: in the order given
                    [](const auto& x, const auto& y) { return x.first < y.first; });
   return o;
@@ -283,11 +292,28 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               static_cast<unsigned long long>(lcm.dropped_status));
 }
 
+bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend, double dt);
+
+// The summary goes to a temporary file renamed into place at the end, so a run that dies never
+// leaves a truncated summary nor destroys an earlier one.
 bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                         const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
                         double dt) {
-  std::ofstream js(path);
-  if (!js) return false;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream js(tmp);
+    if (!js || !summary_json(js, st, lcm, controller, model, backend, dt)) {
+      std::remove(tmp.c_str());
+      return false;
+    }
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
+bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
+                  double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.path_error_n ? std::sqrt(st.path_error_sq / st.path_error_n) : NAN;
   const double displacement = st.walk_from.allFinite() ? (st.walk_to - st.walk_from).norm() : 0.0;
@@ -321,6 +347,7 @@ bool write_summary_json(const std::string& path, const ControlLoopStats& st, con
      << ",\n  \"logged\": " << lcm.logged << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state << ",\n  \"dropped_status\": " << lcm.dropped_status
      << "\n}\n";
+  js.flush();
   return static_cast<bool>(js);
 }
 
@@ -342,8 +369,12 @@ int run(const Options& o) {
     std::error_code ec;
     if (!f.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
   }
-  if (!o.summary.empty() && !std::ofstream(o.summary))  // fail now, not after the run
-    throw std::runtime_error("--summary '" + o.summary + "': cannot write the file");
+  if (!o.summary.empty()) {  // fail now, not after the run, and leave an earlier summary alone
+    const std::string probe = o.summary + ".tmp";
+    const bool writable = static_cast<bool>(std::ofstream(probe));
+    std::remove(probe.c_str());
+    if (!writable) throw std::runtime_error("--summary '" + o.summary + "': cannot write the file");
+  }
   LcmBridgeOptions lo;
   lo.url = o.no_lcm ? "memq://" : o.lcm_url;
   lo.log_path = o.log;
@@ -361,6 +392,7 @@ int run(const Options& o) {
   ControlLoop loop(*backend, controller, bridge, loop_options);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
 
   if (!o.quiet)
     std::fprintf(stderr, "quadctl sim: %s, %s, start %s from %s, %s%s\n", gait_name(config.controller.gait.type),

@@ -1,0 +1,69 @@
+"""What a run leaves behind (issue 13, items 2-4): the summary is written at the end, to a
+temporary file renamed into place (an abnormal end never truncates an earlier one); SIGHUP stops
+a run as SIGINT/SIGTERM do; the log and the summary may not be one file."""
+import json
+import os
+import signal
+import subprocess
+import time
+
+from conftest import REPO, tool_env
+
+QUADCTL = str(REPO / "build" / "quadctl")
+
+
+def _start_realtime(tmp_path, *args):
+    log = tmp_path / "run.lcm"
+    p = subprocess.Popen([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0", "--realtime",
+                          "--log", str(log), *args], env=tool_env(),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    end = time.time() + 60  # running and logging (however long start-up takes on a loaded machine)
+    while not (log.exists() and log.stat().st_size > 1_000_000):
+        assert p.poll() is None and time.time() < end, p.communicate()[1] if p.poll() is not None else "no log"
+        time.sleep(0.05)
+    return p
+
+
+def test_sighup_stops_the_run_like_sigterm(tmp_path):
+    summary = tmp_path / "s.json"
+    p = _start_realtime(tmp_path, "--summary", str(summary))
+    p.send_signal(signal.SIGHUP)
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 0, err  # not 129 (killed by the signal)
+    assert "quadctl sim summary" in out
+    s = json.loads(summary.read_text())
+    assert s["ticks"] > 100 and s["backend_status"] == "ok"
+
+
+def test_an_earlier_summary_survives_a_killed_run(tmp_path):
+    summary = tmp_path / "s.json"
+    earlier = '{"earlier": true}\n'
+    summary.write_text(earlier)
+    p = _start_realtime(tmp_path, "--summary", str(summary))
+    assert summary.read_text() == earlier  # not truncated at start-up
+    p.send_signal(signal.SIGKILL)
+    p.communicate(timeout=30)
+    assert summary.read_text() == earlier
+    # and a run that ends normally replaces it whole
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.5", "--summary", str(summary)],
+                       env=tool_env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(summary.read_text())["ticks"] == 500
+    assert not (tmp_path / "s.json.tmp").exists()
+
+
+def test_log_and_summary_may_not_be_one_file(tmp_path):
+    same = tmp_path / "x"
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.1", "--log", str(same),
+                        "--summary", str(same)], env=tool_env(), capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "--log and --summary name the same file" in r.stderr, r.stderr
+    assert not same.exists()
+    # the same file through a symbolic link, and through another spelling of the path
+    target = tmp_path / "run.lcm"
+    target.write_bytes(b"")
+    link = tmp_path / "link.json"
+    os.symlink(target, link)
+    for log, summ in ((target, link), (target, tmp_path / "." / "run.lcm")):
+        r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.1", "--log", str(log),
+                            "--summary", str(summ)], env=tool_env(), capture_output=True, text=True, timeout=60)
+        assert r.returncode == 2 and "name the same file" in r.stderr, (log, summ, r.stderr)
