@@ -284,10 +284,11 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
                   model.legs[leg].limits[j].effort, st.saturated_ticks[3 * leg + j]);
     std::printf("\n");
   }
-  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged; dropped: %llu telemetry, "
-              "%llu robot states, %llu status events\n",
+  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged (%llu lost); dropped: %llu "
+              "telemetry, %llu robot states, %llu status events\n",
               static_cast<unsigned long long>(lcm.received), static_cast<unsigned long long>(lcm.rejected),
-              static_cast<unsigned long long>(lcm.logged), static_cast<unsigned long long>(lcm.dropped_telemetry),
+              static_cast<unsigned long long>(lcm.logged), static_cast<unsigned long long>(lcm.log_errors),
+              static_cast<unsigned long long>(lcm.dropped_telemetry),
               static_cast<unsigned long long>(lcm.dropped_robot_state),
               static_cast<unsigned long long>(lcm.dropped_status));
 }
@@ -300,6 +301,14 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
 bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                         const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
                         double dt) {
+  // Only a regular file (or a new one) is replaced by rename: a device or a pipe (/dev/stdout,
+  // /dev/full) is written in place.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    std::ofstream js(path);
+    return js && summary_json(js, st, lcm, controller, model, backend, dt);
+  }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream js(tmp);
@@ -344,7 +353,8 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js << "],\n  \"torque_limit\": [";
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
-     << ",\n  \"logged\": " << lcm.logged << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
+     << ",\n  \"logged\": " << lcm.logged << ",\n  \"log_errors\": " << lcm.log_errors
+     << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state << ",\n  \"dropped_status\": " << lcm.dropped_status
      << "\n}\n";
   js.flush();
@@ -370,9 +380,16 @@ int run(const Options& o) {
     if (!f.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
   }
   if (!o.summary.empty()) {  // fail now, not after the run, and leave an earlier summary alone
-    const std::string probe = o.summary + ".tmp";
-    const bool writable = static_cast<bool>(std::ofstream(probe));
-    std::remove(probe.c_str());
+    std::error_code ec;
+    const auto status = std::filesystem::status(o.summary, ec);
+    bool writable;
+    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+      writable = static_cast<bool>(std::ofstream(o.summary, std::ios::app));  // a device or a pipe
+    } else {
+      const std::string probe = o.summary + ".tmp";
+      writable = static_cast<bool>(std::ofstream(probe));
+      std::remove(probe.c_str());
+    }
     if (!writable) throw std::runtime_error("--summary '" + o.summary + "': cannot write the file");
   }
   LcmBridgeOptions lo;
@@ -439,12 +456,18 @@ int run(const Options& o) {
 
   // ---- summary ---------------------------------------------------------------------------------
   print_summary(o, loop.stats(), lcm, controller, model, dt);
+  int rc = exit_code;
   if (!o.summary.empty() &&
       !write_summary_json(o.summary, loop.stats(), lcm, controller, model, backend->name(), dt)) {
-    std::fprintf(stderr, "quadctl: cannot write the summary '%s'\n", o.summary.c_str());
-    return 1;
+    std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(), std::strerror(errno));
+    rc = 1;
   }
-  return exit_code;
+  if (bridge.log_error()[0] != '\0' || lcm.log_errors > 0) {  // never a false success
+    std::fprintf(stderr, "quadctl: the log is incomplete: %s; %llu events lost\n", bridge.log_error(),
+                 static_cast<unsigned long long>(lcm.log_errors));
+    rc = 1;
+  }
+  return rc;
 }
 }  // namespace
 

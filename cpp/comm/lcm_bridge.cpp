@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <cerrno>
+#include <unistd.h>
 #include <exception>
 #include <stdexcept>
 
@@ -344,9 +346,45 @@ void LcmBridge::stop() {
   }
   stop_publish_ = true;
   if (log_) {
-    std::fflush(log_->getFilePtr());
+    flush_log();
+    if (!log_failed_ && fsync(fileno(log_->getFilePtr())) != 0 && errno != EINVAL && errno != EROFS) fail_log(errno);
+    if (!log_failed_) {  // confirmed on disk
+      logged_.fetch_add(log_pending_);
+      log_pending_ = 0;
+    }
     log_.reset();  // closes the file
   }
+}
+
+void LcmBridge::flush_log() {
+  if (!log_ || log_failed_) return;
+  std::FILE* f = log_->getFilePtr();
+  if (std::fflush(f) != 0 || std::ferror(f)) {
+    fail_log(errno);
+    return;
+  }
+  logged_.fetch_add(log_pending_);
+  log_pending_ = 0;
+}
+
+void LcmBridge::fail_log(int error) {
+  if (log_failed_) return;
+  log_failed_ = true;
+  log_errors_.fetch_add(log_pending_);  // written into the buffer, never reached the file
+  log_pending_ = 0;
+  std::snprintf(log_error_, sizeof(log_error_), "log '%s': %s (logging stopped; %llu events written)",
+                options_.log_path.c_str(), std::strerror(error),
+                static_cast<unsigned long long>(logged_.load()));
+  std::fprintf(stderr, "quadctl: %s\n", log_error_);
+  quadctl_lcm::status_t st{};  // on the network only: the log is what failed
+  StatusEvent e;
+  e.time = last_time_.load();
+  e.severity = Severity::Fault;
+  e.mode = static_cast<ControlMode>(last_mode_.load());
+  std::snprintf(e.code, sizeof(e.code), "log_error");
+  std::snprintf(e.text, sizeof(e.text), "%.159s", log_error_);
+  to_message(e, st);
+  send(channels::kStatus, st, true, false);
 }
 
 bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
@@ -474,10 +512,16 @@ void LcmBridge::write_log(const char* channel, const void* data, int size, int64
   ev.channel = channel;
   ev.datalen = size;
   ev.data = const_cast<void*>(data);
-  if (log_->writeEvent(&ev) == 0)
-    logged_.fetch_add(1);
-  else
+  if (log_failed_) {
     log_errors_.fetch_add(1);
+    return;
+  }
+  if (log_->writeEvent(&ev) == 0) {
+    ++log_pending_;  // counted as logged once flushed
+  } else {
+    log_errors_.fetch_add(1);
+    fail_log(errno);
+  }
 }
 
 template <class Msg>
@@ -565,7 +609,7 @@ void LcmBridge::publish_loop() {
     }
     const auto now = std::chrono::steady_clock::now();
     if (log_ && now - last_flush > std::chrono::seconds(1)) {
-      std::fflush(log_->getFilePtr());
+      flush_log();
       last_flush = now;
     }
     if (stopping) break;

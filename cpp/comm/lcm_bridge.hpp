@@ -60,8 +60,8 @@ struct LcmBridgeStats {
   uint64_t dropped_status = 0;     // control-thread and receive-thread status events
   uint64_t published = 0;          // messages sent
   uint64_t publish_errors = 0;
-  uint64_t logged = 0;             // events written to the log
-  uint64_t log_errors = 0;
+  uint64_t logged = 0;      // events written to the log file (flushed to it without an error)
+  uint64_t log_errors = 0;  // events lost: a write or flush failed (logging stops at the first failure)
 };
 
 class LcmBridge {
@@ -78,6 +78,9 @@ class LcmBridge {
   // log. Idempotent.
   void stop();
   bool running() const { return running_.load(); }
+  // Why the log is incomplete ("" if it is not): the file and the error of its first failed
+  // write or flush. Read after stop().
+  const char* log_error() const { return log_error_; }
 
   // --- control thread: wait-free, no allocation, no locks, no I/O ---
   // Copies the latest accepted commands into `out` (a default CommandState before the first);
@@ -104,6 +107,8 @@ class LcmBridge {
   template <class Msg>
   void send(const char* channel, const Msg& msg, bool to_network, bool to_log = true);
   void write_log(const char* channel, const void* data, int size, int64_t timestamp);
+  void flush_log();          // publish thread (and stop(), once it has joined)
+  void fail_log(int error);  // the first failure: say so (stderr, status event), stop logging
 
   LcmBridgeOptions options_;
   std::unique_ptr<lcm::LCM> lcm_;
@@ -138,6 +143,9 @@ class LcmBridge {
   // publish thread
   std::vector<uint8_t> encode_buffer_;
   lcm::LogEvent log_event_{};
+  uint64_t log_pending_ = 0;  // events written since the last successful flush
+  bool log_failed_ = false;
+  char log_error_[256] = "";
   uint64_t telemetry_count_ = 0, robot_state_count_ = 0;
 };
 

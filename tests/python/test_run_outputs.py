@@ -67,3 +67,22 @@ def test_log_and_summary_may_not_be_one_file(tmp_path):
         r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.1", "--log", str(log),
                             "--summary", str(summ)], env=tool_env(), capture_output=True, text=True, timeout=60)
         assert r.returncode == 2 and "name the same file" in r.stderr, (log, summ, r.stderr)
+
+
+def test_a_log_that_cannot_be_written_is_no_success(tmp_path):
+    """Issue 13 item 1: --log /dev/full exited 0 and claimed 7503 messages logged."""
+    summary = tmp_path / "s.json"
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "2", "--log", "/dev/full",
+                        "--summary", str(summary)], env=tool_env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1, r.stderr
+    assert "log '/dev/full': No space left on device" in r.stderr, r.stderr
+    s = json.loads(summary.read_text())
+    # nothing written, and every message counted lost: a robot state and a telemetry a tick, the events
+    assert s["logged"] == 0 and s["log_errors"] == 2 * s["ticks"] + s["status_events"], s
+
+
+def test_a_summary_that_cannot_be_written_is_no_success(tmp_path):
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.2", "--summary", "/dev/full"],
+                       env=tool_env(), capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1 and "cannot write the summary '/dev/full': No space left on device" in r.stderr
+    assert __import__("stat").S_ISCHR(os.stat("/dev/full").st_mode)  # written in place, never replaced
