@@ -7,6 +7,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -95,6 +98,21 @@ MujocoBackend::MujocoBackend(const MujocoBackendOptions& options) : options_(opt
                "contact_threshold must be >= 0");
   check_option(std::isfinite(options_.suspended_height), "suspended_height must be finite");
 
+  {  // MuJoCo also loads URDF files, and then fails on something else: say what the file is
+    std::ifstream in(path);
+    std::string head((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto strip = [&](const char* open, const char* close) {
+      for (std::size_t a; (a = head.find(open)) != std::string::npos;) {
+        const std::size_t b = head.find(close, a);
+        head.erase(a, b == std::string::npos ? std::string::npos : b - a + std::strlen(close));
+      }
+    };
+    strip("<!--", "-->");
+    strip("<?", "?>");
+    const std::size_t tag = head.find('<');
+    if (tag != std::string::npos && head.compare(tag, 6, "<robot") == 0)
+      scene_error(path, "is a URDF (<robot>), not an MJCF scene (<mujoco>): model.mjcf names the MuJoCo scene");
+  }
   char err[1000] = "";
   m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
   if (!m_) {

@@ -1,7 +1,10 @@
 #include "core/leg_model.hpp"
 
+#include <console_bridge/console.h>
+
 #include <urdf_parser/urdf_parser.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -176,9 +179,33 @@ LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name
 
 }  // namespace
 
+namespace {
+// urdfdom reports through console_bridge, which prints multi-line errors to the console before our
+// own message: keep the first of them instead, for that message.
+class KeepFirstMessage : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN && first.empty()) first = text;
+  }
+  std::string first;
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf_quietly(const std::string& xml, std::string& why) {
+  KeepFirstMessage keep;
+  console_bridge::useOutputHandler(&keep);
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  console_bridge::restorePreviousOutputHandler();
+  why = keep.first;
+  while (!why.empty() && std::isspace(static_cast<unsigned char>(why.back()))) why.pop_back();
+  return model;
+}
+}  // namespace
+
 QuadrupedModel load_quadruped_model_from_string(const std::string& xml, const std::string& source) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-  if (!model) model_error(source, "is not a valid URDF (urdfdom could not parse it)");
+  std::string why;
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf_quietly(xml, why);
+  if (!model)
+    model_error(source, "is not a valid URDF (urdfdom: " + (why.empty() ? std::string("could not parse it") : why) + ")");
   const auto trunk = model->getLink("trunk");
   if (!trunk) model_error(source, "link 'trunk' not found");
   QuadrupedModel out;

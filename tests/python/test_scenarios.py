@@ -237,12 +237,25 @@ def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     (["--at", "soon:walk"], "--at: expected a number"),
     (["--duration", "1e12"], "--duration must be in [0, 1e7] s"),
     (["--summary", "/proc/no/such/summary.json"], "--summary '/proc/no/such/summary.json': cannot write"),
+    (["--set", "model.mjcf=go1.urdf"], "is a URDF (<robot>), not an MJCF scene (<mujoco>)"),
 ])
 def test_bad_start_up_is_a_clear_error(quadctl, args, message):
     r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", *args],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2, r.stdout + r.stderr
     assert message in r.stderr
+
+
+def test_a_broken_urdf_is_one_clear_line(quadctl, tmp_path, repo):
+    """urdfdom's own multi-line console errors are folded into the project's one message."""
+    bad = tmp_path / "bad.urdf"
+    bad.write_text((repo / "models/go1/go1.urdf").read_text().replace(
+        '<joint name="FL_thigh_joint" type="revolute">', '<joint name="FL_thigh_joint" type="revolute"', 1))
+    r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", "--set", f"model.urdf={bad}"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        f"quadctl: robot model '{bad}': is not a valid URDF (urdfdom: Error reading Attributes.)"], r.stderr
 
 
 def test_missing_model_file_is_named(quadctl, tmp_path, repo):
