@@ -1,5 +1,6 @@
 #include "app/config.hpp"
 
+#include "control/command_checks.hpp"
 #include "control/quadruped_controller.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -256,8 +257,15 @@ PathConfig load_path_from_string(const std::string& yaml, const std::string& sou
 }
 
 PathConfig load_path_file(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::ate);
   if (!in) throw std::runtime_error("path file '" + path + "': cannot open the file");
+  // A path holds at most kMaxWaypoints points: a few kB. Refuse a huge file before parsing it.
+  constexpr std::streamoff kMaxPathFileBytes = 1 << 20;
+  if (in.tellg() > kMaxPathFileBytes)
+    throw std::runtime_error("path file '" + path + "': " + std::to_string(in.tellg()) + " bytes, more than " +
+                             std::to_string(kMaxPathFileBytes) + " (a path has at most " +
+                             std::to_string(kMaxWaypoints) + " waypoints)");
+  in.seekg(0);
   std::stringstream ss;
   ss << in.rdbuf();
   return load_path_from_string(ss.str(), "path file '" + path + "'");
@@ -378,6 +386,9 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   } catch (const std::invalid_argument& e) {
     r.fail_at(e.what());
   }
+  // The path as the bridge would check a path command (the same limits, the same words).
+  const std::string path_problem = check_path_spec(k.path, command_limits(k.safety.max_velocity));
+  if (!path_problem.empty()) r.fail("path", path_problem);
   // The settings against the robot: the stance, the lying pose and the step envelope within the
   // reach and joint limits of the config's own URDF, loaded here once for the whole run.
   QuadrupedModel robot = load_quadruped_model(c.urdf_path);

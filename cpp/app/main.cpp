@@ -368,6 +368,9 @@ int run(const Options& o) {
     const PathConfig p = load_path_file(o.path_file);
     config.controller.path = p.spec;
     config.controller.path_from_start = p.from_start;
+    const std::string problem =
+        check_path_spec(p.spec, command_limits(config.controller.safety.max_velocity));  // as the bridge would
+    if (!problem.empty()) throw std::runtime_error("--path '" + o.path_file + "': " + problem);
   }
   const QuadrupedModel& model = *config.model;  // loaded once, by the config loader
   const ControllerSettings settings = run_settings(o, config);

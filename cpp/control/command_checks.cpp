@@ -107,6 +107,12 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
                ? what + name + " " + num(size) + " m exceeds the limit " + num(lim.max_path_extent) + " m"
                : std::string();
   };
+  // The robot turns with the path's tangent: its peak rate within |omega_z| (the designer's check).
+  auto too_sharp = [&](double peak_rate) {
+    return peak_rate > lim.max_wz
+               ? what + "peak turn rate " + num(peak_rate) + " rad/s exceeds the limit " + num(lim.max_wz) + " rad/s"
+               : std::string();
+  };
   // The core's constructors check their own parameters.
   try {
     const PathPlacement place{m.origin, m.rotation};
@@ -115,12 +121,24 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
       case static_cast<int>(PathType::Lemniscate): {
         LemniscatePath path(m.p0, m.p1, m.p2, place);
         if (std::string e = too_big("half length", m.p0 / 2.0); !e.empty()) return e;
-        return too_fast(m.p0 / 2.0 * m.p1);  // |dp/dt| peaks at the tips: a |omega|
+        if (std::string e = too_fast(m.p0 / 2.0 * m.p1); !e.empty()) return e;  // |dp/dt| peaks at the tips: a |omega|
+        // The tangent's rate over one loop, sampled (it peaks near the lobes' tips).
+        constexpr int kSamples = 4000;
+        const double dt = path.duration() / kSamples;
+        double peak = 0.0, last = NAN;
+        for (int i = 0; i <= kSamples; ++i) {
+          const Eigen::Vector2d v = path.sample(i * dt).velocity;
+          const double heading = std::atan2(v.y(), v.x());
+          if (std::isfinite(last)) peak = std::max(peak, std::abs(std::remainder(heading - last, 2.0 * M_PI)) / dt);
+          last = heading;
+        }
+        return too_sharp(peak);
       }
       case static_cast<int>(PathType::Circle): {
         CirclePath path(m.p0, m.p1, m.p2, place);
         if (std::string e = too_big("radius", m.p0); !e.empty()) return e;
-        return too_fast(m.p1);
+        if (std::string e = too_fast(m.p1); !e.empty()) return e;
+        return too_sharp(std::abs(m.p1) / m.p0);  // |v| / r
       }
       case static_cast<int>(PathType::Line): {
         LinePath path(m.p0, place);
@@ -161,6 +179,22 @@ std::string check_parameter_update(const ParameterUpdate& p, const CommandLimits
   }
   if (set == 0) return what + "every field is NaN (nothing to change)";
   return {};
+}
+
+std::string check_path_spec(const PathSpec& spec, const CommandLimits& lim) {
+  PathCommand c;
+  c.type = static_cast<int>(spec.type);
+  c.p0 = spec.p0;
+  c.p1 = spec.p1;
+  c.p2 = spec.p2;
+  c.origin = spec.origin;
+  c.rotation = spec.rotation;
+  c.num_waypoints = spec.num_waypoints;
+  for (int i = 0; i < spec.num_waypoints && i < kMaxWaypoints; ++i) {
+    c.waypoints_x.push_back(spec.waypoints[i].x());
+    c.waypoints_y.push_back(spec.waypoints[i].y());
+  }
+  return check_path_command(c, lim);
 }
 
 }  // namespace quadctl

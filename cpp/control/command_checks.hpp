@@ -47,6 +47,9 @@ std::string interval_text(const ParameterRange& r);
 std::string check_velocity_command(double vx, double vy, double wz, const CommandLimits& lim);
 std::string check_mode_request(int mode);  // a ModeRequest value other than None
 std::string check_path_command(const PathCommand& c, const CommandLimits& lim);
+// A path from any other source (the config's path: section, a --path file) through the same check
+// as a path command, so every source refuses the same paths with the same words.
+std::string check_path_spec(const PathSpec& spec, const CommandLimits& lim);
 // NaN = unchanged; at least one field must be set.
 std::string check_parameter_update(const ParameterUpdate& p, const CommandLimits& lim);
 

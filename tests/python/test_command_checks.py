@@ -116,7 +116,11 @@ def path_cases(L):
         (dict(type=T.LINE, p0=S), True), (dict(type=T.LINE, p0=up(S)), False),
         (dict(type=T.CIRCLE, p0=1.0, p1=-S), True), (dict(type=T.CIRCLE, p0=1.0, p1=down(-S)), False),
         (dict(type=T.CIRCLE, p0=E, p1=0.2), True), (dict(type=T.CIRCLE, p0=up(E), p1=0.2), False),
-        (dict(type=T.LEMNISCATE, p0=2.0, p1=S), True), (dict(type=T.LEMNISCATE, p0=2.0, p1=up(S)), False),
+        # a lemniscate of half length 2 m peaks at 2 omega (and turns at about 3 omega: within 1 rad/s)
+        (dict(type=T.LEMNISCATE, p0=4.0, p1=S / 2), True), (dict(type=T.LEMNISCATE, p0=4.0, p1=up(S / 2)), False),
+        # the turn rate: a circle turns at v / r, a lemniscate at about 3 omega at its tips
+        (dict(type=T.CIRCLE, p0=0.2, p1=0.2 * L.max_wz), True), (dict(type=T.CIRCLE, p0=down(0.2), p1=0.2 * L.max_wz), False),
+        (dict(type=T.CIRCLE, p0=1e-9, p1=0.2), False), (dict(type=T.LEMNISCATE, p0=0.5, p1=0.5), False),
         (dict(type=T.LEMNISCATE, p0=2 * E, p1=1e-3), True), (dict(type=T.LEMNISCATE, p0=up(2 * E), p1=1e-3), False),
         (dict(type=T.WAYPOINTS, p0=0.2, waypoints=[(0, 0), (E, 0)]), True),
         (dict(type=T.WAYPOINTS, p0=0.2, waypoints=[(0, 0), (up(E), 0)]), False),

@@ -86,3 +86,33 @@ def test_a_summary_that_cannot_be_written_is_no_success(tmp_path):
                        env=tool_env(), capture_output=True, text=True, timeout=120)
     assert r.returncode == 1 and "cannot write the summary '/dev/full': No space left on device" in r.stderr
     assert __import__("stat").S_ISCHR(os.stat("/dev/full").st_mode)  # written in place, never replaced
+
+
+def test_every_path_source_is_checked_like_a_path_command(tmp_path):
+    """Issue 13 item 8: the config's path and --path files go through the bridge's path check."""
+    def sim(*args):
+        return subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "0.1", *args], env=tool_env(),
+                              capture_output=True, text=True, timeout=120)
+    cases = {  # path file text -> the bridge's words
+        "type: lemniscate\nfrom_start: true\nlength: 4.0\nangular_speed: 0.2617993878\nstart_phase: 0\n":
+            "path command: peak speed 0.523599 m/s exceeds the limit 0.5 m/s",
+        "type: circle\nfrom_start: true\nradius: 1e-9\nspeed: 0.2\nstart_angle: 0\n":
+            "path command: peak turn rate 2e+08 rad/s exceeds the limit 1 rad/s",
+        "type: waypoints\nfrom_start: true\nspeed: 0.2\npoints: [[0, 0], [5000, 0]]\n":
+            "path command: waypoint 1 is 5000 m from the origin, more than the limit 100 m",
+    }
+    for i, (text, words) in enumerate(cases.items()):
+        f = tmp_path / f"p{i}.yaml"
+        f.write_text(text)
+        r = sim("--path", str(f))
+        assert r.returncode == 2 and f"--path '{f}': {words}" in r.stderr, r.stderr
+    r = sim("--set", "path.length=4.0")  # the config's own path section
+    assert r.returncode == 2 and "path: path command: peak speed 0.523599 m/s exceeds" in r.stderr, r.stderr
+    # a huge file is refused before it is parsed (10^6 waypoints took 21 s and 1.7 GB before)
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("type: waypoints\nfrom_start: true\nspeed: 0.2\npoints: [" +
+                    ", ".join(f"[{i % 90}, 0]" for i in range(200_000)) + "]\n")
+    t0 = time.time()
+    r = sim("--path", str(huge))
+    assert r.returncode == 2 and "bytes, more than 1048576 (a path has at most 64 waypoints)" in r.stderr, r.stderr
+    assert time.time() - t0 < 20

@@ -391,12 +391,13 @@ def test_path_designer_fails_a_too_fast_path(exe, tmp_path):
     assert path_designer.run(["line", "--speed", "0.6", "--out", str(out), "--no-png"]) == 1  # > 0.4 m/s
     assert not out.exists()
     assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png"]) == 1
-    # --force writes it anyway, and it is still a valid path file
+    # --force writes it anyway (a valid path file), and the executable refuses it with the bridge's words:
+    # every path source goes through the same check (turning at 1.5 rad/s, beyond |omega_z| 1 rad/s)
     assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png",
                               "--force"]) == 1
     assert "radius: 0.2" in out.read_text()
     rc, log = _accepts(exe, out)
-    assert rc == 0, log
+    assert rc == 2 and "path command: peak turn rate 1.5 rad/s exceeds the limit 1 rad/s" in log, log
 
 
 @pytest.mark.parametrize("argv", [
