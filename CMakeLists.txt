@@ -8,20 +8,38 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra)
+# Sanitizer builds (tools/sanitizers.sh): -DQUADCTL_SANITIZE=address,undefined or thread; every
+# target is instrumented, and a UBSan finding ends the test (no recovery). Allocation counting
+# then goes through the sanitizer's allocator (cpp/app/allocation_counter.cpp).
+set(QUADCTL_SANITIZE "" CACHE STRING "sanitizers to build with (-fsanitize=...), empty for none")
+if(QUADCTL_SANITIZE)
+  add_compile_options(-fsanitize=${QUADCTL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${QUADCTL_SANITIZE})
+  # Not UBSan's vptr check: GCC 12 instruments a call through a pointer to member function (LCM's
+  # subscription callbacks, lcm-cpp-impl.hpp) with a null and vptr check of a register that only
+  # one branch sets, and reports valid objects (or reads through garbage).
+  if(QUADCTL_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize=vptr)
+  endif()
+endif()
+option(QUADCTL_PYTHON_MODULE "build the Python module quadctl._core" ON)
+option(QUADCTL_BENCHMARKS "build the benchmarks (tools/bench)" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(mujoco REQUIRED)
-find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
-# pybind11 from the venv (PyPI, >= 2.12): Debian 12's pybind11 2.10 predates NumPy 2 and its
-# Eigen/numpy casters crash against NumPy 2.x arrays.
-execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
-                OUTPUT_VARIABLE QUADCTL_PYBIND11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE
-                RESULT_VARIABLE QUADCTL_PYBIND11_RC ERROR_QUIET)
-if(QUADCTL_PYBIND11_RC EQUAL 0)
-  set(pybind11_DIR ${QUADCTL_PYBIND11_DIR})
+if(QUADCTL_PYTHON_MODULE)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  # pybind11 from the venv (PyPI, >= 2.12): Debian 12's pybind11 2.10 predates NumPy 2 and its
+  # Eigen/numpy casters crash against NumPy 2.x arrays.
+  execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+                  OUTPUT_VARIABLE QUADCTL_PYBIND11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE QUADCTL_PYBIND11_RC ERROR_QUIET)
+  if(QUADCTL_PYBIND11_RC EQUAL 0)
+    set(pybind11_DIR ${QUADCTL_PYBIND11_DIR})
+  endif()
+  find_package(pybind11 2.12 CONFIG REQUIRED)
 endif()
-find_package(pybind11 2.12 CONFIG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
@@ -73,18 +91,22 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
 endif()
 
 # --- Python module quadctl._core, written next to the package sources -------------------------
-pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
-target_link_libraries(_core PRIVATE quadctl_app)
-set_target_properties(_core PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)
+if(QUADCTL_PYTHON_MODULE)
+  pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
+  target_link_libraries(_core PRIVATE quadctl_app)
+  set_target_properties(_core PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)
+endif()
 
 # --- benchmarks (print figures; not tests) ----------------------------------------------------
-add_executable(bench_core ${CMAKE_SOURCE_DIR}/tools/bench/bench_core.cpp)
-target_link_libraries(bench_core PRIVATE quadctl_core)
-target_compile_definitions(bench_core PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_executable(bench_mujoco ${CMAKE_SOURCE_DIR}/tools/bench/bench_mujoco.cpp)
-target_link_libraries(bench_mujoco PRIVATE quadctl_backends quadctl_app)
-target_compile_definitions(bench_mujoco PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(QUADCTL_BENCHMARKS)
+  add_executable(bench_core ${CMAKE_SOURCE_DIR}/tools/bench/bench_core.cpp)
+  target_link_libraries(bench_core PRIVATE quadctl_core)
+  target_compile_definitions(bench_core PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_executable(bench_mujoco ${CMAKE_SOURCE_DIR}/tools/bench/bench_mujoco.cpp)
+  target_link_libraries(bench_mujoco PRIVATE quadctl_backends quadctl_app)
+  target_compile_definitions(bench_mujoco PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
 
 # --- C++ tests (ctest) ------------------------------------------------------------------------
 enable_testing()

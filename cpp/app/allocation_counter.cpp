@@ -3,6 +3,20 @@
 #include <cerrno>
 #include <cstddef>
 
+namespace {
+// Plain integer, initial-exec TLS of the executable: reading it never allocates.
+thread_local long t_allocations = 0;
+}  // namespace
+
+long quadctl::thread_allocations() { return t_allocations; }
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+// AddressSanitizer and ThreadSanitizer replace the malloc family themselves (their allocator keeps
+// the shadow state), so the glibc interposition below would clash with theirs. Their allocator
+// calls __sanitizer_malloc_hook (a weak symbol of the sanitizer runtime, defined here) on the
+// allocating thread for every heap allocation it serves, C and C++ alike: the same count.
+extern "C" void __sanitizer_malloc_hook(const volatile void*, std::size_t) { ++t_allocations; }
+#else
 // Every heap allocation of the process goes through glibc's malloc family; defining these symbols
 // in the executable interposes them for every library it loads (libstdc++'s operator new, Eigen,
 // MuJoCo, LCM, yaml-cpp, libc itself), so the count below sees C and C++ allocations alike. Each
@@ -16,13 +30,6 @@ void* __libc_memalign(std::size_t, std::size_t);
 void* __libc_valloc(std::size_t);
 void* __libc_pvalloc(std::size_t);
 }
-
-namespace {
-// Plain integer, initial-exec TLS of the executable: reading it never allocates.
-thread_local long t_allocations = 0;
-}  // namespace
-
-long quadctl::thread_allocations() { return t_allocations; }
 
 extern "C" {
 void* malloc(std::size_t n) {
@@ -63,3 +70,4 @@ void* pvalloc(std::size_t n) {
   return __libc_pvalloc(n);
 }
 }
+#endif

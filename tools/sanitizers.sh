@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The C++ tests under the sanitizers (CI runs this after tools/test.sh, which installs what the
+# build needs):
+#   build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer): every C++ test,
+#                and a short simulated run of the executable
+#   build-tsan/  ThreadSanitizer: test_comm (the lock-free rings, the LCM receive and publish
+#                threads), and a short simulated run of the executable (control + publish threads)
+# Only the libraries, the executable and the tests are built: no Python module, no benchmarks.
+# A finding fails the run (UBSan does not recover, TSan halts on the first report).
+#   tools/sanitizers.sh [asan] [tsan]    (default: both)
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+cd "$repo"
+jobs=${QUADCTL_JOBS:-$(nproc)}
+which=("$@")
+[ ${#which[@]} -eq 0 ] && which=(asan tsan)
+
+configure_and_build() {  # $1: build dir, $2: sanitizers, $3...: targets
+  local dir=$1 sanitize=$2
+  shift 2
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADCTL_SANITIZE="$sanitize" \
+        -DQUADCTL_PYTHON_MODULE=OFF -DQUADCTL_BENCHMARKS=OFF >/dev/null
+  local targets=()
+  for t in "$@"; do targets+=(--target "$t"); done
+  cmake --build "$dir" -j"$jobs" "${targets[@]}"
+}
+
+sim_run() {  # $1: build dir; the demo's scenario (stand up, 3 s of trot), checked for 0 allocations
+  local out
+  out=$(mktemp -d)
+  "$1/quadctl" sim --no-lcm --quiet --duration 6 --gait trot --log "$out/run.lcm" \
+      --summary "$out/summary.json" > "$out/stdout" || { cat "$out/stdout"; exit 1; }
+  grep -q '"allocations": 0,' "$out/summary.json" || {
+    echo "[sanitizers] $1/quadctl: the control loop allocated:" >&2
+    grep '"allocations"' "$out/summary.json" >&2
+    exit 1
+  }
+  rm -rf "$out"
+}
+
+for w in "${which[@]}"; do
+  case "$w" in
+    asan)
+      echo "[sanitizers] AddressSanitizer + UndefinedBehaviorSanitizer: build-asan/"
+      configure_and_build build-asan address,undefined all
+      export ASAN_OPTIONS=detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1
+      export UBSAN_OPTIONS=print_stacktrace=1
+      ctest --test-dir build-asan --output-on-failure
+      sim_run build-asan
+      echo "[sanitizers] build-asan/quadctl sim: no finding, 0 allocations in the control loop"
+      ;;
+    tsan)
+      echo "[sanitizers] ThreadSanitizer: build-tsan/"
+      configure_and_build build-tsan thread test_comm quadctl
+      export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$repo/tools/tsan.supp"
+      ctest --test-dir build-tsan --output-on-failure -R '^test_comm$'
+      sim_run build-tsan
+      echo "[sanitizers] build-tsan/quadctl sim: no finding, 0 allocations in the control loop"
+      ;;
+    *) echo "usage: tools/sanitizers.sh [asan] [tsan]" >&2; exit 2 ;;
+  esac
+done
+echo "[sanitizers] done"
