@@ -143,7 +143,7 @@ def resolve_limits(args) -> dict:
         try:
             v = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{where}: limit for '{key}' must be a number or none, got {value!r}")
+            raise ValueError(f"{where}: limit for '{key}' must be a number or none, got {value!r}") from None
         if not math.isfinite(v) or v < 0:
             raise ValueError(f"{where}: limit for '{key}' must be finite and >= 0, got {value!r}")
         limits[key] = v
@@ -152,9 +152,9 @@ def resolve_limits(args) -> dict:
         try:
             data = yaml.safe_load(args.limits.read_text())
         except OSError as e:
-            raise ValueError(f"limits file {args.limits}: {e.strerror}")
+            raise ValueError(f"limits file {args.limits}: {e.strerror}") from e
         except yaml.YAMLError as e:
-            raise ValueError(f"limits file {args.limits}: not valid YAML ({e})")
+            raise ValueError(f"limits file {args.limits}: not valid YAML ({e})") from e
         if not isinstance(data, dict):
             raise ValueError(f"limits file {args.limits}: expected a mapping of check names to limits")
         for k, v in data.items():
@@ -303,7 +303,8 @@ def plot_curves_3d(steps, args, path):
         for i, Pi in enumerate(P[:6]):
             ax.text(Pi[0], Pi[1], Pi[2], f" P{i}", fontsize=7)
     ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_zlabel("z [m]")
-    ax.set_title("Step curves (trunk frame) with the fit points of Eq. 19\n(thick: support; grey: other directions and d = 0)")
+    ax.set_title("Step curves (trunk frame) with the fit points of Eq. 19\n"
+                 "(thick: support; grey: other directions and d = 0)")
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

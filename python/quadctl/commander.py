@@ -17,9 +17,8 @@ import signal
 import sys
 import time
 
-from quadctl import lcm_channels as ch
 from quadctl import _core, robot_config
-
+from quadctl import lcm_channels as ch
 
 MODES = {"stand": 1, "walk": 2, "trot": 3, "lie-down": 4, "estop": 5, "resume": 6}
 
@@ -47,7 +46,7 @@ def load_max_velocity(config=None):
     try:
         return robot_config.max_velocity(config)
     except ValueError as e:
-        raise UsageError(f"--config: {e}")
+        raise UsageError(f"--config: {e}") from e
 
 
 def open_lcm(url):
@@ -97,7 +96,7 @@ def finite(text):
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number")
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
     return v
@@ -190,7 +189,7 @@ def parse_points(text):
         try:
             pts.append([float(parts[0]), float(parts[1])])
         except ValueError:
-            raise UsageError(f"--points: '{item}' is not X,Y")
+            raise UsageError(f"--points: '{item}' is not X,Y") from None
     return pts
 
 

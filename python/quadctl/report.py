@@ -47,7 +47,8 @@ def metrics_from_log(d, events) -> dict:
     m = {
         "sim_time": float(t[-1] - t[0] + dt) if len(t) else 0.0,
         "ticks": int(len(t)),
-        "final_mode": plot_log.MODES[int(d["mode"][-1])] if 0 <= int(d["mode"][-1]) < len(plot_log.MODES) else str(d["mode"][-1]),
+        "final_mode": (plot_log.MODES[int(d["mode"][-1])] if 0 <= int(d["mode"][-1]) < len(plot_log.MODES)
+                       else str(d["mode"][-1])),
         "falls": sum(1 for e in events if e.code == "fall"),
         "faults": sum(1 for e in events if e.severity == 2),
         "status_events": len(events),
@@ -80,8 +81,10 @@ ROWS = (  # key, label, unit, scale
     ("walk_time", "walking time", "s", 1), ("distance", "distance travelled", "m", 1),
     ("displacement", "displacement", "m", 1), ("mean_speed", "mean speed (walking)", "m/s", 1),
     ("rms_path_error", "RMS path error", "m", 1), ("falls", "falls", "", 1), ("faults", "faults", "", 1),
-    ("status_events", "status events", "", 1), ("compute_time_median", "tick compute time, median", "us", 1e6),
-    ("compute_time_p99", "tick compute time, p99", "us", 1e6), ("compute_time_max", "tick compute time, max", "us", 1e6),
+    ("status_events", "status events", "", 1),
+    ("compute_time_median", "tick compute time, median", "us", 1e6),
+    ("compute_time_p99", "tick compute time, p99", "us", 1e6),
+    ("compute_time_max", "tick compute time, max", "us", 1e6),
     ("overruns", "overruns", "", 1), ("real_time_factor", "real-time factor", "", 1),
 )
 

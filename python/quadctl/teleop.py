@@ -30,8 +30,8 @@ import sys
 import termios
 import time
 
-from quadctl import lcm_channels as ch
 from quadctl import commander, robot_config
+from quadctl import lcm_channels as ch
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
 SEND_RATE = 20.0

@@ -22,8 +22,8 @@ def test_forward_inverse_identity(rng, frame):
         twist = rng.normal(size=3)
         sides = c.body_inverse_kinematics(frame, GEOM, twist)
         np.testing.assert_allclose(c.body_forward_kinematics(frame, GEOM, sides), twist, atol=1e-12)
-    F, I = c.body_forward_matrix(frame, GEOM), c.body_inverse_matrix(frame, GEOM)
-    np.testing.assert_allclose(F @ I, np.eye(3), atol=1e-12)
+    F, F_inv = c.body_forward_matrix(frame, GEOM), c.body_inverse_matrix(frame, GEOM)
+    np.testing.assert_allclose(F @ F_inv, np.eye(3), atol=1e-12)
 
 
 @pytest.mark.parametrize("frame", FRAMES)
@@ -101,10 +101,12 @@ def test_body_control_is_eq44_of_eq45(rng):
         np.testing.assert_allclose(c.body_twist_to_world(pose[2], out.twist), out.auxiliary, atol=1e-14)
 
 
-def simulate(path, pose0, T, gains=c.BodyControllerGains(), dt=1e-3, twist_of=None):
+def simulate(path, pose0, T, gains=None, dt=1e-3, twist_of=None):
     """Kinematic planar body, integrated here in numpy (explicit Euler): the pose (x, y, theta)
     moves with the world velocity R(theta) [v_rx, v_ry] and the rate omega_r of the body twist that
-    the C++ controller outputs (or that twist_of(pose, p_d, v_d, output) forms from it)."""
+    the C++ controller outputs (or that twist_of(pose, p_d, v_d, output) forms from it); gains
+    None: the default BodyControllerGains()."""
+    gains = c.BodyControllerGains() if gains is None else gains
     pose = np.array(pose0, float)
     n = int(round(T / dt))
     log = np.zeros((n + 1, 5))  # t, e_x, e_y, e_theta, |e|

@@ -8,7 +8,6 @@ quiet: the watchdog must stop the gait and return the robot to standing. Then li
 e-stop (damping) and resume. The client prints what it saw as JSON.
 """
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -16,7 +15,7 @@ import textwrap
 
 import pytest
 
-from conftest import REPO, tool_env
+from conftest import tool_env
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
 ENV = tool_env()

@@ -5,7 +5,6 @@ URL and quadctl.netns work together: two Python processes in one namespace excha
 and lcm-logplayer replays a log the C++ LcmBridge wrote to a Python subscriber. No packet leaves
 the namespace, whose only interface is loopback.
 """
-import os
 import shutil
 import subprocess
 import sys
@@ -153,6 +152,7 @@ def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
                        text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
     import lcm
+
     from quadctl.msgs.quadctl_lcm import controller_state_t
     events = [(e.channel, e.data) for e in lcm.EventLog(str(log), "r")]
     ticks = [controller_state_t.decode(d).tick for c, d in events if c == "QUADCTL_CONTROLLER_STATE"]

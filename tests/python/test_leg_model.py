@@ -37,7 +37,7 @@ def pinocchio_model(pin, urdf):
 
 def random_q(model, leg, rng, margin=0.05):
     lim = model.legs[leg].limits
-    return np.array([rng.uniform(l.lower + margin, l.upper - margin) for l in lim])
+    return np.array([rng.uniform(j.lower + margin, j.upper - margin) for j in lim])
 
 
 def pin_index(pm, name):
@@ -78,7 +78,7 @@ def test_model_facts(model):
     for leg in range(4):
         names = model.legs[leg].joint_names
         assert names == [f"{c.LEG_NAMES[leg]}_{j}_joint" for j in ("hip", "thigh", "calf")]
-        assert [l.effort for l in model.legs[leg].limits] == [23.7, 23.7, 35.55]
+        assert [j.effort for j in model.legs[leg].limits] == [23.7, 23.7, 35.55]
         assert model.legs[leg].thigh_length == pytest.approx(0.213)
         assert model.legs[leg].hip_offset == pytest.approx(-0.08 if leg in (0, 2) else 0.08)
 
@@ -108,8 +108,8 @@ def test_jacobian_and_jdot_against_finite_differences(model, rng):
             q = random_q(model, leg, rng)
             qd = rng.normal(size=3)
             J = model.jacobian(leg, q)
-            J_fd = np.column_stack([(model.foot_position(leg, q + h * e) - model.foot_position(leg, q - h * e)) / (2 * h)
-                                    for e in np.eye(3)])
+            J_fd = np.column_stack([(model.foot_position(leg, q + h * e) - model.foot_position(leg, q - h * e))
+                                    / (2 * h) for e in np.eye(3)])
             np.testing.assert_allclose(J, J_fd, atol=1e-8)
             Jdot_fd = (model.jacobian(leg, q + h * qd) - model.jacobian(leg, q - h * qd)) / (2 * h)
             np.testing.assert_allclose(model.jdot_qdot(leg, q, qd), Jdot_fd @ qd, atol=1e-7)
@@ -294,7 +294,10 @@ def test_sigma_min_in_the_walking_envelope_and_within_the_joint_limits(model, re
     not over all joint limits, where the damped inverse is needed."""
     cfg = c.load_config(str(repo / "models" / "go1" / "quadctl.yaml"))
     curve = c.StepCurve(cfg.gait.curve_support_share)
-    smin = lambda leg, q: np.linalg.svd(model.jacobian(leg, q), compute_uv=False)[-1]
+
+    def smin(leg, q):
+        return np.linalg.svd(model.jacobian(leg, q), compute_uv=False)[-1]
+
     walking = np.inf
     for leg in range(4):
         p3 = model.nominal_foot_position(leg, cfg.gait.base_height)
@@ -304,7 +307,7 @@ def test_sigma_min_in_the_walking_envelope_and_within_the_joint_limits(model, re
                 for dz in (-0.04, 0.0, 0.04):
                     walking = min(walking, smin(leg, model.inverse_kinematics(leg, curve.position_at(u) + [0, 0, dz])))
     lim = model.legs[0].limits
-    grid = [np.linspace(l.lower, l.upper, 25) for l in lim]
+    grid = [np.linspace(j.lower, j.upper, 25) for j in lim]
     limits = min(smin(0, [a, b, k]) for a in grid[0] for b in grid[1] for k in grid[2])
     print(f"sigma_min: walking envelope {walking:.4f}, within the joint limits (25^3 grid) {limits:.5f}")
     assert walking >= 0.08
@@ -589,7 +592,8 @@ def test_not_a_urdf():
 
 @pytest.mark.parametrize("edit,match", [
     (lambda s: s.replace('name="RL_calf_joint"', 'name="RL_knee_joint"'), "joint 'RL_calf_joint' not found"),
-    (lambda s: s.replace('<joint name="FL_thigh_joint" type="revolute">', '<joint name="FL_thigh_joint" type="continuous">'),
+    (lambda s: s.replace('<joint name="FL_thigh_joint" type="revolute">',
+                         '<joint name="FL_thigh_joint" type="continuous">'),
      "'FL_thigh_joint' must be revolute"),
     (lambda s: s.replace('<mass value="1.009"/>', '<mass value="0"/>', 1), "must have a positive mass"),
     (lambda s: s.replace('name="FR_foot_fixed" type="fixed"', 'name="FR_foot_fixed" type="continuous"'),

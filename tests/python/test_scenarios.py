@@ -5,7 +5,6 @@ Each test runs `build/quadctl sim ...` and reads its summary JSON and LCM log.
 """
 import json
 import math
-import os
 import signal
 import subprocess
 import time
@@ -93,7 +92,8 @@ def test_walks_straight_30_s_without_falling(quadctl, tmp_path, gait):
 
 
 # ---- stepping in place: the stance-force feed-forward (ours) against the paper's law -----------
-PAPER_LEG_LAW = ("--set", "impedance.stance_force_feed_forward=false", "--set", "gait.support_stroke_matches_speed=false")
+PAPER_LEG_LAW = ("--set", "impedance.stance_force_feed_forward=false",
+                 "--set", "gait.support_stroke_matches_speed=false")
 
 
 @pytest.mark.parametrize("gait,max_drift", [("trot", 0.20), ("walk", 0.60)])

@@ -21,7 +21,7 @@ import time
 
 import pytest
 
-from conftest import REPO, tool_env
+from conftest import tool_env
 from quadctl.msgs.quadctl_lcm import controller_state_t
 
 ENV = tool_env(TERM="xterm")
@@ -196,6 +196,7 @@ def test_cli_exit_code_and_help():
 
 def test_teleop_keys():
     import curses
+
     from quadctl.teleop import TeleopState, handle_key
     s = TeleopState(limits=(0.4, 0.3, 1.0))
     for k in "wwww":
@@ -704,7 +705,8 @@ MONITOR_LINES = {  # the dashboard lines that carry values, as regular expressio
 }
 LEG_LINE = (r"{leg}\s+(?P<phase>[\d.]+)\s+(?P<sup>[S-])\s+(?P<cont>[C-])\s+(?P<d>[-\d.]+) cm\s+"
             r"(?P<ex>[-+\d.]+)\s+(?P<ey>[-+\d.]+)\s+(?P<ez>[-+\d.]+)\s+(?P<e>[\d.]+)")
-TORQUE_LINE = r"  {leg}\s+" + r"\s+".join(rf"{j}\s+(?P<{j}>[\d.]+)/(?P<{j}_lim>[\d.]+)!?" for j in ("hip", "thigh", "calf"))
+TORQUE_LINE = r"  {leg}\s+" + r"\s+".join(rf"{j}\s+(?P<{j}>[\d.]+)/(?P<{j}_lim>[\d.]+)!?"
+                                         for j in ("hip", "thigh", "calf"))
 
 
 def test_send_path_and_the_monitor_loop(live):

@@ -133,7 +133,8 @@ def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     ax = fig.axes[0]
     assert "Fig. 17/25" in ax.get_title()
     lines = {ln.get_label(): ln for ln in ax.get_lines()}
-    ref, robot = lines["reference p_d"], lines["robot frame (ground truth)"]
+    ref = lines["reference p_d"]
+    assert "robot frame (ground truth)" in lines
     assert np.all(np.hypot(ref.get_xdata(), ref.get_ydata()) > 0)  # no unplaced (0, 0) sample
     walking = plot_log._walking(d)
     placed = plot_log._placed(d)
@@ -304,7 +305,7 @@ def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
 
 
 def test_report_bad_input(trot, tmp_path):
-    log, summary = trot[0], trot[1]
+    log = trot[0]
     _one_line_error(_tool("report", log, "--out", tmp_path), "is a folder")
     _one_line_error(_tool("report", log, "--out", "/proc/nope/r.html"), "No such file or directory")
     cases = {'{"peak_torque": "abc"}': "'peak_torque' is not a list of 12 numbers",
