@@ -94,8 +94,21 @@ endif()
 if(QUADCTL_PYTHON_MODULE)
   pybind11_add_module(_core ${CMAKE_SOURCE_DIR}/cpp/bindings/core_module.cpp)
   target_link_libraries(_core PRIVATE quadctl_app)
-  set_target_properties(_core PROPERTIES
-    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)
+  if(NOT SKBUILD_STATE STREQUAL "wheel")  # a wheel gets its own copy (below)
+    set_target_properties(_core PROPERTIES
+      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_SOURCE_DIR}/python/quadctl)
+  endif()
+endif()
+
+# --- pip install (pyproject.toml, scikit-build-core) ------------------------------------------
+if(SKBUILD_STATE STREQUAL "editable")
+  # pip install -e .: a .pth naming python/, so the package, the module above and the generated
+  # LCM types are imported from the working tree, in sys.path order.
+  file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/quadctl-editable.pth CONTENT "${CMAKE_SOURCE_DIR}/python\n")
+  install(FILES ${CMAKE_BINARY_DIR}/quadctl-editable.pth DESTINATION ${SKBUILD_PLATLIB_DIR})
+elseif(SKBUILD_STATE STREQUAL "wheel")
+  install(TARGETS _core LIBRARY DESTINATION quadctl)
+  install(DIRECTORY ${QUADCTL_LCM_PY_DIR}/ DESTINATION quadctl/msgs)
 endif()
 
 # --- benchmarks (print figures; not tests) ----------------------------------------------------

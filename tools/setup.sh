@@ -1,14 +1,17 @@
 #!/usr/bin/env bash
 # Set up quadctl on a Debian 12 machine (idempotent): Debian packages, the Python venv in .venv/,
-# and the CMake build in build/. Run as root (or with sudo available). Re-running is cheap.
+# the CMake build in build/ and the package installed into the venv (pip install -e .). Run as root
+# (or with sudo available). Re-running is cheap.
 #   tools/setup.sh          everything the tools and the demo need
-#   tools/setup.sh --test   also the test-only Python packages (Pinocchio)
+#   tools/setup.sh --test   also the test-only Python packages (Pinocchio, pytest, ruff)
+#   tools/setup.sh --lint   also clang-format (tools/lint.sh)
 set -euo pipefail
-with_test=0
+with_test=0 with_lint=0
 for a in "$@"; do
   case "$a" in
     --test) with_test=1 ;;
-    *) echo "usage: tools/setup.sh [--test]" >&2; exit 2 ;;
+    --lint) with_lint=1 ;;
+    *) echo "usage: tools/setup.sh [--test] [--lint]" >&2; exit 2 ;;
   esac
 done
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -21,11 +24,13 @@ cd "$repo"
 #   libgl-dev libopengl-dev  Debian's mujocoConfig.cmake calls find_dependency(OpenGL) (headers,
 #                            libOpenGL, libGLX), which libmujoco-dev does not depend on;
 #   iproute2 util-linux      ip and unshare: the private network namespaces of the LCM tests.
-# pybind11 comes from the venv (tools/requirements.txt), not from Debian's older pybind11-dev.
+# pybind11 comes from the venv (pyproject.toml's build requirements), not from Debian's older
+# pybind11-dev.
 debs=(build-essential cmake pkg-config
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
       liblcm-dev liblcm-bin libmujoco-dev libqhull-dev libgl-dev libopengl-dev libyaml-cpp-dev
       libgtest-dev python3-dev python3-venv iproute2 util-linux)
+[ "$with_lint" = 1 ] && debs+=(clang-format)  # 14 on Debian 12: the version .clang-format is for
 missing=()
 for p in "${debs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -52,13 +57,29 @@ install_requirements() {  # $1: requirements file; re-installs only when the fil
     echo "$want" > "$stamp"
   fi
 }
-install_requirements tools/requirements.txt
+# What building the package needs (pyproject.toml's build-system.requires: scikit-build-core,
+# pybind11), in the venv: the package is installed without build isolation, so that its build is
+# the build in build/ (one compile, not two).
+.venv/bin/python -c 'import tomllib
+print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))' \
+  > .venv/build-requirements.txt
+install_requirements .venv/build-requirements.txt
 [ "$with_test" = 1 ] && install_requirements tools/requirements-test.txt
-# Make the in-repo package importable from the venv (the compiled module lands in python/quadctl/).
-site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
-echo "$repo/python" > "$site/quadctl-repo.pth"
 
 echo "[setup] building into build/"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$repo/.venv/bin/python" >/dev/null
 cmake --build build -j"$(nproc)"
+
+# The package, the standard way: pip install -e . (pyproject.toml) re-configures build/ through
+# scikit-build-core, finds it built, installs the run-time dependencies and a .pth naming python/
+# (the compiled module is in python/quadctl/). Again only when pyproject.toml changed.
+site=$(.venv/bin/python -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+rm -f "$site/quadctl-repo.pth"  # written by earlier versions of this script
+stamp=.venv/.quadctl-editable.sha
+want=$( (sha256sum pyproject.toml; echo "$repo") | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ] || [ ! -f "$site/quadctl-editable.pth" ]; then
+  echo "[setup] pip install -e . (quadctl, editable)"
+  .venv/bin/python -m pip install -q --disable-pip-version-check --no-build-isolation -e .
+  echo "$want" > "$stamp"
+fi
 echo "[setup] done"
