@@ -28,7 +28,7 @@ else
   for f in "${cxx[@]}"; do
     n=$(clang-format --dry-run "$f" 2>&1 | grep -c 'warning:' || true)
     if [ "$n" != 0 ]; then
-      echo "  $f: $n lines to reformat (clang-format --dry-run $f shows them)"
+      echo "  $f: $n places to reformat (clang-format --dry-run $f shows them)"
       status=1
     fi
   done
