@@ -46,7 +46,7 @@ def load_max_velocity(config=None):
     try:
         return robot_config.max_velocity(config)
     except ValueError as e:
-        raise UsageError(f"--config: {e}")
+        raise UsageError(f"--config: {e}") from e
 
 
 def open_lcm(url):
@@ -94,7 +94,7 @@ def finite(text):
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number")
+        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
     return v
@@ -176,7 +176,7 @@ def parse_points(text):
         try:
             pts.append([float(parts[0]), float(parts[1])])
         except ValueError:
-            raise UsageError(f"--points: '{item}' is not X,Y")
+            raise UsageError(f"--points: '{item}' is not X,Y") from None
     return pts
 
 

@@ -81,8 +81,10 @@ ROWS = (  # key, label, unit, scale
     ("walk_time", "walking time", "s", 1), ("distance", "distance travelled", "m", 1),
     ("displacement", "displacement", "m", 1), ("mean_speed", "mean speed (walking)", "m/s", 1),
     ("rms_path_error", "RMS path error", "m", 1), ("falls", "falls", "", 1), ("faults", "faults", "", 1),
-    ("status_events", "status events", "", 1), ("compute_time_median", "tick compute time, median", "us", 1e6),
-    ("compute_time_p99", "tick compute time, p99", "us", 1e6), ("compute_time_max", "tick compute time, max", "us", 1e6),
+    ("status_events", "status events", "", 1),
+    ("compute_time_median", "tick compute time, median", "us", 1e6),
+    ("compute_time_p99", "tick compute time, p99", "us", 1e6),
+    ("compute_time_max", "tick compute time, max", "us", 1e6),
     ("overruns", "overruns", "", 1), ("real_time_factor", "real-time factor", "", 1),
 )
 

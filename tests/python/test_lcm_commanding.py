@@ -8,7 +8,6 @@ quiet: the watchdog must stop the gait and return the robot to standing. Then li
 e-stop (damping) and resume. The client prints what it saw as JSON.
 """
 import json
-import os
 import shutil
 import subprocess
 import sys
