@@ -6,9 +6,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <memory>
-#include <fstream>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -30,8 +30,7 @@ class Reader {
   }
 
   // A mapping with exactly the given keys.
-  YAML::Node section(const YAML::Node& parent, const std::string& name,
-                     const std::set<std::string>& keys) {
+  YAML::Node section(const YAML::Node& parent, const std::string& name, const std::set<std::string>& keys) {
     const std::string where = name.empty() ? "(top level)" : name;
     const YAML::Node node = name.empty() ? parent : parent[name];
     if (!node) fail(where, "missing section");
@@ -52,8 +51,8 @@ class Reader {
     return node;
   }
 
-  double number(const YAML::Node& sec, const std::string& sec_name, const std::string& key,
-                double lo, double hi, bool lo_open = false, bool hi_open = false) const {
+  double number(const YAML::Node& sec, const std::string& sec_name, const std::string& key, double lo,
+                double hi, bool lo_open = false, bool hi_open = false) const {
     const std::string full = sec_name + "." + key;
     const YAML::Node n = sec[key];
     double v;
@@ -68,8 +67,8 @@ class Reader {
     const bool above = hi_open ? !(v < hi) : !(v <= hi);
     if (!std::isfinite(v) || below || above) {
       std::ostringstream os;
-      os << "value " << n.Scalar() << " is out of range " << (lo_open ? "(" : "[") << lo << ", "
-         << hi << (hi_open ? ")" : "]");
+      os << "value " << n.Scalar() << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi
+         << (hi_open ? ")" : "]");
       fail(full, os.str());
     }
     return v;
@@ -125,8 +124,7 @@ class Reader {
   }
 
   template <typename Parse>
-  auto choice(const YAML::Node& sec, const std::string& sec_name, const std::string& key,
-              Parse parse) const {
+  auto choice(const YAML::Node& sec, const std::string& sec_name, const std::string& key, Parse parse) const {
     const std::string s = text(sec, sec_name, key);
     try {
       return parse(s);
@@ -135,8 +133,8 @@ class Reader {
     }
   }
 
-  std::array<double, 3> triple(const YAML::Node& sec, const std::string& sec_name,
-                               const std::string& key, double lo, double hi) const {
+  std::array<double, 3> triple(const YAML::Node& sec, const std::string& sec_name, const std::string& key,
+                               double lo, double hi) const {
     const std::string full = sec_name + "." + key;
     const YAML::Node n = sec[key];
     if (!n.IsSequence() || n.size() != 3) fail(full, "expected a list of 3 numbers");
@@ -228,7 +226,8 @@ PathConfig read_path(Reader& r, const YAML::Node& parent, const std::string& nam
       }
     }
   } else {
-    r.fail(prefix + "type", "unknown path type '" + type + "' (expected lemniscate, circle, line or waypoints)");
+    r.fail(prefix + "type",
+           "unknown path type '" + type + "' (expected lemniscate, circle, line or waypoints)");
   }
   out.from_start = r.boolean(node, sec, "from_start");
   try {
@@ -262,9 +261,9 @@ PathConfig load_path_file(const std::string& path) {
   // A path holds at most kMaxWaypoints points: a few kB. Refuse a huge file before parsing it.
   constexpr std::streamoff kMaxPathFileBytes = 1 << 20;
   if (in.tellg() > kMaxPathFileBytes)
-    throw std::runtime_error("path file '" + path + "': " + std::to_string(in.tellg()) + " bytes, more than " +
-                             std::to_string(kMaxPathFileBytes) + " (a path has at most " +
-                             std::to_string(kMaxWaypoints) + " waypoints)");
+    throw std::runtime_error("path file '" + path + "': " + std::to_string(in.tellg()) +
+                             " bytes, more than " + std::to_string(kMaxPathFileBytes) +
+                             " (a path has at most " + std::to_string(kMaxWaypoints) + " waypoints)");
   in.seekg(0);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -278,7 +277,8 @@ namespace {
 void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides) {
   for (const std::string& kv : overrides) {
     const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0) throw std::runtime_error("--set '" + kv + "': expected KEY=VALUE");
+    if (eq == std::string::npos || eq == 0)
+      throw std::runtime_error("--set '" + kv + "': expected KEY=VALUE");
     const std::string key = kv.substr(0, eq), val = kv.substr(eq + 1);
     const auto dot = key.find('.');
     if (dot == std::string::npos) throw std::runtime_error("--set '" + kv + "': KEY is section.name");
@@ -297,8 +297,7 @@ void apply_overrides(YAML::Node& root, const std::vector<std::string>& overrides
 }  // namespace
 
 QuadctlConfig load_config_from_string(const std::string& yaml, const std::string& base_dir,
-                                      const std::string& source,
-                                      const std::vector<std::string>& overrides) {
+                                      const std::string& source, const std::vector<std::string>& overrides) {
   Reader r("config '" + source + "'");
   YAML::Node root;
   try {
@@ -317,10 +316,10 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   c.rotor_armature = r.triple(model, "model", "rotor_armature", 0.0, 1.0);
 
   ControllerSettings& k = c.controller;  // filled directly; validate() checks every range below
-  const YAML::Node gait = r.section(root, "gait",
-                                    {"type", "occupancy", "curve_support_share", "step_height",
-                                     "base_height", "max_step_length", "min_frequency",
-                                     "max_frequency", "support_stroke_matches_speed"});
+  const YAML::Node gait =
+      r.section(root, "gait",
+                {"type", "occupancy", "curve_support_share", "step_height", "base_height", "max_step_length",
+                 "min_frequency", "max_frequency", "support_stroke_matches_speed"});
   k.gait.type = r.choice(gait, "gait", "type", gait_from_name);
   k.gait.occupancy = r.value(gait, "gait", "occupancy");
   k.gait.curve_support_share = r.value(gait, "gait", "curve_support_share");
@@ -331,18 +330,18 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.gait.step_limits.max_frequency = r.value(gait, "gait", "max_frequency");
   k.gait.support_stroke_matches_speed = r.boolean(gait, "gait", "support_stroke_matches_speed");  // ours
 
-  const YAML::Node body = r.section(root, "body_controller",
-                                    {"frame", "k_x", "k_y", "k_theta", "min_speed_for_heading"});
+  const YAML::Node body =
+      r.section(root, "body_controller", {"frame", "k_x", "k_y", "k_theta", "min_speed_for_heading"});
   k.body_frame = r.choice(body, "body_controller", "frame", body_frame_from_name);
   k.body_gains.k_x = r.value(body, "body_controller", "k_x");
   k.body_gains.k_y = r.value(body, "body_controller", "k_y");
   k.body_gains.k_theta = r.value(body, "body_controller", "k_theta");
   k.body_gains.min_speed_for_heading = r.value(body, "body_controller", "min_speed_for_heading");
 
-  const YAML::Node imp = r.section(root, "impedance",
-                                   {"mode", "stiffness", "damping", "feed_forward",
-                                    "joint_coupling_feed_forward", "stance_force_feed_forward",
-                                    "stance_force_ramp", "inverse_epsilon", "inverse_lambda_max"});
+  const YAML::Node imp =
+      r.section(root, "impedance",
+                {"mode", "stiffness", "damping", "feed_forward", "joint_coupling_feed_forward",
+                 "stance_force_feed_forward", "stance_force_ramp", "inverse_epsilon", "inverse_lambda_max"});
   k.impedance.mode = r.choice(imp, "impedance", "mode", impedance_mode_from_name);
   k.impedance.K = r.gain_matrix(imp, "impedance", "stiffness");
   k.impedance.B = r.gain_matrix(imp, "impedance", "damping");
@@ -353,10 +352,10 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.impedance.inverse.epsilon = r.value(imp, "impedance", "inverse_epsilon");
   k.impedance.inverse.lambda_max = r.value(imp, "impedance", "inverse_lambda_max");
 
-  const YAML::Node ctl = r.section(root, "controller",
-                                   {"stand_up_duration", "lie_down_duration", "gait_blend_duration",
-                                    "gait_switch_duration", "lying_joint_angles", "velocity_source",
-                                    "pose_source", "auto_walk_delay"});
+  const YAML::Node ctl =
+      r.section(root, "controller",
+                {"stand_up_duration", "lie_down_duration", "gait_blend_duration", "gait_switch_duration",
+                 "lying_joint_angles", "velocity_source", "pose_source", "auto_walk_delay"});
   k.modes.stand_up_duration = r.value(ctl, "controller", "stand_up_duration");
   k.modes.lie_down_duration = r.value(ctl, "controller", "lie_down_duration");
   k.modes.gait_blend_duration = r.value(ctl, "controller", "gait_blend_duration");
@@ -370,8 +369,9 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   });
   k.modes.pose_source = r.choice(ctl, "controller", "pose_source", pose_source_from_name);
 
-  const YAML::Node saf = r.section(root, "safety", {"max_tilt", "joint_limit_margin", "command_timeout",
-                                                    "max_stale_ticks", "max_velocity"});
+  const YAML::Node saf =
+      r.section(root, "safety",
+                {"max_tilt", "joint_limit_margin", "command_timeout", "max_stale_ticks", "max_velocity"});
   k.safety.max_tilt = r.value(saf, "safety", "max_tilt");
   k.safety.joint_limit_margin = r.value(saf, "safety", "joint_limit_margin");
   k.safety.command_timeout = r.value(saf, "safety", "command_timeout");

@@ -18,7 +18,7 @@ struct QuadctlConfig {
   std::string urdf_path;
   std::string mjcf_path;
   std::array<double, 3> rotor_armature{};  // hip, thigh, calf [kg m^2] (the MJCF must agree)
-  ControllerSettings controller;  // every other section, validated (control/controller_settings.hpp)
+  ControllerSettings controller;           // every other section, validated (control/controller_settings.hpp)
   // The URDF's legs with the rotor armature, loaded once by the loader (the run uses this one).
   std::shared_ptr<const QuadrupedModel> model;
 };

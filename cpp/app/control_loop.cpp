@@ -82,8 +82,9 @@ void ControlLoop::account(const RobotState& state, const Telemetry& tel, double 
   // The trunk's path: ground truth where the backend has it, else the controller's estimate.
   stats_.metrics_from_ground_truth = state.has_ground_truth;
   const BodyEstimate& est = controller_.estimate();
-  const Eigen::Vector2d xy = state.has_ground_truth ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
-                                                    : Eigen::Vector2d(est.position.x(), est.position.y());
+  const Eigen::Vector2d xy = state.has_ground_truth
+                                 ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
+                                 : Eigen::Vector2d(est.position.x(), est.position.y());
   if (last_xy_.allFinite()) stats_.distance += (xy - last_xy_).norm();
   if (!stats_.walk_from.allFinite()) stats_.walk_from = xy;
   stats_.walk_to = xy;
@@ -101,9 +102,11 @@ void ControlLoop::report_backend_error(const RobotState& state, const char* what
   e.mode = ControlMode::Damping;
   std::snprintf(e.code, sizeof(e.code), "backend_error");
   std::snprintf(e.text, sizeof(e.text), "%s %s: %s", backend_.name(), what, backend_.error_message());
-  for (int i = 0; i < 1000 && !bridge_.push_status(e); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  for (int i = 0; i < 1000 && !bridge_.push_status(e); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ++stats_.events;
-  std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what, backend_.error_message());
+  std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what,
+               backend_.error_message());
 }
 
 int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progress) {
@@ -127,7 +130,8 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
       failed = "read";
       break;
     }
-    if (read == BackendStatus::Timeout) ++stats_.stale_ticks;  // state.fresh = false: the controller counts it
+    if (read == BackendStatus::Timeout)
+      ++stats_.stale_ticks;  // state.fresh = false: the controller counts it
     bridge_.latest_commands(command);
     // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
     // replay of the logged states through the bindings reproduces the run bit for bit).

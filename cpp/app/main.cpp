@@ -19,10 +19,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
-
 
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
@@ -120,7 +119,8 @@ double parse_number(const std::string& opt, const char* v) {
 // Whether two paths name one file, also through symbolic links and when neither exists yet.
 bool same_file(const std::string& a, const std::string& b) {
   std::error_code ea, eb, e;
-  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb)) return std::filesystem::equivalent(a, b, e);
+  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb))
+    return std::filesystem::equivalent(a, b, e);
   return std::filesystem::weakly_canonical(a, ea) == std::filesystem::weakly_canonical(b, eb);
 }
 
@@ -151,8 +151,7 @@ Options parse(int argc, char** argv) {
     } else if (a == "--fixed-step") {
       for (double& v : o.fixed_step) v = parse_number(a, value());
       o.has_fixed_step = true;
-    }
-    else if (a == "--start") {
+    } else if (a == "--start") {
       o.start = value();
       if (o.start != "passive" && o.start != "stand" && o.start != "walk")
         usage_error("--start: expected passive, stand or walk, got '" + o.start + "'");
@@ -179,8 +178,7 @@ Options parse(int argc, char** argv) {
       o.suspended_height = parse_number(a, value());
       if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
         usage_error("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
-    }
-    else if (a == "--standing") o.standing = true;
+    } else if (a == "--standing") o.standing = true;
     else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
     else if (a == "--quantize") o.quantize = true;
     else if (a == "--log") o.log = value();
@@ -193,8 +191,7 @@ Options parse(int argc, char** argv) {
       const double p = parse_number(a, value());
       if (p < 0 || p > 99 || p != std::floor(p)) usage_error("--rt-priority: expected an integer in 0..99");
       o.rt_priority = static_cast<int>(p);
-    }
-    else usage_error("unknown option '" + a + "'");
+    } else usage_error("unknown option '" + a + "'");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
@@ -234,7 +231,8 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
     settings.constant_velocity = Eigen::Vector3d(o.velocity[0], o.velocity[1], o.velocity[2]);
     for (int i = 0; i < 3; ++i)
       if (std::abs(o.velocity[i]) > config.controller.safety.max_velocity[i])
-        throw std::runtime_error("--velocity: component " + std::to_string(i) + " exceeds safety.max_velocity");
+        throw std::runtime_error("--velocity: component " + std::to_string(i) +
+                                 " exceeds safety.max_velocity");
   }
   if (o.has_fixed_step) {
     settings.modes.velocity_source = VelocitySource::FixedStep;
@@ -256,22 +254,26 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   std::printf("quadctl sim summary\n");
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
-  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()), st.falls,
-              st.events);
-  std::printf("  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
-              st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
-              displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
+  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
+              st.falls, st.events);
+  std::printf(
+      "  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
+      st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
+      displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
   std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
               pose_source_name(controller.settings().modes.pose_source));
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n",
-              h.percentile(0.5) * 1e6, h.percentile(0.99) * 1e6, h.max * 1e6, h.over_half_period, st.overruns);
+              h.percentile(0.5) * 1e6, h.percentile(0.99) * 1e6, h.max * 1e6, h.over_half_period,
+              st.overruns);
   if (o.realtime)
-    std::printf("  worst period error %.1f us; %ld ticks missed (resynchronised); tick work (read to physics) "
-                "max %.1f us, %ld ticks over a period; worst wake-up lateness %.1f us\n",
-                st.worst_period_error * 1e6, st.missed_ticks, st.worst_work * 1e6, st.late_work,
-                st.worst_wake_late * 1e6);
-  if (st.stale_ticks > 0) std::printf("  stale robot states (no fresh state read): %ld ticks\n", st.stale_ticks);
+    std::printf(
+        "  worst period error %.1f us; %ld ticks missed (resynchronised); tick work (read to physics) "
+        "max %.1f us, %ld ticks over a period; worst wake-up lateness %.1f us\n",
+        st.worst_period_error * 1e6, st.missed_ticks, st.worst_work * 1e6, st.late_work,
+        st.worst_wake_late * 1e6);
+  if (st.stale_ticks > 0)
+    std::printf("  stale robot states (no fresh state read): %ld ticks\n", st.stale_ticks);
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", st.allocations, st.allocation_ticks);
   if (mujoco_warning_count() > 0)
     std::printf("  MuJoCo warnings: %ld, last: %s\n", mujoco_warning_count(), last_mujoco_warning());
@@ -294,13 +296,14 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
 }
 
 bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend, double dt);
+                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
+                  double dt);
 
 // The summary goes to a temporary file renamed into place at the end, so a run that dies never
 // leaves a truncated summary nor destroys an earlier one.
 bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                        const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
-                        double dt) {
+                        const QuadrupedController& controller, const QuadrupedModel& model,
+                        const char* backend, double dt) {
   // Only a regular file (or a new one) is replaced by rename: a device or a pipe (/dev/stdout,
   // /dev/full) is written in place.
   std::error_code ec;
@@ -330,23 +333,24 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js.precision(9);
   js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
      << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
-     << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \"" << backend_status_name(st.end_status) << "\""
+     << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \""
+     << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << st.falls
-     << ",\n  \"status_events\": " << st.events
-     << ",\n  \"metrics_pose\": \"" << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
+     << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
+     << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
      << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().modes.pose_source) << "\""
      << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement
      << ",\n  \"walk_time\": " << st.walk_time
-     << ",\n  \"mean_speed\": " << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0) << ",\n  \"rms_path_error\": ";
-  if (std::isfinite(rms))
-    js << rms;
-  else
-    js << "null";
-  js << ",\n  \"compute_time_median\": " << h.percentile(0.5) << ",\n  \"compute_time_p99\": " << h.percentile(0.99)
-     << ",\n  \"compute_time_max\": " << h.max << ",\n  \"slow_ticks\": " << h.over_half_period
-     << ",\n  \"overruns\": " << st.overruns << ",\n  \"worst_period_error\": " << st.worst_period_error
-     << ",\n  \"stale_ticks\": " << st.stale_ticks << ",\n  \"allocations\": " << st.allocations
-     << ",\n  \"allocation_ticks\": " << st.allocation_ticks << ",\n  \"peak_torque\": [";
+     << ",\n  \"mean_speed\": " << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0)
+     << ",\n  \"rms_path_error\": ";
+  if (std::isfinite(rms)) js << rms;
+  else js << "null";
+  js << ",\n  \"compute_time_median\": " << h.percentile(0.5)
+     << ",\n  \"compute_time_p99\": " << h.percentile(0.99) << ",\n  \"compute_time_max\": " << h.max
+     << ",\n  \"slow_ticks\": " << h.over_half_period << ",\n  \"overruns\": " << st.overruns
+     << ",\n  \"worst_period_error\": " << st.worst_period_error << ",\n  \"stale_ticks\": " << st.stale_ticks
+     << ",\n  \"allocations\": " << st.allocations << ",\n  \"allocation_ticks\": " << st.allocation_ticks
+     << ",\n  \"peak_torque\": [";
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << st.peak_torque[j];
   js << "],\n  \"saturated_ticks\": [";
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << st.saturated_ticks[j];
@@ -355,8 +359,8 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
      << ",\n  \"logged\": " << lcm.logged << ",\n  \"log_errors\": " << lcm.log_errors
      << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
-     << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state << ",\n  \"dropped_status\": " << lcm.dropped_status
-     << "\n}\n";
+     << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state
+     << ",\n  \"dropped_status\": " << lcm.dropped_status << "\n}\n";
   js.flush();
   return static_cast<bool>(js);
 }
@@ -368,8 +372,8 @@ int run(const Options& o) {
     const PathConfig p = load_path_file(o.path_file);
     config.controller.path = p.spec;
     config.controller.path_from_start = p.from_start;
-    const std::string problem =
-        check_path_spec(p.spec, command_limits(config.controller.safety.max_velocity));  // as the bridge would
+    const std::string problem = check_path_spec(
+        p.spec, command_limits(config.controller.safety.max_velocity));  // as the bridge would
     if (!problem.empty()) throw std::runtime_error("--path '" + o.path_file + "': " + problem);
   }
   const QuadrupedModel& model = *config.model;  // loaded once, by the config loader
@@ -400,7 +404,8 @@ int run(const Options& o) {
   lo.log_path = o.log;
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.log_timing = o.realtime || o.log_timing;
-  lo.limits = command_limits(config.controller.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
+  lo.limits = command_limits(
+      config.controller.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -415,14 +420,14 @@ int run(const Options& o) {
   std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
 
   if (!o.quiet)
-    std::fprintf(stderr, "quadctl sim: %s, %s, start %s from %s, %s%s\n", gait_name(config.controller.gait.type),
+    std::fprintf(stderr, "quadctl sim: %s, %s, start %s from %s, %s%s\n",
+                 gait_name(config.controller.gait.type),
                  settings.modes.velocity_source == VelocitySource::Path       ? "path follower"
                  : settings.modes.velocity_source == VelocitySource::Command  ? "LCM velocity"
                  : settings.modes.velocity_source == VelocitySource::Constant ? "constant velocity"
-                                                                        : "fixed step",
+                                                                              : "fixed step",
                  o.start.c_str(), initial_pose_name(o.standing ? InitialPose::Standing : InitialPose::Lying),
-                 o.realtime ? "real time" : "as fast as possible",
-                 o.suspended ? ", suspended" : "");
+                 o.realtime ? "real time" : "as fast as possible", o.suspended ? ", suspended" : "");
   // Before any thread starts (a refusal must end start-up cleanly).
   if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
@@ -462,7 +467,8 @@ int run(const Options& o) {
   int rc = exit_code;
   if (!o.summary.empty() &&
       !write_summary_json(o.summary, loop.stats(), lcm, controller, model, backend->name(), dt)) {
-    std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
+                 std::strerror(errno));
     rc = 1;
   }
   if (bridge.log_error()[0] != '\0' || lcm.log_errors > 0) {  // never a false success
@@ -481,7 +487,8 @@ int main(int argc, char** argv) {
                  o.command.c_str());
     return 2;
   }
-  if (o.command != "sim") usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
+  if (o.command != "sim")
+    usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
   try {
     return run(o);
   } catch (const std::exception& e) {

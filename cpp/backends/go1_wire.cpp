@@ -19,7 +19,9 @@ int16_t wire_counts(double value, float scale) {
   return static_cast<int16_t>(std::clamp(counts, -32768.0, 32767.0));
 }
 
-double wire_quantize(double value, float scale) { return wire_counts(value, scale) / static_cast<double>(scale); }
+double wire_quantize(double value, float scale) {
+  return wire_counts(value, scale) / static_cast<double>(scale);
+}
 
 MotorCommand as_received(const MotorCommand& c) {
   MotorCommand r;

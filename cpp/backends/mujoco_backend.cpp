@@ -20,7 +20,7 @@ namespace {
 
 // MuJoCo warnings that mean the physics is no longer trustworthy: a bad number (MuJoCo then
 // resets the state by itself) or a full contact / constraint buffer (contacts are dropped).
-constexpr int kFatalWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC,
+constexpr int kFatalWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL,     mjWARN_BADQACC,
                                   mjWARN_BADCTRL, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
 constexpr int kNumFatalWarnings = sizeof(kFatalWarnings) / sizeof(kFatalWarnings[0]);
 
@@ -40,9 +40,7 @@ const char* warning_text(int w) {
   throw std::runtime_error("MuJoCo scene '" + path + "': " + what);
 }
 
-std::string part_name(int leg, int joint) {
-  return std::string(leg_name(leg)) + "_" + joint_suffix(joint);
-}
+std::string part_name(int leg, int joint) { return std::string(leg_name(leg)) + "_" + joint_suffix(joint); }
 
 bool finite_command(const MotorCommand& c) {
   return std::isfinite(c.q) && std::isfinite(c.dq) && std::isfinite(c.kp) && std::isfinite(c.kd) &&
@@ -111,7 +109,8 @@ MujocoBackend::MujocoBackend(const MujocoBackendOptions& options) : options_(opt
     strip("<?", "?>");
     const std::size_t tag = head.find('<');
     if (tag != std::string::npos && head.compare(tag, 6, "<robot") == 0)
-      scene_error(path, "is a URDF (<robot>), not an MJCF scene (<mujoco>): model.mjcf names the MuJoCo scene");
+      scene_error(path,
+                  "is a URDF (<robot>), not an MJCF scene (<mujoco>): model.mjcf names the MuJoCo scene");
   }
   char err[1000] = "";
   m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
@@ -165,8 +164,9 @@ MujocoBackend::MujocoBackend(const MujocoBackendOptions& options) : options_(opt
         if (m_->actuator_dyntype[aid] != mjDYN_NONE || m_->actuator_gaintype[aid] != mjGAIN_FIXED ||
             m_->actuator_gainprm[mjNGAIN * aid] != 1.0 || m_->actuator_biastype[aid] != mjBIAS_NONE ||
             gear[0] != 1.0)
-          scene_error(path, "actuator '" + aname +
-                                "' must be a torque motor (<motor gear=\"1\">): the backend computes the torque");
+          scene_error(path,
+                      "actuator '" + aname +
+                          "' must be a torque motor (<motor gear=\"1\">): the backend computes the torque");
         actuator_[i] = aid;
         double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
         if (m_->actuator_forcelimited[aid]) {
@@ -260,7 +260,8 @@ void MujocoBackend::compute_lying_height() {
 
 void MujocoBackend::reset(InitialPose pose) {
   if (pose == InitialPose::Standing) {
-    if (home_key_ < 0) scene_error(options_.scene_path, "keyframe 'home' not found (it is the standing pose)");
+    if (home_key_ < 0)
+      scene_error(options_.scene_path, "keyframe 'home' not found (it is the standing pose)");
     mj_resetDataKeyframe(m_, d_, home_key_);
   } else {
     mj_resetData(m_, d_);
@@ -439,15 +440,17 @@ void check_model_agreement(const MujocoBackend& backend, const QuadrupedModel& m
     const int jid = mj_name2id(m, mjOBJ_JOINT, name.c_str());
     const double mj_armature = jid >= 0 ? m->dof_armature[m->jnt_dofadr[jid]] : NAN;
     if (!(std::abs(mj_armature - rotor_armature[j % 3]) <= 1e-12))
-      throw std::runtime_error("config '" + config_source + "': model.rotor_armature[" + std::to_string(j % 3) +
-                               "] = " + std::to_string(rotor_armature[j % 3]) + " but the MJCF joint " + name +
-                               " has armature " + std::to_string(mj_armature));
+      throw std::runtime_error("config '" + config_source + "': model.rotor_armature[" +
+                               std::to_string(j % 3) + "] = " + std::to_string(rotor_armature[j % 3]) +
+                               " but the MJCF joint " + name + " has armature " +
+                               std::to_string(mj_armature));
   }
   for (int j = 0; j < kNumJoints; ++j) {
     const double effort = model.legs[j / 3].limits[j % 3].effort;
-    if (std::abs(backend.torque_max()[j] - effort) > 1e-9 || std::abs(backend.torque_min()[j] + effort) > 1e-9)
-      throw std::runtime_error("model files disagree: " + model.legs[j / 3].joint_names[j % 3] + " effort limit " +
-                               std::to_string(effort) + " (URDF) vs actuator forcerange " +
+    if (std::abs(backend.torque_max()[j] - effort) > 1e-9 ||
+        std::abs(backend.torque_min()[j] + effort) > 1e-9)
+      throw std::runtime_error("model files disagree: " + model.legs[j / 3].joint_names[j % 3] +
+                               " effort limit " + std::to_string(effort) + " (URDF) vs actuator forcerange " +
                                std::to_string(backend.torque_max()[j]) + " (MJCF)");
   }
 }

@@ -98,7 +98,7 @@ void expose_bezier(py::module_& m) {
 
   // ---- Step curve (Eq. 19, 20) ------------------------------------------------------------
   const double default_beta_u = StepCurve().beta_u();  // the core's default support share of u (paper: 0.6)
-  const double default_beta_t = 0.8;                  // default duty factor of the evaluations (paper: 0.8)
+  const double default_beta_t = 0.8;                   // default duty factor of the evaluations (paper: 0.8)
   m.attr("STEP_SUPPORT_STROKE") = kStepSupportStroke;  // Eq. 19: the support stroke is 1.4 d
   m.def(
       "step_fit_points",
@@ -166,7 +166,8 @@ void expose_bezier(py::module_& m) {
             c.evaluate_at_time(t, f, beta_t, phase_offset, r);
             return r;
           },
-          py::arg("t"), py::arg("frequency"), py::arg("beta_t") = default_beta_t, py::arg("phase_offset") = 0.0,
+          py::arg("t"), py::arg("frequency"), py::arg("beta_t") = default_beta_t,
+          py::arg("phase_offset") = 0.0,
           "Foot reference at any time t [s]: t wrapped by T_p = 1/f into s = frac(t f - phase_offset) "
           "(Eq. 20), velocity and acceleration with respect to t (chain rule through du/dt).")
       .def(

@@ -110,7 +110,8 @@ void expose_commands(py::module_& m) {
       "The controller's name of a mode (controller_state_t MODE_*), e.g. 'stand_up'; ValueError "
       "for a value that is not a mode.");
   m.def(
-      "mode_request_name", [](int request) { return name_of(&mode_request_name, "mode_request_name", request); },
+      "mode_request_name",
+      [](int request) { return name_of(&mode_request_name, "mode_request_name", request); },
       py::arg("request"),
       "The controller's name of a mode request (mode_command_t, 0 = none), e.g. 'lie_down'; "
       "ValueError for a value that is not a request.");

@@ -30,13 +30,16 @@ void expose_config(py::module_& m) {
       .def_readonly("rotor_armature", &QuadctlConfig::rotor_armature)
       .def_property_readonly("gait", [](const QuadctlConfig& c) { return c.controller.gait; })
       .def_property_readonly("body_frame", [](const QuadctlConfig& c) { return c.controller.body_frame; })
-      .def_property_readonly("body_controller", [](const QuadctlConfig& c) { return c.controller.body_gains; })
+      .def_property_readonly("body_controller",
+                             [](const QuadctlConfig& c) { return c.controller.body_gains; })
       .def_property_readonly("impedance", [](const QuadctlConfig& c) { return c.controller.impedance; })
-      .def_property_readonly("stance_force_feed_forward",
-                             [](const QuadctlConfig& c) { return c.controller.stance_force.feed_forward; },
-                             "ours: impedance.stance_force_feed_forward (false = paper)")
-      .def_property_readonly("stance_force_ramp", [](const QuadctlConfig& c) { return c.controller.stance_force.ramp; },
-                             "ours: impedance.stance_force_ramp [s]")
+      .def_property_readonly(
+          "stance_force_feed_forward",
+          [](const QuadctlConfig& c) { return c.controller.stance_force.feed_forward; },
+          "ours: impedance.stance_force_feed_forward (false = paper)")
+      .def_property_readonly(
+          "stance_force_ramp", [](const QuadctlConfig& c) { return c.controller.stance_force.ramp; },
+          "ours: impedance.stance_force_ramp [s]")
       .def_property_readonly("safety", [](const QuadctlConfig& c) { return c.controller.safety; });
   auto path_dict = [](const PathConfig& p) {
     py::dict d;
@@ -51,13 +54,15 @@ void expose_config(py::module_& m) {
     d["from_start"] = p.from_start;
     return d;
   };
-  m.def("load_path_file", [path_dict](const std::string& f) { return path_dict(load_path_file(f)); },
-        py::arg("path"),
-        "Read and validate a path file (the format of `quadctl sim --path`): a dict with type, p0, p1, "
-        "p2, waypoints, from_start; raises RuntimeError naming the key.");
-  m.def("load_path_from_string",
-        [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
-        py::arg("yaml"), "load_path_file for YAML text.");
+  m.def(
+      "load_path_file", [path_dict](const std::string& f) { return path_dict(load_path_file(f)); },
+      py::arg("path"),
+      "Read and validate a path file (the format of `quadctl sim --path`): a dict with type, p0, p1, "
+      "p2, waypoints, from_start; raises RuntimeError naming the key.");
+  m.def(
+      "load_path_from_string",
+      [path_dict](const std::string& text) { return path_dict(load_path_from_string(text)); },
+      py::arg("yaml"), "load_path_file for YAML text.");
   m.def("load_config", &load_config, py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
         "Read and validate a quadctl YAML config; overrides: ['section.key=VALUE', ...] as by "
         "`quadctl --set`; raises RuntimeError naming the key or file.");

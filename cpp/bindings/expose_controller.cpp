@@ -26,7 +26,9 @@ auto motor_command_field(double MotorCommand::*field) {
 
 void expose_controller(py::module_& m) {
   // ---- the controller step (cpp/control): the same code the executable runs at 1 kHz ---------
-  auto joints_of = [](const std::array<double, kNumJoints>& a) { return Joints(Eigen::Map<const Joints>(a.data())); };
+  auto joints_of = [](const std::array<double, kNumJoints>& a) {
+    return Joints(Eigen::Map<const Joints>(a.data()));
+  };
   auto set_joints = [](std::array<double, kNumJoints>& a, const Joints& v, const char* name) {
     if (!v.allFinite()) throw std::invalid_argument(std::string("RobotState.") + name + " must be finite");
     Eigen::Map<Joints>(a.data()) = v;
@@ -34,7 +36,8 @@ void expose_controller(py::module_& m) {
   auto quat_of = [](const Eigen::Quaterniond& q) { return Eigen::Vector4d(q.w(), q.x(), q.y(), q.z()); };
   auto set_quat = [](Eigen::Quaterniond& q, const Eigen::Vector4d& wxyz, const char* name) {
     if (!wxyz.allFinite() || wxyz.norm() < 1e-9)
-      throw std::invalid_argument(std::string("RobotState.") + name + " must be a finite, non-zero [w, x, y, z]");
+      throw std::invalid_argument(std::string("RobotState.") + name +
+                                  " must be a finite, non-zero [w, x, y, z]");
     q = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
   };
   py::class_<ControllerSettings>(m, "ControllerSettings",
@@ -50,79 +53,102 @@ void expose_controller(py::module_& m) {
                          "index 3 * leg + joint; quaternions [w, x, y, z].")
       .def(py::init<>())
       .def_readwrite("time", &RobotState::time, "backend time [s]")
-      .def_property("q", [joints_of](const RobotState& s) { return joints_of(s.q); },
-                    [set_joints](RobotState& s, const Joints& v) { set_joints(s.q, v, "q"); }, "[rad] (12)")
-      .def_property("dq", [joints_of](const RobotState& s) { return joints_of(s.dq); },
-                    [set_joints](RobotState& s, const Joints& v) { set_joints(s.dq, v, "dq"); }, "[rad/s] (12)")
-      .def_property("imu_quaternion", [quat_of](const RobotState& s) { return quat_of(s.imu.orientation); },
-                    [set_quat](RobotState& s, const Eigen::Vector4d& v) { set_quat(s.imu.orientation, v, "imu_quaternion"); },
-                    "IMU orientation body -> world [w, x, y, z]")
-      .def_property("imu_gyro", [](const RobotState& s) { return Eigen::Vector3d(s.imu.gyro); },
-                    [](RobotState& s, const Eigen::Vector3d& v) { s.imu.gyro = v; }, "body frame [rad/s]")
-      .def_property("foot_contact", [](const RobotState& s) { return s.foot_contact; },
-                    [](RobotState& s, const std::array<bool, kNumLegs>& v) { s.foot_contact = v; }, "per leg")
+      .def_property(
+          "q", [joints_of](const RobotState& s) { return joints_of(s.q); },
+          [set_joints](RobotState& s, const Joints& v) { set_joints(s.q, v, "q"); }, "[rad] (12)")
+      .def_property(
+          "dq", [joints_of](const RobotState& s) { return joints_of(s.dq); },
+          [set_joints](RobotState& s, const Joints& v) { set_joints(s.dq, v, "dq"); }, "[rad/s] (12)")
+      .def_property(
+          "imu_quaternion", [quat_of](const RobotState& s) { return quat_of(s.imu.orientation); },
+          [set_quat](RobotState& s, const Eigen::Vector4d& v) {
+            set_quat(s.imu.orientation, v, "imu_quaternion");
+          },
+          "IMU orientation body -> world [w, x, y, z]")
+      .def_property(
+          "imu_gyro", [](const RobotState& s) { return Eigen::Vector3d(s.imu.gyro); },
+          [](RobotState& s, const Eigen::Vector3d& v) { s.imu.gyro = v; }, "body frame [rad/s]")
+      .def_property(
+          "foot_contact", [](const RobotState& s) { return s.foot_contact; },
+          [](RobotState& s, const std::array<bool, kNumLegs>& v) { s.foot_contact = v; }, "per leg")
       .def_readwrite("fresh", &RobotState::fresh,
                      "False: nothing new was read this tick (the controller counts stale ticks)")
       .def_readwrite("has_ground_truth", &RobotState::has_ground_truth, "base pose below is valid")
-      .def_property("base_position", [](const RobotState& s) { return Eigen::Vector3d(s.base_position); },
-                    [](RobotState& s, const Eigen::Vector3d& v) { s.base_position = v; }, "trunk origin, world [m]")
-      .def_property("base_orientation", [quat_of](const RobotState& s) { return quat_of(s.base_orientation); },
-                    [set_quat](RobotState& s, const Eigen::Vector4d& v) { set_quat(s.base_orientation, v, "base_orientation"); },
-                    "trunk -> world [w, x, y, z]")
-      .def_property("base_linear_velocity", [](const RobotState& s) { return Eigen::Vector3d(s.base_linear_velocity); },
-                    [](RobotState& s, const Eigen::Vector3d& v) { s.base_linear_velocity = v; }, "world frame [m/s]");
+      .def_property(
+          "base_position", [](const RobotState& s) { return Eigen::Vector3d(s.base_position); },
+          [](RobotState& s, const Eigen::Vector3d& v) { s.base_position = v; }, "trunk origin, world [m]")
+      .def_property(
+          "base_orientation", [quat_of](const RobotState& s) { return quat_of(s.base_orientation); },
+          [set_quat](RobotState& s, const Eigen::Vector4d& v) {
+            set_quat(s.base_orientation, v, "base_orientation");
+          },
+          "trunk -> world [w, x, y, z]")
+      .def_property(
+          "base_linear_velocity", [](const RobotState& s) { return Eigen::Vector3d(s.base_linear_velocity); },
+          [](RobotState& s, const Eigen::Vector3d& v) { s.base_linear_velocity = v; }, "world frame [m/s]");
   py::class_<CommandState>(m, "CommandState",
                            "The latest operator commands; each kind acts once per change of its "
                            "sequence number (what the LCM bridge hands the control thread).")
       .def(py::init<>())
-      .def_property("velocity", [](const CommandState& c) { return Eigen::Vector3d(c.velocity); },
-                    [](CommandState& c, const Eigen::Vector3d& v) { c.velocity = v; }, "[v_x, v_y, omega_z]")
+      .def_property(
+          "velocity", [](const CommandState& c) { return Eigen::Vector3d(c.velocity); },
+          [](CommandState& c, const Eigen::Vector3d& v) { c.velocity = v; }, "[v_x, v_y, omega_z]")
       .def_readwrite("velocity_seq", &CommandState::velocity_seq, "bump to send the velocity")
-      .def_property("mode", [](const CommandState& c) { return static_cast<int>(c.mode); },
-                    [](CommandState& c, int v) {
-                      if (v < 0 || v > static_cast<int>(ModeRequest::Resume))
-                        throw std::invalid_argument("CommandState.mode must be 0..6 (none, stand, walk, trot, "
-                                                    "lie_down, estop, resume)");
-                      c.mode = static_cast<ModeRequest>(v);
-                    }, "mode request as in mode_command_t (1 stand ... 6 resume)")
+      .def_property(
+          "mode", [](const CommandState& c) { return static_cast<int>(c.mode); },
+          [](CommandState& c, int v) {
+            if (v < 0 || v > static_cast<int>(ModeRequest::Resume))
+              throw std::invalid_argument("CommandState.mode must be 0..6 (none, stand, walk, trot, "
+                                          "lie_down, estop, resume)");
+            c.mode = static_cast<ModeRequest>(v);
+          },
+          "mode request as in mode_command_t (1 stand ... 6 resume)")
       .def_readwrite("mode_seq", &CommandState::mode_seq, "bump to send the mode request")
       .def_readwrite("estop_seq", &CommandState::estop_seq, "bump for an e-stop (latched)");
   py::class_<ControllerOutput>(m, "ControllerOutput",
                                "One step's result: the 12 motor commands and part of the telemetry.")
-      .def_property_readonly("damping", [](const ControllerOutput& o) { return o.commands.damping; },
-                             "every motor in damping mode")
-      .def_property_readonly("mode", [](const ControllerOutput& o) { return std::string(control_mode_name(o.telemetry.mode)); },
-                             "the controller's mode after the step")
-      .def_property_readonly("q", motor_command_field(&MotorCommand::q),
-                             "motor command q [rad] (12)")
-      .def_property_readonly("dq", motor_command_field(&MotorCommand::dq),
-                             "motor command dq [rad/s] (12)")
-      .def_property_readonly("kp", motor_command_field(&MotorCommand::kp),
-                             "motor command Kp [N m/rad] (12)")
+      .def_property_readonly(
+          "damping", [](const ControllerOutput& o) { return o.commands.damping; },
+          "every motor in damping mode")
+      .def_property_readonly(
+          "mode", [](const ControllerOutput& o) { return std::string(control_mode_name(o.telemetry.mode)); },
+          "the controller's mode after the step")
+      .def_property_readonly("q", motor_command_field(&MotorCommand::q), "motor command q [rad] (12)")
+      .def_property_readonly("dq", motor_command_field(&MotorCommand::dq), "motor command dq [rad/s] (12)")
+      .def_property_readonly("kp", motor_command_field(&MotorCommand::kp), "motor command Kp [N m/rad] (12)")
       .def_property_readonly("kd", motor_command_field(&MotorCommand::kd),
                              "motor command Kd [N m s/rad] (12)")
       .def_property_readonly("tau", motor_command_field(&MotorCommand::tau),
                              "motor command tau_ff [N m] (12), clamped at the effort limits")
-      .def_property_readonly("tau_cmd", [joints_of](const ControllerOutput& o) { return joints_of(o.telemetry.tau_cmd); },
-                             "the motor law's torque at this state [N m] (12)")
-      .def_property_readonly("events", [](const ControllerOutput& o) {
-                               std::vector<std::pair<std::string, std::string>> e;
-                               for (int i = 0; i < o.num_events; ++i) e.emplace_back(o.events[i].code, o.events[i].text);
-                               return e;
-                             }, "status events of this step: [(code, text)]");
+      .def_property_readonly(
+          "tau_cmd", [joints_of](const ControllerOutput& o) { return joints_of(o.telemetry.tau_cmd); },
+          "the motor law's torque at this state [N m] (12)")
+      .def_property_readonly(
+          "events",
+          [](const ControllerOutput& o) {
+            std::vector<std::pair<std::string, std::string>> e;
+            for (int i = 0; i < o.num_events; ++i) e.emplace_back(o.events[i].code, o.events[i].text);
+            return e;
+          },
+          "status events of this step: [(code, text)]");
   py::class_<QuadrupedController>(m, "QuadrupedController",
                                   "The whole controller step of the executable (mode machine, safety, "
                                   "body control, gait, step curves, impedance).")
-      .def(py::init<const QuadrupedModel&, const ControllerSettings&>(), py::arg("model"), py::arg("settings"),
-           py::keep_alive<1, 2>(), "Raises ValueError for bad settings; keeps the model alive.")
-      .def("step", [](QuadrupedController& c, const RobotState& s, const CommandState& cmd, double t) {
-             auto out = std::make_unique<ControllerOutput>();
-             c.step(s, cmd, t, *out);
-             return out;
-           }, py::arg("state"), py::arg("commands"), py::arg("time"),
-           "One 1 kHz step: (robot state, latest commands, time [s]) -> ControllerOutput.")
-      .def_property_readonly("mode", [](const QuadrupedController& c) { return std::string(control_mode_name(c.mode())); },
-                             "current mode");
+      .def(py::init<const QuadrupedModel&, const ControllerSettings&>(), py::arg("model"),
+           py::arg("settings"), py::keep_alive<1, 2>(),
+           "Raises ValueError for bad settings; keeps the model alive.")
+      .def(
+          "step",
+          [](QuadrupedController& c, const RobotState& s, const CommandState& cmd, double t) {
+            auto out = std::make_unique<ControllerOutput>();
+            c.step(s, cmd, t, *out);
+            return out;
+          },
+          py::arg("state"), py::arg("commands"), py::arg("time"),
+          "One 1 kHz step: (robot state, latest commands, time [s]) -> ControllerOutput.")
+      .def_property_readonly(
+          "mode", [](const QuadrupedController& c) { return std::string(control_mode_name(c.mode())); },
+          "current mode");
 
   m.def(
       "load_model_from_config",

@@ -14,8 +14,7 @@ void expose_gait(py::module_& m) {
   m.def("gait_from_name", &gait_from_name, py::arg("name"),
         "Gait for a config name: 'walk' / 'static_walk' or 'trot'; raises ValueError otherwise.");
   m.def(
-      "gait_phase_offsets", [](GaitType g) { return as_vector(gait_phase_offsets(g)); },
-      py::arg("gait"),
+      "gait_phase_offsets", [](GaitType g) { return as_vector(gait_phase_offsets(g)); }, py::arg("gait"),
       "Relative phase (cycle fraction) by which each leg (FR, FL, RR, RL) lags the gait clock.");
   m.def("leg_phase", &leg_phase, py::arg("clock_phase"), py::arg("offset"),
         "frac(clock_phase - offset): the leg's phase s in [0, 1); s = 0 is mid-swing.");

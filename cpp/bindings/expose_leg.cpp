@@ -26,10 +26,10 @@ const LegModel& leg_of(const QuadrupedModel& m, int leg) {
 template <typename Compute, typename... Joints>
 LegWorkspace run_on_leg(Compute compute, const QuadrupedModel& m, int leg, const Joints&... joints) {
   LegWorkspace ws;
-  if constexpr (std::is_invocable_v<Compute, const LegModel&, const Vector3&, const Joints&..., LegWorkspace&>)
+  if constexpr (std::is_invocable_v<Compute, const LegModel&, const Vector3&, const Joints&...,
+                                    LegWorkspace&>)
     compute(leg_of(m, leg), m.gravity, joints..., ws);
-  else
-    compute(leg_of(m, leg), joints..., ws);
+  else compute(leg_of(m, leg), joints..., ws);
   return ws;
 }
 
@@ -92,9 +92,9 @@ void expose_leg(py::module_& m) {
                              "Constant leg models built once from the URDF (urdfdom), legs in SDK "
                              "order FR, FL, RR, RL; all vectors in the trunk frame.")
       .def(py::init([](const std::string& path) { return load_quadruped_model(path); }), py::arg("urdf_path"))
-      .def_static("from_string",
-                  [](const std::string& xml) { return load_quadruped_model_from_string(xml); },
-                  py::arg("urdf_xml"), "QuadrupedModel from URDF text.")
+      .def_static(
+          "from_string", [](const std::string& xml) { return load_quadruped_model_from_string(xml); },
+          py::arg("urdf_xml"), "QuadrupedModel from URDF text.")
       .def_readonly("source", &QuadrupedModel::source)
       .def_readonly("legs", &QuadrupedModel::legs)
       .def_readonly("trunk", &QuadrupedModel::trunk)
@@ -110,10 +110,10 @@ void expose_leg(py::module_& m) {
            "Rotor armature [kg m^2] for (hip, thigh, calf), added to M's diagonal.")
       .def("foot_position", leg_method("foot_position", &leg_forward_kinematics, &LegWorkspace::foot),
            py::arg("leg"), py::arg("q"), "Foot centre in the trunk frame.")
-      .def("jacobian", leg_method("jacobian", &leg_jacobian, &LegWorkspace::J), py::arg("leg"),
-           py::arg("q"), "Linear foot Jacobian J (3x3).")
-      .def("jdot_qdot", leg_method_qd("jdot_qdot", &leg_jdot_qdot, &LegWorkspace::Jdot_qdot),
-           py::arg("leg"), py::arg("q"), py::arg("qd"), "J'(q,q') q'.")
+      .def("jacobian", leg_method("jacobian", &leg_jacobian, &LegWorkspace::J), py::arg("leg"), py::arg("q"),
+           "Linear foot Jacobian J (3x3).")
+      .def("jdot_qdot", leg_method_qd("jdot_qdot", &leg_jdot_qdot, &LegWorkspace::Jdot_qdot), py::arg("leg"),
+           py::arg("q"), py::arg("qd"), "J'(q,q') q'.")
       .def("mass_matrix", leg_method("mass_matrix", &leg_mass_matrix, &LegWorkspace::M), py::arg("leg"),
            py::arg("q"), "M(q) of Eq. 1 (with the armature, if set).")
       .def("nonlinear_effects",
@@ -137,8 +137,8 @@ void expose_leg(py::module_& m) {
             const LegModel& lm = leg_of(m, leg);
             const IkResult r = leg_inverse_kinematics(lm, foot);
             if (r.status != IkStatus::Ok) {
-              std::string msg = std::string("inverse kinematics of leg ") + lm.name + ": " +
-                                ik_status_text(r.status);
+              std::string msg =
+                  std::string("inverse kinematics of leg ") + lm.name + ": " + ik_status_text(r.status);
               if (r.limit_joint >= 0)
                 msg += " (" + lm.joint_names[r.limit_joint] + " = " + std::to_string(r.q[r.limit_joint]) +
                        " rad, limits [" + std::to_string(lm.limits[r.limit_joint].lower) + ", " +
@@ -187,8 +187,8 @@ void expose_leg(py::module_& m) {
   reject_unknown_values(impedance_mode, "ImpedanceMode", ImpedanceMode::TaskTorque);
   const ImpedanceSettings paper;  // the core's defaults: the paper's gains
   py::class_<ImpedanceSettings>(m, "ImpedanceSettings", "Impedance gains (paper: K = 1000 I, B = 44 I).")
-      .def(py::init([](ImpedanceMode mode, const Eigen::Matrix3d& K, const Eigen::Matrix3d& B,
-                       bool ff, double eps, double lam, bool coupling) {
+      .def(py::init([](ImpedanceMode mode, const Eigen::Matrix3d& K, const Eigen::Matrix3d& B, bool ff,
+                       double eps, double lam, bool coupling) {
              ImpedanceSettings s;
              s.mode = mode;
              s.K = K;
@@ -210,7 +210,8 @@ void expose_leg(py::module_& m) {
       .def_readonly("joint_coupling_feed_forward", &ImpedanceSettings::joint_coupling_feed_forward,
                     "ours: off-diagonal part of Eq. 50 added to tau_ff (false = paper)")
       .def_property_readonly("inverse_epsilon", [](const ImpedanceSettings& s) { return s.inverse.epsilon; })
-      .def_property_readonly("inverse_lambda_max", [](const ImpedanceSettings& s) { return s.inverse.lambda_max; });
+      .def_property_readonly("inverse_lambda_max",
+                             [](const ImpedanceSettings& s) { return s.inverse.lambda_max; });
   py::class_<LegMotorCommand>(m, "LegMotorCommand",
                               "One leg's motor command: tau_ff + kp (q_des - q) + kd (qd_des - qd).")
       .def_readonly("tau_ff", &LegMotorCommand::tau_ff)
@@ -238,7 +239,8 @@ void expose_leg(py::module_& m) {
       .def_readonly("error", &ImpedanceOutput::error)
       .def_readonly("error_velocity", &ImpedanceOutput::error_velocity)
       .def_readonly("sigma_min", &ImpedanceOutput::sigma_min)
-      .def_property_readonly("ik_status", [](const ImpedanceOutput& o) { return std::string(ik_status_text(o.ik)); })
+      .def_property_readonly("ik_status",
+                             [](const ImpedanceOutput& o) { return std::string(ik_status_text(o.ik)); })
       .def_readonly("ok", &ImpedanceOutput::ok);
   m.def(
       "impedance_control",
@@ -250,8 +252,8 @@ void expose_leg(py::module_& m) {
         impedance_control(leg_of(model, leg), model.gravity, s, q, qd, x_d, xd_d, xdd_d, foot_force, ws, out);
         return out;
       },
-      py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"),
-      py::arg("x_d"), py::arg("xd_d"), py::arg("xdd_d"), py::arg("foot_force") = Vector3(Vector3::Zero()),
+      py::arg("model"), py::arg("leg"), py::arg("settings"), py::arg("q"), py::arg("qd"), py::arg("x_d"),
+      py::arg("xd_d"), py::arg("xdd_d"), py::arg("foot_force") = Vector3(Vector3::Zero()),
       "Impedance law of one leg (Eq. 48-50) for the foot reference in the trunk frame; foot_force "
       "(ours, trunk frame, default 0 = the paper) adds J^T foot_force to the torque sent.");
   m.def(

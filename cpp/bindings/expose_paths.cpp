@@ -46,9 +46,7 @@ void expose_paths(py::module_& m) {
       m, "LemniscatePath",
       "Bernoulli lemniscate, tip-to-tip length 2a [m], angle parameter rate omega [rad/s].")
       .def(py::init([placement](double length, double w, double phase0, const Eigen::Vector2d& o,
-                                double rot) {
-             return LemniscatePath(length, w, phase0, placement(o, rot));
-           }),
+                                double rot) { return LemniscatePath(length, w, phase0, placement(o, rot)); }),
            py::arg("length"), py::arg("angular_speed"), py::arg("phase0") = 0.0,
            py::arg("origin") = unplaced.origin, py::arg("rotation") = unplaced.rotation)
       .def_property_readonly("arc_length", &LemniscatePath::arc_length);

@@ -1,12 +1,12 @@
 #include "comm/lcm_bridge.hpp"
 
+#include <unistd.h>
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <cerrno>
-#include <unistd.h>
 #include <exception>
 #include <stdexcept>
 
@@ -78,8 +78,8 @@ std::string decode(const lcm::ReceiveBuffer* rbuf, Msg& m) {
     return std::string("cannot decode a ") + Msg::getTypeName() + " from " + std::to_string(n) +
            " bytes (truncated, or another type)";
   if (used != n)
-    return std::to_string(n) + " bytes but the " + Msg::getTypeName() + " in it has " +
-           std::to_string(used) + " (trailing data)";
+    return std::to_string(n) + " bytes but the " + Msg::getTypeName() + " in it has " + std::to_string(used) +
+           " (trailing data)";
   return {};
 }
 
@@ -96,17 +96,15 @@ std::string precheck_path(const lcm::ReceiveBuffer* rbuf) {
   const int n = static_cast<int>(rbuf->data_size);
   const auto* p = static_cast<const uint8_t*>(rbuf->data);
   if (n < 8 || read_be64(p) != static_cast<uint64_t>(lcmt::path_command_t::getHash()))
-    return "not a path_command_t (fingerprint mismatch or truncated, " + std::to_string(n) +
-           " bytes)";
-  if (n < fixed)
-    return "cannot decode a path_command_t from " + std::to_string(n) + " bytes (truncated)";
+    return "not a path_command_t (fingerprint mismatch or truncated, " + std::to_string(n) + " bytes)";
+  if (n < fixed) return "cannot decode a path_command_t from " + std::to_string(n) + " bytes (truncated)";
   // num_waypoints: the last fixed-size field, big-endian int32 (lcm_types/path_command_t.lcm).
   const uint8_t* c = p + fixed - 4;
   const int32_t count = static_cast<int32_t>((uint32_t(c[0]) << 24) | (uint32_t(c[1]) << 16) |
                                              (uint32_t(c[2]) << 8) | uint32_t(c[3]));
   if (count < 0 || count > kMaxWaypoints)
-    return "num_waypoints = " + std::to_string(count) + " is outside [0, " +
-           std::to_string(kMaxWaypoints) + "]";
+    return "num_waypoints = " + std::to_string(count) + " is outside [0, " + std::to_string(kMaxWaypoints) +
+           "]";
   const long expected = fixed + 16L * count;
   if (n != expected)
     return std::to_string(n) + " bytes but a path_command_t with " + std::to_string(count) +
@@ -316,8 +314,7 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
   if (!options_.log_path.empty()) {
     log_ = std::make_unique<lcm::LogFile>(options_.log_path, "w");
     if (!log_->good())
-      throw std::runtime_error("LcmBridge: cannot open LCM log '" + options_.log_path +
-                               "' for writing");
+      throw std::runtime_error("LcmBridge: cannot open LCM log '" + options_.log_path + "' for writing");
     if (options_.log_commands) {
       rx_raw_ = std::make_unique<SpscRing<RawCommand>>(64);
       rx_scratch_ = std::make_unique<RawCommand>();
@@ -347,7 +344,8 @@ void LcmBridge::stop() {
   stop_publish_ = true;
   if (log_) {
     flush_log();
-    if (!log_failed_ && fsync(fileno(log_->getFilePtr())) != 0 && errno != EINVAL && errno != EROFS) fail_log(errno);
+    if (!log_failed_ && fsync(fileno(log_->getFilePtr())) != 0 && errno != EINVAL && errno != EROFS)
+      fail_log(errno);
     if (!log_failed_) {  // confirmed on disk
       logged_.fetch_add(log_pending_);
       log_pending_ = 0;
@@ -507,7 +505,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
 void LcmBridge::write_log(const char* channel, const void* data, int size, int64_t timestamp) {
   if (!log_) return;
   lcm::LogEvent& ev = log_event_;  // reused: keeps its channel string's storage
-  ev.eventnum = 0;  // set by LogFile
+  ev.eventnum = 0;                 // set by LogFile
   ev.timestamp = timestamp;
   ev.channel = channel;
   ev.datalen = size;
@@ -533,10 +531,8 @@ void LcmBridge::send(const char* channel, const Msg& msg, bool to_network, bool 
     return;
   }
   if (to_network) {
-    if (lcm_->publish(channel, encode_buffer_.data(), n) == 0)
-      published_.fetch_add(1);
-    else
-      publish_errors_.fetch_add(1);
+    if (lcm_->publish(channel, encode_buffer_.data(), n) == 0) published_.fetch_add(1);
+    else publish_errors_.fetch_add(1);
   }
   if (to_log)
     write_log(channel, encode_buffer_.data(), n, options_.log_message_time ? msg.utime : wall_utime());

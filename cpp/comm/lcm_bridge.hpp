@@ -30,12 +30,11 @@
 
 namespace quadctl {
 
-
 struct LcmBridgeOptions {
   std::string url = channels::kDefaultUrl;  // memq:// for in-process tests
   std::string log_path;                     // LCM log file of every message; empty: none
   CommandLimits limits;
-  std::size_t telemetry_capacity = 512;    // ring slots (0.5 s at 1 kHz)
+  std::size_t telemetry_capacity = 512;  // ring slots (0.5 s at 1 kHz)
   std::size_t robot_state_capacity = 512;
   std::size_t status_capacity = 64;
   // Publish every N-th telemetry / robot state on the network (timing_t and status_t: all).
@@ -57,8 +56,8 @@ struct LcmBridgeStats {
   uint64_t rejected = 0;
   uint64_t dropped_telemetry = 0;  // ring full: the control thread outran the publish thread
   uint64_t dropped_robot_state = 0;
-  uint64_t dropped_status = 0;     // control-thread and receive-thread status events
-  uint64_t published = 0;          // messages sent
+  uint64_t dropped_status = 0;  // control-thread and receive-thread status events
+  uint64_t published = 0;       // messages sent
   uint64_t publish_errors = 0;
   uint64_t logged = 0;      // events written to the log file (flushed to it without an error)
   uint64_t log_errors = 0;  // events lost: a write or flush failed (logging stops at the first failure)

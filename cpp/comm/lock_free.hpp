@@ -63,8 +63,8 @@ class LatestValue {
   };
   Buffer buffers_[3];
   alignas(kCacheLineSize) std::atomic<uint8_t> state_{1};  // middle buffer index | kFresh
-  alignas(kCacheLineSize) uint8_t back_ = 0;              // writer's buffer
-  alignas(kCacheLineSize) uint8_t front_ = 2;             // reader's buffer
+  alignas(kCacheLineSize) uint8_t back_ = 0;               // writer's buffer
+  alignas(kCacheLineSize) uint8_t front_ = 2;              // reader's buffer
   static_assert(std::atomic<uint8_t>::is_always_lock_free);
 };
 
@@ -136,7 +136,7 @@ class SpscRing {
   alignas(kCacheLineSize) std::atomic<uint64_t> tail_{0};  // next to push (producer writes)
   alignas(kCacheLineSize) uint64_t head_cache_ = 0;        // producer's copy of head_
   std::atomic<uint64_t> dropped_{0};
-  alignas(kCacheLineSize) uint64_t tail_cache_ = 0;        // consumer's copy of tail_
+  alignas(kCacheLineSize) uint64_t tail_cache_ = 0;  // consumer's copy of tail_
   static_assert(std::atomic<uint64_t>::is_always_lock_free);
 };
 

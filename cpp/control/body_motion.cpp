@@ -19,7 +19,8 @@ AnyPath make_path(const PathSpec& spec, const PathPlacement& placement) {
     case PathType::Line: return LinePath(spec.p0, p);
     case PathType::Waypoints: {
       if (spec.num_waypoints < 2 || spec.num_waypoints > kMaxWaypoints)
-        throw std::invalid_argument("path: waypoint count must be in [2, " + std::to_string(kMaxWaypoints) + "]");
+        throw std::invalid_argument("path: waypoint count must be in [2, " + std::to_string(kMaxWaypoints) +
+                                    "]");
       std::array<Eigen::Vector2d, kMaxWaypoints> w;
       for (int i = 0; i < spec.num_waypoints; ++i) w[i] = placement.origin + R * spec.waypoints[i];
       return WaypointPath(w.data(), spec.num_waypoints, spec.p0);
@@ -31,10 +32,8 @@ AnyPath make_path(const PathSpec& spec, const PathPlacement& placement) {
 const ReferencePath* path_of(const AnyPath& p) {
   return std::visit(
       [](const auto& x) -> const ReferencePath* {
-        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>)
-          return nullptr;
-        else
-          return &x;
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, std::monostate>) return nullptr;
+        else return &x;
       },
       p);
 }
@@ -49,13 +48,15 @@ BodyMotion::BodyMotion(const ControllerSettings& s, const Vector3& frame_point)
   if (s.path.type != PathType::None) path_ = make_path(s.path);  // validates
 }
 
-void BodyMotion::command_velocity(const Eigen::Vector3d& v, double time, ControlMode mode, ControllerOutput& out) {
+void BodyMotion::command_velocity(const Eigen::Vector3d& v, double time, ControlMode mode,
+                                  ControllerOutput& out) {
   for (int i = 0; i < 3; ++i)
     command_[i] = std::clamp(v[i], -settings_.safety.max_velocity[i], settings_.safety.max_velocity[i]);
   last_command_time_ = time;
   if (source_ != VelocitySource::Command) {
     source_ = VelocitySource::Command;
-    add_event(out, time, Severity::Info, mode, "velocity_source", "body velocity commands take over from the path");
+    add_event(out, time, Severity::Info, mode, "velocity_source",
+              "body velocity commands take over from the path");
   }
 }
 
@@ -92,7 +93,8 @@ void BodyMotion::place_path(const BodyEstimate& estimate, double time) {
       const double tangent =
           start.velocity.norm() > 1e-9 ? std::atan2(start.velocity.y(), start.velocity.x()) : 0.0;
       placement.rotation = pose.theta - tangent;
-      placement.origin = Eigen::Vector2d(pose.x, pose.y) - Eigen::Rotation2Dd(placement.rotation) * start.position;
+      placement.origin =
+          Eigen::Vector2d(pose.x, pose.y) - Eigen::Rotation2Dd(placement.rotation) * start.position;
     } catch (const std::invalid_argument&) {
       placement = PathPlacement{};
     }

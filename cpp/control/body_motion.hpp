@@ -58,7 +58,7 @@ class BodyMotion {
   VelocitySource source_;
   // path follower
   PathSpec path_spec_;
-  AnyPath path_;  // placed (no heap)
+  AnyPath path_;             // placed (no heap)
   double walk_start_ = 0.0;  // path time origin
   bool path_needs_placing_ = false;
   bool pose_refused_ = false;  // the "no_pose" stop was reported for this gait

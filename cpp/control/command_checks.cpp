@@ -24,8 +24,8 @@ std::string finite(const char* name, double v) {
 std::string within(const char* name, double v, double max_abs, const char* unit) {
   if (std::string f = finite(name, v); !f.empty()) return f;
   if (std::abs(v) > max_abs)
-    return std::string(name) + " = " + num(v) + " " + unit + " exceeds the limit " + num(max_abs) +
-           " " + unit;
+    return std::string(name) + " = " + num(v) + " " + unit + " exceeds the limit " + num(max_abs) + " " +
+           unit;
   return {};
 }
 
@@ -79,9 +79,9 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
       m.waypoints_y.size() != std::size_t(m.num_waypoints))
     return what + "num_waypoints = " + std::to_string(m.num_waypoints) + " is outside [0, " +
            std::to_string(kMaxWaypoints) + "]";
-  for (const std::string& e : {finite("p0", m.p0), finite("p1", m.p1), finite("p2", m.p2),
-                               finite("origin[0]", m.origin[0]), finite("origin[1]", m.origin[1]),
-                               finite("rotation", m.rotation)})
+  for (const std::string& e :
+       {finite("p0", m.p0), finite("p1", m.p1), finite("p2", m.p2), finite("origin[0]", m.origin[0]),
+        finite("origin[1]", m.origin[1]), finite("rotation", m.rotation)})
     if (!e.empty()) return what + e;
   for (int i = 0; i < m.num_waypoints; ++i) {
     const Eigen::Vector2d w(m.waypoints_x[i], m.waypoints_y[i]);
@@ -109,9 +109,9 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
   };
   // The robot turns with the path's tangent: its peak rate within |omega_z| (the designer's check).
   auto too_sharp = [&](double peak_rate) {
-    return peak_rate > lim.max_wz
-               ? what + "peak turn rate " + num(peak_rate) + " rad/s exceeds the limit " + num(lim.max_wz) + " rad/s"
-               : std::string();
+    return peak_rate > lim.max_wz ? what + "peak turn rate " + num(peak_rate) + " rad/s exceeds the limit " +
+                                        num(lim.max_wz) + " rad/s"
+                                  : std::string();
   };
   // The core's constructors check their own parameters.
   try {
@@ -121,7 +121,8 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
       case static_cast<int>(PathType::Lemniscate): {
         LemniscatePath path(m.p0, m.p1, m.p2, place);
         if (std::string e = too_big("half length", m.p0 / 2.0); !e.empty()) return e;
-        if (std::string e = too_fast(m.p0 / 2.0 * m.p1); !e.empty()) return e;  // |dp/dt| peaks at the tips: a |omega|
+        if (std::string e = too_fast(m.p0 / 2.0 * m.p1); !e.empty())
+          return e;  // |dp/dt| peaks at the tips: a |omega|
         // The tangent's rate over one loop, sampled (it peaks near the lobes' tips).
         constexpr int kSamples = 4000;
         const double dt = path.duration() / kSamples;
@@ -129,7 +130,8 @@ std::string check_path_command(const PathCommand& m, const CommandLimits& lim) {
         for (int i = 0; i <= kSamples; ++i) {
           const Eigen::Vector2d v = path.sample(i * dt).velocity;
           const double heading = std::atan2(v.y(), v.x());
-          if (std::isfinite(last)) peak = std::max(peak, std::abs(std::remainder(heading - last, 2.0 * M_PI)) / dt);
+          if (std::isfinite(last))
+            peak = std::max(peak, std::abs(std::remainder(heading - last, 2.0 * M_PI)) / dt);
           last = heading;
         }
         return too_sharp(peak);

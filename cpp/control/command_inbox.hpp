@@ -12,7 +12,7 @@ struct CommandNews {
   bool path = false;      // a new path (CommandState::path)
   bool params = false;    // a parameter message; `params` holds only the fields that changed
   ParameterUpdate params_changed;
-  bool estop = false;     // an e-stop (latched: a later mode message in the same tick cannot hide it)
+  bool estop = false;  // an e-stop (latched: a later mode message in the same tick cannot hide it)
   ModeRequest mode = ModeRequest::None;  // a new mode request
 };
 

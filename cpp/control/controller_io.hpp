@@ -14,18 +14,24 @@
 namespace quadctl {
 
 enum class ControlMode : uint8_t {
-  Passive = 0,   // motors off (zero torque, no gains)
-  StandUp = 1,   // smooth from the lying pose to the standing pose
-  Stand = 2,     // standing, feet at their nominal positions
-  Walk = 3,      // static walk
-  Trot = 4,      // trot
-  LieDown = 5,   // smooth back to the lying pose, then Passive
-  Damping = 6,   // fault or e-stop: every motor in damping mode until Resume
+  Passive = 0,  // motors off (zero torque, no gains)
+  StandUp = 1,  // smooth from the lying pose to the standing pose
+  Stand = 2,    // standing, feet at their nominal positions
+  Walk = 3,     // static walk
+  Trot = 4,     // trot
+  LieDown = 5,  // smooth back to the lying pose, then Passive
+  Damping = 6,  // fault or e-stop: every motor in damping mode until Resume
 };
 const char* control_mode_name(ControlMode m);
 
 enum class ModeRequest : uint8_t {
-  None = 0, Stand = 1, Walk = 2, Trot = 3, LieDown = 4, EStop = 5, Resume = 6,
+  None = 0,
+  Stand = 1,
+  Walk = 2,
+  Trot = 3,
+  LieDown = 4,
+  EStop = 5,
+  Resume = 6,
 };
 const char* mode_request_name(ModeRequest r);
 
@@ -55,26 +61,25 @@ struct PathSpec {
 struct ParameterUpdate {
   double step_height = NAN;
   double occupancy = NAN;
-  double stiffness = NAN;  // K_xd diagonal, all three axes [N/m]
-  double damping = NAN;    // B_xd diagonal [N s/m]
+  double stiffness = NAN;                      // K_xd diagonal, all three axes [N/m]
+  double damping = NAN;                        // B_xd diagonal [N s/m]
   double k_x = NAN, k_y = NAN, k_theta = NAN;  // body controller gains of Eq. 45 [1/s]
 };
 
 // What a command may ask for; anything outside is rejected. Ours (the paper has no such limits):
 // set them from the run configuration where it has the matching values.
 struct CommandLimits {
-  double max_vx = 1.0;   // |v_x| [m/s]
-  double max_vy = 0.5;   // |v_y| [m/s]
-  double max_wz = 2.0;   // |omega_z| [rad/s]
-  double max_path_speed = 1.0;   // peak speed along a commanded path [m/s]
-  double max_path_extent = 100.0;  // |origin|, |waypoints|, radius, half length [m]
-  double min_step_height = 0.0, max_step_height = 0.3;    // [m], closed range
-  double min_occupancy = 0.0, max_occupancy = 1.0;        // beta_t, open range
-  double max_stiffness = 1e4;  // K_xd in (0, max] [N/m]
-  double max_damping = 1e3;    // B_xd in [0, max] [N s/m]
-  double max_body_gain = 20.0;  // k_x, k_y, k_theta of Eq. 45 in (0, max] [1/s]
+  double max_vx = 1.0;                                  // |v_x| [m/s]
+  double max_vy = 0.5;                                  // |v_y| [m/s]
+  double max_wz = 2.0;                                  // |omega_z| [rad/s]
+  double max_path_speed = 1.0;                          // peak speed along a commanded path [m/s]
+  double max_path_extent = 100.0;                       // |origin|, |waypoints|, radius, half length [m]
+  double min_step_height = 0.0, max_step_height = 0.3;  // [m], closed range
+  double min_occupancy = 0.0, max_occupancy = 1.0;      // beta_t, open range
+  double max_stiffness = 1e4;                           // K_xd in (0, max] [N/m]
+  double max_damping = 1e3;                             // B_xd in [0, max] [N s/m]
+  double max_body_gain = 20.0;                          // k_x, k_y, k_theta of Eq. 45 in (0, max] [1/s]
 };
-
 
 // The latest accepted operator commands. Each kind carries a sequence number that increases
 // when a new message of that kind is accepted, so the controller acts on each once.
@@ -114,9 +119,9 @@ struct Telemetry {
   // body (planar): pose of the robot frame, path reference, control
   double x = 0.0, y = 0.0, yaw = 0.0;
   Eigen::Vector2d ref_position = Eigen::Vector2d::Zero(), ref_velocity = Eigen::Vector2d::Zero();
-  Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();   // [v_rx, v_ry, omega_r] (Eq. 44)
-  Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();   // [u_ax, u_ay, u_aw] (Eq. 45)
-  double heading_ref = 0.0;                              // theta_d (Eq. 46)
+  Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();        // [v_rx, v_ry, omega_r] (Eq. 44)
+  Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();        // [u_ax, u_ay, u_aw] (Eq. 45)
+  double heading_ref = 0.0;                                   // theta_d (Eq. 46)
   std::array<double, kNumLegs> leg_speed{}, leg_direction{};  // Eq. 41, 42
   double step_frequency = 0.0;
   std::array<LegTelemetry, kNumLegs> legs{};

@@ -101,7 +101,8 @@ void validate(const ControllerSettings& s) {
     fail("path", "the path follower (controller.velocity_source path) needs a path");
   // what a run adds
   if (!s.constant_velocity.allFinite()) fail("--velocity", "must be finite");
-  check(s.fixed_step_length, closed(0.0, g.step_limits.max_length), "--fixed-step length (<= gait.max_step_length)");
+  check(s.fixed_step_length, closed(0.0, g.step_limits.max_length),
+        "--fixed-step length (<= gait.max_step_length)");
   if (!std::isfinite(s.fixed_step_direction)) fail("--fixed-step direction", "must be finite");
   check(s.fixed_step_frequency, open_closed(0.0, 5.0), "--fixed-step frequency");
 }

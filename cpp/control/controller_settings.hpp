@@ -49,11 +49,11 @@ struct StanceForceSettings {
 
 // config "controller": the mode machine (ours: the paper does not say how its robot stands up)
 struct ModeSettings {
-  double stand_up_duration = kUnset;     // [s] lying -> standing feet
-  double lie_down_duration = kUnset;     // [s]
-  double gait_blend_duration = kUnset;   // [s] step curves fade in/out around P3
-  double gait_switch_duration = kUnset;  // [s] relative phases move walk <-> trot
-  double auto_walk_delay = kUnset;       // [s] standing before an auto-started gait
+  double stand_up_duration = kUnset;                           // [s] lying -> standing feet
+  double lie_down_duration = kUnset;                           // [s]
+  double gait_blend_duration = kUnset;                         // [s] step curves fade in/out around P3
+  double gait_switch_duration = kUnset;                        // [s] relative phases move walk <-> trot
+  double auto_walk_delay = kUnset;                             // [s] standing before an auto-started gait
   LegVector lying_joint_angles = LegVector::Constant(kUnset);  // per leg (hip, thigh, calf) [rad]
   VelocitySource velocity_source = VelocitySource::Path;
   PoseSource pose_source = PoseSource::GroundTruth;
@@ -70,14 +70,14 @@ struct SafetySettings {
 
 struct ControllerSettings {
   static constexpr double kUnset = quadctl::kUnset;
-  GaitSettings gait;                                // config "gait"
+  GaitSettings gait;                                 // config "gait"
   BodyFrame body_frame = BodyFrame::FrontShoulders;  // config "body_controller"
   BodyControllerGains body_gains;
-  ImpedanceSettings impedance;                      // config "impedance"
+  ImpedanceSettings impedance;  // config "impedance"
   StanceForceSettings stance_force;
-  ModeSettings modes;                               // config "controller"
-  SafetySettings safety;                            // config "safety"
-  PathSpec path;                                    // config "path" (VelocitySource::Path)
+  ModeSettings modes;           // config "controller"
+  SafetySettings safety;        // config "safety"
+  PathSpec path;                // config "path" (VelocitySource::Path)
   bool path_from_start = true;  // place the path at the robot's pose when walking starts
   // What a run adds (quadctl sim's options; not config keys):
   bool auto_stand = false;  // Passive -> StandUp at the first tick, then wait in Stand

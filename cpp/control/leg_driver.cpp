@@ -36,8 +36,9 @@ void LegDriver::measure(const RobotState& s, double dt, Telemetry& tel) {
   }
 }
 
-bool LegDriver::drive(const RobotState& s, const FootReferences& ref, const std::array<double, kNumLegs>& support,
-                      double stance_scale, const ImpedanceSettings& impedance, double time, ControlMode mode,
+bool LegDriver::drive(const RobotState& s, const FootReferences& ref,
+                      const std::array<double, kNumLegs>& support, double stance_scale,
+                      const ImpedanceSettings& impedance, double time, ControlMode mode,
                       ControllerOutput& out) {
   bool ok = true;
   // Gravity in the trunk frame (the legs' dynamics are those of a chain fixed to the trunk): the

@@ -32,9 +32,9 @@ class LegDriver {
   // leg, `stance_scale`: the stance force's fade over stand-up / lie-down (ours). Torque clamped
   // at an effort limit is flagged and reported (a "torque_limit" warning at most once a second per
   // joint). Returns false when a reference is out of reach or beyond the joint limits.
-  bool drive(const RobotState& s, const FootReferences& ref, const std::array<double, kNumLegs>& support_weight,
-             double stance_scale, const ImpedanceSettings& impedance, double time, ControlMode mode,
-             ControllerOutput& out);
+  bool drive(const RobotState& s, const FootReferences& ref,
+             const std::array<double, kNumLegs>& support_weight, double stance_scale,
+             const ImpedanceSettings& impedance, double time, ControlMode mode, ControllerOutput& out);
 
   // Every motor off: PosStopF, VelStopF, zero gains and torque.
   static void passive(MotorCommands& c);

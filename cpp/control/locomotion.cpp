@@ -15,7 +15,9 @@ double wrap01(double x) {
 }  // namespace
 
 Locomotion::Locomotion(const ControllerSettings& s, const std::array<Vector3, kNumLegs>& nominal_feet)
-    : settings_(s), nominal_feet_(nominal_feet), gait_(s.gait.type),
+    : settings_(s),
+      nominal_feet_(nominal_feet),
+      gait_(s.gait.type),
       curves_{StepCurve(s.gait.curve_support_share), StepCurve(s.gait.curve_support_share),
               StepCurve(s.gait.curve_support_share), StepCurve(s.gait.curve_support_share)} {
   offsets_ = offsets_to_ = offsets_from_ = gait_phase_offsets(gait_);
@@ -49,8 +51,9 @@ void Locomotion::stop(LocomotionPhase then) {
   blend_target_ = 0.0;
 }
 
-LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv, double dt, double time, double stroke_scale,
-                        double step_height, double occupancy, FootReferences& ref, Telemetry& tel) {
+LocomotionPhase Locomotion::update(const StepPlan& plan, const LegVelocities& lv, double dt, double time,
+                                   double stroke_scale, double step_height, double occupancy,
+                                   FootReferences& ref, Telemetry& tel) {
   // The shared gait clock and the relative phases (moving between gaits during a switch).
   clock_phase_ = wrap01(clock_phase_ + plan.frequency * dt);
   if (switch_start_ >= 0.0) {
@@ -120,7 +123,8 @@ bool step_envelope_reachable(const QuadrupedModel& model, const std::array<Vecto
 }
 
 bool Locomotion::step_envelope_reachable(const QuadrupedModel& model, double h) {
-  return quadctl::step_envelope_reachable(model, nominal_feet_, settings_.gait.step_limits.max_length, h, curves_[0]);
+  return quadctl::step_envelope_reachable(model, nominal_feet_, settings_.gait.step_limits.max_length, h,
+                                          curves_[0]);
 }
 
 }  // namespace quadctl

@@ -27,9 +27,9 @@ class Locomotion {
   // The settings must outlive it. `nominal_feet`: P3 of each leg (the standing feet).
   Locomotion(const ControllerSettings& settings, const std::array<Vector3, kNumLegs>& nominal_feet);
 
-  void start(GaitType g);                // the step curves fade in from P3, the clock from 0
+  void start(GaitType g);                   // the step curves fade in from P3, the clock from 0
   void switch_to(GaitType g, double time);  // the relative phases move to g's (ours)
-  void keep();                           // the running gait asked again: a pending stop is cancelled
+  void keep();                              // the running gait asked again: a pending stop is cancelled
   // The step curves fade out; then the controller goes to Stand or LieDown (`then`).
   void stop(LocomotionPhase then);
 
@@ -38,8 +38,9 @@ class Locomotion {
   // `stroke_scale` multiplies the curves' step length (gait.support_stroke_matches_speed).
   // Returns the stop that ended on this tick (StoppingToStand or StoppingToLieDown: the step curves
   // have faded out, the feet are back at P3, the phase is Idle again), else Idle.
-  LocomotionPhase update(const StepPlan& plan, const LegVelocities& legs, double dt, double time, double stroke_scale,
-              double step_height, double occupancy, FootReferences& ref, Telemetry& tel);
+  LocomotionPhase update(const StepPlan& plan, const LegVelocities& legs, double dt, double time,
+                         double stroke_scale, double step_height, double occupancy, FootReferences& ref,
+                         Telemetry& tel);
 
   // The step envelope (longest step in 8 directions, sampled in u) within reach on every leg.
   // Borrows the first leg's curve: call only when no gait is running.

@@ -36,23 +36,36 @@ ModeTransition next_mode(ControlMode mode, ModeRequest r, LocomotionPhase phase)
   };
   if (r == ModeRequest::None) return none;
   if (r == ModeRequest::EStop)
-    return mode == ControlMode::Damping
-               ? none
-               : ModeTransition{ControlMode::Damping, LocomotionPhase::Idle, ModeAction::EStop,
-                                Severity::Warning, "estop", "e-stop requested"};
+    return mode == ControlMode::Damping ? none : ModeTransition{ControlMode::Damping,
+                                                                LocomotionPhase::Idle,
+                                                                ModeAction::EStop,
+                                                                Severity::Warning,
+                                                                "estop",
+                                                                "e-stop requested"};
   if (mode == ControlMode::Damping)
-    return r == ModeRequest::Resume
-               ? ModeTransition{ControlMode::Passive, LocomotionPhase::Idle, ModeAction::Resume,
-                                Severity::Info, "resume", "resumed from damping"}
-               : ignore(Severity::Warning, "in damping mode: send resume first");
+    return r == ModeRequest::Resume ? ModeTransition{ControlMode::Passive,
+                                                     LocomotionPhase::Idle,
+                                                     ModeAction::Resume,
+                                                     Severity::Info,
+                                                     "resume",
+                                                     "resumed from damping"}
+                                    : ignore(Severity::Warning, "in damping mode: send resume first");
   switch (r) {
     case ModeRequest::Stand:
       if (mode == ControlMode::Passive)
-        return {ControlMode::StandUp, LocomotionPhase::Idle, ModeAction::StandUpFromMeasured, Severity::Info,
-                "mode", "stand requested"};
+        return {ControlMode::StandUp,
+                LocomotionPhase::Idle,
+                ModeAction::StandUpFromMeasured,
+                Severity::Info,
+                "mode",
+                "stand requested"};
       if (mode == ControlMode::LieDown)
-        return {ControlMode::StandUp, LocomotionPhase::Idle, ModeAction::StandUpFromReference, Severity::Info,
-                "mode", "stand requested"};
+        return {ControlMode::StandUp,
+                LocomotionPhase::Idle,
+                ModeAction::StandUpFromReference,
+                Severity::Info,
+                "mode",
+                "stand requested"};
       if (is_gait_mode(mode))  // also cancels a pending lie-down
         return {mode, LocomotionPhase::StoppingToStand, ModeAction::StopGait, Severity::Info, "", ""};
       return none;  // Stand, StandUp: already there or on the way
@@ -60,10 +73,12 @@ ModeTransition next_mode(ControlMode mode, ModeRequest r, LocomotionPhase phase)
     case ModeRequest::Trot: {
       const ControlMode wanted = r == ModeRequest::Trot ? ControlMode::Trot : ControlMode::Walk;
       if (mode == ControlMode::Stand)
-        return {wanted, LocomotionPhase::Stepping, ModeAction::StartGait, Severity::Info, "mode", "gait started"};
+        return {wanted,        LocomotionPhase::Stepping, ModeAction::StartGait, Severity::Info, "mode",
+                "gait started"};
       if (is_gait_mode(mode)) {
         if (wanted != mode)  // a switch also cancels a pending stop
-          return {wanted, LocomotionPhase::Stepping, ModeAction::SwitchGait, Severity::Info, "mode", "gait switch"};
+          return {wanted,       LocomotionPhase::Stepping, ModeAction::SwitchGait, Severity::Info, "mode",
+                  "gait switch"};
         return {mode, LocomotionPhase::Stepping, ModeAction::KeepGait, Severity::Info, "", ""};
       }
       return ignore(Severity::Warning, "walk/trot needs the robot standing");
@@ -75,10 +90,8 @@ ModeTransition next_mode(ControlMode mode, ModeRequest r, LocomotionPhase phase)
       if (is_gait_mode(mode))
         return {mode, LocomotionPhase::StoppingToLieDown, ModeAction::StopGait, Severity::Info, "", ""};
       return none;  // Passive, LieDown: already there or on the way
-    case ModeRequest::Resume:
-      return ignore(Severity::Info, "resume: not in damping mode");
-    default:
-      return none;
+    case ModeRequest::Resume: return ignore(Severity::Info, "resume: not in damping mode");
+    default: return none;
   }
 }
 

@@ -20,8 +20,9 @@ std::array<Vector3, kNumLegs> standing_feet(const QuadrupedModel& model, const C
   for (int leg = 0; leg < kNumLegs; ++leg) {
     feet[leg] = nominal_foot_position(model.legs[leg], s.gait.base_height);
     if (leg_inverse_kinematics(model.legs[leg], feet[leg]).status != IkStatus::Ok)
-      throw std::invalid_argument(std::string("controller settings: base_height ") + std::to_string(s.gait.base_height) +
-                                  " puts the " + leg_name(leg) + " foot out of reach");
+      throw std::invalid_argument(std::string("controller settings: base_height ") +
+                                  std::to_string(s.gait.base_height) + " puts the " + leg_name(leg) +
+                                  " foot out of reach");
   }
   return feet;
 }
@@ -34,8 +35,8 @@ std::array<Vector3, kNumLegs> lying_feet(const QuadrupedModel& model, const Cont
     for (int j = 0; j < kJointsPerLeg; ++j)
       if (s.modes.lying_joint_angles[j] < model.legs[leg].limits[j].lower ||
           s.modes.lying_joint_angles[j] > model.legs[leg].limits[j].upper)
-        throw std::invalid_argument("controller settings: lying joint angle of " + model.legs[leg].joint_names[j] +
-                                    " is beyond its limits");
+        throw std::invalid_argument("controller settings: lying joint angle of " +
+                                    model.legs[leg].joint_names[j] + " is beyond its limits");
     leg_forward_kinematics(model.legs[leg], s.modes.lying_joint_angles, ws);
     feet[leg] = ws.foot;
   }
@@ -47,13 +48,14 @@ std::array<Vector3, kNumLegs> lying_feet(const QuadrupedModel& model, const Cont
 Vector3 robot_frame_point(BodyFrame frame, const std::array<Vector3, kNumLegs>& f) {
   if (frame == BodyFrame::FrontShoulders)
     return Vector3(0.5 * (f[FR].x() + f[FL].x()), 0.5 * (f[FR].y() + f[FL].y()), 0.0);
-  return Vector3(0.25 * (f[0].x() + f[1].x() + f[2].x() + f[3].x()), 0.25 * (f[0].y() + f[1].y() + f[2].y() + f[3].y()),
-                 0.0);
+  return Vector3(0.25 * (f[0].x() + f[1].x() + f[2].x() + f[3].x()),
+                 0.25 * (f[0].y() + f[1].y() + f[2].y() + f[3].y()), 0.0);
 }
 
 std::string envelope_error(const ControllerSettings& s) {
   return "controller settings: step_height " + std::to_string(s.gait.step_height) + " with max_step_length " +
-         std::to_string(s.gait.step_limits.max_length) + " takes a foot out of reach or beyond the joint limits";
+         std::to_string(s.gait.step_limits.max_length) +
+         " takes a foot out of reach or beyond the joint limits";
 }
 
 GaitType gait_of(ControlMode m) { return m == ControlMode::Trot ? GaitType::Trot : GaitType::StaticWalk; }
@@ -78,7 +80,8 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       lying_feet_(lying_feet(model, settings_)),
       geometry_(body_geometry_from_feet(nominal_feet_)),  // L, C from the nominal feet
       frame_point_(robot_frame_point(settings_.body_frame, nominal_feet_)),
-      runtime_{settings_.body_gains, settings_.impedance, settings_.gait.step_height, settings_.gait.occupancy},
+      runtime_{settings_.body_gains, settings_.impedance, settings_.gait.step_height,
+               settings_.gait.occupancy},
       safety_(model, settings_),
       estimator_(make_state_estimator(settings_.modes.pose_source)),
       body_(settings_, frame_point_),
@@ -101,7 +104,8 @@ void QuadrupedController::enter(ControlMode mode, double time, ControllerOutput&
   const ControlMode previous = mode_;
   mode_ = mode;
   mode_start_ = time;
-  add_event(out, time, sev, mode, code, "%s -> %s: %s", control_mode_name(previous), control_mode_name(mode), text);
+  add_event(out, time, sev, mode, code, "%s -> %s: %s", control_mode_name(previous), control_mode_name(mode),
+            text);
 }
 
 void QuadrupedController::fault(const SafetyFault& f, double time, ControllerOutput& out) {
@@ -199,8 +203,9 @@ void QuadrupedController::apply_parameters(const ParameterUpdate& p, double time
     params_pending_ = true;
   }
   add_event(out, time, Severity::Info, mode_, "parameters", "%s",
-            is_gait_mode(mode_) && params_pending_ ? "gains updated; step height / occupancy at the next stand"
-                                                   : "parameters updated");
+            is_gait_mode(mode_) && params_pending_
+                ? "gains updated; step height / occupancy at the next stand"
+                : "parameters updated");
 }
 
 void QuadrupedController::apply_pending_parameters(double time, ControllerOutput& out) {
@@ -216,25 +221,20 @@ void QuadrupedController::apply_pending_parameters(double time, ControllerOutput
                 "step height rejected: the step curve would leave the leg's reach");
   }
   if (std::isfinite(p.occupancy)) {
-    if (p.occupancy > 0.0 && p.occupancy < 1.0)
-      runtime_.occupancy = p.occupancy;
+    if (p.occupancy > 0.0 && p.occupancy < 1.0) runtime_.occupancy = p.occupancy;
     else
-      add_event(out, time, Severity::Warning, mode_, "bad_parameter", "occupancy rejected: must be in (0, 1)");
+      add_event(out, time, Severity::Warning, mode_, "bad_parameter",
+                "occupancy rejected: must be in (0, 1)");
   }
 }
 
 void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOutput& out) {
   const ModeTransition t = next_mode(mode_, r, locomotion_phase());
   switch (t.action) {
-    case ModeAction::None:
-      return;
-    case ModeAction::Ignore:
-      add_event(out, time, t.severity, mode_, t.code, "%s", t.text);
-      return;
+    case ModeAction::None: return;
+    case ModeAction::Ignore: add_event(out, time, t.severity, mode_, t.code, "%s", t.text); return;
     case ModeAction::EStop:
-    case ModeAction::Resume:
-      enter(t.mode, time, out, t.severity, t.code, t.text);
-      return;
+    case ModeAction::Resume: enter(t.mode, time, out, t.severity, t.code, t.text); return;
     case ModeAction::StandUpFromMeasured:
     case ModeAction::StandUpFromReference:
       transition_.begin(t.action == ModeAction::StandUpFromMeasured ? legs_.measured_feet() : ref_.position,
@@ -245,9 +245,7 @@ void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOut
       transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
       enter(t.mode, time, out, t.severity, t.code, t.text);
       return;
-    case ModeAction::StartGait:
-      start_gait(gait_of(t.mode), time, out, t.text);
-      return;
+    case ModeAction::StartGait: start_gait(gait_of(t.mode), time, out, t.text); return;
     case ModeAction::SwitchGait:
       locomotion_.switch_to(gait_of(t.mode), time);
       enter(t.mode, time, out, t.severity, t.code, t.text);
@@ -257,9 +255,7 @@ void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOut
       locomotion_.keep();
       body_.gait_resumed(time);
       return;
-    case ModeAction::StopGait:
-      locomotion_.stop(t.phase);
-      return;
+    case ModeAction::StopGait: locomotion_.stop(t.phase); return;
   }
 }
 
@@ -288,7 +284,8 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
       const bool up = mode_ == ControlMode::StandUp;
       double w = 0.0;
       const double a = transition_.evaluate(time, ref_, &w);
-      drive_legs(s, up ? w : 1.0 - w, all_support_, time, out);  // ours: the stance force fades with the motion
+      drive_legs(s, up ? w : 1.0 - w, all_support_, time,
+                 out);  // ours: the stance force fades with the motion
       if (a >= 1.0 && mode_ != ControlMode::Damping) {
         if (up) {
           transition_.begin(nominal_feet_, nominal_feet_, time, settings_.modes.gait_blend_duration);
@@ -303,15 +300,14 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
       apply_pending_parameters(time, out);
       transition_.evaluate(time, ref_);  // settle from wherever the feet were (end of a gait)
       drive_legs(s, 1.0, all_support_, time, out);
-      if (auto_walk_pending_ && mode_ == ControlMode::Stand && time - mode_start_ >= settings_.modes.auto_walk_delay) {
+      if (auto_walk_pending_ && mode_ == ControlMode::Stand &&
+          time - mode_start_ >= settings_.modes.auto_walk_delay) {
         auto_walk_pending_ = false;
         start_gait(settings_.gait.type, time, out, "auto: gait started");
       }
       break;
     case ControlMode::Walk:
-    case ControlMode::Trot:
-      run_gait(s, time, dt, out);
-      break;
+    case ControlMode::Trot: run_gait(s, time, dt, out); break;
   }
 }
 
@@ -319,7 +315,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   Telemetry& tel = out.telemetry;
   // 1. Body motion: the path follower (Eq. 43-47) or the commanded twist.
   bool stop = false;
-  Eigen::Vector3d twist = body_.update(estimate_, runtime_.body_gains, time, locomotion_.stopping(), mode_, out, stop);
+  Eigen::Vector3d twist =
+      body_.update(estimate_, runtime_.body_gains, time, locomotion_.stopping(), mode_, out, stop);
   if (stop) locomotion_.stop(LocomotionPhase::StoppingToStand);
   // Stopping: the twist fades with the step curves, so the step length shrinks smoothly
   // (a sudden zero would make the support feet jump back to P3).
@@ -347,8 +344,9 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // Ours (gait.support_stroke_matches_speed): Eq. 19's support stroke P2 -> P4 is 1.4 d, covered in
   // beta_t / f; the curve gets d beta_t / 1.4 so that the foot moves at v = d f (Eq. 21) relative
   // to the trunk while in support. Not for --fixed-step, where d is the curve's own (Fig. 8).
-  const double stroke_scale =
-      settings_.gait.support_stroke_matches_speed && !fixed_step ? runtime_.occupancy / kStepSupportStroke : 1.0;
+  const double stroke_scale = settings_.gait.support_stroke_matches_speed && !fixed_step
+                                  ? runtime_.occupancy / kStepSupportStroke
+                                  : 1.0;
   const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, runtime_.step_height,
                                                    runtime_.occupancy, ref_, tel);
   if (ended == LocomotionPhase::StoppingToLieDown) {
@@ -363,7 +361,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
 }
 
 void QuadrupedController::drive_legs(const RobotState& s, double stance_scale,
-                                     const std::array<double, kNumLegs>& support, double time, ControllerOutput& out) {
+                                     const std::array<double, kNumLegs>& support, double time,
+                                     ControllerOutput& out) {
   if (!legs_.drive(s, ref_, support, stance_scale, runtime_.impedance, time, mode_, out) &&
       mode_ != ControlMode::Damping) {
     enter(ControlMode::Damping, time, out, Severity::Fault, "unreachable",

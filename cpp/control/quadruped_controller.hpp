@@ -52,14 +52,17 @@ class QuadrupedController {
 
   // One 1 kHz step. Deterministic: the same inputs give the same outputs. Never allocates.
   // Safety: if a core computation throws on bad input, the step catches it and goes to Damping.
-  void step(const RobotState& state, const CommandState& command, double time, ControllerOutput& out) noexcept;
+  void step(const RobotState& state, const CommandState& command, double time,
+            ControllerOutput& out) noexcept;
 
   ControlMode mode() const { return mode_; }
   GaitType gait() const { return locomotion_.gait(); }
   const ControllerSettings& settings() const { return settings_; }  // as configured, never changed
   const RuntimeParameters& runtime() const { return runtime_; }     // as changed over LCM
   VelocitySource velocity_source() const { return body_.source(); }
-  LocomotionPhase locomotion_phase() const { return is_gait_mode(mode_) ? locomotion_.phase() : LocomotionPhase::Idle; }
+  LocomotionPhase locomotion_phase() const {
+    return is_gait_mode(mode_) ? locomotion_.phase() : LocomotionPhase::Idle;
+  }
   const BodyEstimate& estimate() const { return estimate_; }  // this tick's
   // Nominal (standing) foot positions in the trunk frame, legs FR, FL, RR, RL.
   const std::array<Vector3, kNumLegs>& nominal_feet() const { return nominal_feet_; }
@@ -69,7 +72,8 @@ class QuadrupedController {
   void enter(ControlMode mode, double time, ControllerOutput& out, Severity sev, const char* code,
              const char* text);
   void fault(const SafetyFault& f, double time, ControllerOutput& out);
-  void step_unchecked(const RobotState& state, const CommandState& command, double time, ControllerOutput& out);
+  void step_unchecked(const RobotState& state, const CommandState& command, double time,
+                      ControllerOutput& out);
   // The stages of the step, in their order.
   void update_estimate(const RobotState& s, double dt);
   void read_commands(const CommandState& c, double time, ControllerOutput& out);

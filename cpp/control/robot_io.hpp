@@ -55,10 +55,10 @@ struct RobotState {
   std::array<double, kNumLegs> foot_force{};  // normal contact force [N] (sim; robot: footForce)
   // Ground truth, when the backend has it (simulation).
   bool has_ground_truth = false;
-  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();                 // trunk origin, world
-  Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();    // trunk -> world
-  Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();          // world frame
-  Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();         // trunk frame
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();               // trunk origin, world
+  Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  // trunk -> world
+  Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();        // world frame
+  Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();       // trunk frame
 };
 
 enum class BackendStatus : uint8_t {
@@ -82,7 +82,7 @@ const char* backend_status_name(BackendStatus s);
 class RobotBackend {
  public:
   virtual ~RobotBackend() = default;
-  virtual const char* name() const = 0;  // "mujoco", "go1-low", ...
+  virtual const char* name() const = 0;       // "mujoco", "go1-low", ...
   virtual double control_period() const = 0;  // [s], 0.001
   virtual BackendStatus configure() = 0;
   virtual BackendStatus activate() = 0;

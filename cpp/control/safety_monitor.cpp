@@ -51,7 +51,8 @@ bool SafetyMonitor::unsafe_state(const RobotState& s, ControlMode mode, double r
   for (int j = 0; j < kNumJoints; ++j) {
     const JointLimits& lim = model_.legs[j / 3].limits[j % 3];
     if (s.q[j] < lim.lower - m || s.q[j] > lim.upper + m) {
-      std::snprintf(f.text, sizeof(f.text), "%s at %.3f rad, beyond its limits [%.3f, %.3f] by more than %.2f",
+      std::snprintf(f.text, sizeof(f.text),
+                    "%s at %.3f rad, beyond its limits [%.3f, %.3f] by more than %.2f",
                     model_.legs[j / 3].joint_names[j % 3].c_str(), s.q[j], lim.lower, lim.upper, m);
       return fail(f, "joint_limit");
     }
@@ -77,7 +78,8 @@ bool SafetyMonitor::unsafe_command(const MotorCommands& c, SafetyFault& f) const
     const bool torque_ok = std::abs(m.tau) <= lim.effort + 1e-9;
     const bool speed_ok = m.kd == 0.0 || std::abs(m.dq) <= lim.velocity;
     if (finite && in_limits && torque_ok && speed_ok) continue;
-    std::snprintf(f.text, sizeof(f.text), "unsafe command on %s: %s", model_.legs[j / 3].joint_names[j % 3].c_str(),
+    std::snprintf(f.text, sizeof(f.text), "unsafe command on %s: %s",
+                  model_.legs[j / 3].joint_names[j % 3].c_str(),
                   !finite      ? "non-finite"
                   : !in_limits ? "joint angle beyond its limits"
                   : !torque_ok ? "torque beyond the effort limit"

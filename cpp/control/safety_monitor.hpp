@@ -33,7 +33,8 @@ class SafetyMonitor {
   bool bad_state(const RobotState& s, SafetyFault& fault) const;
   bool stale_state(const RobotState& s, SafetyFault& fault);  // counts consecutive stale ticks
   // fall, joint_limit, joint_speed: only while the legs carry the robot (legs_loaded(mode)).
-  bool unsafe_state(const RobotState& s, ControlMode mode, double roll, double pitch, SafetyFault& fault) const;
+  bool unsafe_state(const RobotState& s, ControlMode mode, double roll, double pitch,
+                    SafetyFault& fault) const;
   // After the step, on what is about to go to the motors (not in Passive or Damping).
   bool unsafe_command(const MotorCommands& c, SafetyFault& fault) const;
 

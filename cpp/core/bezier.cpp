@@ -86,8 +86,7 @@ void bezier_evaluate(const Eigen::Ref<const Eigen::MatrixXd>& W, double u, int o
   }
 }
 
-void bezier_derivative_weights(const Eigen::Ref<const Eigen::MatrixXd>& W,
-                               Eigen::Ref<Eigen::MatrixXd> out) {
+void bezier_derivative_weights(const Eigen::Ref<const Eigen::MatrixXd>& W, Eigen::Ref<Eigen::MatrixXd> out) {
   const int n = static_cast<int>(W.rows()) - 1;
   if (n < 0 || W.cols() == 0) throw std::invalid_argument("Bezier: the weight matrix is empty");
   if (n == 0) {
@@ -101,17 +100,14 @@ void bezier_derivative_weights(const Eigen::Ref<const Eigen::MatrixXd>& W,
   for (int i = 0; i < n; ++i) out.row(i) = n * (W.row(i + 1) - W.row(i));  // Eq. 14: n (W_{i+1} - W_i)
 }
 
-BezierFit::BezierFit(int degree, const Eigen::Ref<const Eigen::VectorXd>& u)
-    : degree_(degree), u_(u) {
+BezierFit::BezierFit(int degree, const Eigen::Ref<const Eigen::VectorXd>& u) : degree_(degree), u_(u) {
   if (degree < 0 || degree > kBezierMaxDegree)
-    throw std::invalid_argument("BezierFit: degree must be in [0, " +
-                                std::to_string(kBezierMaxDegree) + "], got " +
-                                std::to_string(degree));
+    throw std::invalid_argument("BezierFit: degree must be in [0, " + std::to_string(kBezierMaxDegree) +
+                                "], got " + std::to_string(degree));
   const int N = static_cast<int>(u.size());
   if (N < degree + 1)
-    throw std::invalid_argument("BezierFit: a degree-" + std::to_string(degree) +
-                                " curve needs at least " + std::to_string(degree + 1) +
-                                " points, got " + std::to_string(N));
+    throw std::invalid_argument("BezierFit: a degree-" + std::to_string(degree) + " curve needs at least " +
+                                std::to_string(degree + 1) + " points, got " + std::to_string(N));
   for (int i = 0; i < N; ++i) check_u(u[i]);
   // Bernstein collocation matrix A = T M (rows: points, columns: weights).
   Eigen::MatrixXd A(N, degree + 1);
@@ -123,10 +119,9 @@ BezierFit::BezierFit(int degree, const Eigen::Ref<const Eigen::VectorXd>& u)
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
   qr.setThreshold(1e-12);
   if (qr.rank() < degree + 1)
-    throw std::invalid_argument(
-        "BezierFit: the parameters u_i do not determine a degree-" + std::to_string(degree) +
-        " curve (rank " + std::to_string(qr.rank()) + " < " + std::to_string(degree + 1) +
-        "); use at least degree+1 distinct u_i");
+    throw std::invalid_argument("BezierFit: the parameters u_i do not determine a degree-" +
+                                std::to_string(degree) + " curve (rank " + std::to_string(qr.rank()) + " < " +
+                                std::to_string(degree + 1) + "); use at least degree+1 distinct u_i");
   // Eq. 15: W = M^-1 (T^T T)^-1 T^T P = A^+ P, A^+ from the QR factors (no normal equations).
   fit_matrix_ = qr.solve(Eigen::MatrixXd::Identity(N, N));
 }

@@ -31,8 +31,7 @@ void bezier_evaluate(const Eigen::Ref<const Eigen::MatrixXd>& W, double u, int o
 
 // Weights of the derivative curve (Eq. 14): W'_i = n (W_{i+1} - W_i), i = 0..n-1.
 // W: (n+1) x m, out: n x m. For n = 0 the derivative is the zero curve of degree 0 (out 1 x m, 0).
-void bezier_derivative_weights(const Eigen::Ref<const Eigen::MatrixXd>& W,
-                               Eigen::Ref<Eigen::MatrixXd> out);
+void bezier_derivative_weights(const Eigen::Ref<const Eigen::MatrixXd>& W, Eigen::Ref<Eigen::MatrixXd> out);
 
 // Least-squares fit of the weights to points (Eq. 15): the weights W minimising
 // sum_i |B(u_i) - P_i|^2 for N >= n+1 points P_i reached at u_i.

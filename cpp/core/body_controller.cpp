@@ -11,8 +11,8 @@ double wrap_angle(double a) {
 }
 
 void validate(const BodyControllerGains& g) {
-  if (!std::isfinite(g.k_x) || !std::isfinite(g.k_y) || !std::isfinite(g.k_theta) || g.k_x < 0 ||
-      g.k_y < 0 || g.k_theta < 0)
+  if (!std::isfinite(g.k_x) || !std::isfinite(g.k_y) || !std::isfinite(g.k_theta) || g.k_x < 0 || g.k_y < 0 ||
+      g.k_theta < 0)
     throw std::invalid_argument("body controller: gains k_x, k_y, k_theta must be finite and >= 0");
   if (!std::isfinite(g.min_speed_for_heading) || g.min_speed_for_heading < 0)
     throw std::invalid_argument("body controller: min_speed_for_heading must be finite and >= 0");
@@ -27,8 +27,8 @@ Eigen::Vector3d body_twist_to_world(double theta, const Eigen::Vector3d& t) {
 
 BodyControlOutput body_control(const BodyControllerGains& k, const PlanarPose& pose,
                                const Eigen::Vector2d& p_d, const Eigen::Vector2d& v_d) {
-  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta) ||
-      !p_d.allFinite() || !v_d.allFinite())
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta) || !p_d.allFinite() ||
+      !v_d.allFinite())
     throw std::invalid_argument("body controller: pose and reference must be finite");
   BodyControlOutput out;
   const double e_x = p_d.x() - pose.x;

@@ -8,7 +8,7 @@
 namespace quadctl {
 
 struct BodyControllerGains {
-  double k_x = 0.55;      // paper, Sec. 3.1
+  double k_x = 0.55;  // paper, Sec. 3.1
   double k_y = 0.55;
   double k_theta = 3.5;
   // Below this |u_a| [m/s] the direction of motion is not trusted: the heading reference fades
@@ -31,8 +31,7 @@ struct BodyControlOutput {
 // One step of the body controller. ref_position/ref_velocity: the path's p_d and v_d (world).
 // Throws std::invalid_argument on non-finite input.
 BodyControlOutput body_control(const BodyControllerGains& gains, const PlanarPose& pose,
-                               const Eigen::Vector2d& ref_position,
-                               const Eigen::Vector2d& ref_velocity);
+                               const Eigen::Vector2d& ref_position, const Eigen::Vector2d& ref_velocity);
 
 // World-frame body velocity from the robot-frame twist (Eq. 43). Throws std::invalid_argument on a
 // non-finite theta or twist.

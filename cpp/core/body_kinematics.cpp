@@ -30,12 +30,12 @@ Eigen::Matrix<double, 3, 4> body_forward_matrix(BodyFrame frame, const BodyGeome
   const double L = g.width, C = g.length;
   Eigen::Matrix<double, 3, 4> F;
   if (frame == BodyFrame::FrontShoulders) {
-    F << 0.5, 0.5, 0, 0,                                   // Eq. 33, row v_rx
-        0, 0, 1, 0,                                        // Eq. 33, row v_ry
+    F << 0.5, 0.5, 0, 0,                                       // Eq. 33, row v_rx
+        0, 0, 1, 0,                                            // Eq. 33, row v_ry
         1 / (2 * L), -1 / (2 * L), 1 / (2 * C), -1 / (2 * C);  // Eq. 33, row omega_r
   } else {
-    F << 0.5, 0.5, 0, 0,                                   // Eq. 39, row v_rx
-        0, 0, 0.5, 0.5,                                    // Eq. 39, row v_ry
+    F << 0.5, 0.5, 0, 0,                                       // Eq. 39, row v_rx
+        0, 0, 0.5, 0.5,                                        // Eq. 39, row v_ry
         1 / (2 * L), -1 / (2 * L), 1 / (2 * C), -1 / (2 * C);  // Eq. 39, row omega_r
   }
   return F;
@@ -46,15 +46,15 @@ Eigen::Matrix<double, 4, 3> body_inverse_matrix(BodyFrame frame, const BodyGeome
   const double L = g.width, C = g.length;
   Eigen::Matrix<double, 4, 3> I;
   if (frame == BodyFrame::FrontShoulders) {
-    I << 1, 0, L / 2,   // Eq. 38 / 34: v_d = v_rx + omega L/2
-        1, 0, -L / 2,   // Eq. 38 / 35: v_e = v_rx - omega L/2
-        0, 1, 0,        // Eq. 38 / 36: v_f = v_ry
-        0, 1, -C;       // Eq. 38 / 37: v_t = v_ry - omega C
+    I << 1, 0, L / 2,  // Eq. 38 / 34: v_d = v_rx + omega L/2
+        1, 0, -L / 2,  // Eq. 38 / 35: v_e = v_rx - omega L/2
+        0, 1, 0,       // Eq. 38 / 36: v_f = v_ry
+        0, 1, -C;      // Eq. 38 / 37: v_t = v_ry - omega C
   } else {
-    I << 1, 0, L / 2,   // Eq. 40: v_d
-        1, 0, -L / 2,   // Eq. 40: v_e
-        0, 1, C / 2,    // Eq. 40: v_f = v_ry + omega C/2
-        0, 1, -C / 2;   // Eq. 40: v_t = v_ry - omega C/2
+    I << 1, 0, L / 2,  // Eq. 40: v_d
+        1, 0, -L / 2,  // Eq. 40: v_e
+        0, 1, C / 2,   // Eq. 40: v_f = v_ry + omega C/2
+        0, 1, -C / 2;  // Eq. 40: v_t = v_ry - omega C/2
   }
   return I;
 }

@@ -34,11 +34,9 @@ BodyGeometry body_geometry_from_feet(const std::array<Eigen::Vector3d, kNumLegs>
 
 // Side velocities [v_d, v_e, v_f, v_t] from the body twist [v_rx, v_ry, omega_r] (Eq. 38 / 40).
 // These and leg_velocities throw std::invalid_argument on a non-finite input vector.
-Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g,
-                                        const Eigen::Vector3d& twist);
+Eigen::Vector4d body_inverse_kinematics(BodyFrame frame, const BodyGeometry& g, const Eigen::Vector3d& twist);
 // Body twist from the side velocities (Eq. 33 / 39).
-Eigen::Vector3d body_forward_kinematics(BodyFrame frame, const BodyGeometry& g,
-                                        const Eigen::Vector4d& sides);
+Eigen::Vector3d body_forward_kinematics(BodyFrame frame, const BodyGeometry& g, const Eigen::Vector4d& sides);
 // The 3x4 and 4x3 matrices themselves.
 Eigen::Matrix<double, 3, 4> body_forward_matrix(BodyFrame frame, const BodyGeometry& g);
 Eigen::Matrix<double, 4, 3> body_inverse_matrix(BodyFrame frame, const BodyGeometry& g);

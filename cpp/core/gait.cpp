@@ -21,11 +21,9 @@ const char* gait_name(GaitType gait) { return gait == GaitType::Trot ? "trot" : 
 
 std::array<double, kNumLegs> gait_phase_offsets(GaitType gait) {
   switch (gait) {
-    case GaitType::Trot:
-      return {0.0, 0.5, 0.5, 0.0};  // FR+RL together, FL+RR half a cycle later
+    case GaitType::Trot: return {0.0, 0.5, 0.5, 0.0};  // FR+RL together, FL+RR half a cycle later
     case GaitType::StaticWalk:
-    default:
-      return {0.75, 0.25, 0.5, 0.0};  // swing order RL, FL, RR, FR (lateral sequence)
+    default: return {0.75, 0.25, 0.5, 0.0};  // swing order RL, FL, RR, FR (lateral sequence)
   }
 }
 
@@ -58,26 +56,25 @@ StepLengthFrequency step_length_frequency_algorithm1(double vel_d, const StepLim
   validate(lim);
   check_speed(vel_d);
   const double cp_max = lim.max_length, f_max = lim.max_frequency, f_min = lim.min_frequency;
-  int a = 1;                 // line 3
-  double cp = cp_max;        // line 4
-  double freqP = f_max;      // line 5
+  int a = 1;                     // line 3
+  double cp = cp_max;            // line 4
+  double freqP = f_max;          // line 5
   if (vel_d > f_max * cp_max) {  // line 7
     cp = cp_max;                 // line 8
     freqP = f_max;               // line 9
   } else {
     long iterations = 0;
     while (a == 1) {  // line 13
-      if (++iterations > 100000000L)
-        throw std::runtime_error("Algorithm 1 did not converge");
+      if (++iterations > 100000000L) throw std::runtime_error("Algorithm 1 did not converge");
       if (vel_d >= cp * (freqP - f_min) && vel_d <= cp * freqP) {  // line 15
         freqP = freqP + 0.001;                                     // line 17
         cp = vel_d / freqP;                                        // line 18
         a = 0;                                                     // line 19
         break;                                                     // line 21
-      } else if (freqP <= f_min) {  // line 23
-        cp = cp + 0.005;            // line 25
-        freqP = f_max;              // line 26
-        if (cp > cp_max) cp = 0;    // lines 27-28
+      } else if (freqP <= f_min) {                                 // line 23
+        cp = cp + 0.005;                                           // line 25
+        freqP = f_max;                                             // line 26
+        if (cp > cp_max) cp = 0;                                   // lines 27-28
       } else {
         freqP = freqP - 0.001;  // line 33
       }
@@ -91,8 +88,7 @@ StepLengthFrequency step_length_frequency(double v, const StepLimits& lim) {
   check_speed(v);
   // Algorithm 1 stops at the highest grid frequency with v >= cp_max (f - f_min), i.e. at
   // f = f_min + v / cp_max, capped at f_max; then cp = v / f (Eq. 21), capped at cp_max.
-  const double f = std::clamp(lim.min_frequency + v / lim.max_length, lim.min_frequency,
-                              lim.max_frequency);
+  const double f = std::clamp(lim.min_frequency + v / lim.max_length, lim.min_frequency, lim.max_frequency);
   const double cp = std::min(v / f, lim.max_length);  // Eq. 21: d = v / f
   return {cp, f};
 }

@@ -9,8 +9,7 @@ namespace quadctl {
 ImpedanceMode impedance_mode_from_name(const std::string& name) {
   if (name == "joint_pd") return ImpedanceMode::JointPd;
   if (name == "task_torque") return ImpedanceMode::TaskTorque;
-  throw std::invalid_argument("unknown impedance mode '" + name +
-                              "' (expected 'joint_pd' or 'task_torque')");
+  throw std::invalid_argument("unknown impedance mode '" + name + "' (expected 'joint_pd' or 'task_torque')");
 }
 
 const char* impedance_mode_name(ImpedanceMode m) {
@@ -22,15 +21,16 @@ void validate(const ImpedanceSettings& s) {
     if (!A.allFinite() || !A.isApprox(A.transpose(), 1e-12)) return false;
     return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(A).eigenvalues().minCoeff() >= 0.0;
   };
-  if (!spd(s.K)) throw std::invalid_argument("impedance: stiffness K_xd must be symmetric positive semi-definite");
-  if (!spd(s.B)) throw std::invalid_argument("impedance: damping B_xd must be symmetric positive semi-definite");
+  if (!spd(s.K))
+    throw std::invalid_argument("impedance: stiffness K_xd must be symmetric positive semi-definite");
+  if (!spd(s.B))
+    throw std::invalid_argument("impedance: damping B_xd must be symmetric positive semi-definite");
   validate(s.inverse);
 }
 
 void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
-                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
-                       const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
-                       ImpedanceOutput& out) {
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d, const Vector3& xd_d,
+                       const Vector3& xdd_d, LegWorkspace& ws, ImpedanceOutput& out) {
   impedance_control(leg, gravity, s, q, qd, x_d, xd_d, xdd_d, Vector3::Zero(), ws, out);
 }
 
@@ -50,12 +50,12 @@ void stance_foot_forces(const std::array<double, kNumLegs>& w, const std::array<
 }
 
 void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
-                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
-                       const Vector3& xd_d, const Vector3& xdd_d, const Vector3& foot_force,
-                       LegWorkspace& ws, ImpedanceOutput& out) {
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d, const Vector3& xd_d,
+                       const Vector3& xdd_d, const Vector3& foot_force, LegWorkspace& ws,
+                       ImpedanceOutput& out) {
   out = ImpedanceOutput{};
-  if (!q.allFinite() || !qd.allFinite() || !x_d.allFinite() || !xd_d.allFinite() ||
-      !xdd_d.allFinite() || !foot_force.allFinite()) {
+  if (!q.allFinite() || !qd.allFinite() || !x_d.allFinite() || !xd_d.allFinite() || !xdd_d.allFinite() ||
+      !foot_force.allFinite()) {
     out.ok = false;
     out.ik = IkStatus::NotFinite;
     return;  // all-zero command: the caller's safety layer switches to damping
@@ -71,8 +71,7 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
   out.error_velocity = xd_d - out.foot_velocity;
 
   // Eq. 48: tau_ff = M J^-1 (x''_d - J'q') + C q' + g
-  if (s.feed_forward)
-    out.tau_ff.noalias() = ws.M * (J_inv * (xdd_d - ws.Jdot_qdot)) + ws.nonlinear;
+  if (s.feed_forward) out.tau_ff.noalias() = ws.M * (J_inv * (xdd_d - ws.Jdot_qdot)) + ws.nonlinear;
   // Eq. 49: tau_fb = J^T (K (x_d - x) + B (x'_d - x'))
   out.tau_fb.noalias() = J.transpose() * (s.K * out.error + s.B * out.error_velocity);
   // Ours: the feed-forward foot force (stance force), J^T f; zero = the paper.
@@ -122,8 +121,8 @@ void impedance_control(const LegModel& leg, const Vector3& gravity, const Impeda
       cmd.tau_ff[j] = std::clamp(cmd.tau_ff[j], -lim, lim);
       out.clamped[j] = true;
     }
-    const double tau = cmd.tau_ff[j] + cmd.kp[j] * (cmd.q_des[j] - q[j]) +
-                       cmd.kd[j] * (cmd.qd_des[j] - qd[j]);
+    const double tau =
+        cmd.tau_ff[j] + cmd.kp[j] * (cmd.q_des[j] - q[j]) + cmd.kd[j] * (cmd.qd_des[j] - qd[j]);
     if (std::abs(tau) > lim) out.clamped[j] = true;
     out.tau_expected[j] = std::clamp(tau, -lim, lim);
   }

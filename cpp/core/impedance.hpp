@@ -28,7 +28,7 @@ struct ImpedanceSettings {
   // (q'_d - q'), evaluated at this tick's state, to tau_ff; the motor law then reproduces
   // tau_ff + tau_fb (Eq. 48 + 49) at the tick to first order in the foot error.
   bool joint_coupling_feed_forward = false;
-  DampedInverseSettings inverse;                             // J^-1 near the straight knee
+  DampedInverseSettings inverse;  // J^-1 near the straight knee
 };
 void validate(const ImpedanceSettings& s);  // throws std::invalid_argument
 
@@ -43,19 +43,19 @@ struct LegMotorCommand {
 
 struct ImpedanceOutput {
   LegMotorCommand command;
-  LegVector tau_ff = LegVector::Zero();  // Eq. 48 before clamping
-  LegVector tau_fb = LegVector::Zero();  // Eq. 49 (task-space feedback torque, for reporting)
+  LegVector tau_ff = LegVector::Zero();      // Eq. 48 before clamping
+  LegVector tau_fb = LegVector::Zero();      // Eq. 49 (task-space feedback torque, for reporting)
   LegVector tau_stance = LegVector::Zero();  // ours: J^T f of the foot force feed-forward (0 = paper)
   Eigen::Matrix3d K_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T K_xd J (kp is its diagonal)
   Eigen::Matrix3d B_theta = Eigen::Matrix3d::Zero();  // Eq. 50: J^T B_xd J (kd is its diagonal)
-  LegVector tau_expected = LegVector::Zero();  // motor law at the current state, after clamping
-  std::array<bool, kJointsPerLeg> clamped{};   // a torque hit the effort limit
-  Vector3 foot = Vector3::Zero();              // x
-  Vector3 foot_velocity = Vector3::Zero();     // x' = J q'
-  Vector3 error = Vector3::Zero();             // x_d - x
-  Vector3 error_velocity = Vector3::Zero();    // x'_d - x'
-  double sigma_min = 0.0;                      // smallest singular value of J
-  IkStatus ik = IkStatus::Ok;                  // JointPd only
+  LegVector tau_expected = LegVector::Zero();         // motor law at the current state, after clamping
+  std::array<bool, kJointsPerLeg> clamped{};          // a torque hit the effort limit
+  Vector3 foot = Vector3::Zero();                     // x
+  Vector3 foot_velocity = Vector3::Zero();            // x' = J q'
+  Vector3 error = Vector3::Zero();                    // x_d - x
+  Vector3 error_velocity = Vector3::Zero();           // x'_d - x'
+  double sigma_min = 0.0;                             // smallest singular value of J
+  IkStatus ik = IkStatus::Ok;                         // JointPd only
   // false: the target cannot be commanded. The caller's safety layer then switches the motors
   // to damping. The command returned with it:
   //  - IK failed (JointPd): a damping command, q_d = q, q'_d = 0, Kp = 0, Kd = diag(J^T B_xd J),
@@ -68,18 +68,17 @@ struct ImpedanceOutput {
 // One leg's impedance law at joint state (q, q') for the foot reference (x_d, x'_d, x''_d) in the
 // trunk frame. Does not allocate or throw.
 void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
-                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
-                       const Vector3& xd_d, const Vector3& xdd_d, LegWorkspace& ws,
-                       ImpedanceOutput& out);
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d, const Vector3& xd_d,
+                       const Vector3& xdd_d, LegWorkspace& ws, ImpedanceOutput& out);
 // The same with a feed-forward foot force (ours): `foot_force` [N], trunk frame, is the force the
 // leg is to exert on its foot (the foot pushes the ground with it) on top of Eq. 48-49; it adds
 // tau_stance = J^T foot_force to the torque sent (tau_ff in joint_pd, tau_ff + tau_fb in
 // task_torque; clamped at the effort limits with the rest). Zero is the paper's law. Not applied to
 // the damping command of a failed IK; a non-finite force is treated as non-finite input.
 void impedance_control(const LegModel& leg, const Vector3& gravity, const ImpedanceSettings& s,
-                       const LegVector& q, const LegVector& qd, const Vector3& x_d,
-                       const Vector3& xd_d, const Vector3& xdd_d, const Vector3& foot_force,
-                       LegWorkspace& ws, ImpedanceOutput& out);
+                       const LegVector& q, const LegVector& qd, const Vector3& x_d, const Vector3& xd_d,
+                       const Vector3& xdd_d, const Vector3& foot_force, LegWorkspace& ws,
+                       ImpedanceOutput& out);
 
 // Ours (impedance.stance_force_feed_forward): the foot forces that carry the robot's weight, in the
 // trunk frame: f_i = w_i c_i / sum_j w_j * mass * gravity (gravity: the trunk-frame gravity vector,

@@ -59,20 +59,20 @@ void add_inertia(LinkInertia& a, const LinkInertia& b) {
 // A physical inertia tensor: finite, and each principal moment at most the sum of the other two
 // (the triangle inequality, which also makes them >= 0); all > 0 when `positive` (a moving link).
 // urdfdom leaves the tensor at zero when an <inertia> value does not parse (it only logs that).
-void check_inertia(const Matrix3& I, const std::string& link, const std::string& source,
-                   bool positive) {
+void check_inertia(const Matrix3& I, const std::string& link, const std::string& source, bool positive) {
   if (!I.allFinite()) model_error(source, "link '" + link + "' has a non-finite inertia");
   const Vector3 e = Eigen::SelfAdjointEigenSolver<Matrix3>(I, Eigen::EigenvaluesOnly).eigenvalues();
   const double tol = 1e-9 * e.cwiseAbs().sum();  // rounding of the principal moments
   if (e[0] + e[1] < e[2] - tol) {
     std::ostringstream msg;
-    msg << "link '" << link << "' has a non-physical inertia: principal moments " << e[0] << ", "
-        << e[1] << ", " << e[2] << " (each must be >= 0 and <= the sum of the other two)";
+    msg << "link '" << link << "' has a non-physical inertia: principal moments " << e[0] << ", " << e[1]
+        << ", " << e[2] << " (each must be >= 0 and <= the sum of the other two)";
     model_error(source, msg.str());
   }
   if (positive && !(e[0] > 0.0))
-    model_error(source, "link '" + link + "' moves and needs a positive definite inertia (is an "
-                        "<inertia> value missing or not a number?)");
+    model_error(source, "link '" + link +
+                            "' moves and needs a positive definite inertia (is an "
+                            "<inertia> value missing or not a number?)");
 }
 
 // The link's own inertial plus, recursively, every child attached by a fixed joint, in the
@@ -82,14 +82,14 @@ LinkInertia lumped_inertia(const urdf::ModelInterface& model, const urdf::Link& 
                            const std::string& source, bool moving = false) {
   LinkInertia out;
   if (moving && !link.inertial)
-    model_error(source, "link '" + link.name + "' moves and needs an <inertial> (it is missing or "
-                                               "does not parse)");
+    model_error(source, "link '" + link.name +
+                            "' moves and needs an <inertial> (it is missing or "
+                            "does not parse)");
   if (link.inertial) {
     const urdf::Inertial& in = *link.inertial;
     if (!(in.mass >= 0.0) || !std::isfinite(in.mass))
       model_error(source, "link '" + link.name + "' has an invalid mass");
-    if (moving && !(in.mass > 0.0))
-      model_error(source, "link '" + link.name + "' must have a positive mass");
+    if (moving && !(in.mass > 0.0)) model_error(source, "link '" + link.name + "' must have a positive mass");
     const Matrix3 Rin = to_eigen(in.origin.rotation);
     Matrix3 I;
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
@@ -114,8 +114,7 @@ LinkInertia lumped_inertia(const urdf::ModelInterface& model, const urdf::Link& 
 
 bool near(const Vector3& a, const Vector3& b) { return (a - b).norm() < 1e-9; }
 
-LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name,
-                  const std::string& source) {
+LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name, const std::string& source) {
   LegModel leg;
   leg.name = leg_name;
   std::string parent = "trunk";
@@ -139,8 +138,9 @@ LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name
                      joint->limits->effort};
     if (!(leg.limits[j].lower < leg.limits[j].upper) || !(leg.limits[j].effort > 0.0) ||
         !(leg.limits[j].velocity > 0.0))
-      model_error(source, "joint '" + jname + "' needs lower < upper and positive effort and "
-                          "velocity limits");
+      model_error(source, "joint '" + jname +
+                              "' needs lower < upper and positive effort and "
+                              "velocity limits");
     if (joint->dynamics) {
       leg.damping[j] = joint->dynamics->damping;
       leg.friction[j] = joint->dynamics->friction;
@@ -161,12 +161,11 @@ LegModel load_leg(const urdf::ModelInterface& model, const std::string& leg_name
   for (int j = 0; j < kJointsPerLeg; ++j)
     if (!leg.origin_rotation[j].isIdentity(1e-12))
       model_error(source, "joint '" + leg.joint_names[j] + "' origin must have rpy = 0");
-  const bool layout = near(leg.axis[0], Vector3::UnitX()) && near(leg.axis[1], Vector3::UnitY()) &&
-                      near(leg.axis[2], Vector3::UnitY()) &&
-                      near(leg.origin[1], Vector3(0, leg.origin[1].y(), 0)) &&
-                      near(leg.origin[2], Vector3(0, 0, leg.origin[2].z())) &&
-                      near(leg.foot, Vector3(0, 0, leg.foot.z())) && leg.origin[2].z() < 0 &&
-                      leg.foot.z() < 0;
+  const bool layout =
+      near(leg.axis[0], Vector3::UnitX()) && near(leg.axis[1], Vector3::UnitY()) &&
+      near(leg.axis[2], Vector3::UnitY()) && near(leg.origin[1], Vector3(0, leg.origin[1].y(), 0)) &&
+      near(leg.origin[2], Vector3(0, 0, leg.origin[2].z())) && near(leg.foot, Vector3(0, 0, leg.foot.z())) &&
+      leg.origin[2].z() < 0 && leg.foot.z() < 0;
   if (!layout)
     model_error(source, "leg " + leg_name +
                             " must have hip axis x, thigh and calf axes y, the thigh joint offset "
@@ -205,7 +204,8 @@ QuadrupedModel load_quadruped_model_from_string(const std::string& xml, const st
   std::string why;
   const urdf::ModelInterfaceSharedPtr model = parse_urdf_quietly(xml, why);
   if (!model)
-    model_error(source, "is not a valid URDF (urdfdom: " + (why.empty() ? std::string("could not parse it") : why) + ")");
+    model_error(source, "is not a valid URDF (urdfdom: " +
+                            (why.empty() ? std::string("could not parse it") : why) + ")");
   const auto trunk = model->getLink("trunk");
   if (!trunk) model_error(source, "link 'trunk' not found");
   QuadrupedModel out;
@@ -229,8 +229,7 @@ QuadrupedModel load_quadruped_model(const std::string& path) {
 
 void set_armature(QuadrupedModel& model, const std::array<double, kJointsPerLeg>& armature) {
   for (double a : armature)
-    if (!std::isfinite(a) || a < 0.0)
-      throw std::invalid_argument("rotor armature must be finite and >= 0");
+    if (!std::isfinite(a) || a < 0.0) throw std::invalid_argument("rotor armature must be finite and >= 0");
   for (auto& leg : model.legs) leg.armature = armature;
 }
 
@@ -264,8 +263,8 @@ namespace {
 struct RneaForward {
   std::array<Vector3, kJointsPerLeg> w, dw, a;
 };
-void rnea_forward(const LegWorkspace& ws, const Vector3& a0, const LegVector& qd,
-                  const LegVector& qdd, RneaForward& f) {
+void rnea_forward(const LegWorkspace& ws, const Vector3& a0, const LegVector& qd, const LegVector& qdd,
+                  RneaForward& f) {
   Vector3 w_prev = Vector3::Zero(), dw_prev = Vector3::Zero(), a_prev = a0, p_prev = Vector3::Zero();
   for (int j = 0; j < kJointsPerLeg; ++j) {
     const Vector3 r = ws.p[j] - p_prev;
@@ -280,8 +279,8 @@ void rnea_forward(const LegWorkspace& ws, const Vector3& a0, const LegVector& qd
 }
 
 // Full RNEA with the frames already in ws; returns the joint torques (without armature).
-LegVector rnea(const LegModel& leg, const LegWorkspace& ws, const Vector3& gravity,
-               const LegVector& qd, const LegVector& qdd) {
+LegVector rnea(const LegModel& leg, const LegWorkspace& ws, const Vector3& gravity, const LegVector& qd,
+               const LegVector& qdd) {
   RneaForward f;
   rnea_forward(ws, -gravity, qd, qdd, f);  // gravity as an upward acceleration of the trunk
   LegVector tau;
@@ -291,7 +290,7 @@ LegVector rnea(const LegModel& leg, const LegWorkspace& ws, const Vector3& gravi
     const Vector3 rc = ws.R[j] * b.com;  // COM relative to the joint origin
     const Matrix3 I = ws.R[j] * b.inertia * ws.R[j].transpose();
     const Vector3 a_c = f.a[j] + f.dw[j].cross(rc) + f.w[j].cross(f.w[j].cross(rc));
-    const Vector3 F = b.mass * a_c;                           // Newton
+    const Vector3 F = b.mass * a_c;                            // Newton
     const Vector3 N = I * f.dw[j] + f.w[j].cross(I * f.w[j]);  // Euler
     Vector3 n = N + rc.cross(F);
     if (j < kJointsPerLeg - 1) n += n_next + (p_next - ws.p[j]).cross(f_next);
@@ -332,9 +331,8 @@ void leg_mass_matrix(const LegModel& leg, const LegVector& q, LegWorkspace& ws) 
            body.mass * (c.squaredNorm() * Matrix3::Identity() - c * c.transpose());
     const Vector3 v = ws.p[i].cross(ws.z[i]);
     const Vector3 n = I_O * ws.z[i] + h.cross(v);  // moment about the trunk origin
-    const Vector3 f = m * v - h.cross(ws.z[i]);     // force
-    for (int j = 0; j <= i; ++j)
-      ws.M(j, i) = ws.M(i, j) = ws.z[j].dot(n) + ws.p[j].cross(ws.z[j]).dot(f);
+    const Vector3 f = m * v - h.cross(ws.z[i]);    // force
+    for (int j = 0; j <= i; ++j) ws.M(j, i) = ws.M(i, j) = ws.z[j].dot(n) + ws.p[j].cross(ws.z[j]).dot(f);
   }
   for (int j = 0; j < kJointsPerLeg; ++j) ws.M(j, j) += leg.armature[j];
 }
@@ -359,8 +357,8 @@ LegVector leg_inverse_dynamics(const LegModel& leg, const Vector3& gravity, cons
   return tau;
 }
 
-void leg_compute_all(const LegModel& leg, const Vector3& gravity, const LegVector& q,
-                     const LegVector& qd, LegWorkspace& ws) {
+void leg_compute_all(const LegModel& leg, const Vector3& gravity, const LegVector& q, const LegVector& qd,
+                     LegWorkspace& ws) {
   leg_mass_matrix(leg, q, ws);  // includes FK
   for (int j = 0; j < kJointsPerLeg; ++j) ws.J.col(j) = ws.z[j].cross(ws.foot - ws.p[j]);
   RneaForward f;
@@ -417,8 +415,7 @@ void validate(const DampedInverseSettings& s) {
     throw std::invalid_argument("damped inverse: epsilon and lambda_max must be finite and > 0");
 }
 
-double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s,
-                      Eigen::Matrix3d& Jinv) {
+double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s, Eigen::Matrix3d& Jinv) {
   if (!J.allFinite()) throw std::invalid_argument("damped inverse: J must be finite");
   // sigma_min^2 is the smallest eigenvalue of J^T J (closed-form 3x3 solver: cheap); the SVD is
   // only needed near the singularity.

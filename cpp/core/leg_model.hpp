@@ -54,7 +54,7 @@ struct LegModel {
   std::array<double, kJointsPerLeg> armature{};  // rotor inertia added to M's diagonal (0 = off)
   Vector3 foot = Vector3::Zero();                // foot centre in the calf frame
   // Analytic IK constants, checked against the chain when the model is built:
-  double hip_offset = 0.0;   // signed y offset hip joint -> thigh joint (right legs < 0)
+  double hip_offset = 0.0;  // signed y offset hip joint -> thigh joint (right legs < 0)
   double thigh_length = 0.0;
   double calf_length = 0.0;
 };
@@ -115,8 +115,8 @@ void leg_gravity(const LegModel& leg, const Vector3& gravity, const LegVector& q
 LegVector leg_inverse_dynamics(const LegModel& leg, const Vector3& gravity, const LegVector& q,
                                const LegVector& qd, const LegVector& qdd);
 // Everything the impedance law needs in one pass: FK, J, J'q', M, Cq'+g.
-void leg_compute_all(const LegModel& leg, const Vector3& gravity, const LegVector& q,
-                     const LegVector& qd, LegWorkspace& ws);
+void leg_compute_all(const LegModel& leg, const Vector3& gravity, const LegVector& q, const LegVector& qd,
+                     LegWorkspace& ws);
 
 // Analytic inverse kinematics of the foot position (trunk frame): the knee-backward branch
 // (calf angle < 0, as on the Go1) with the foot below the thigh joint in the leg plane. A foot
@@ -148,8 +148,7 @@ struct DampedInverseSettings {
   double lambda_max = 0.02;  // [m/rad]
 };
 void validate(const DampedInverseSettings& s);  // throws std::invalid_argument
-double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s,
-                      Eigen::Matrix3d& J_inverse);
+double damped_inverse(const Eigen::Matrix3d& J, const DampedInverseSettings& s, Eigen::Matrix3d& J_inverse);
 
 // Nominal foot position: straight below the thigh joint at q_hip = 0, at height -base_height
 // below the trunk frame (z). Used as P3 of the step curve and for L and C of the body model.

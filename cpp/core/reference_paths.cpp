@@ -21,8 +21,7 @@ ReferencePath::ReferencePath(const PathPlacement& p) : placement_(p) {
 
 PathSample ReferencePath::sample(double t) const {
   if (!std::isfinite(t) || t < 0.0)  // message built only on failure: sample() must not allocate
-    throw std::invalid_argument("reference path: time must be finite and >= 0, got " +
-                                std::to_string(t));
+    throw std::invalid_argument("reference path: time must be finite and >= 0, got " + std::to_string(t));
   PathSample local = sample_local(t);
   PathSample world;
   world.position = placement_.origin + R_ * local.position;
@@ -59,8 +58,7 @@ PathSample LemniscatePath::sample_local(double t) const {
   return out;
 }
 
-CirclePath::CirclePath(double radius, double speed, double start_angle,
-                       const PathPlacement& placement)
+CirclePath::CirclePath(double radius, double speed, double start_angle, const PathPlacement& placement)
     : ReferencePath(placement), r_(radius), v_(speed), a0_(start_angle) {
   require(std::isfinite(radius) && radius > 0.0, "circle radius must be > 0");
   require(std::isfinite(speed) && speed != 0.0, "circle speed must be finite and non-zero");
@@ -78,8 +76,7 @@ PathSample CirclePath::sample_local(double t) const {
   return out;
 }
 
-LinePath::LinePath(double speed, const PathPlacement& placement)
-    : ReferencePath(placement), v_(speed) {
+LinePath::LinePath(double speed, const PathPlacement& placement) : ReferencePath(placement), v_(speed) {
   require(std::isfinite(speed) && speed >= 0.0, "line speed must be finite and >= 0");
 }
 
@@ -106,8 +103,8 @@ WaypointPath::WaypointPath(const Eigen::Vector2d* waypoints, int count, double s
   for (int i = 1; i < count; ++i) {
     const double seg = (points_[i] - points_[i - 1]).norm();
     if (!(seg > 1e-9))
-      throw std::invalid_argument("reference path: consecutive waypoints " + std::to_string(i - 1) +
-                                  " and " + std::to_string(i) + " coincide");
+      throw std::invalid_argument("reference path: consecutive waypoints " + std::to_string(i - 1) + " and " +
+                                  std::to_string(i) + " coincide");
     total_length_ += seg;
     cumulative_[i] = total_length_;
   }

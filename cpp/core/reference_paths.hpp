@@ -60,8 +60,7 @@ class LemniscatePath : public ReferencePath {
 // starting at angle `start_angle`.
 class CirclePath : public ReferencePath {
  public:
-  CirclePath(double radius, double speed, double start_angle = 0.0,
-             const PathPlacement& placement = {});
+  CirclePath(double radius, double speed, double start_angle = 0.0, const PathPlacement& placement = {});
   double duration() const override;
 
  protected:

@@ -35,19 +35,19 @@ StepPoints step_fit_points(const StepShape& s) {
     throw std::invalid_argument("step curve: P3, d, h and theta must be finite");
   if (s.length < 0.0) throw std::invalid_argument("step curve: step length d must be >= 0");
   if (s.height < 0.0) throw std::invalid_argument("step curve: step height h must be >= 0");
-  const double half_stroke = 0.5 * kStepSupportStroke;  // 0.7
+  const double half_stroke = 0.5 * kStepSupportStroke;               // 0.7
   const double dx = s.length * half_stroke * std::cos(s.direction);  // Eq. 19: d_x = 0.7 d cos(theta)
   const double dy = s.length * half_stroke * std::sin(s.direction);  // Eq. 19: d_y = 0.7 d sin(theta)
   const double h = s.height;
   const Eigen::Vector3d& p = s.p3;
   StepPoints P;
-  P.row(0) << p.x(), p.y(), p.z() + h;                                        // Eq. 19: P0
-  P.row(1) << p.x() + dx * 4 / 5, p.y() + dy * 4 / 5, p.z() + h * 3 / 5;     // Eq. 19: P1
-  P.row(2) << p.x() + dx, p.y() + dy, p.z() + h * 1 / 5;                     // Eq. 19: P2
-  P.row(3) << p.x(), p.y(), p.z();                                           // Eq. 19: P3
-  P.row(4) << p.x() - dx, p.y() - dy, p.z() + h * 1 / 5;                     // Eq. 19: P4
-  P.row(5) << p.x() - dx * 4 / 5, p.y() - dy * 4 / 5, p.z() + h * 3 / 5;     // Eq. 19: P5
-  P.row(6) = P.row(0);                                                       // Eq. 19: P6 = P0
+  P.row(0) << p.x(), p.y(), p.z() + h;                                    // Eq. 19: P0
+  P.row(1) << p.x() + dx * 4 / 5, p.y() + dy * 4 / 5, p.z() + h * 3 / 5;  // Eq. 19: P1
+  P.row(2) << p.x() + dx, p.y() + dy, p.z() + h * 1 / 5;                  // Eq. 19: P2
+  P.row(3) << p.x(), p.y(), p.z();                                        // Eq. 19: P3
+  P.row(4) << p.x() - dx, p.y() - dy, p.z() + h * 1 / 5;                  // Eq. 19: P4
+  P.row(5) << p.x() - dx * 4 / 5, p.y() - dy * 4 / 5, p.z() + h * 3 / 5;  // Eq. 19: P5
+  P.row(6) = P.row(0);                                                    // Eq. 19: P6 = P0
   return P;
 }
 
@@ -73,7 +73,8 @@ TimeMap step_time_map(double s, double bu, double bt) {
     m.du_ds = bu / bt;
     m.support = true;
   } else {
-    m.u = bu / 2.0 - (bu - 1.0) * (bt - 2.0 * s + 1.0) / (2.0 * (bt - 1.0)) + 0.5;  // Eq. 20, second swing half
+    m.u =
+        bu / 2.0 - (bu - 1.0) * (bt - 2.0 * s + 1.0) / (2.0 * (bt - 1.0)) + 0.5;  // Eq. 20, second swing half
     m.du_ds = (bu - 1.0) / (bt - 1.0);
     m.support = false;
   }
@@ -100,9 +101,7 @@ double stance_weight(double s, double bt, double ramp) {  // ours
 }
 
 StepCurve::StepCurve(double beta_u)
-    : beta_u_(beta_u),
-      u_fit_(step_fit_parameters(beta_u)),
-      fit_(kStepCurveDegree, as_vector(u_fit_)) {
+    : beta_u_(beta_u), u_fit_(step_fit_parameters(beta_u)), fit_(kStepCurveDegree, as_vector(u_fit_)) {
   set_shape(StepShape{});
 }
 
@@ -110,8 +109,10 @@ void StepCurve::set_shape(const StepShape& shape) {
   points_ = step_fit_points(shape);  // Eq. 19 (validates)
   shape_ = shape;
   fit_.fit(points_, W_);  // Eq. 15
-  for (int i = 0; i < kStepCurveDegree; ++i) W1_.row(i) = 6.0 * (W_.row(i + 1) - W_.row(i));  // Eq. 17: W'_i = 6 (W_{i+1} - W_i)
-  for (int i = 0; i < kStepCurveDegree - 1; ++i) W2_.row(i) = 5.0 * (W1_.row(i + 1) - W1_.row(i));  // Eq. 18: W''_i = 5 (W'_{i+1} - W'_i)
+  for (int i = 0; i < kStepCurveDegree; ++i)
+    W1_.row(i) = 6.0 * (W_.row(i + 1) - W_.row(i));  // Eq. 17: W'_i = 6 (W_{i+1} - W_i)
+  for (int i = 0; i < kStepCurveDegree - 1; ++i)
+    W2_.row(i) = 5.0 * (W1_.row(i + 1) - W1_.row(i));  // Eq. 18: W''_i = 5 (W'_{i+1} - W'_i)
 }
 
 Eigen::Vector3d StepCurve::position_at(double u) const {
@@ -146,9 +147,12 @@ void StepCurve::evaluate(double s, double frequency, double beta_t, FootReferenc
     for (int i = k - 1; i >= 1; --i) b[i] = v * b[i] + u * b[i - 1];
     b[0] *= v;
     if (k == kStepCurveDegree - 2)
-      out.acceleration.noalias() = (du_dt * du_dt) * (W2_.transpose() * b.head<kStepCurveDegree - 1>());  // Eq. 18, x'' = B''(u) (du/dt)^2
+      out.acceleration.noalias() =
+          (du_dt * du_dt) *
+          (W2_.transpose() * b.head<kStepCurveDegree - 1>());  // Eq. 18, x'' = B''(u) (du/dt)^2
     else if (k == kStepCurveDegree - 1)
-      out.velocity.noalias() = du_dt * (W1_.transpose() * b.head<kStepCurveDegree>());  // Eq. 17, x' = B'(u) du/dt
+      out.velocity.noalias() =
+          du_dt * (W1_.transpose() * b.head<kStepCurveDegree>());  // Eq. 17, x' = B'(u) du/dt
   }
   out.position.noalias() = W_.transpose() * b;  // Eq. 12
   out.u = m.u;
@@ -159,8 +163,7 @@ void StepCurve::evaluate_at_time(double t, double frequency, double beta_t, doub
                                  FootReference& out) const {
   check_frequency(frequency);
   if (!std::isfinite(t)) throw std::invalid_argument("step curve: time t must be finite");
-  if (!std::isfinite(phase_offset))
-    throw std::invalid_argument("step curve: phase_offset must be finite");
+  if (!std::isfinite(phase_offset)) throw std::invalid_argument("step curve: phase_offset must be finite");
   // Eq. 20's t/T_p wrapped into one period, T_p = 1/f: s = frac(t f - offset), the same wrap as a
   // leg's phase on the gait clock. ds/dt = f, which evaluate() carries through du/dt = du/ds f.
   evaluate(leg_phase(t * frequency, phase_offset), frequency, beta_t, out);

@@ -13,7 +13,7 @@ namespace quadctl {
 
 constexpr int kStepCurveDegree = 6;
 constexpr int kStepCurvePoints = 7;
-using StepPoints = Eigen::Matrix<double, kStepCurvePoints, 3>;   // rows P_0..P_6
+using StepPoints = Eigen::Matrix<double, kStepCurvePoints, 3>;  // rows P_0..P_6
 using StepWeights = Eigen::Matrix<double, kStepCurveDegree + 1, 3>;
 
 // Eq. 19: the support stroke P2 -> P4 is 2 * 0.7 d = 1.4 d long (d_x = 0.7 d cos theta).

@@ -24,11 +24,11 @@ PoseSource pose_source_from_name(const std::string& name);  // throws std::inval
 
 struct BodyEstimate {
   bool valid = false;  // false: nothing below may be used (e.g. ground truth on a real robot)
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();                // trunk origin, world [m]; z = height
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();   // trunk -> world
-  double roll = 0.0, pitch = 0.0, yaw = 0.0;                         // of `orientation` (Z-Y-X) [rad]
-  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();         // trunk origin, world frame [m/s]
-  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();        // trunk frame [rad/s]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // trunk origin, world [m]; z = height
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // trunk -> world
+  double roll = 0.0, pitch = 0.0, yaw = 0.0;                        // of `orientation` (Z-Y-X) [rad]
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();        // trunk origin, world frame [m/s]
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();       // trunk frame [rad/s]
   // Of [position, linear velocity] (world) [m^2, m^2/s^2]; zero for ground truth.
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
 

@@ -17,9 +17,8 @@ import signal
 import sys
 import time
 
-from quadctl import lcm_channels as ch
 from quadctl import _core, lcm_names, robot_config
-
+from quadctl import lcm_channels as ch
 
 # Mode requests by their command-line names (mode_command_t's constants): {"stand": 1, ...,
 # "lie-down": 4, ...}.

@@ -30,8 +30,8 @@ import sys
 import termios
 import time
 
-from quadctl import lcm_channels as ch
 from quadctl import commander, lcm_names, robot_config
+from quadctl import lcm_channels as ch
 from quadctl.msgs.quadctl_lcm import controller_state_t
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
@@ -171,8 +171,8 @@ def draw(scr, state, tel, url, sent):
     else:
         m = tel.state
         meas = tel.measured()
-        lines.append(f"robot     mode {MODE_NAMES.get(m.mode, m.mode)}   "
-                     f"source {'command' if m.velocity_source == controller_state_t.SOURCE_COMMAND else 'PATH (velocity ignored)'}")
+        source = "command" if m.velocity_source == controller_state_t.SOURCE_COMMAND else "PATH (velocity ignored)"
+        lines.append(f"robot     mode {MODE_NAMES.get(m.mode, m.mode)}   source {source}")
         lines.append(f"twist     v_x {m.twist_cmd[0]:+.2f}   v_y {m.twist_cmd[1]:+.2f}   "
                      f"w_z {m.twist_cmd[2]:+.2f}   (controller)")
         lines.append(f"measured  v_x {meas[0]:+.2f}   v_y {meas[1]:+.2f}   w_z {meas[2]:+.2f}")

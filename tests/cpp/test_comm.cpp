@@ -244,8 +244,7 @@ struct Sink {
     std::lock_guard<std::mutex> l(m);
     status.push_back(*msg);
   }
-  void on_controller(const lcm::ReceiveBuffer*, const std::string&,
-                     const lcmt::controller_state_t* msg) {
+  void on_controller(const lcm::ReceiveBuffer*, const std::string&, const lcmt::controller_state_t* msg) {
     std::lock_guard<std::mutex> l(m);
     controller.push_back(*msg);
   }
@@ -370,10 +369,12 @@ TEST_F(BridgeTest, BadVelocityCommandsAreRejected) {
   ASSERT_TRUE(wait_for([&] { return bridge_->latest_commands(c); }));
   expect_rejected([&] { send(channels::kCmdVel, velocity(NAN, 0.0, 0.0)); }, "vx = nan is not finite");
   expect_rejected([&] { send(channels::kCmdVel, velocity(0.0, 0.0, INFINITY)); }, "wz = inf is not finite");
-  expect_rejected([&] { send(channels::kCmdVel, velocity(1.5, 0.0, 0.0)); }, "vx = 1.5 m/s exceeds the limit 1 m/s");
+  expect_rejected([&] { send(channels::kCmdVel, velocity(1.5, 0.0, 0.0)); },
+                  "vx = 1.5 m/s exceeds the limit 1 m/s");
   std::vector<uint8_t> bytes = encode(velocity(0.1, 0.0, 0.0));
   std::vector<uint8_t> truncated(bytes.begin(), bytes.end() - 3);
-  expect_rejected([&] { send_raw(channels::kCmdVel, truncated); }, "cannot decode a velocity_command_t from 37 bytes (truncated");
+  expect_rejected([&] { send_raw(channels::kCmdVel, truncated); },
+                  "cannot decode a velocity_command_t from 37 bytes (truncated");
   bytes.push_back(0);
   expect_rejected([&] { send_raw(channels::kCmdVel, bytes); }, "trailing data");
   // Another type on the channel: the fingerprint does not match.
@@ -565,18 +566,19 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
   const struct {
     double vx, vy, wz;
     bool inside;
-  } vel[] = {{0.4, 0, 0, true},         {above(0.4), 0, 0, false}, {-0.4, 0, 0, true},
+  } vel[] = {{0.4, 0, 0, true},          {above(0.4), 0, 0, false}, {-0.4, 0, 0, true},
              {below(-0.4), 0, 0, false}, {0, -0.3, 0, true},        {0, below(-0.3), 0, false},
              {0, 0, 1.0, true},          {0, 0, above(1.0), false}, {0, 0, -1.0, true}};
   for (const auto& c : vel)
-    expect_verdict(channels::kCmdVel, velocity(c.vx, c.vy, c.wz), c.inside,
-                   check_velocity_command(c.vx, c.vy, c.wz, L),
-                   "velocity " + std::to_string(c.vx) + " " + std::to_string(c.vy) + " " + std::to_string(c.wz));
+    expect_verdict(
+        channels::kCmdVel, velocity(c.vx, c.vy, c.wz), c.inside, check_velocity_command(c.vx, c.vy, c.wz, L),
+        "velocity " + std::to_string(c.vx) + " " + std::to_string(c.vy) + " " + std::to_string(c.wz));
   // mode: 1 (stand) .. 6 (resume)
   for (int v = -1; v <= 8; ++v) {
     lcmt::mode_command_t m{};
     m.mode = static_cast<int8_t>(v);
-    expect_verdict(channels::kCmdMode, m, v >= 1 && v <= 6, check_mode_request(v), "mode " + std::to_string(v));
+    expect_verdict(channels::kCmdMode, m, v >= 1 && v <= 6, check_mode_request(v),
+                   "mode " + std::to_string(v));
   }
   // paths: peak speed, radius, half length, waypoint distance and origin, each at its limit and
   // the next double beyond
@@ -615,8 +617,10 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
       {path(lcmt::path_command_t::CIRCLE, L.max_path_extent, 0.2), true, "circle of the largest radius"},
       {path(lcmt::path_command_t::CIRCLE, above(L.max_path_extent), 0.2), false, "circle beyond it"},
       // half length 2 m: the peak speed is 2 omega, the turn rate about 3 omega (within 1 rad/s)
-      {path(lcmt::path_command_t::LEMNISCATE, 4.0, L.max_path_speed / 2), true, "lemniscate at the peak speed"},
-      {path(lcmt::path_command_t::LEMNISCATE, 4.0, above(L.max_path_speed / 2)), false, "lemniscate beyond it"},
+      {path(lcmt::path_command_t::LEMNISCATE, 4.0, L.max_path_speed / 2), true,
+       "lemniscate at the peak speed"},
+      {path(lcmt::path_command_t::LEMNISCATE, 4.0, above(L.max_path_speed / 2)), false,
+       "lemniscate beyond it"},
       {path(lcmt::path_command_t::CIRCLE, 0.2, 0.2 * L.max_wz), true, "circle at the turn rate"},
       {path(lcmt::path_command_t::CIRCLE, below(0.2), 0.2 * L.max_wz), false, "circle turning faster"},
       {path(lcmt::path_command_t::LEMNISCATE, 0.5, 0.5), false, "lemniscate turning faster"},
@@ -649,9 +653,11 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
     bool inside;
   } params[] = {
       {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.min_step_height, true},
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, below(L.min_step_height), false},
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, below(L.min_step_height),
+       false},
       {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.max_step_height, true},
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, above(L.max_step_height), false},
+      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, above(L.max_step_height),
+       false},
       {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.min_occupancy, false},
       {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, above(L.min_occupancy), true},
       {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.max_occupancy, false},

@@ -112,8 +112,8 @@ TEST(ControlLoop, RunsTheLifecycleAroundTheTicks) {
   EXPECT_EQ(r.run(3000), 0);
   EXPECT_EQ(r.backend->calls, (std::vector<std::string>{"configure", "activate", "deactivate"}));
   EXPECT_EQ(r.stats().ticks, 3000);
-  EXPECT_EQ(r.backend->writes, 3000);  // one command per tick
-  EXPECT_TRUE(r.backend->damping_at.empty());  // no damping while it ran
+  EXPECT_EQ(r.backend->writes, 3000);                   // one command per tick
+  EXPECT_TRUE(r.backend->damping_at.empty());           // no damping while it ran
   EXPECT_EQ(r.controller->mode(), ControlMode::Stand);  // stood up from the lying pose
   EXPECT_EQ(r.stats().allocations, 0);
   EXPECT_EQ(r.stats().allocation_ticks, 2999);

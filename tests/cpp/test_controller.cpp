@@ -17,7 +17,6 @@
 #include "controller_rig.hpp"
 #include "mode_table.hpp"
 
-
 using namespace quadctl;
 
 namespace {
@@ -87,7 +86,8 @@ TEST(Controller, StandsUpThenWalksAndNeverAllocates) {
   // The fake robot's joints jump to q_d with zero velocity, so the motor law's damping term can
   // exceed a limit now and then (torque_limit warnings); the mode changes are exactly these.
   std::string modes;
-  for (std::size_t p = f.events.find("mode"); p != std::string::npos; p = f.events.find("mode", p + 1)) modes += "mode ";
+  for (std::size_t p = f.events.find("mode"); p != std::string::npos; p = f.events.find("mode", p + 1))
+    modes += "mode ";
   EXPECT_EQ(modes, "mode mode mode ") << f.events;
   EXPECT_EQ(f.events.find("unsafe"), std::string::npos) << f.events;
   EXPECT_EQ(f.events.find("unreachable"), std::string::npos) << f.events;
@@ -157,7 +157,9 @@ TEST(Controller, TorqueSaturationIsFlaggedAndReportedNotAFault) {
   }
   // once a second at most: 1.5 s of saturation, two warnings
   std::size_t n = 0;
-  for (std::size_t p = f.events.find("torque_limit"); p != std::string::npos; p = f.events.find("torque_limit", p + 1)) ++n;
+  for (std::size_t p = f.events.find("torque_limit"); p != std::string::npos;
+       p = f.events.find("torque_limit", p + 1))
+    ++n;
   EXPECT_EQ(n, 2u) << f.events;
 }
 
@@ -447,7 +449,7 @@ TEST(Controller, SupportStrokeOptionScalesTheCurveNotTheStepLength) {
   };
   double d_paper, d_option, d_fixed, d_fixed_option;
   const double paper = stroke(false, false, d_paper), option = stroke(true, false, d_option);
-  EXPECT_EQ(d_paper, d_option);  // Eq. 21's d in both
+  EXPECT_EQ(d_paper, d_option);                             // Eq. 21's d in both
   EXPECT_NEAR(paper, kStepSupportStroke * d_paper, 0.002);  // 1 ms samples of the stroke
   const double beta_t = Fixture().settings.gait.occupancy;
   EXPECT_NEAR(option / paper, beta_t / kStepSupportStroke, 1e-3);  // the curve's d = d beta_t / 1.4
@@ -567,7 +569,8 @@ TEST(Controller, ModeTableHoldsThroughTheController) {
   // "ignored"; a request that changes nothing reports nothing) and the gait's phase.
   for (const ModeTableRow& row : kModeTable) {
     test::Rig r(row.mode);
-    const std::string where = std::string(control_mode_name(row.mode)) + " + " + mode_request_name(row.request);
+    const std::string where =
+        std::string(control_mode_name(row.mode)) + " + " + mode_request_name(row.request);
     ASSERT_EQ(r.c->mode(), row.mode) << where << ": could not reach the mode";
     const LocomotionPhase before = r.c->locomotion_phase();
     if (row.request != ModeRequest::None) r.request(row.request);
@@ -577,9 +580,9 @@ TEST(Controller, ModeTableHoldsThroughTheController) {
     for (int i = 0; i < r.out.num_events; ++i) codes += std::string(r.out.events[i].code) + " ";
     if (row.code[0] != '\0')
       EXPECT_NE(codes.find(std::string(row.code) + " "), std::string::npos) << where << ": events " << codes;
-    else
-      EXPECT_EQ(codes, "") << where;
+    else EXPECT_EQ(codes, "") << where;
     const LocomotionPhase want = row.phase_after == kPhaseUnchanged ? before : row.phase_after;
-    EXPECT_EQ(r.c->locomotion_phase(), want) << where << ": got " << locomotion_phase_name(r.c->locomotion_phase());
+    EXPECT_EQ(r.c->locomotion_phase(), want)
+        << where << ": got " << locomotion_phase_name(r.c->locomotion_phase());
   }
 }

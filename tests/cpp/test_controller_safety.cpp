@@ -23,9 +23,9 @@
 #include "controller_rig.hpp"
 
 using namespace quadctl;
-using quadctl::test::Rig;
 using quadctl::test::kDt;
 using quadctl::test::model;
+using quadctl::test::Rig;
 
 namespace {
 
@@ -34,13 +34,16 @@ namespace {
 constexpr double kEps = 1e-6;
 
 Eigen::Quaterniond tilt(int axis, double angle) {  // body -> world, about the trunk's x (roll) or y (pitch)
-  return Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()));
+  return Eigen::Quaterniond(
+      Eigen::AngleAxisd(angle, axis == 0 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()));
 }
 const char* kAxis[2] = {"roll", "pitch"};
 
 class LoadedMode : public ::testing::TestWithParam<ControlMode> {};
 
-std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) { return control_mode_name(info.param); }
+std::string param_name(const ::testing::TestParamInfo<ControlMode>& info) {
+  return control_mode_name(info.param);
+}
 
 }  // namespace
 
@@ -109,7 +112,8 @@ void check_joint_limit_edge(ControlMode mode, int j, double side) {
   const StatusEvent* e = r.event("joint_limit");
   ASSERT_NE(e, nullptr);
   EXPECT_EQ(e->mode, ControlMode::Damping);
-  EXPECT_NE(std::string(e->text).find(": " + joint + " at "), std::string::npos) << e->text;  // names the joint
+  EXPECT_NE(std::string(e->text).find(": " + joint + " at "), std::string::npos)
+      << e->text;  // names the joint
   EXPECT_TRUE(r.out.commands.damping);
 }
 }  // namespace

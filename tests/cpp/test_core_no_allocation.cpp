@@ -9,18 +9,17 @@
 #include <new>
 #include <vector>
 
+#include <cstdlib>
+#include <thread>
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
-#include <cstdlib>
-#include <thread>
 
 #include "core/impedance.hpp"
 #include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
-
 
 using namespace quadctl;
 
@@ -106,12 +105,13 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
       const LegVector q(0.05 * std::sin(tick * 1e-3), 0.9, -1.8 + 0.1 * std::cos(tick * 1e-3));
       const LegVector qd(0.3, -0.2, 0.5);
       const Vector3 x_d = nominal_foot_position(lm, 0.27) + Vector3(0.01, 0.0, 0.01);
-      impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d,
-                        Vector3(0.1, 0, 0), Vector3(0, 0, 1), ws[leg], out);
+      impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d, Vector3(0.1, 0, 0),
+                        Vector3(0, 0, 1), ws[leg], out);
       sink += out.command.tau_ff.sum() + out.command.kp.sum() + out.K_theta.sum();
       // ours: the stance-force feed-forward (weights, shares, J^T f)
       std::array<double, kNumLegs> w, contact{1.0, 1.0, 0.5, 1.0};
-      for (int i = 0; i < kNumLegs; ++i) w[i] = stance_weight(std::fmod(tick * 1e-3 + 0.25 * i, 1.0), 0.8, 0.05);
+      for (int i = 0; i < kNumLegs; ++i)
+        w[i] = stance_weight(std::fmod(tick * 1e-3 + 0.25 * i, 1.0), 0.8, 0.05);
       std::array<Vector3, kNumLegs> forces;
       stance_foot_forces(w, contact, model.total_mass, model.gravity, forces);
       impedance_control(lm, model.gravity, *settings[tick % 3], q, qd, x_d, Vector3(0.1, 0, 0),

@@ -104,7 +104,8 @@ TEST(LegModelVsMuJoCo, MassMatrixBiasJacobianFoot) {
       // Trunk pose in the world (the MJCF may place the trunk above the floor).
       Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * trunk);
       const Eigen::Vector3d trunk_pos(d->xpos[3 * trunk], d->xpos[3 * trunk + 1], d->xpos[3 * trunk + 2]);
-      const Eigen::Vector3d site_pos(d->site_xpos[3 * site], d->site_xpos[3 * site + 1], d->site_xpos[3 * site + 2]);
+      const Eigen::Vector3d site_pos(d->site_xpos[3 * site], d->site_xpos[3 * site + 1],
+                                     d->site_xpos[3 * site + 2]);
       const Eigen::Vector3d foot_mj = R.transpose() * (site_pos - trunk_pos);
       Eigen::Matrix3d M_mj, J_mj;
       Eigen::Vector3d bias_mj;

@@ -22,8 +22,8 @@ TEST(ModeMachine, EveryModeRequestAndPhaseAgainstTheTable) {
     for (const LocomotionPhase phase : gait ? std::vector<LocomotionPhase>(phases_gait, phases_gait + 3)
                                             : std::vector<LocomotionPhase>(phases_idle, phases_idle + 1)) {
       const ModeTransition t = next_mode(row.mode, row.request, phase);
-      const std::string where = std::string(control_mode_name(row.mode)) + " + " + mode_request_name(row.request) +
-                                " in " + locomotion_phase_name(phase);
+      const std::string where = std::string(control_mode_name(row.mode)) + " + " +
+                                mode_request_name(row.request) + " in " + locomotion_phase_name(phase);
       EXPECT_EQ(t.mode, row.next) << where << ": got " << control_mode_name(t.mode);
       EXPECT_EQ(t.action, row.action) << where << ": got " << mode_action_name(t.action);
       EXPECT_STREQ(t.code, row.code) << where;
@@ -32,7 +32,8 @@ TEST(ModeMachine, EveryModeRequestAndPhaseAgainstTheTable) {
       EXPECT_EQ(t.phase, want_phase) << where << ": got " << locomotion_phase_name(t.phase);
       if (row.action == ModeAction::Ignore) {
         EXPECT_GT(std::strlen(t.text), 10u) << where << ": an ignored request says why";
-        EXPECT_EQ(t.severity, row.request == ModeRequest::Resume ? Severity::Info : Severity::Warning) << where;
+        EXPECT_EQ(t.severity, row.request == ModeRequest::Resume ? Severity::Info : Severity::Warning)
+            << where;
       }
       if (row.action == ModeAction::EStop) {
         EXPECT_EQ(t.severity, Severity::Warning) << where;

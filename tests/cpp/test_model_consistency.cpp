@@ -57,8 +57,8 @@ constexpr double kTotalMass = kMassTrunk + 4 * (kMassHip + kMassThigh + kMassCal
 // Lumped FR leg bodies (docs/model-choices.md §3.2): COM [m] and inertia about the COM [kg m^2]
 // as {Ixx, Iyy, Izz, Ixy, Ixz, Iyz}, hip / thigh / calf. The doc gives them to 5-7 digits (COMs to
 // 1e-7..1e-8 m, inertias to 1e-9..1e-11 kg m^2), hence the tolerances.
-constexpr double kTolFactsCom = 1e-6;       // m
-constexpr double kTolFactsInertia = 1e-9;   // kg m^2
+constexpr double kTolFactsCom = 1e-6;      // m
+constexpr double kTolFactsInertia = 1e-9;  // kg m^2
 const std::array<Vector3d, 3> kFactsComFR = {Vector3d(-0.0049166, 0.00762615, -8.865e-05),
                                              Vector3d(-0.00304722, 0.019315, -0.0305004),
                                              Vector3d(0.00429862, 0.00097668, -0.146197)};
@@ -90,8 +90,7 @@ AssertionResult Near(const std::string& what, double a, double b, double tol) {
 AssertionResult NearMat(const std::string& what, const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
                         double tol) {
   ++g_checks;
-  if (a.rows() != b.rows() || a.cols() != b.cols())
-    return AssertionFailure() << what << ": size mismatch";
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return AssertionFailure() << what << ": size mismatch";
   const double diff = (a - b).cwiseAbs().maxCoeff();
   if (a.allFinite() && b.allFinite() && diff <= tol) return AssertionSuccess();
   std::ostringstream os;
@@ -115,9 +114,7 @@ struct Collector {
       msg << r.message() << "\n";
     }
   }
-  AssertionResult Result() const {
-    return ok ? AssertionSuccess() : AssertionFailure() << msg.str();
-  }
+  AssertionResult Result() const { return ok ? AssertionSuccess() : AssertionFailure() << msg.str(); }
 };
 
 // ---- urdfdom helpers ---------------------------------------------------------------------------
@@ -138,9 +135,7 @@ Matrix3d UrdfInertia(const urdf::Inertial& in) {
   return I;
 }
 
-bool IsMovingJoint(const urdf::JointConstSharedPtr& j) {
-  return j && j->type != urdf::Joint::FIXED;
-}
+bool IsMovingJoint(const urdf::JointConstSharedPtr& j) { return j && j->type != urdf::Joint::FIXED; }
 
 // The moving body a URDF link belongs to (itself, or the first ancestor reached through
 // non-fixed joints), and the link's pose in that body's frame.
@@ -158,8 +153,7 @@ std::pair<std::string, Isometry3d> MovingBodyOf(const urdf::ModelInterface& mode
 std::vector<std::string> MovingBodies(const urdf::ModelInterface& model) {
   std::vector<std::string> bodies;
   for (const auto& kv : model.links_)
-    if (!kv.second->parent_joint || IsMovingJoint(kv.second->parent_joint))
-      bodies.push_back(kv.first);
+    if (!kv.second->parent_joint || IsMovingJoint(kv.second->parent_joint)) bodies.push_back(kv.first);
   return bodies;
 }
 
@@ -234,9 +228,7 @@ Matrix3d MjMat(const mjtNum* mat) {
   return R;
 }
 
-int MjId(const mjModel* m, mjtObj type, const std::string& name) {
-  return mj_name2id(m, type, name.c_str());
-}
+int MjId(const mjModel* m, mjtObj type, const std::string& name) { return mj_name2id(m, type, name.c_str()); }
 
 std::string MjName(const mjModel* m, mjtObj type, int id) {
   const char* n = mj_id2name(m, type, id);
@@ -305,8 +297,8 @@ struct Shape {
 
 std::string ShapeStr(const Shape& s) {
   std::ostringstream os;
-  os << "type " << s.type << " at (" << s.pose.translation().transpose() << ") size ("
-     << s.size.transpose() << ")";
+  os << "type " << s.type << " at (" << s.pose.translation().transpose() << ") size (" << s.size.transpose()
+     << ")";
   return os.str();
 }
 
@@ -418,8 +410,8 @@ class ModelConsistency : public ::testing::Test {
 // ================================================================================================
 
 TEST_F(ModelConsistency, LoadsCleanly) {
-  EXPECT_TRUE(Same("mj_loadXML(scene.xml) message is empty: '" + Get().mj_error + "'",
-                   Get().mj_error.empty()));
+  EXPECT_TRUE(
+      Same("mj_loadXML(scene.xml) message is empty: '" + Get().mj_error + "'", Get().mj_error.empty()));
   EXPECT_TRUE(Near("mj_version", mj_version(), 222, 0));
   char err[1024] = "";
   mjModel* robot = mj_loadXML((kModelDir + "go1.xml").c_str(), nullptr, err, sizeof(err));
@@ -449,9 +441,9 @@ TEST_F(ModelConsistency, JointsNamesAxesOrderFrames) {
     const std::string& name = names[i];
     SCOPED_TRACE(name);
     const int j = i + 1;  // MuJoCo joint index (0 is the free joint)
-    EXPECT_TRUE(Same("MuJoCo joint " + std::to_string(j) + " is " + name + " (got " +
-                         MjName(m_, mjOBJ_JOINT, j) + ")",
-                     MjName(m_, mjOBJ_JOINT, j) == name));
+    EXPECT_TRUE(Same(
+        "MuJoCo joint " + std::to_string(j) + " is " + name + " (got " + MjName(m_, mjOBJ_JOINT, j) + ")",
+        MjName(m_, mjOBJ_JOINT, j) == name));
     EXPECT_TRUE(Same("hinge", m_->jnt_type[j] == mjJNT_HINGE));
     EXPECT_TRUE(Near("qposadr", m_->jnt_qposadr[j], 7 + i, 0));
     EXPECT_TRUE(Near("dofadr", m_->jnt_dofadr[j], 6 + i, 0));
@@ -477,7 +469,8 @@ TEST_F(ModelConsistency, JointsNamesAxesOrderFrames) {
     const auto o = [&](const std::string& part) {
       return V(urdf_->getJoint(kLegs[l] + "_" + part)->parent_to_joint_origin_transform.position);
     };
-    EXPECT_TRUE(NearMat(kLegs[l] + " hip origin", o("hip_joint"), Vector3d(sx * 0.1881, sy * 0.04675, 0), kTolExact));
+    EXPECT_TRUE(
+        NearMat(kLegs[l] + " hip origin", o("hip_joint"), Vector3d(sx * 0.1881, sy * 0.04675, 0), kTolExact));
     EXPECT_TRUE(NearMat(kLegs[l] + " thigh origin", o("thigh_joint"), Vector3d(0, sy * 0.08, 0), kTolExact));
     EXPECT_TRUE(NearMat(kLegs[l] + " calf origin", o("calf_joint"), Vector3d(0, 0, -0.213), kTolExact));
     EXPECT_TRUE(NearMat(kLegs[l] + " foot origin", o("foot_fixed"), Vector3d(0, 0, -0.213), kTolExact));
@@ -536,7 +529,8 @@ TEST_F(ModelConsistency, MassesComsInertiaTensors) {
   for (int b = 1; b < m_->nbody; ++b) {
     const std::string name = MjName(m_, mjOBJ_BODY, b);
     const auto bodies = MovingBodies(*urdf_);
-    EXPECT_TRUE(Same("URDF has moving body " + name, std::find(bodies.begin(), bodies.end(), name) != bodies.end()));
+    EXPECT_TRUE(
+        Same("URDF has moving body " + name, std::find(bodies.begin(), bodies.end(), name) != bodies.end()));
   }
   // lumped masses against docs/model-choices.md §3.2; feet and IMU carry no inertial of their own
   EXPECT_TRUE(Near("trunk mass", UrdfLump(*urdf_, "trunk").mass, kMassTrunk, kTolExact));
@@ -599,12 +593,15 @@ TEST_F(ModelConsistency, CollisionPrimitivesAndSites) {
     const int g = MjId(m_, mjOBJ_GEOM, leg + "_foot"), s = MjId(m_, mjOBJ_SITE, leg + "_foot");
     ASSERT_GE(g, 0);
     ASSERT_GE(s, 0);
-    EXPECT_TRUE(Same(leg + " foot geom on calf", MjName(m_, mjOBJ_BODY, m_->geom_bodyid[g]) == leg + "_calf"));
+    EXPECT_TRUE(
+        Same(leg + " foot geom on calf", MjName(m_, mjOBJ_BODY, m_->geom_bodyid[g]) == leg + "_calf"));
     EXPECT_TRUE(Near(leg + " foot radius", m_->geom_size[3 * g], 0.02, kTolExact));
     EXPECT_TRUE(Near(leg + " foot priority", m_->geom_priority[g], 1, 0));
-    EXPECT_TRUE(NearMat(leg + " foot friction", MjVec(m_->geom_friction + 3 * g), Vector3d(0.8, 0.02, 0.01), kTolExact));
+    EXPECT_TRUE(NearMat(leg + " foot friction", MjVec(m_->geom_friction + 3 * g), Vector3d(0.8, 0.02, 0.01),
+                        kTolExact));
     EXPECT_TRUE(Same(leg + " site on calf", m_->site_bodyid[s] == m_->geom_bodyid[g]));
-    EXPECT_TRUE(NearMat(leg + " site pos = foot centre", MjVec(m_->site_pos + 3 * s), MjVec(m_->geom_pos + 3 * g), kTolExact));
+    EXPECT_TRUE(NearMat(leg + " site pos = foot centre", MjVec(m_->site_pos + 3 * s),
+                        MjVec(m_->geom_pos + 3 * g), kTolExact));
     EXPECT_TRUE(Same(leg + " site encloses the foot", m_->site_size[3 * s] > m_->geom_size[3 * g]));
     const int t = MjId(m_, mjOBJ_SENSOR, leg + "_touch");
     EXPECT_TRUE(Same(leg + "_touch is a touch sensor on the foot site",
@@ -612,15 +609,18 @@ TEST_F(ModelConsistency, CollisionPrimitivesAndSites) {
     // the foot link of the URDF sits at the same place
     const auto mb = MovingBodyOf(*urdf_, leg + "_foot");
     EXPECT_TRUE(Same(leg + "_foot lumped to calf", mb.first == leg + "_calf"));
-    EXPECT_TRUE(NearMat(leg + " URDF foot frame", mb.second.translation(), MjVec(m_->site_pos + 3 * s), kTolExact));
+    EXPECT_TRUE(
+        NearMat(leg + " URDF foot frame", mb.second.translation(), MjVec(m_->site_pos + 3 * s), kTolExact));
   }
   // IMU site = URDF imu_link
   const int s = MjId(m_, mjOBJ_SITE, "imu");
   ASSERT_GE(s, 0);
   const auto mb = MovingBodyOf(*urdf_, "imu_link");
-  EXPECT_TRUE(Same("imu on trunk", mb.first == "trunk" && m_->site_bodyid[s] == MjId(m_, mjOBJ_BODY, "trunk")));
+  EXPECT_TRUE(
+      Same("imu on trunk", mb.first == "trunk" && m_->site_bodyid[s] == MjId(m_, mjOBJ_BODY, "trunk")));
   EXPECT_TRUE(NearMat("imu pos", MjVec(m_->site_pos + 3 * s), mb.second.translation(), kTolExact));
-  EXPECT_TRUE(NearMat("imu pos (docs)", mb.second.translation(), Vector3d(-0.01592, -0.06659, -0.00617), kTolExact));
+  EXPECT_TRUE(
+      NearMat("imu pos (docs)", mb.second.translation(), Vector3d(-0.01592, -0.06659, -0.00617), kTolExact));
   EXPECT_TRUE(NearMat("imu rot", MjQuatToMat(m_->site_quat + 4 * s), mb.second.linear(), kTolExact));
   for (const char* name : {"imu_quat", "imu_gyro", "imu_acc"}) {
     const int id = MjId(m_, mjOBJ_SENSOR, name);
@@ -644,7 +644,8 @@ TEST_F(ModelConsistency, ForwardKinematicsRandomPoses) {
     if (!r && ++failures <= 3) ADD_FAILURE() << "pose " << n << ":\n" << r.message();
   }
   EXPECT_EQ(failures, 0);
-  // Known pose (docs/model-choices.md §3.4): (0, 0.9, -1.8) puts the foot 0.426 cos(0.9) below the hip, x offset 0.
+  // Known pose (docs/model-choices.md §3.4): (0, 0.9, -1.8) puts the foot 0.426 cos(0.9) below the hip, x
+  // offset 0.
   std::map<std::string, double> home;
   for (int i = 0; i < 12; ++i) home[names[i]] = (i % 3 == 0) ? 0.0 : (i % 3 == 1 ? 0.9 : -1.8);
   EXPECT_TRUE(NearMat("FR foot at home", UrdfFk(*urdf_, "FR_foot", home).translation(),

@@ -4,8 +4,8 @@
 // suspended, lying and standing poses, divergence, and no allocation in the per-tick calls.
 #include <gtest/gtest.h>
 
-#include "app/allocation_counter.hpp"
 #include <mujoco/mujoco.h>
+#include "app/allocation_counter.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -20,7 +20,6 @@
 #include <vector>
 
 #include "backends/mujoco_backend.hpp"
-
 
 using namespace quadctl;
 
@@ -44,14 +43,16 @@ std::string write_temp(const std::string& name, const std::string& text) {
 // each), torque motors with forcerange 5 / 7 / 9 Nm (no ctrlrange), the IMU and touch sensors.
 // No contacts. `body_order` = the order the legs' bodies are declared in (so qpos order differs
 // from the SDK order); the actuators follow `actuator_order` (the SDK order unless a test breaks it).
-std::string tiny_mjcf(const std::vector<int>& body_order = {0, 1, 2, 3},
-                      std::vector<int> actuator_order = {}, double gravity_z = 0.0) {
+std::string tiny_mjcf(const std::vector<int>& body_order = {0, 1, 2, 3}, std::vector<int> actuator_order = {},
+                      double gravity_z = 0.0) {
   if (actuator_order.empty())
     for (int i = 0; i < kNumJoints; ++i) actuator_order.push_back(i);
   std::ostringstream x;
   x << "<mujoco model=\"tiny_go1\">\n"
        "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
-       "  <option timestep=\"0.0005\" gravity=\"0 0 " << gravity_z << "\"/>\n"
+       "  <option timestep=\"0.0005\" gravity=\"0 0 "
+    << gravity_z
+    << "\"/>\n"
        "  <default><geom type=\"sphere\" size=\"0.02\" contype=\"0\" conaffinity=\"0\"/>"
        "<joint armature=\"0.01\"/></default>\n"
        "  <worldbody>\n    <body name=\"trunk\" pos=\"0 0 1\">\n      <freejoint/>\n"
@@ -129,7 +130,8 @@ struct TinyFixture : ::testing::Test {
   MujocoBackendOptions options() const {
     MujocoBackendOptions o;
     o.scene_path = write_temp("tiny_go1.xml", tiny_mjcf());
-    o.control_period = 0.0005;  // one sub-step per tick: the torque read back is the law at the state read before
+    o.control_period =
+        0.0005;  // one sub-step per tick: the torque read back is the law at the state read before
     return o;
   }
   // Sets the test state, writes `c`, runs one tick; returns the torque applied.
@@ -202,7 +204,8 @@ TEST_F(TinyFixture, FullLaw) {
   for (int i = 0; i < kNumJoints; ++i) c.joint[i] = {0.1 * i - 0.5, 0.3, 2.0, 0.4, 0.2 - 0.03 * i};
   const auto tau = applied(b, c);
   for (int i = 0; i < kNumJoints; ++i)
-    EXPECT_NEAR(tau[i], go1_law(c.joint[i], test_q()[i], test_dq()[i], kTinyLimit[i % 3]), 1e-12) << sdk_name(i);
+    EXPECT_NEAR(tau[i], go1_law(c.joint[i], test_q()[i], test_dq()[i], kTinyLimit[i % 3]), 1e-12)
+        << sdk_name(i);
 }
 
 TEST_F(TinyFixture, PosStopFSwitchesThePositionTermOff) {
@@ -276,7 +279,8 @@ TEST_F(TinyFixture, WireQuantisationTruncatesTowardZero) {
   MotorCommands ff;
   for (int i = 0; i < kNumJoints; ++i) ff.joint[i] = {kPosStopF, kVelStopF, 0.0, 0.0, (i % 2) ? -0.65 : 0.65};
   const auto fw = applied(wire, ff);
-  for (int i = 0; i < kNumJoints; ++i) EXPECT_DOUBLE_EQ(fw[i], (i % 2 ? -1.0 : 1.0) * 0.6484375) << sdk_name(i);
+  for (int i = 0; i < kNumJoints; ++i)
+    EXPECT_DOUBLE_EQ(fw[i], (i % 2 ? -1.0 : 1.0) * 0.6484375) << sdk_name(i);
   // Kp 10.01 -> trunc(320.32) / 32 = 10, Kd 0.6 -> 0.5625, with the velocity term on too.
   MotorCommands pd;
   for (int i = 0; i < kNumJoints; ++i) pd.joint[i] = {0.25, 0.5, 10.01, 0.6, 0.0};
@@ -284,7 +288,8 @@ TEST_F(TinyFixture, WireQuantisationTruncatesTowardZero) {
   for (int i = 0; i < kNumJoints; ++i) {
     const double q_des = static_cast<float>(0.25), dq_des = static_cast<float>(0.5);
     const double expected = 10.0 * (q_des - test_q()[i]) + 0.5625 * (dq_des - test_dq()[i]);
-    EXPECT_NEAR(pw[i], std::max(-kTinyLimit[i % 3], std::min(kTinyLimit[i % 3], expected)), 1e-12) << sdk_name(i);
+    EXPECT_NEAR(pw[i], std::max(-kTinyLimit[i % 3], std::min(kTinyLimit[i % 3], expected)), 1e-12)
+        << sdk_name(i);
   }
 }
 
@@ -352,10 +357,12 @@ TEST(MujocoBackendLaw, AppliedAtEverySubStep) {
     ASSERT_EQ(b.write(c), BackendStatus::Ok);
     ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
     for (int i = 0; i < kNumJoints; ++i)  // zero-order hold of the tick's torque
-      per_tick->ctrl[act[i]] = go1_law(c.joint[i], per_tick->qpos[qa[i]], per_tick->qvel[da[i]], kTinyLimit[i % 3]);
+      per_tick->ctrl[act[i]] =
+          go1_law(c.joint[i], per_tick->qpos[qa[i]], per_tick->qvel[da[i]], kTinyLimit[i % 3]);
     for (int s = 0; s < 4; ++s) {
       for (int i = 0; i < kNumJoints; ++i)
-        per_step->ctrl[act[i]] = go1_law(c.joint[i], per_step->qpos[qa[i]], per_step->qvel[da[i]], kTinyLimit[i % 3]);
+        per_step->ctrl[act[i]] =
+            go1_law(c.joint[i], per_step->qpos[qa[i]], per_step->qvel[da[i]], kTinyLimit[i % 3]);
       mj_step(m, per_step);
       mj_step(m, per_tick);
     }
@@ -365,8 +372,10 @@ TEST(MujocoBackendLaw, AppliedAtEverySubStep) {
   EXPECT_NEAR(s.time, 200 * 0.002, 1e-12);
   double err_step = 0, err_tick = 0;
   for (int i = 0; i < kNumJoints; ++i) {
-    err_step = std::max(err_step, std::fabs(s.q[i] - per_step->qpos[qa[i]]) + std::fabs(s.dq[i] - per_step->qvel[da[i]]));
-    err_tick = std::max(err_tick, std::fabs(s.q[i] - per_tick->qpos[qa[i]]) + std::fabs(s.dq[i] - per_tick->qvel[da[i]]));
+    err_step = std::max(
+        err_step, std::fabs(s.q[i] - per_step->qpos[qa[i]]) + std::fabs(s.dq[i] - per_step->qvel[da[i]]));
+    err_tick = std::max(
+        err_tick, std::fabs(s.q[i] - per_tick->qpos[qa[i]]) + std::fabs(s.dq[i] - per_tick->qvel[da[i]]));
   }
   EXPECT_LT(err_step, 1e-9) << "backend differs from the law applied before every mj_step";
   EXPECT_GT(err_tick, 1e-4) << "the test cannot tell per-step from per-tick torque";
@@ -415,7 +424,8 @@ TEST(MujocoBackendErrors, MissingSceneFile) {
   char err[1000] = "";
   EXPECT_EQ(mj_loadXML(o.scene_path.c_str(), nullptr, err, sizeof(err)), nullptr);
   std::string mujoco_error = err;
-  while (!mujoco_error.empty() && std::isspace(static_cast<unsigned char>(mujoco_error.back()))) mujoco_error.pop_back();
+  while (!mujoco_error.empty() && std::isspace(static_cast<unsigned char>(mujoco_error.back())))
+    mujoco_error.pop_back();
   ASSERT_FALSE(mujoco_error.empty());
   EXPECT_NE(e.find(mujoco_error), std::string::npos) << e << " / MuJoCo: " << mujoco_error;
   o.scene_path = "";
@@ -424,7 +434,9 @@ TEST(MujocoBackendErrors, MissingSceneFile) {
 
 TEST(MujocoBackendErrors, BadSceneFile) {
   MujocoBackendOptions o;
-  o.scene_path = write_temp("bad_scene.xml", "<mujoco><worldbody><body name=\"trunk\"><joint type=\"bogus\"/></body></worldbody></mujoco>");
+  o.scene_path = write_temp(
+      "bad_scene.xml",
+      "<mujoco><worldbody><body name=\"trunk\"><joint type=\"bogus\"/></body></worldbody></mujoco>");
   const std::string e = construction_error(o);
   EXPECT_NE(e.find(o.scene_path), std::string::npos) << e;
   EXPECT_NE(e.find("bogus"), std::string::npos) << e;  // MuJoCo names the bad value
@@ -435,7 +447,8 @@ TEST(MujocoBackendErrors, MissingOrWrongParts) {
   std::string xml = tiny_mjcf();
   // A joint under another name (its actuator follows, so MuJoCo compiles the model).
   std::string renamed = xml;
-  for (size_t p; (p = renamed.find("RR_calf_joint")) != std::string::npos;) renamed.replace(p, 13, "RR_knee_joint");
+  for (size_t p; (p = renamed.find("RR_calf_joint")) != std::string::npos;)
+    renamed.replace(p, 13, "RR_knee_joint");
   o.scene_path = write_temp("tiny_renamed.xml", renamed);
   std::string e = construction_error(o);
   EXPECT_NE(e.find("joint 'RR_calf_joint' not found"), std::string::npos) << e;
@@ -449,7 +462,8 @@ TEST(MujocoBackendErrors, MissingOrWrongParts) {
   EXPECT_NE(e.find("joint order"), std::string::npos) << e;
   // A missing sensor.
   std::string nosensor = xml;
-  nosensor.erase(nosensor.find("<gyro"), nosensor.find("/>", nosensor.find("<gyro")) + 2 - nosensor.find("<gyro"));
+  nosensor.erase(nosensor.find("<gyro"),
+                 nosensor.find("/>", nosensor.find("<gyro")) + 2 - nosensor.find("<gyro"));
   o.scene_path = write_temp("tiny_nogyro.xml", nosensor);
   e = construction_error(o);
   EXPECT_NE(e.find("sensor 'imu_gyro' not found"), std::string::npos) << e;
@@ -591,7 +605,8 @@ TEST(MujocoBackendGo1, SuspendedTrunkStaysStillWhileTheLegsMove) {
   for (int tick = 0; tick < 1000; ++tick) {
     const double t = tick * 1e-3;
     std::array<double, kNumJoints> q_des = home;
-    for (int i = 0; i < kNumJoints; ++i) q_des[i] += (i % 3 == 0 ? 0.2 : 0.4) * std::sin(2 * M_PI * 1.0 * t + i);
+    for (int i = 0; i < kNumJoints; ++i)
+      q_des[i] += (i % 3 == 0 ? 0.2 : 0.4) * std::sin(2 * M_PI * 1.0 * t + i);
     ASSERT_EQ(b.write(stand_pd(q_des)), BackendStatus::Ok);
     ASSERT_EQ(b.wait_next_tick(), BackendStatus::Ok);
     ASSERT_EQ(b.read(s), BackendStatus::Ok);
@@ -620,7 +635,8 @@ TEST(MujocoBackendGo1, SuspendedLegsMoveAsOnAFixedBase) {
   ss << in.rdbuf();
   std::string xml = ss.str();
   xml.erase(xml.find("<freejoint/>"), std::string("<freejoint/>").size());
-  xml.erase(xml.find("<keyframe>"), xml.find("</keyframe>") + std::string("</keyframe>").size() - xml.find("<keyframe>"));
+  xml.erase(xml.find("<keyframe>"),
+            xml.find("</keyframe>") + std::string("</keyframe>").size() - xml.find("<keyframe>"));
   const std::string path = write_temp("go1_fixed_base.xml", xml);
   char err[1000] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));

@@ -119,7 +119,8 @@ def path_cases(L):
         # a lemniscate of half length 2 m peaks at 2 omega (and turns at about 3 omega: within 1 rad/s)
         (dict(type=T.LEMNISCATE, p0=4.0, p1=S / 2), True), (dict(type=T.LEMNISCATE, p0=4.0, p1=up(S / 2)), False),
         # the turn rate: a circle turns at v / r, a lemniscate at about 3 omega at its tips
-        (dict(type=T.CIRCLE, p0=0.2, p1=0.2 * L.max_wz), True), (dict(type=T.CIRCLE, p0=down(0.2), p1=0.2 * L.max_wz), False),
+        (dict(type=T.CIRCLE, p0=0.2, p1=0.2 * L.max_wz), True),
+        (dict(type=T.CIRCLE, p0=down(0.2), p1=0.2 * L.max_wz), False),
         (dict(type=T.CIRCLE, p0=1e-9, p1=0.2), False), (dict(type=T.LEMNISCATE, p0=0.5, p1=0.5), False),
         (dict(type=T.LEMNISCATE, p0=2 * E, p1=1e-3), True), (dict(type=T.LEMNISCATE, p0=up(2 * E), p1=1e-3), False),
         (dict(type=T.WAYPOINTS, p0=0.2, waypoints=[(0, 0), (E, 0)]), True),
@@ -201,5 +202,5 @@ def test_send_refuses_exactly_what_the_checks_refuse(wire, capsys):
                         wire, capsys)
     for name, v, _ in parameter_cases(DEFAULT):
         expect_send(["params", f"{OPTION[name]}={v!r}"], c.check_parameter_update(**{name: v}), wire, capsys)
-    for name, v in commander.MODES.items():
+    for name in commander.MODES:
         expect_send(["mode", name], "", wire, capsys)

@@ -15,7 +15,7 @@ import textwrap
 
 import pytest
 
-from conftest import REPO, tool_env
+from conftest import tool_env
 from quadctl.msgs.quadctl_lcm import controller_state_t as S
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")

@@ -554,7 +554,7 @@ def test_report_torque_table_is_the_peak_against_the_urdf_limit(any_run, effort)
     # without --summary: the peak of the logged torques
     rows = run.report_tables(False)["torques"]
     peaks = np.abs(run.ref["tau"]).max(axis=0)
-    for j, (name, peak, limit, ratio) in enumerate(rows[1:]):
+    for j, (name, peak, _limit, _ratio) in enumerate(rows[1:]):
         assert float(peak) == pytest.approx(peaks[j], abs=0.005 + 1e-9), name
 
 

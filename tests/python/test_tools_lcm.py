@@ -21,7 +21,7 @@ import time
 
 import pytest
 
-from conftest import REPO, tool_env
+from conftest import tool_env
 from quadctl.msgs.quadctl_lcm import controller_state_t, mode_command_t, path_command_t
 
 ENV = tool_env(TERM="xterm")

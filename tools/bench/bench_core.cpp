@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
           for (int a = 0; a < 7; ++a)
             for (int b = 0; b <= a; ++b)
               M(a, b) = binomial(6, a) * binomial(a, b) * (((a - b) % 2) ? -1.0 : 1.0);
-          const Eigen::Matrix<double, 7, 3> W = M.inverse() * (T.transpose() * T).inverse() * T.transpose() * P;
+          const Eigen::Matrix<double, 7, 3> W =
+              M.inverse() * (T.transpose() * T).inverse() * T.transpose() * P;
           g_sink = g_sink + W(3, 0);
         }
       },
@@ -108,7 +109,8 @@ int main(int argc, char** argv) {
       [&](int k) {
         for (int i = 0; i < k; ++i) {
           const PathSample s = path.sample(i * 1e-3);
-          const BodyControlOutput o = body_control(gains, {0.01 * (i % 10), 0.0, 0.1}, s.position, s.velocity);
+          const BodyControlOutput o =
+              body_control(gains, {0.01 * (i % 10), 0.0, 0.1}, s.position, s.velocity);
           g_sink = g_sink + o.twist[0];
         }
       },
@@ -118,7 +120,8 @@ int main(int argc, char** argv) {
       [&](int k) {
         for (int i = 0; i < k; ++i) {
           const PathSample s = path.sample(i * 1e-3);
-          const BodyControlOutput o = body_control(gains, {0.01 * (i % 10), 0.0, 0.1}, s.position, s.velocity);
+          const BodyControlOutput o =
+              body_control(gains, {0.01 * (i % 10), 0.0, 0.1}, s.position, s.velocity);
           const Eigen::Vector4d sides = body_inverse_kinematics(BodyFrame::FrontShoulders, geom, o.twist);
           const LegVelocities lv = leg_velocities(sides);
           const StepPlan plan = plan_steps(lv.speed, limits);
@@ -129,7 +132,8 @@ int main(int argc, char** argv) {
 
   const double alg1_closed = ns_per_call(
       [&](int k) {
-        for (int i = 0; i < k; ++i) g_sink = g_sink + step_length_frequency((i % 400) * 1e-3, limits).frequency;
+        for (int i = 0; i < k; ++i)
+          g_sink = g_sink + step_length_frequency((i % 400) * 1e-3, limits).frequency;
       },
       n, batches);
   const double alg1_literal = ns_per_call(
@@ -173,9 +177,12 @@ int main(int argc, char** argv) {
         for (int i = 0; i < k; ++i) {
           const LegModel& lm = model.legs[i % kNumLegs];
           const LegVector q(0.05, 0.9 + (i % 100) * 1e-3, -1.8);
-          const LegVector g = leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Zero());
+          const LegVector g =
+              leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Zero());
           for (int c = 0; c < 3; ++c)
-            g_sink = g_sink + (leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Unit(c)) - g)[0];
+            g_sink =
+                g_sink +
+                (leg_inverse_dynamics(lm, model.gravity, q, LegVector::Zero(), LegVector::Unit(c)) - g)[0];
         }
       },
       n, batches);

@@ -70,7 +70,8 @@ int main(int argc, char** argv) {
     for (long k = 0; k < steps; ++k) {
       for (int i = 0; i < kNumJoints; ++i) {  // go1.xml: qpos 7.., qvel 6.., ctrl in SDK order
         const double tau = kp[i % 3] * (q_home[i] - d->qpos[7 + i]) - kd[i % 3] * d->qvel[6 + i];
-        d->ctrl[i] = std::min(std::max(tau, m->actuator_forcerange[2 * i]), m->actuator_forcerange[2 * i + 1]);
+        d->ctrl[i] =
+            std::min(std::max(tau, m->actuator_forcerange[2 * i]), m->actuator_forcerange[2 * i + 1]);
       }
       mj_step(m, d);
     }
@@ -134,16 +135,18 @@ int main(int argc, char** argv) {
     rca.push_back(tc.back() / ta.back());
   }
 
-  std::printf("bench_mujoco: %s, timestep %.4g s, %d sub-steps per %.4g s tick, %.0f sim s x %d runs (median)\n",
-              scene.c_str(), m->opt.timestep, backend.substeps(), backend.control_period(), sim_seconds, runs);
+  std::printf(
+      "bench_mujoco: %s, timestep %.4g s, %d sub-steps per %.4g s tick, %.0f sim s x %d runs (median)\n",
+      scene.c_str(), m->opt.timestep, backend.substeps(), backend.control_period(), sim_seconds, runs);
   print_row("(a)  bare mj_step, zero control", median(ta), sim_seconds);
   print_row("(a') bare mj_step, standing PD in the loop", median(tp), sim_seconds);
   print_row("(b)  MujocoBackend read/write/wait_next_tick, PD", median(tb), sim_seconds);
   print_row("(c)  quadctl stack: backend + controller step, trotting", median(tc), sim_seconds);
   std::printf("  ratio b / a  = %.3f   (median of per-round ratios)\n  ratio b / a' = %.3f\n", median(rab),
               median(rpb));
-  std::printf("  ratio c / a  = %.3f   (full stack against bare stepping with no controller; final mode %s)\n",
-              median(rca), control_mode_name(static_cast<ControlMode>(final_mode)));
+  std::printf(
+      "  ratio c / a  = %.3f   (full stack against bare stepping with no controller; final mode %s)\n",
+      median(rca), control_mode_name(static_cast<ControlMode>(final_mode)));
   if (backend.diverged()) std::printf("  warning: the backend run diverged: %s\n", backend.error_message());
 
   mj_deleteData(d);
