@@ -357,8 +357,8 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js << "],\n  \"torque_limit\": [";
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
-     << ",\n  \"logged\": " << lcm.logged << ",\n  \"log_errors\": " << lcm.log_errors
-     << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
+     << ",\n  \"suppressed_status\": " << lcm.suppressed_status << ",\n  \"logged\": " << lcm.logged
+     << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state
      << ",\n  \"dropped_status\": " << lcm.dropped_status << "\n}\n";
   js.flush();

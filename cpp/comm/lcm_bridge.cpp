@@ -402,6 +402,7 @@ LcmBridgeStats LcmBridge::stats() const {
   s.received = received_.load();
   s.accepted = accepted_.load();
   s.rejected = rejected_.load();
+  s.suppressed_status = suppressed_status_.load();
   s.dropped_telemetry = telemetry_.dropped();
   s.dropped_robot_state = robot_states_.dropped();
   s.dropped_status = status_.dropped() + rx_status_.dropped();
@@ -417,7 +418,9 @@ void LcmBridge::receive_loop() {
     if (lcm_->handleTimeout(20) < 0) {  // error: do not spin
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    report_suppressed(false);  // a window that ended with no new message
   }
+  report_suppressed(true);
 }
 
 void LcmBridge::queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index) {
@@ -430,15 +433,55 @@ void LcmBridge::queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index) {
   rx_raw_->try_push(raw);
 }
 
+namespace {
+constexpr auto kRejectWindow = std::chrono::seconds(1);
+constexpr std::size_t kMaxRepeatedKinds = 16;  // distinct reasons tracked at once
+}  // namespace
+
 void LcmBridge::reject(const std::string& channel, const std::string& why) {
   rejected_.fetch_add(1);
+  const std::string text = channel + ": " + why;
+  const auto now = std::chrono::steady_clock::now();
+  report_suppressed(false);
+  for (RepeatedRejection& r : repeated_)
+    if (r.text == text) {  // seen within the window: count it
+      ++r.more;
+      suppressed_status_.fetch_add(1);
+      return;
+    }
+  if (repeated_.size() < kMaxRepeatedKinds) repeated_.push_back({text, now, 0});
   StatusEvent e;
   e.time = last_time_.load();
   e.severity = Severity::Warning;
   e.mode = static_cast<ControlMode>(last_mode_.load());
   copy_text(e.code, sizeof e.code, "bad_command");
-  copy_text(e.text, sizeof e.text, channel + ": " + why);
+  copy_text(e.text, sizeof e.text, text);
   rx_status_.try_push(e);
+}
+
+void LcmBridge::report_suppressed(bool all) {
+  const auto now = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < repeated_.size();) {
+    RepeatedRejection& r = repeated_[i];
+    if (!all && now - r.since < kRejectWindow) {
+      ++i;
+      continue;
+    }
+    if (r.more > 0) {
+      StatusEvent e;
+      e.time = last_time_.load();
+      e.severity = Severity::Warning;
+      e.mode = static_cast<ControlMode>(last_mode_.load());
+      copy_text(e.code, sizeof e.code, "bad_command");
+      const double seconds = std::chrono::duration<double>(now - r.since).count();
+      char head[64];
+      std::snprintf(head, sizeof head, "%llu more in %.1f s, as ", static_cast<unsigned long long>(r.more),
+                    seconds);
+      copy_text(e.text, sizeof e.text, head + r.text);
+      rx_status_.try_push(e);
+    }
+    repeated_.erase(repeated_.begin() + static_cast<long>(i));
+  }
 }
 
 void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {

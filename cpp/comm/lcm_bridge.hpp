@@ -8,6 +8,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -59,7 +60,8 @@ struct LcmBridgeStats {
   uint64_t dropped_status = 0;  // control-thread and receive-thread status events
   uint64_t published = 0;       // messages sent
   uint64_t publish_errors = 0;
-  uint64_t logged = 0;      // events written to the log file (flushed to it without an error)
+  uint64_t logged = 0;             // events written to the log file (flushed to it without an error)
+  uint64_t suppressed_status = 0;  // identical bad_command events folded into a count
   uint64_t log_errors = 0;  // events lost: a write or flush failed (logging stops at the first failure)
 };
 
@@ -102,6 +104,7 @@ class LcmBridge {
   void publish_loop();
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void reject(const std::string& channel, const std::string& why);
+  void report_suppressed(bool all);  // receive thread: the counts of repeated rejections
   void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
   template <class Msg>
   void send(const char* channel, const Msg& msg, bool to_network, bool to_log = true);
@@ -138,6 +141,15 @@ class LcmBridge {
   std::atomic<uint8_t> last_mode_{0};
 
   std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0};
+  // Identical rejections (same channel and reason) within kRejectWindow: the first is reported
+  // verbatim, the rest counted and reported once when the window ends (receive thread only).
+  struct RepeatedRejection {
+    std::string text;  // "<channel>: <why>"
+    std::chrono::steady_clock::time_point since;
+    uint64_t more = 0;
+  };
+  std::vector<RepeatedRejection> repeated_;
+  std::atomic<uint64_t> suppressed_status_{0};
   std::atomic<uint64_t> published_{0}, publish_errors_{0}, logged_{0}, log_errors_{0};
   // publish thread
   std::vector<uint8_t> encode_buffer_;

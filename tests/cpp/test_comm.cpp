@@ -385,6 +385,47 @@ TEST_F(BridgeTest, BadVelocityCommandsAreRejected) {
   EXPECT_EQ(c.velocity, Eigen::Vector3d(0.3, 0.0, 0.0));
 }
 
+TEST_F(BridgeTest, AFloodOfIdenticalBadCommandsIsReportedOnceAndCounted) {
+  // Issue 13 item 6: every rejected command had its own status event (50,045 in a flood). Now
+  // identical rejections within a second are one event verbatim and one with their count.
+  const int n = 2000;
+  const LcmBridgeStats s0 = bridge_->stats();
+  for (int i = 0; i < n; ++i) send(channels::kCmdVel, velocity(NAN, 0, 0));
+  send(channels::kCmdVel, velocity(5.0, 0, 0));  // a different reason still gets its own event
+  wait_handled(commands_decided(s0) + n + 1);
+  std::vector<lcmt::status_t> events;
+  uint64_t verbatim = 0, counted = 0;
+  bool other = false;
+  auto tally = [&] {  // the bad_command events so far: verbatim ones, counted ones, the other reason
+    events.clear();
+    verbatim = counted = 0;
+    other = false;
+    std::lock_guard<std::mutex> l(sink_.m);
+    for (const auto& e : sink_.status) {
+      if (e.code != "bad_command") continue;
+      events.push_back(e);
+      unsigned long long more = 0;
+      if (std::sscanf(e.text.c_str(), "%llu more in", &more) == 1) {
+        EXPECT_NE(e.text.find("as QUADCTL_CMD_VEL: "), std::string::npos) << e.text;
+        counted += more;
+      } else if (e.text.find("exceeds") != std::string::npos) {
+        other = true;
+      } else {
+        ++verbatim;
+      }
+    }
+    return verbatim + counted == uint64_t(n);
+  };
+  EXPECT_TRUE(wait_for(tally)) << "the count comes once the second is over";  // within wait_for's bound
+  const LcmBridgeStats st = bridge_->stats();
+  EXPECT_EQ(st.rejected - s0.rejected, uint64_t(n + 1));
+  EXPECT_TRUE(other);
+  EXPECT_GE(verbatim, 1u);
+  EXPECT_LE(events.size(), 10u) << "one verbatim and one count a second, not one event per command";
+  EXPECT_EQ(verbatim + counted, uint64_t(n)) << "every rejection reported or counted";
+  EXPECT_EQ(st.suppressed_status, counted);
+}
+
 TEST_F(BridgeTest, ModeCommands) {
   lcmt::mode_command_t m{};
   m.mode = lcmt::mode_command_t::TROT;
@@ -532,14 +573,22 @@ class BoundaryTest : public BridgeTest {
     sink_.subscribe(bridge_->lcm());
     bridge_->start();
   }
-  // Sends one message; "" if the bridge accepted it, else the text of its bad_command event.
+  // Sends one message; "" if the bridge accepted it, else the text of its bad_command event. A
+  // rejection identical to one reported within the last second is only counted (suppressed_status):
+  // its text is then `expected` if an earlier event said exactly that.
   template <class Msg>
-  std::string verdict(const char* channel, const Msg& msg) {
+  std::string verdict(const char* channel, const Msg& msg, const std::string& expected) {
     const LcmBridgeStats s0 = bridge_->stats();
     const std::size_t n0 = sink_.num_status();
     send(channel, msg);
     wait_handled(commands_decided(s0) + 1);
     if (bridge_->stats().accepted == s0.accepted + 1) return {};
+    if (bridge_->stats().suppressed_status > s0.suppressed_status) {
+      std::lock_guard<std::mutex> l(sink_.m);
+      for (const lcmt::status_t& st : sink_.status)
+        if (st.text == expected) return expected;
+      return "(suppressed, but no earlier event said so)";
+    }
     EXPECT_TRUE(wait_for([&] { return sink_.num_status() > n0; })) << "no status event";
     return sink_.last_status().text;
   }
@@ -548,10 +597,11 @@ class BoundaryTest : public BridgeTest {
   template <class Msg>
   void expect_verdict(const char* channel, const Msg& msg, bool inside, const std::string& check,
                       const std::string& what) {
-    const std::string got = verdict(channel, msg);
+    const std::string expected = check.empty() ? std::string() : std::string(channel) + ": " + check;
+    const std::string got = verdict(channel, msg, expected);
     EXPECT_EQ(got.empty(), inside) << what << ": " << got;
     EXPECT_EQ(check.empty(), inside) << what << ": " << check;
-    EXPECT_EQ(got, check.empty() ? std::string() : std::string(channel) + ": " + check) << what;
+    EXPECT_EQ(got, expected) << what;
   }
   const CommandLimits limits_ = command_limits(Eigen::Vector3d(0.4, 0.3, 1.0));
 };
