@@ -46,6 +46,14 @@ double TickTimeHistogram::percentile(double p) const {
   return max;
 }
 
+double ControlLoopStats::rms_path_error() const {
+  return path_error_n ? std::sqrt(path_error_sq / path_error_n) : NAN;
+}
+
+double ControlLoopStats::displacement() const {
+  return walk_from.allFinite() ? (walk_to - walk_from).norm() : 0.0;
+}
+
 ControlLoop::ControlLoop(RobotBackend& backend, QuadrupedController& controller, LcmBridge& bridge,
                          const ControlLoopOptions& options)
     : backend_(backend), controller_(controller), bridge_(bridge), options_(options) {}

@@ -56,6 +56,9 @@ struct ControlLoopStats {
   long path_error_n = 0;
   Eigen::Vector2d walk_from = Eigen::Vector2d::Constant(NAN), walk_to = Eigen::Vector2d::Constant(NAN);
   double last_state_time = 0.0;
+  // Derived for the summary.
+  double rms_path_error() const;                 // NaN when no tick counted
+  double displacement() const;                   // net, from the first to the last walking tick [m]
   BackendStatus end_status = BackendStatus::Ok;  // Error: the backend failed and the loop stopped
 };
 

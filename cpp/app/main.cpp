@@ -247,9 +247,9 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
 void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                    const QuadrupedController& controller, const QuadrupedModel& model, double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
-  const double rms = st.path_error_n ? std::sqrt(st.path_error_sq / st.path_error_n) : NAN;
+  const double rms = st.rms_path_error();
   const TickTimeHistogram& h = st.compute_times;
-  const double displacement = st.walk_from.allFinite() ? (st.walk_to - st.walk_from).norm() : 0.0;
+  const double displacement = st.displacement();
   const char* metrics_pose = st.metrics_from_ground_truth ? "ground truth" : "estimate";
   std::printf("quadctl sim summary\n");
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
@@ -295,40 +295,20 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               static_cast<unsigned long long>(lcm.dropped_status));
 }
 
-bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
-                  double dt);
-
-// The summary goes to a temporary file renamed into place at the end, so a run that dies never
-// leaves a truncated summary nor destroys an earlier one.
-bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                        const QuadrupedController& controller, const QuadrupedModel& model,
-                        const char* backend, double dt) {
-  // Only a regular file (or a new one) is replaced by rename: a device or a pipe (/dev/stdout,
-  // /dev/full) is written in place.
+// A summary path that exists and is not a regular file (a device, a pipe: /dev/full, /dev/stdout)
+// is written in place; anything else is replaced by renaming a temporary file.
+bool written_in_place(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-    std::ofstream js(path);
-    return js && summary_json(js, st, lcm, controller, model, backend, dt);
-  }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream js(tmp);
-    if (!js || !summary_json(js, st, lcm, controller, model, backend, dt)) {
-      std::remove(tmp.c_str());
-      return false;
-    }
-  }
-  return std::rename(tmp.c_str(), path.c_str()) == 0;
+  return std::filesystem::exists(status) && !std::filesystem::is_regular_file(status);
 }
 
 bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                   const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
                   double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
-  const double rms = st.path_error_n ? std::sqrt(st.path_error_sq / st.path_error_n) : NAN;
-  const double displacement = st.walk_from.allFinite() ? (st.walk_to - st.walk_from).norm() : 0.0;
+  const double rms = st.rms_path_error();
+  const double displacement = st.displacement();
   const TickTimeHistogram& h = st.compute_times;
   js.precision(9);
   js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
@@ -365,6 +345,26 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   return static_cast<bool>(js);
 }
 
+// The summary goes to a temporary file renamed into place at the end, so a run that dies never
+// leaves a truncated summary nor destroys an earlier one.
+bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                        const QuadrupedController& controller, const QuadrupedModel& model,
+                        const char* backend, double dt) {
+  if (written_in_place(path)) {
+    std::ofstream js(path);
+    return js && summary_json(js, st, lcm, controller, model, backend, dt);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream js(tmp);
+    if (!js || !summary_json(js, st, lcm, controller, model, backend, dt)) {
+      std::remove(tmp.c_str());
+      return false;
+    }
+  }
+  return std::rename(tmp.c_str(), path.c_str()) == 0;
+}
+
 int run(const Options& o) {
   // ---- start-up: everything that can fail or allocate happens here -------------------------
   QuadctlConfig config = load_config(o.config, o.sets);
@@ -387,11 +387,9 @@ int run(const Options& o) {
     if (!f.empty() && !parent.empty()) std::filesystem::create_directories(parent, ec);
   }
   if (!o.summary.empty()) {  // fail now, not after the run, and leave an earlier summary alone
-    std::error_code ec;
-    const auto status = std::filesystem::status(o.summary, ec);
     bool writable;
-    if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
-      writable = static_cast<bool>(std::ofstream(o.summary, std::ios::app));  // a device or a pipe
+    if (written_in_place(o.summary)) {
+      writable = static_cast<bool>(std::ofstream(o.summary, std::ios::app));
     } else {
       const std::string probe = o.summary + ".tmp";
       writable = static_cast<bool>(std::ofstream(probe));
