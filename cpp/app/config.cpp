@@ -7,7 +7,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -51,41 +50,33 @@ class Reader {
     return node;
   }
 
-  double number(const YAML::Node& sec, const std::string& sec_name, const std::string& key, double lo,
-                double hi, bool lo_open = false, bool hi_open = false) const {
+  // A number, any value (non-finite included): validate(ControllerSettings) checks the ranges of
+  // the controller's keys.
+  double value(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
     const std::string full = sec_name + "." + key;
     const YAML::Node n = sec[key];
-    double v;
     if (!n.IsScalar()) fail(full, "expected a number");
     if (n.Tag() == "!") fail(full, "expected a number, got the quoted string '" + n.Scalar() + "'");
     try {
-      v = n.as<double>();
+      return n.as<double>();
     } catch (const YAML::Exception&) {
       fail(full, "expected a number, got '" + n.Scalar() + "'");
     }
+  }
+
+  // A finite number within [lo, hi] (or open ends): the keys outside the controller's settings.
+  double number(const YAML::Node& sec, const std::string& sec_name, const std::string& key, double lo,
+                double hi, bool lo_open = false, bool hi_open = false) const {
+    const double v = value(sec, sec_name, key);
     const bool below = lo_open ? !(v > lo) : !(v >= lo);
     const bool above = hi_open ? !(v < hi) : !(v <= hi);
     if (!std::isfinite(v) || below || above) {
       std::ostringstream os;
-      os << "value " << n.Scalar() << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi
+      os << "value " << sec[key].Scalar() << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi
          << (hi_open ? ")" : "]");
-      fail(full, os.str());
+      fail(sec_name + "." + key, os.str());
     }
     return v;
-  }
-
-  // A number whose range validate(ControllerSettings) checks (ranges live there only).
-  double value(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
-    const double inf = std::numeric_limits<double>::infinity();
-    const YAML::Node n = sec[key];
-    if (n.IsScalar() && n.Tag() != "!") {
-      try {
-        const double v = n.as<double>();
-        if (!std::isfinite(v)) return v;  // validate() names it out of range
-      } catch (const YAML::Exception&) {
-      }
-    }
-    return number(sec, sec_name, key, -inf, inf);
   }
 
   int integer(const YAML::Node& sec, const std::string& sec_name, const std::string& key) const {
