@@ -375,13 +375,7 @@ void LcmBridge::fail_log(int error) {
                 static_cast<unsigned long long>(logged_.load()));
   std::fprintf(stderr, "quadctl: %s\n", log_error_);
   quadctl_lcm::status_t st{};  // on the network only: the log is what failed
-  StatusEvent e;
-  e.time = last_time_.load();
-  e.severity = Severity::Fault;
-  e.mode = static_cast<ControlMode>(last_mode_.load());
-  std::snprintf(e.code, sizeof(e.code), "log_error");
-  std::snprintf(e.text, sizeof(e.text), "%.159s", log_error_);
-  to_message(e, st);
+  to_message(bridge_event(Severity::Fault, "log_error", log_error_), st);
   send(channels::kStatus, st, true, false);
 }
 
@@ -433,6 +427,16 @@ void LcmBridge::queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index) {
   rx_raw_->try_push(raw);
 }
 
+StatusEvent LcmBridge::bridge_event(Severity severity, const char* code, const std::string& text) const {
+  StatusEvent e;
+  e.time = last_time_.load();  // the controller's last time and mode the publish thread saw
+  e.severity = severity;
+  e.mode = static_cast<ControlMode>(last_mode_.load());
+  copy_text(e.code, sizeof e.code, code);
+  copy_text(e.text, sizeof e.text, text);
+  return e;
+}
+
 namespace {
 constexpr auto kRejectWindow = std::chrono::seconds(1);
 constexpr std::size_t kMaxRepeatedKinds = 16;  // distinct reasons tracked at once
@@ -450,13 +454,7 @@ void LcmBridge::reject(const std::string& channel, const std::string& why) {
       return;
     }
   if (repeated_.size() < kMaxRepeatedKinds) repeated_.push_back({text, now, 0});
-  StatusEvent e;
-  e.time = last_time_.load();
-  e.severity = Severity::Warning;
-  e.mode = static_cast<ControlMode>(last_mode_.load());
-  copy_text(e.code, sizeof e.code, "bad_command");
-  copy_text(e.text, sizeof e.text, text);
-  rx_status_.try_push(e);
+  rx_status_.try_push(bridge_event(Severity::Warning, "bad_command", text));
 }
 
 void LcmBridge::report_suppressed(bool all) {
@@ -468,17 +466,11 @@ void LcmBridge::report_suppressed(bool all) {
       continue;
     }
     if (r.more > 0) {
-      StatusEvent e;
-      e.time = last_time_.load();
-      e.severity = Severity::Warning;
-      e.mode = static_cast<ControlMode>(last_mode_.load());
-      copy_text(e.code, sizeof e.code, "bad_command");
       const double seconds = std::chrono::duration<double>(now - r.since).count();
       char head[64];
       std::snprintf(head, sizeof head, "%llu more in %.1f s, as ", static_cast<unsigned long long>(r.more),
                     seconds);
-      copy_text(e.text, sizeof e.text, head + r.text);
-      rx_status_.try_push(e);
+      rx_status_.try_push(bridge_event(Severity::Warning, "bad_command", head + r.text));
     }
     repeated_.erase(repeated_.begin() + static_cast<long>(i));
   }

@@ -103,6 +103,8 @@ class LcmBridge {
   void receive_loop();
   void publish_loop();
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  // A status event of the bridge's own (allocates: not for the control thread).
+  StatusEvent bridge_event(Severity severity, const char* code, const std::string& text) const;
   void reject(const std::string& channel, const std::string& why);
   void report_suppressed(bool all);  // receive thread: the counts of repeated rejections
   void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
