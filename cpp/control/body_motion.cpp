@@ -43,8 +43,8 @@ PlanarPose robot_frame_pose(const BodyEstimate& e, const Vector3& frame_point) {
   return {p.x(), p.y(), e.yaw};
 }
 
-BodyMotion::BodyMotion(const ControllerSettings& s, const Vector3& frame_point)
-    : settings_(s), frame_point_(frame_point), source_(s.modes.velocity_source), path_spec_(s.path) {
+BodyMotion::BodyMotion(const ControllerSettings& s)
+    : settings_(s), source_(s.modes.velocity_source), path_spec_(s.path) {
   if (s.path.type != PathType::None) path_ = make_path(s.path);  // validates
 }
 
@@ -81,9 +81,8 @@ void BodyMotion::gait_resumed(double time) {
   last_command_time_ = time;
 }
 
-void BodyMotion::place_path(const BodyEstimate& estimate, double time) {
+void BodyMotion::place_path(const PlanarPose& pose, double time) {
   walk_start_ = time;
-  const PlanarPose pose = robot_frame_pose(estimate, frame_point_);
   // The path as specified, then moved so that it starts at the robot frame, tangent to its heading.
   PathPlacement placement;
   if (settings_.path_from_start && path_spec_.type != PathType::None) {
@@ -106,13 +105,13 @@ void BodyMotion::place_path(const BodyEstimate& estimate, double time) {
   }
 }
 
-Eigen::Vector3d BodyMotion::update(const BodyEstimate& est, const BodyControllerGains& gains, double time,
+Eigen::Vector3d BodyMotion::update(const PlanarPose* pose, const BodyControllerGains& gains, double time,
                                    bool stopping, ControlMode mode, ControllerOutput& out, bool& stop) {
   stop = false;
   Telemetry& tel = out.telemetry;
   Eigen::Vector3d twist = Eigen::Vector3d::Zero();
   if (source_ == VelocitySource::Path) {
-    if (!est.valid) {
+    if (pose == nullptr) {
       // No pose, no path following: say so and stop, rather than command a silent zero twist.
       if (!pose_refused_ && !stopping) {
         add_event(out, time, Severity::Warning, mode, "no_pose",
@@ -123,14 +122,13 @@ Eigen::Vector3d BodyMotion::update(const BodyEstimate& est, const BodyController
       }
     } else {
       if (path_needs_placing_) {
-        place_path(est, time);
+        place_path(*pose, time);
         path_needs_placing_ = false;
       }
       const ReferencePath* path = path_of(path_);
       if (path != nullptr) {
-        const PlanarPose pose = robot_frame_pose(est, frame_point_);
         const PathSample ref = path->sample(time - walk_start_);
-        const BodyControlOutput bc = body_control(gains, pose, ref.position, ref.velocity);
+        const BodyControlOutput bc = body_control(gains, *pose, ref.position, ref.velocity);
         twist = bc.twist;  // Eq. 44
         // A waypoint path ends: once the robot has arrived (or 3 s after the end), stop and stand.
         const double t_path = time - walk_start_;

@@ -30,7 +30,7 @@ PlanarPose robot_frame_pose(const BodyEstimate& estimate, const Vector3& frame_p
 class BodyMotion {
  public:
   // The settings must outlive it. Throws std::invalid_argument for an invalid configured path.
-  BodyMotion(const ControllerSettings& settings, const Vector3& frame_point);
+  explicit BodyMotion(const ControllerSettings& settings);
 
   VelocitySource source() const { return source_; }
 
@@ -47,14 +47,14 @@ class BodyMotion {
   // The twist this tick (robot frame, within the safety limits; not yet faded for a stop). Sets
   // `stop` when the source wants the gait to stop: the watchdog, the end of a waypoint path, or a
   // path follower without a valid pose estimate (each reported once, with a status event).
-  Eigen::Vector3d update(const BodyEstimate& estimate, const BodyControllerGains& gains, double time,
-                         bool stopping, ControlMode mode, ControllerOutput& out, bool& stop);
+  // `pose`: the robot frame's planar pose from the estimate, null when the estimate is not valid.
+  Eigen::Vector3d update(const PlanarPose* pose, const BodyControllerGains& gains, double time, bool stopping,
+                         ControlMode mode, ControllerOutput& out, bool& stop);
 
  private:
-  void place_path(const BodyEstimate& estimate, double time);
+  void place_path(const PlanarPose& pose, double time);
 
   const ControllerSettings& settings_;
-  Vector3 frame_point_;
   VelocitySource source_;
   // path follower
   PathSpec path_spec_;

@@ -19,6 +19,11 @@ void LegDriver::passive(MotorCommands& c) {
   for (auto& j : c.joint) j = MotorCommand{};
 }
 
+void LegDriver::damping(MotorCommands& c) {
+  passive(c);
+  c.damping = true;
+}
+
 void LegDriver::measure(const RobotState& s, double dt, Telemetry& tel) {
   for (int leg = 0; leg < kNumLegs; ++leg) {
     LegVector q;

@@ -38,6 +38,8 @@ class LegDriver {
 
   // Every motor off: PosStopF, VelStopF, zero gains and torque.
   static void passive(MotorCommands& c);
+  // Every motor in damping mode (the per-joint fields off as in passive()).
+  static void damping(MotorCommands& c);
 
  private:
   const QuadrupedModel& model_;

@@ -84,7 +84,7 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
                settings_.gait.occupancy},
       safety_(model, settings_),
       estimator_(make_state_estimator(settings_.modes.pose_source)),
-      body_(settings_, frame_point_),
+      body_(settings_),
       locomotion_(settings_, nominal_feet_),
       legs_(model, settings_) {
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
@@ -119,8 +119,7 @@ void QuadrupedController::step(const RobotState& s, const CommandState& cmd, dou
   } catch (const std::exception&) {
     // A core function refused its input (it validates and throws): never let that end the
     // process with the last command applied. The motors go to damping.
-    LegDriver::passive(out.commands);
-    out.commands.damping = true;
+    LegDriver::damping(out.commands);
     if (mode_ != ControlMode::Damping)
       enter(ControlMode::Damping, time, out, Severity::Fault, "internal_error",
             "a controller computation rejected its input");
@@ -163,8 +162,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
   // safety after the step: every command finite and within the limits
   if (!out.commands.damping && mode_ != ControlMode::Passive && safety_.unsafe_command(out.commands, f)) {
     fault(f, time, out);
-    LegDriver::passive(out.commands);
-    out.commands.damping = true;
+    LegDriver::damping(out.commands);
   }
   fill_telemetry(s, out);
   last_time_ = time;
@@ -179,6 +177,7 @@ void QuadrupedController::update_estimate(const RobotState& s, double dt) {
     contacts.planned[leg] = standing || (is_gait_mode(mode_) && locomotion_.support_weight()[leg] > 0.5);
   }
   estimator_->update(s, contacts, dt, estimate_);
+  if (estimate_.valid) pose_ = robot_frame_pose(estimate_, frame_point_);
 }
 
 void QuadrupedController::read_commands(const CommandState& c, double time, ControllerOutput& out) {
@@ -275,10 +274,7 @@ void QuadrupedController::run_mode(const RobotState& s, double time, double dt, 
         enter(ControlMode::StandUp, time, out, Severity::Info, "mode", "auto: standing up");
       }
       break;
-    case ControlMode::Damping:
-      LegDriver::passive(out.commands);
-      out.commands.damping = true;
-      break;
+    case ControlMode::Damping: LegDriver::damping(out.commands); break;
     case ControlMode::StandUp:
     case ControlMode::LieDown: {
       const bool up = mode_ == ControlMode::StandUp;
@@ -315,8 +311,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   Telemetry& tel = out.telemetry;
   // 1. Body motion: the path follower (Eq. 43-47) or the commanded twist.
   bool stop = false;
-  Eigen::Vector3d twist =
-      body_.update(estimate_, runtime_.body_gains, time, locomotion_.stopping(), mode_, out, stop);
+  Eigen::Vector3d twist = body_.update(estimate_.valid ? &pose_ : nullptr, runtime_.body_gains, time,
+                                       locomotion_.stopping(), mode_, out, stop);
   if (stop) locomotion_.stop(LocomotionPhase::StoppingToStand);
   // Stopping: the twist fades with the step curves, so the step length shrinks smoothly
   // (a sudden zero would make the support feet jump back to P3).
@@ -377,10 +373,9 @@ void QuadrupedController::fill_telemetry(const RobotState& s, ControllerOutput& 
   tel.gait = locomotion_.gait();
   tel.velocity_source = body_.source();
   if (estimate_.valid) {  // the pose the controller used
-    const PlanarPose pose = robot_frame_pose(estimate_, frame_point_);
-    tel.x = pose.x;
-    tel.y = pose.y;
-    tel.yaw = pose.theta;
+    tel.x = pose_.x;
+    tel.y = pose_.y;
+    tel.yaw = pose_.theta;
   }
   if (s.has_ground_truth) {
     tel.base_position = s.base_position;

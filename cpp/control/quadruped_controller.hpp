@@ -116,6 +116,7 @@ class QuadrupedController {
 
   // this tick
   BodyEstimate estimate_;
+  PlanarPose pose_;  // the robot frame's, from estimate_ (when valid)
   CommandNews news_;
   FootReferences ref_;
   std::array<double, kNumLegs> all_support_;  // every foot carries its share (standing)
