@@ -121,6 +121,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
   RobotState state;
   CommandState command;
   ControllerOutput out;
+  LinkHealth link;
   const double dt = backend_.control_period();
   const char* failed = nullptr;  // which backend call failed
   if (backend_.activate() == BackendStatus::Error) failed = "activate";
@@ -169,6 +170,8 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
       while (!bridge_.push_robot_state(state)) std::this_thread::yield();
       while (!bridge_.push_telemetry(tel)) std::this_thread::yield();
     }
+    if (tick % ControlLoopOptions::kLinkHealthTicks == 0 && backend_.link_health(link))
+      bridge_.push_link_health(tel.time, backend_.name(), link);  // full ring: this report is dropped
     if (failed) break;
     if (backend_.wait_next_tick() == BackendStatus::Error) {
       failed = "step";
@@ -219,6 +222,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
   stats_.last_state_time = state.time;
   // Leave the motors in damping mode (on the robot this is what a stop must do).
   const BackendStatus stopped = backend_.deactivate();
+  stats_.has_link = backend_.link_health(stats_.link);
   if (!failed && stopped == BackendStatus::Error) failed = "deactivate";
   if (failed) {
     stats_.end_status = BackendStatus::Error;

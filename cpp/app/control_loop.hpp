@@ -20,6 +20,8 @@
 namespace quadctl {
 
 struct ControlLoopOptions {
+  // Every this many ticks a robot backend's link health goes to the bridge (QUADCTL_LINK).
+  static constexpr long kLinkHealthTicks = 100;
   bool realtime = false;  // pace ticks on the wall clock; else as fast as possible, deterministic
   long max_ticks = -1;    // < 0: until `stop`
   // --at T:MODE, sorted by T (controller time [s]): merged with the LCM mode requests (whichever
@@ -60,6 +62,9 @@ struct ControlLoopStats {
   double rms_path_error() const;                 // NaN when no tick counted
   double displacement() const;                   // net, from the first to the last walking tick [m]
   BackendStatus end_status = BackendStatus::Ok;  // Error: the backend failed and the loop stopped
+  // A robot backend's link health at the end of the run (after deactivate).
+  bool has_link = false;
+  LinkHealth link;
 };
 
 // What the progress printer reads (atomics: no lock between the threads).

@@ -13,6 +13,7 @@ inline constexpr char kRobotState[] = "QUADCTL_ROBOT_STATE";            // robot
 inline constexpr char kControllerState[] = "QUADCTL_CONTROLLER_STATE";  // controller_state_t
 inline constexpr char kTiming[] = "QUADCTL_TIMING";                     // timing_t
 inline constexpr char kStatus[] = "QUADCTL_STATUS";                     // status_t
+inline constexpr char kLink[] = "QUADCTL_LINK";                         // link_health_t (robots only)
 
 // Host-only multicast (ttl=0: never leaves the machine). On this machine udpm:// is used only
 // inside a private network namespace (python/quadctl/netns.py); in-process tests use memq://.

@@ -245,6 +245,30 @@ void to_message(const Telemetry& t, lcmt::timing_t& m) {
   m.overruns = static_cast<int64_t>(t.overruns);
 }
 
+void to_message(double time, const char* backend, const LinkHealth& h, lcmt::link_health_t& m) {
+  m.utime = utime_of(time);
+  m.backend = backend;
+  m.sent = static_cast<int64_t>(h.sent);
+  m.send_errors = static_cast<int64_t>(h.send_errors);
+  m.datagrams = static_cast<int64_t>(h.datagrams);
+  m.valid = static_cast<int64_t>(h.valid);
+  m.crc_errors = static_cast<int64_t>(h.crc_errors);
+  m.short_packets = static_cast<int64_t>(h.short_packets);
+  m.bad_packets = static_cast<int64_t>(h.bad_packets);
+  m.old_states = static_cast<int64_t>(h.old_states);
+  m.stale_ticks = static_cast<int64_t>(h.stale_ticks);
+  m.tick_gaps = static_cast<int64_t>(h.tick_gaps);
+  m.max_tick_gap = static_cast<int64_t>(h.max_tick_gap);
+  m.link_lost = static_cast<int64_t>(h.link_lost);
+  m.damping_forced = static_cast<int64_t>(h.damping_forced);
+  m.power_trips = static_cast<int64_t>(h.power_trips);
+  m.position_trips = static_cast<int64_t>(h.position_trips);
+  m.clamped = static_cast<int64_t>(h.clamped);
+  m.latency_mean = h.mean_latency();
+  m.latency_max = h.latency_max;
+  m.last_state_age = h.last_state_age;
+}
+
 void to_message(const RobotState& s, lcmt::robot_state_t& m) {
   m.utime = utime_of(s.time);
   for (int j = 0; j < kNumJoints; ++j) {
@@ -299,9 +323,11 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
       telemetry_(options.telemetry_capacity),
       robot_states_(options.robot_state_capacity),
       status_(options.status_capacity),
+      link_(kLinkCapacity),
       // Never full: a tag is pushed after its element and popped before it, so there are never
-      // more tags than elements in the three rings.
-      push_order_(options.telemetry_capacity + options.robot_state_capacity + options.status_capacity),
+      // more tags than elements in the four rings.
+      push_order_(options.telemetry_capacity + options.robot_state_capacity + options.status_capacity +
+                  kLinkCapacity),
       rx_status_(options.status_capacity) {
   if (options_.publish_decimation < 1)
     throw std::invalid_argument("LcmBridge: publish_decimation must be >= 1, got " +
@@ -389,6 +415,13 @@ bool LcmBridge::push_robot_state(const RobotState& s) {
 }
 bool LcmBridge::push_status(const StatusEvent& e) {
   return status_.try_push(e) && push_order_.try_push(Pushed::Status);
+}
+bool LcmBridge::push_link_health(double time, const char* backend, const LinkHealth& h) {
+  LinkReport r;
+  r.time = time;
+  std::snprintf(r.backend, sizeof(r.backend), "%s", backend);
+  r.health = h;
+  return link_.try_push(r) && push_order_.try_push(Pushed::Link);
 }
 
 LcmBridgeStats LcmBridge::stats() const {
@@ -583,6 +616,8 @@ void LcmBridge::publish_loop() {
   lcmt::timing_t tm{};
   lcmt::robot_state_t rs{};
   lcmt::status_t st{};
+  lcmt::link_health_t lh{};
+  LinkReport link;
   const int decimation = options_.publish_decimation;
   auto last_flush = std::chrono::steady_clock::now();
 
@@ -607,6 +642,11 @@ void LcmBridge::publish_loop() {
           status_.try_pop(e);
           to_message(e, st);
           send(channels::kStatus, st, true);
+          break;
+        case Pushed::Link:
+          link_.try_pop(link);
+          to_message(link.time, link.backend, link.health, lh);
+          send(channels::kLink, lh, true);
           break;
         case Pushed::RobotState:
           robot_states_.try_pop(*s);

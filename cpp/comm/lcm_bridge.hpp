@@ -24,6 +24,7 @@
 #include "quadctl_lcm/mode_command_t.hpp"
 #include "quadctl_lcm/parameter_command_t.hpp"
 #include "quadctl_lcm/path_command_t.hpp"
+#include "quadctl_lcm/link_health_t.hpp"
 #include "quadctl_lcm/robot_state_t.hpp"
 #include "quadctl_lcm/status_t.hpp"
 #include "quadctl_lcm/timing_t.hpp"
@@ -92,6 +93,7 @@ class LcmBridge {
   bool push_telemetry(const Telemetry& t);     // controller_state_t + timing_t
   bool push_robot_state(const RobotState& s);  // robot_state_t
   bool push_status(const StatusEvent& e);      // status_t
+  bool push_link_health(double time, const char* backend, const LinkHealth& h);  // link_health_t
 
   LcmBridgeStats stats() const;
   const LcmBridgeOptions& options() const { return options_; }
@@ -125,9 +127,16 @@ class LcmBridge {
   SpscRing<Telemetry> telemetry_;
   SpscRing<RobotState> robot_states_;
   SpscRing<StatusEvent> status_;
+  struct LinkReport {
+    double time = 0.0;
+    char backend[16] = "";
+    LinkHealth health;
+  };
+  static constexpr std::size_t kLinkCapacity = 16;  // pushed a few times a second
+  SpscRing<LinkReport> link_;
   // Which ring each accepted push went to, in push order: the publish thread follows it, so the
   // log's order is the control thread's order whatever the two threads' timing (bit-for-bit logs).
-  enum class Pushed : uint8_t { Telemetry, RobotState, Status };
+  enum class Pushed : uint8_t { Telemetry, RobotState, Status, Link };
   SpscRing<Pushed> push_order_;
   // receive thread -> publish thread
   SpscRing<StatusEvent> rx_status_;
@@ -180,6 +189,7 @@ void merge_parameters(const quadctl_lcm::parameter_command_t& m, ParameterUpdate
 void to_message(const Telemetry& t, quadctl_lcm::controller_state_t& m);
 void to_message(const Telemetry& t, quadctl_lcm::timing_t& m);
 void to_message(const RobotState& s, quadctl_lcm::robot_state_t& m);
+void to_message(double time, const char* backend, const LinkHealth& h, quadctl_lcm::link_health_t& m);
 void to_message(const StatusEvent& e, quadctl_lcm::status_t& m);
 
 }  // namespace quadctl

@@ -147,6 +147,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
     estimate_.valid = false;
     if (mode_ != ControlMode::Damping) fault(f, time, out);
   } else {
+    if (safety_.robot_fault(s, f) && mode_ != ControlMode::Damping) fault(f, time, out);
     if (safety_.stale_state(s, f) && mode_ != ControlMode::Damping) fault(f, time, out);
     legs_.measure(s, dt, out.telemetry);
     update_estimate(s, dt);

@@ -11,4 +11,16 @@ const char* backend_status_name(BackendStatus s) {
   return "?";
 }
 
+const char* robot_fault_name(RobotFault f) {
+  switch (f) {
+    case RobotFault::None: return "none";
+    case RobotFault::LinkLost: return "link_lost";
+    case RobotFault::PowerProtect: return "power_protect";
+    case RobotFault::PositionProtect: return "position_protect";
+    case RobotFault::MotorOverheat: return "motor_overheat";
+    case RobotFault::MotorOff: return "motor_off";
+  }
+  return "?";
+}
+
 }  // namespace quadctl

@@ -39,11 +39,26 @@ struct ImuState {
   Eigen::Vector3d accelerometer = Eigen::Vector3d::Zero();          // body frame, specific force [m/s^2]
 };
 
+// A fault the robot backend detected itself (the Go1 backend: its link and the SDK-style safety
+// layer it runs on every command). The controller's safety monitor turns any of them into Damping
+// with the fault's name as the status reason; the backend sends damping on its own as well.
+enum class RobotFault : uint8_t {
+  None = 0,
+  LinkLost,         // no valid state from the robot for longer than the link timeout
+  PowerProtect,     // the SDK's PowerProtect: measured power over the limit for > 5 ticks
+  PositionProtect,  // the SDK's PositionProtect: a measured angle past its limit + margin
+  MotorOverheat,    // a motor reports mode 0x08
+  MotorOff,         // motors in servo mode report another mode (power cut, motor board reset)
+};
+const char* robot_fault_name(RobotFault f);  // "link_lost", "power_protect", ...
+
 struct RobotState {
   double time = 0.0;  // backend time [s]
   // false: read() got nothing new this tick (lost packets on the robot) and the fields hold the
   // last state received. The controller counts such ticks (safety.max_stale_ticks -> Damping).
   bool fresh = true;
+  RobotFault fault = RobotFault::None;  // set by the backend while the fault lasts
+  int fault_joint = -1;                 // the joint concerned (overheat, position protect), or -1
   std::array<double, kNumJoints> q{};
   std::array<double, kNumJoints> dq{};
   std::array<double, kNumJoints> tau{};  // torque the motor applied (sim) or estimated (robot)
@@ -59,6 +74,28 @@ struct RobotState {
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  // trunk -> world
   Eigen::Vector3d base_linear_velocity = Eigen::Vector3d::Zero();        // world frame
   Eigen::Vector3d base_angular_velocity = Eigen::Vector3d::Zero();       // trunk frame
+};
+
+// The health of a robot backend's link (the Go1 over UDP), for the summary, the LCM link-health
+// message (QUADCTL_LINK) and the monitor: what a user needs when packets go missing.
+struct LinkHealth {
+  uint64_t sent = 0, send_errors = 0;
+  uint64_t datagrams = 0;  // received, valid or not
+  uint64_t valid = 0;      // valid states
+  uint64_t crc_errors = 0, short_packets = 0, bad_packets = 0;  // bad_packets: wrong head or level
+  uint64_t old_states = 0;      // valid but not newer than the state already read (reordered)
+  uint64_t stale_ticks = 0;     // read() found no new state
+  uint64_t tick_gaps = 0;       // states read whose robot tick advanced by more than one period
+  uint64_t max_tick_gap = 0;    // the largest advance [robot ticks, ms]
+  uint64_t link_lost = 0;       // times the link was declared lost
+  uint64_t damping_forced = 0;  // commands the backend itself turned into damping
+  uint64_t power_trips = 0, position_trips = 0;  // safety layer trips (PowerProtect, PositionProtect)
+  uint64_t clamped = 0;          // command fields clamped into the wire's range
+  double latency_sum = 0.0;      // [s] a command sent -> the next state's arrival (kernel time)
+  double latency_max = 0.0;
+  uint64_t latency_n = 0;
+  double last_state_age = 0.0;  // [s] since the last valid state, at the last read
+  double mean_latency() const { return latency_n ? latency_sum / latency_n : 0.0; }
 };
 
 enum class BackendStatus : uint8_t {
@@ -94,6 +131,12 @@ class RobotBackend {
   virtual BackendStatus wait_next_tick() = 0;
   virtual BackendStatus deactivate() = 0;
   virtual const char* error_message() const = 0;
+  // A backend with a link to a robot fills `out` and returns true (the loop calls it from the
+  // control thread, a few times a second: no allocation, no I/O); a simulation returns false.
+  virtual bool link_health(LinkHealth& out) const {
+    (void)out;
+    return false;
+  }
 };
 
 }  // namespace quadctl

@@ -29,6 +29,16 @@ bool SafetyMonitor::bad_state(const RobotState& s, SafetyFault& f) const {
   return fail(f, "bad_state");
 }
 
+bool SafetyMonitor::robot_fault(const RobotState& s, SafetyFault& f) const {
+  if (s.fault == RobotFault::None) return false;
+  if (s.fault_joint >= 0 && s.fault_joint < kNumJoints)
+    std::snprintf(f.text, sizeof(f.text), "the robot backend reports %s (%s)", robot_fault_name(s.fault),
+                  model_.legs[s.fault_joint / 3].joint_names[s.fault_joint % 3].c_str());
+  else
+    std::snprintf(f.text, sizeof(f.text), "the robot backend reports %s", robot_fault_name(s.fault));
+  return fail(f, robot_fault_name(s.fault));
+}
+
 bool SafetyMonitor::stale_state(const RobotState& s, SafetyFault& f) {
   stale_ticks_ = s.fresh ? 0 : stale_ticks_ + 1;
   if (stale_ticks_ <= settings_.safety.max_stale_ticks) return false;

@@ -3,6 +3,8 @@
 // after it on the motor commands (finite, within the joint, effort and velocity limits). A check
 // that fails gives a fault; the controller goes to Damping with the fault's code and text.
 //   bad_state       a non-finite joint, IMU or ground-truth reading
+//   robot_fault     the backend reports a fault of its own (RobotFault: link_lost, power_protect,
+//                   position_protect, motor_overheat, motor_off): the code is the fault's name
 //   stale_state     more than safety.max_stale_ticks ticks without a fresh state (lost packets)
 //   fall            |roll| or |pitch| (IMU) beyond safety.max_tilt while the legs carry the robot
 //   joint_limit     a measured angle more than safety.joint_limit_margin past its URDF limit
@@ -31,6 +33,7 @@ class SafetyMonitor {
 
   // Before the step. Each returns true (and fills `fault`) when the check fails.
   bool bad_state(const RobotState& s, SafetyFault& fault) const;
+  bool robot_fault(const RobotState& s, SafetyFault& fault) const;
   bool stale_state(const RobotState& s, SafetyFault& fault);  // counts consecutive stale ticks
   // fall, joint_limit, joint_speed: only while the legs carry the robot (legs_loaded(mode)).
   bool unsafe_state(const RobotState& s, ControlMode mode, double roll, double pitch,

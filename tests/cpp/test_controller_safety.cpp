@@ -185,3 +185,40 @@ TEST(ControllerSafety, PassiveHasNoFallAndNoJointLimitFault) {
     r.state.q[j] = lying[j];  // passive: the fake robot does not move it back
   }
 }
+
+// A fault the robot backend reports (the Go1 backend's link watchdog and SDK-style safety layer):
+// Damping with the fault's name as the code, from every mode including passive; a resume while
+// the fault lasts ends in Damping again; once it has cleared, a resume is accepted.
+TEST(ControllerSafety, RobotFaultGoesToDampingWithItsNameUntilClearedAndResumed) {
+  for (RobotFault fault : {RobotFault::LinkLost, RobotFault::PowerProtect, RobotFault::PositionProtect,
+                           RobotFault::MotorOverheat, RobotFault::MotorOff}) {
+    for (ControlMode mode : {ControlMode::Passive, ControlMode::Stand, ControlMode::Trot}) {
+      SCOPED_TRACE(std::string(robot_fault_name(fault)) + " in " + control_mode_name(mode));
+      Rig r(mode);
+      ASSERT_EQ(r.c->mode(), mode);
+      r.state.fault = fault;
+      r.state.fault_joint = fault == RobotFault::MotorOverheat ? 4 : -1;
+      r.tick();
+      EXPECT_EQ(r.c->mode(), ControlMode::Damping);
+      EXPECT_EQ(r.codes(Severity::Fault), std::string(robot_fault_name(fault)) + " ");
+      EXPECT_TRUE(r.out.commands.damping);
+      const StatusEvent* e = r.event(robot_fault_name(fault));
+      ASSERT_NE(e, nullptr);
+      if (fault == RobotFault::MotorOverheat) {
+        EXPECT_NE(std::string(e->text).find("FL_thigh"), std::string::npos) << e->text;
+      }
+      r.request(ModeRequest::Resume);  // the fault is still there
+      r.tick();
+      r.tick();
+      EXPECT_EQ(r.c->mode(), ControlMode::Damping);
+      EXPECT_TRUE(r.out.commands.damping);
+      r.state.fault = RobotFault::None;  // cleared: still damping until a resume
+      r.state.fault_joint = -1;
+      r.run(0.1);
+      EXPECT_EQ(r.c->mode(), ControlMode::Damping);
+      r.request(ModeRequest::Resume);
+      r.tick();
+      EXPECT_NE(r.c->mode(), ControlMode::Damping);
+    }
+  }
+}

@@ -1,0 +1,413 @@
+#include "backends/go1_low_backend.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+namespace quadctl {
+
+namespace {
+
+constexpr const char* kJointNames[kNumJoints] = {"FR_hip", "FR_thigh", "FR_calf", "FL_hip", "FL_thigh",
+                                                 "FL_calf", "RR_hip", "RR_thigh", "RR_calf", "RL_hip",
+                                                 "RL_thigh", "RL_calf"};
+// Consecutive states in which a motor we drive in servo mode reports another mode before the
+// backend says motor_off (the state may lag the command by a tick or two).
+constexpr int kModeMismatchTicks = 10;
+
+double realtime_now() {
+  timespec t;
+  clock_gettime(CLOCK_REALTIME, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+void add_period(timespec& t, double period) {
+  t.tv_nsec += static_cast<long>(std::llround(period * 1e9));
+  while (t.tv_nsec >= 1000000000) {
+    t.tv_nsec -= 1000000000;
+    ++t.tv_sec;
+  }
+}
+
+bool test_environment() {
+  const char* t = std::getenv("QUADCTL_TEST");
+  const char* ci = std::getenv("CI");
+  return (t && *t) || (ci && *ci);
+}
+
+}  // namespace
+
+bool is_loopback_ipv4(const std::string& ip) {
+  in_addr a{};
+  if (inet_pton(AF_INET, ip.c_str(), &a) != 1) return false;
+  return (ntohl(a.s_addr) >> 24) == 127;
+}
+
+Go1LowBackend::Go1LowBackend(const Go1LowBackendOptions& options) : options_(options) {}
+
+Go1LowBackend::~Go1LowBackend() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+double Go1LowBackend::now() const {
+  timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+BackendStatus Go1LowBackend::fail(const char* fmt, ...) {
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(error_, sizeof(error_), fmt, args);
+  va_end(args);
+  return BackendStatus::Error;
+}
+
+BackendStatus Go1LowBackend::configure() {
+  const Go1LowBackendOptions& o = options_;
+  if (o.control_period != 0.001 && o.control_period != 0.002)
+    return fail("control period %g s: the Go1 low level runs at 1 kHz (0.001) or 500 Hz (0.002)",
+                o.control_period);
+  if (o.power_level < 1 || o.power_level > 10)
+    return fail("power level %d: expected 1..10 (PowerProtect limit 100 W x level)", o.power_level);
+  if (o.robot_port < 1 || o.robot_port > 65535 || o.local_port < 1 || o.local_port > 65535)
+    return fail("ports must be in 1..65535 (robot %d, local %d)", o.robot_port, o.local_port);
+  if (!(o.link_timeout >= 2 * o.control_period && o.link_timeout <= 1.0))
+    return fail("link timeout %g s: expected 2 periods to 1 s", o.link_timeout);
+  if (!(o.shutdown_damping >= 0.5 && o.shutdown_damping <= 10.0))
+    return fail("shutdown damping %g s: expected 0.5 to 10 s", o.shutdown_damping);
+  if (!(o.start_timeout > 0 && o.start_timeout <= 60) || o.start_fresh_states < 1)
+    return fail("start timeout %g s / fresh states %d out of range", o.start_timeout, o.start_fresh_states);
+  if (!(o.damping_kd >= 0 && o.damping_kd <= 10)) return fail("damping Kd %g: expected 0..10", o.damping_kd);
+  in_addr robot{};
+  if (inet_pton(AF_INET, o.robot_ip.c_str(), &robot) != 1)
+    return fail("robot address '%s' is not an IPv4 address", o.robot_ip.c_str());
+  const bool loopback = is_loopback_ipv4(o.robot_ip);
+  if (!loopback && test_environment())
+    return fail("robot address %s refused: QUADCTL_TEST or CI is set, and tests only ever talk to an "
+                "emulator on 127.0.0.1",
+                o.robot_ip.c_str());
+
+  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd_ < 0) return fail("socket: %s", std::strerror(errno));
+  const int on = 1;
+  setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on));  // kernel receive times (latency)
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  local.sin_port = htons(static_cast<uint16_t>(o.local_port));
+  // The SDK binds any address; against an emulator on loopback we stay on loopback.
+  local.sin_addr.s_addr = loopback ? htonl(INADDR_LOOPBACK) : htonl(INADDR_ANY);
+  if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local)) != 0)
+    return fail("bind to local port %d: %s (another quadctl or SDK program running?)", o.local_port,
+                std::strerror(errno));
+  sockaddr_in peer{};
+  peer.sin_family = AF_INET;
+  peer.sin_port = htons(static_cast<uint16_t>(o.robot_port));
+  peer.sin_addr = robot;
+  // Connected: send() goes to the robot and only the robot's datagrams are received.
+  if (::connect(fd_, reinterpret_cast<sockaddr*>(&peer), sizeof(peer)) != 0)
+    return fail("connect to %s:%d: %s", o.robot_ip.c_str(), o.robot_port, std::strerror(errno));
+  return BackendStatus::Ok;
+}
+
+void Go1LowBackend::damping_command(Go1LowCmd& cmd) const {
+  for (int j = 0; j < kNumJoints; ++j) {  // docs/go1-protocol.md §10: mode 0x00 is damping
+    Go1MotorCmd& m = cmd.motorCmd[j];
+    m.mode = kMotorDamping;
+    m.q = kPosStopF32;
+    m.dq = 0.0f;
+    m.Kp = 0.0f;
+    m.Kd = static_cast<float>(options_.damping_kd);
+    m.tau = 0.0f;
+  }
+}
+
+BackendStatus Go1LowBackend::send(const Go1LowCmd& cmd) {
+  encode_low_cmd(cmd, tx_.data(), &clamps_, options_.encrypted_crc);
+  stats_.clamped = clamps_.total();
+  last_send_time_ = realtime_now();
+  const ssize_t n = ::send(fd_, tx_.data(), tx_.size(), MSG_DONTWAIT);
+  if (n == static_cast<ssize_t>(tx_.size())) {
+    ++stats_.sent;
+    return BackendStatus::Ok;
+  }
+  ++stats_.send_errors;  // buffer full, no route, port unreachable: the link watchdog decides
+  if (n < 0 && (errno == EBADF || errno == ENOTSOCK)) return fail("send: %s", std::strerror(errno));
+  return BackendStatus::Ok;
+}
+
+int Go1LowBackend::drain(bool* got_new) {
+  *got_new = false;
+  double arrival = 0.0;
+  for (;;) {
+    iovec iov{rx_.data(), rx_.size()};
+    alignas(cmsghdr) char control[128];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+      if (errno == EINTR) continue;
+      if (errno == ECONNREFUSED) {  // an earlier send met a closed port: the robot is not there
+        ++stats_.send_errors;
+        continue;
+      }
+      fail("receive: %s", std::strerror(errno));
+      return -1;
+    }
+    ++stats_.datagrams;
+    Go1LowState s;
+    const WireStatus ws = decode_low_state(rx_.data(), static_cast<std::size_t>(n), s);
+    if (ws == WireStatus::BadCrc) {
+      ++stats_.crc_errors;
+      continue;
+    }
+    if (ws == WireStatus::Short) {
+      ++stats_.short_packets;
+      continue;
+    }
+    if (ws != WireStatus::Ok) {
+      ++stats_.bad_packets;
+      continue;
+    }
+    ++stats_.valid;
+    if (have_state_ && static_cast<int32_t>(s.tick - state_.tick) <= 0) {  // serial order: wraps
+      ++stats_.old_states;
+      continue;
+    }
+    if (have_state_) {
+      const uint64_t advance = s.tick - state_.tick;
+      const uint64_t period_ms = static_cast<uint64_t>(std::llround(options_.control_period * 1e3));
+      if (advance > period_ms) ++stats_.tick_gaps;
+      stats_.max_tick_gap = std::max(stats_.max_tick_gap, advance);
+    } else {
+      first_tick_ = s.tick;
+    }
+    state_ = s;
+    have_state_ = true;
+    *got_new = true;
+    arrival = 0.0;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts;
+        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
+        arrival = ts.tv_sec + 1e-9 * ts.tv_nsec;
+      }
+  }
+  if (*got_new && arrival > 0.0 && last_send_time_ > 0.0) {
+    const double latency = arrival - last_send_time_;
+    if (latency >= 0.0 && latency < 1.0) {
+      stats_.latency_sum += latency;
+      stats_.latency_max = std::max(stats_.latency_max, latency);
+      ++stats_.latency_n;
+    }
+  }
+  return 0;
+}
+
+BackendStatus Go1LowBackend::activate() {
+  if (fd_ < 0) return fail("activate before configure");
+  // Start-up (docs/real-robot.md): zero-torque commands (InitCmdData: servo mode, PosStopF,
+  // VelStopF, no gains) until the state is fresh: a run of valid states with an advancing tick.
+  const Go1LowCmd zero_torque;
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const double start = now();
+  int fresh = 0;
+  while (fresh < options_.start_fresh_states) {
+    if (now() - start > options_.start_timeout)
+      return fail(
+          "no fresh state from the robot at %s:%d within %.1f s (%llu datagrams received, %llu valid, "
+          "%llu CRC errors, %llu short, %llu bad; %llu commands sent, %llu send errors). Check: the robot "
+          "is on and in low-level mode (remote: L2+A, L2+A, L2+B, then L1+L2+START), this PC is on "
+          "192.168.123.x on the wired port, and no other program sends to the robot",
+          options_.robot_ip.c_str(), options_.robot_port, options_.start_timeout,
+          static_cast<unsigned long long>(stats_.datagrams), static_cast<unsigned long long>(stats_.valid),
+          static_cast<unsigned long long>(stats_.crc_errors), static_cast<unsigned long long>(stats_.short_packets),
+          static_cast<unsigned long long>(stats_.bad_packets), static_cast<unsigned long long>(stats_.sent),
+          static_cast<unsigned long long>(stats_.send_errors));
+    if (send(zero_torque) == BackendStatus::Error) return BackendStatus::Error;
+    add_period(next, options_.control_period);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    bool got_new = false;
+    if (drain(&got_new) < 0) return BackendStatus::Error;
+    fresh = got_new ? fresh + 1 : 0;
+  }
+  // Plausible joint angles: within the SDK's limits (+ the PositionProtect margin), and lying on
+  // the folded legs when that is how the user says the robot starts.
+  const Go1SafetyLimits& lim = safety_.limits();
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Go1MotorState& m = state_.motorState[j];
+    const double q = m.q, margin = options_.position_protect_margin;
+    if (!std::isfinite(q) || q < lim.min[j % 3] - margin || q > lim.max[j % 3] + margin)
+      return fail("start-up: %s reads %.3f rad, outside its range [%.3f, %.3f] (+ %.3f): a joint offset or "
+                  "a wrong robot; not starting",
+                  kJointNames[j], q, lim.min[j % 3], lim.max[j % 3], margin);
+    if (m.mode == kMotorOverheat)
+      return fail("start-up: %s reports overheat (mode 0x08): let the motors cool down", kJointNames[j]);
+    if (options_.expect_lying && std::abs(q - options_.lying_joints[j % 3]) > options_.lying_tolerance)
+      return fail("start-up: %s reads %.3f rad, but lying on folded legs it would be %.3f +- %.2f: lay the "
+                  "robot down, or hang it up and start with --suspended",
+                  kJointNames[j], q, options_.lying_joints[j % 3], options_.lying_tolerance);
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) foot_floor_[leg] = state_.footForce[leg];
+  active_since_ = last_valid_time_ = now();
+  link_lost_ = false;
+  return BackendStatus::Ok;
+}
+
+void Go1LowBackend::to_robot_state(RobotState& s) {
+  s.time = static_cast<uint32_t>(state_.tick - first_tick_) * 1e-3;  // the robot's clock [ms]
+  s.has_ground_truth = false;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const Go1MotorState& m = state_.motorState[j];
+    s.q[j] = m.q;
+    s.dq[j] = m.dq;
+    s.tau[j] = m.tauEst;
+    s.tau_peak[j] = std::abs(m.tauEst);
+  }
+  const Go1Imu& imu = state_.imu;
+  s.imu.orientation = Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
+  s.imu.gyro = Eigen::Vector3d(imu.gyroscope[0], imu.gyroscope[1], imu.gyroscope[2]);
+  s.imu.accelerometer = Eigen::Vector3d(imu.accelerometer[0], imu.accelerometer[1], imu.accelerometer[2]);
+  // Foot contact from the raw foot sensor counts: above the leg's lowest reading so far by the
+  // threshold (an interim auto-zero; the estimator issue calibrates per leg at stand).
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    const double raw = state_.footForce[leg];
+    foot_floor_[leg] = std::min(foot_floor_[leg], raw);
+    s.foot_force[leg] = raw;
+    s.foot_contact[leg] = raw - foot_floor_[leg] > options_.foot_contact_threshold;
+  }
+  // Motor faults the robot reports: overheat (mode 0x08) at once; a motor we drive in servo mode
+  // that reports another mode for a while (power cut, motor board reset).
+  int overheated = -1, off = -1;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const uint8_t mode = state_.motorState[j].mode;
+    if (mode == kMotorOverheat && overheated < 0) overheated = j;
+    if (commanded_servo_ && mode != kMotorServo && off < 0) off = j;
+  }
+  mode_mismatch_ticks_ = off >= 0 ? mode_mismatch_ticks_ + 1 : 0;
+  if (overheated >= 0) {
+    s.fault = RobotFault::MotorOverheat;
+    s.fault_joint = overheated;
+  } else if (mode_mismatch_ticks_ > kModeMismatchTicks) {
+    s.fault = RobotFault::MotorOff;
+    s.fault_joint = off;
+  }
+}
+
+BackendStatus Go1LowBackend::read(RobotState& state) {
+  bool got_new = false;
+  if (drain(&got_new) < 0) return BackendStatus::Error;
+  const double t = now();
+  state.fault = RobotFault::None;
+  state.fault_joint = -1;
+  if (got_new) {
+    last_valid_time_ = t;
+    link_lost_ = false;  // the link is back; the controller stays in damping until a resume
+    to_robot_state(state);
+  } else {
+    ++stats_.stale_ticks;
+    if (!link_lost_ && t - last_valid_time_ > options_.link_timeout) {
+      link_lost_ = true;
+      ++stats_.link_lost;
+    }
+  }
+  state.fresh = got_new;
+  stats_.last_state_age = t - last_valid_time_;
+  if (link_lost_) {
+    state.fault = RobotFault::LinkLost;
+    state.fault_joint = -1;
+  } else if (state.fault == RobotFault::None && pending_fault_ != RobotFault::None) {
+    state.fault = pending_fault_;
+    state.fault_joint = pending_fault_joint_;
+  }
+  return got_new ? BackendStatus::Ok : BackendStatus::Timeout;
+}
+
+BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
+  const bool damping = commands.damping || link_lost_;
+  if (damping) {
+    damping_command(cmd_);
+    if (!commands.damping) ++stats_.damping_forced;
+  } else {
+    const Go1SafetyLimits& lim = safety_.limits();
+    for (int j = 0; j < kNumJoints; ++j) {
+      const MotorCommand& c = commands.joint[j];
+      Go1MotorCmd& m = cmd_.motorCmd[j];
+      m.mode = kMotorServo;
+      m.q = static_cast<float>(c.q);
+      m.dq = static_cast<float>(c.dq);
+      m.tau = static_cast<float>(c.tau);
+      m.Kp = static_cast<float>(c.kp);
+      m.Kd = static_cast<float>(c.kd);
+      // The SDK's PositionLimit, per joint and only on a position target: PosStopF stays the
+      // sentinel (the SDK's call would turn it into a limit angle).
+      if (m.q != kPosStopF32) m.q = std::clamp(m.q, lim.min[j % 3], lim.max[j % 3]);
+    }
+  }
+  commanded_servo_ = !damping;
+  // The SDK's PositionProtect and PowerProtect on the measured state, every command.
+  pending_fault_ = RobotFault::None;
+  pending_fault_joint_ = -1;
+  if (have_state_) {
+    int joint = -1;
+    const int position = safety_.position_protect(cmd_, state_, static_cast<float>(options_.position_protect_margin),
+                                                  &joint);
+    const int power = safety_.power_protect(cmd_, state_, options_.power_level);
+    if (position < 0) {
+      pending_fault_ = RobotFault::PositionProtect;
+      pending_fault_joint_ = joint;
+      ++stats_.position_trips;
+    } else if (power < 0) {
+      pending_fault_ = RobotFault::PowerProtect;
+      ++stats_.power_trips;
+    }
+    if (position < 0 || power < 0) {
+      damping_command(cmd_);
+      commanded_servo_ = false;
+    }
+  }
+  return send(cmd_);
+}
+
+BackendStatus Go1LowBackend::deactivate() {
+  if (fd_ < 0) return BackendStatus::Ok;
+  // Damping for shutdown_damping seconds, then stop (the SDK examples just stop sending).
+  Go1LowCmd cmd;
+  damping_command(cmd);
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const long periods = static_cast<long>(std::ceil(options_.shutdown_damping / options_.control_period - 1e-9));
+  BackendStatus status = BackendStatus::Ok;
+  for (long i = 0; i < periods; ++i) {
+    if (send(cmd) == BackendStatus::Error) status = BackendStatus::Error;
+    ++stats_.damping_forced;
+    add_period(next, options_.control_period);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    bool got_new = false;
+    drain(&got_new);
+  }
+  commanded_servo_ = false;
+  return status;
+}
+
+bool Go1LowBackend::link_health(LinkHealth& out) const {
+  out = stats_;
+  return true;
+}
+
+}  // namespace quadctl
