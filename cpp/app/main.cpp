@@ -1,6 +1,7 @@
 // quadctl: the 1 kHz control stack as one executable.
 //   quadctl sim [options]       the Go1 in MuJoCo (headless)
-//   quadctl go1-low | go1-high  the real robot (not in this build yet)
+//   quadctl go1-low [options]   the real Go1 at the low level (LowCmd / LowState over UDP)
+//   quadctl go1-high            the Go1's own gait (not in this build yet)
 // main parses the options, loads the configuration and the model, builds the controller and the
 // backend (make_backend), runs the 1 kHz loop (app/control_loop.hpp, written against RobotBackend
 // only) and writes the summary.
@@ -25,6 +26,7 @@
 
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
+#include "backends/go1_low_backend.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "control/command_checks.hpp"
@@ -42,10 +44,14 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
 const char* kUsage = R"(usage: quadctl sim [options]
-       quadctl go1-low | go1-high    (the real Go1: not in this build yet)
+       quadctl go1-low [options]     the real Go1 (docs/real-robot.md); try it on the emulator first
+       quadctl go1-high              (the Go1's own gait: not in this build yet)
 
-Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo: stand up, walk
-or trot, follow the configured path (or LCM velocity commands), with telemetry on LCM.
+Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo or a real Go1:
+stand up, walk or trot, follow the configured path (or LCM velocity commands), with telemetry on
+LCM. On the robot (go1-low) the loop always runs in real time, starts in passive and moves only on
+an explicit request (an LCM mode command, teleop, --start stand, --at T:MODE); the path follower
+needs a pose estimate and is refused until the estimator lands (velocity_source=command).
 
 options:
   --config FILE        run configuration (default: models/go1/quadctl.yaml of the source tree)
@@ -78,6 +84,19 @@ options:
   --no-lcm             no network: LCM in-process only (memq://); --log still works
   --rt-priority P      with --realtime: lock memory and run the loop at SCHED_FIFO priority P
                        (1-99; needs the privilege, e.g. root or CAP_SYS_NICE); default 0 = off
+
+go1-low options (docs/real-robot.md):
+  --robot-ip IP        the Go1's low-level board (default 192.168.123.10); 127.0.0.1 for the
+                       emulator (quadctl emulate-go1). Refused unless loopback when QUADCTL_TEST or
+                       CI is set
+  --robot-port P       default 8007          --local-port P   default 8090
+  --rate HZ            1000 (default) or 500
+  --power-level N      PowerProtect level 1..10: damping when the measured power sum |tau dq|
+                       stays over 100 W x N (default 4)
+  --link-timeout S     no valid state for S seconds -> damping, status link_lost (default 0.05)
+  --suspended          the robot hangs (start-up does not expect it lying; legs-only experiments)
+  --duration S         default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then damping for
+                       0.5 s before exiting
   --quiet              no progress line
   -h, --help           this text
 )";
@@ -88,11 +107,15 @@ struct Options {
   std::vector<std::string> sets;
   std::vector<std::pair<double, ModeRequest>> schedule;  // --at T:MODE, sorted by T
   std::string path_file;
-  std::string start = "walk";
+  std::string start;  // "" : not given (sim walk, robot passive)
   bool has_velocity = false, has_fixed_step = false;
   double velocity[3] = {0, 0, 0};
   double fixed_step[3] = {0, 0, 1};
-  double duration = 30.0;
+  double duration = -1.0;  // < 0: not given (sim 30 s, robot until signalled)
+  std::string robot_ip = "192.168.123.10";
+  int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 4;
+  double link_timeout = 0.05;
+  bool path_given = false;
   bool realtime = false, suspended = false, standing = false, quantize = false;
   double suspended_height = 0.6, physics_dt = 0.0;
   std::string log, summary;
@@ -145,6 +168,14 @@ Options parse(int argc, char** argv) {
     else if (a == "--set") o.sets.push_back(value());
     else if (a == "--gait") o.sets.push_back(std::string("gait.type=") + value());
     else if (a == "--path") o.path_file = value();
+    else if (a == "--robot-ip") o.robot_ip = value();
+    else if (a == "--robot-port" || a == "--local-port" || a == "--rate" || a == "--power-level") {
+      const double v = parse_number(a, value());
+      if (v != std::floor(v) || v < 1 || v > 65535) usage_error(a + ": expected a whole number");
+      (a == "--robot-port" ? o.robot_port : a == "--local-port" ? o.local_port : a == "--rate" ? o.rate
+                                                                                            : o.power_level) =
+          static_cast<int>(v);
+    } else if (a == "--link-timeout") o.link_timeout = parse_number(a, value());
     else if (a == "--velocity") {
       for (double& v : o.velocity) v = parse_number(a, value());
       o.has_velocity = true;
@@ -193,6 +224,30 @@ Options parse(int argc, char** argv) {
       o.rt_priority = static_cast<int>(p);
     } else usage_error("unknown option '" + a + "'");
   }
+  const bool robot = o.command == "go1-low";
+  if (o.start.empty()) o.start = robot ? "passive" : "walk";
+  if (o.duration < 0) o.duration = robot ? 0.0 : 30.0;
+  if (robot) {
+    if (o.start == "walk")
+      usage_error("go1-low: --start walk refused: on the robot the gait never starts by itself (--start "
+                  "stand, then an LCM mode command, teleop or --at T:walk)");
+    if (!o.path_file.empty())
+      usage_error("go1-low: --path refused: the path follower needs a pose estimate, which the robot does "
+                  "not have yet (a later issue); walk on LCM velocity commands (teleop) or --velocity");
+    for (const std::string& kv : o.sets)
+      if (kv.find("velocity_source=path") != std::string::npos)
+        usage_error("go1-low: velocity_source=path refused: the path follower needs a pose estimate");
+    if (o.standing || o.physics_dt != 0.0 || o.quantize || o.suspended_height != 0.6)
+      usage_error("go1-low: --standing, --physics-dt, --quantize and --suspended-height are sim options");
+    if (o.rate != 1000 && o.rate != 500) usage_error("--rate: expected 1000 or 500 (Hz)");
+    if (o.power_level < 1 || o.power_level > 10) usage_error("--power-level: expected 1..10");
+    if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0)) usage_error("--link-timeout: expected 0.002 to 1 s");
+    o.realtime = true;  // a robot is never run faster than real time
+  } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 || o.rate != 1000 ||
+             o.power_level != 4 || o.link_timeout != 0.05) {
+    usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
+                "options");
+  }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
     usage_error("--log and --summary name the same file ('" + o.log + "', '" + o.summary + "')");
@@ -205,6 +260,21 @@ Options parse(int argc, char** argv) {
 // (model agreement with the controller's URDF and config) live with the backend.
 std::unique_ptr<RobotBackend> make_backend(const Options& o, const QuadctlConfig& config,
                                            const QuadrupedModel& model) {
+  if (o.command == "go1-low") {
+    Go1LowBackendOptions go;
+    go.robot_ip = o.robot_ip;
+    go.robot_port = o.robot_port;
+    go.local_port = o.local_port;
+    go.control_period = o.rate == 500 ? 0.002 : 0.001;
+    go.power_level = o.power_level;
+    go.link_timeout = o.link_timeout;
+    go.expect_lying = !o.suspended;
+    for (int j = 0; j < 3; ++j) go.lying_joints[j] = config.controller.modes.lying_joint_angles[j];
+    auto backend = std::make_unique<Go1LowBackend>(go);
+    if (backend->configure() == BackendStatus::Error)
+      throw std::runtime_error(std::string("go1-low backend: ") + backend->error_message());
+    return backend;
+  }
   if (o.command != "sim") throw std::runtime_error("no backend for '" + o.command + "'");
   MujocoBackendOptions bo;
   bo.scene_path = config.mjcf_path;
@@ -234,6 +304,8 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
         throw std::runtime_error("--velocity: component " + std::to_string(i) +
                                  " exceeds safety.max_velocity");
   }
+  if (o.command == "go1-low" && settings.modes.velocity_source == VelocitySource::Path)
+    settings.modes.velocity_source = VelocitySource::Command;  // no pose estimate on the robot yet
   if (o.has_fixed_step) {
     settings.modes.velocity_source = VelocitySource::FixedStep;
     settings.fixed_step_length = o.fixed_step[0];
@@ -251,7 +323,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   const TickTimeHistogram& h = st.compute_times;
   const double displacement = st.displacement();
   const char* metrics_pose = st.metrics_from_ground_truth ? "ground truth" : "estimate";
-  std::printf("quadctl sim summary\n");
+  std::printf("quadctl %s summary\n", o.command.c_str());
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
@@ -274,6 +346,22 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
         st.worst_wake_late * 1e6);
   if (st.stale_ticks > 0)
     std::printf("  stale robot states (no fresh state read): %ld ticks\n", st.stale_ticks);
+  if (st.has_link) {
+    const LinkHealth& l = st.link;
+    std::printf("  link: %llu commands sent (%llu send errors); %llu states received, %llu valid; %llu CRC errors, "
+                "%llu short, %llu bad, %llu old; %llu ticks without a new state; robot tick gaps %llu (largest "
+                "%llu ms); link lost %llu times; latency mean %.1f us, max %.1f us\n",
+                (unsigned long long)l.sent, (unsigned long long)l.send_errors, (unsigned long long)l.datagrams,
+                (unsigned long long)l.valid, (unsigned long long)l.crc_errors, (unsigned long long)l.short_packets,
+                (unsigned long long)l.bad_packets, (unsigned long long)l.old_states,
+                (unsigned long long)l.stale_ticks, (unsigned long long)l.tick_gaps,
+                (unsigned long long)l.max_tick_gap, (unsigned long long)l.link_lost, l.mean_latency() * 1e6,
+                l.latency_max * 1e6);
+    std::printf("  safety layer: %llu PowerProtect trips, %llu PositionProtect trips, %llu commands turned into "
+                "damping by the backend, %llu command fields clamped to the wire's range\n",
+                (unsigned long long)l.power_trips, (unsigned long long)l.position_trips,
+                (unsigned long long)l.damping_forced, (unsigned long long)l.clamped);
+  }
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", st.allocations, st.allocation_ticks);
   if (mujoco_warning_count() > 0)
     std::printf("  MuJoCo warnings: %ld, last: %s\n", mujoco_warning_count(), last_mujoco_warning());
@@ -340,7 +428,20 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << ",\n  \"suppressed_status\": " << lcm.suppressed_status << ",\n  \"logged\": " << lcm.logged
      << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state
-     << ",\n  \"dropped_status\": " << lcm.dropped_status << "\n}\n";
+     << ",\n  \"dropped_status\": " << lcm.dropped_status;
+  if (st.has_link) {
+    const LinkHealth& l = st.link;
+    js << ",\n  \"link\": {\"sent\": " << l.sent << ", \"send_errors\": " << l.send_errors
+       << ", \"datagrams\": " << l.datagrams << ", \"valid\": " << l.valid << ", \"crc_errors\": " << l.crc_errors
+       << ", \"short_packets\": " << l.short_packets << ", \"bad_packets\": " << l.bad_packets
+       << ", \"old_states\": " << l.old_states << ", \"stale_ticks\": " << l.stale_ticks
+       << ", \"tick_gaps\": " << l.tick_gaps << ", \"max_tick_gap\": " << l.max_tick_gap
+       << ", \"link_lost\": " << l.link_lost << ", \"damping_forced\": " << l.damping_forced
+       << ", \"power_trips\": " << l.power_trips << ", \"position_trips\": " << l.position_trips
+       << ", \"clamped\": " << l.clamped << ", \"latency_mean\": " << l.mean_latency()
+       << ", \"latency_max\": " << l.latency_max << "}";
+  }
+  js << "\n}\n";
   js.flush();
   return static_cast<bool>(js);
 }
@@ -418,13 +519,16 @@ int run(const Options& o) {
   std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
 
   if (!o.quiet)
-    std::fprintf(stderr, "quadctl sim: %s, %s, start %s from %s, %s%s\n",
+    std::fprintf(stderr, "quadctl %s: %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
                  gait_name(config.controller.gait.type),
                  settings.modes.velocity_source == VelocitySource::Path       ? "path follower"
                  : settings.modes.velocity_source == VelocitySource::Command  ? "LCM velocity"
                  : settings.modes.velocity_source == VelocitySource::Constant ? "constant velocity"
                                                                               : "fixed step",
-                 o.start.c_str(), initial_pose_name(o.standing ? InitialPose::Standing : InitialPose::Lying),
+                 o.start.c_str(),
+                 o.command == "go1-low"
+                     ? (o.suspended ? "hanging" : "lying")
+                     : initial_pose_name(o.standing ? InitialPose::Standing : InitialPose::Lying),
                  o.realtime ? "real time" : "as fast as possible", o.suspended ? ", suspended" : "");
   // Before any thread starts (a refusal must end start-up cleanly).
   if (o.realtime && o.rt_priority > 0) {  // no page faults and no preemption by ordinary threads
@@ -480,12 +584,12 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
-  if (o.command == "go1-low" || o.command == "go1-high") {
-    std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the Go1 backends are a later issue)\n",
+  if (o.command == "go1-high") {
+    std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the high-level backend is a later issue)\n",
                  o.command.c_str());
     return 2;
   }
-  if (o.command != "sim")
+  if (o.command != "sim" && o.command != "go1-low")
     usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
   try {
     return run(o);
