@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace quadctl {
 
@@ -31,6 +32,319 @@ MotorCommand as_received(const MotorCommand& c) {
   r.kp = wire_quantize(c.kp, kWireKpScale);
   r.kd = wire_quantize(c.kd, kWireKdScale);
   return r;
+}
+
+// ---- little-endian fields (docs/go1-protocol.md §4.1), by bytes: no aliasing, no alignment -------
+namespace {
+
+inline void put_u8(uint8_t* p, uint8_t v) { p[0] = v; }
+inline void put_u16(uint8_t* p, uint16_t v) {
+  p[0] = static_cast<uint8_t>(v);
+  p[1] = static_cast<uint8_t>(v >> 8);
+}
+inline void put_u32(uint8_t* p, uint32_t v) {
+  p[0] = static_cast<uint8_t>(v);
+  p[1] = static_cast<uint8_t>(v >> 8);
+  p[2] = static_cast<uint8_t>(v >> 16);
+  p[3] = static_cast<uint8_t>(v >> 24);
+}
+inline void put_i16(uint8_t* p, int16_t v) { put_u16(p, static_cast<uint16_t>(v)); }
+inline void put_i32(uint8_t* p, int32_t v) { put_u32(p, static_cast<uint32_t>(v)); }
+inline void put_i8(uint8_t* p, int8_t v) { p[0] = static_cast<uint8_t>(v); }
+inline void put_f32(uint8_t* p, float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  put_u32(p, bits);
+}
+
+inline uint16_t get_u16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
+inline uint32_t get_u32(const uint8_t* p) {
+  return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
+         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
+}
+inline int16_t get_i16(const uint8_t* p) { return static_cast<int16_t>(get_u16(p)); }
+inline int32_t get_i32(const uint8_t* p) { return static_cast<int32_t>(get_u32(p)); }
+inline int8_t get_i8(const uint8_t* p) { return static_cast<int8_t>(p[0]); }
+inline float get_f32(const uint8_t* p) {
+  const uint32_t bits = get_u32(p);
+  float v;
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
+// ---- CRC tables: T[k][b] = the register b << 24 after 8 (k + 1) zero bits (slice-by-4) ---------
+constexpr uint32_t kCrcPoly = 0x04C11DB7u;
+
+struct CrcTables {
+  uint32_t t[4][256];
+};
+
+constexpr CrcTables make_crc_tables() {
+  CrcTables tables{};
+  for (uint32_t b = 0; b < 256; ++b) {
+    uint32_t r = b << 24;
+    for (int k = 0; k < 4; ++k) {
+      for (int bit = 0; bit < 8; ++bit) r = (r & 0x80000000u) ? (r << 1) ^ kCrcPoly : (r << 1);
+      tables.t[k][b] = r;
+    }
+  }
+  return tables;
+}
+
+constexpr CrcTables kCrc = make_crc_tables();
+
+// Wire layout (docs/go1-protocol.md §5, §7).
+constexpr std::size_t kHeaderBytes = 22;
+constexpr std::size_t kCmdMotorOffset = 22, kCmdMotorBytes = 27;
+constexpr std::size_t kCmdBmsOffset = 562, kCmdRemoteOffset = 566, kCmdReserveOffset = 606;
+constexpr std::size_t kCmdCrcOffset = 610;
+constexpr std::size_t kStateImuOffset = 22, kStateMotorOffset = 75, kStateMotorBytes = 32;
+constexpr std::size_t kStateBmsOffset = 715, kStateFootForceOffset = 739;
+constexpr std::size_t kStateFootForceEstOffset = 747, kStateTickOffset = 755;
+constexpr std::size_t kStateRemoteOffset = 759, kStateReserveOffset = 799, kStateCrcOffset = 803;
+static_assert(kCmdMotorOffset + kWireMotors * kCmdMotorBytes == kCmdBmsOffset, "LowCmd layout");
+static_assert(kCmdCrcOffset + 4 == kLowCmdLength, "LowCmd layout");
+static_assert(kStateMotorOffset + kWireMotors * kStateMotorBytes == kStateBmsOffset, "LowState layout");
+static_assert(kStateCrcOffset + 4 == kLowStateLength, "LowState layout");
+
+// A gain or torque clamped into [lo, hi] (NaN -> 0), counting a clamp; then the SDK's
+// trunc(value * scale) in float (docs/go1-protocol.md §6.1). In range, the product is within the
+// int16 counts, so the SDK's low-16-bit store keeps it whole.
+inline int16_t clamped_counts(float value, float lo, float hi, float scale, uint64_t& count) {
+  float v = value;
+  if (std::isnan(v)) {
+    v = 0.0f;
+    ++count;
+  } else if (v < lo) {
+    v = lo;
+    ++count;
+  } else if (v > hi) {
+    v = hi;
+    ++count;
+  }
+  const float product = v * scale;  // float, as the SDK's refineCmd
+  return static_cast<int16_t>(static_cast<int32_t>(product));
+}
+
+// A float to a saturated int16 (trunc toward zero, NaN -> 0): LowState fields the emulator fills.
+inline int16_t saturated_i16(float v) {
+  if (std::isnan(v)) return 0;
+  if (v <= -32768.0f) return -32768;
+  if (v >= 32767.0f) return 32767;
+  return static_cast<int16_t>(v);
+}
+
+void put_header(uint8_t* p, const std::array<uint8_t, 2>& head, uint8_t levelFlag, uint8_t frameReserve,
+                const std::array<uint32_t, 2>& SN, const std::array<uint32_t, 2>& version,
+                uint16_t bandWidth) {
+  put_u8(p + 0, head[0]);
+  put_u8(p + 1, head[1]);
+  put_u8(p + 2, levelFlag);
+  put_u8(p + 3, frameReserve);
+  put_u32(p + 4, SN[0]);
+  put_u32(p + 8, SN[1]);
+  put_u32(p + 12, version[0]);
+  put_u32(p + 16, version[1]);
+  put_u16(p + 20, bandWidth);
+}
+
+template <typename Msg>
+void get_header(const uint8_t* p, Msg& m) {
+  m.head = {p[0], p[1]};
+  m.levelFlag = p[2];
+  m.frameReserve = p[3];
+  m.SN = {get_u32(p + 4), get_u32(p + 8)};
+  m.version = {get_u32(p + 12), get_u32(p + 16)};
+  m.bandWidth = get_u16(p + 20);
+}
+
+// docs/go1-protocol.md §8: head, level, then the CRC.
+WireStatus check_identity(const uint8_t* data, std::size_t length, std::size_t wire_length) {
+  if (data == nullptr || length < wire_length) return WireStatus::Short;
+  if (data[0] != kWireHead0 || data[1] != kWireHead1) return WireStatus::BadHead;
+  if (data[2] != kLowLevel) return WireStatus::BadLevel;
+  return WireStatus::Ok;
+}
+
+}  // namespace
+
+// ---- CRC (docs/go1-protocol.md §4.2) ----------------------------------------------------------
+uint32_t go1_crc32(const uint8_t* data, std::size_t words) {
+  // Per little-endian word: XOR it into the register, then 32 zero bits through the polynomial,
+  // a byte at a time from the tables (equal to the SDK's bit loop, tests/cpp/test_go1_wire.cpp).
+  uint32_t r = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < words; ++i) {
+    r ^= get_u32(data + 4 * i);
+    r = kCrc.t[3][r >> 24] ^ kCrc.t[2][(r >> 16) & 0xFFu] ^ kCrc.t[1][(r >> 8) & 0xFFu] ^ kCrc.t[0][r & 0xFFu];
+  }
+  return r;
+}
+
+uint32_t go1_packet_crc(const uint8_t* packet, std::size_t length) {
+  return go1_crc32(packet, length < 4 ? 0 : length / 4 - 1);
+}
+
+// docs/go1-protocol.md §4.3
+uint32_t go1_encrypt_crc(uint32_t crc) {
+  const uint32_t v = crc ^ 0xEDCAB9DEu;
+  return (v >> 8) | (v << 24);
+}
+
+uint32_t go1_decrypt_crc(uint32_t stored) { return ((stored << 8) | (stored >> 24)) ^ 0xEDCAB9DEu; }
+
+const char* wire_status_name(WireStatus s) {
+  switch (s) {
+    case WireStatus::Ok: return "ok";
+    case WireStatus::Short: return "short";
+    case WireStatus::BadHead: return "bad_head";
+    case WireStatus::BadLevel: return "bad_level";
+    case WireStatus::BadCrc: return "bad_crc";
+  }
+  return "unknown";
+}
+
+// ---- LowCmd (docs/go1-protocol.md §5) ---------------------------------------------------------
+std::size_t encode_low_cmd(const Go1LowCmd& cmd, uint8_t* out, WireClamps* clamps, bool encrypted_crc) {
+  WireClamps local;
+  WireClamps& c = clamps != nullptr ? *clamps : local;
+  put_header(out, cmd.head, cmd.levelFlag, cmd.frameReserve, cmd.SN, cmd.version, cmd.bandWidth);
+  for (int i = 0; i < kWireMotors; ++i) {
+    const Go1MotorCmd& m = cmd.motorCmd[i];
+    uint8_t* p = out + kCmdMotorOffset + kCmdMotorBytes * i;
+    put_u8(p + 0, m.mode);
+    put_f32(p + 1, m.q);
+    put_f32(p + 5, m.dq);
+    put_i16(p + 9, clamped_counts(m.tau, kWireTauMin, kWireTauMax, kWireTauScale, c.tau));
+    put_i16(p + 11, clamped_counts(m.Kp, 0.0f, kWireKpMax, kWireKpScale, c.kp));
+    put_i16(p + 13, clamped_counts(m.Kd, 0.0f, kWireKdMax, kWireKdScale, c.kd));
+    put_u32(p + 15, m.reserve[0]);
+    put_u32(p + 19, m.reserve[1]);
+    put_u32(p + 23, m.reserve[2]);
+  }
+  // 0xA5 in bms.off switches the battery off (docs/go1-protocol.md §5): never sent.
+  put_u8(out + kCmdBmsOffset, cmd.bms_off == 0xA5 ? 0 : cmd.bms_off);
+  std::memcpy(out + kCmdBmsOffset + 1, cmd.bms_reserve.data(), cmd.bms_reserve.size());
+  std::memcpy(out + kCmdRemoteOffset, cmd.wirelessRemote.data(), cmd.wirelessRemote.size());
+  put_u32(out + kCmdReserveOffset, cmd.reserve);
+  const uint32_t crc = go1_packet_crc(out, kLowCmdLength);
+  put_u32(out + kCmdCrcOffset, encrypted_crc ? go1_encrypt_crc(crc) : crc);
+  return kLowCmdLength;
+}
+
+WireStatus decode_low_cmd(const uint8_t* data, std::size_t length, Go1LowCmd& cmd) {
+  const WireStatus identity = check_identity(data, length, kLowCmdLength);
+  if (identity != WireStatus::Ok) return identity;
+  const uint32_t crc = go1_packet_crc(data, kLowCmdLength);
+  const uint32_t stored = get_u32(data + kCmdCrcOffset);
+  if (stored != crc && stored != go1_encrypt_crc(crc)) return WireStatus::BadCrc;
+  get_header(data, cmd);
+  for (int i = 0; i < kWireMotors; ++i) {
+    Go1MotorCmd& m = cmd.motorCmd[i];
+    const uint8_t* p = data + kCmdMotorOffset + kCmdMotorBytes * i;
+    m.mode = p[0];
+    m.q = get_f32(p + 1);
+    m.dq = get_f32(p + 5);
+    m.tau = get_i16(p + 9) / kWireTauScale;
+    m.Kp = get_i16(p + 11) / kWireKpScale;  // signed: docs/go1-protocol.md §6.2
+    m.Kd = get_i16(p + 13) / kWireKdScale;
+    m.reserve = {get_u32(p + 15), get_u32(p + 19), get_u32(p + 23)};
+  }
+  cmd.bms_off = data[kCmdBmsOffset];
+  std::memcpy(cmd.bms_reserve.data(), data + kCmdBmsOffset + 1, cmd.bms_reserve.size());
+  std::memcpy(cmd.wirelessRemote.data(), data + kCmdRemoteOffset, cmd.wirelessRemote.size());
+  cmd.reserve = get_u32(data + kCmdReserveOffset);
+  return WireStatus::Ok;
+}
+
+// ---- LowState (docs/go1-protocol.md §7) -------------------------------------------------------
+std::size_t encode_low_state(const Go1LowState& state, uint8_t* out) {
+  put_header(out, state.head, state.levelFlag, state.frameReserve, state.SN, state.version, state.bandWidth);
+  uint8_t* p = out + kStateImuOffset;
+  for (int k = 0; k < 4; ++k) put_f32(p + 4 * k, state.imu.quaternion[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 16 + 4 * k, state.imu.gyroscope[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 28 + 4 * k, state.imu.accelerometer[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 40 + 4 * k, state.imu.rpy[k]);
+  put_i8(p + 52, state.imu.temperature);
+  for (int i = 0; i < kWireMotors; ++i) {
+    const Go1MotorState& m = state.motorState[i];
+    uint8_t* s = out + kStateMotorOffset + kStateMotorBytes * i;
+    put_u8(s + 0, m.mode);
+    put_f32(s + 1, m.q);
+    put_f32(s + 5, m.dq);
+    put_i16(s + 9, saturated_i16(m.ddq));
+    put_i16(s + 11, saturated_i16(m.tauEst * kWireTauScale));
+    put_f32(s + 13, m.q_raw);
+    put_f32(s + 17, m.dq_raw);
+    put_i16(s + 21, saturated_i16(m.ddq_raw));
+    put_i8(s + 23, m.temperature);
+    put_u32(s + 24, m.reserve[0]);
+    put_u32(s + 28, m.reserve[1]);
+  }
+  const Go1Bms& b = state.bms;
+  p = out + kStateBmsOffset;
+  put_u8(p + 0, b.version_h);
+  put_u8(p + 1, b.version_l);
+  put_u8(p + 2, b.bms_status);
+  put_u8(p + 3, b.SOC);
+  put_i32(p + 4, b.current);
+  put_u16(p + 8, b.cycle);
+  put_i8(p + 10, b.BQ_NTC[0]);
+  put_i8(p + 11, b.BQ_NTC[1]);
+  put_i8(p + 12, b.MCU_NTC[0]);
+  put_i8(p + 13, b.MCU_NTC[1]);
+  for (int k = 0; k < 10; ++k) put_u8(p + 14 + k, static_cast<uint8_t>(std::min<int>(b.cell_vol[k] / 32, 255)));
+  for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceOffset + 2 * k, state.footForce[k]);
+  for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceEstOffset + 2 * k, state.footForceEst[k]);
+  put_u32(out + kStateTickOffset, state.tick);
+  std::memcpy(out + kStateRemoteOffset, state.wirelessRemote.data(), state.wirelessRemote.size());
+  put_u32(out + kStateReserveOffset, state.reserve);
+  put_u32(out + kStateCrcOffset, go1_packet_crc(out, kLowStateLength));  // plain
+  return kLowStateLength;
+}
+
+WireStatus decode_low_state(const uint8_t* data, std::size_t length, Go1LowState& state) {
+  const WireStatus identity = check_identity(data, length, kLowStateLength);
+  if (identity != WireStatus::Ok) return identity;
+  // The first 807 bytes only (a longer, padded datagram: docs/go1-protocol.md §3.1); plain CRC.
+  if (get_u32(data + kStateCrcOffset) != go1_packet_crc(data, kLowStateLength)) return WireStatus::BadCrc;
+  get_header(data, state);
+  const uint8_t* p = data + kStateImuOffset;
+  for (int k = 0; k < 4; ++k) state.imu.quaternion[k] = get_f32(p + 4 * k);
+  for (int k = 0; k < 3; ++k) state.imu.gyroscope[k] = get_f32(p + 16 + 4 * k);
+  for (int k = 0; k < 3; ++k) state.imu.accelerometer[k] = get_f32(p + 28 + 4 * k);
+  for (int k = 0; k < 3; ++k) state.imu.rpy[k] = get_f32(p + 40 + 4 * k);
+  state.imu.temperature = get_i8(p + 52);
+  for (int i = 0; i < kWireMotors; ++i) {
+    Go1MotorState& m = state.motorState[i];
+    const uint8_t* s = data + kStateMotorOffset + kStateMotorBytes * i;
+    m.mode = s[0];
+    m.q = get_f32(s + 1);
+    m.dq = get_f32(s + 5);
+    m.ddq = get_i16(s + 9);  // unscaled
+    m.tauEst = get_i16(s + 11) / kWireTauScale;
+    m.q_raw = get_f32(s + 13);
+    m.dq_raw = get_f32(s + 17);
+    m.ddq_raw = get_i16(s + 21);
+    m.temperature = get_i8(s + 23);
+    m.reserve = {get_u32(s + 24), get_u32(s + 28)};
+  }
+  Go1Bms& b = state.bms;
+  p = data + kStateBmsOffset;
+  b.version_h = p[0];
+  b.version_l = p[1];
+  b.bms_status = p[2];
+  b.SOC = p[3];
+  b.current = get_i32(p + 4);
+  b.cycle = get_u16(p + 8);
+  b.BQ_NTC = {get_i8(p + 10), get_i8(p + 11)};
+  b.MCU_NTC = {get_i8(p + 12), get_i8(p + 13)};
+  for (int k = 0; k < 10; ++k) b.cell_vol[k] = static_cast<uint16_t>(p[14 + k] * 32);  // mV
+  for (int k = 0; k < 4; ++k) state.footForce[k] = get_i16(data + kStateFootForceOffset + 2 * k);
+  for (int k = 0; k < 4; ++k) state.footForceEst[k] = get_i16(data + kStateFootForceEstOffset + 2 * k);
+  state.tick = get_u32(data + kStateTickOffset);
+  std::memcpy(state.wirelessRemote.data(), data + kStateRemoteOffset, state.wirelessRemote.size());
+  state.reserve = get_u32(data + kStateReserveOffset);
+  return WireStatus::Ok;
 }
 
 }  // namespace quadctl
