@@ -356,7 +356,7 @@ BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
       m.Kd = static_cast<float>(c.kd);
       // The SDK's PositionLimit, per joint and only on a position target: PosStopF stays the
       // sentinel (the SDK's call would turn it into a limit angle).
-      if (m.q != kPosStopF32) m.q = std::clamp(m.q, lim.min[j % 3], lim.max[j % 3]);
+      if (m.q != kPosStopF32) m.q = static_cast<float>(std::clamp<double>(m.q, lim.min[j % 3], lim.max[j % 3]));
     }
   }
   commanded_servo_ = !damping;
@@ -365,7 +365,11 @@ BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
   pending_fault_joint_ = -1;
   if (have_state_) {
     int joint = -1;
-    const int position = safety_.position_protect(cmd_, state_, static_cast<float>(options_.position_protect_margin),
+    // The SDK's PositionProtect narrows the range by its limit argument (measured against the SDK,
+    // docs/go1-protocol.md): with its default 0.087 a lying Go1 (calf near -2.70) trips at once,
+    // which is why the SDK examples leave it commented out. Called with -margin it trips past
+    // the limits + margin, the documented intent.
+    const int position = safety_.position_protect(cmd_, state_, -options_.position_protect_margin,
                                                   &joint);
     const int power = safety_.power_protect(cmd_, state_, options_.power_level);
     if (position < 0) {
