@@ -93,7 +93,8 @@ go1-low options (docs/real-robot.md):
   --rate HZ            1000 (default) or 500
   --power-level N      PowerProtect level 1..10: damping when the measured power sum |tau dq|
                        stays over 100 W x N (default 4)
-  --link-timeout S     no valid state for S seconds -> damping, status link_lost (default 0.05)
+  --link-timeout S     no valid state for S seconds -> damping, status link_lost (default 0.015;
+                       shorter than safety.max_stale_ticks periods, checked)
   --suspended          the robot hangs (start-up does not expect it lying; legs-only experiments)
   --duration S         default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then damping for
                        0.5 s before exiting
@@ -114,7 +115,7 @@ struct Options {
   double duration = -1.0;  // < 0: not given (sim 30 s, robot until signalled)
   std::string robot_ip = "192.168.123.10";
   int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 4;
-  double link_timeout = 0.05;
+  double link_timeout = 0.015;
   bool path_given = false;
   bool realtime = false, suspended = false, standing = false, quantize = false;
   double suspended_height = 0.6, physics_dt = 0.0;
@@ -244,7 +245,7 @@ Options parse(int argc, char** argv) {
     if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0)) usage_error("--link-timeout: expected 0.002 to 1 s");
     o.realtime = true;  // a robot is never run faster than real time
   } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 || o.rate != 1000 ||
-             o.power_level != 4 || o.link_timeout != 0.05) {
+             o.power_level != 4 || o.link_timeout != 0.015) {
     usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
                 "options");
   }
@@ -304,6 +305,9 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
         throw std::runtime_error("--velocity: component " + std::to_string(i) +
                                  " exceeds safety.max_velocity");
   }
+  if (o.command == "go1-low" && o.link_timeout >= settings.safety.max_stale_ticks * (o.rate == 500 ? 0.002 : 0.001))
+    usage_error("--link-timeout must be shorter than safety.max_stale_ticks control periods (the link "
+                "watchdog reports link_lost before the controller's stale-state check)");
   if (o.command == "go1-low" && settings.modes.velocity_source == VelocitySource::Path)
     settings.modes.velocity_source = VelocitySource::Command;  // no pose estimate on the robot yet
   if (o.has_fixed_step) {

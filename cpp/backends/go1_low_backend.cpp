@@ -291,8 +291,13 @@ void Go1LowBackend::to_robot_state(RobotState& s) {
     s.foot_force[leg] = raw;
     s.foot_contact[leg] = raw - foot_floor_[leg] > options_.foot_contact_threshold;
   }
+}
+
+void Go1LowBackend::check_motors() {
   // Motor faults the robot reports: overheat (mode 0x08) at once; a motor we drive in servo mode
   // that reports another mode for a while (power cut, motor board reset).
+  motor_fault_ = RobotFault::None;
+  motor_fault_joint_ = -1;
   int overheated = -1, off = -1;
   for (int j = 0; j < kNumJoints; ++j) {
     const uint8_t mode = state_.motorState[j].mode;
@@ -301,11 +306,11 @@ void Go1LowBackend::to_robot_state(RobotState& s) {
   }
   mode_mismatch_ticks_ = off >= 0 ? mode_mismatch_ticks_ + 1 : 0;
   if (overheated >= 0) {
-    s.fault = RobotFault::MotorOverheat;
-    s.fault_joint = overheated;
+    motor_fault_ = RobotFault::MotorOverheat;
+    motor_fault_joint_ = overheated;
   } else if (mode_mismatch_ticks_ > kModeMismatchTicks) {
-    s.fault = RobotFault::MotorOff;
-    s.fault_joint = off;
+    motor_fault_ = RobotFault::MotorOff;
+    motor_fault_joint_ = off;
   }
 }
 
@@ -313,13 +318,17 @@ BackendStatus Go1LowBackend::read(RobotState& state) {
   bool got_new = false;
   if (drain(&got_new) < 0) return BackendStatus::Error;
   const double t = now();
-  state.fault = RobotFault::None;
-  state.fault_joint = -1;
   if (got_new) {
     last_valid_time_ = t;
     link_lost_ = false;  // the link is back; the controller stays in damping until a resume
-    to_robot_state(state);
-  } else {
+    check_motors();
+  }
+  // Stale or not, `state` is the newest valid state (the seam's contract: also on the first
+  // tick after start-up, which may find nothing new yet).
+  to_robot_state(state);
+  state.fault = motor_fault_;
+  state.fault_joint = motor_fault_joint_;
+  if (!got_new) {
     ++stats_.stale_ticks;
     if (!link_lost_ && t - last_valid_time_ > options_.link_timeout) {
       link_lost_ = true;

@@ -39,7 +39,9 @@ struct Go1LowBackendOptions {
   double control_period = 0.001;  // [s] 0.001 (1 kHz, supported on the Go1) or 0.002 (500 Hz)
   double start_timeout = 5.0;     // [s] for the first fresh states
   int start_fresh_states = 50;    // consecutive valid states with an advancing tick to start
-  double link_timeout = 0.05;     // [s] without a valid state -> link_lost
+  // [s] without a valid state -> link_lost. Shorter than the controller's safety.max_stale_ticks
+  // periods (20 ms), so that a silent robot is reported as link_lost, not stale_state.
+  double link_timeout = 0.015;
   int power_level = 4;            // PowerProtect factor 1..10: limit 100 W x level
   double position_protect_margin = 0.087;  // [rad] the SDK's default
   double shutdown_damping = 0.5;           // [s] of damping sent by deactivate()
@@ -78,6 +80,7 @@ class Go1LowBackend : public RobotBackend {
  private:
   int drain(bool* got_new);  // reads every queued datagram; -1 on a socket error
   void to_robot_state(RobotState& s);
+  void check_motors();  // on each new state: overheat, motors off
   BackendStatus send(const Go1LowCmd& cmd);
   void damping_command(Go1LowCmd& cmd) const;
   BackendStatus fail(const char* fmt, ...);
@@ -95,6 +98,8 @@ class Go1LowBackend : public RobotBackend {
   RobotFault pending_fault_ = RobotFault::None;  // from the last write's safety layer
   int pending_fault_joint_ = -1;
   int mode_mismatch_ticks_ = 0;
+  RobotFault motor_fault_ = RobotFault::None;
+  int motor_fault_joint_ = -1;
   bool commanded_servo_ = false;
   std::array<double, kNumLegs> foot_floor_{};  // lowest footForce reading per leg
   LinkHealth stats_;

@@ -12,6 +12,7 @@ ROBOT_STATE = "QUADCTL_ROBOT_STATE"            # robot_state_t
 CONTROLLER_STATE = "QUADCTL_CONTROLLER_STATE"  # controller_state_t
 TIMING = "QUADCTL_TIMING"                      # timing_t
 STATUS = "QUADCTL_STATUS"                      # status_t
+LINK = "QUADCTL_LINK"                          # link_health_t (robot backends only, ~10 Hz)
 
 COMMAND_CHANNELS = (CMD_VEL, CMD_MODE, CMD_PATH, CMD_PARAMS)
 TELEMETRY_CHANNELS = (ROBOT_STATE, CONTROLLER_STATE, TIMING, STATUS)

@@ -8,7 +8,8 @@
 
 Shows mode, gait, body speed against the command, path error, per-leg phase / support / contact /
 foot tracking error, joint torques against the effort limits of the run configuration's URDF
-(--config), tick timing (timing_t) and the last status messages. When nothing arrives it says
+(--config), tick timing (timing_t), on a robot the link health (link_health_t: commands sent, states received,
+CRC errors, stale ticks, robot tick gaps, latency, safety-layer trips) and the last status messages. When nothing arrives it says
 "no telemetry for N s". Bad options exit 2 with a one-line message; so does a closed output.
 """
 import argparse
@@ -22,7 +23,7 @@ import time
 
 from quadctl import lcm_channels as ch
 from quadctl import lcm_names, robot_config
-from quadctl.msgs.quadctl_lcm import controller_state_t, status_t
+from quadctl.msgs.quadctl_lcm import controller_state_t, link_health_t, status_t
 
 MODE_NAMES = lcm_names.shown(lcm_names.MODES)  # {1: "STAND-UP", ...}
 GAIT_NAMES = {v: n.replace("_", " ") for v, n in lcm_names.GAITS.items()}  # {0: "static walk", ...}
@@ -47,9 +48,20 @@ class Dashboard:
         self.status = collections.deque(maxlen=6)
         self.started = time.monotonic()
         self.bad_messages = 0        # telemetry that did not decode (shown, never fatal)
+        self.link = None             # the last link_health_t (robot backends only)
+        self.link_time = None
         lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
         lc.subscribe(ch.TIMING, self._on_timing)
         lc.subscribe(ch.STATUS, self._on_status)
+        lc.subscribe(ch.LINK, self._on_link)
+
+    def _on_link(self, channel, data):
+        try:
+            self.link = link_health_t.decode(data)
+        except ValueError:
+            self.bad_messages += 1
+            return
+        self.link_time = time.monotonic()
 
     def _on_state(self, channel, data):
         self.raw_state = data
@@ -151,7 +163,25 @@ class Dashboard:
         else:
             out.append(f"timing (no timing_t; controller step {m.compute_time * 1e6:.0f} us,"
                        f" overruns {m.overruns})")
-        return out + self._status_lines()
+        return out + self._link_lines(now) + self._status_lines()
+
+    def _link_lines(self, now):
+        """The robot link's health (nothing in simulation: no link_health_t arrives)."""
+        k = self.link
+        if k is None:
+            return []
+        age = now - self.link_time
+        out = [f"link  {k.backend}: sent {k.sent} ({k.send_errors} errors)  received {k.valid} valid of "
+               f"{k.datagrams}" + (f"   !! no report for {age:.1f} s" if age > 1.0 else "")]
+        bad = k.crc_errors + k.short_packets + k.bad_packets
+        out.append(f"      CRC errors {k.crc_errors}  short {k.short_packets}  bad {k.bad_packets}  old "
+                   f"{k.old_states}  stale ticks {k.stale_ticks}  tick gaps {k.tick_gaps} (max {k.max_tick_gap} ms)")
+        out.append(f"      latency mean {k.latency_mean * 1e6:.0f} us max {k.latency_max * 1e6:.0f} us  last state "
+                   f"{k.last_state_age * 1e3:.1f} ms ago  link lost {k.link_lost}x"
+                   + ("  !!" if bad or k.link_lost else ""))
+        out.append(f"      safety: PowerProtect {k.power_trips}  PositionProtect {k.position_trips}  damping forced "
+                   f"{k.damping_forced}  clamped {k.clamped}")
+        return out
 
     def _status_lines(self):
         bad = [f"!! {self.bad_messages} telemetry messages did not decode (skipped)"] if self.bad_messages else []
