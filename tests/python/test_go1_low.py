@@ -1,0 +1,298 @@
+"""quadctl go1-low against the Go1 emulator (quadctl emulate-go1 --lockstep), end to end on the wire.
+
+Every run here happens inside one private network namespace whose only interface is loopback
+(quadctl.netns), with --robot-ip 127.0.0.1 and QUADCTL_TEST set (the backend then refuses any other
+address). The emulator's --record (JSON lines of every command it received, decoded) is the oracle of
+what the robot got; the controller's LCM log (status_t) says why it did what it did.
+
+  - refusals: a non-loopback robot under test, options the robot does not take (--start walk,
+    --path, sim-only options), no robot answering (start-up fails with what to check), a joint
+    offset that makes the start-up pose implausible;
+  - on the robot the gait never starts by itself: --start passive sends zero-torque commands only;
+  - the end-to-end scenario (stand up on request, trot 30 s straight, lie down) against the same
+    scenario in `quadctl sim`: speed within 5 %, no fall; the monitor and the commander work
+    against it unchanged (LCM inside the namespace);
+  - every injected fault ends in its documented state with its status reason (docs/real-robot.md).
+"""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import lcm
+import pytest
+from conftest import REPO, tool_env
+
+from quadctl.msgs.quadctl_lcm import robot_state_t, status_t
+
+QUADCTL = str(REPO / "build" / "quadctl")
+PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() else "python3"
+ENV = tool_env(QUADCTL_TEST=1)
+DAMPING, SERVO = 0x00, 0x0A
+
+
+@pytest.fixture(scope="module")
+def netns():
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    return netns
+
+
+class Run:
+    """One go1-low run against one emulator, and what both left behind."""
+
+    def __init__(self, tmp_path, name):
+        self.dir = tmp_path / name
+        self.dir.mkdir()
+        self.record = self.dir / "emulator.jsonl"
+        self.emu_summary = self.dir / "emulator.json"
+        self.summary = self.dir / "go1.json"
+        self.log = self.dir / "go1.lcm"
+
+    def emulator_argv(self, args):
+        return [QUADCTL, "emulate-go1", "--lockstep", "--no-lcm", "--quiet", "--record", str(self.record),
+                "--summary", str(self.emu_summary), *args]
+
+    def go1_argv(self, args, lcm_on=False):
+        return [QUADCTL, "go1-low", "--robot-ip", "127.0.0.1", "--quiet", "--summary", str(self.summary),
+                "--log", str(self.log), *([] if lcm_on else ["--no-lcm"]), *args]
+
+    def commands(self):
+        out = []
+        with open(self.record) as f:
+            for line in f:
+                e = json.loads(line)
+                if e["type"] == "command":
+                    out.append(e)
+        return out
+
+    def statuses(self):
+        return [(e.timestamp * 1e-6, status_t.decode(e.data)) for e in lcm.EventLog(str(self.log), "r")
+                if e.channel == "QUADCTL_STATUS"]
+
+    def codes(self, severity=status_t.FAULT):
+        return [s.code for _, s in self.statuses() if s.severity == severity]
+
+    def go1(self):
+        return json.loads(self.summary.read_text())
+
+    def emulator(self):
+        return json.loads(self.emu_summary.read_text())
+
+
+def run_pair(netns, tmp_path, name, emu_args=(), go1_args=(), timeout=120, during=None):
+    """The emulator and go1-low in one namespace; go1-low runs to its --duration (or `during(ns, proc)`
+    ends it); then the emulator is stopped. Returns (Run, go1-low's CompletedProcess-like result)."""
+    r = Run(tmp_path, name)
+    with netns.Namespace() as ns:
+        emu = ns.popen(r.emulator_argv(list(emu_args)), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       text=True)
+        try:
+            time.sleep(0.5)  # bound before go1-low's first command (it would retry anyway)
+            g = ns.popen(r.go1_argv(list(go1_args), lcm_on=during is not None), env=ENV, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+            if during is not None:
+                during(ns, g)
+            out, err = g.communicate(timeout=timeout)
+        finally:
+            emu.send_signal(signal.SIGTERM)
+            emu_out, emu_err = emu.communicate(timeout=30)
+    assert emu.returncode == 0, emu_err
+    return r, subprocess.CompletedProcess(g.args, g.returncode, out, err)
+
+
+# ---- refusals ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("args, text", [
+    (["--robot-ip", "192.168.123.10"], "refused: QUADCTL_TEST or CI is set"),
+    (["--robot-ip", "10.0.0.1"], "refused: QUADCTL_TEST or CI is set"),
+    (["--robot-ip", "not-an-ip"], "is not an IPv4 address"),
+    (["--robot-ip", "127.0.0.1", "--start", "walk"], "the gait never starts by itself"),
+    (["--robot-ip", "127.0.0.1", "--path", "models/go1/paths/lemniscate.yaml"], "needs a pose estimate"),
+    (["--robot-ip", "127.0.0.1", "--set", "controller.velocity_source=path"], "needs a pose estimate"),
+    (["--robot-ip", "127.0.0.1", "--standing"], "are sim options"),
+    (["--robot-ip", "127.0.0.1", "--rate", "300"], "expected 1000 or 500"),
+    (["--robot-ip", "127.0.0.1", "--power-level", "11"], "expected 1..10"),
+    (["--robot-ip", "127.0.0.1", "--link-timeout", "0.05"], "shorter than safety.max_stale_ticks"),
+])
+def test_go1_low_refuses_with_a_message(netns, args, text):
+    r = netns.run([QUADCTL, "go1-low", "--no-lcm", *args], env=ENV, capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2, r.stderr
+    assert text in r.stderr, r.stderr
+
+
+def test_robot_options_are_refused_by_sim():
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--robot-ip", "127.0.0.1"], env=ENV, capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 2 and "are go1-low options" in r.stderr, r.stderr
+
+
+def test_start_up_fails_when_no_robot_answers(netns, tmp_path):
+    r = Run(tmp_path, "no_robot")
+    g = netns.run(r.go1_argv(["--duration", "1"]), env=ENV, capture_output=True, text=True, timeout=60)
+    assert g.returncode == 1, g.stderr
+    assert "no fresh state from the robot at 127.0.0.1:8007 within 5.0 s" in g.stderr, g.stderr
+    assert "L2+A, L2+A, L2+B, then L1+L2+START" in g.stderr
+    assert "backend_error" in [s.code for _, s in r.statuses()]
+
+
+def test_start_up_refuses_an_implausible_pose(netns, tmp_path):
+    """A 0.5 rad offset on FR_calf: the lying robot reads a pose it cannot be in; nothing moves."""
+    r, g = run_pair(netns, tmp_path, "offset", ["--joint-offset", "2:0.5"], ["--start", "stand", "--duration", "2"])
+    assert g.returncode == 1, g.stderr
+    assert "start-up: FR_calf reads" in g.stderr and "lay the robot down" in g.stderr, g.stderr
+    motion = [c for c in r.commands() if any(m["mode"] == SERVO and (m["Kp"] or m["Kd"] or m["tau"])
+                                             for m in c["motors"])]
+    assert motion == [], "the robot got a motion command"
+
+
+# ---- start-up and shutdown --------------------------------------------------------------------------
+
+def test_passive_start_sends_zero_torque_only_then_damping_on_exit(netns, tmp_path):
+    r, g = run_pair(netns, tmp_path, "passive", go1_args=["--duration", "2"])
+    assert g.returncode == 0, g.stderr
+    cmds = r.commands()
+    assert len(cmds) > 2000
+    damping_tail = 0
+    for c in reversed(cmds):
+        if not all(m["mode"] == DAMPING for m in c["motors"]):
+            break
+        damping_tail += 1
+    assert damping_tail >= 500, f"only {damping_tail} damping commands (0.5 s) at the end"
+    for c in cmds[:-damping_tail]:  # start-up and passive: servo mode, no gains, no torque
+        for m in c["motors"]:
+            assert m["mode"] == SERVO and m["Kp"] == 0 and m["Kd"] == 0 and m["tau"] == 0, c
+    assert r.go1()["final_mode"] == "passive"
+    assert r.codes() == []
+
+
+def test_sigint_ends_in_damping_for_half_a_second(netns, tmp_path):
+    def during(ns, g):
+        time.sleep(4.0)  # standing by then (stand-up takes 2 s)
+        g.send_signal(signal.SIGINT)
+
+    r, g = run_pair(netns, tmp_path, "sigint", go1_args=["--start", "stand", "--duration", "0"], during=during)
+    assert g.returncode == 0, g.stderr
+    cmds = r.commands()
+    last_motion = max(i for i, c in enumerate(cmds) if any(m["mode"] == SERVO and m["Kp"] > 0 for m in c["motors"]))
+    tail = cmds[last_motion + 1:]
+    assert len(tail) >= 500 and all(all(m["mode"] == DAMPING for m in c["motors"]) for c in tail), len(tail)
+
+
+# ---- faults ------------------------------------------------------------------------------------------
+
+def first_damping_after(cmds, t):
+    return next(c for c in cmds if c["time"] >= t and all(m["mode"] == DAMPING for m in c["motors"]))
+
+
+FAULTS = [
+    # name, emulator faults, expected fault code (None: rides through), extra check
+    ("silence", ["--silence-after", "3.5"], "link_lost", "no_motion_after"),
+    ("burst_loss", ["--burst-loss", "3.5:40"], "link_lost", "no_motion_after"),
+    ("overheat", ["--overheat", "4@3.5"], "motor_overheat", "no_motion_after"),
+    ("power_cut", ["--power-cut", "3.5"], "motor_off", "no_motion_after"),
+    ("corrupt", ["--corrupt", "0.02"], None, "crc_errors"),
+    ("loss", ["--loss", "0.02"], None, "stale"),
+    ("reorder", ["--reorder", "0.05"], None, "old_states"),
+    ("no_foot_sensors", ["--no-foot-sensors"], None, None),
+    ("imu_bias", ["--imu-bias", "0.01,-0.01,0.02"], None, None),
+]
+
+
+@pytest.mark.parametrize("name, faults, code, check", FAULTS, ids=[f[0] for f in FAULTS])
+def test_each_fault_ends_in_its_documented_state(netns, tmp_path, name, faults, code, check):
+    r, g = run_pair(netns, tmp_path, name, faults, ["--start", "stand", "--duration", "6"])
+    assert g.returncode == 0, g.stderr
+    go1 = r.go1()
+    link = go1["link"]
+    cmds = r.commands()
+    if code is None:
+        assert r.codes() == [], r.statuses()
+        assert go1["final_mode"] == "stand", go1["final_mode"]
+        assert go1["falls"] == 0
+    else:
+        statuses = [(t, s) for t, s in r.statuses() if s.severity == status_t.FAULT]
+        assert [s.code for _, s in statuses][:1] == [code], [(t, s.code, s.text) for t, s in statuses]
+        assert go1["final_mode"] == "damping"
+    if check == "no_motion_after":  # from the fault on, the robot received damping only
+        t_fault = float(faults[1].split(":")[0].split("@")[-1])
+        first = first_damping_after(cmds, t_fault)
+        assert first["time"] - t_fault < 0.05, first["time"]
+        after = [c for c in cmds if c["time"] >= first["time"]]
+        assert all(all(m["mode"] == DAMPING for m in c["motors"]) for c in after)
+    elif check == "crc_errors":
+        assert link["crc_errors"] > 50, link
+    elif check == "stale":
+        assert link["stale_ticks"] > 50, link
+    elif check == "old_states":
+        assert link["old_states"] > 50, link
+
+
+# ---- end to end: the same scenario as quadctl sim -----------------------------------------------------
+
+SCENARIO = ["--velocity", "0.2", "0", "0", "--at", "1:stand", "--at", "4:trot", "--at", "34:lie_down"]
+
+
+def final_base_position(log):
+    last = None
+    for e in lcm.EventLog(str(log), "r"):
+        if e.channel == "QUADCTL_ROBOT_STATE":
+            last = e
+    return robot_state_t.decode(last.data).base_position
+
+
+def test_end_to_end_trot_matches_sim_and_the_tools_work(netns, tmp_path):
+    # the simulation's run of the scenario: the reference
+    sim_log, sim_summary = tmp_path / "sim.lcm", tmp_path / "sim.json"
+    s = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--start", "passive", *SCENARIO, "--duration", "38",
+                        "--log", str(sim_log), "--summary", str(sim_summary)], env=ENV, capture_output=True, text=True,
+                       timeout=300)
+    assert s.returncode == 0, s.stderr
+    sim = json.loads(sim_summary.read_text())
+    sim_xy = final_base_position(sim_log)[:2]
+
+    seen = {}
+
+    def during(ns, g):  # the operator's tools against the robot run, over LCM in the namespace
+        time.sleep(8.0)
+        m = ns.run([PY, "-m", "quadctl", "monitor", "--once", "--timeout", "5"], env=ENV, capture_output=True,
+                   text=True, timeout=30)
+        seen["monitor"] = (m.returncode, m.stdout, m.stderr)
+
+    r, g = run_pair(netns, tmp_path, "e2e", go1_args=[*SCENARIO, "--duration", "38"], during=during, timeout=200)
+    assert g.returncode == 0, g.stderr
+    go1 = r.go1()
+    emu = r.emulator()
+    assert go1["falls"] == 0 and go1["final_mode"] == "passive", go1
+    assert r.codes() == []
+    # speed over the walk: the emulator's ground truth (its trunk) against the simulation's
+    dx = emu["trunk_position"][0]
+    dy = emu["trunk_position"][1]
+    robot_speed = (dx * dx + dy * dy) ** 0.5 / go1["walk_time"]
+    sim_speed = (sim_xy[0] ** 2 + sim_xy[1] ** 2) ** 0.5 / sim["walk_time"]
+    print(f"\nend to end: go1-low {robot_speed:.4f} m/s, sim {sim_speed:.4f} m/s "
+          f"({100 * (robot_speed / sim_speed - 1):+.2f} %); link {go1['link']}")
+    assert abs(robot_speed / sim_speed - 1) < 0.05
+    assert abs(go1["walk_time"] - sim["walk_time"]) < 0.1
+    # the monitor saw the robot's telemetry and its link
+    rc, out, err = seen["monitor"]
+    assert rc == 0, err
+    assert "mode TROT" in out and "link  go1-low: sent" in out, out
+
+
+def test_lcm_mode_commands_drive_the_robot(netns, tmp_path):
+    """The commander (what teleop sends) stands the robot up and e-stops it, over LCM."""
+    def during(ns, g):
+        time.sleep(1.5)
+        ns.run([PY, "-m", "quadctl", "send", "mode", "stand"], env=ENV, check=True, timeout=30)
+        time.sleep(3.0)
+        ns.run([PY, "-m", "quadctl", "send", "mode", "estop"], env=ENV, check=True, timeout=30)
+
+    r, g = run_pair(netns, tmp_path, "lcm_modes", go1_args=["--duration", "7"], during=during)
+    assert g.returncode == 0, g.stderr
+    texts = [(s.code, s.text) for _, s in r.statuses()]
+    assert any("stand_up" in t for _, t in texts), texts
+    assert r.go1()["final_mode"] == "damping"
+    assert "estop" in [c for c, _ in texts], texts
