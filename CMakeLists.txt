@@ -84,13 +84,21 @@ if(QUADCTL_COMM_SOURCES)
   endif()
 endif()
 
+# --- emulator: the Go1's low-level motor board on UDP, backed by MuJoCo (quadctl emulate-go1) ----
+file(GLOB QUADCTL_EMULATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/emulator/*.cpp)
+if(QUADCTL_EMULATOR_SOURCES AND TARGET quadctl_backends AND TARGET quadctl_comm)
+  add_library(quadctl_emulator STATIC ${QUADCTL_EMULATOR_SOURCES})
+  target_link_libraries(quadctl_emulator PUBLIC quadctl_backends quadctl_comm)
+endif()
+
 # --- the executable ----------------------------------------------------------------------------
 if(TARGET quadctl_backends AND TARGET quadctl_comm)
   # the 1 kHz loop against RobotBackend (thread_allocations() comes from the executable)
   add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
-  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp)
-  target_link_libraries(quadctl PRIVATE quadctl_loop quadctl_app quadctl_backends quadctl_comm)
+  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp
+                         ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)
+  target_link_libraries(quadctl PRIVATE quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator)
   target_compile_definitions(quadctl PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
@@ -133,7 +141,7 @@ foreach(src ${QUADCTL_CPP_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp)
   target_link_libraries(${name} PRIVATE quadctl_app mujoco::mujoco GTest::gtest GTest::gtest_main)
-  foreach(lib quadctl_loop quadctl_control quadctl_backends quadctl_comm)
+  foreach(lib quadctl_loop quadctl_control quadctl_backends quadctl_comm quadctl_emulator)
     if(TARGET ${lib})
       target_link_libraries(${name} PRIVATE ${lib})
     endif()

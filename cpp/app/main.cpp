@@ -25,6 +25,7 @@
 
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
+#include "app/emulate_go1.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "control/command_checks.hpp"
@@ -43,6 +44,7 @@ void on_signal(int) { g_stop.store(true); }
 
 const char* kUsage = R"(usage: quadctl sim [options]
        quadctl go1-low | go1-high    (the real Go1: not in this build yet)
+       quadctl emulate-go1 --help    (the Go1's motor board on UDP, emulated in MuJoCo)
 
 Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo: stand up, walk
 or trot, follow the configured path (or LCM velocity commands), with telemetry on LCM.
@@ -479,6 +481,7 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "emulate-go1") return emulate_go1_main(argc, argv);
   const Options o = parse(argc, argv);
   if (o.command == "go1-low" || o.command == "go1-high") {
     std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the Go1 backends are a later issue)\n",

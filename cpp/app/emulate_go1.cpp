@@ -1,0 +1,703 @@
+// quadctl emulate-go1: options, the UDP socket, the two clocks (--lockstep, --realtime), the record
+// writer, the ground-truth publisher and the summary around Go1Emulator (docs/go1-emulator.md).
+#include "app/emulate_go1.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/config.hpp"
+#include "comm/channels.hpp"
+#include "comm/lcm_bridge.hpp"
+#include "emulator/go1_emulator.hpp"
+#include "quadctl_lcm/robot_state_t.hpp"
+
+#ifndef QUADCTL_SOURCE_DIR
+#define QUADCTL_SOURCE_DIR "."
+#endif
+
+namespace quadctl {
+namespace {
+
+constexpr char kTruthChannel[] = "GO1_EMULATOR_TRUTH";  // robot_state_t, ground truth for test oracles
+
+const char* kEmulateUsage = R"(usage: quadctl emulate-go1 (--lockstep | --realtime) [options]
+
+Answers on UDP as the Go1's low-level motor board does (614-byte LowCmd in, 807-byte LowState
+out, docs/go1-protocol.md), with the Go1 simulated in MuJoCo. For testing quadctl go1-low and
+Unitree's SDK on loopback, inside a private network namespace (docs/go1-emulator.md).
+
+clock (one is required):
+  --lockstep           one control period (1 ms) of physics per valid command received, then the
+                       reply; deterministic (for CI)
+  --realtime           its own 1 kHz clock; each tick applies the newest valid command queued,
+                       steps and sends the state to the last sender; the last command is held
+  --command-timeout S  (realtime) damping on every motor once no valid command came for S
+                       seconds; default: hold the last command forever (the real boards'
+                       behaviour is undocumented, docs/go1-protocol.md §16)
+robot:
+  --config FILE        run configuration (default: models/go1/quadctl.yaml): the MuJoCo scene
+  --set KEY=VALUE      override one config key (repeatable)
+  --standing           start standing (the scene's home keyframe); default lying on the floor
+  --suspended          trunk held in the air (hung robot)
+  --suspended-height M trunk height when suspended [m] (default 0.6)
+  --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
+network (loopback only):
+  --port P             UDP port to listen on (default 8007, the Go1's)
+  --bind-ip A          address to bind (default 127.0.0.1); anything but 127.0.0.0/8 is refused
+                       without --allow-network
+  --allow-network      allow a non-loopback address (refused when QUADCTL_TEST or CI is set)
+faults (times are emulated seconds; random ones seeded, deterministic with --lockstep):
+  --seed N             random seed (default 1)
+  --loss P             drop each reply with probability P
+  --burst-loss T:N     from time T drop N consecutive replies
+  --reorder P          swap a reply with the next one with probability P
+  --delay K            send every reply K ticks late (0..1000)
+  --corrupt P          flip one byte of a reply's CRC-covered range with probability P
+  --silence-after T    no replies from time T on (commands still applied and recorded)
+  --overheat J@T       from time T motor J (0..11) reports mode 0x08 and applies no torque
+                       (repeatable)
+  --power-cut T        from time T every motor applies no torque (limp legs) and reports 0x00
+  --no-foot-sensors    footForce all 0 (a Go1 Air)
+  --imu-bias GX,GY,GZ  added to the gyroscope [rad/s]
+  --joint-offset J:RAD added to motor J's measured q (repeatable)
+outputs:
+  --record FILE        JSON lines: every valid command, bad packet and fault (the test oracle)
+  --record-states      also every LowState sent
+  --summary FILE       the end-of-run summary as JSON (also printed)
+  --lcm-url URL        LCM provider for ground truth on GO1_EMULATOR_TRUTH (robot_state_t)
+                       (default udpm://239.255.76.67:7667?ttl=0)
+  --no-lcm             no ground truth publisher
+  --duration S         emulated seconds to run (default 0 = until SIGINT/SIGTERM/SIGHUP)
+  --quiet              no start-up line
+  -h, --help           this text
+)";
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop.store(true); }
+
+[[noreturn]] void usage_error(const std::string& what) {
+  std::fprintf(stderr, "quadctl emulate-go1: %s\n(quadctl emulate-go1 --help for the options)\n", what.c_str());
+  std::exit(2);
+}
+
+double parse_number(const std::string& opt, const std::string& v) {
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(v.c_str(), &end);
+  if (errno || end == v.c_str() || *end != '\0' || !std::isfinite(x))
+    usage_error(opt + ": expected a number, got '" + v + "'");
+  return x;
+}
+
+int parse_int(const std::string& opt, const std::string& v, long lo, long hi) {
+  const double x = parse_number(opt, v);
+  if (x != std::floor(x) || x < lo || x > hi)
+    usage_error(opt + ": expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" +
+                v + "'");
+  return static_cast<int>(x);
+}
+
+double parse_probability(const std::string& opt, const std::string& v) {
+  const double p = parse_number(opt, v);
+  if (p < 0.0 || p > 1.0) usage_error(opt + ": expected a probability in [0, 1], got '" + v + "'");
+  return p;
+}
+
+double parse_time(const std::string& opt, const std::string& v) {
+  const double t = parse_number(opt, v);
+  if (t < 0.0) usage_error(opt + ": the time must be >= 0, got '" + v + "'");
+  return t;
+}
+
+struct Options {
+  enum class Clock { None, Lockstep, Realtime } clock = Clock::None;
+  std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
+  std::vector<std::string> sets;
+  bool standing = false, suspended = false;
+  double suspended_height = 0.6, physics_dt = 0.0;
+  int port = 8007;
+  std::string bind_ip = "127.0.0.1";
+  bool allow_network = false;
+  Go1EmulatorFaults faults;
+  double command_timeout = 0.0;
+  std::string record, summary;
+  bool record_states = false;
+  std::string lcm_url = channels::kDefaultUrl;
+  bool no_lcm = false, quiet = false;
+  double duration = 0.0;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kEmulateUsage, stdout);
+      std::exit(0);
+    } else if (a == "--lockstep" || a == "--realtime") {
+      const Options::Clock c = a == "--lockstep" ? Options::Clock::Lockstep : Options::Clock::Realtime;
+      if (o.clock != Options::Clock::None && o.clock != c) usage_error("--lockstep and --realtime exclude each other");
+      o.clock = c;
+    } else if (a == "--command-timeout") {
+      o.command_timeout = parse_number(a, value());
+      if (o.command_timeout <= 0.0) usage_error("--command-timeout must be > 0 s");
+    } else if (a == "--config") o.config = value();
+    else if (a == "--set") o.sets.push_back(value());
+    else if (a == "--standing") o.standing = true;
+    else if (a == "--suspended") o.suspended = true;
+    else if (a == "--suspended-height") {
+      o.suspended_height = parse_number(a, value());
+      if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
+        usage_error("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
+    } else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
+    else if (a == "--port") o.port = parse_int(a, value(), 1, 65535);
+    else if (a == "--bind-ip") o.bind_ip = value();
+    else if (a == "--allow-network") o.allow_network = true;
+    else if (a == "--seed") {
+      const std::string v = value();
+      char* end = nullptr;
+      errno = 0;
+      const unsigned long long s = std::strtoull(v.c_str(), &end, 10);
+      if (errno || end == v.c_str() || *end != '\0' || v[0] == '-')
+        usage_error("--seed: expected a non-negative integer, got '" + v + "'");
+      o.faults.seed = s;
+    } else if (a == "--loss") o.faults.loss = parse_probability(a, value());
+    else if (a == "--burst-loss") {
+      const std::string v = value();
+      const auto colon = v.find(':');
+      if (colon == std::string::npos) usage_error("--burst-loss: expected T:N, got '" + v + "'");
+      o.faults.burst_loss_time = parse_time(a, v.substr(0, colon));
+      o.faults.burst_loss_count = parse_int(a, v.substr(colon + 1), 0, 1000000000);
+    } else if (a == "--reorder") o.faults.reorder = parse_probability(a, value());
+    else if (a == "--delay") o.faults.delay_ticks = parse_int(a, value(), 0, Go1Emulator::kMaxDelayTicks);
+    else if (a == "--corrupt") o.faults.corrupt = parse_probability(a, value());
+    else if (a == "--silence-after") o.faults.silence_after = parse_time(a, value());
+    else if (a == "--overheat") {
+      const std::string v = value();
+      const auto at = v.find('@');
+      if (at == std::string::npos) usage_error("--overheat: expected J@T, got '" + v + "'");
+      Go1EmulatorFaults::Overheat oh;
+      oh.joint = parse_int(a, v.substr(0, at), 0, kNumJoints - 1);
+      oh.time = parse_time(a, v.substr(at + 1));
+      o.faults.overheat.push_back(oh);
+    } else if (a == "--power-cut") o.faults.power_cut_time = parse_time(a, value());
+    else if (a == "--no-foot-sensors") o.faults.no_foot_sensors = true;
+    else if (a == "--imu-bias") {
+      std::string v = value();
+      std::vector<std::string> parts;
+      for (std::size_t s = 0;;) {
+        const std::size_t c = v.find(',', s);
+        parts.push_back(v.substr(s, c == std::string::npos ? std::string::npos : c - s));
+        if (c == std::string::npos) break;
+        s = c + 1;
+      }
+      if (parts.size() != 3) usage_error("--imu-bias: expected GX,GY,GZ, got '" + v + "'");
+      for (int k = 0; k < 3; ++k) o.faults.imu_bias[k] = parse_number(a, parts[k]);
+    } else if (a == "--joint-offset") {
+      const std::string v = value();
+      const auto colon = v.find(':');
+      if (colon == std::string::npos) usage_error("--joint-offset: expected J:RAD, got '" + v + "'");
+      const int j = parse_int(a, v.substr(0, colon), 0, kNumJoints - 1);
+      o.faults.joint_offset[j] += parse_number(a, v.substr(colon + 1));
+    } else if (a == "--record") o.record = value();
+    else if (a == "--record-states") o.record_states = true;
+    else if (a == "--summary") o.summary = value();
+    else if (a == "--lcm-url") o.lcm_url = value();
+    else if (a == "--no-lcm") o.no_lcm = true;
+    else if (a == "--quiet") o.quiet = true;
+    else if (a == "--duration") {
+      o.duration = parse_number(a, value());
+      if (o.duration < 0 || o.duration > 1e7) usage_error("--duration must be in [0, 1e7] s");
+    } else usage_error("unknown option '" + a + "'");
+  }
+  if (o.clock == Options::Clock::None) usage_error("choose a clock: --lockstep or --realtime");
+  if (o.command_timeout > 0.0 && o.clock == Options::Clock::Lockstep)
+    usage_error("--command-timeout needs --realtime (with --lockstep time only moves with commands)");
+  if (o.record_states && o.record.empty()) usage_error("--record-states needs --record FILE");
+  return o;
+}
+
+// Loopback only, unless --allow-network outside tests and CI.
+in_addr checked_bind_address(const Options& o) {
+  in_addr addr{};
+  if (inet_pton(AF_INET, o.bind_ip.c_str(), &addr) != 1)
+    usage_error("--bind-ip: '" + o.bind_ip + "' is not an IPv4 address");
+  const bool loopback = (ntohl(addr.s_addr) >> 24) == 127;
+  if (o.allow_network) {
+    for (const char* var : {"QUADCTL_TEST", "CI"}) {
+      if (std::getenv(var) != nullptr)
+        usage_error(std::string("--allow-network is refused when ") + var +
+                    " is set: tests and CI run on loopback only");
+    }
+  } else if (!loopback) {
+    usage_error("--bind-ip " + o.bind_ip +
+                " is not a loopback address (127.0.0.0/8); the emulator answers on loopback only "
+                "unless --allow-network is given");
+  }
+  return addr;
+}
+
+int open_socket(const Options& o, in_addr addr) {
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) throw std::runtime_error(std::string("socket: ") + std::strerror(errno));
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_port = htons(static_cast<uint16_t>(o.port));
+  sa.sin_addr = addr;
+  if (bind(fd, reinterpret_cast<const sockaddr*>(&sa), sizeof(sa)) != 0) {
+    const std::string why = std::strerror(errno);
+    close(fd);
+    throw std::runtime_error("cannot bind " + o.bind_ip + ":" + std::to_string(o.port) + ": " + why);
+  }
+  return fd;
+}
+
+// ---- the record: JSON lines, formatted and written by its own thread -----------------------------
+
+class RecordWriter {
+ public:
+  RecordWriter(const std::string& path, SpscRing<EmulatorEvent>* ring) : ring_(ring) {
+    file_ = std::fopen(path.c_str(), "w");
+    if (!file_) throw std::runtime_error("--record '" + path + "': " + std::strerror(errno));
+    std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~RecordWriter() { finish(); }
+  // Drains what is left and closes the file; false on a write error.
+  bool finish() {
+    if (!file_) return ok_;
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+    if (std::fflush(file_) != 0) ok_ = false;
+    if (std::fclose(file_) != 0) ok_ = false;
+    file_ = nullptr;
+    return ok_;
+  }
+  uint64_t written() const { return written_; }
+
+ private:
+  void run() {
+    EmulatorEvent e;
+    for (;;) {
+      if (ring_->try_pop(e)) {
+        write(e);
+        continue;
+      }
+      if (stop_.load()) {
+        while (ring_->try_pop(e)) write(e);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+  void put(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
+    va_list ap;
+    va_start(ap, fmt);
+    if (std::vfprintf(file_, fmt, ap) < 0) ok_ = false;
+    va_end(ap);
+  }
+  // float32 values exactly (as doubles, 17 digits): compare with ==.
+  void floats(const char* name, const float* v, int n) {
+    put("\"%s\": [", name);
+    for (int k = 0; k < n; ++k) put("%s%.17g", k ? ", " : "", static_cast<double>(v[k]));
+    put("]");
+  }
+  void write(const EmulatorEvent& e) {
+    ++written_;
+    put("{\"type\": \"");
+    switch (e.kind) {
+      case EmulatorEvent::Kind::Command: {
+        put("command\", \"time\": %.6f, \"tick\": %u, \"motors\": [", e.time, e.tick);
+        Go1LowCmd c;
+        decode_low_cmd(e.bytes.data(), kLowCmdLength, c);
+        for (int i = 0; i < kNumJoints; ++i) {
+          const Go1MotorCmd& m = c.motorCmd[i];
+          put("%s{\"mode\": %u, \"q\": %.17g, \"dq\": %.17g, \"tau\": %.17g, \"Kp\": %.17g, \"Kd\": %.17g}",
+              i ? ", " : "", m.mode, static_cast<double>(m.q), static_cast<double>(m.dq),
+              static_cast<double>(m.tau), static_cast<double>(m.Kp), static_cast<double>(m.Kd));
+        }
+        put("]}\n");
+        break;
+      }
+      case EmulatorEvent::Kind::BadPacket:
+        put("bad_packet\", \"time\": %.6f, \"tick\": %u, \"reason\": \"%s\", \"length\": %u}\n", e.time, e.tick,
+            wire_status_name(e.reason), e.length);
+        break;
+      case EmulatorEvent::Kind::Fault:
+        put("fault\", \"time\": %.6f, \"tick\": %u, \"fault\": \"%s\"", e.time, e.tick,
+            emulator_fault_name(e.fault));
+        if (e.joint >= 0) put(", \"joint\": %d", e.joint);
+        put("}\n");
+        break;
+      case EmulatorEvent::Kind::State: {
+        put("state\", \"time\": %.6f, \"tick\": %u, \"corrupted\": %s, \"delayed_ticks\": %u, \"reordered\": %s, ",
+            e.time, e.tick, e.corrupted ? "true" : "false", e.delayed_ticks, e.reordered ? "true" : "false");
+        Go1LowState s;
+        const WireStatus st = decode_low_state(e.bytes.data(), kLowStateLength, s);
+        if (st != WireStatus::Ok) {  // our own encoding failed our own decoder: say so
+          put("\"decode_error\": \"%s\"}\n", wire_status_name(st));
+          break;
+        }
+        put("\"state\": {\"tick\": %u, \"SN\": [%u, %u], \"imu\": {", s.tick, s.SN[0], s.SN[1]);
+        floats("quaternion", s.imu.quaternion.data(), 4);
+        put(", ");
+        floats("gyroscope", s.imu.gyroscope.data(), 3);
+        put(", ");
+        floats("accelerometer", s.imu.accelerometer.data(), 3);
+        put(", ");
+        floats("rpy", s.imu.rpy.data(), 3);
+        put(", \"temperature\": %d}, \"motors\": [", s.imu.temperature);
+        for (int i = 0; i < kNumJoints; ++i) {
+          const Go1MotorState& m = s.motorState[i];
+          put("%s{\"mode\": %u, \"q\": %.17g, \"dq\": %.17g, \"ddq\": %.17g, \"tauEst\": %.17g, "
+              "\"temperature\": %d}",
+              i ? ", " : "", m.mode, static_cast<double>(m.q), static_cast<double>(m.dq),
+              static_cast<double>(m.ddq), static_cast<double>(m.tauEst), m.temperature);
+        }
+        put("], \"footForce\": [%d, %d, %d, %d], ", s.footForce[0], s.footForce[1], s.footForce[2],
+            s.footForce[3]);
+        put("\"bms\": {\"bms_status\": %u, \"SOC\": %u, \"current\": %d, \"cell_vol\": [", s.bms.bms_status,
+            s.bms.SOC, s.bms.current);
+        for (int k = 0; k < 10; ++k) put("%s%u", k ? ", " : "", s.bms.cell_vol[k]);
+        put("]}}}\n");
+        break;
+      }
+    }
+  }
+
+  SpscRing<EmulatorEvent>* ring_;
+  std::FILE* file_ = nullptr;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  bool ok_ = true;
+  uint64_t written_ = 0;
+};
+
+// ---- ground truth on LCM, published by its own thread ---------------------------------------------
+
+class TruthPublisher {
+ public:
+  explicit TruthPublisher(const std::string& url) : ring_(4096) {
+    lcm_ = std::make_unique<lcm::LCM>(url);
+    if (!lcm_->good()) throw std::runtime_error("--lcm-url '" + url + "': LCM could not start");
+    thread_ = std::thread([this] { run(); });
+  }
+  ~TruthPublisher() { stop(); }
+  void push(const RobotState& s) { ring_.try_push(s); }  // never blocks; a full ring drops
+  void stop() {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+  uint64_t published() const { return published_; }
+  uint64_t dropped() const { return ring_.dropped(); }
+
+ private:
+  void run() {
+    RobotState s;
+    quadctl_lcm::robot_state_t m{};
+    for (;;) {
+      bool any = false;
+      while (ring_.try_pop(s)) {
+        any = true;
+        to_message(s, m);
+        if (lcm_->publish(kTruthChannel, &m) == 0) ++published_;
+      }
+      if (stop_.load() && !any) return;
+      if (!any) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    }
+  }
+  SpscRing<RobotState> ring_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  uint64_t published_ = 0;
+};
+
+// ---- the run -------------------------------------------------------------------------------------
+
+struct RunStats {
+  uint64_t replies_sent = 0, send_errors = 0, recv_errors = 0;
+  double wall_time = 0.0;
+  // realtime
+  uint64_t ticks = 0, missed_ticks = 0;
+  double worst_period_error = 0.0, sum_period_error = 0.0;
+  uint64_t period_samples = 0;
+};
+
+double seconds_since(const std::chrono::steady_clock::time_point& t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void send_outgoing(int fd, Go1Emulator& emu, const sockaddr_in& to, RunStats& rs) {
+  uint8_t out[kLowStateLength];
+  while (emu.pop_outgoing(out)) {
+    const ssize_t n = sendto(fd, out, sizeof(out), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to));
+    if (n == static_cast<ssize_t>(sizeof(out))) ++rs.replies_sent;
+    else ++rs.send_errors;
+  }
+}
+
+bool reached(const Options& o, const Go1Emulator& emu) {
+  return o.duration > 0.0 && emu.time() >= o.duration - 1e-9;
+}
+
+void run_lockstep(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* truth, RunStats& rs) {
+  uint8_t buf[2048];
+  while (!g_stop.load() && !reached(o, emu)) {
+    pollfd p{fd, POLLIN, 0};
+    const int r = poll(&p, 1, 100);
+    if (r <= 0) continue;  // timeout or EINTR: check the stop flag
+    sockaddr_in from{};
+    socklen_t len = sizeof(from);
+    const ssize_t n = recvfrom(fd, buf, sizeof(buf), 0, reinterpret_cast<sockaddr*>(&from), &len);
+    if (n < 0) {
+      ++rs.recv_errors;
+      continue;
+    }
+    if (emu.receive(buf, static_cast<std::size_t>(n)) != WireStatus::Ok) continue;
+    if (emu.step() == BackendStatus::Error) {
+      std::fprintf(stderr, "quadctl emulate-go1: %s\n", emu.backend().error_message());
+      break;
+    }
+    if (truth) truth->push(emu.robot_state());
+    emu.reply();
+    send_outgoing(fd, emu, from, rs);
+  }
+}
+
+timespec add_ns(timespec t, long ns) {
+  t.tv_nsec += ns;
+  while (t.tv_nsec >= 1000000000L) {
+    t.tv_nsec -= 1000000000L;
+    ++t.tv_sec;
+  }
+  return t;
+}
+
+double diff_s(const timespec& a, const timespec& b) {
+  return static_cast<double>(a.tv_sec - b.tv_sec) + 1e-9 * static_cast<double>(a.tv_nsec - b.tv_nsec);
+}
+
+void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* truth, RunStats& rs) {
+  constexpr long kPeriodNs = 1000000;
+  uint8_t buf[2048];
+  sockaddr_in last_sender{};
+  bool has_sender = false;
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  while (!g_stop.load() && !reached(o, emu)) {
+    next = add_ns(next, kPeriodNs);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !g_stop.load()) {
+    }
+    timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    const double late = diff_s(now, next);
+    rs.worst_period_error = std::max(rs.worst_period_error, std::abs(late));
+    rs.sum_period_error += std::abs(late);
+    ++rs.period_samples;
+    if (late > 1e-3) {  // more than a period behind: resynchronise (emulated time lags the wall)
+      rs.missed_ticks += static_cast<uint64_t>(late / 1e-3);
+      next = now;
+    }
+    // every queued datagram; the emulator keeps the newest valid one
+    for (;;) {
+      sockaddr_in from{};
+      socklen_t len = sizeof(from);
+      const ssize_t n = recvfrom(fd, buf, sizeof(buf), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
+      if (n < 0) {
+        if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++rs.recv_errors;
+        break;
+      }
+      if (emu.receive(buf, static_cast<std::size_t>(n)) == WireStatus::Ok) {
+        last_sender = from;
+        has_sender = true;
+      }
+    }
+    if (emu.step() == BackendStatus::Error) {
+      std::fprintf(stderr, "quadctl emulate-go1: %s\n", emu.backend().error_message());
+      break;
+    }
+    ++rs.ticks;
+    if (truth) truth->push(emu.robot_state());
+    if (has_sender) {
+      emu.reply();
+      send_outgoing(fd, emu, last_sender, rs);
+    }
+  }
+}
+
+void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const RunStats& rs, bool json,
+                   uint64_t record_events, uint64_t truth_published, uint64_t truth_dropped) {
+  const Go1EmulatorStats& s = emu.stats();
+  const RobotState& st = const_cast<Go1Emulator&>(emu).robot_state();
+  const Eigen::Vector3d& p = st.base_position;
+  const Eigen::Quaterniond& q = st.base_orientation;
+  const double cps = rs.wall_time > 0 ? static_cast<double>(s.commands_applied) / rs.wall_time : 0.0;
+  const double mean_err = rs.period_samples ? rs.sum_period_error / rs.period_samples : 0.0;
+  const char* clock = o.clock == Options::Clock::Lockstep ? "lockstep" : "realtime";
+  if (json) {
+    std::fprintf(f,
+                 "{\n  \"clock\": \"%s\",\n  \"datagrams\": %llu,\n  \"commands_received\": %llu,\n"
+                 "  \"commands_applied\": %llu,\n  \"bad_packets\": {\"short\": %llu, \"bad_head\": %llu, "
+                 "\"bad_level\": %llu, \"bad_crc\": %llu},\n  \"unknown_mode\": %llu,\n"
+                 "  \"backend_rejected\": %llu,\n  \"steps\": %llu,\n  \"replies_built\": %llu,\n"
+                 "  \"replies_sent\": %llu,\n  \"send_errors\": %llu,\n  \"dropped_loss\": %llu,\n"
+                 "  \"dropped_burst\": %llu,\n  \"dropped_silence\": %llu,\n  \"corrupted\": %llu,\n"
+                 "  \"delayed\": %llu,\n  \"reordered\": %llu,\n  \"command_timeouts\": %llu,\n"
+                 "  \"record_events\": %llu,\n  \"record_dropped\": %llu,\n  \"truth_published\": %llu,\n"
+                 "  \"truth_dropped\": %llu,\n  \"final_time\": %.6f,\n  \"tick\": %u,\n"
+                 "  \"wall_time\": %.6f,\n  \"commands_per_second\": %.1f,\n  \"missed_ticks\": %llu,\n"
+                 "  \"worst_period_error\": %.9f,\n  \"mean_period_error\": %.9f,\n"
+                 "  \"trunk_position\": [%.9g, %.9g, %.9g],\n  \"trunk_orientation\": [%.9g, %.9g, %.9g, %.9g]\n}\n",
+                 clock, (unsigned long long)s.datagrams, (unsigned long long)s.commands_received,
+                 (unsigned long long)s.commands_applied, (unsigned long long)s.bad_packets[1],
+                 (unsigned long long)s.bad_packets[2], (unsigned long long)s.bad_packets[3],
+                 (unsigned long long)s.bad_packets[4], (unsigned long long)s.unknown_mode,
+                 (unsigned long long)s.backend_rejected, (unsigned long long)s.steps,
+                 (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
+                 (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
+                 (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
+                 (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered,
+                 (unsigned long long)s.timeouts, (unsigned long long)record_events,
+                 (unsigned long long)s.record_dropped, (unsigned long long)truth_published,
+                 (unsigned long long)truth_dropped, emu.time(), emu.tick(), rs.wall_time, cps,
+                 (unsigned long long)rs.missed_ticks, rs.worst_period_error, mean_err, p.x(), p.y(), p.z(), q.w(),
+                 q.x(), q.y(), q.z());
+    return;
+  }
+  std::fprintf(f, "quadctl emulate-go1 summary (%s)\n", clock);
+  std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(), rs.wall_time,
+               (unsigned long long)s.steps);
+  std::fprintf(f, "  commands: %llu received, %llu applied (%.0f per wall second); %llu motor commands with an "
+               "unknown mode (damped); %llu rejected by the backend\n",
+               (unsigned long long)s.commands_received, (unsigned long long)s.commands_applied, cps,
+               (unsigned long long)s.unknown_mode, (unsigned long long)s.backend_rejected);
+  std::fprintf(f, "  bad packets: %llu short, %llu bad head, %llu bad level, %llu bad CRC\n",
+               (unsigned long long)s.bad_packets[1], (unsigned long long)s.bad_packets[2],
+               (unsigned long long)s.bad_packets[3], (unsigned long long)s.bad_packets[4]);
+  std::fprintf(f, "  replies: %llu built, %llu sent (%llu send errors); dropped %llu loss, %llu burst, %llu silence; "
+               "%llu corrupted, %llu delayed, %llu reordered\n",
+               (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
+               (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
+               (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
+               (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered);
+  if (o.clock == Options::Clock::Realtime)
+    std::fprintf(f, "  clock: worst period error %.1f us, mean %.1f us, %llu ticks missed; %llu command timeouts\n",
+                 rs.worst_period_error * 1e6, mean_err * 1e6, (unsigned long long)rs.missed_ticks,
+                 (unsigned long long)s.timeouts);
+  std::fprintf(f, "  record: %llu events written, %llu dropped; truth: %llu published, %llu dropped\n",
+               (unsigned long long)record_events, (unsigned long long)s.record_dropped,
+               (unsigned long long)truth_published, (unsigned long long)truth_dropped);
+  std::fprintf(f, "  trunk at (%.4f, %.4f, %.4f) m, orientation (w %.4f, x %.4f, y %.4f, z %.4f)\n", p.x(), p.y(),
+               p.z(), q.w(), q.x(), q.y(), q.z());
+}
+
+int run(const Options& o) {
+  const in_addr addr = checked_bind_address(o);
+  QuadctlConfig config = load_config(o.config, o.sets);
+  Go1EmulatorOptions eo;
+  eo.backend.scene_path = config.mjcf_path;
+  eo.backend.physics_timestep = o.physics_dt;
+  eo.backend.suspended = o.suspended;
+  eo.backend.suspended_height = o.suspended_height;
+  eo.backend.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
+  eo.faults = o.faults;
+  eo.command_timeout = o.command_timeout;
+  const bool lockstep = o.clock == Options::Clock::Lockstep;
+  if (!o.record.empty()) {
+    eo.record_capacity = o.record_states ? 8192 : 65536;
+    eo.record_states = o.record_states;
+    eo.record_blocking = lockstep;  // the record is the oracle: complete in lockstep
+  }
+  capture_mujoco_warnings();
+  Go1Emulator emu(eo);
+  const int fd = open_socket(o, addr);
+  std::unique_ptr<RecordWriter> writer;
+  if (!o.record.empty()) writer = std::make_unique<RecordWriter>(o.record, emu.events());
+  std::unique_ptr<TruthPublisher> truth;
+  if (!o.no_lcm) truth = std::make_unique<TruthPublisher>(o.lcm_url);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
+  if (!o.quiet)
+    std::fprintf(stderr, "quadctl emulate-go1: %s, listening on %s:%d, %s%s, seed %llu\n",
+                 lockstep ? "lockstep" : "realtime", o.bind_ip.c_str(), o.port,
+                 initial_pose_name(eo.backend.initial_pose), o.suspended ? " (suspended)" : "",
+                 (unsigned long long)o.faults.seed);
+  RunStats rs;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (lockstep) run_lockstep(o, fd, emu, truth.get(), rs);
+  else run_realtime(o, fd, emu, truth.get(), rs);
+  rs.wall_time = seconds_since(t0);
+  close(fd);
+  uint64_t truth_published = 0, truth_dropped = 0;
+  if (truth) {
+    truth->stop();
+    truth_published = truth->published();
+    truth_dropped = truth->dropped();
+  }
+  int rc = emu.backend().diverged() ? 1 : 0;
+  uint64_t record_events = 0;
+  if (writer) {
+    if (!writer->finish()) {
+      std::fprintf(stderr, "quadctl emulate-go1: cannot write the record '%s'\n", o.record.c_str());
+      rc = 1;
+    }
+    record_events = writer->written();
+  }
+  summary_lines(stdout, o, emu, rs, false, record_events, truth_published, truth_dropped);
+  std::fflush(stdout);
+  if (!o.summary.empty()) {
+    const std::string tmp = o.summary + ".tmp";
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    bool ok = f != nullptr;
+    if (f) {
+      summary_lines(f, o, emu, rs, true, record_events, truth_published, truth_dropped);
+      ok = std::fclose(f) == 0;
+    }
+    if (!ok || std::rename(tmp.c_str(), o.summary.c_str()) != 0) {
+      std::fprintf(stderr, "quadctl emulate-go1: cannot write the summary '%s'\n", o.summary.c_str());
+      std::remove(tmp.c_str());
+      rc = 1;
+    }
+  }
+  return rc;
+}
+
+}  // namespace
+}  // namespace quadctl
+
+int emulate_go1_main(int argc, char** argv) {
+  const quadctl::Options o = quadctl::parse(argc, argv);
+  try {
+    return quadctl::run(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "quadctl emulate-go1: %s\n", e.what());
+    return 2;
+  }
+}
