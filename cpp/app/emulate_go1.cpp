@@ -442,6 +442,12 @@ class TruthPublisher {
 struct RunStats {
   uint64_t replies_sent = 0, send_errors = 0, recv_errors = 0;
   double wall_time = 0.0;
+  // wall clock from the first valid command to the last step (commands per second)
+  bool started = false;
+  std::chrono::steady_clock::time_point first_command, last_step;
+  double active_time() const {
+    return started ? std::chrono::duration<double>(last_step - first_command).count() : 0.0;
+  }
   // realtime
   uint64_t ticks = 0, missed_ticks = 0;
   double worst_period_error = 0.0, sum_period_error = 0.0;
@@ -479,6 +485,10 @@ void run_lockstep(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
       continue;
     }
     if (emu.receive(buf, static_cast<std::size_t>(n)) != WireStatus::Ok) continue;
+    if (!rs.started) {
+      rs.started = true;
+      rs.first_command = std::chrono::steady_clock::now();
+    }
     if (emu.step() == BackendStatus::Error) {
       std::fprintf(stderr, "quadctl emulate-go1: %s\n", emu.backend().error_message());
       break;
@@ -486,6 +496,7 @@ void run_lockstep(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
     if (truth) truth->push(emu.robot_state());
     emu.reply();
     send_outgoing(fd, emu, from, rs);
+    rs.last_step = std::chrono::steady_clock::now();
   }
 }
 
@@ -535,6 +546,10 @@ void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
       if (emu.receive(buf, static_cast<std::size_t>(n)) == WireStatus::Ok) {
         last_sender = from;
         has_sender = true;
+        if (!rs.started) {
+          rs.started = true;
+          rs.first_command = std::chrono::steady_clock::now();
+        }
       }
     }
     if (emu.step() == BackendStatus::Error) {
@@ -542,6 +557,7 @@ void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
       break;
     }
     ++rs.ticks;
+    rs.last_step = std::chrono::steady_clock::now();
     if (truth) truth->push(emu.robot_state());
     if (has_sender) {
       emu.reply();
@@ -556,7 +572,8 @@ void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const
   const RobotState& st = const_cast<Go1Emulator&>(emu).robot_state();
   const Eigen::Vector3d& p = st.base_position;
   const Eigen::Quaterniond& q = st.base_orientation;
-  const double cps = rs.wall_time > 0 ? static_cast<double>(s.commands_applied) / rs.wall_time : 0.0;
+  const double active = rs.active_time();
+  const double cps = active > 0 ? static_cast<double>(s.commands_applied - 1) / active : 0.0;
   const double mean_err = rs.period_samples ? rs.sum_period_error / rs.period_samples : 0.0;
   const char* clock = o.clock == Options::Clock::Lockstep ? "lockstep" : "realtime";
   if (json) {
@@ -592,7 +609,7 @@ void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const
   std::fprintf(f, "quadctl emulate-go1 summary (%s)\n", clock);
   std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(), rs.wall_time,
                (unsigned long long)s.steps);
-  std::fprintf(f, "  commands: %llu received, %llu applied (%.0f per wall second); %llu motor commands with an "
+  std::fprintf(f, "  commands: %llu received, %llu applied (%.0f per wall second after the first); %llu motor commands with an "
                "unknown mode (damped); %llu rejected by the backend\n",
                (unsigned long long)s.commands_received, (unsigned long long)s.commands_applied, cps,
                (unsigned long long)s.unknown_mode, (unsigned long long)s.backend_rejected);
