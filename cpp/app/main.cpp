@@ -26,6 +26,7 @@
 
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
+#include "app/emulate_go1.hpp"
 #include "backends/go1_low_backend.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
@@ -45,6 +46,7 @@ void on_signal(int) { g_stop.store(true); }
 
 const char* kUsage = R"(usage: quadctl sim [options]
        quadctl go1-low [options]     the real Go1 (docs/real-robot.md); try it on the emulator first
+       quadctl emulate-go1 --help    the Go1's motor board on UDP, emulated in MuJoCo
        quadctl go1-high              (the Go1's own gait: not in this build yet)
 
 Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo or a real Go1:
@@ -587,6 +589,7 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "emulate-go1") return emulate_go1_main(argc, argv);
   const Options o = parse(argc, argv);
   if (o.command == "go1-high") {
     std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the high-level backend is a later issue)\n",
