@@ -94,7 +94,7 @@ go1-low options (docs/real-robot.md):
   --robot-port P       default 8007          --local-port P   default 8090
   --rate HZ            1000 (default) or 500
   --power-level N      PowerProtect level 1..10: damping when the measured power sum |tau dq|
-                       stays over 100 W x N (default 4)
+                       stays over 100 W x N (default 6)
   --link-timeout S     no valid state for S seconds -> damping, status link_lost (default 0.015;
                        shorter than safety.max_stale_ticks periods, checked)
   --suspended          the robot hangs (start-up does not expect it lying; legs-only experiments)
@@ -116,7 +116,7 @@ struct Options {
   double fixed_step[3] = {0, 0, 1};
   double duration = -1.0;  // < 0: not given (sim 30 s, robot until signalled)
   std::string robot_ip = "192.168.123.10";
-  int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 4;
+  int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 6;
   double link_timeout = 0.015;
   bool path_given = false;
   bool realtime = false, suspended = false, standing = false, quantize = false;
@@ -247,7 +247,7 @@ Options parse(int argc, char** argv) {
     if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0)) usage_error("--link-timeout: expected 0.002 to 1 s");
     o.realtime = true;  // a robot is never run faster than real time
   } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 || o.rate != 1000 ||
-             o.power_level != 4 || o.link_timeout != 0.015) {
+             o.power_level != 6 || o.link_timeout != 0.015) {
     usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
                 "options");
   }
@@ -334,12 +334,16 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
               st.falls, st.events);
-  std::printf(
-      "  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
-      st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
-      displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
-  std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
-              pose_source_name(controller.settings().modes.pose_source));
+  if (o.command == "go1-low") {  // no ground truth, and no estimator yet: no distance to report
+    std::printf("  walked for %.3f s (distance and path error: no pose estimate on the robot yet)\n", st.walk_time);
+  } else {
+    std::printf(
+        "  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
+        st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
+        displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
+    std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
+                pose_source_name(controller.settings().modes.pose_source));
+  }
   std::printf("  tick compute time (after the first tick): median %.1f us, p99 %.1f us, max %.1f us; "
               "%ld ticks over half a period; overruns %ld\n",
               h.percentile(0.5) * 1e6, h.percentile(0.99) * 1e6, h.max * 1e6, h.over_half_period,

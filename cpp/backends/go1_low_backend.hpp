@@ -42,7 +42,7 @@ struct Go1LowBackendOptions {
   // [s] without a valid state -> link_lost. Shorter than the controller's safety.max_stale_ticks
   // periods (20 ms), so that a silent robot is reported as link_lost, not stale_state.
   double link_timeout = 0.015;
-  int power_level = 4;            // PowerProtect factor 1..10: limit 100 W x level
+  int power_level = 6;            // PowerProtect factor 1..10: limit 100 W x level (docs/real-robot.md)
   double position_protect_margin = 0.087;  // [rad] the SDK's default
   double shutdown_damping = 0.5;           // [s] of damping sent by deactivate()
   bool expect_lying = true;                // start-up check: the robot lies on its folded legs

@@ -187,30 +187,34 @@ def first_damping_after(cmds, t):
     return next(c for c in cmds if c["time"] >= t and all(m["mode"] == DAMPING for m in c["motors"]))
 
 
+TROT = ["--at", "3:trot", "--velocity", "0.2", "0", "0"]
 FAULTS = [
-    # name, emulator faults, expected fault code (None: rides through), extra check
-    ("silence", ["--silence-after", "3.5"], "link_lost", "no_motion_after"),
-    ("burst_loss", ["--burst-loss", "3.5:40"], "link_lost", "no_motion_after"),
-    ("overheat", ["--overheat", "4@3.5"], "motor_overheat", "no_motion_after"),
-    ("power_cut", ["--power-cut", "3.5"], "motor_off", "no_motion_after"),
-    ("corrupt", ["--corrupt", "0.02"], None, "crc_errors"),
-    ("loss", ["--loss", "0.02"], None, "stale"),
-    ("reorder", ["--reorder", "0.05"], None, "old_states"),
-    ("no_foot_sensors", ["--no-foot-sensors"], None, None),
-    ("imu_bias", ["--imu-bias", "0.01,-0.01,0.02"], None, None),
+    # name, emulator faults, go1-low options, expected fault code (None: rides through), extra check
+    ("silence", ["--silence-after", "3.5"], [], "link_lost", "no_motion_after"),
+    ("burst_loss", ["--burst-loss", "3.5:40"], [], "link_lost", "no_motion_after"),
+    ("overheat", ["--overheat", "4@3.5"], [], "motor_overheat", "no_motion_after"),
+    ("power_cut", ["--power-cut", "3.5"], [], "motor_off", "no_motion_after"),
+    # a trot at 0.2 m/s peaks near 140 W: over the 100 W of level 1 (the SDK examples' level)
+    ("power_protect", [], ["--power-level", "1", *TROT], "power_protect", None),
+    ("corrupt", ["--corrupt", "0.02"], [], None, "crc_errors"),
+    ("loss", ["--loss", "0.02"], [], None, "stale"),
+    ("reorder", ["--reorder", "0.05"], [], None, "old_states"),
+    ("delay", ["--delay", "3"], [], None, None),
+    ("no_foot_sensors", ["--no-foot-sensors"], TROT, None, None),
+    ("imu_bias", ["--imu-bias", "0.01,-0.01,0.02"], TROT, None, None),
 ]
 
 
-@pytest.mark.parametrize("name, faults, code, check", FAULTS, ids=[f[0] for f in FAULTS])
-def test_each_fault_ends_in_its_documented_state(netns, tmp_path, name, faults, code, check):
-    r, g = run_pair(netns, tmp_path, name, faults, ["--start", "stand", "--duration", "6"])
+@pytest.mark.parametrize("name, faults, extra, code, check", FAULTS, ids=[f[0] for f in FAULTS])
+def test_each_fault_ends_in_its_documented_state(netns, tmp_path, name, faults, extra, code, check):
+    r, g = run_pair(netns, tmp_path, name, faults, ["--start", "stand", *extra, "--duration", "6"])
     assert g.returncode == 0, g.stderr
     go1 = r.go1()
     link = go1["link"]
     cmds = r.commands()
     if code is None:
-        assert r.codes() == [], r.statuses()
-        assert go1["final_mode"] == "stand", go1["final_mode"]
+        assert r.codes() == [], [(t, s.code, s.text) for t, s in r.statuses()]
+        assert go1["final_mode"] == ("trot" if extra == TROT else "stand"), go1["final_mode"]
         assert go1["falls"] == 0
     else:
         statuses = [(t, s) for t, s in r.statuses() if s.severity == status_t.FAULT]
@@ -228,6 +232,20 @@ def test_each_fault_ends_in_its_documented_state(netns, tmp_path, name, faults, 
         assert link["stale_ticks"] > 50, link
     elif check == "old_states":
         assert link["old_states"] > 50, link
+    if code == "power_protect":
+        assert link["power_trips"] > 0, link
+
+
+def test_suspended_legs_step_in_the_air(netns, tmp_path):
+    """The paper's Fig. 8 on a hung robot: stand, then fixed steps on request; no fault."""
+    r, g = run_pair(netns, tmp_path, "fig8", ["--suspended"],
+                    ["--suspended", "--start", "stand", "--fixed-step", "0.1", "0", "1", "--set",
+                     "gait.step_height=0.1", "--at", "3:walk", "--duration", "6"])
+    assert g.returncode == 0, g.stderr
+    assert r.codes() == [] and r.go1()["final_mode"] == "walk"
+    # the feet swing: the thigh command of FR spans a range once stepping
+    thigh = [c["motors"][1]["q"] for c in r.commands() if 4.0 <= c["time"] <= 6.0]
+    assert max(thigh) - min(thigh) > 0.2, (min(thigh), max(thigh))
 
 
 # ---- end to end: the same scenario as quadctl sim -----------------------------------------------------
