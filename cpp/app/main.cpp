@@ -6,6 +6,7 @@
 // backend (make_backend), runs the 1 kHz loop (app/control_loop.hpp, written against RobotBackend
 // only) and writes the summary.
 #include <sched.h>
+#include <time.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -98,6 +99,11 @@ go1-low options (docs/real-robot.md):
   --link-timeout S     no valid state for S seconds -> damping, status link_lost (default 0.015;
                        shorter than safety.max_stale_ticks periods, checked)
   --suspended          the robot hangs (start-up does not expect it lying; legs-only experiments)
+  --check-offsets      joint offset check: the robot stays passive (zero torque) for 2 s while it
+                       hangs or lies still; each joint's mean angle against the reference pose and
+                       against its mirror leg; exit 0 when all agree within 0.05 rad, else 1
+  --reference-pose H T C  the pose of every leg during --check-offsets [rad] (default: the lying
+                       pose, controller.lying_joint_angles; right legs' hips mirrored)
   --duration S         default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then damping for
                        0.5 s before exiting
   --quiet              no progress line
@@ -118,7 +124,9 @@ struct Options {
   std::string robot_ip = "192.168.123.10";
   int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 6;
   double link_timeout = 0.015;
-  bool path_given = false;
+  bool check_offsets = false;
+  bool has_reference_pose = false;
+  double reference_pose[3] = {0, 0, 0};  // hip, thigh, calf [rad]; default: the lying pose
   bool realtime = false, suspended = false, standing = false, quantize = false;
   double suspended_height = 0.6, physics_dt = 0.0;
   std::string log, summary;
@@ -179,6 +187,11 @@ Options parse(int argc, char** argv) {
                                                                                             : o.power_level) =
           static_cast<int>(v);
     } else if (a == "--link-timeout") o.link_timeout = parse_number(a, value());
+    else if (a == "--check-offsets") o.check_offsets = true;
+    else if (a == "--reference-pose") {
+      for (double& v : o.reference_pose) v = parse_number(a, value());
+      o.has_reference_pose = true;
+    }
     else if (a == "--velocity") {
       for (double& v : o.velocity) v = parse_number(a, value());
       o.has_velocity = true;
@@ -246,6 +259,10 @@ Options parse(int argc, char** argv) {
     if (o.power_level < 1 || o.power_level > 10) usage_error("--power-level: expected 1..10");
     if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0)) usage_error("--link-timeout: expected 0.002 to 1 s");
     o.realtime = true;  // a robot is never run faster than real time
+    if (o.has_reference_pose && !o.check_offsets) usage_error("--reference-pose goes with --check-offsets");
+    if (o.check_offsets && o.start != "passive") usage_error("--check-offsets keeps the robot passive: no --start");
+  } else if (o.check_offsets || o.has_reference_pose) {
+    usage_error("--check-offsets and --reference-pose are go1-low options");
   } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 || o.rate != 1000 ||
              o.power_level != 6 || o.link_timeout != 0.015) {
     usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
@@ -476,6 +493,75 @@ bool write_summary_json(const std::string& path, const ControlLoopStats& st, con
   return std::rename(tmp.c_str(), path.c_str()) == 0;
 }
 
+// go1-low --check-offsets: 2 s of zero-torque commands while the robot keeps still; each joint's
+// mean measured angle against the reference pose and against the same joint of its mirror leg
+// (FR-FL, RR-RL: the hips mirrored). A joint whose zero is off shows in both. Exit 0 / 1.
+int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& backend) {
+  constexpr double kTolerance = 0.05;  // [rad]
+  constexpr int kTicks = 2000;
+  double ref[3];
+  for (int j = 0; j < 3; ++j)
+    ref[j] = o.has_reference_pose ? o.reference_pose[j] : config.controller.modes.lying_joint_angles[j];
+  if (backend.activate() == BackendStatus::Error) {
+    std::fprintf(stderr, "quadctl: go1-low start-up: %s\n", backend.error_message());
+    backend.deactivate();
+    return 1;
+  }
+  MotorCommands zero_torque;  // servo mode, PosStopF, VelStopF, no gains, no torque
+  std::array<double, kNumJoints> sum{}, sum_sq{};
+  int n = 0;
+  timespec next;
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const long period_ns = static_cast<long>(std::llround(backend.control_period() * 1e9));
+  RobotState s;
+  for (int tick = 0; tick < kTicks && !g_stop.load(); ++tick) {
+    const BackendStatus r = backend.read(s);
+    if (r == BackendStatus::Error) break;
+    if (r == BackendStatus::Ok) {
+      for (int j = 0; j < kNumJoints; ++j) {
+        sum[j] += s.q[j];
+        sum_sq[j] += s.q[j] * s.q[j];
+      }
+      ++n;
+    }
+    backend.write(zero_torque);
+    next.tv_nsec += period_ns;
+    if (next.tv_nsec >= 1000000000) {
+      next.tv_nsec -= 1000000000;
+      ++next.tv_sec;
+    }
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+  }
+  backend.deactivate();
+  if (n < kTicks / 2) {
+    std::fprintf(stderr, "quadctl: --check-offsets: only %d fresh states in %d ticks\n", n, kTicks);
+    return 1;
+  }
+  std::array<double, kNumJoints> mean{};
+  for (int j = 0; j < kNumJoints; ++j) mean[j] = sum[j] / n;
+  std::printf("joint offset check: %d states over %.1f s, robot %s; reference pose (%.3f, %.3f, %.3f) rad%s\n", n,
+              kTicks * backend.control_period(), o.suspended ? "hanging" : "lying", ref[0], ref[1], ref[2],
+              o.has_reference_pose ? "" : " (lying)");
+  std::printf("  joint       measured   std      reference  diff     mirror diff\n");
+  bool ok = true;
+  const QuadrupedModel& model = *config.model;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int leg = j / 3, k = j % 3;
+    const double sign = (k == 0 && (leg == 0 || leg == 2)) ? -1.0 : 1.0;  // right hips mirrored
+    const double reference = sign * ref[k];
+    const double stdev = std::sqrt(std::max(0.0, sum_sq[j] / n - mean[j] * mean[j]));
+    const int mirror = 3 * (leg ^ 1) + k;  // FR <-> FL, RR <-> RL
+    const double mirror_diff = (k == 0 ? mean[j] + mean[mirror] : mean[j] - mean[mirror]);
+    const bool bad = std::abs(mean[j] - reference) > kTolerance || std::abs(mirror_diff) > kTolerance;
+    ok = ok && !bad;
+    std::printf("  %-14s %+8.4f  %7.4f  %+8.4f  %+8.4f  %+8.4f%s\n", model.legs[leg].joint_names[k].c_str(),
+                mean[j], stdev, reference, mean[j] - reference, mirror_diff, bad ? "   <-- off by more than 0.05 rad" : "");
+  }
+  std::printf("%s\n", ok ? "all joints agree with the reference pose and their mirror within 0.05 rad"
+                          : "some joints disagree: check their zero (the robot still, in the reference pose?)");
+  return ok ? 0 : 1;
+}
+
 int run(const Options& o) {
   // ---- start-up: everything that can fail or allocate happens here -------------------------
   QuadctlConfig config = load_config(o.config, o.sets);
@@ -491,6 +577,12 @@ int run(const Options& o) {
   const ControllerSettings settings = run_settings(o, config);
   QuadrupedController controller(model, settings);
   std::unique_ptr<RobotBackend> backend = make_backend(o, config, model);
+  if (o.check_offsets) {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::signal(SIGHUP, on_signal);
+    return check_offsets(o, config, *backend);
+  }
 
   for (const std::string& f : {o.log, o.summary}) {  // create the output folders
     const std::filesystem::path parent = std::filesystem::path(f).parent_path();

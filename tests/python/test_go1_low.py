@@ -168,12 +168,13 @@ def test_passive_start_sends_zero_torque_only_then_damping_on_exit(netns, tmp_pa
     assert r.codes() == []
 
 
-def test_sigint_ends_in_damping_for_half_a_second(netns, tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=["SIGINT", "SIGTERM", "SIGHUP"])
+def test_a_signal_ends_in_damping_for_half_a_second(netns, tmp_path, sig):
     def during(ns, g):
         time.sleep(4.0)  # standing by then (stand-up takes 2 s)
-        g.send_signal(signal.SIGINT)
+        g.send_signal(sig)
 
-    r, g = run_pair(netns, tmp_path, "sigint", go1_args=["--start", "stand", "--duration", "0"], during=during)
+    r, g = run_pair(netns, tmp_path, "signal", go1_args=["--start", "stand", "--duration", "0"], during=during)
     assert g.returncode == 0, g.stderr
     cmds = r.commands()
     last_motion = max(i for i, c in enumerate(cmds) if any(m["mode"] == SERVO and m["Kp"] > 0 for m in c["motors"]))
@@ -284,6 +285,7 @@ def test_end_to_end_trot_matches_sim_and_the_tools_work(netns, tmp_path):
     go1 = r.go1()
     emu = r.emulator()
     assert go1["falls"] == 0 and go1["final_mode"] == "passive", go1
+    assert go1["allocations"] == 0 and go1["allocation_ticks"] > 37000, go1  # the real-time loop
     assert r.codes() == []
     # speed over the walk: the emulator's ground truth (its trunk) against the simulation's
     dx = emu["trunk_position"][0]
@@ -314,3 +316,20 @@ def test_lcm_mode_commands_drive_the_robot(netns, tmp_path):
     assert any("stand_up" in t for _, t in texts), texts
     assert r.go1()["final_mode"] == "damping"
     assert "estop" in [c for c, _ in texts], texts
+
+
+def test_joint_offset_check(netns, tmp_path):
+    """--check-offsets on the lying robot: clean -> exit 0; a 0.1 rad offset on FL_thigh (the emulator's
+    --joint-offset) -> exit 1, FL_thigh off the reference by the offset, and off its mirror FR_thigh."""
+    r, g = run_pair(netns, tmp_path, "offsets_clean", [], ["--check-offsets"])
+    assert g.returncode == 0, g.stdout + g.stderr
+    assert "all joints agree" in g.stdout, g.stdout
+    r, g = run_pair(netns, tmp_path, "offsets_bad", ["--joint-offset", "4:0.1"], ["--check-offsets"])
+    assert g.returncode == 1, g.stdout + g.stderr
+    rows = {line.split()[0]: line.split() for line in g.stdout.splitlines() if line.startswith("  F") or
+            line.startswith("  R")}
+    assert abs(float(rows["FL_thigh_joint"][4]) - 0.1) < 0.01, rows["FL_thigh_joint"]
+    assert "<--" in " ".join(rows["FL_thigh_joint"]) and "<--" not in " ".join(rows["RL_thigh_joint"])
+    # nothing but zero torque and the final damping reached the robot
+    for c in r.commands():
+        assert all(m["mode"] == DAMPING or (m["Kp"] == 0 and m["Kd"] == 0 and m["tau"] == 0) for m in c["motors"])
