@@ -333,3 +333,33 @@ def test_joint_offset_check(netns, tmp_path):
     # nothing but zero torque and the final damping reached the robot
     for c in r.commands():
         assert all(m["mode"] == DAMPING or (m["Kp"] == 0 and m["Kd"] == 0 and m["tau"] == 0) for m in c["motors"])
+
+
+def test_teleop_drives_the_robot(netns, tmp_path):
+    """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
+    forward (w w), e-stop (x), quit (q): the robot stands, trots forward and ends in damping."""
+    from test_tools_lcm import Terminal, _spawn_in_pty, _wait
+
+    def during(ns, g):
+        pid, fd = _spawn_in_pty(ns, [PY, "-m", "quadctl", "teleop"])
+        term = Terminal(fd)
+        term.until_teleop_up()
+        os.write(fd, b"g")
+        term.read_for(3.0)  # stand-up takes 2 s
+        os.write(fd, b"t")
+        term.read_for(1.0)
+        term.drive(b"ww", 0.10)
+        term.read_for(5.0)
+        os.write(fd, b"x")
+        term.read_for(1.0)
+        os.write(fd, b"q")
+        assert _wait(pid, 30) == 0
+        os.close(fd)
+
+    r, g = run_pair(netns, tmp_path, "teleop", go1_args=["--duration", "14"], during=during)
+    assert g.returncode == 0, g.stderr
+    codes = [s.code for _, s in r.statuses()]
+    texts = " | ".join(s.text for _, s in r.statuses())
+    assert "stand_up" in texts and "trot" in texts and "estop" in codes, texts
+    assert r.go1()["final_mode"] == "damping"
+    assert r.emulator()["trunk_position"][0] > 0.2, r.emulator()["trunk_position"]  # it walked forward
