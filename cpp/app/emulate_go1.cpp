@@ -96,7 +96,8 @@ std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true); }
 
 [[noreturn]] void usage_error(const std::string& what) {
-  std::fprintf(stderr, "quadctl emulate-go1: %s\n(quadctl emulate-go1 --help for the options)\n", what.c_str());
+  std::fprintf(stderr, "quadctl emulate-go1: %s\n(quadctl emulate-go1 --help for the options)\n",
+               what.c_str());
   std::exit(2);
 }
 
@@ -112,8 +113,8 @@ double parse_number(const std::string& opt, const std::string& v) {
 int parse_int(const std::string& opt, const std::string& v, long lo, long hi) {
   const double x = parse_number(opt, v);
   if (x != std::floor(x) || x < lo || x > hi)
-    usage_error(opt + ": expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" +
-                v + "'");
+    usage_error(opt + ": expected an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                ", got '" + v + "'");
   return static_cast<int>(x);
 }
 
@@ -160,7 +161,8 @@ Options parse(int argc, char** argv) {
       std::exit(0);
     } else if (a == "--lockstep" || a == "--realtime") {
       const Options::Clock c = a == "--lockstep" ? Options::Clock::Lockstep : Options::Clock::Realtime;
-      if (o.clock != Options::Clock::None && o.clock != c) usage_error("--lockstep and --realtime exclude each other");
+      if (o.clock != Options::Clock::None && o.clock != c)
+        usage_error("--lockstep and --realtime exclude each other");
       o.clock = c;
     } else if (a == "--command-timeout") {
       o.command_timeout = parse_number(a, value());
@@ -344,8 +346,8 @@ class RecordWriter {
         break;
       }
       case EmulatorEvent::Kind::BadPacket:
-        put("bad_packet\", \"time\": %.6f, \"tick\": %u, \"reason\": \"%s\", \"length\": %u}\n", e.time, e.tick,
-            wire_status_name(e.reason), e.length);
+        put("bad_packet\", \"time\": %.6f, \"tick\": %u, \"reason\": \"%s\", \"length\": %u}\n", e.time,
+            e.tick, wire_status_name(e.reason), e.length);
         break;
       case EmulatorEvent::Kind::Fault:
         put("fault\", \"time\": %.6f, \"tick\": %u, \"fault\": \"%s\"", e.time, e.tick,
@@ -354,7 +356,8 @@ class RecordWriter {
         put("}\n");
         break;
       case EmulatorEvent::Kind::State: {
-        put("state\", \"time\": %.6f, \"tick\": %u, \"corrupted\": %s, \"delayed_ticks\": %u, \"reordered\": %s, ",
+        put("state\", \"time\": %.6f, \"tick\": %u, \"corrupted\": %s, \"delayed_ticks\": %u, \"reordered\": "
+            "%s, ",
             e.time, e.tick, e.corrupted ? "true" : "false", e.delayed_ticks, e.reordered ? "true" : "false");
         Go1LowState s;
         const WireStatus st = decode_low_state(e.bytes.data(), kLowStateLength, s);
@@ -538,7 +541,8 @@ void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
     for (;;) {
       sockaddr_in from{};
       socklen_t len = sizeof(from);
-      const ssize_t n = recvfrom(fd, buf, sizeof(buf), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
+      const ssize_t n =
+          recvfrom(fd, buf, sizeof(buf), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
       if (n < 0) {
         if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++rs.recv_errors;
         break;
@@ -577,60 +581,66 @@ void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const
   const double mean_err = rs.period_samples ? rs.sum_period_error / rs.period_samples : 0.0;
   const char* clock = o.clock == Options::Clock::Lockstep ? "lockstep" : "realtime";
   if (json) {
-    std::fprintf(f,
-                 "{\n  \"clock\": \"%s\",\n  \"datagrams\": %llu,\n  \"commands_received\": %llu,\n"
-                 "  \"commands_applied\": %llu,\n  \"bad_packets\": {\"short\": %llu, \"bad_head\": %llu, "
-                 "\"bad_level\": %llu, \"bad_crc\": %llu},\n  \"unknown_mode\": %llu,\n"
-                 "  \"backend_rejected\": %llu,\n  \"steps\": %llu,\n  \"replies_built\": %llu,\n"
-                 "  \"replies_sent\": %llu,\n  \"send_errors\": %llu,\n  \"dropped_loss\": %llu,\n"
-                 "  \"dropped_burst\": %llu,\n  \"dropped_silence\": %llu,\n  \"corrupted\": %llu,\n"
-                 "  \"delayed\": %llu,\n  \"reordered\": %llu,\n  \"command_timeouts\": %llu,\n"
-                 "  \"record_events\": %llu,\n  \"record_dropped\": %llu,\n  \"truth_published\": %llu,\n"
-                 "  \"truth_dropped\": %llu,\n  \"final_time\": %.6f,\n  \"tick\": %u,\n"
-                 "  \"wall_time\": %.6f,\n  \"commands_per_second\": %.1f,\n  \"missed_ticks\": %llu,\n"
-                 "  \"worst_period_error\": %.9f,\n  \"mean_period_error\": %.9f,\n"
-                 "  \"trunk_position\": [%.9g, %.9g, %.9g],\n  \"trunk_orientation\": [%.9g, %.9g, %.9g, %.9g]\n}\n",
-                 clock, (unsigned long long)s.datagrams, (unsigned long long)s.commands_received,
-                 (unsigned long long)s.commands_applied, (unsigned long long)s.bad_packets[1],
-                 (unsigned long long)s.bad_packets[2], (unsigned long long)s.bad_packets[3],
-                 (unsigned long long)s.bad_packets[4], (unsigned long long)s.unknown_mode,
-                 (unsigned long long)s.backend_rejected, (unsigned long long)s.steps,
-                 (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
-                 (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
-                 (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
-                 (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered,
-                 (unsigned long long)s.timeouts, (unsigned long long)record_events,
-                 (unsigned long long)s.record_dropped, (unsigned long long)truth_published,
-                 (unsigned long long)truth_dropped, emu.time(), emu.tick(), rs.wall_time, cps,
-                 (unsigned long long)rs.missed_ticks, rs.worst_period_error, mean_err, p.x(), p.y(), p.z(), q.w(),
-                 q.x(), q.y(), q.z());
+    std::fprintf(
+        f,
+        "{\n  \"clock\": \"%s\",\n  \"datagrams\": %llu,\n  \"commands_received\": %llu,\n"
+        "  \"commands_applied\": %llu,\n  \"bad_packets\": {\"short\": %llu, \"bad_head\": %llu, "
+        "\"bad_level\": %llu, \"bad_crc\": %llu},\n  \"unknown_mode\": %llu,\n"
+        "  \"backend_rejected\": %llu,\n  \"steps\": %llu,\n  \"replies_built\": %llu,\n"
+        "  \"replies_sent\": %llu,\n  \"send_errors\": %llu,\n  \"dropped_loss\": %llu,\n"
+        "  \"dropped_burst\": %llu,\n  \"dropped_silence\": %llu,\n  \"corrupted\": %llu,\n"
+        "  \"delayed\": %llu,\n  \"reordered\": %llu,\n  \"command_timeouts\": %llu,\n"
+        "  \"record_events\": %llu,\n  \"record_dropped\": %llu,\n  \"truth_published\": %llu,\n"
+        "  \"truth_dropped\": %llu,\n  \"final_time\": %.6f,\n  \"tick\": %u,\n"
+        "  \"wall_time\": %.6f,\n  \"commands_per_second\": %.1f,\n  \"missed_ticks\": %llu,\n"
+        "  \"worst_period_error\": %.9f,\n  \"mean_period_error\": %.9f,\n"
+        "  \"trunk_position\": [%.9g, %.9g, %.9g],\n  \"trunk_orientation\": [%.9g, %.9g, %.9g, %.9g]\n}\n",
+        clock, (unsigned long long)s.datagrams, (unsigned long long)s.commands_received,
+        (unsigned long long)s.commands_applied, (unsigned long long)s.bad_packets[1],
+        (unsigned long long)s.bad_packets[2], (unsigned long long)s.bad_packets[3],
+        (unsigned long long)s.bad_packets[4], (unsigned long long)s.unknown_mode,
+        (unsigned long long)s.backend_rejected, (unsigned long long)s.steps,
+        (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
+        (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
+        (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
+        (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered,
+        (unsigned long long)s.timeouts, (unsigned long long)record_events,
+        (unsigned long long)s.record_dropped, (unsigned long long)truth_published,
+        (unsigned long long)truth_dropped, emu.time(), emu.tick(), rs.wall_time, cps,
+        (unsigned long long)rs.missed_ticks, rs.worst_period_error, mean_err, p.x(), p.y(), p.z(), q.w(),
+        q.x(), q.y(), q.z());
     return;
   }
   std::fprintf(f, "quadctl emulate-go1 summary (%s)\n", clock);
-  std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(), rs.wall_time,
-               (unsigned long long)s.steps);
-  std::fprintf(f, "  commands: %llu received, %llu applied (%.0f per wall second after the first); %llu motor commands with an "
+  std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(),
+               rs.wall_time, (unsigned long long)s.steps);
+  std::fprintf(f,
+               "  commands: %llu received, %llu applied (%.0f per wall second after the first); %llu motor "
+               "commands with an "
                "unknown mode (damped); %llu rejected by the backend\n",
                (unsigned long long)s.commands_received, (unsigned long long)s.commands_applied, cps,
                (unsigned long long)s.unknown_mode, (unsigned long long)s.backend_rejected);
   std::fprintf(f, "  bad packets: %llu short, %llu bad head, %llu bad level, %llu bad CRC\n",
                (unsigned long long)s.bad_packets[1], (unsigned long long)s.bad_packets[2],
                (unsigned long long)s.bad_packets[3], (unsigned long long)s.bad_packets[4]);
-  std::fprintf(f, "  replies: %llu built, %llu sent (%llu send errors); dropped %llu loss, %llu burst, %llu silence; "
-               "%llu corrupted, %llu delayed, %llu reordered\n",
-               (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
-               (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
-               (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
-               (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered);
+  std::fprintf(
+      f,
+      "  replies: %llu built, %llu sent (%llu send errors); dropped %llu loss, %llu burst, %llu silence; "
+      "%llu corrupted, %llu delayed, %llu reordered\n",
+      (unsigned long long)s.replies_built, (unsigned long long)rs.replies_sent,
+      (unsigned long long)rs.send_errors, (unsigned long long)s.dropped_loss,
+      (unsigned long long)s.dropped_burst, (unsigned long long)s.dropped_silence,
+      (unsigned long long)s.corrupted, (unsigned long long)s.delayed, (unsigned long long)s.reordered);
   if (o.clock == Options::Clock::Realtime)
-    std::fprintf(f, "  clock: worst period error %.1f us, mean %.1f us, %llu ticks missed; %llu command timeouts\n",
-                 rs.worst_period_error * 1e6, mean_err * 1e6, (unsigned long long)rs.missed_ticks,
-                 (unsigned long long)s.timeouts);
+    std::fprintf(
+        f, "  clock: worst period error %.1f us, mean %.1f us, %llu ticks missed; %llu command timeouts\n",
+        rs.worst_period_error * 1e6, mean_err * 1e6, (unsigned long long)rs.missed_ticks,
+        (unsigned long long)s.timeouts);
   std::fprintf(f, "  record: %llu events written, %llu dropped; truth: %llu published, %llu dropped\n",
                (unsigned long long)record_events, (unsigned long long)s.record_dropped,
                (unsigned long long)truth_published, (unsigned long long)truth_dropped);
-  std::fprintf(f, "  trunk at (%.4f, %.4f, %.4f) m, orientation (w %.4f, x %.4f, y %.4f, z %.4f)\n", p.x(), p.y(),
-               p.z(), q.w(), q.x(), q.y(), q.z());
+  std::fprintf(f, "  trunk at (%.4f, %.4f, %.4f) m, orientation (w %.4f, x %.4f, y %.4f, z %.4f)\n", p.x(),
+               p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
 }
 
 int run(const Options& o) {

@@ -11,16 +11,16 @@ namespace quadctl {
 namespace {
 
 // Plausible figures where the Go1 publishes none (docs/go1-emulator.md, "What it models").
-constexpr double kAmbientTemperature = 30.0;  // [deg C] motors at rest
-constexpr double kThermalGain = 0.3;          // [deg C / (N m)^2] steady rise over ambient
-constexpr double kThermalTime = 120.0;        // [s] winding-to-sensor time constant
+constexpr double kAmbientTemperature = 30.0;   // [deg C] motors at rest
+constexpr double kThermalGain = 0.3;           // [deg C / (N m)^2] steady rise over ambient
+constexpr double kThermalTime = 120.0;         // [s] winding-to-sensor time constant
 constexpr double kOverheatTemperature = 90.0;  // [deg C] reported by an overheated motor (at least)
-constexpr int8_t kImuTemperature = 38;        // [deg C]
-constexpr double kBatteryCapacity = 6.0;      // [A h]
-constexpr double kInitialSoc = 90.0;          // [%]
-constexpr int kBatteryCells = 6;              // 6S Li-ion (21.6 V nominal, 25.2 V full)
-constexpr double kIdlePower = 50.0;           // [W] the computers and boards
-constexpr double kCopperLoss = 0.4;           // [W / (N m)^2] per motor
+constexpr int8_t kImuTemperature = 38;         // [deg C]
+constexpr double kBatteryCapacity = 6.0;       // [A h]
+constexpr double kInitialSoc = 90.0;           // [%]
+constexpr int kBatteryCells = 6;               // 6S Li-ion (21.6 V nominal, 25.2 V full)
+constexpr double kIdlePower = 50.0;            // [W] the computers and boards
+constexpr double kCopperLoss = 0.4;            // [W / (N m)^2] per motor
 
 // The CRC-covered range of a LowState (docs/go1-protocol.md §4.2): bytes 0..799.
 constexpr std::size_t kLowStateCrcCovered = (kLowStateLength / 4 - 1) * 4;
@@ -86,7 +86,8 @@ Go1Emulator::Go1Emulator(const Go1EmulatorOptions& options) : options_(options) 
 
   options_.backend.quantize_wire = false;  // decode_low_cmd already gives the values as received
   backend_ = std::make_unique<MujocoBackend>(options_.backend);
-  if (options_.record_capacity > 0) events_ = std::make_unique<SpscRing<EmulatorEvent>>(options_.record_capacity);
+  if (options_.record_capacity > 0)
+    events_ = std::make_unique<SpscRing<EmulatorEvent>>(options_.record_capacity);
   rng_ = f.seed;
   overheat_started_.assign(f.overheat.size(), 0);
   line_.resize(static_cast<std::size_t>(f.delay_ticks) + 1);
@@ -183,7 +184,8 @@ BackendStatus Go1Emulator::step() {
     if (f.delay_ticks > 0) record_fault(EmulatorFault::Delay);
     if (f.corrupt > 0.0) record_fault(EmulatorFault::Corrupt);
     if (f.no_foot_sensors) record_fault(EmulatorFault::NoFootSensors);
-    if (f.imu_bias[0] != 0.0 || f.imu_bias[1] != 0.0 || f.imu_bias[2] != 0.0) record_fault(EmulatorFault::ImuBias);
+    if (f.imu_bias[0] != 0.0 || f.imu_bias[1] != 0.0 || f.imu_bias[2] != 0.0)
+      record_fault(EmulatorFault::ImuBias);
     for (int j = 0; j < kNumJoints; ++j)
       if (f.joint_offset[j] != 0.0) record_fault(EmulatorFault::JointOffset, j);
   }
@@ -336,7 +338,8 @@ void Go1Emulator::current_low_state(Go1LowState& s) const {
       s.footForce[leg] = 0;
       continue;
     }
-    const double counts = options_.foot_sensor.offset[leg] + options_.foot_sensor.gain * state_.foot_force[leg];
+    const double counts =
+        options_.foot_sensor.offset[leg] + options_.foot_sensor.gain * state_.foot_force[leg];
     s.footForce[leg] = static_cast<int16_t>(std::lround(std::clamp(counts, -32768.0, 32767.0)));
   }
   s.tick = tick_;

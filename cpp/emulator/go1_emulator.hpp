@@ -44,10 +44,10 @@ struct Go1EmulatorFaults {
     int joint = 0;
     double time = 0.0;  // [s]
   };
-  std::vector<Overheat> overheat;  // from `time`, motor `joint` reports 0x08 and applies no torque
-  double power_cut_time = -1.0;    // [s] < 0: off; every motor limp, reports 0x00
-  bool no_foot_sensors = false;    // footForce all 0 (a Go1 Air)
-  std::array<double, 3> imu_bias{};               // [rad/s] added to the gyroscope
+  std::vector<Overheat> overheat;    // from `time`, motor `joint` reports 0x08 and applies no torque
+  double power_cut_time = -1.0;      // [s] < 0: off; every motor limp, reports 0x00
+  bool no_foot_sensors = false;      // footForce all 0 (a Go1 Air)
+  std::array<double, 3> imu_bias{};  // [rad/s] added to the gyroscope
   std::array<double, kNumJoints> joint_offset{};  // [rad] added to the measured q
 };
 
@@ -86,25 +86,25 @@ const char* emulator_fault_name(EmulatorFault f);
 struct EmulatorEvent {
   enum class Kind : uint8_t { Command, BadPacket, Fault, State };
   Kind kind = Kind::Command;
-  double time = 0.0;  // emulated [s]
-  uint32_t tick = 0;  // emulated [ms]
+  double time = 0.0;                   // emulated [s]
+  uint32_t tick = 0;                   // emulated [ms]
   WireStatus reason = WireStatus::Ok;  // BadPacket
   EmulatorFault fault = EmulatorFault::Loss;
-  int joint = -1;             // Overheat
-  bool corrupted = false;     // State: the bytes sent had a byte flipped (`bytes` is the original)
+  int joint = -1;              // Overheat
+  bool corrupted = false;      // State: the bytes sent had a byte flipped (`bytes` is the original)
   uint32_t delayed_ticks = 0;  // State: how late it went out
-  bool reordered = false;     // State: it went out after its successor
-  uint32_t length = 0;        // datagram length (bytes holds at most kLowStateLength of it)
+  bool reordered = false;      // State: it went out after its successor
+  uint32_t length = 0;         // datagram length (bytes holds at most kLowStateLength of it)
   std::array<uint8_t, kLowStateLength> bytes{};
 };
 
 struct Go1EmulatorStats {
-  uint64_t datagrams = 0;          // every datagram given to receive()
-  uint64_t commands_received = 0;  // valid LowCmds
-  uint64_t commands_applied = 0;   // valid LowCmds a step applied (realtime: the newest of a tick)
+  uint64_t datagrams = 0;                 // every datagram given to receive()
+  uint64_t commands_received = 0;         // valid LowCmds
+  uint64_t commands_applied = 0;          // valid LowCmds a step applied (realtime: the newest of a tick)
   std::array<uint64_t, 5> bad_packets{};  // by WireStatus (index 0 unused)
-  uint64_t unknown_mode = 0;      // motor commands (0..11) with a mode other than 0x0A / 0x00
-  uint64_t backend_rejected = 0;  // commands MujocoBackend refused (non-finite, negative gain)
+  uint64_t unknown_mode = 0;              // motor commands (0..11) with a mode other than 0x0A / 0x00
+  uint64_t backend_rejected = 0;          // commands MujocoBackend refused (non-finite, negative gain)
   uint64_t steps = 0;
   uint64_t replies_built = 0;
   uint64_t replies_out = 0;  // released by pop_outgoing()
@@ -146,9 +146,9 @@ class Go1Emulator {
   // The state the backend read after the last step (ground truth included).
   const RobotState& robot_state() const { return state_; }
 
-  double time() const { return time_; }                  // emulated [s]
-  uint32_t tick() const { return tick_; }                // emulated [ms]
-  bool has_command() const { return has_command_; }      // a valid command came
+  double time() const { return time_; }              // emulated [s]
+  uint32_t tick() const { return tick_; }            // emulated [ms]
+  bool has_command() const { return has_command_; }  // a valid command came
   const Go1EmulatorStats& stats() const { return stats_; }
   const Go1EmulatorOptions& options() const { return options_; }
   MujocoBackend& backend() { return *backend_; }
@@ -181,8 +181,8 @@ class Go1Emulator {
   uint32_t tick_ = 0;
   uint64_t steps_ = 0;
 
-  Go1LowCmd cmd_{};       // the command the motors hold
-  Go1LowCmd pending_{};   // the newest valid command since the last step
+  Go1LowCmd cmd_{};      // the command the motors hold
+  Go1LowCmd pending_{};  // the newest valid command since the last step
   bool has_pending_ = false, has_command_ = false;
   double last_command_time_ = 0.0;
   bool timed_out_ = false;

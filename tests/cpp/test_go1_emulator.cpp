@@ -166,7 +166,7 @@ TEST(Go1Emulator, SentinelsSwitchTheTermsOff) {
     Go1MotorCmd& m = c.motorCmd[i];
     m.Kp = 50.0f;
     m.Kd = 5.0f;
-    if (i % 3 != 2) m.q = kPosStopF32;  // hips, thighs: no position term
+    if (i % 3 != 2) m.q = kPosStopF32;   // hips, thighs: no position term
     if (i % 3 != 1) m.dq = kVelStopF32;  // hips, calves: no velocity term
     doubles.joint[i] = MotorCommand{m.q, m.dq, m.Kp, m.Kd, m.tau};
   }
@@ -249,7 +249,7 @@ TEST(Go1Emulator, BadPacketsAreCountedAndNotApplied) {
   }
   EXPECT_EQ(commands, 1);
   EXPECT_EQ(reasons, (std::vector<WireStatus>{WireStatus::Short, WireStatus::BadHead, WireStatus::BadLevel,
-                                               WireStatus::BadCrc, WireStatus::Short}));
+                                              WireStatus::BadCrc, WireStatus::Short}));
 }
 
 TEST(Go1Emulator, ReplyDecodesWithTickSnAndUnloadedFootForceOffset) {
@@ -456,7 +456,7 @@ TEST(Go1EmulatorFaults, CommandTimeoutSwitchesToDamping) {
   o.record_capacity = 64;
   Go1Emulator emu(o);
   const auto cmd = bytes_of(servo_command());
-  cycle(emu, cmd);  // applied at t = 0
+  cycle(emu, cmd);               // applied at t = 0
   for (int k = 0; k < 4; ++k) {  // steps starting at 1..4 ms: held
     emu.step();
     EXPECT_EQ(emu.applied_commands().joint[0].kp, emu.applied_commands().joint[0].kp);
