@@ -573,7 +573,7 @@ void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
 void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const RunStats& rs, bool json,
                    uint64_t record_events, uint64_t truth_published, uint64_t truth_dropped) {
   const Go1EmulatorStats& s = emu.stats();
-  const RobotState& st = const_cast<Go1Emulator&>(emu).robot_state();
+  const RobotState& st = emu.robot_state();
   const Eigen::Vector3d& p = st.base_position;
   const Eigen::Quaterniond& q = st.base_orientation;
   const double active = rs.active_time();
