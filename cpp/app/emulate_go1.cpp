@@ -49,6 +49,8 @@ Unitree's SDK on loopback, inside a private network namespace (docs/go1-emulator
 clock (one is required):
   --lockstep           one control period (1 ms) of physics per valid command received, then the
                        reply; deterministic (for CI)
+  --steps-per-command N (lockstep) N periods of physics per command, then one reply: 2 for a
+                       client at 500 Hz (quadctl go1-low --rate 500); default 1
   --realtime           its own 1 kHz clock; each tick applies the newest valid command queued,
                        steps and sends the state to the last sender; the last command is held
   --command-timeout S  (realtime) damping on every motor once no valid command came for S
@@ -146,6 +148,7 @@ struct Options {
   std::string lcm_url = channels::kDefaultUrl;
   bool no_lcm = false, quiet = false;
   double duration = 0.0;
+  int steps_per_command = 1;  // --lockstep: control periods (1 ms) of physics per command
 };
 
 Options parse(int argc, char** argv) {
@@ -234,6 +237,10 @@ Options parse(int argc, char** argv) {
     else if (a == "--duration") {
       o.duration = parse_number(a, value());
       if (o.duration < 0 || o.duration > 1e7) usage_error("--duration must be in [0, 1e7] s");
+    } else if (a == "--steps-per-command") {
+      const double n = parse_number(a, value());
+      if (n != std::floor(n) || n < 1 || n > 10) usage_error("--steps-per-command: expected 1..10");
+      o.steps_per_command = static_cast<int>(n);
     } else usage_error("unknown option '" + a + "'");
   }
   if (o.clock == Options::Clock::None) usage_error("choose a clock: --lockstep or --realtime");
@@ -492,11 +499,16 @@ void run_lockstep(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* tr
       rs.started = true;
       rs.first_command = std::chrono::steady_clock::now();
     }
-    if (emu.step() == BackendStatus::Error) {
-      std::fprintf(stderr, "quadctl emulate-go1: %s\n", emu.backend().error_message());
-      break;
+    bool failed = false;
+    for (int k = 0; k < o.steps_per_command && !failed; ++k) {  // the robot's 1 kHz ticks per command
+      if (emu.step() == BackendStatus::Error) {
+        std::fprintf(stderr, "quadctl emulate-go1: %s\n", emu.backend().error_message());
+        failed = true;
+      } else if (truth) {
+        truth->push(emu.robot_state());
+      }
     }
-    if (truth) truth->push(emu.robot_state());
+    if (failed) break;
     emu.reply();
     send_outgoing(fd, emu, from, rs);
     rs.last_step = std::chrono::steady_clock::now();

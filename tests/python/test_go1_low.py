@@ -363,3 +363,15 @@ def test_teleop_drives_the_robot(netns, tmp_path):
     assert "stand_up" in texts and "trot" in texts and "estop" in codes, texts
     assert r.go1()["final_mode"] == "damping"
     assert r.emulator()["trunk_position"][0] > 0.2, r.emulator()["trunk_position"]  # it walked forward
+
+
+def test_500_hz(netns, tmp_path):
+    """--rate 500 against an emulator stepping 2 ms of physics per command: the trot keeps its speed."""
+    r, g = run_pair(netns, tmp_path, "rate500", ["--steps-per-command", "2"],
+                    ["--rate", "500", "--start", "stand", *TROT, "--duration", "10"])
+    assert g.returncode == 0, g.stderr
+    go1, emu = r.go1(), r.emulator()
+    assert r.codes() == [] and go1["final_mode"] == "trot" and go1["falls"] == 0, go1
+    assert go1["ticks"] == 5000 and go1["link"]["max_tick_gap"] == 2, go1["link"]
+    speed = emu["trunk_position"][0] / go1["walk_time"]
+    assert abs(speed / 0.2 - 1) < 0.15, speed
