@@ -3,7 +3,8 @@
 # the CMake build in build/ and the package installed into the venv (pip install -e .). Run as root
 # (or with sudo available). Re-running is cheap.
 #   tools/setup.sh          everything the tools and the demo need
-#   tools/setup.sh --test   also the test-only Python packages (Pinocchio, pytest, ruff)
+#   tools/setup.sh --test   also the test-only Python packages (Pinocchio, pytest, ruff, and Unitree's
+#                           SDK binding, the Go1 wire reference: tools/requirements-sdk.txt)
 #   tools/setup.sh --lint   also clang-format (tools/lint.sh)
 set -euo pipefail
 with_test=0 with_lint=0
@@ -48,12 +49,13 @@ if [ ! -x .venv/bin/python ]; then
   echo "[setup] creating .venv with $($py --version 2>&1)"
   "$py" -m venv .venv
 fi
-install_requirements() {  # $1: requirements file; re-installs only when the file changed
-  local stamp=".venv/.$(basename "$1").sha" want
-  want=$(sha256sum "$1" | cut -d' ' -f1)
+install_requirements() {  # $1: requirements file, then pip options; re-installs only when the file changed
+  local file=$1; shift
+  local stamp=".venv/.$(basename "$file").sha" want
+  want=$(sha256sum "$file" | cut -d' ' -f1)
   if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-    echo "[setup] installing Python packages from $1"
-    .venv/bin/python -m pip install -q --disable-pip-version-check -r "$1"
+    echo "[setup] installing Python packages from $file"
+    .venv/bin/python -m pip install -q --disable-pip-version-check "$@" -r "$file"
     echo "$want" > "$stamp"
   fi
 }
@@ -65,6 +67,17 @@ print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requ
   > .venv/build-requirements.txt
 install_requirements .venv/build-requirements.txt
 [ "$with_test" = 1 ] && install_requirements tools/requirements-test.txt
+# Unitree's SDK binding, the reference of tests/python/test_go1_sdk.py: one wheel pinned by hash
+# (CPython 3.11, x86_64). --no-deps: its metadata lists build tools (pybind11, auditwheel, twine,
+# wheel, setuptools) as requirements, but the module needs only libc and libstdc++ (ldd). Elsewhere
+# the test skips, saying why.
+if [ "$with_test" = 1 ]; then
+  if .venv/bin/python -c 'import platform, sys; sys.exit(not (sys.version_info[:2] == (3, 11) and platform.machine() == "x86_64"))'; then
+    install_requirements tools/requirements-sdk.txt --require-hashes --no-deps
+  else
+    echo "[setup] no pinned Unitree SDK wheel for this Python/architecture: test_go1_sdk.py will skip"
+  fi
+fi
 
 echo "[setup] building into build/"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE="$repo/.venv/bin/python" >/dev/null

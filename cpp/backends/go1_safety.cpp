@@ -51,7 +51,7 @@ int Go1Safety::power_protect(Go1LowCmd& cmd, const Go1LowState& state, int facto
   double power = 0.0;
   for (int i = 0; i < kLegMotors; ++i) {
     const float p = state.motorState[i].tauEst * state.motorState[i].dq;  // float product
-    power += std::fabs(p);                                                 // double sum
+    power += std::fabs(p);                                                // double sum
   }
   last_power_ = power;
   if (power > limit) {

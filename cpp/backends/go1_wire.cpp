@@ -175,7 +175,8 @@ uint32_t go1_crc32(const uint8_t* data, std::size_t words) {
   uint32_t r = 0xFFFFFFFFu;
   for (std::size_t i = 0; i < words; ++i) {
     r ^= get_u32(data + 4 * i);
-    r = kCrc.t[3][r >> 24] ^ kCrc.t[2][(r >> 16) & 0xFFu] ^ kCrc.t[1][(r >> 8) & 0xFFu] ^ kCrc.t[0][r & 0xFFu];
+    r = kCrc.t[3][r >> 24] ^ kCrc.t[2][(r >> 16) & 0xFFu] ^ kCrc.t[1][(r >> 8) & 0xFFu] ^
+        kCrc.t[0][r & 0xFFu];
   }
   return r;
 }
@@ -292,7 +293,8 @@ std::size_t encode_low_state(const Go1LowState& state, uint8_t* out) {
   put_i8(p + 11, b.BQ_NTC[1]);
   put_i8(p + 12, b.MCU_NTC[0]);
   put_i8(p + 13, b.MCU_NTC[1]);
-  for (int k = 0; k < 10; ++k) put_u8(p + 14 + k, static_cast<uint8_t>(std::min<int>(b.cell_vol[k] / 32, 255)));
+  for (int k = 0; k < 10; ++k)
+    put_u8(p + 14 + k, static_cast<uint8_t>(std::min<int>(b.cell_vol[k] / 32, 255)));
   for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceOffset + 2 * k, state.footForce[k]);
   for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceEstOffset + 2 * k, state.footForceEst[k]);
   put_u32(out + kStateTickOffset, state.tick);

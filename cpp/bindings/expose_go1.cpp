@@ -35,7 +35,8 @@ void def_structs(py::class_<C>& cls, const char* name, std::array<T, N> C::*fiel
       [field](py::object self) {
         C& c = self.cast<C&>();
         py::list out;
-        for (auto& item : c.*field) out.append(py::cast(&item, py::return_value_policy::reference_internal, self));
+        for (auto& item : c.*field)
+          out.append(py::cast(&item, py::return_value_policy::reference_internal, self));
         return out;
       },
       [field](C& c, const std::array<T, N>& v) { c.*field = v; }, doc);
@@ -73,14 +74,16 @@ void expose_go1(py::module_& m) {
       .value("BadCrc", WireStatus::BadCrc);
   m.def("wire_status_name", &wire_status_name, py::arg("status"));
 
-  py::class_<WireClamps>(m, "WireClamps", "How many tau, Kp, Kd values encode_low_cmd clamped (running totals).")
+  py::class_<WireClamps>(m, "WireClamps",
+                         "How many tau, Kp, Kd values encode_low_cmd clamped (running totals).")
       .def(py::init<>())
       .def_readwrite("tau", &WireClamps::tau)
       .def_readwrite("kp", &WireClamps::kp)
       .def_readwrite("kd", &WireClamps::kd)
       .def("total", &WireClamps::total);
 
-  py::class_<Go1MotorCmd> motor_cmd(m, "Go1MotorCmd", "The SDK's MotorCmd (defaults: servo, PosStopF, VelStopF).");
+  py::class_<Go1MotorCmd> motor_cmd(m, "Go1MotorCmd",
+                                    "The SDK's MotorCmd (defaults: servo, PosStopF, VelStopF).");
   motor_cmd.def(py::init<>())
       .def_readwrite("mode", &Go1MotorCmd::mode)
       .def_readwrite("q", &Go1MotorCmd::q, "[rad]")
@@ -111,7 +114,8 @@ void expose_go1(py::module_& m) {
   def_numbers(imu, "accelerometer", &Go1Imu::accelerometer, "[m/s^2]");
   def_numbers(imu, "rpy", &Go1Imu::rpy, "[rad]");
 
-  py::class_<Go1MotorState> motor_state(m, "Go1MotorState", "The SDK's MotorState, values as GetRecv gives them.");
+  py::class_<Go1MotorState> motor_state(m, "Go1MotorState",
+                                        "The SDK's MotorState, values as GetRecv gives them.");
   motor_state.def(py::init<>())
       .def_readwrite("mode", &Go1MotorState::mode)
       .def_readwrite("q", &Go1MotorState::q)
@@ -142,10 +146,18 @@ void expose_go1(py::module_& m) {
       .def_readwrite("frameReserve", &Go1LowState::frameReserve)
       .def_readwrite("bandWidth", &Go1LowState::bandWidth)
       .def_property(
-          "imu", [](py::object self) { return py::cast(&self.cast<Go1LowState&>().imu, py::return_value_policy::reference_internal, self); },
+          "imu",
+          [](py::object self) {
+            return py::cast(&self.cast<Go1LowState&>().imu, py::return_value_policy::reference_internal,
+                            self);
+          },
           [](Go1LowState& s, const Go1Imu& v) { s.imu = v; })
       .def_property(
-          "bms", [](py::object self) { return py::cast(&self.cast<Go1LowState&>().bms, py::return_value_policy::reference_internal, self); },
+          "bms",
+          [](py::object self) {
+            return py::cast(&self.cast<Go1LowState&>().bms, py::return_value_policy::reference_internal,
+                            self);
+          },
           [](Go1LowState& s, const Go1Bms& v) { s.bms = v; })
       .def_readwrite("tick", &Go1LowState::tick, "[ms]")
       .def_readwrite("reserve", &Go1LowState::reserve);

@@ -77,8 +77,8 @@ TEST(Go1Safety, PowerProtectTripsOnTheSixthNetOverLimitCall) {
   over.motorState[0].tauEst = 1.0f;
   over.motorState[0].dq = 100.5f;  // 100.5 W > 100 W (factor 1)
   const char* sequence = "HHHHHHHHHHHHLLLLLLLLHLHLHHL";
-  const int expected[] = {1,  1,  1,  1,  1,  -1, -1, -1, -1, -1, -1, -1, -1, -1,
-                          -1, -1, 1,  1,  1,  1,  1,  1,  1,  1,  1,  1,  1};
+  const int expected[] = {1,  1,  1, 1, 1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+                          -1, -1, 1, 1, 1, 1,  1,  1,  1,  1,  1,  1,  1};
   const int counters[] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 10, 10, 9, 8, 7, 6, 5, 4, 3, 2, 3, 2, 3, 2, 3, 4, 3};
   for (int k = 0; sequence[k] != '\0'; ++k) {
     Go1LowCmd c = servo_cmd();
@@ -160,8 +160,8 @@ TEST(Go1Safety, PositionProtectNarrowsTheRangeByTheMargin) {
       const float t_lo = static_cast<float>(lo[j] + margin);
       const float below = static_cast<double>(t_lo) < lo[j] + margin ? t_lo : std::nextafter(t_lo, -10.0f);
       const float inside_lo = std::nextafter(below, 10.0f);
-      for (const auto& [q, out] : {std::pair{above, true}, std::pair{inside_hi, false}, std::pair{below, true},
-                                   std::pair{inside_lo, false}}) {
+      for (const auto& [q, out] : {std::pair{above, true}, std::pair{inside_hi, false},
+                                   std::pair{below, true}, std::pair{inside_lo, false}}) {
         Go1LowState s = standing_state();
         s.motorState[i].q = q;
         Go1LowCmd c = servo_cmd();

@@ -12,17 +12,14 @@ reference nobody here wrote:
 All UDP runs in tests/python/go1_sdk_probe.py inside a private network namespace (quadctl.netns),
 on 127.0.0.1 only; data goes through .npz files in tmp_path. Part c needs no network.
 """
-import os
 import platform
 import shutil
-import subprocess
 import sys
 
 import numpy as np
 import pytest
 
 from conftest import REPO, tool_env
-
 from quadctl import _core as q
 
 PROBE = REPO / "tests" / "python" / "go1_sdk_probe.py"
@@ -183,7 +180,7 @@ def test_low_cmd_bytes_equal_the_sdk(netns, tmp_path, rng):
     # edge cases: ours(out of range) == SDK(clamped twin); the SDK's own bytes wrap
     ne = len(edges)
     edge_compared = edge_mismatches = 0
-    for k, (motor, field, value) in enumerate(edge_commands()):
+    for k, (_motor, field, value) in enumerate(edge_commands()):
         mine, clamps = ours(edges[k])
         sdk_twin = sent[n_random + ne + k]
         edge_compared += mine.size
@@ -273,25 +270,27 @@ def test_low_state_accepted_and_read_by_the_sdk(netns, tmp_path, rng):
     n_states = 600
     datagrams, kinds, sources = [], [], []  # kinds: good, corrupt, short, padded
     states = []
+
+    def add(data, kind):
+        datagrams.append(bytes(data))
+        kinds.append(kind)
+        sources.append(len(states) - 1)  # the state it was made from
+
     for k in range(n_states):
         s = random_state(rng)
         states.append(s)
         good = bytearray(q.encode_low_state(s))
-        st, back = q.decode_low_state(bytes(good))
-        assert st == q.WireStatus.Ok
-        datagrams.append(bytes(good)); kinds.append("good"); sources.append(len(states) - 1)
+        assert q.decode_low_state(bytes(good))[0] == q.WireStatus.Ok
+        add(good, "good")
         if k % 5 == 0:  # flip a bit of a motor's q inside the CRC-covered range
             bad = bytearray(good)
             bad[75 + 32 * int(rng.integers(0, 20)) + 1 + int(rng.integers(0, 4))] ^= 1 << int(rng.integers(0, 8))
-            datagrams.append(bytes(bad)); kinds.append("corrupt"); sources.append(len(states) - 1)
+            add(bad, "corrupt")
         if k % 7 == 0:
-            datagrams.append(bytes(good[: int(rng.integers(700, 807))])); kinds.append("short")
-            sources.append(len(states) - 1)
+            add(good[: int(rng.integers(700, 807))], "short")
         if k % 11 == 0:  # zero-padded to 820 bytes, as some robots send
-            s2 = random_state(rng)
-            states.append(s2)
-            datagrams.append(q.encode_low_state(s2) + bytes(13)); kinds.append("padded")
-            sources.append(len(states) - 1)
+            states.append(random_state(rng))
+            add(q.encode_low_state(states[-1]) + bytes(13), "padded")
     lengths = np.array([len(x) for x in datagrams])
     data = np.zeros((len(datagrams), 820), np.uint8)
     for k, x in enumerate(datagrams):

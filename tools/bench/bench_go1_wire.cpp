@@ -99,10 +99,10 @@ int main(int argc, char** argv) {
   encode_low_state(state, state_buf);
 
   std::printf("Go1 wire codec (median of %d batches of %d calls)\n", batches, n);
-  std::printf("  encode_low_cmd (614 B, CRC incl.)     %8.1f ns   memcpy 614 B %6.1f ns   ratio %6.1f\n", encode,
-              copy_cmd, encode / copy_cmd);
-  std::printf("  decode_low_state (807 B, CRC incl.)   %8.1f ns   memcpy 807 B %6.1f ns   ratio %6.1f\n", decode,
-              copy_state, decode / copy_state);
+  std::printf("  encode_low_cmd (614 B, CRC incl.)     %8.1f ns   memcpy 614 B %6.1f ns   ratio %6.1f\n",
+              encode, copy_cmd, encode / copy_cmd);
+  std::printf("  decode_low_state (807 B, CRC incl.)   %8.1f ns   memcpy 807 B %6.1f ns   ratio %6.1f\n",
+              decode, copy_state, decode / copy_state);
   std::printf("  go1_packet_crc (807 B, 200 words)     %8.1f ns\n", crc);
   std::printf("  (a 1 kHz tick is 1000000 ns)\n");
   return g_sink == 12345u ? 1 : 0;
