@@ -72,7 +72,8 @@ void expose_go1(py::module_& m) {
       .value("BadHead", WireStatus::BadHead)
       .value("BadLevel", WireStatus::BadLevel)
       .value("BadCrc", WireStatus::BadCrc);
-  m.def("wire_status_name", &wire_status_name, py::arg("status"));
+  m.def("wire_status_name", &wire_status_name, py::arg("status"),
+        "The short name of a WireStatus ('ok', 'bad_crc', ...).");
 
   py::class_<WireClamps>(m, "WireClamps",
                          "How many tau, Kp, Kd values encode_low_cmd clamped (running totals).")
@@ -80,7 +81,7 @@ void expose_go1(py::module_& m) {
       .def_readwrite("tau", &WireClamps::tau)
       .def_readwrite("kp", &WireClamps::kp)
       .def_readwrite("kd", &WireClamps::kd)
-      .def("total", &WireClamps::total);
+      .def("total", &WireClamps::total, "tau + kp + kd.");
 
   py::class_<Go1MotorCmd> motor_cmd(m, "Go1MotorCmd",
                                     "The SDK's MotorCmd (defaults: servo, PosStopF, VelStopF).");
@@ -107,7 +108,7 @@ void expose_go1(py::module_& m) {
   def_numbers(low_cmd, "bms_reserve", &Go1LowCmd::bms_reserve, "u8[3]");
   def_numbers(low_cmd, "wirelessRemote", &Go1LowCmd::wirelessRemote, "u8[40]");
 
-  py::class_<Go1Imu> imu(m, "Go1Imu");
+  py::class_<Go1Imu> imu(m, "Go1Imu", "The SDK's IMU block of a LowState.");
   imu.def(py::init<>()).def_readwrite("temperature", &Go1Imu::temperature, "[deg C]");
   def_numbers(imu, "quaternion", &Go1Imu::quaternion, "w, x, y, z");
   def_numbers(imu, "gyroscope", &Go1Imu::gyroscope, "[rad/s]");
@@ -128,7 +129,7 @@ void expose_go1(py::module_& m) {
       .def_readwrite("temperature", &Go1MotorState::temperature);
   def_numbers(motor_state, "reserve", &Go1MotorState::reserve, "u32[2]");
 
-  py::class_<Go1Bms> bms(m, "Go1Bms");
+  py::class_<Go1Bms> bms(m, "Go1Bms", "The SDK's battery state (BmsState) of a LowState.");
   bms.def(py::init<>())
       .def_readwrite("version_h", &Go1Bms::version_h)
       .def_readwrite("version_l", &Go1Bms::version_l)
@@ -184,8 +185,9 @@ void expose_go1(py::module_& m) {
         return go1_packet_crc(data_of(v), v.size());
       },
       py::arg("packet"), "The CRC a packet carries in its last 4 bytes (over len // 4 - 1 words).");
-  m.def("go1_encrypt_crc", &go1_encrypt_crc, py::arg("crc"));
-  m.def("go1_decrypt_crc", &go1_decrypt_crc, py::arg("stored"));
+  m.def("go1_encrypt_crc", &go1_encrypt_crc, py::arg("crc"),
+        "The \"encrypted\" CRC form: rotr8(crc ^ 0xEDCAB9DE).");
+  m.def("go1_decrypt_crc", &go1_decrypt_crc, py::arg("stored"), "The inverse of go1_encrypt_crc.");
   m.def(
       "encode_low_cmd",
       [](const Go1LowCmd& cmd, bool encrypted_crc) {
@@ -227,14 +229,18 @@ void expose_go1(py::module_& m) {
                         "The SDK's Safety(LeggedType::Go1): the methods return the SDK's code and "
                         "change the passed command as the SDK does.")
       .def(py::init<>())
-      .def("position_limit", &Go1Safety::position_limit, py::arg("cmd"))
-      .def("power_protect", &Go1Safety::power_protect, py::arg("cmd"), py::arg("state"), py::arg("factor"))
+      .def("position_limit", &Go1Safety::position_limit, py::arg("cmd"),
+           "SDK PositionLimit: clamps the commanded q of motors 0..11 (in place).")
+      .def("power_protect", &Go1Safety::power_protect, py::arg("cmd"), py::arg("state"), py::arg("factor"),
+           "SDK PowerProtect: 1, or -1 after damping motors 0..11 of cmd (in place).")
       .def(
           "position_protect",
           [](const Go1Safety& s, Go1LowCmd& cmd, const Go1LowState& state, double limit) {
             return s.position_protect(cmd, state, limit);
           },
-          py::arg("cmd"), py::arg("state"), py::arg("limit") = 0.087)
+          py::arg("cmd"), py::arg("state"), py::arg("limit") = 0.087,
+          "SDK PositionProtect: 1, or -1 after damping motors 0..11 of cmd (in place) when a measured q is "
+          "outside [min + limit, max - limit].")
       .def(
           "position_protect_joint",
           [](const Go1Safety& s, const Go1LowState& state, double limit) {
