@@ -6,8 +6,8 @@
 // backend (make_backend), runs the 1 kHz loop (app/control_loop.hpp, written against RobotBackend
 // only) and writes the summary.
 #include <sched.h>
-#include <time.h>
 #include <sys/mman.h>
+#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -183,16 +183,16 @@ Options parse(int argc, char** argv) {
     else if (a == "--robot-port" || a == "--local-port" || a == "--rate" || a == "--power-level") {
       const double v = parse_number(a, value());
       if (v != std::floor(v) || v < 1 || v > 65535) usage_error(a + ": expected a whole number");
-      (a == "--robot-port" ? o.robot_port : a == "--local-port" ? o.local_port : a == "--rate" ? o.rate
-                                                                                            : o.power_level) =
-          static_cast<int>(v);
+      (a == "--robot-port"   ? o.robot_port
+       : a == "--local-port" ? o.local_port
+       : a == "--rate"       ? o.rate
+                             : o.power_level) = static_cast<int>(v);
     } else if (a == "--link-timeout") o.link_timeout = parse_number(a, value());
     else if (a == "--check-offsets") o.check_offsets = true;
     else if (a == "--reference-pose") {
       for (double& v : o.reference_pose) v = parse_number(a, value());
       o.has_reference_pose = true;
-    }
-    else if (a == "--velocity") {
+    } else if (a == "--velocity") {
       for (double& v : o.velocity) v = parse_number(a, value());
       o.has_velocity = true;
     } else if (a == "--fixed-step") {
@@ -257,16 +257,19 @@ Options parse(int argc, char** argv) {
       usage_error("go1-low: --standing, --physics-dt, --quantize and --suspended-height are sim options");
     if (o.rate != 1000 && o.rate != 500) usage_error("--rate: expected 1000 or 500 (Hz)");
     if (o.power_level < 1 || o.power_level > 10) usage_error("--power-level: expected 1..10");
-    if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0)) usage_error("--link-timeout: expected 0.002 to 1 s");
+    if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0))
+      usage_error("--link-timeout: expected 0.002 to 1 s");
     o.realtime = true;  // a robot is never run faster than real time
     if (o.has_reference_pose && !o.check_offsets) usage_error("--reference-pose goes with --check-offsets");
-    if (o.check_offsets && o.start != "passive") usage_error("--check-offsets keeps the robot passive: no --start");
+    if (o.check_offsets && o.start != "passive")
+      usage_error("--check-offsets keeps the robot passive: no --start");
   } else if (o.check_offsets || o.has_reference_pose) {
     usage_error("--check-offsets and --reference-pose are go1-low options");
-  } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 || o.rate != 1000 ||
-             o.power_level != 6 || o.link_timeout != 0.015) {
-    usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
-                "options");
+  } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 ||
+             o.rate != 1000 || o.power_level != 6 || o.link_timeout != 0.015) {
+    usage_error(
+        "--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
+        "options");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
@@ -324,7 +327,8 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
         throw std::runtime_error("--velocity: component " + std::to_string(i) +
                                  " exceeds safety.max_velocity");
   }
-  if (o.command == "go1-low" && o.link_timeout >= settings.safety.max_stale_ticks * (o.rate == 500 ? 0.002 : 0.001))
+  if (o.command == "go1-low" &&
+      o.link_timeout >= settings.safety.max_stale_ticks * (o.rate == 500 ? 0.002 : 0.001))
     usage_error("--link-timeout must be shorter than safety.max_stale_ticks control periods (the link "
                 "watchdog reports link_lost before the controller's stale-state check)");
   if (o.command == "go1-low" && settings.modes.velocity_source == VelocitySource::Path)
@@ -352,12 +356,13 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
               st.falls, st.events);
   if (o.command == "go1-low") {  // no ground truth, and no estimator yet: no distance to report
-    std::printf("  walked for %.3f s (distance and path error: no pose estimate on the robot yet)\n", st.walk_time);
+    std::printf("  walked for %.3f s (distance and path error: no pose estimate on the robot yet)\n",
+                st.walk_time);
   } else {
-    std::printf(
-        "  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m (%.3f m/s)\n",
-        st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
-        displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
+    std::printf("  walked %.3f m (trunk path, %s) in %.3f s: mean speed %.3f m/s; net displacement %.3f m "
+                "(%.3f m/s)\n",
+                st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
+                displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
     std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
                 pose_source_name(controller.settings().modes.pose_source));
   }
@@ -375,19 +380,21 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
     std::printf("  stale robot states (no fresh state read): %ld ticks\n", st.stale_ticks);
   if (st.has_link) {
     const LinkHealth& l = st.link;
-    std::printf("  link: %llu commands sent (%llu send errors); %llu states received, %llu valid; %llu CRC errors, "
-                "%llu short, %llu bad, %llu old; %llu ticks without a new state; robot tick gaps %llu (largest "
-                "%llu ms); link lost %llu times; latency mean %.1f us, max %.1f us\n",
-                (unsigned long long)l.sent, (unsigned long long)l.send_errors, (unsigned long long)l.datagrams,
-                (unsigned long long)l.valid, (unsigned long long)l.crc_errors, (unsigned long long)l.short_packets,
-                (unsigned long long)l.bad_packets, (unsigned long long)l.old_states,
-                (unsigned long long)l.stale_ticks, (unsigned long long)l.tick_gaps,
-                (unsigned long long)l.max_tick_gap, (unsigned long long)l.link_lost, l.mean_latency() * 1e6,
-                l.latency_max * 1e6);
-    std::printf("  safety layer: %llu PowerProtect trips, %llu PositionProtect trips, %llu commands turned into "
-                "damping by the backend, %llu command fields clamped to the wire's range\n",
-                (unsigned long long)l.power_trips, (unsigned long long)l.position_trips,
-                (unsigned long long)l.damping_forced, (unsigned long long)l.clamped);
+    std::printf(
+        "  link: %llu commands sent (%llu send errors); %llu states received, %llu valid; %llu CRC errors, "
+        "%llu short, %llu bad, %llu old; %llu ticks without a new state; robot tick gaps %llu (largest "
+        "%llu ms); link lost %llu times; latency mean %.1f us, max %.1f us\n",
+        (unsigned long long)l.sent, (unsigned long long)l.send_errors, (unsigned long long)l.datagrams,
+        (unsigned long long)l.valid, (unsigned long long)l.crc_errors, (unsigned long long)l.short_packets,
+        (unsigned long long)l.bad_packets, (unsigned long long)l.old_states,
+        (unsigned long long)l.stale_ticks, (unsigned long long)l.tick_gaps,
+        (unsigned long long)l.max_tick_gap, (unsigned long long)l.link_lost, l.mean_latency() * 1e6,
+        l.latency_max * 1e6);
+    std::printf(
+        "  safety layer: %llu PowerProtect trips, %llu PositionProtect trips, %llu commands turned into "
+        "damping by the backend, %llu command fields clamped to the wire's range\n",
+        (unsigned long long)l.power_trips, (unsigned long long)l.position_trips,
+        (unsigned long long)l.damping_forced, (unsigned long long)l.clamped);
   }
   std::printf("  allocations in the control loop: %ld over %ld ticks\n", st.allocations, st.allocation_ticks);
   if (mujoco_warning_count() > 0)
@@ -459,14 +466,14 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   if (st.has_link) {
     const LinkHealth& l = st.link;
     js << ",\n  \"link\": {\"sent\": " << l.sent << ", \"send_errors\": " << l.send_errors
-       << ", \"datagrams\": " << l.datagrams << ", \"valid\": " << l.valid << ", \"crc_errors\": " << l.crc_errors
-       << ", \"short_packets\": " << l.short_packets << ", \"bad_packets\": " << l.bad_packets
-       << ", \"old_states\": " << l.old_states << ", \"stale_ticks\": " << l.stale_ticks
-       << ", \"tick_gaps\": " << l.tick_gaps << ", \"max_tick_gap\": " << l.max_tick_gap
-       << ", \"link_lost\": " << l.link_lost << ", \"damping_forced\": " << l.damping_forced
-       << ", \"power_trips\": " << l.power_trips << ", \"position_trips\": " << l.position_trips
-       << ", \"clamped\": " << l.clamped << ", \"latency_mean\": " << l.mean_latency()
-       << ", \"latency_max\": " << l.latency_max << "}";
+       << ", \"datagrams\": " << l.datagrams << ", \"valid\": " << l.valid
+       << ", \"crc_errors\": " << l.crc_errors << ", \"short_packets\": " << l.short_packets
+       << ", \"bad_packets\": " << l.bad_packets << ", \"old_states\": " << l.old_states
+       << ", \"stale_ticks\": " << l.stale_ticks << ", \"tick_gaps\": " << l.tick_gaps
+       << ", \"max_tick_gap\": " << l.max_tick_gap << ", \"link_lost\": " << l.link_lost
+       << ", \"damping_forced\": " << l.damping_forced << ", \"power_trips\": " << l.power_trips
+       << ", \"position_trips\": " << l.position_trips << ", \"clamped\": " << l.clamped
+       << ", \"latency_mean\": " << l.mean_latency() << ", \"latency_max\": " << l.latency_max << "}";
   }
   js << "\n}\n";
   js.flush();
@@ -539,9 +546,10 @@ int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& b
   }
   std::array<double, kNumJoints> mean{};
   for (int j = 0; j < kNumJoints; ++j) mean[j] = sum[j] / n;
-  std::printf("joint offset check: %d states over %.1f s, robot %s; reference pose (%.3f, %.3f, %.3f) rad%s\n", n,
-              kTicks * backend.control_period(), o.suspended ? "hanging" : "lying", ref[0], ref[1], ref[2],
-              o.has_reference_pose ? "" : " (lying)");
+  std::printf(
+      "joint offset check: %d states over %.1f s, robot %s; reference pose (%.3f, %.3f, %.3f) rad%s\n", n,
+      kTicks * backend.control_period(), o.suspended ? "hanging" : "lying", ref[0], ref[1], ref[2],
+      o.has_reference_pose ? "" : " (lying)");
   std::printf("  joint       measured   std      reference  diff     mirror diff\n");
   bool ok = true;
   const QuadrupedModel& model = *config.model;
@@ -555,10 +563,12 @@ int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& b
     const bool bad = std::abs(mean[j] - reference) > kTolerance || std::abs(mirror_diff) > kTolerance;
     ok = ok && !bad;
     std::printf("  %-14s %+8.4f  %7.4f  %+8.4f  %+8.4f  %+8.4f%s\n", model.legs[leg].joint_names[k].c_str(),
-                mean[j], stdev, reference, mean[j] - reference, mirror_diff, bad ? "   <-- off by more than 0.05 rad" : "");
+                mean[j], stdev, reference, mean[j] - reference, mirror_diff,
+                bad ? "   <-- off by more than 0.05 rad" : "");
   }
-  std::printf("%s\n", ok ? "all joints agree with the reference pose and their mirror within 0.05 rad"
-                          : "some joints disagree: check their zero (the robot still, in the reference pose?)");
+  std::printf("%s\n",
+              ok ? "all joints agree with the reference pose and their mirror within 0.05 rad"
+                 : "some joints disagree: check their zero (the robot still, in the reference pose?)");
   return ok ? 0 : 1;
 }
 

@@ -18,9 +18,9 @@ namespace quadctl {
 
 namespace {
 
-constexpr const char* kJointNames[kNumJoints] = {"FR_hip", "FR_thigh", "FR_calf", "FL_hip", "FL_thigh",
-                                                 "FL_calf", "RR_hip", "RR_thigh", "RR_calf", "RL_hip",
-                                                 "RL_thigh", "RL_calf"};
+constexpr const char* kJointNames[kNumJoints] = {"FR_hip",   "FR_thigh", "FR_calf",  "FL_hip",
+                                                 "FL_thigh", "FL_calf",  "RR_hip",   "RR_thigh",
+                                                 "RR_calf",  "RL_hip",   "RL_thigh", "RL_calf"};
 // Consecutive states in which a motor we drive in servo mode reports another mode before the
 // backend says motor_off (the state may lag the command by a tick or two).
 constexpr int kModeMismatchTicks = 10;
@@ -236,7 +236,8 @@ BackendStatus Go1LowBackend::activate() {
           "192.168.123.x on the wired port, and no other program sends to the robot",
           options_.robot_ip.c_str(), options_.robot_port, options_.start_timeout,
           static_cast<unsigned long long>(stats_.datagrams), static_cast<unsigned long long>(stats_.valid),
-          static_cast<unsigned long long>(stats_.crc_errors), static_cast<unsigned long long>(stats_.short_packets),
+          static_cast<unsigned long long>(stats_.crc_errors),
+          static_cast<unsigned long long>(stats_.short_packets),
           static_cast<unsigned long long>(stats_.bad_packets), static_cast<unsigned long long>(stats_.sent),
           static_cast<unsigned long long>(stats_.send_errors));
     if (send(zero_torque) == BackendStatus::Error) return BackendStatus::Error;
@@ -280,7 +281,8 @@ void Go1LowBackend::to_robot_state(RobotState& s) {
     s.tau_peak[j] = std::abs(m.tauEst);
   }
   const Go1Imu& imu = state_.imu;
-  s.imu.orientation = Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
+  s.imu.orientation =
+      Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
   s.imu.gyro = Eigen::Vector3d(imu.gyroscope[0], imu.gyroscope[1], imu.gyroscope[2]);
   s.imu.accelerometer = Eigen::Vector3d(imu.accelerometer[0], imu.accelerometer[1], imu.accelerometer[2]);
   // Foot contact from the raw foot sensor counts: above the leg's lowest reading so far by the
@@ -365,7 +367,8 @@ BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
       m.Kd = static_cast<float>(c.kd);
       // The SDK's PositionLimit, per joint and only on a position target: PosStopF stays the
       // sentinel (the SDK's call would turn it into a limit angle).
-      if (m.q != kPosStopF32) m.q = static_cast<float>(std::clamp<double>(m.q, lim.min[j % 3], lim.max[j % 3]));
+      if (m.q != kPosStopF32)
+        m.q = static_cast<float>(std::clamp<double>(m.q, lim.min[j % 3], lim.max[j % 3]));
     }
   }
   commanded_servo_ = !damping;
@@ -378,8 +381,7 @@ BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
     // docs/go1-protocol.md): with its default 0.087 a lying Go1 (calf near -2.70) trips at once,
     // which is why the SDK examples leave it commented out. Called with -margin it trips past
     // the limits + margin, the documented intent.
-    const int position = safety_.position_protect(cmd_, state_, -options_.position_protect_margin,
-                                                  &joint);
+    const int position = safety_.position_protect(cmd_, state_, -options_.position_protect_margin, &joint);
     const int power = safety_.power_protect(cmd_, state_, options_.power_level);
     if (position < 0) {
       pending_fault_ = RobotFault::PositionProtect;
@@ -404,7 +406,8 @@ BackendStatus Go1LowBackend::deactivate() {
   damping_command(cmd);
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
-  const long periods = static_cast<long>(std::ceil(options_.shutdown_damping / options_.control_period - 1e-9));
+  const long periods =
+      static_cast<long>(std::ceil(options_.shutdown_damping / options_.control_period - 1e-9));
   BackendStatus status = BackendStatus::Ok;
   for (long i = 0; i < periods; ++i) {
     if (send(cmd) == BackendStatus::Error) status = BackendStatus::Error;

@@ -42,7 +42,7 @@ struct Go1LowBackendOptions {
   // [s] without a valid state -> link_lost. Shorter than the controller's safety.max_stale_ticks
   // periods (20 ms), so that a silent robot is reported as link_lost, not stale_state.
   double link_timeout = 0.015;
-  int power_level = 6;            // PowerProtect factor 1..10: limit 100 W x level (docs/real-robot.md)
+  int power_level = 6;  // PowerProtect factor 1..10: limit 100 W x level (docs/real-robot.md)
   double position_protect_margin = 0.087;  // [rad] the SDK's default
   double shutdown_damping = 0.5;           // [s] of damping sent by deactivate()
   bool expect_lying = true;                // start-up check: the robot lies on its folded legs
@@ -89,8 +89,8 @@ class Go1LowBackend : public RobotBackend {
   Go1LowBackendOptions options_;
   int fd_ = -1;
   Go1Safety safety_;
-  Go1LowState state_;    // newest valid state
-  Go1LowCmd cmd_;        // the command being built (slots 12..19 stay as InitCmdData left them)
+  Go1LowState state_;  // newest valid state
+  Go1LowCmd cmd_;      // the command being built (slots 12..19 stay as InitCmdData left them)
   bool have_state_ = false;
   uint32_t first_tick_ = 0;
   double last_valid_time_ = 0.0, last_send_time_ = 0.0, active_since_ = 0.0;

@@ -80,8 +80,8 @@ struct RobotState {
 // message (QUADCTL_LINK) and the monitor: what a user needs when packets go missing.
 struct LinkHealth {
   uint64_t sent = 0, send_errors = 0;
-  uint64_t datagrams = 0;  // received, valid or not
-  uint64_t valid = 0;      // valid states
+  uint64_t datagrams = 0;                                       // received, valid or not
+  uint64_t valid = 0;                                           // valid states
   uint64_t crc_errors = 0, short_packets = 0, bad_packets = 0;  // bad_packets: wrong head or level
   uint64_t old_states = 0;      // valid but not newer than the state already read (reordered)
   uint64_t stale_ticks = 0;     // read() found no new state
@@ -90,8 +90,8 @@ struct LinkHealth {
   uint64_t link_lost = 0;       // times the link was declared lost
   uint64_t damping_forced = 0;  // commands the backend itself turned into damping
   uint64_t power_trips = 0, position_trips = 0;  // safety layer trips (PowerProtect, PositionProtect)
-  uint64_t clamped = 0;          // command fields clamped into the wire's range
-  double latency_sum = 0.0;      // [s] a command sent -> the next state's arrival (kernel time)
+  uint64_t clamped = 0;                          // command fields clamped into the wire's range
+  double latency_sum = 0.0;  // [s] a command sent -> the next state's arrival (kernel time)
   double latency_max = 0.0;
   uint64_t latency_n = 0;
   double last_state_age = 0.0;  // [s] since the last valid state, at the last read

@@ -34,8 +34,7 @@ bool SafetyMonitor::robot_fault(const RobotState& s, SafetyFault& f) const {
   if (s.fault_joint >= 0 && s.fault_joint < kNumJoints)
     std::snprintf(f.text, sizeof(f.text), "the robot backend reports %s (%s)", robot_fault_name(s.fault),
                   model_.legs[s.fault_joint / 3].joint_names[s.fault_joint % 3].c_str());
-  else
-    std::snprintf(f.text, sizeof(f.text), "the robot backend reports %s", robot_fault_name(s.fault));
+  else std::snprintf(f.text, sizeof(f.text), "the robot backend reports %s", robot_fault_name(s.fault));
   return fail(f, robot_fault_name(s.fault));
 }
 

@@ -22,8 +22,8 @@ import time
 
 import lcm
 import pytest
-from conftest import REPO, tool_env
 
+from conftest import REPO, tool_env
 from quadctl.msgs.quadctl_lcm import robot_state_t, status_t
 
 QUADCTL = str(REPO / "build" / "quadctl")

@@ -57,8 +57,10 @@ def main():
     print(f"  loop worst period error: go1-low {r['worst_period_error'] * 1e6:.1f} us, baseline sim --realtime "
           f"{b['worst_period_error'] * 1e6:.1f} us (ratio {r['worst_period_error'] / b['worst_period_error']:.2f}); "
           f"overruns {r['overruns']} vs {b['overruns']}")
-    print(f"  tick compute time p99: go1-low {r['compute_time_p99'] * 1e6:.1f} us, sim {b['compute_time_p99'] * 1e6:.1f} us")
-    print(f"  latency command -> next state: mean {link['latency_mean'] * 1e6:.1f} us, max {link['latency_max'] * 1e6:.1f} us")
+    print(f"  tick compute time p99: go1-low {r['compute_time_p99'] * 1e6:.1f} us, "
+          f"sim {b['compute_time_p99'] * 1e6:.1f} us")
+    print(f"  latency command -> next state: mean {link['latency_mean'] * 1e6:.1f} us, "
+          f"max {link['latency_max'] * 1e6:.1f} us")
     print(f"  {link['sent']} commands, {link['valid']} states; {link['stale_ticks']} ticks without a new state "
           f"({100 * link['stale_ticks'] / max(1, r['ticks']):.2f} %), robot tick gaps {link['tick_gaps']} "
           f"(largest {link['max_tick_gap']} ms), old states {link['old_states']}, link lost {link['link_lost']}")
