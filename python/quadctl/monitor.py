@@ -10,7 +10,8 @@ Shows mode, gait, body speed against the command, path error, per-leg phase / su
 foot tracking error, joint torques against the effort limits of the run configuration's URDF
 (--config), tick timing (timing_t), on a robot the link health (link_health_t: commands sent,
 states received, CRC errors, stale ticks, robot tick gaps, latency, safety-layer trips) and the
-last status messages. When nothing arrives it says "no telemetry for N s". Bad options exit 2 with a one-line message; so does a closed output.
+last status messages. When nothing arrives it says "no telemetry for N s". Bad options exit 2
+with a one-line message; so does a closed output.
 """
 import argparse
 import collections
