@@ -90,6 +90,7 @@ void ControlLoop::account(const RobotState& state, const Telemetry& tel, double 
   // The trunk's path: ground truth where the backend has it, else the controller's estimate.
   stats_.metrics_from_ground_truth = state.has_ground_truth;
   const BodyEstimate& est = controller_.estimate();
+  if (!state.has_ground_truth && !est.valid) stats_.pose_known = false;
   const Eigen::Vector2d xy = state.has_ground_truth
                                  ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
                                  : Eigen::Vector2d(est.position.x(), est.position.y());

@@ -53,6 +53,7 @@ struct ControlLoopStats {
   double worst_period_error = 0.0, worst_work = 0.0, worst_wake_late = 0.0;  // [s], realtime only
   // Walking metrics, from the ground truth when the backend has it, else from the estimate.
   bool metrics_from_ground_truth = true;
+  bool pose_known = true;  // false: a walking tick had neither ground truth nor a valid estimate
   double distance = 0.0, walk_time = 0.0;
   double path_error_sq = 0.0;  // sum over walking ticks after the first 5 s (path follower only)
   long path_error_n = 0;

@@ -92,7 +92,8 @@ go1-low options (docs/real-robot.md):
   --robot-ip IP        the Go1's low-level board (default 192.168.123.10); 127.0.0.1 for the
                        emulator (quadctl emulate-go1). Refused unless loopback when QUADCTL_TEST or
                        CI is set
-  --robot-port P       default 8007          --local-port P   default 8090
+  --robot-port P       the robot's port (default 8007)
+  --local-port P       the local port quadctl binds (default 8090)
   --rate HZ            1000 (default) or 500
   --power-level N      PowerProtect level 1..10: damping when the measured power sum |tau dq|
                        stays over 100 W x N (default 6)
@@ -355,7 +356,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
               st.falls, st.events);
-  if (o.command == "go1-low") {  // no ground truth, and no estimator yet: no distance to report
+  if (!st.pose_known) {  // no ground truth, and no estimate (go1-low until the estimator lands)
     std::printf("  walked for %.3f s (distance and path error: no pose estimate on the robot yet)\n",
                 st.walk_time);
   } else {
@@ -441,9 +442,15 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
      << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
      << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().modes.pose_source) << "\""
-     << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement
-     << ",\n  \"walk_time\": " << st.walk_time
-     << ",\n  \"mean_speed\": " << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0)
+     << ",\n  \"pose_known\": " << (st.pose_known ? "true" : "false");
+  if (st.pose_known)
+    js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;
+  else  // a robot run without a pose: unknown, not zero
+    js << ",\n  \"distance\": null,\n  \"displacement\": null";
+  js << ",\n  \"walk_time\": " << st.walk_time << ",\n  \"mean_speed\": ";
+  if (st.pose_known) js << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0);
+  else js << "null";
+  js
      << ",\n  \"rms_path_error\": ";
   if (std::isfinite(rms)) js << rms;
   else js << "null";

@@ -96,11 +96,14 @@ def load_log(path):
     """
     from . import lcm_channels as ch
     from .msgs import quadctl_lcm
-    msgs = _scan(path, (ch.CONTROLLER_STATE, ch.STATUS))
+    msgs = _scan(path, (ch.CONTROLLER_STATE, ch.STATUS, ch.ROBOT_STATE))
     status = [quadctl_lcm.status_t.decode(bytes(m)) for m in msgs[ch.STATUS]]
     raw = msgs[ch.CONTROLLER_STATE]
     if not raw:
         return {}, status
+    # A robot run (quadctl go1-low) has no ground truth: its trunk position is unknown, not zero.
+    robot = msgs[ch.ROBOT_STATE]
+    ground_truth = bool(quadctl_lcm.robot_state_t.decode(bytes(robot[0])).has_ground_truth) if robot else True
     cls = quadctl_lcm.controller_state_t
     booleans = ("support", "contact")
     try:
@@ -129,8 +132,10 @@ def load_log(path):
         for name in booleans:
             if name in d:
                 d[name] = np.array([list(v) for v in d[name]], dtype=bool)
+        d["has_ground_truth"] = ground_truth
         return d, status
     d["t"] = d["utime"] * 1e-6
+    d["has_ground_truth"] = ground_truth
     return d, status
 
 
@@ -192,7 +197,8 @@ def plot_path(d, path):
         if placed.any():
             ref = d["ref_position"][placed]
             ax.plot(ref[:, 0], ref[:, 1], color="tab:green", lw=2, label="reference p_d")
-        ax.plot(d["x"][walking], d["y"][walking], color="tab:red", lw=1.2, label="robot frame (ground truth)")
+        ax.plot(d["x"][walking], d["y"][walking], color="tab:red", lw=1.2,
+                label=f"robot frame ({'ground truth' if d.get('has_ground_truth', True) else 'estimate'})")
         span = t[walking][-1] - t[i0]
         every = next(e for e in (1, 2, 5, 10, 20, 30, 60, 120, 300, 600, 1e9) if span / e <= 12)
         idx = np.flatnonzero(placed)[_time_marks(t[placed], every)] if placed.any() else []
@@ -210,6 +216,9 @@ def plot_path(d, path):
         note.append(f"The robot frame is the planar model's point (body_controller.frame), {offset:.2f} m from "
                     "the trunk centre;\nthe path is placed to start there at the gait start "
                     f"(t = {t[i0]:.1f} s), not at the trunk centre.")
+    if not d.get("has_ground_truth", True):
+        note.insert(0, "No ground truth in this log (a robot run): the pose shown is the controller's "
+                       "estimate (none before the estimator lands).")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]")
     ax.set_title("Body path and reference, world frame (paper Fig. 17/25)")
@@ -301,8 +310,13 @@ def plot_body(d, path):
     plt = _plt()
     s = _stride(d)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    if not d.get("has_ground_truth", True):
+        axes[0].text(0.5, 0.5, "no ground truth in this log (a robot run): the trunk's position is not known",
+                     transform=axes[0].transAxes, ha="center", va="center", fontsize=9, color="tab:red")
     for k, ax in enumerate(axes):
-        ax.plot(d["t"][::s], d["base_position"][::s, k], lw=1.0, color="tab:blue", label="trunk origin (ground truth)")
+        if d.get("has_ground_truth", True):
+            ax.plot(d["t"][::s], d["base_position"][::s, k], lw=1.0, color="tab:blue",
+                    label="trunk origin (ground truth)")
         if k < 2 and np.abs(d["ref_position"]).sum() > 0:
             # p_d is for the robot frame of the planar model (front shoulders by default), so it is
             # compared with that frame's position, not with the trunk origin

@@ -45,6 +45,8 @@ def metrics_from_log(d, events) -> dict:
         sel &= t - t[iw[0]] > 5.0
     err = np.linalg.norm(d["ref_position"][sel] - xy[sel], axis=1)
     tau_limit = [plot_log.TORQUE_LIMITS[j % 3] for j in range(12)]
+    if not d.get("has_ground_truth", True):  # a robot run: the trunk's path is not known
+        distance = displacement = None
     m = {
         "sim_time": float(t[-1] - t[0] + dt) if len(t) else 0.0,
         "ticks": int(len(t)),
@@ -55,7 +57,7 @@ def metrics_from_log(d, events) -> dict:
         "distance": distance,
         "displacement": displacement,
         "walk_time": walk_time,
-        "mean_speed": distance / walk_time if walk_time > 0 else 0.0,
+        "mean_speed": None if distance is None else distance / walk_time if walk_time > 0 else 0.0,
         "rms_path_error": float(np.sqrt(np.mean(err ** 2))) if err.size else float("nan"),
         "peak_torque": np.abs(d["tau"]).max(axis=0).tolist(),
         "torque_limit": tau_limit,

@@ -52,7 +52,8 @@ class Run:
         self.log = self.dir / "go1.lcm"
 
     def emulator_argv(self, args):
-        return [QUADCTL, "emulate-go1", "--lockstep", "--no-lcm", "--quiet", "--record", str(self.record),
+        lcm_off = [] if "--lcm-url" in args else ["--no-lcm"]
+        return [QUADCTL, "emulate-go1", "--lockstep", *lcm_off, "--quiet", "--record", str(self.record),
                 "--summary", str(self.emu_summary), *args]
 
     def go1_argv(self, args, lcm_on=False):
@@ -296,6 +297,18 @@ def test_end_to_end_trot_matches_sim_and_the_tools_work(netns, tmp_path):
           f"({100 * (robot_speed / sim_speed - 1):+.2f} %); link {go1['link']}")
     assert abs(robot_speed / sim_speed - 1) < 0.05
     assert abs(go1["walk_time"] - sim["walk_time"]) < 0.1
+    # the summary says the pose is unknown (no ground truth, no estimator yet), not zero
+    assert go1["pose_known"] is False and go1["distance"] is None and go1["mean_speed"] is None, go1
+    # plot and report read the robot's log as they read a simulation's, and say what is not known
+    figs = tmp_path / "figures"
+    p = subprocess.run([PY, "-m", "quadctl", "plot", str(r.log), "--out", str(figs)], env=ENV, capture_output=True,
+                       text=True, timeout=300)
+    assert p.returncode == 0 and (figs / "body.png").exists() and (figs / "torques.png").exists(), p.stderr
+    rep = subprocess.run([PY, "-m", "quadctl", "report", str(r.log), "--summary", str(r.summary), "--out",
+                          str(tmp_path / "report.html")], env=ENV, capture_output=True, text=True, timeout=300)
+    assert rep.returncode == 0, rep.stderr
+    html = (tmp_path / "report.html").read_text()
+    assert "distance travelled</td><td>n/a" in html, html[:2000]
     # the monitor saw the robot's telemetry and its link
     rc, out, err = seen["monitor"]
     assert rc == 0, err
@@ -375,3 +388,55 @@ def test_500_hz(netns, tmp_path):
     assert go1["ticks"] == 5000 and go1["link"]["max_tick_gap"] == 2, go1["link"]
     speed = emu["trunk_position"][0] / go1["walk_time"]
     assert abs(speed / 0.2 - 1) < 0.15, speed
+
+
+TRUTH_LISTENER = """
+import json, select, sys, lcm
+from quadctl.msgs.quadctl_lcm import robot_state_t
+lc = lcm.LCM(sys.argv[1]); seen = {"n": 0, "last": None}
+def on(c, data):
+    m = robot_state_t.decode(data); seen["n"] += 1; seen["last"] = [list(m.base_position), m.has_ground_truth]
+lc.subscribe("GO1_EMULATOR_TRUTH", on)
+print("ready", flush=True)
+while True:
+    r, _, _ = select.select([lc.fileno(), sys.stdin], [], [], 0.2)
+    if sys.stdin in r:
+        break
+    if r:
+        lc.handle()
+while select.select([lc.fileno()], [], [], 0.2)[0]:
+    lc.handle()
+json.dump(seen, open(sys.argv[2], "w"))
+"""
+
+
+def test_emulator_ground_truth_goes_out_on_its_own_channel(netns, tmp_path):
+    """GO1_EMULATOR_TRUTH (robot_state_t with ground truth) for test oracles: one message per physics
+    tick, ending at the trunk position of the emulator's summary; go1-low reads none of it."""
+    url = "udpm://239.255.76.67:7667?ttl=0"
+    out = tmp_path / "truth.json"
+
+    def during(ns, g):
+        pass
+
+    r = Run(tmp_path, "truth")
+    with netns.Namespace() as ns:
+        listener = ns.popen([PY, "-c", TRUTH_LISTENER, url, str(out)], env=ENV, stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True)
+        assert listener.stdout.readline().strip() == "ready"
+        emu = ns.popen(r.emulator_argv(["--lcm-url", url]), env=ENV, stderr=subprocess.PIPE, text=True)
+        time.sleep(0.5)
+        g = ns.run(r.go1_argv(["--start", "stand", "--duration", "3"]), env=ENV, capture_output=True, text=True,
+                   timeout=60)
+        time.sleep(0.5)
+        emu.send_signal(signal.SIGTERM)
+        emu.communicate(timeout=30)
+        listener.communicate("stop\n", timeout=30)
+    assert g.returncode == 0, g.stderr
+    seen = json.loads(out.read_text())
+    emu_summary = r.emulator()
+    assert seen["n"] == emu_summary["steps"] and seen["n"] > 3000, (seen["n"], emu_summary["steps"])
+    assert seen["last"][1] is True
+    assert seen["last"][0] == pytest.approx(emu_summary["trunk_position"], abs=1e-6)
+    # standing: the trunk is up
+    assert emu_summary["trunk_position"][2] > 0.25
