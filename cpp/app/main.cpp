@@ -443,15 +443,13 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
      << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().modes.pose_source) << "\""
      << ",\n  \"pose_known\": " << (st.pose_known ? "true" : "false");
-  if (st.pose_known)
-    js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;
+  if (st.pose_known) js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;
   else  // a robot run without a pose: unknown, not zero
     js << ",\n  \"distance\": null,\n  \"displacement\": null";
   js << ",\n  \"walk_time\": " << st.walk_time << ",\n  \"mean_speed\": ";
   if (st.pose_known) js << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0);
   else js << "null";
-  js
-     << ",\n  \"rms_path_error\": ";
+  js << ",\n  \"rms_path_error\": ";
   if (std::isfinite(rms)) js << rms;
   else js << "null";
   js << ",\n  \"compute_time_median\": " << h.percentile(0.5)
