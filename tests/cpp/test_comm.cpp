@@ -212,6 +212,7 @@ TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
   RobotState s;
   StatusEvent e;
   std::snprintf(e.code, sizeof e.code, "test");
+  LinkHealth link;
   long pushed = 0;
   const long before = thread_allocations();
   for (int i = 0; i < 2000; ++i) {
@@ -219,6 +220,7 @@ TEST(LcmBridgeNoAllocation, ControlThreadCallsDoNotAllocate) {
     pushed += bridge.push_telemetry(t);
     pushed += bridge.push_robot_state(s);
     pushed += bridge.push_status(e);
+    if (i % 100 == 0) bridge.push_link_health(t.time, "go1-low", link);  // as the loop does
     bridge.latest_commands(cmd);
   }
   const long allocations = thread_allocations() - before;
@@ -240,6 +242,7 @@ struct Sink {
   std::vector<lcmt::controller_state_t> controller;
   std::vector<lcmt::timing_t> timing;
   std::vector<lcmt::robot_state_t> robot;
+  std::vector<lcmt::link_health_t> link;
   void on_status(const lcm::ReceiveBuffer*, const std::string&, const lcmt::status_t* msg) {
     std::lock_guard<std::mutex> l(m);
     status.push_back(*msg);
@@ -256,7 +259,12 @@ struct Sink {
     std::lock_guard<std::mutex> l(m);
     robot.push_back(*msg);
   }
+  void on_link(const lcm::ReceiveBuffer*, const std::string&, const lcmt::link_health_t* msg) {
+    std::lock_guard<std::mutex> l(m);
+    link.push_back(*msg);
+  }
   void subscribe(lcm::LCM& lcm) {
+    lcm.subscribe(channels::kLink, &Sink::on_link, this);
     lcm.subscribe(channels::kStatus, &Sink::on_status, this);
     lcm.subscribe(channels::kControllerState, &Sink::on_controller, this);
     lcm.subscribe(channels::kTiming, &Sink::on_timing, this);
@@ -805,6 +813,59 @@ TEST_F(BridgeTest, TelemetryComesOutAsControllerState) {
   EXPECT_EQ(st.text, "roll 1.2 rad");
   EXPECT_EQ(st.severity, lcmt::status_t::FAULT);
   EXPECT_EQ(st.mode, lcmt::controller_state_t::MODE_DAMPING);
+}
+
+// A robot backend's link health goes out as link_health_t on QUADCTL_LINK, every counter kept.
+TEST_F(BridgeTest, LinkHealthComesOutOnItsChannel) {
+  LinkHealth h;
+  h.sent = 1000;
+  h.send_errors = 1;
+  h.datagrams = 990;
+  h.valid = 980;
+  h.crc_errors = 4;
+  h.short_packets = 3;
+  h.bad_packets = 2;
+  h.old_states = 5;
+  h.stale_ticks = 20;
+  h.tick_gaps = 6;
+  h.max_tick_gap = 7;
+  h.link_lost = 1;
+  h.damping_forced = 8;
+  h.power_trips = 9;
+  h.position_trips = 10;
+  h.clamped = 11;
+  h.latency_sum = 0.02;
+  h.latency_n = 100;
+  h.latency_max = 0.0015;
+  h.last_state_age = 0.003;
+  ASSERT_TRUE(bridge_->push_link_health(2.5, "go1-low", h));
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard<std::mutex> l(sink_.m);
+    return !sink_.link.empty();
+  }));
+  std::lock_guard<std::mutex> l(sink_.m);
+  const lcmt::link_health_t& m = sink_.link.front();
+  EXPECT_EQ(m.utime, 2500000);
+  EXPECT_EQ(m.backend, "go1-low");
+  EXPECT_EQ(m.sent, 1000);
+  EXPECT_EQ(m.send_errors, 1);
+  EXPECT_EQ(m.datagrams, 990);
+  EXPECT_EQ(m.valid, 980);
+  EXPECT_EQ(m.crc_errors, 4);
+  EXPECT_EQ(m.short_packets, 3);
+  EXPECT_EQ(m.bad_packets, 2);
+  EXPECT_EQ(m.old_states, 5);
+  EXPECT_EQ(m.stale_ticks, 20);
+  EXPECT_EQ(m.tick_gaps, 6);
+  EXPECT_EQ(m.max_tick_gap, 7);
+  EXPECT_EQ(m.link_lost, 1);
+  EXPECT_EQ(m.damping_forced, 8);
+  EXPECT_EQ(m.power_trips, 9);
+  EXPECT_EQ(m.position_trips, 10);
+  EXPECT_EQ(m.clamped, 11);
+  EXPECT_DOUBLE_EQ(m.latency_mean, 0.0002);
+  EXPECT_EQ(m.latency_max, 0.0015);
+  EXPECT_EQ(m.last_state_age, 0.003);
 }
 
 TEST(LcmBridge, BadUrlAndLogPathAreClearErrors) {
