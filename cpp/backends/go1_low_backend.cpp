@@ -281,11 +281,13 @@ void Go1LowBackend::to_robot_state(RobotState& s) {
     s.tau_peak[j] = std::abs(m.tauEst);
   }
   const Go1Imu& imu = state_.imu;
-  // The board's float quaternion (w, x, y, z), normalised; an all-zero one becomes NaN, which the
-  // controller's bad_state check turns into damping.
+  // The board's float quaternion (w, x, y, z), normalised. One far from unit length (all zero: no
+  // IMU data) is no orientation: NaN, which the controller's bad_state check turns into damping.
   s.imu.orientation =
       Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
-  s.imu.orientation.normalize();
+  const double norm = s.imu.orientation.norm();
+  if (norm > 0.5 && norm < 1.5) s.imu.orientation.normalize();
+  else s.imu.orientation.coeffs().setConstant(NAN);
   s.imu.gyro = Eigen::Vector3d(imu.gyroscope[0], imu.gyroscope[1], imu.gyroscope[2]);
   s.imu.accelerometer = Eigen::Vector3d(imu.accelerometer[0], imu.accelerometer[1], imu.accelerometer[2]);
   // Foot contact from the raw foot sensor counts: above the leg's lowest reading so far by the
