@@ -409,13 +409,17 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
                   model.legs[leg].limits[j].effort, st.saturated_ticks[3 * leg + j]);
     std::printf("\n");
   }
-  std::printf("  LCM: %llu commands received, %llu rejected; %llu messages logged (%llu lost); dropped: %llu "
-              "telemetry, %llu robot states, %llu status events\n",
-              static_cast<unsigned long long>(lcm.received), static_cast<unsigned long long>(lcm.rejected),
-              static_cast<unsigned long long>(lcm.logged), static_cast<unsigned long long>(lcm.log_errors),
-              static_cast<unsigned long long>(lcm.dropped_telemetry),
-              static_cast<unsigned long long>(lcm.dropped_robot_state),
-              static_cast<unsigned long long>(lcm.dropped_status));
+  std::printf(
+      "  LCM: %llu commands received, %llu rejected, %llu not in the log (%llu over 2048 bytes, %llu while "
+      "the log writer was behind); %llu messages logged (%llu lost); dropped: %llu telemetry, %llu robot "
+      "states, %llu status events\n",
+      static_cast<unsigned long long>(lcm.received), static_cast<unsigned long long>(lcm.rejected),
+      static_cast<unsigned long long>(lcm.unlogged_oversize + lcm.unlogged_ring_full),
+      static_cast<unsigned long long>(lcm.unlogged_oversize),
+      static_cast<unsigned long long>(lcm.unlogged_ring_full), static_cast<unsigned long long>(lcm.logged),
+      static_cast<unsigned long long>(lcm.log_errors), static_cast<unsigned long long>(lcm.dropped_telemetry),
+      static_cast<unsigned long long>(lcm.dropped_robot_state),
+      static_cast<unsigned long long>(lcm.dropped_status));
 }
 
 // A summary path that exists and is not a regular file (a device, a pipe: /dev/full, /dev/stdout)
@@ -465,7 +469,9 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
      << ",\n  \"suppressed_status\": " << lcm.suppressed_status << ",\n  \"logged\": " << lcm.logged
-     << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
+     << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"unlogged_oversize\": " << lcm.unlogged_oversize
+     << ",\n  \"unlogged_ring_full\": " << lcm.unlogged_ring_full
+     << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state
      << ",\n  \"dropped_status\": " << lcm.dropped_status;
   if (st.has_link) {

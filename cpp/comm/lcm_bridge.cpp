@@ -342,7 +342,9 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
     if (!log_->good())
       throw std::runtime_error("LcmBridge: cannot open LCM log '" + options_.log_path + "' for writing");
     if (options_.log_commands) {
-      rx_raw_ = std::make_unique<SpscRing<RawCommand>>(64);
+      if (options_.command_log_capacity < 1)
+        throw std::invalid_argument("LcmBridge: command_log_capacity must be >= 1");
+      rx_raw_ = std::make_unique<SpscRing<RawCommand>>(options_.command_log_capacity);
       rx_scratch_ = std::make_unique<RawCommand>();
     }
   }
@@ -437,6 +439,8 @@ LcmBridgeStats LcmBridge::stats() const {
   s.publish_errors = publish_errors_.load();
   s.logged = logged_.load();
   s.log_errors = log_errors_.load();
+  s.unlogged_oversize = unlogged_oversize_.load();
+  s.unlogged_ring_full = unlogged_ring_full_.load();
   return s;
 }
 
@@ -451,13 +455,17 @@ void LcmBridge::receive_loop() {
 }
 
 void LcmBridge::queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index) {
-  if (!rx_raw_ || rbuf->data_size > static_cast<uint32_t>(kMaxRawCommandBytes)) return;
+  if (!rx_raw_) return;
+  if (rbuf->data_size > static_cast<uint32_t>(kMaxRawCommandBytes)) {  // no legal command is this big
+    unlogged_oversize_.fetch_add(1);
+    return;
+  }
   RawCommand& raw = *rx_scratch_;
   raw.channel = channel_index;
   raw.timestamp = rbuf->recv_utime;
   raw.size = static_cast<int>(rbuf->data_size);
   std::memcpy(raw.data, rbuf->data, rbuf->data_size);
-  rx_raw_->try_push(raw);
+  if (!rx_raw_->try_push(raw)) unlogged_ring_full_.fetch_add(1);
 }
 
 StatusEvent LcmBridge::bridge_event(Severity severity, const char* code, const std::string& text) const {
@@ -488,6 +496,24 @@ void LcmBridge::reject(const std::string& channel, const std::string& why) {
     }
   if (repeated_.size() < kMaxRepeatedKinds) repeated_.push_back({text, now, 0});
   rx_status_.try_push(bridge_event(Severity::Warning, "bad_command", text));
+}
+
+// Received commands the log missed since the last report: one warning status event (published
+// and logged), at most once a second, and a last one at stop.
+void LcmBridge::report_unlogged() {
+  const uint64_t oversize = unlogged_oversize_.load(), ring = unlogged_ring_full_.load();
+  const uint64_t total = oversize + ring;
+  if (total == unlogged_reported_) return;
+  const uint64_t now = total - unlogged_reported_;
+  unlogged_reported_ = total;
+  const StatusEvent e =
+      bridge_event(Severity::Warning, "command_log_drop",
+                   std::to_string(now) + " received commands not in the log (" + std::to_string(total) +
+                       " so far: " + std::to_string(oversize) + " over 2048 bytes, " + std::to_string(ring) +
+                       " while the log writer was behind)");
+  lcmt::status_t st{};
+  to_message(e, st);
+  send(channels::kStatus, st, true);
 }
 
 void LcmBridge::report_suppressed(bool all) {
@@ -680,10 +706,14 @@ void LcmBridge::publish_loop() {
     }
     const auto now = std::chrono::steady_clock::now();
     if (log_ && now - last_flush > std::chrono::seconds(1)) {
+      report_unlogged();
       flush_log();
       last_flush = now;
     }
-    if (stopping) break;
+    if (stopping) {
+      report_unlogged();
+      break;
+    }
     if (!any) std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
 }

@@ -43,6 +43,9 @@ struct LcmBridgeOptions {
   // The log gets every one whatever N is.
   int publish_decimation = 1;
   bool log_commands = true;  // also log the command messages received (accepted or not)
+  // Slots of the received-command ring (receive thread -> log writer); a full ring drops the
+  // command from the log (counted: LcmBridgeStats::unlogged_ring_full, and a status event).
+  std::size_t command_log_capacity = 256;
   // Log event timestamps: the message's own utime (controller time; deterministic logs of
   // simulated runs) instead of the wall clock when the publish thread wrote it.
   bool log_message_time = false;
@@ -64,6 +67,10 @@ struct LcmBridgeStats {
   uint64_t logged = 0;             // events written to the log file (flushed to it without an error)
   uint64_t suppressed_status = 0;  // identical bad_command events folded into a count
   uint64_t log_errors = 0;  // events lost: a write or flush failed (logging stops at the first failure)
+  // Received commands not in the log, by cause (the command itself was still checked and used):
+  uint64_t unlogged_oversize = 0;   // over the 2048-byte slot (no legal command is: the largest,
+                                    // a 64-waypoint path, is 1093 bytes)
+  uint64_t unlogged_ring_full = 0;  // the log writer fell behind a flood
 };
 
 class LcmBridge {
@@ -109,6 +116,7 @@ class LcmBridge {
   StatusEvent bridge_event(Severity severity, const char* code, const std::string& text) const;
   void reject(const std::string& channel, const std::string& why);
   void report_suppressed(bool all);  // receive thread: the counts of repeated rejections
+  void report_unlogged();            // publish thread: commands the log missed, once a second
   void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
   template <class Msg>
   void send(const char* channel, const Msg& msg, bool to_network, bool to_log = true);
@@ -162,6 +170,8 @@ class LcmBridge {
   std::vector<RepeatedRejection> repeated_;
   std::atomic<uint64_t> suppressed_status_{0};
   std::atomic<uint64_t> published_{0}, publish_errors_{0}, logged_{0}, log_errors_{0};
+  std::atomic<uint64_t> unlogged_oversize_{0}, unlogged_ring_full_{0};
+  uint64_t unlogged_reported_ = 0;  // publish thread: the total of the last command_log_drop event
   // publish thread
   std::vector<uint8_t> encode_buffer_;
   lcm::LogEvent log_event_{};

@@ -1115,3 +1115,71 @@ TEST(LcmBridge, LogFollowsThePushOrderWhateverThePublishThreadsTiming) {
   ASSERT_EQ(logged.size(), pushed.size());
   for (std::size_t i = 0; i < pushed.size(); ++i) ASSERT_EQ(logged[i], pushed[i]) << "at " << i;
 }
+
+// Issue 13, item 5: no received command goes missing from the log uncounted. The largest legal
+// command (a full 64-waypoint path) is logged byte for byte; a message over the log's 2048-byte
+// slot is counted as unlogged_oversize; a flood through a tiny ring is counted as
+// unlogged_ring_full, so that logged + unlogged == received exactly; each loss is reported in a
+// command_log_drop status event (published and logged).
+TEST(LcmBridge, EveryReceivedCommandIsLoggedOrCountedByCause) {
+  const std::string path = temp_log_path("unlogged");
+  constexpr int kFlood = 3000;
+  std::vector<uint8_t> full_path;
+  LcmBridgeStats st;
+  {
+    LcmBridgeOptions opt;
+    opt.url = "memq://";
+    opt.log_path = path;
+    opt.command_log_capacity = 2;  // the log writer falls behind a flood
+    LcmBridge bridge(opt);
+    bridge.start();
+    lcmt::path_command_t p{};
+    p.type = lcmt::path_command_t::WAYPOINTS;
+    p.p0 = 0.1;
+    p.num_waypoints = lcmt::path_command_t::MAX_WAYPOINTS;
+    for (int i = 0; i < p.num_waypoints; ++i) {
+      p.waypoints_x.push_back(0.01 * i);
+      p.waypoints_y.push_back(0.0);
+    }
+    full_path = encode(p);
+    ASSERT_GT(full_path.size(), 1000u);
+    ASSERT_LE(full_path.size(), 2048u);
+    bridge.lcm().publish(channels::kCmdPath, full_path.data(), unsigned(full_path.size()));
+    ASSERT_TRUE(wait_for([&] { return commands_decided(bridge.stats()) >= 1; }));
+    ASSERT_TRUE(wait_for([&] { return bridge.stats().unlogged_ring_full == 0; }));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // logged before the flood
+    const std::vector<uint8_t> big(3000, 0x5a);                  // no legal command is this big
+    bridge.lcm().publish(channels::kCmdVel, big.data(), unsigned(big.size()));
+    lcmt::velocity_command_t v = velocity(0.1, 0.0, 0.0);
+    for (int i = 0; i < kFlood; ++i) bridge.lcm().publish(channels::kCmdVel, &v);
+    ASSERT_TRUE(wait_for([&] { return commands_decided(bridge.stats()) >= 2u + kFlood; }));
+    bridge.stop();
+    st = bridge.stats();
+  }
+  EXPECT_EQ(st.received, 2u + kFlood);
+  EXPECT_EQ(st.unlogged_oversize, 1u);
+  std::printf("flood of %d through a 2-slot ring: %llu not logged\n", kFlood,
+              static_cast<unsigned long long>(st.unlogged_ring_full));
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  int logged_commands = 0, full_paths = 0;
+  std::vector<std::string> drops;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == channels::kCmdVel || ev->channel == channels::kCmdPath) ++logged_commands;
+    if (ev->channel == channels::kCmdPath && ev->datalen == int(full_path.size()) &&
+        std::memcmp(ev->data, full_path.data(), full_path.size()) == 0)
+      ++full_paths;
+    if (ev->channel == channels::kStatus) {
+      lcmt::status_t m{};
+      ASSERT_EQ(m.decode(ev->data, 0, ev->datalen), ev->datalen);
+      if (m.code == "command_log_drop") drops.push_back(m.text);
+    }
+  }
+  std::filesystem::remove(path);
+  EXPECT_EQ(full_paths, 1) << "the largest legal command is logged as received";
+  EXPECT_EQ(uint64_t(logged_commands) + st.unlogged_oversize + st.unlogged_ring_full, st.received);
+  ASSERT_FALSE(drops.empty());
+  const uint64_t total = st.unlogged_oversize + st.unlogged_ring_full;
+  EXPECT_NE(drops.back().find(std::to_string(total) + " so far: 1 over 2048 bytes"), std::string::npos)
+      << drops.back();
+}
