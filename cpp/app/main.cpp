@@ -78,6 +78,11 @@ options:
   --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
   --quantize           apply the Go1 wire quantisation of tau/Kp/Kd in the simulation
   --log FILE           LCM log of every telemetry message at full rate (lcm-logplayer format)
+  --log-max-size SIZE  stop logging when the log would pass SIZE bytes (suffix k, M, G; at least
+                       1M): a log_size_limit warning is the last event, the run goes on
+  --log-rate CH=HZ     log channel CH (controller_state, robot_state, timing) at HZ instead of
+                       every tick; HZ must divide the control rate (1000 or 500). Full-rate logs
+                       grow about 2.6 MB per second of run (docs/design.md, "The log"); repeatable
   --log-timing         also log the measured timing (timing_t, compute time and period error in
                        controller_state_t; wall clock: the log is no longer deterministic). Without
                        it a run that is not --realtime logs no timing_t and zero timing fields;
@@ -132,6 +137,8 @@ struct Options {
   double suspended_height = 0.6, physics_dt = 0.0;
   std::string log, summary;
   bool log_timing = false;
+  double log_max_bytes = 0;                               // --log-max-size; 0: no limit
+  std::vector<std::pair<std::string, double>> log_rates;  // --log-rate CHANNEL=HZ
   std::string lcm_url = channels::kDefaultUrl;
   bool no_lcm = false, quiet = false;
   int rt_priority = 0;
@@ -231,7 +238,35 @@ Options parse(int argc, char** argv) {
     else if (a == "--quantize") o.quantize = true;
     else if (a == "--log") o.log = value();
     else if (a == "--log-timing") o.log_timing = true;
-    else if (a == "--summary") o.summary = value();
+    else if (a == "--log-max-size") {
+      const std::string v = value();
+      char* end = nullptr;
+      errno = 0;
+      double x = std::strtod(v.c_str(), &end);
+      const std::string unit = end ? end : "";
+      const double scale = unit == ""                   ? 1.0
+                           : unit == "k" || unit == "K" ? 1e3
+                           : unit == "M"                ? 1e6
+                           : unit == "G"                ? 1e9
+                                                        : -1;
+      if (errno || end == v.c_str() || scale < 0 || !std::isfinite(x))
+        usage_error("--log-max-size: expected a size in bytes, e.g. 500M or 2G, got '" + v + "'");
+      x *= scale;
+      if (x < 1e6 || x > 1e13) usage_error("--log-max-size must be in [1M, 10000G]");
+      o.log_max_bytes = x;
+    } else if (a == "--log-rate") {
+      const std::string v = value();
+      const auto eq = v.find('=');
+      if (eq == std::string::npos) usage_error("--log-rate: expected CHANNEL=HZ, got '" + v + "'");
+      std::string ch = v.substr(0, eq);
+      if (ch != "controller_state" && ch != "robot_state" && ch != "timing")
+        usage_error("--log-rate: CHANNEL is controller_state, robot_state or timing (status events, link "
+                    "health and commands are always logged in full), got '" +
+                    ch + "'");
+      const double hz = parse_number(a, v.substr(eq + 1).c_str());
+      if (hz <= 0) usage_error("--log-rate: HZ must be > 0");
+      o.log_rates.emplace_back(ch, hz);
+    } else if (a == "--summary") o.summary = value();
     else if (a == "--lcm-url") o.lcm_url = value();
     else if (a == "--no-lcm") o.no_lcm = true;
     else if (a == "--quiet") o.quiet = true;
@@ -420,6 +455,9 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
       static_cast<unsigned long long>(lcm.log_errors), static_cast<unsigned long long>(lcm.dropped_telemetry),
       static_cast<unsigned long long>(lcm.dropped_robot_state),
       static_cast<unsigned long long>(lcm.dropped_status));
+  if (!o.log.empty())
+    std::printf("  log: %.1f MB written%s\n", lcm.log_bytes * 1e-6,
+                lcm.log_size_limited ? " (stopped at --log-max-size; later events not written)" : "");
 }
 
 // A summary path that exists and is not a regular file (a device, a pipe: /dev/full, /dev/stdout)
@@ -470,8 +508,9 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
      << ",\n  \"suppressed_status\": " << lcm.suppressed_status << ",\n  \"logged\": " << lcm.logged
      << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"unlogged_oversize\": " << lcm.unlogged_oversize
-     << ",\n  \"unlogged_ring_full\": " << lcm.unlogged_ring_full
-     << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
+     << ",\n  \"unlogged_ring_full\": " << lcm.unlogged_ring_full << ",\n  \"log_bytes\": " << lcm.log_bytes
+     << ",\n  \"log_size_limited\": " << (lcm.log_size_limited ? "true" : "false")
+     << ",\n  \"log_skipped\": " << lcm.log_skipped << ",\n  \"dropped_telemetry\": " << lcm.dropped_telemetry
      << ",\n  \"dropped_robot_state\": " << lcm.dropped_robot_state
      << ",\n  \"dropped_status\": " << lcm.dropped_status;
   if (st.has_link) {
@@ -626,6 +665,18 @@ int run(const Options& o) {
   lo.log_path = o.log;
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.log_timing = o.realtime || o.log_timing;
+  lo.log_max_bytes = static_cast<uint64_t>(o.log_max_bytes);
+  const double rate = 1.0 / backend->control_period();
+  for (const auto& [channel, hz] : o.log_rates) {
+    const double every = rate / hz;
+    if (every < 1.0 || std::abs(every - std::round(every)) > 1e-9)
+      throw std::runtime_error("--log-rate " + channel + "=" + std::to_string(hz) +
+                               ": the rate must divide the " + std::to_string(static_cast<int>(rate)) +
+                               " Hz control rate");
+    (channel == "controller_state" ? lo.log_every_controller_state
+     : channel == "robot_state"    ? lo.log_every_robot_state
+                                   : lo.log_every_timing) = static_cast<int>(std::lround(every));
+  }
   lo.limits = command_limits(
       config.controller.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
   LcmBridge bridge(lo);

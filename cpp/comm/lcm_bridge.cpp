@@ -329,6 +329,9 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
       push_order_(options.telemetry_capacity + options.robot_state_capacity + options.status_capacity +
                   kLinkCapacity),
       rx_status_(options.status_capacity) {
+  if (options_.log_every_controller_state < 1 || options_.log_every_robot_state < 1 ||
+      options_.log_every_timing < 1)
+    throw std::invalid_argument("LcmBridge: log decimation must be >= 1");
   if (options_.publish_decimation < 1)
     throw std::invalid_argument("LcmBridge: publish_decimation must be >= 1, got " +
                                 std::to_string(options_.publish_decimation));
@@ -441,6 +444,9 @@ LcmBridgeStats LcmBridge::stats() const {
   s.log_errors = log_errors_.load();
   s.unlogged_oversize = unlogged_oversize_.load();
   s.unlogged_ring_full = unlogged_ring_full_.load();
+  s.log_size_limited = log_size_limited_.load();
+  s.log_skipped = log_skipped_.load();
+  s.log_bytes = log_bytes_.load();
   return s;
 }
 
@@ -608,7 +614,43 @@ void LcmBridge::write_log(const char* channel, const void* data, int size, int64
     log_errors_.fetch_add(1);
     return;
   }
+  if (log_size_limited_.load()) {
+    log_skipped_.fetch_add(1);
+    return;
+  }
+  // An LCM log event: 28 bytes of header (sync word, event number, time stamp, the two lengths),
+  // the channel name, the data.
+  const uint64_t bytes = 28 + std::strlen(channel) + static_cast<uint64_t>(size);
+  constexpr uint64_t kReserve = 512;  // room for the last status event
+  if (options_.log_max_bytes > 0 && log_bytes_.load() + bytes + kReserve > options_.log_max_bytes) {
+    log_size_limited_.store(true);
+    log_skipped_.fetch_add(1);
+    char text[kStatusTextSize];
+    std::snprintf(text, sizeof text,
+                  "log '%s' reached --log-max-size (%llu bytes): logging stopped, the run goes on",
+                  options_.log_path.c_str(), static_cast<unsigned long long>(options_.log_max_bytes));
+    std::fprintf(stderr, "quadctl: %s\n", text);
+    lcmt::status_t st{};
+    to_message(bridge_event(Severity::Warning, "log_size_limit", text), st);
+    const int n = st.getEncodedSize();
+    std::vector<uint8_t> buf(n);  // the publish thread, once
+    st.encode(buf.data(), 0, n);
+    lcm_->publish(channels::kStatus, buf.data(), n);
+    ev.channel = channels::kStatus;
+    ev.datalen = n;
+    ev.data = buf.data();
+    ev.timestamp = options_.log_message_time ? st.utime : wall_utime();
+    if (log_->writeEvent(&ev) == 0) {
+      ++log_pending_;
+      log_bytes_.fetch_add(28 + std::strlen(channels::kStatus) + n);
+    } else {
+      log_errors_.fetch_add(1);
+      fail_log(errno);
+    }
+    return;
+  }
   if (log_->writeEvent(&ev) == 0) {
+    log_bytes_.fetch_add(bytes);
     ++log_pending_;  // counted as logged once flushed
   } else {
     log_errors_.fetch_add(1);
@@ -677,7 +719,8 @@ void LcmBridge::publish_loop() {
         case Pushed::RobotState:
           robot_states_.try_pop(*s);
           to_message(*s, rs);
-          send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0);
+          send(channels::kRobotState, rs, robot_state_count_++ % decimation == 0,
+               log_robot_count_++ % options_.log_every_robot_state == 0);
           break;
         case Pushed::Telemetry: {
           telemetry_.try_pop(*t);
@@ -685,16 +728,18 @@ void LcmBridge::publish_loop() {
           last_mode_.store(static_cast<uint8_t>(t->mode));
           to_message(*t, cs);
           const bool cs_to_network = telemetry_count_++ % decimation == 0;
+          const bool cs_to_log = log_controller_count_++ % options_.log_every_controller_state == 0;
           if (options_.log_timing) {
-            send(channels::kControllerState, cs, cs_to_network);
+            send(channels::kControllerState, cs, cs_to_network, cs_to_log);
           } else {  // measured timing to the network, zeros to the log (deterministic logs)
             if (cs_to_network) send(channels::kControllerState, cs, true, false);
             cs.compute_time = 0.0;
             cs.period_error = 0.0;
-            send(channels::kControllerState, cs, false, true);
+            if (cs_to_log) send(channels::kControllerState, cs, false, true);
           }
           to_message(*t, tm);
-          send(channels::kTiming, tm, true, options_.log_timing);
+          send(channels::kTiming, tm, true,
+               options_.log_timing && log_timing_count_++ % options_.log_every_timing == 0);
           break;
         }
       }

@@ -53,6 +53,13 @@ struct LcmBridgeOptions {
   // Off: those channels still go to the network with their measured values, but the log gets no
   // timing_t and zeros in controller_state_t, so that a simulated run logs the same bytes.
   bool log_timing = true;
+  // Stop logging once the file would grow past this many bytes (0: no limit): a last
+  // log_size_limit warning goes into the log and out on the network, the run goes on, and the
+  // events not written are counted (LcmBridgeStats::log_skipped). Never an error.
+  uint64_t log_max_bytes = 0;
+  // Log every N-th message of the 1 kHz channels (1: all): controller_state_t, robot_state_t,
+  // timing_t. Status events, link health and received commands are always logged in full.
+  int log_every_controller_state = 1, log_every_robot_state = 1, log_every_timing = 1;
 };
 
 struct LcmBridgeStats {
@@ -71,6 +78,9 @@ struct LcmBridgeStats {
   uint64_t unlogged_oversize = 0;   // over the 2048-byte slot (no legal command is: the largest,
                                     // a 64-waypoint path, is 1093 bytes)
   uint64_t unlogged_ring_full = 0;  // the log writer fell behind a flood
+  bool log_size_limited = false;    // log_max_bytes reached: logging stopped
+  uint64_t log_skipped = 0;         // events not written after that
+  uint64_t log_bytes = 0;           // bytes written to the log
 };
 
 class LcmBridge {
@@ -171,6 +181,9 @@ class LcmBridge {
   std::atomic<uint64_t> suppressed_status_{0};
   std::atomic<uint64_t> published_{0}, publish_errors_{0}, logged_{0}, log_errors_{0};
   std::atomic<uint64_t> unlogged_oversize_{0}, unlogged_ring_full_{0};
+  std::atomic<uint64_t> log_skipped_{0}, log_bytes_{0};
+  std::atomic<bool> log_size_limited_{false};
+  uint64_t log_controller_count_ = 0, log_robot_count_ = 0, log_timing_count_ = 0;
   uint64_t unlogged_reported_ = 0;  // publish thread: the total of the last command_log_drop event
   // publish thread
   std::vector<uint8_t> encode_buffer_;

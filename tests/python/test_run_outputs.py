@@ -116,3 +116,58 @@ def test_every_path_source_is_checked_like_a_path_command(tmp_path):
     r = sim("--path", str(huge))
     assert r.returncode == 2 and "bytes, more than 1048576 (a path has at most 64 waypoints)" in r.stderr, r.stderr
     assert time.time() - t0 < 20
+
+
+# ---- issue 13, item 7: the log's size is bounded and its rate chosen per channel ----------------------
+
+def _log_channels(path):
+    import lcm
+
+    from quadctl.msgs.quadctl_lcm import status_t
+    counts, statuses = {}, []
+    for ev in lcm.EventLog(str(path), "r"):
+        counts[ev.channel] = counts.get(ev.channel, 0) + 1
+        if ev.channel == "QUADCTL_STATUS":
+            statuses.append(status_t.decode(ev.data))
+    return counts, statuses
+
+
+def test_log_max_size_stops_logging_and_the_run_goes_on(tmp_path):
+    log, summary = tmp_path / "run.lcm", tmp_path / "s.json"
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "10", "--log", str(log),
+                        "--log-max-size", "5M", "--summary", str(summary)], env=tool_env(), capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr  # a chosen limit, not a failure
+    assert "reached --log-max-size (5000000 bytes)" in r.stderr
+    s = json.loads(summary.read_text())
+    assert s["ticks"] == 10000 and s["log_size_limited"] is True and s["log_skipped"] > 10000, s
+    size = log.stat().st_size
+    assert size == s["log_bytes"] and 4_900_000 < size <= 5_000_000, size
+    counts, statuses = _log_channels(log)  # readable to the end, the limit said as the last event
+    assert statuses[-1].code == "log_size_limit", statuses[-1].code
+    assert s["logged"] == sum(counts.values())
+
+
+def test_log_rate_decimates_the_1khz_channels_only(tmp_path):
+    log = tmp_path / "run.lcm"
+    r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "4", "--log", str(log),
+                        "--log-rate", "controller_state=100", "--log-rate", "robot_state=50"], env=tool_env(),
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    counts, statuses = _log_channels(log)
+    assert counts["QUADCTL_CONTROLLER_STATE"] == 400 and counts["QUADCTL_ROBOT_STATE"] == 200, counts
+    assert len(statuses) >= 2  # every status event (mode changes) still logged
+    p = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "quadctl", "plot", str(log), "--out",
+                        str(tmp_path / "fig")], env=tool_env(), capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+
+
+def test_bad_log_limits_are_refused(tmp_path):
+    for args, text in [(["--log-max-size", "10"], "must be in [1M"), (["--log-max-size", "5X"], "expected a size"),
+                       (["--log-rate", "status=10"], "always logged in full"),
+                       (["--log-rate", "controller_state=300"], "must divide the 1000 Hz"),
+                       (["--log-rate", "controller_state"], "expected CHANNEL=HZ")]:
+        r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--duration", "1", "--log",
+                            str(tmp_path / "x.lcm"), *args], env=tool_env(), capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode == 2 and text in r.stderr, (args, r.stderr)
