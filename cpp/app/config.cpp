@@ -246,6 +246,19 @@ PathConfig load_path_from_string(const std::string& yaml, const std::string& sou
   return read_path(r, wrapper, "path");
 }
 
+bool parse_decimal(const std::string& text, double& out) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front())) ||
+      text.find_first_of("xXpP") != std::string::npos)
+    return false;
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
+  double x = 0.0;
+  in >> x;
+  if (in.fail() || !in.eof() || !std::isfinite(x)) return false;
+  out = x;
+  return true;
+}
+
 PathConfig load_path_file(const std::string& path) {
   std::ifstream in(path, std::ios::ate);
   if (!in) throw std::runtime_error("path file '" + path + "': cannot open the file");

@@ -35,6 +35,11 @@ struct PathConfig {
   bool from_start = true;
 };
 PathConfig load_path_file(const std::string& path);
+
+// A number given on a command line, read as the config file's numbers are (yaml-cpp: a stream in
+// the "C" locale): decimal or exponent notation, finite, nothing after it. Hex ("0x1"), "inf",
+// "nan" and trailing text are refused (false), so `--velocity 0 0 0x1` fails as the config does.
+bool parse_decimal(const std::string& text, double& out);
 PathConfig load_path_from_string(const std::string& yaml, const std::string& source_name = "path");
 
 // Reads and validates a config file; relative model paths are resolved against its folder and

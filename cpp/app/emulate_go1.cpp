@@ -104,11 +104,9 @@ void on_signal(int) { g_stop.store(true); }
 }
 
 double parse_number(const std::string& opt, const std::string& v) {
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(v.c_str(), &end);
-  if (errno || end == v.c_str() || *end != '\0' || !std::isfinite(x))
-    usage_error(opt + ": expected a number, got '" + v + "'");
+  double x = 0.0;
+  if (!parse_decimal(v, x))
+    usage_error(opt + ": expected a number, got '" + v + "' (decimal notation, finite)");
   return x;
 }
 

@@ -150,11 +150,9 @@ struct Options {
 }
 
 double parse_number(const std::string& opt, const char* v) {
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(v, &end);
-  if (errno || end == v || *end != '\0' || !std::isfinite(x))
-    usage_error(opt + ": expected a number, got '" + v + "'");
+  double x = 0.0;
+  if (!parse_decimal(v, x))
+    usage_error(opt + ": expected a number, got '" + v + "' (decimal notation, finite)");
   return x;
 }
 
@@ -234,7 +232,7 @@ Options parse(int argc, char** argv) {
       if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
         usage_error("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
     } else if (a == "--standing") o.standing = true;
-    else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
+    else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());  // range: the backend's
     else if (a == "--quantize") o.quantize = true;
     else if (a == "--log") o.log = value();
     else if (a == "--log-timing") o.log_timing = true;

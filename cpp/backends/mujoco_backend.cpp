@@ -89,8 +89,11 @@ MujocoBackend::MujocoBackend(const MujocoBackendOptions& options) : options_(opt
   };
   check_option(std::isfinite(options_.control_period) && options_.control_period > 0.0,
                "control_period must be > 0");
-  check_option(std::isfinite(options_.physics_timestep) && options_.physics_timestep >= 0.0,
-               "physics_timestep must be >= 0 (0 = the model's)");
+  check_option(
+      std::isfinite(options_.physics_timestep) &&
+          (options_.physics_timestep == 0.0 || (options_.physics_timestep >= kMinPhysicsTimestep &&
+                                                options_.physics_timestep <= options_.control_period)),
+      "physics_timestep must be 0 (the model's) or in [1e-05, the control period] s");
   check_option(std::isfinite(options_.damping_kd) && options_.damping_kd >= 0.0, "damping_kd must be >= 0");
   check_option(std::isfinite(options_.contact_threshold) && options_.contact_threshold >= 0.0,
                "contact_threshold must be >= 0");

@@ -44,7 +44,8 @@ constexpr std::array<double, 3> kLyingJoints = {0.0, 1.141, -2.731};
 struct MujocoBackendOptions {
   std::string scene_path;         // MJCF scene (models/go1/scene.xml)
   double control_period = 0.001;  // [s] one tick of the controller
-  // [s] MuJoCo step; 0 = the model's (go1.xml: 0.0005). Must divide the control period.
+  // [s] MuJoCo step; 0 = the model's (go1.xml: 0.0005). Must divide the control period and be at
+  // least kMinPhysicsTimestep (finer steps only cost time: 1e-7 s took 98 s per 0.05 s simulated).
   double physics_timestep = 0.0;
   InitialPose initial_pose = InitialPose::Lying;
   // Robot hung up (leg-tracking tests): the trunk is held still at (0, 0, suspended_height), level.
@@ -62,6 +63,8 @@ struct MujocoBackendOptions {
   double damping_kd = 10.0;
   double contact_threshold = 5.0;  // [N] a foot is in contact above this normal force (stance ~32 N)
 };
+
+constexpr double kMinPhysicsTimestep = 1e-5;  // [s] 100 sub-steps per 1 ms tick
 
 class MujocoBackend : public RobotBackend {
  public:

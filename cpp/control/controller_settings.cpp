@@ -1,9 +1,12 @@
 #include "control/controller_settings.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "control/command_checks.hpp"
 
 namespace quadctl {
 
@@ -32,15 +35,25 @@ void check(double v, const Range& r, const std::string& key) {
   fail(key, os.str());
 }
 
+// The range an operator may set a run-time parameter to over LCM (parameter_ranges, with the
+// default CommandLimits): the config's keys for the same quantities take the same range, so a
+// value is accepted or refused the same way from the file and from the network.
+Range parameter_range(const char* name) {
+  for (const ParameterRange& r : parameter_ranges(CommandLimits{}))
+    if (std::strcmp(r.name, name) == 0) return {r.lo, r.hi, r.lo_open, r.hi_open};
+  throw std::logic_error(std::string("no parameter range named ") + name);
+}
+
 void check_each(const Eigen::Vector3d& v, const Range& r, const std::string& key) {
   for (int i = 0; i < 3; ++i) check(v[i], r, key + "[" + std::to_string(i) + "]");
 }
 
-// K_xd, B_xd: symmetric, entries within +-1e7, the diagonal >= 0.
-void check_gain(const Eigen::Matrix3d& M, const std::string& key) {
+// K_xd, B_xd: symmetric, the diagonal in the parameter's range, off-diagonal entries within
+// +- its upper end.
+void check_gain(const Eigen::Matrix3d& M, const Range& diagonal, const std::string& key) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
-      check(M(r, c), r == c ? closed(0.0, 1e7) : closed(-1e7, 1e7),
+      check(M(r, c), r == c ? diagonal : closed(-diagonal.hi, diagonal.hi),
             key + "[" + std::to_string(r) + "][" + std::to_string(c) + "]");
   if (!M.isApprox(M.transpose(), 1e-12)) fail(key, "the matrix must be symmetric");
 }
@@ -58,9 +71,9 @@ void core_check(const T& core, const char* key) {  // the core's own validate, n
 
 void validate(const ControllerSettings& s) {
   const GaitSettings& g = s.gait;
-  check(g.occupancy, open(0.0, 1.0), "gait.occupancy");
+  check(g.occupancy, parameter_range("occupancy"), "gait.occupancy");
   check(g.curve_support_share, open(0.0, 1.0), "gait.curve_support_share");
-  check(g.step_height, closed(0.0, 0.3), "gait.step_height");
+  check(g.step_height, parameter_range("step_height"), "gait.step_height");
   check(g.base_height, closed(0.05, 1.0), "gait.base_height");
   check(g.step_limits.max_length, open_closed(0.0, 1.0), "gait.max_step_length");
   check(g.step_limits.min_frequency, open_closed(0.0, 10.0), "gait.min_frequency");
@@ -69,14 +82,14 @@ void validate(const ControllerSettings& s) {
     fail("gait.max_frequency", "must be >= gait.min_frequency");
   core_check(g.step_limits, "gait");
 
-  check(s.body_gains.k_x, closed(0.0, 100.0), "body_controller.k_x");
-  check(s.body_gains.k_y, closed(0.0, 100.0), "body_controller.k_y");
-  check(s.body_gains.k_theta, closed(0.0, 100.0), "body_controller.k_theta");
+  check(s.body_gains.k_x, parameter_range("k_x"), "body_controller.k_x");
+  check(s.body_gains.k_y, parameter_range("k_y"), "body_controller.k_y");
+  check(s.body_gains.k_theta, parameter_range("k_theta"), "body_controller.k_theta");
   check(s.body_gains.min_speed_for_heading, closed(0.0, 1.0), "body_controller.min_speed_for_heading");
   core_check(s.body_gains, "body_controller");
 
-  check_gain(s.impedance.K, "impedance.stiffness");
-  check_gain(s.impedance.B, "impedance.damping");
+  check_gain(s.impedance.K, parameter_range("stiffness"), "impedance.stiffness");
+  check_gain(s.impedance.B, parameter_range("damping"), "impedance.damping");
   check(s.impedance.inverse.epsilon, open_closed(0.0, 1.0), "impedance.inverse_epsilon");
   check(s.impedance.inverse.lambda_max, open_closed(0.0, 1.0), "impedance.inverse_lambda_max");
   core_check(s.impedance, "impedance");

@@ -407,7 +407,9 @@ TEST(MujocoBackendErrors, TimestepMustDivideTheControlPeriod) {
   o.physics_timestep = 0.0004;  // 2.5 steps
   EXPECT_NE(construction_error(o).find("does not divide"), std::string::npos);
   o.physics_timestep = 0.002;  // longer than the period
-  EXPECT_NE(construction_error(o).find("does not divide"), std::string::npos);
+  EXPECT_NE(construction_error(o).find("in [1e-05, the control period]"), std::string::npos);
+  o.physics_timestep = 1e-7;  // divides, but 10^4 sub-steps a tick (issue 13 item 10)
+  EXPECT_NE(construction_error(o).find("in [1e-05, the control period]"), std::string::npos);
   o.physics_timestep = 0.00025;
   MujocoBackend b(o);
   EXPECT_EQ(b.substeps(), 4);

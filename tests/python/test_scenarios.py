@@ -238,6 +238,13 @@ def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     (["--duration", "1e12"], "--duration must be in [0, 1e7] s"),
     (["--summary", "/proc/no/such/summary.json"], "--summary '/proc/no/such/summary.json': cannot write"),
     (["--set", "model.mjcf=go1.urdf"], "is a URDF (<robot>), not an MJCF scene (<mujoco>)"),
+    # issue 13 item 10: one range per quantity (the config's number rules, the backend's step range)
+    (["--velocity", "0", "0", "0x1"], "--velocity: expected a number, got '0x1' (decimal notation, finite)"),
+    (["--duration", "inf"], "--duration: expected a number, got 'inf'"),
+    (["--physics-dt", "1e-7"], "physics_timestep must be 0 (the model's) or in [1e-05, the control period] s"),
+    (["--physics-dt", "0.002"], "physics_timestep must be 0 (the model's) or in [1e-05, the control period] s"),
+    (["--set", "impedance.stiffness=[1e5, 1e5, 1e5]"],
+     "impedance.stiffness[0][0]: value 100000 is out of range (0, 10000]"),
 ])
 def test_bad_start_up_is_a_clear_error(quadctl, args, message):
     r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", *args],
