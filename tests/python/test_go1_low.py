@@ -30,6 +30,10 @@ QUADCTL = str(REPO / "build" / "quadctl")
 PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() else "python3"
 ENV = tool_env(QUADCTL_TEST=1)
 DAMPING, SERVO = 0x00, 0x0A
+# This shared 2-core machine can starve the emulator for more than go1-low's 15 ms link timeout
+# (a true link loss on a robot). Runs that test something else allow 0.1 s (and as many stale
+# ticks); the link-loss tests themselves keep the defaults.
+RELAXED_LINK = ["--link-timeout", "0.1", "--set", "safety.max_stale_ticks=150"]
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +61,9 @@ class Run:
                 "--summary", str(self.emu_summary), *args]
 
     def go1_argv(self, args, lcm_on=False):
+        relaxed = [] if "--link-timeout" in args or "--check-offsets" in args else RELAXED_LINK
         return [QUADCTL, "go1-low", "--robot-ip", "127.0.0.1", "--quiet", "--summary", str(self.summary),
-                "--log", str(self.log), *([] if lcm_on else ["--no-lcm"]), *args]
+                "--log", str(self.log), *([] if lcm_on else ["--no-lcm"]), *relaxed, *args]
 
     def commands(self):
         out = []
@@ -192,8 +197,8 @@ def first_damping_after(cmds, t):
 TROT = ["--at", "3:trot", "--velocity", "0.2", "0", "0"]
 FAULTS = [
     # name, emulator faults, go1-low options, expected fault code (None: rides through), extra check
-    ("silence", ["--silence-after", "3.5"], [], "link_lost", "no_motion_after"),
-    ("burst_loss", ["--burst-loss", "3.5:40"], [], "link_lost", "no_motion_after"),
+    ("silence", ["--silence-after", "3.5"], ["--link-timeout", "0.015"], "link_lost", "no_motion_after"),
+    ("burst_loss", ["--burst-loss", "3.5:40"], ["--link-timeout", "0.015"], "link_lost", "no_motion_after"),
     ("overheat", ["--overheat", "4@3.5"], [], "motor_overheat", "no_motion_after"),
     ("power_cut", ["--power-cut", "3.5"], [], "motor_off", "no_motion_after"),
     # a trot at 0.2 m/s peaks near 140 W: over the 100 W of level 1 (the SDK examples' level)

@@ -57,7 +57,8 @@ def _data_lines(ax):
 def test_fast_reader_matches_lcm_decoder(suspended):
     log, summary, d, events = suspended
     ref = lcm_log.controller_states(log)
-    assert set(ref) == set(d)
+    # the fast reader adds one flag of its own, from the log's robot_state_t: a sim run has ground truth
+    assert set(ref) == set(d) - {"has_ground_truth"} and d["has_ground_truth"] is True
     for k, v in ref.items():
         if k in ("support", "contact"):  # lcm's decoder leaves these as map objects
             v = np.array([list(x) for x in v], dtype=bool)
