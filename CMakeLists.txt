@@ -24,6 +24,25 @@ if(QUADCTL_SANITIZE)
 endif()
 option(QUADCTL_PYTHON_MODULE "build the Python module quadctl._core" ON)
 option(QUADCTL_BENCHMARKS "build the benchmarks (tools/bench)" ON)
+# Fuzzing (tools/fuzz.sh, tests/fuzz/): clang's libFuzzer with ASan + UBSan. Builds the libraries
+# the targets need, instrumented for coverage, and the fuzz targets; no executable, module,
+# benchmarks or tests. Its own build directory (build-fuzz/), CMAKE_CXX_COMPILER=clang++.
+option(QUADCTL_FUZZ "build only the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(QUADCTL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADCTL_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  if(QUADCTL_SANITIZE)
+    message(FATAL_ERROR "QUADCTL_FUZZ brings its own sanitizers: leave QUADCTL_SANITIZE empty")
+  endif()
+  set(QUADCTL_PYTHON_MODULE OFF CACHE BOOL "" FORCE)
+  set(QUADCTL_BENCHMARKS OFF CACHE BOOL "" FORCE)
+  # Every library: coverage for the fuzzer and the sanitizers; the targets link libFuzzer's main.
+  # A UBSan finding aborts (a crash the fuzzer reports), as in the sanitizer builds.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
@@ -40,7 +59,9 @@ if(QUADCTL_PYTHON_MODULE)
   endif()
   find_package(pybind11 2.12 CONFIG REQUIRED)
 endif()
-find_package(GTest REQUIRED)
+if(NOT QUADCTL_FUZZ)
+  find_package(GTest REQUIRED)
+endif()
 find_package(yaml-cpp REQUIRED)
 
 # --- core: the paper's math, no I/O, no allocation after construction -------------------------
@@ -96,6 +117,19 @@ file(GLOB QUADCTL_EMULATOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/emu
 if(QUADCTL_EMULATOR_SOURCES AND TARGET quadctl_backends AND TARGET quadctl_comm)
   add_library(quadctl_emulator STATIC ${QUADCTL_EMULATOR_SOURCES})
   target_link_libraries(quadctl_emulator PUBLIC quadctl_backends quadctl_comm)
+endif()
+
+# --- fuzz targets (QUADCTL_FUZZ): tests/fuzz/fuzz_<decoder>.cpp, nothing else below ------------------
+if(QUADCTL_FUZZ)
+  file(GLOB QUADCTL_FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  foreach(src ${QUADCTL_FUZZ_TARGETS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE quadctl_app quadctl_go1 quadctl_comm quadctl_emulator)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${name} PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  endforeach()
+  return()
 endif()
 
 # --- the executable ----------------------------------------------------------------------------
