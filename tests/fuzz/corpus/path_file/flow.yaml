@@ -1,0 +1,1 @@
+{type: line, from_start: yes, speed: 5.0}

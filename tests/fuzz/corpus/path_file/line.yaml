@@ -1,0 +1,3 @@
+type: line
+from_start: true
+speed: 0.2

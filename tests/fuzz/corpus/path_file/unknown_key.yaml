@@ -1,0 +1,4 @@
+type: line
+from_start: true
+speed: 0.2
+extra: 1
