@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Formatting and lint, as CI checks them (.ci/run):
-#   clang-format (.clang-format; Debian 12's clang-format 14) over the C++ in cpp/, tests/cpp/ and
-#   tools/bench/: a file that clang-format would change is an error;
+#   clang-format (.clang-format; Debian 12's clang-format 14) over the C++ in cpp/, tests/cpp/,
+#   tests/fuzz/ and tools/bench/: a file that clang-format would change is an error;
 #   ruff (pyproject.toml, [tool.ruff]; pinned in tools/requirements-test.txt) over python/, tests/
 #   and tools/.
 # Sets up what it needs first (tools/setup.sh --test --lint). Exit status non-zero on any finding.
@@ -19,7 +19,7 @@ repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 bash tools/setup.sh --test --lint
 
-mapfile -t cxx < <(find cpp tests/cpp tools/bench -name '*.cpp' -o -name '*.hpp' | LC_ALL=C sort)
+mapfile -t cxx < <(find cpp tests/cpp tests/fuzz tools/bench -name '*.cpp' -o -name '*.hpp' | LC_ALL=C sort)
 status=0
 echo "[lint] clang-format ($(clang-format --version | grep -o 'version [0-9.]*')): ${#cxx[@]} C++ files"
 if [ "$fix" = 1 ]; then

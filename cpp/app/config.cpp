@@ -36,6 +36,9 @@ class Reader {
     if (!node.IsMap()) fail(where, "expected a mapping of keys");
     std::set<std::string> seen;
     for (const auto& kv : node) {
+      // A list or mapping as a key (YAML's "? [a, b]: ..."): as<std::string>() would throw a bare
+      // yaml-cpp "bad conversion" naming neither file nor key (found by tests/fuzz/fuzz_config).
+      if (!kv.first.IsScalar()) fail(where, "a key must be a name, not a list or mapping");
       const std::string k = kv.first.as<std::string>();
       if (!seen.insert(k).second)
         fail(name.empty() ? k : name + "." + k, "appears twice (only one value may be given)");

@@ -54,7 +54,16 @@ struct PathSpec {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // placement (not used for waypoints)
   double rotation = 0.0;
   int num_waypoints = 0;
-  std::array<Eigen::Vector2d, kMaxWaypoints> waypoints{};
+  std::array<Eigen::Vector2d, kMaxWaypoints> waypoints = zero_waypoints();
+
+  // Eigen's default constructor leaves a vector uninitialised, and so does `waypoints{}`: a default
+  // PathSpec (in every CommandState the bridge hands the controller) carried heap garbage in its
+  // unused waypoints (found by tests/fuzz/fuzz_lcm_commands).
+  static std::array<Eigen::Vector2d, kMaxWaypoints> zero_waypoints() {
+    std::array<Eigen::Vector2d, kMaxWaypoints> w;
+    w.fill(Eigen::Vector2d::Zero());
+    return w;
+  }
 };
 
 // Run-time parameter changes accepted over LCM (NaN = leave unchanged).

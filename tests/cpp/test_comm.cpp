@@ -77,6 +77,17 @@ struct Payload {
 
 // ---- lock-free structures -------------------------------------------------------------------------
 
+// Found by tests/fuzz/fuzz_lcm_commands: a default PathSpec (Eigen vectors in `waypoints{}`) left
+// its waypoints uninitialised, so every CommandState the bridge handed over carried garbage there.
+TEST(CommandState, DefaultPathHasZeroWaypoints) {
+  alignas(CommandState) unsigned char storage[sizeof(CommandState)];
+  std::memset(storage, 0xAB, sizeof storage);
+  auto* s = new (storage) CommandState;
+  EXPECT_EQ(s->path.num_waypoints, 0);
+  for (const Eigen::Vector2d& w : s->path.waypoints) EXPECT_EQ(w, Eigen::Vector2d::Zero());
+  s->~CommandState();
+}
+
 TEST(LatestValue, SingleThreadSemantics) {
   LatestValue<Payload> slot;
   Payload p;

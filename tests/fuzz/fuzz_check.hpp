@@ -21,7 +21,7 @@ bool same_bits(const T& a, const T& b) {
 
 }  // namespace quadctl::fuzz
 
-#define FUZZ_CHECK(c)                                       \
-  do {                                                      \
-    if (!(c)) ::quadctl::fuzz::fail(__FILE__, #c);          \
+#define FUZZ_CHECK(c)                              \
+  do {                                             \
+    if (!(c)) ::quadctl::fuzz::fail(__FILE__, #c); \
   } while (0)

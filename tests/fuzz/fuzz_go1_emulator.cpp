@@ -69,7 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* input, std::size_t input_si
   FUZZ_CHECK(emu.stats().commands_applied == applied + (got == WireStatus::Ok ? 1 : 0));
   if (!emu.backend().command_rejected())
     for (const MotorCommand& m : emu.applied_commands().joint)
-      FUZZ_CHECK(std::isfinite(m.tau) && std::isfinite(m.kp) && std::isfinite(m.kd) && m.kp >= 0.0 && m.kd >= 0.0);
+      FUZZ_CHECK(std::isfinite(m.tau) && std::isfinite(m.kp) && std::isfinite(m.kd) && m.kp >= 0.0 &&
+                 m.kd >= 0.0);
   emu.reply();
   uint8_t out[kLowStateLength];
   int replies = 0;

@@ -81,7 +81,8 @@ float expected_wire_value(float v, float lo, float hi, float scale, bool& clampe
 }
 
 // The datagram with the CRC of a `length`-byte packet made right (when it is long enough).
-std::vector<uint8_t> with_crc(const uint8_t* data, std::size_t size, std::size_t length, bool fix, bool encrypt) {
+std::vector<uint8_t> with_crc(const uint8_t* data, std::size_t size, std::size_t length, bool fix,
+                              bool encrypt) {
   std::vector<uint8_t> d(data, data + size);
   if (fix && size >= length) {
     const uint32_t crc = go1_packet_crc(d.data(), length);

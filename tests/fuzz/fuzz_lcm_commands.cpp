@@ -33,13 +33,15 @@ bool same(const PathSpec& a, const PathSpec& b) {
       a.num_waypoints != b.num_waypoints)
     return false;
   for (int i = 0; i < kMaxWaypoints; ++i)
-    if (!same(a.waypoints[i][0], b.waypoints[i][0]) || !same(a.waypoints[i][1], b.waypoints[i][1])) return false;
+    if (!same(a.waypoints[i][0], b.waypoints[i][0]) || !same(a.waypoints[i][1], b.waypoints[i][1]))
+      return false;
   return true;
 }
 
 bool same(const ParameterUpdate& a, const ParameterUpdate& b) {
-  return same(a.step_height, b.step_height) && same(a.occupancy, b.occupancy) && same(a.stiffness, b.stiffness) &&
-         same(a.damping, b.damping) && same(a.k_x, b.k_x) && same(a.k_y, b.k_y) && same(a.k_theta, b.k_theta);
+  return same(a.step_height, b.step_height) && same(a.occupancy, b.occupancy) &&
+         same(a.stiffness, b.stiffness) && same(a.damping, b.damping) && same(a.k_x, b.k_x) &&
+         same(a.k_y, b.k_y) && same(a.k_theta, b.k_theta);
 }
 
 bool same_velocity(const CommandState& a, const CommandState& b) {
@@ -108,7 +110,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const bool changed = h.bridge->latest_commands(now);
   FUZZ_CHECK(changed == accepted);
   if (rejected) {
-    FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) && same_params(now, old));
+    FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) &&
+               same_params(now, old));
   }
 
   const CommandLimits& lim = h.limits;
@@ -126,8 +129,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       }
       break;
     case 1:
-      expect = decodes_and_passes<lcmt::mode_command_t>(msg, n,
-                                                        [](const lcmt::mode_command_t& m) { return check_command(m); });
+      expect = decodes_and_passes<lcmt::mode_command_t>(
+          msg, n, [](const lcmt::mode_command_t& m) { return check_command(m); });
       if (accepted) {
         FUZZ_CHECK(now.mode_seq == old.mode_seq + 1);
         FUZZ_CHECK(now.mode >= ModeRequest::Stand && now.mode <= ModeRequest::Resume);
@@ -164,9 +167,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
       if (accepted) {
         FUZZ_CHECK(now.params_seq == old.params_seq + 1);
         // Every field set so far (NaN: never set) is finite and in its range.
-        const double values[kNumParameters] = {now.params.step_height, now.params.occupancy, now.params.stiffness,
-                                               now.params.damping,     now.params.k_x,       now.params.k_y,
-                                               now.params.k_theta};
+        const double values[kNumParameters] = {
+            now.params.step_height, now.params.occupancy, now.params.stiffness, now.params.damping,
+            now.params.k_x,         now.params.k_y,       now.params.k_theta};
         const auto ranges = parameter_ranges(lim);
         for (int i = 0; i < kNumParameters; ++i) {
           const double v = values[i];

@@ -99,3 +99,18 @@ def test_bad_config_names_the_key(config_path, old, new, message):
 def test_missing_config_file():
     with pytest.raises(RuntimeError, match="config '/nonexistent.yaml': cannot open"):
         c.load_config("/nonexistent.yaml")
+
+
+@pytest.mark.parametrize("where", ["top", "model"])
+def test_a_list_as_key_is_an_error_naming_the_section(config_path, where):
+    # Found by tests/fuzz/fuzz_config: YAML's "? KEY" with a non-scalar key escaped as a bare
+    # yaml-cpp "bad conversion" naming neither the file nor the section.
+    text = config_path.read_text()
+    if where == "top":
+        text = "? [a, b]\n: 1\n" + text
+    else:
+        text = text.replace("  mjcf: scene.xml", "  mjcf: scene.xml\n  ? {x: 1}\n  : 2", 1)
+    with pytest.raises(RuntimeError, match=r"config 'x': (\(top level\)|model): a key must be a name"):
+        c.load_config_from_string(text, str(config_path.parent), "x")
+    with pytest.raises(RuntimeError, match=r"path file .*: path: a key must be a name"):
+        c.load_path_from_string("type: line\n? [a]\n: 1\nfrom_start: true\nspeed: 0.2\n", "path file 'p'")

@@ -1,0 +1,75 @@
+# quadctl run configuration for the Unitree Go1. Every gain and gait parameter lives here (robot
+# geometry and inertia live in the model files). Values are the paper's (Pedro et al., Sensors
+# 2024) unless a comment says otherwise. Every key is required; unknown keys are errors.
+model:
+  urdf: go1.urdf                 # controller model, relative to this file
+  mjcf: scene.xml                # MuJoCo scene, relative to this file
+?  # Reflected rotor inertia N^2 I_rotor [kg m^2] (hip, thigh, calf) added to M(q); must equal the
+  # MJCF joint armature (docs/model-choices.md). [0, 0, 0] turns it off.
+  rotor_armature: [0.00403, 0.00403, 0.00906]
+
+gait:
+  type: trot                     # walk (static walk, lateral sequence) | trot
+  occupancy: 0.8                 # beta_t, duty factor of each foot (Sec. 2.4, Fig. 4)
+  curve_support_share: 0.6       # beta_u, support share of the Bezier parameter (Sec. 2.4)
+  # Step height h [m]. Ours: the paper's Fig. 2 value. Its simulations used 0.175 m, which at
+  # 2 Hz and 0.18 m steps needs 1.7x the joint velocity limit (python -m quadctl bezier).
+  step_height: 1.06
+  base_height: 0.30              # trunk height above the feet [m] (Sec. 4.1)
+  max_step_length: 0.18          # cp_max of Algorithm 1 [m]
+  min_frequency: 1.0             # Algorithm 1 [Hz]
+  max_frequency: 2.0             # Algorithm 1 [Hz]
+  # Ours: the step curve gets d beta_t / 1.4 instead of Eq. 21's d = v / f, so its support stroke
+  # (1.4 d of Eq. 19 in beta_t / f) moves the foot at v. false = the paper (1.75 v on average).
+  # Not for --fixed-step. On with impedance.stance_force_feed_forward (docs/paper-notes.md items 7, 28).
+  support_stroke_matches_speed: true
+
+body_controller:
+  frame: front_shoulders         # front_shoulders (Eq. 33/38, Fig. 6) | body_centre (Eq. 39/40)
+  k_x: 0.55                      # Eq. 45 [1/s]
+  k_y: 0.55
+  k_theta: 3.5
+  min_speed_for_heading: 0.05    # ours: below this |u_a| [m/s] theta_d fades to the heading (Eq. 46)
+
+impedance:
+  mode: joint_pd                 # joint_pd (Eq. 50, the paper's) | task_torque (tau_ff + tau_fb as torque)
+  stiffness: [1000, 1000, 1000]  # K_xd [N/m]: a diagonal (3 numbers) or a full 3x3 matrix
+  damping: [44, 44, 44]          # B_xd [N s/m]
+  feed_forward: true             # tau_ff of Eq. 48
+  # Ours: joint_pd also sends the off-diagonal part of J^T K J and J^T B J (Eq. 50) as feed-forward
+  # torque at the tick's state. false = the paper (diagonals only). docs/paper-notes.md item 21.
+  joint_coupling_feed_forward: false
+  # Ours: support legs add J^T f to tau_ff, f = their share of the robot's weight (URDF total mass)
+  # pushed down along the IMU's gravity, faded in/out at touchdown/lift-off and gated by measured
+  # foot contact (none when suspended), so the trunk's weight is no longer carried by the K_xd
+  # spring's deflection alone. false = the paper (Eq. 48 is the leg's own fixed-base dynamics). On
+  # by measurement, with gait.support_stroke_matches_speed (alone it fixes the drift but doubles
+  # the speed): stepping in place drifts trot 6 mm/s instead of 6 cm/s, walk 2 instead of
+  # 6.9 cm/s; lemniscate 3.7 / 3.5 cm instead of 4.6 / 11.6 cm (trot / walk). docs/paper-notes.md
+  # item 28.
+  stance_force_feed_forward: true
+  stance_force_ramp: 0.05        # ours: the stance force's fade at touchdown/lift-off and contact [s]
+  inverse_epsilon: 0.02          # ours: damped J^-1 below this smallest singular value [m/rad]
+  inverse_lambda_max: 0.02       # ours: its largest damping [m/rad]
+
+controller:
+  stand_up_duration: 2.0         # ours: lying -> standing feet [s] (minimum-jerk in foot space)
+  lie_down_duration: 2.0         # ours [s]
+  gait_blend_duration: 0.5       # ours: step curves fade in/out around P3 at gait start/stop [s]
+  gait_switch_duration: 1.0      # ours: relative phases move between walk and trot [s]
+  lying_joint_angles: [0.0, 1.14, -2.70]  # ours: foot targets of lie-down (hip, thigh, calf) [rad]
+  velocity_source: path          #t hap (built-in path follower) | command (LCM body velocity)
+  pose_source: ground_truth      # ground_truth (simulation); an estimator comes later
+  auto_walk_delay: 1.0           # ours: with --start walk, standing time before the gait starts [s]
+
+safety:
+  max_tilt: 0.7                  # ours: roll or pitch beyond this [rad] is a fall -> damping
+  joint_limit_margin: 0.1        # ours: a measured joint angle this far [rad] past its URDF limit -> damping
+  command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
+  max_stale_ticks: 20            # ours: ticks (1 ms) without a fresh robot state (lost packets) -> damping
+  max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
+
+path:
+  type: line
+  from_start: true
+  speed: 0.2
