@@ -112,5 +112,5 @@ def test_a_list_as_key_is_an_error_naming_the_section(config_path, where):
         text = text.replace("  mjcf: scene.xml", "  mjcf: scene.xml\n  ? {x: 1}\n  : 2", 1)
     with pytest.raises(RuntimeError, match=r"config 'x': (\(top level\)|model): a key must be a name"):
         c.load_config_from_string(text, str(config_path.parent), "x")
-    with pytest.raises(RuntimeError, match=r"path file .*: path: a key must be a name"):
-        c.load_path_from_string("type: line\n? [a]\n: 1\nfrom_start: true\nspeed: 0.2\n", "path file 'p'")
+    with pytest.raises(RuntimeError, match=r"path: a key must be a name"):
+        c.load_path_from_string("type: line\n? [a]\n: 1\nfrom_start: true\nspeed: 0.2\n")
