@@ -94,8 +94,7 @@ constexpr CrcTables make_crc_tables() {
 constexpr CrcTables kCrc = make_crc_tables();
 
 // Wire layout (docs/go1-protocol.md §5, §7).
-constexpr std::size_t kHeaderBytes = 22;
-constexpr std::size_t kCmdMotorOffset = 22, kCmdMotorBytes = 27;
+constexpr std::size_t kCmdMotorOffset = 22, kCmdMotorBytes = 27;  // after the 22-byte header
 constexpr std::size_t kCmdBmsOffset = 562, kCmdRemoteOffset = 566, kCmdReserveOffset = 606;
 constexpr std::size_t kCmdCrcOffset = 610;
 constexpr std::size_t kStateImuOffset = 22, kStateMotorOffset = 75, kStateMotorBytes = 32;
