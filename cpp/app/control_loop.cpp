@@ -111,7 +111,7 @@ void ControlLoop::report_backend_error(const RobotState& state, const char* what
   e.mode = ControlMode::Damping;
   std::snprintf(e.code, sizeof(e.code), "backend_error");
   std::snprintf(e.text, sizeof(e.text), "%s %s: %s", backend_.name(), what, backend_.error_message());
-  for (int i = 0; i < 1000 && !bridge_.push_status(e); ++i)
+  for (int i = 0; i < 1000 && !bridge_.push_status(e, i < 999); ++i)  // only the last try counts a drop
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ++stats_.events;
   std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what,
@@ -158,7 +158,9 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     last_t0 = t0;
     // status events and robot state before the telemetry: the log keeps this push order
     for (int i = 0; i < out.num_events; ++i) {
-      while (!bridge_.push_status(out.events[i]) && !options_.realtime) std::this_thread::yield();
+      if (options_.realtime) bridge_.push_status(out.events[i]);  // a full ring drops (counted)
+      else
+        while (!bridge_.push_status(out.events[i], true)) std::this_thread::yield();
       if (std::strcmp(out.events[i].code, "fall") == 0) ++stats_.falls;
       ++stats_.events;
     }
@@ -168,8 +170,8 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     } else {
       // As fast as possible, the simulation waits for the log writer instead of dropping, so the
       // log is complete and the same every run (nothing is real-time here).
-      while (!bridge_.push_robot_state(state)) std::this_thread::yield();
-      while (!bridge_.push_telemetry(tel)) std::this_thread::yield();
+      while (!bridge_.push_robot_state(state, true)) std::this_thread::yield();
+      while (!bridge_.push_telemetry(tel, true)) std::this_thread::yield();
     }
     if (tick % ControlLoopOptions::kLinkHealthTicks == 0 && backend_.link_health(link))
       bridge_.push_link_health(tel.time, backend_.name(), link);  // full ring: this report is dropped

@@ -412,14 +412,14 @@ void LcmBridge::fail_log(int error) {
 
 bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
 // The element first, then its tag: once the publish thread sees the tag, the element is there.
-bool LcmBridge::push_telemetry(const Telemetry& t) {
-  return telemetry_.try_push(t) && push_order_.try_push(Pushed::Telemetry);
+bool LcmBridge::push_telemetry(const Telemetry& t, bool retry) {
+  return telemetry_.try_push(t, !retry) && push_order_.try_push(Pushed::Telemetry);
 }
-bool LcmBridge::push_robot_state(const RobotState& s) {
-  return robot_states_.try_push(s) && push_order_.try_push(Pushed::RobotState);
+bool LcmBridge::push_robot_state(const RobotState& s, bool retry) {
+  return robot_states_.try_push(s, !retry) && push_order_.try_push(Pushed::RobotState);
 }
-bool LcmBridge::push_status(const StatusEvent& e) {
-  return status_.try_push(e) && push_order_.try_push(Pushed::Status);
+bool LcmBridge::push_status(const StatusEvent& e, bool retry) {
+  return status_.try_push(e, !retry) && push_order_.try_push(Pushed::Status);
 }
 bool LcmBridge::push_link_health(double time, const char* backend, const LinkHealth& h) {
   LinkReport r;

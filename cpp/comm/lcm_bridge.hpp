@@ -107,9 +107,11 @@ class LcmBridge {
   bool latest_commands(CommandState& out);
   // Queue for publication; false (and counted) when the ring is full. Call all three from one
   // thread (the control thread): they are published and logged in the order they were pushed.
-  bool push_telemetry(const Telemetry& t);     // controller_state_t + timing_t
-  bool push_robot_state(const RobotState& s);  // robot_state_t
-  bool push_status(const StatusEvent& e);      // status_t
+  // retry = true: the caller tries again until it succeeds (a simulation that waits for the log
+  // writer), so a full ring is not counted as a drop.
+  bool push_telemetry(const Telemetry& t, bool retry = false);     // controller_state_t + timing_t
+  bool push_robot_state(const RobotState& s, bool retry = false);  // robot_state_t
+  bool push_status(const StatusEvent& e, bool retry = false);      // status_t
   bool push_link_health(double time, const char* backend, const LinkHealth& h);  // link_health_t
 
   LcmBridgeStats stats() const;

@@ -82,12 +82,13 @@ class SpscRing {
   SpscRing& operator=(const SpscRing&) = delete;
 
   // --- producer ---
-  bool try_push(const T& v) {
+  // count_drop = false: the caller will try again (a full ring is then no loss, not counted).
+  bool try_push(const T& v, bool count_drop = true) {
     const uint64_t tail = tail_.load(std::memory_order_relaxed);
     if (tail - head_cache_ >= capacity_) {
       head_cache_ = head_.load(std::memory_order_acquire);
       if (tail - head_cache_ >= capacity_) {
-        dropped_.fetch_add(1, std::memory_order_relaxed);
+        if (count_drop) dropped_.fetch_add(1, std::memory_order_relaxed);
         return false;
       }
     }

@@ -160,6 +160,21 @@ TEST(SpscRing, FifoAndDropsWhenFull) {
   }
 }
 
+// A push the caller will retry (a simulation waiting for the log writer) is no loss: not counted.
+TEST(SpscRing, ARetriedPushIsNotCountedAsADrop) {
+  SpscRing<int> r(2);
+  EXPECT_TRUE(r.try_push(1));
+  EXPECT_TRUE(r.try_push(2));
+  EXPECT_FALSE(r.try_push(3, false));
+  EXPECT_EQ(r.dropped(), 0u);
+  EXPECT_FALSE(r.try_push(3));
+  EXPECT_EQ(r.dropped(), 1u);
+  int v = 0;
+  EXPECT_TRUE(r.try_pop(v));
+  EXPECT_TRUE(r.try_push(3, false));
+  EXPECT_EQ(r.dropped(), 1u);
+}
+
 TEST(SpscRing, TwoThreadsInOrderIntactDropsCounted) {
   SpscRing<Payload> ring(64);
   constexpr uint64_t kPushes = 200000;
