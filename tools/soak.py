@@ -134,7 +134,8 @@ def main():
           f"{s['log_errors']} errors")
     print(f"  RMS path error {s['rms_path_error']:.4f} m over {s['walk_time']:.0f} s of walking")
     ok = (readable and events == s["logged"] and s["allocations"] == 0 and last - first < 5 * 1024 and
-          s["log_errors"] == 0 and s["dropped_status"] == 0 and unlogged == 0 and s["lcm_received"] > 0)
+          s["log_errors"] == 0 and s["dropped_status"] == 0 and s["dropped_telemetry"] == 0 and
+          s["dropped_robot_state"] == 0 and unlogged == 0 and s["lcm_received"] > 0)
     print("soak: " + ("passed" if ok else "FAILED"))
     return 0 if ok else 1
 
