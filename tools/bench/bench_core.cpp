@@ -19,24 +19,13 @@
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 
+#include "bench_timing.hpp"
+
 using namespace quadctl;
-using Clock = std::chrono::steady_clock;
 
 static volatile double g_sink = 0.0;
 
-// Median over `batches` of the mean time per call within a batch of `n` calls.
-static double ns_per_call(const std::function<void(int)>& body, int n, int batches) {
-  std::vector<double> t;
-  body(n / 10 + 1);  // warm-up
-  for (int b = 0; b < batches; ++b) {
-    const auto t0 = Clock::now();
-    body(n);
-    const auto t1 = Clock::now();
-    t.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / n);
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
-}
+using bench::ns_per_call;
 
 int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
