@@ -265,7 +265,7 @@ BackendStatus Go1LowBackend::activate() {
                   kJointNames[j], q, options_.lying_joints[j % 3], options_.lying_tolerance);
   }
   for (int leg = 0; leg < kNumLegs; ++leg) foot_floor_[leg] = state_.footForce[leg];
-  active_since_ = last_valid_time_ = now();
+  last_valid_time_ = now();
   link_lost_ = false;
   return BackendStatus::Ok;
 }

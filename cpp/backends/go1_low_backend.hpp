@@ -73,9 +73,7 @@ class Go1LowBackend : public RobotBackend {
   bool link_health(LinkHealth& out) const override;
   const LinkHealth& link_stats() const { return stats_; }
   const WireClamps& clamps() const { return clamps_; }
-  const Go1LowState& last_state() const { return state_; }
   const Go1LowBackendOptions& options() const { return options_; }
-  uint8_t robot_model() const { return static_cast<uint8_t>(state_.SN[0] >> 8); }  // 3 = EDU
 
  private:
   int drain(bool* got_new);  // reads every queued datagram; -1 on a socket error
@@ -93,7 +91,7 @@ class Go1LowBackend : public RobotBackend {
   Go1LowCmd cmd_;      // the command being built (slots 12..19 stay as InitCmdData left them)
   bool have_state_ = false;
   uint32_t first_tick_ = 0;
-  double last_valid_time_ = 0.0, last_send_time_ = 0.0, active_since_ = 0.0;
+  double last_valid_time_ = 0.0, last_send_time_ = 0.0;
   bool link_lost_ = false;
   RobotFault pending_fault_ = RobotFault::None;  // from the last write's safety layer
   int pending_fault_joint_ = -1;
