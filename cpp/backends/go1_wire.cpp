@@ -158,10 +158,11 @@ void get_header(const uint8_t* p, Msg& m) {
 }
 
 // docs/go1-protocol.md §8: head, level, then the CRC.
-WireStatus check_identity(const uint8_t* data, std::size_t length, std::size_t wire_length) {
+WireStatus check_identity(const uint8_t* data, std::size_t length, std::size_t wire_length,
+                          uint8_t level = kLowLevel) {
   if (data == nullptr || length < wire_length) return WireStatus::Short;
   if (data[0] != kWireHead0 || data[1] != kWireHead1) return WireStatus::BadHead;
-  if (data[2] != kLowLevel) return WireStatus::BadLevel;
+  if (data[2] != level) return WireStatus::BadLevel;
   return WireStatus::Ok;
 }
 
@@ -345,6 +346,204 @@ WireStatus decode_low_state(const uint8_t* data, std::size_t length, Go1LowState
   state.tick = get_u32(data + kStateTickOffset);
   std::memcpy(state.wirelessRemote.data(), data + kStateRemoteOffset, state.wirelessRemote.size());
   state.reserve = get_u32(data + kStateReserveOffset);
+  return WireStatus::Ok;
+}
+
+// ---- HighCmd / HighState (docs/go1-protocol.md §9) ------------------------------------------------
+namespace {
+constexpr std::size_t kHighCmdCrcOffset = 125;
+constexpr std::size_t kHsImu = 22, kHsMotor = 75, kHsMotorBytes = 38, kHsBms = 835, kHsFootForce = 869;
+constexpr std::size_t kHsFootForceEst = 877, kHsMode = 885, kHsProgress = 886, kHsGait = 890;
+constexpr std::size_t kHsFootRaise = 891, kHsPosition = 895, kHsBodyHeight = 907, kHsVelocity = 911;
+constexpr std::size_t kHsYawSpeed = 923, kHsRange = 927, kHsFootPos = 943, kHsFootSpeed = 991;
+constexpr std::size_t kHsRemote = 1039, kHsReserve = 1079, kHsCrc = 1083;
+static_assert(kHsMotor + kWireMotors * kHsMotorBytes == kHsBms, "HighState layout");
+static_assert(kHsBms + 34 == kHsFootForce, "HighState layout");
+static_assert(kHsCrc + 4 == kHighStateLength, "HighState layout");
+static_assert(kHighCmdCrcOffset + 4 == kHighCmdLength, "HighCmd layout");
+
+void put_imu(uint8_t* p, const Go1Imu& imu) {
+  for (int k = 0; k < 4; ++k) put_f32(p + 4 * k, imu.quaternion[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 16 + 4 * k, imu.gyroscope[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 28 + 4 * k, imu.accelerometer[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 40 + 4 * k, imu.rpy[k]);
+  put_i8(p + 52, imu.temperature);
+}
+
+void get_imu(const uint8_t* p, Go1Imu& imu) {
+  for (int k = 0; k < 4; ++k) imu.quaternion[k] = get_f32(p + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.gyroscope[k] = get_f32(p + 16 + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.accelerometer[k] = get_f32(p + 28 + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.rpy[k] = get_f32(p + 40 + 4 * k);
+  imu.temperature = get_i8(p + 52);
+}
+
+template <std::size_t N>
+void put_f32s(uint8_t* p, const std::array<float, N>& v) {
+  for (std::size_t k = 0; k < N; ++k) put_f32(p + 4 * k, v[k]);
+}
+template <std::size_t N>
+void get_f32s(const uint8_t* p, std::array<float, N>& v) {
+  for (std::size_t k = 0; k < N; ++k) v[k] = get_f32(p + 4 * k);
+}
+}  // namespace
+
+const char* go1_high_mode_name(uint8_t mode) {
+  switch (static_cast<Go1HighMode>(mode)) {
+    case Go1HighMode::Idle: return "idle";
+    case Go1HighMode::ForceStand: return "force_stand";
+    case Go1HighMode::VelocityWalk: return "velocity_walk";
+    case Go1HighMode::PositionWalk: return "position_walk";
+    case Go1HighMode::Path: return "path";
+    case Go1HighMode::StandDown: return "stand_down";
+    case Go1HighMode::StandUp: return "stand_up";
+    case Go1HighMode::Damping: return "damping";
+    case Go1HighMode::RecoveryStand: return "recovery_stand";
+  }
+  return "unknown";
+}
+
+std::size_t encode_high_cmd(const Go1HighCmd& cmd, uint8_t* out) {
+  put_header(out, cmd.head, cmd.levelFlag, cmd.frameReserve, cmd.SN, cmd.version, cmd.bandWidth);
+  put_u8(out + 22, cmd.mode);
+  put_u8(out + 23, cmd.gaitType);
+  put_u8(out + 24, cmd.speedLevel);
+  put_f32(out + 25, cmd.footRaiseHeight);
+  put_f32(out + 29, cmd.bodyHeight);
+  put_f32s(out + 33, cmd.position);
+  put_f32s(out + 41, cmd.euler);
+  put_f32s(out + 53, cmd.velocity);
+  put_f32(out + 61, cmd.yawSpeed);
+  put_u8(out + 65, cmd.bms_off == 0xA5 ? 0 : cmd.bms_off);  // 0xA5 switches the battery off
+  std::memcpy(out + 66, cmd.bms_reserve.data(), 3);
+  for (int k = 0; k < 4; ++k) std::memcpy(out + 69 + 3 * k, cmd.led[k].data(), 3);
+  std::memcpy(out + 81, cmd.wirelessRemote.data(), cmd.wirelessRemote.size());
+  put_u32(out + 121, cmd.reserve);
+  put_u32(out + kHighCmdCrcOffset, go1_packet_crc(out, kHighCmdLength));  // plain, as SetSend(HighCmd&)
+  return kHighCmdLength;
+}
+
+WireStatus decode_high_cmd(const uint8_t* data, std::size_t length, Go1HighCmd& cmd) {
+  const WireStatus identity = check_identity(data, length, kHighCmdLength, kHighLevel);
+  if (identity != WireStatus::Ok) return identity;
+  const uint32_t crc = go1_packet_crc(data, kHighCmdLength);
+  const uint32_t stored = get_u32(data + kHighCmdCrcOffset);
+  if (stored != crc && stored != go1_encrypt_crc(crc)) return WireStatus::BadCrc;
+  get_header(data, cmd);
+  cmd.mode = data[22];
+  cmd.gaitType = data[23];
+  cmd.speedLevel = data[24];
+  cmd.footRaiseHeight = get_f32(data + 25);
+  cmd.bodyHeight = get_f32(data + 29);
+  get_f32s(data + 33, cmd.position);
+  get_f32s(data + 41, cmd.euler);
+  get_f32s(data + 53, cmd.velocity);
+  cmd.yawSpeed = get_f32(data + 61);
+  cmd.bms_off = data[65];
+  std::memcpy(cmd.bms_reserve.data(), data + 66, 3);
+  for (int k = 0; k < 4; ++k) std::memcpy(cmd.led[k].data(), data + 69 + 3 * k, 3);
+  std::memcpy(cmd.wirelessRemote.data(), data + 81, cmd.wirelessRemote.size());
+  cmd.reserve = get_u32(data + 121);
+  return WireStatus::Ok;
+}
+
+std::size_t encode_high_state(const Go1HighState& state, uint8_t* out) {
+  put_header(out, state.head, state.levelFlag, state.frameReserve, state.SN, state.version, state.bandWidth);
+  put_imu(out + kHsImu, state.imu);
+  for (int i = 0; i < kWireMotors; ++i) {
+    const Go1MotorState& m = state.motorState[i];
+    uint8_t* s = out + kHsMotor + kHsMotorBytes * i;
+    put_u8(s + 0, m.mode);
+    put_f32(s + 1, m.q);
+    put_f32(s + 5, m.dq);
+    put_f32(s + 9, m.ddq);
+    put_f32(s + 13, m.tauEst);
+    put_f32(s + 17, m.q_raw);
+    put_f32(s + 21, m.dq_raw);
+    put_f32(s + 25, m.ddq_raw);
+    put_i8(s + 29, m.temperature);
+    put_u32(s + 30, m.reserve[0]);
+    put_u32(s + 34, m.reserve[1]);
+  }
+  const Go1Bms& b = state.bms;
+  uint8_t* p = out + kHsBms;
+  put_u8(p + 0, b.version_h);
+  put_u8(p + 1, b.version_l);
+  put_u8(p + 2, b.bms_status);
+  put_u8(p + 3, b.SOC);
+  put_i32(p + 4, b.current);
+  put_u16(p + 8, b.cycle);
+  put_i8(p + 10, b.BQ_NTC[0]);
+  put_i8(p + 11, b.BQ_NTC[1]);
+  put_i8(p + 12, b.MCU_NTC[0]);
+  put_i8(p + 13, b.MCU_NTC[1]);
+  for (int k = 0; k < 10; ++k) put_u16(p + 14 + 2 * k, b.cell_vol[k]);
+  for (int k = 0; k < 4; ++k) put_i16(out + kHsFootForce + 2 * k, state.footForce[k]);
+  for (int k = 0; k < 4; ++k) put_i16(out + kHsFootForceEst + 2 * k, state.footForceEst[k]);
+  put_u8(out + kHsMode, state.mode);
+  put_f32(out + kHsProgress, state.progress);
+  put_u8(out + kHsGait, state.gaitType);
+  put_f32(out + kHsFootRaise, state.footRaiseHeight);
+  put_f32s(out + kHsPosition, state.position);
+  put_f32(out + kHsBodyHeight, state.bodyHeight);
+  put_f32s(out + kHsVelocity, state.velocity);
+  put_f32(out + kHsYawSpeed, state.yawSpeed);
+  put_f32s(out + kHsRange, state.rangeObstacle);
+  for (int k = 0; k < 4; ++k) put_f32s(out + kHsFootPos + 12 * k, state.footPosition2Body[k]);
+  for (int k = 0; k < 4; ++k) put_f32s(out + kHsFootSpeed + 12 * k, state.footSpeed2Body[k]);
+  std::memcpy(out + kHsRemote, state.wirelessRemote.data(), state.wirelessRemote.size());
+  put_u32(out + kHsReserve, state.reserve);
+  put_u32(out + kHsCrc, go1_encrypt_crc(go1_packet_crc(out, kHighStateLength)));  // "encrypted"
+  return kHighStateLength;
+}
+
+WireStatus decode_high_state(const uint8_t* data, std::size_t length, Go1HighState& state) {
+  const WireStatus identity = check_identity(data, length, kHighStateLength, kHighLevel);
+  if (identity != WireStatus::Ok) return identity;
+  if (go1_decrypt_crc(get_u32(data + kHsCrc)) != go1_packet_crc(data, kHighStateLength))
+    return WireStatus::BadCrc;
+  get_header(data, state);
+  get_imu(data + kHsImu, state.imu);
+  for (int i = 0; i < kWireMotors; ++i) {
+    Go1MotorState& m = state.motorState[i];
+    const uint8_t* s = data + kHsMotor + kHsMotorBytes * i;
+    m.mode = s[0];
+    m.q = get_f32(s + 1);
+    m.dq = get_f32(s + 5);
+    m.ddq = get_f32(s + 9);
+    m.tauEst = get_f32(s + 13);
+    m.q_raw = get_f32(s + 17);
+    m.dq_raw = get_f32(s + 21);
+    m.ddq_raw = get_f32(s + 25);
+    m.temperature = get_i8(s + 29);
+    m.reserve = {get_u32(s + 30), get_u32(s + 34)};
+  }
+  Go1Bms& b = state.bms;
+  const uint8_t* p = data + kHsBms;
+  b.version_h = p[0];
+  b.version_l = p[1];
+  b.bms_status = p[2];
+  b.SOC = p[3];
+  b.current = get_i32(p + 4);
+  b.cycle = get_u16(p + 8);
+  b.BQ_NTC = {get_i8(p + 10), get_i8(p + 11)};
+  b.MCU_NTC = {get_i8(p + 12), get_i8(p + 13)};
+  for (int k = 0; k < 10; ++k) b.cell_vol[k] = get_u16(p + 14 + 2 * k);
+  for (int k = 0; k < 4; ++k) state.footForce[k] = get_i16(data + kHsFootForce + 2 * k);
+  for (int k = 0; k < 4; ++k) state.footForceEst[k] = get_i16(data + kHsFootForceEst + 2 * k);
+  state.mode = data[kHsMode];
+  state.progress = get_f32(data + kHsProgress);
+  state.gaitType = data[kHsGait];
+  state.footRaiseHeight = get_f32(data + kHsFootRaise);
+  get_f32s(data + kHsPosition, state.position);
+  state.bodyHeight = get_f32(data + kHsBodyHeight);
+  get_f32s(data + kHsVelocity, state.velocity);
+  state.yawSpeed = get_f32(data + kHsYawSpeed);
+  get_f32s(data + kHsRange, state.rangeObstacle);
+  for (int k = 0; k < 4; ++k) get_f32s(data + kHsFootPos + 12 * k, state.footPosition2Body[k]);
+  for (int k = 0; k < 4; ++k) get_f32s(data + kHsFootSpeed + 12 * k, state.footSpeed2Body[k]);
+  std::memcpy(state.wirelessRemote.data(), data + kHsRemote, state.wirelessRemote.size());
+  state.reserve = get_u32(data + kHsReserve);
   return WireStatus::Ok;
 }
 

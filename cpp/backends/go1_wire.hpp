@@ -1,6 +1,7 @@
-// The Go1 low-level UDP wire format (unitree_legged_sdk v3.8, go1 branch; docs/go1-protocol.md):
-// the 614-byte LowCmd the PC sends, the 807-byte LowState the robot answers with, their CRC, and
-// the quantisation of a motor command on the way. Our own code, checked byte for byte against
+// The Go1 UDP wire format (unitree_legged_sdk v3.8, go1 branch; docs/go1-protocol.md): at the low
+// level the 614-byte LowCmd the PC sends, the 807-byte LowState the robot answers with and the
+// quantisation of a motor command on the way; at the high level (Unitree's sport mode) the
+// 129-byte HighCmd and the 1087-byte HighState; and their CRC. Our own code, checked byte for byte against
 // Unitree's compiled SDK binding in tests/python/test_go1_sdk.py (the SDK is never linked here).
 //
 // Two levels:
@@ -43,7 +44,7 @@ constexpr std::size_t kLowStateLength = 807;  // wire bytes (in memory 937); lon
                                               // accepted and their first 807 bytes parsed
 constexpr uint8_t kWireHead0 = 0xFE, kWireHead1 = 0xEF;
 constexpr uint8_t kLowLevel = 0xFF;   // levelFlag of LowCmd / LowState
-constexpr uint8_t kHighLevel = 0xEE;  // levelFlag of HighCmd / HighState (the high-level issue)
+constexpr uint8_t kHighLevel = 0xEE;  // levelFlag of HighCmd / HighState
 constexpr int kWireMotors = 20;       // motor slots on the wire; the Go1 uses 0..11 (kNumJoints)
 
 // Motor modes (MotorCmd.mode / MotorState.mode).
@@ -77,8 +78,9 @@ enum class WireStatus : uint8_t {
   Ok = 0,
   Short,     // fewer bytes than the message's wire length
   BadHead,   // head is not FE EF
-  BadLevel,  // levelFlag is not LOWLEVEL (0xFF)
-  BadCrc,    // the stored CRC does not match (plain, or encrypted where accepted)
+  BadLevel,  // levelFlag is not the message's (LOWLEVEL 0xFF, HIGHLEVEL 0xEE)
+  BadCrc,    // the stored CRC does not match (plain, or encrypted where accepted; HighState:
+             // only the encrypted form, as the SDK)
 };
 const char* wire_status_name(WireStatus s);
 
@@ -176,5 +178,101 @@ std::size_t encode_low_state(const Go1LowState& state, uint8_t* out);
 // A received datagram (>= 807 bytes; the first 807 are parsed) into `state`: head, LOWLEVEL flag
 // and the plain CRC are checked first, and `state` is left untouched unless the result is Ok.
 WireStatus decode_low_state(const uint8_t* data, std::size_t length, Go1LowState& state);
+
+// ---- HighCmd / HighState: Unitree's sport mode (docs/go1-protocol.md §9) -----------------------
+constexpr std::size_t kHighCmdLength = 129;
+constexpr std::size_t kHighStateLength = 1087;
+
+// HighCmd.mode (and HighState.mode): what the sport mode does.
+enum class Go1HighMode : uint8_t {
+  Idle = 0,           // idle / the default stand
+  ForceStand = 1,     // stand, body attitude from euler and bodyHeight
+  VelocityWalk = 2,   // walk at velocity / yawSpeed with gaitType
+  PositionWalk = 3,   // reserved
+  Path = 4,           // reserved
+  StandDown = 5,      // lower the body to the ground
+  StandUp = 6,        // rise from the ground to the stand
+  Damping = 7,        // every motor in damping: the robot sinks down
+  RecoveryStand = 8,  // get up from a fall
+};
+const char* go1_high_mode_name(uint8_t mode);  // "idle", "force_stand", ..., "unknown"
+
+// HighCmd.gaitType.
+enum class Go1Gait : uint8_t { Idle = 0, Trot = 1, TrotRunning = 2, ClimbStair = 3, TrotObstacle = 4 };
+
+// The ranges the sport mode accepts in velocity walking with the trot (the SDK header's comments).
+struct Go1HighRanges {
+  static constexpr float kVxMin = -1.1f, kVxMax = 1.5f;  // [m/s] body x
+  static constexpr float kVyMax = 1.0f;                  // |vy| [m/s]
+  static constexpr float kYawSpeedMax = 4.0f;            // |yawSpeed| [rad/s]
+  static constexpr float kFootRaiseMin = -0.06f, kFootRaiseMax = 0.03f;  // delta [m]
+  static constexpr float kBodyHeightMin = -0.13f, kBodyHeightMax = 0.03f;
+  static constexpr float kEulerMax = 0.75f;  // roll, pitch [rad] (force stand)
+  static constexpr float kEulerYawMax = 0.6f;
+};
+
+// The SDK's HighCmd (InitCmdData leaves a zeroed one with head FE EF and HIGHLEVEL).
+struct Go1HighCmd {
+  std::array<uint8_t, 2> head{kWireHead0, kWireHead1};
+  uint8_t levelFlag = kHighLevel;
+  uint8_t frameReserve = 0;
+  std::array<uint32_t, 2> SN{};
+  std::array<uint32_t, 2> version{};
+  uint16_t bandWidth = 0;
+  uint8_t mode = 0;       // Go1HighMode
+  uint8_t gaitType = 0;   // Go1Gait
+  uint8_t speedLevel = 0;  // reserved
+  float footRaiseHeight = 0.0f;  // delta from the sport mode's default [m]
+  float bodyHeight = 0.0f;       // delta [m]
+  std::array<float, 2> position{};  // reserved
+  std::array<float, 3> euler{};     // roll, pitch, yaw [rad] (force stand)
+  std::array<float, 2> velocity{};  // vx, vy [m/s], body frame
+  float yawSpeed = 0.0f;            // [rad/s]
+  uint8_t bms_off = 0;              // never 0xA5 (encode_high_cmd sends it as 0)
+  std::array<uint8_t, 3> bms_reserve{};
+  std::array<std::array<uint8_t, 3>, 4> led{};  // r, g, b
+  std::array<uint8_t, 40> wirelessRemote{};
+  uint32_t reserve = 0;
+};
+
+// The SDK's HighState: the in-memory layout, which is also the wire's.
+struct Go1HighState {
+  std::array<uint8_t, 2> head{kWireHead0, kWireHead1};
+  uint8_t levelFlag = kHighLevel;
+  uint8_t frameReserve = 0;
+  std::array<uint32_t, 2> SN{};
+  std::array<uint32_t, 2> version{};
+  uint16_t bandWidth = 0;
+  Go1Imu imu;
+  std::array<Go1MotorState, kWireMotors> motorState{};  // 38 bytes each on this wire (all f32)
+  Go1Bms bms;                                           // cell_vol u16 on this wire
+  std::array<int16_t, 4> footForce{};
+  std::array<int16_t, 4> footForceEst{};
+  uint8_t mode = 0;        // the sport mode's current Go1HighMode
+  float progress = 0.0f;   // reserved
+  uint8_t gaitType = 0;
+  float footRaiseHeight = 0.0f;      // [m]
+  std::array<float, 3> position{};   // odometry, inertial frame [m]; drifts
+  float bodyHeight = 0.0f;           // [m]
+  std::array<float, 3> velocity{};   // forward, side [m/s], rotate [rad/s]; body frame
+  float yawSpeed = 0.0f;             // [rad/s]
+  std::array<float, 4> rangeObstacle{};
+  std::array<std::array<float, 3>, 4> footPosition2Body{};  // [m], trunk frame
+  std::array<std::array<float, 3>, 4> footSpeed2Body{};     // [m/s]
+  std::array<uint8_t, 40> wirelessRemote{};
+  uint32_t reserve = 0;
+};
+
+// The 129 wire bytes of `cmd`, plain CRC (as the SDK's SetSend(HighCmd&)). bms_off 0xA5 is sent as
+// 0. Returns kHighCmdLength.
+std::size_t encode_high_cmd(const Go1HighCmd& cmd, uint8_t* out);
+// The robot's side (the emulator): a received datagram into `cmd`; the plain or the encrypted CRC.
+WireStatus decode_high_cmd(const uint8_t* data, std::size_t length, Go1HighCmd& cmd);
+// The robot's side: the 1087 wire bytes of `state` with the "encrypted" CRC the sport mode sends.
+std::size_t encode_high_state(const Go1HighState& state, uint8_t* out);
+// A received datagram (>= 1087 bytes; the first 1087 parsed) into `state`. As the SDK: head,
+// HIGHLEVEL, then the stored CRC decrypted must match (a plain CRC is BadCrc). `state` is left
+// untouched unless Ok.
+WireStatus decode_high_state(const uint8_t* data, std::size_t length, Go1HighState& state);
 
 }  // namespace quadctl
