@@ -137,7 +137,8 @@ endif()
 # --- the executable ----------------------------------------------------------------------------
 if(TARGET quadctl_backends AND TARGET quadctl_comm)
   # the 1 kHz loop against RobotBackend (thread_allocations() comes from the executable)
-  add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp)
+  add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp
+              ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
   add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp
                          ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)

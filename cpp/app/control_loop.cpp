@@ -60,23 +60,77 @@ double ControlLoopStats::displacement() const {
 
 ControlLoop::ControlLoop(RobotBackend& backend, QuadrupedController& controller, LcmBridge& bridge,
                          const ControlLoopOptions& options)
-    : backend_(backend), controller_(controller), bridge_(bridge), options_(options) {}
+    : backend_(backend), controller_(controller), bridge_(bridge), options_(options), schedule_(options.schedule) {}
 
-void ControlLoop::merge_schedule(CommandState& command, double now) {
+void ModeSchedule::merge(CommandState& command, double now) {
   if (command.mode_seq != lcm_mode_seq_) {
     lcm_mode_seq_ = command.mode_seq;
-    mode_request_ = command.mode;
+    request_ = command.mode;
     ++mode_seq_;
   }
-  for (; next_scheduled_ < options_.schedule.size() && options_.schedule[next_scheduled_].first <= now + 1e-9;
-       ++next_scheduled_) {
-    mode_request_ = options_.schedule[next_scheduled_].second;
+  for (; next_ < schedule_.size() && schedule_[next_].first <= now + 1e-9; ++next_) {
+    request_ = schedule_[next_].second;
     ++mode_seq_;
-    if (mode_request_ == ModeRequest::EStop) ++extra_estops_;
+    if (request_ == ModeRequest::EStop) ++extra_estops_;
   }
   command.mode_seq = mode_seq_;
-  command.mode = mode_request_;
+  command.mode = request_;
   command.estop_seq += extra_estops_;
+}
+
+void WalkMetrics::add(ControlLoopStats& st, const Telemetry& tel, const Eigen::Vector2d& xy,
+                      bool from_ground_truth, bool known, double dt) {
+  const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
+  if (!walking) {
+    last_xy_.setConstant(NAN);
+    return;
+  }
+  if (gait_start_ < 0) gait_start_ = tel.time;
+  st.walk_time += dt;
+  st.metrics_from_ground_truth = from_ground_truth;
+  if (!known) st.pose_known = false;
+  if (last_xy_.allFinite()) st.distance += (xy - last_xy_).norm();
+  if (!st.walk_from.allFinite()) st.walk_from = xy;
+  st.walk_to = xy;
+  last_xy_ = xy;
+  if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start_ > 5.0) {
+    st.path_error_sq += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
+    ++st.path_error_n;
+  }
+}
+
+TickPacer::TickPacer(double period) : period_(period) {}
+
+void TickPacer::start() {
+  clock_gettime(CLOCK_MONOTONIC, &next_);
+  last_wake_ = now_s();
+}
+
+void TickPacer::wait(ControlLoopStats& st, const std::atomic<bool>& stop) {
+  next_.tv_nsec += static_cast<long>(std::llround(period_ * 1e9));
+  if (next_.tv_nsec >= 1000000000) {
+    next_.tv_nsec -= 1000000000;
+    ++next_.tv_sec;
+  }
+  const double target = next_.tv_sec + 1e-9 * next_.tv_nsec;
+  const double before_sleep = now_s();
+  const double work = before_sleep - last_wake_;
+  st.worst_work = std::max(st.worst_work, work);
+  if (work > period_) ++st.late_work;
+  const double late = before_sleep - target;
+  if (late > 0.0) {
+    ++st.overruns;
+    if (late > period_) {  // more than a period behind: resynchronise instead of bursting ticks
+      st.missed_ticks += static_cast<long>(late / period_);
+      clock_gettime(CLOCK_MONOTONIC, &next_);
+    }
+  } else {
+    sleep_until(next_, stop);
+    st.worst_wake_late = std::max(st.worst_wake_late, now_s() - target);
+  }
+  const double wake = now_s();
+  st.worst_period_error = std::max(st.worst_period_error, std::abs(wake - last_wake_ - period_));
+  last_wake_ = wake;
 }
 
 void ControlLoop::account(const RobotState& state, const Telemetry& tel, double dt) {
@@ -98,27 +152,12 @@ void ControlLoop::account(const RobotState& state, const Telemetry& tel, double 
     }
     if (!e.valid) es.invalid_time += dt;
   }
-  if (!walking) {
-    last_xy_.setConstant(NAN);
-    return;
-  }
-  if (gait_start_ < 0) gait_start_ = tel.time;
-  stats_.walk_time += dt;
   // The trunk's path: ground truth where the backend has it, else the controller's estimate.
-  stats_.metrics_from_ground_truth = state.has_ground_truth;
   const BodyEstimate& est = controller_.estimate();
-  if (!state.has_ground_truth && !est.valid) stats_.pose_known = false;
   const Eigen::Vector2d xy = state.has_ground_truth
                                  ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
                                  : Eigen::Vector2d(est.position.x(), est.position.y());
-  if (last_xy_.allFinite()) stats_.distance += (xy - last_xy_).norm();
-  if (!stats_.walk_from.allFinite()) stats_.walk_from = xy;
-  stats_.walk_to = xy;
-  last_xy_ = xy;
-  if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start_ > 5.0) {
-    stats_.path_error_sq += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
-    ++stats_.path_error_n;
-  }
+  walk_.add(stats_, tel, xy, state.has_ground_truth, state.has_ground_truth || est.valid, dt);
 }
 
 void ControlLoop::report_backend_error(const RobotState& state, const char* what) {
@@ -144,10 +183,9 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
   const char* failed = nullptr;  // which backend call failed
   if (backend_.activate() == BackendStatus::Error) failed = "activate";
 
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  TickPacer pacer(dt);
+  pacer.start();
   const double wall_start = now_s();
-  double last_wake = wall_start;
   double last_t0 = NAN;
   long tick = 0;
   for (; !failed && (options_.max_ticks < 0 || tick < options_.max_ticks) && !stop.load(); ++tick) {
@@ -163,7 +201,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     // The controller's clock: ticks x period (the simulation's own time to rounding; exact, so a
     // replay of the logged states through the bindings reproduces the run bit for bit).
     const double now = static_cast<double>(tick) * dt;
-    merge_schedule(command, now);
+    schedule_.merge(command, now);
     const double t0 = now_s();
     controller_.step(state, command, now, out);
     const double compute = now_s() - t0;
@@ -203,32 +241,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
       stats_.compute_times.add(compute, 0.5 * dt);
     }
     account(state, tel, dt);
-    if (options_.realtime) {
-      next.tv_nsec += static_cast<long>(std::llround(dt * 1e9));
-      if (next.tv_nsec >= 1000000000) {
-        next.tv_nsec -= 1000000000;
-        ++next.tv_sec;
-      }
-      const double target = next.tv_sec + 1e-9 * next.tv_nsec;
-      const double before_sleep = now_s();
-      const double work = before_sleep - last_wake;
-      stats_.worst_work = std::max(stats_.worst_work, work);
-      if (work > dt) ++stats_.late_work;
-      const double late = before_sleep - target;
-      if (late > 0.0) {
-        ++stats_.overruns;
-        if (late > dt) {  // more than a period behind: resynchronise instead of bursting ticks
-          stats_.missed_ticks += static_cast<long>(late / dt);
-          clock_gettime(CLOCK_MONOTONIC, &next);
-        }
-      } else {
-        sleep_until(next, stop);
-        stats_.worst_wake_late = std::max(stats_.worst_wake_late, now_s() - target);
-      }
-      const double wake = now_s();
-      stats_.worst_period_error = std::max(stats_.worst_period_error, std::abs(wake - last_wake - dt));
-      last_wake = wake;
-    }
+    if (options_.realtime) pacer.wait(stats_, stop);
     if (progress) {
       progress->time.store(state.time);
       progress->x.store(tel.x);

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <time.h>
+
 #include <array>
 #include <atomic>
 #include <cstdint>
@@ -86,6 +88,48 @@ struct ControlLoopProgress {
   std::atomic<int> mode{0};
 };
 
+// --at T:MODE (sorted by T, controller time [s]) merged with the LCM mode requests: whichever came
+// last wins; a scheduled e-stop is added to the e-stop count.
+class ModeSchedule {
+ public:
+  explicit ModeSchedule(std::vector<std::pair<double, ModeRequest>> schedule) : schedule_(std::move(schedule)) {}
+  void merge(CommandState& command, double now);
+
+ private:
+  std::vector<std::pair<double, ModeRequest>> schedule_;
+  std::size_t next_ = 0;
+  uint64_t lcm_mode_seq_ = 0, mode_seq_ = 0, extra_estops_ = 0;
+  ModeRequest request_ = ModeRequest::None;
+};
+
+// The walking metrics of ControlLoopStats, one tick at a time: distance and displacement of the
+// trunk (`xy`: ground truth or the estimate), walking time, the path error after the first 5 s.
+class WalkMetrics {
+ public:
+  // `known`: xy is a pose (false: no ground truth and no valid estimate this tick).
+  void add(ControlLoopStats& stats, const Telemetry& tel, const Eigen::Vector2d& xy, bool from_ground_truth,
+           bool known, double dt);
+
+ private:
+  Eigen::Vector2d last_xy_ = Eigen::Vector2d::Constant(NAN);
+  double gait_start_ = -1.0;
+};
+
+// Real-time pacing with absolute-time sleeps (never bursting ticks after a delay: more than a
+// period late, it resynchronises and counts the missed ticks), and its statistics.
+class TickPacer {
+ public:
+  explicit TickPacer(double period);
+  void start();
+  // After a tick's work: sleep until the next tick (or count the overrun).
+  void wait(ControlLoopStats& stats, const std::atomic<bool>& stop);
+
+ private:
+  double period_;
+  timespec next_{};
+  double last_wake_ = 0.0;
+};
+
 class ControlLoop {
  public:
   // Everything must outlive the loop. Allocates its statistics here, never in run().
@@ -100,7 +144,6 @@ class ControlLoop {
   const ControlLoopStats& stats() const { return stats_; }
 
  private:
-  void merge_schedule(CommandState& command, double now);
   void account(const RobotState& state, const Telemetry& tel, double dt);
   void report_backend_error(const RobotState& state, const char* what);
 
@@ -109,13 +152,8 @@ class ControlLoop {
   LcmBridge& bridge_;
   ControlLoopOptions options_;
   ControlLoopStats stats_;
-  // --at schedule merged with the LCM mode requests
-  std::size_t next_scheduled_ = 0;
-  uint64_t lcm_mode_seq_ = 0, mode_seq_ = 0, extra_estops_ = 0;
-  ModeRequest mode_request_ = ModeRequest::None;
-  // walking metrics
-  Eigen::Vector2d last_xy_ = Eigen::Vector2d::Constant(NAN);
-  double gait_start_ = -1.0;
+  ModeSchedule schedule_;
+  WalkMetrics walk_;
 };
 
 }  // namespace quadctl

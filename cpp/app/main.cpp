@@ -1,7 +1,7 @@
 // quadctl: the 1 kHz control stack as one executable.
 //   quadctl sim [options]       the Go1 in MuJoCo (headless)
 //   quadctl go1-low [options]   the real Go1 at the low level (LowCmd / LowState over UDP)
-//   quadctl go1-high            the Go1's own gait (not in this build yet)
+//   quadctl go1-high [options]  the real Go1 at the high level: its own gait, our body controller
 // main parses the options, loads the configuration and the model, builds the controller and the
 // backend (make_backend), runs the 1 kHz loop (app/control_loop.hpp, written against RobotBackend
 // only) and writes the summary.
@@ -28,10 +28,13 @@
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
 #include "app/emulate_go1.hpp"
+#include "app/high_level_loop.hpp"
+#include "backends/go1_high_backend.hpp"
 #include "backends/go1_low_backend.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "control/command_checks.hpp"
+#include "control/high_level_controller.hpp"
 #include "control/quadruped_controller.hpp"
 
 #ifndef QUADCTL_SOURCE_DIR
@@ -48,7 +51,7 @@ void on_signal(int) { g_stop.store(true); }
 const char* kUsage = R"(usage: quadctl sim [options]
        quadctl go1-low [options]     the real Go1 (docs/real-robot.md); try it on the emulator first
        quadctl emulate-go1 --help    the Go1's motor board on UDP, emulated in MuJoCo
-       quadctl go1-high              (the Go1's own gait: not in this build yet)
+       quadctl go1-high [options]    the Go1's own trot steered by our body controller (HighCmd)
 
 Runs the whole 1 kHz control stack of Pedro et al. (Sensors 2024) against MuJoCo or a real Go1:
 stand up, walk or trot, follow the configured path (or LCM velocity commands), with telemetry on
@@ -115,6 +118,21 @@ go1-low options (docs/real-robot.md):
                        pose, controller.lying_joint_angles; right legs' hips mirrored)
   --duration S         default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then damping for
                        0.5 s before exiting
+
+go1-high options (docs/real-robot.md, "The high level"): Unitree's sport mode walks (its trot),
+quadctl's body controller (Eq. 43-47) sends the body twist as HighCmd velocity walking; pose and
+velocity are the robot's own odometry (HighState). Walk and trot requests both ask for its trot.
+  --robot-ip IP        the sport controller (default 192.168.123.161); 127.0.0.1 for the emulator
+                       (quadctl emulate-go1 --level high)
+  --robot-port P       default 8082
+  --local-port P       default 8090
+  --rate HZ            1000, 500 (default: the SDK's walking example) or 250
+  --link-timeout S     no valid HighState for S seconds -> link_lost: the robot stops (zero
+                       velocity for 1 s), then stands (default 0.1)
+  --state-timeout S    HighState content not refreshed for S seconds (the robot refreshes it at
+                       ~50 Hz) -> stale_state: stop, then stand (default 0.1)
+  --duration S         default 0: until SIGINT / SIGTERM / SIGHUP; then zero velocity for 0.5 s
+                       and the stand for 0.5 s (a robot standing down or damped keeps that)
   --quiet              no progress line
   -h, --help           this text
 )";
@@ -130,9 +148,10 @@ struct Options {
   double velocity[3] = {0, 0, 0};
   double fixed_step[3] = {0, 0, 1};
   double duration = -1.0;  // < 0: not given (sim 30 s, robot until signalled)
-  std::string robot_ip = "192.168.123.10";
-  int robot_port = 8007, local_port = 8090, rate = 1000, power_level = 6;
-  double link_timeout = 0.015;
+  // robot options; empty / 0 / < 0: not given (the command's default: go1-low's or go1-high's)
+  std::string robot_ip;
+  int robot_port = 0, local_port = 0, rate = 0, power_level = 0;
+  double link_timeout = -1.0, state_timeout = -1.0;
   bool check_offsets = false;
   bool has_reference_pose = false;
   double reference_pose[3] = {0, 0, 0};  // hip, thigh, calf [rad]; default: the lying pose
@@ -197,6 +216,7 @@ Options parse(int argc, char** argv) {
        : a == "--rate"       ? o.rate
                              : o.power_level) = static_cast<int>(v);
     } else if (a == "--link-timeout") o.link_timeout = parse_number(a, value());
+    else if (a == "--state-timeout") o.state_timeout = parse_number(a, value());
     else if (a == "--check-offsets") o.check_offsets = true;
     else if (a == "--reference-pose") {
       for (double& v : o.reference_pose) v = parse_number(a, value());
@@ -277,30 +297,53 @@ Options parse(int argc, char** argv) {
       o.rt_priority = static_cast<int>(p);
     } else usage_error("unknown option '" + a + "'");
   }
-  const bool robot = o.command == "go1-low";
+  const bool low = o.command == "go1-low", high = o.command == "go1-high", robot = low || high;
   if (o.start.empty()) o.start = robot ? "passive" : "walk";
   if (o.duration < 0) o.duration = robot ? 0.0 : 30.0;
   if (robot) {
     if (o.start == "walk")
-      usage_error("go1-low: --start walk refused: on the robot the gait never starts by itself (--start "
-                  "stand, then an LCM mode command, teleop or --at T:walk)");
+      usage_error(o.command + ": --start walk refused: on the robot the gait never starts by itself (--start "
+                  "stand, then an LCM mode command, teleop or --at T:trot)");
     if (o.standing || o.physics_dt != 0.0 || o.quantize || o.suspended_height != 0.6)
-      usage_error("go1-low: --standing, --physics-dt, --quantize and --suspended-height are sim options");
+      usage_error(o.command + ": --standing, --physics-dt, --quantize and --suspended-height are sim options");
+    o.realtime = true;  // a robot is never run faster than real time
+  }
+  if (low) {
+    if (o.robot_ip.empty()) o.robot_ip = "192.168.123.10";
+    if (o.robot_port == 0) o.robot_port = 8007;
+    if (o.local_port == 0) o.local_port = 8090;
+    if (o.rate == 0) o.rate = 1000;
+    if (o.power_level == 0) o.power_level = 6;
+    if (o.link_timeout < 0) o.link_timeout = 0.015;
+    if (o.state_timeout >= 0) usage_error("--state-timeout is a go1-high option");
     if (o.rate != 1000 && o.rate != 500) usage_error("--rate: expected 1000 or 500 (Hz)");
     if (o.power_level < 1 || o.power_level > 10) usage_error("--power-level: expected 1..10");
     if (!(o.link_timeout >= 0.002 && o.link_timeout <= 1.0))
       usage_error("--link-timeout: expected 0.002 to 1 s");
-    o.realtime = true;  // a robot is never run faster than real time
     if (o.has_reference_pose && !o.check_offsets) usage_error("--reference-pose goes with --check-offsets");
     if (o.check_offsets && o.start != "passive")
       usage_error("--check-offsets keeps the robot passive: no --start");
+  } else if (high) {
+    if (o.robot_ip.empty()) o.robot_ip = "192.168.123.161";
+    if (o.robot_port == 0) o.robot_port = 8082;
+    if (o.local_port == 0) o.local_port = 8090;
+    if (o.rate == 0) o.rate = 500;
+    if (o.link_timeout < 0) o.link_timeout = 0.1;
+    if (o.state_timeout < 0) o.state_timeout = 0.1;
+    if (o.rate != 1000 && o.rate != 500 && o.rate != 250) usage_error("--rate: expected 1000, 500 or 250 (Hz)");
+    if (!(o.link_timeout >= 0.01 && o.link_timeout <= 2.0)) usage_error("--link-timeout: expected 0.01 to 2 s");
+    if (!(o.state_timeout >= 0.025 && o.state_timeout <= 2.0))
+      usage_error("--state-timeout: expected 0.025 to 2 s (HighState is refreshed every ~0.02 s)");
+    if (o.power_level != 0 || o.check_offsets || o.has_reference_pose || o.suspended || o.has_fixed_step)
+      usage_error("go1-high: --power-level, --check-offsets, --reference-pose, --suspended and --fixed-step need "
+                  "the motors (go1-low); at the high level the robot's own gait drives them");
   } else if (o.check_offsets || o.has_reference_pose) {
     usage_error("--check-offsets and --reference-pose are go1-low options");
-  } else if (o.robot_ip != "192.168.123.10" || o.robot_port != 8007 || o.local_port != 8090 ||
-             o.rate != 1000 || o.power_level != 6 || o.link_timeout != 0.015) {
+  } else if (!o.robot_ip.empty() || o.robot_port || o.local_port || o.rate || o.power_level ||
+             o.link_timeout >= 0 || o.state_timeout >= 0) {
     usage_error(
-        "--robot-ip, --robot-port, --local-port, --rate, --power-level and --link-timeout are go1-low "
-        "options");
+        "--robot-ip, --robot-port, --local-port, --rate, --power-level, --link-timeout and --state-timeout are "
+        "robot options (go1-low, go1-high)");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
@@ -363,8 +406,9 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
       o.link_timeout >= settings.safety.max_stale_ticks * (o.rate == 500 ? 0.002 : 0.001))
     usage_error("--link-timeout must be shorter than safety.max_stale_ticks control periods (the link "
                 "watchdog reports link_lost before the controller's stale-state check)");
-  if (o.command == "go1-low") {
-    // A robot has no ground truth: its pose is the estimator's, whatever the config says.
+  if (o.command == "go1-low" || o.command == "go1-high") {
+    // A robot has no ground truth: its pose is the estimator's, whatever the config says (at the
+    // high level the robot's own odometry: the HighLevelController reads it, not an estimator).
     settings.modes.pose_source = PoseSource::Estimator;
     // The path follower only when asked for on the command line; teleop / LCM velocity otherwise.
     bool path_asked = !o.path_file.empty();
@@ -383,8 +427,10 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
   return settings;
 }
 
-void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                   const QuadrupedController& controller, const QuadrupedModel& model, double dt) {
+// `final_mode`: the controller's at the end; `pose`: what the walking metrics' pose came from
+// (pose_source_name, or "odometry" for the robot's own at the high level).
+void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm, ControlMode final_mode,
+                   const char* pose, const QuadrupedModel& model, double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.rms_path_error();
   const TickTimeHistogram& h = st.compute_times;
@@ -393,7 +439,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   std::printf("quadctl %s summary\n", o.command.c_str());
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
-  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(controller.mode()),
+  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(final_mode),
               st.falls, st.events);
   if (!st.pose_known) {  // no ground truth, and a walking tick without a valid estimate
     std::printf("  walked for %.3f s (distance and path error: the pose estimate was not valid throughout)\n",
@@ -404,7 +450,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
                 st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
                 displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
     std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
-                pose_source_name(controller.settings().modes.pose_source));
+                pose);
   }
   if (st.estimator.ran) {
     const ControlLoopStats::Estimator& e = st.estimator;
@@ -482,7 +528,7 @@ bool written_in_place(const std::string& path) {
 }
 
 bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                  const QuadrupedController& controller, const QuadrupedModel& model, const char* backend,
+                  ControlMode final_mode, const char* pose, const QuadrupedModel& model, const char* backend,
                   double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.rms_path_error();
@@ -493,10 +539,10 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
      << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \""
      << backend_status_name(st.end_status) << "\""
-     << ",\n  \"final_mode\": \"" << control_mode_name(controller.mode()) << "\",\n  \"falls\": " << st.falls
+     << ",\n  \"final_mode\": \"" << control_mode_name(final_mode) << "\",\n  \"falls\": " << st.falls
      << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
      << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
-     << ",\n  \"path_error_pose\": \"" << pose_source_name(controller.settings().modes.pose_source) << "\""
+     << ",\n  \"path_error_pose\": \"" << pose << "\""
      << ",\n  \"pose_known\": " << (st.pose_known ? "true" : "false");
   if (st.pose_known) js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;
   else  // a robot run without a pose: unknown, not zero
@@ -558,16 +604,16 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
 // The summary goes to a temporary file renamed into place at the end, so a run that dies never
 // leaves a truncated summary nor destroys an earlier one.
 bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                        const QuadrupedController& controller, const QuadrupedModel& model,
+                        ControlMode final_mode, const char* pose, const QuadrupedModel& model,
                         const char* backend, double dt) {
   if (written_in_place(path)) {
     std::ofstream js(path);
-    return js && summary_json(js, st, lcm, controller, model, backend, dt);
+    return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt);
   }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream js(tmp);
-    if (!js || !summary_json(js, st, lcm, controller, model, backend, dt)) {
+    if (!js || !summary_json(js, st, lcm, final_mode, pose, model, backend, dt)) {
       std::remove(tmp.c_str());
       return false;
     }
@@ -650,8 +696,9 @@ int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& b
 int run(const Options& o) {
   // ---- start-up: everything that can fail or allocate happens here -------------------------
   QuadctlConfig config = load_config(o.config, o.sets);
-  if (o.command == "go1-low" && config.sensors.model != SensorModelKind::Ideal)
-    usage_error(std::string("go1-low: sensors.model=") + sensor_model_name(config.sensors.model) +
+  const bool high = o.command == "go1-high";
+  if (o.command != "sim" && config.sensors.model != SensorModelKind::Ideal)
+    usage_error(o.command + ": sensors.model=" + sensor_model_name(config.sensors.model) +
                 " refused: the robot has real sensors (the sensors section is for sim; use ideal)");
   if (!o.path_file.empty()) {
     const PathConfig p = load_path_file(o.path_file);
@@ -663,8 +710,31 @@ int run(const Options& o) {
   }
   const QuadrupedModel& model = *config.model;  // loaded once, by the config loader
   const ControllerSettings settings = run_settings(o, config);
-  QuadrupedController controller(model, settings);
-  std::unique_ptr<RobotBackend> backend = make_backend(o, config, model);
+  // The full stack against a RobotBackend (sim, go1-low), or the body-control stage alone against
+  // the robot's own gait (go1-high).
+  std::unique_ptr<QuadrupedController> controller;
+  std::unique_ptr<RobotBackend> backend;
+  std::unique_ptr<HighLevelController> high_controller;
+  std::unique_ptr<Go1HighBackend> high_backend;
+  if (high) {
+    high_controller = std::make_unique<HighLevelController>(settings, HighLevelSettings{},
+                                                            robot_frame_point(model, settings));
+    Go1HighBackendOptions ho;
+    ho.robot_ip = o.robot_ip;
+    ho.robot_port = o.robot_port;
+    ho.local_port = o.local_port;
+    ho.control_period = 1.0 / o.rate;
+    ho.link_timeout = o.link_timeout;
+    ho.state_timeout = o.state_timeout;
+    high_backend = std::make_unique<Go1HighBackend>(ho);
+    if (high_backend->configure() == BackendStatus::Error)
+      throw std::runtime_error(std::string("go1-high backend: ") + high_backend->error_message());
+  } else {
+    controller = std::make_unique<QuadrupedController>(model, settings);
+    backend = make_backend(o, config, model);
+  }
+  const double dt = high ? high_backend->control_period() : backend->control_period();
+  const char* backend_name = high ? high_backend->name() : backend->name();
   if (o.check_offsets) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
@@ -694,7 +764,7 @@ int run(const Options& o) {
   lo.log_message_time = !o.realtime;  // simulated time stamps: the same run gives the same log
   lo.log_timing = o.realtime || o.log_timing;
   lo.log_max_bytes = static_cast<uint64_t>(o.log_max_bytes);
-  const double rate = 1.0 / backend->control_period();
+  const double rate = 1.0 / dt;
   for (const auto& [channel, hz] : o.log_rates) {
     const double every = rate / hz;
     if (every < 1.0 || std::abs(every - std::round(every)) > 1e-9)
@@ -711,12 +781,14 @@ int run(const Options& o) {
   LcmBridge bridge(lo);
   bridge.start();
 
-  const double dt = backend->control_period();
   ControlLoopOptions loop_options;
   loop_options.realtime = o.realtime;
   loop_options.max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
   loop_options.schedule = o.schedule;
-  ControlLoop loop(*backend, controller, bridge, loop_options);
+  std::unique_ptr<ControlLoop> loop;
+  std::unique_ptr<HighLevelLoop> high_loop;
+  if (high) high_loop = std::make_unique<HighLevelLoop>(*high_backend, *high_controller, bridge, loop_options);
+  else loop = std::make_unique<ControlLoop>(*backend, *controller, bridge, loop_options);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
@@ -729,7 +801,8 @@ int run(const Options& o) {
                  : settings.modes.velocity_source == VelocitySource::Constant ? "constant velocity"
                                                                               : "fixed step",
                  o.start.c_str(),
-                 o.command == "go1-low"
+                 high ? "the robot's sport mode"
+                 : o.command == "go1-low"
                      ? (o.suspended ? "hanging" : "lying")
                      : initial_pose_name(o.standing ? InitialPose::Standing : InitialPose::Lying),
                  o.realtime ? "real time" : "as fast as possible", o.suspended ? ", suspended" : "");
@@ -761,17 +834,27 @@ int run(const Options& o) {
       }
     });
   // ---- the 1 kHz loop ------------------------------------------------------------------------
-  const int exit_code = loop.run(g_stop, &progress);
+  const int exit_code = high ? high_loop->run(g_stop, &progress) : loop->run(g_stop, &progress);
   loop_done.store(true);
   if (printer.joinable()) printer.join();
   bridge.stop();
   const LcmBridgeStats lcm = bridge.stats();
 
   // ---- summary ---------------------------------------------------------------------------------
-  print_summary(o, loop.stats(), lcm, controller, model, dt);
+  const ControlLoopStats& stats = high ? high_loop->stats() : loop->stats();
+  const ControlMode final_mode = high ? high_controller->mode() : controller->mode();
+  const char* pose = high ? "odometry" : pose_source_name(settings.modes.pose_source);
+  print_summary(o, stats, lcm, final_mode, pose, model, dt);
+  if (high) {
+    const Go1HighRefreshStats& r = high_backend->refresh_stats();
+    std::printf("  HighState: %llu refreshes (%.1f Hz mean, longest interval %.1f ms), stale %llu times; %llu "
+                "twists clamped into the sport mode's ranges; %llu walks forced to zero velocity\n",
+                (unsigned long long)r.refreshes, r.rate(), r.max_interval * 1e3, (unsigned long long)r.stale_periods,
+                (unsigned long long)r.velocity_clamps, (unsigned long long)stats.link.damping_forced);
+  }
   int rc = exit_code;
   if (!o.summary.empty() &&
-      !write_summary_json(o.summary, loop.stats(), lcm, controller, model, backend->name(), dt)) {
+      !write_summary_json(o.summary, stats, lcm, final_mode, pose, model, backend_name, dt)) {
     std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
                  std::strerror(errno));
     rc = 1;
@@ -788,12 +871,7 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "emulate-go1") return emulate_go1_main(argc, argv);
   const Options o = parse(argc, argv);
-  if (o.command == "go1-high") {
-    std::fprintf(stderr, "quadctl: '%s' is not in this build yet (the high-level backend is a later issue)\n",
-                 o.command.c_str());
-    return 2;
-  }
-  if (o.command != "sim" && o.command != "go1-low")
+  if (o.command != "sim" && o.command != "go1-low" && o.command != "go1-high")
     usage_error("unknown command '" + o.command + "' (expected sim, go1-low or go1-high)");
   try {
     return run(o);

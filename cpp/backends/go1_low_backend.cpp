@@ -33,6 +33,8 @@ double realtime_now() {
   return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+}  // namespace
+
 void add_period(timespec& t, double period) {
   t.tv_nsec += static_cast<long>(std::llround(period * 1e9));
   while (t.tv_nsec >= 1000000000) {
@@ -46,8 +48,6 @@ bool test_environment() {
   const char* ci = std::getenv("CI");
   return (t && *t) || (ci && *ci);
 }
-
-}  // namespace
 
 bool is_loopback_ipv4(const std::string& ip) {
   in_addr a{};

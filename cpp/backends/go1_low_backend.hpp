@@ -25,6 +25,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <time.h>
 
 #include "backends/go1_safety.hpp"
 #include "backends/go1_wire.hpp"
@@ -109,5 +110,9 @@ class Go1LowBackend : public RobotBackend {
 
 // Whether `ip` is a loopback address (127.0.0.0/8); false when not an IPv4 address.
 bool is_loopback_ipv4(const std::string& ip);
+// Whether QUADCTL_TEST or CI is set: then only loopback robot addresses are accepted.
+bool test_environment();
+// t += period [s] (absolute-time pacing with clock_nanosleep).
+void add_period(timespec& t, double period);
 
 }  // namespace quadctl

@@ -71,6 +71,10 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
     throw std::invalid_argument(envelope_error(s));
 }
 
+Vector3 robot_frame_point(const QuadrupedModel& model, const ControllerSettings& s) {
+  return robot_frame_point(s.body_frame, standing_feet(model, s));
+}
+
 // ---- controller -------------------------------------------------------------------------------
 
 QuadrupedController::QuadrupedController(const QuadrupedModel& model, const ControllerSettings& s)

@@ -44,6 +44,9 @@ struct RuntimeParameters {
 // stance, the lying pose and the step envelope within the legs' reach and joint limits. Throws
 // std::invalid_argument saying which. The controller's constructor makes the same checks.
 void check_settings_reachable(const QuadrupedModel& model, const ControllerSettings& settings);
+// The robot frame of the planar model (settings.body_frame: between the front shoulders, Eq. 33,
+// or at the body centre, Eq. 39) in the trunk frame, from the nominal stance.
+Vector3 robot_frame_point(const QuadrupedModel& model, const ControllerSettings& settings);
 
 class QuadrupedController {
  public:
