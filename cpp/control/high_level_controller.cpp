@@ -259,9 +259,12 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
                                            out, stop_now);
       if (stop_now) stop(LocomotionPhase::StoppingToStand, time);
       if (stopping_) twist.setZero();
-      tel.twist_cmd = twist;
+      tel.twist_cmd = twist;  // Eq. 44's: of the robot frame
       cmd.mode = SportCommand::Walk;
-      cmd.twist = twist;
+      // The robot walks at the velocity of its trunk: the robot frame's point r (the front
+      // shoulders, Eq. 33, or the body centre) moves at v_r = v_trunk + omega x r.
+      cmd.twist = Eigen::Vector3d(twist[0] + twist[2] * frame_point_.y(), twist[1] - twist[2] * frame_point_.x(),
+                                  twist[2]);
       if (stopping_ && time - stop_start_ >= high_level_.stop_time) {
         if (stop_then_ == LocomotionPhase::StoppingToLieDown) {
           enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");
@@ -283,7 +286,6 @@ void HighLevelController::fill_telemetry(const HighLevelState& s, const HighLeve
   tel.mode = mode_;
   tel.gait = GaitType::Trot;
   tel.velocity_source = body_.source();
-  tel.twist_cmd = cmd.twist;
   if (estimate_.valid) {  // the pose the body controller used
     tel.x = pose_.x;
     tel.y = pose_.y;
