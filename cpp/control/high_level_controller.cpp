@@ -298,6 +298,11 @@ void HighLevelController::fill_telemetry(const HighLevelState& s, const HighLeve
   }
   tel.roll = estimate_.roll;
   tel.pitch = estimate_.pitch;
+  // The odometry goes out as the estimate (QUADCTL_ESTIMATE): what the body controller walked on.
+  tel.has_estimate = true;
+  static const LegContacts kNoContacts{};
+  static const RobotState kNoGroundTruth{};
+  fill_estimate_telemetry(estimate_, kNoContacts, s.fresh, 0.0, kNoGroundTruth, tel.estimate);
 }
 
 }  // namespace quadctl

@@ -131,7 +131,7 @@ def test_go1_low_refuses_with_a_message(netns, args, text):
 def test_robot_options_are_refused_by_sim():
     r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--robot-ip", "127.0.0.1"], env=ENV, capture_output=True,
                        text=True, timeout=30)
-    assert r.returncode == 2 and "are go1-low options" in r.stderr, r.stderr
+    assert r.returncode == 2 and "are robot options (go1-low, go1-high)" in r.stderr, r.stderr
 
 
 def test_start_up_fails_when_no_robot_answers(netns, tmp_path):

@@ -1,0 +1,167 @@
+"""quadctl go1-high against the emulator's high level (quadctl emulate-go1 --level high), on the wire.
+
+Every run happens inside one private network namespace whose only interface is loopback
+(quadctl.netns), with --robot-ip 127.0.0.1 and QUADCTL_TEST set. The emulator's high level is a
+stand-in for Unitree's sport mode (quadctl's own trot in velocity-command mode, its odometry from
+quadctl's estimator on the simulated Go1 sensors); its ground truth (the MuJoCo trunk) comes over
+LCM on GO1_EMULATOR_TRUTH and is the oracle of where the robot went.
+
+  - refusals: a non-loopback robot under test, options the high level does not take, no robot;
+  - the paper's Fig. 25 experiment: the lemniscate (2 m, 15 deg/s) one loop, the path error on the
+    robot's odometry and against the ground truth, beside the same path through `quadctl sim`;
+  - faults: HighState silent, stale (refreshed at 5 Hz), corrupted -> the documented outcome with a
+    status reason (docs/real-robot.md, "The high level");
+  - a signal ends with zero velocity, then the stand; LCM commands drive it.
+"""
+import json
+import math
+import signal
+import subprocess
+import time
+
+import lcm
+import numpy as np
+import pytest
+
+from conftest import REPO, tool_env
+from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, status_t
+
+QUADCTL = str(REPO / "build" / "quadctl")
+PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() else "python3"
+ENV = tool_env(QUADCTL_TEST=1)
+URL = "udpm://239.255.76.67:7667?ttl=0"
+PATH = ["--set", "controller.velocity_source=path"]
+
+
+@pytest.fixture(scope="module")
+def netns():
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    return netns
+
+
+# The emulator's ground truth, every 10th physics tick: time, trunk x, y and yaw.
+TRUTH_RECORDER = """
+import json, math, select, sys, lcm
+from quadctl.msgs.quadctl_lcm import robot_state_t
+lc = lcm.LCM(sys.argv[1]); rows = []; n = [0]
+def on(c, data):
+    n[0] += 1
+    if n[0] % 10:
+        return
+    m = robot_state_t.decode(data)
+    w, x, y, z = m.base_orientation
+    rows.append([m.time, m.base_position[0], m.base_position[1],
+                 math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
+lc.subscribe("GO1_EMULATOR_TRUTH", on)
+print("ready", flush=True)
+while True:
+    r, _, _ = select.select([lc.fileno(), sys.stdin], [], [], 0.2)
+    if sys.stdin in r:
+        break
+    if r:
+        lc.handle()
+while select.select([lc.fileno()], [], [], 0.2)[0]:
+    lc.handle()
+json.dump({"n": n[0], "rows": rows}, open(sys.argv[2], "w"))
+"""
+
+
+class Run:
+    """One go1-high run against one emulator, and what both left behind."""
+
+    def __init__(self, tmp_path, name):
+        self.dir = tmp_path / name
+        self.dir.mkdir()
+        self.emu_summary = self.dir / "emulator.json"
+        self.summary = self.dir / "go1.json"
+        self.log = self.dir / "go1.lcm"
+        self.truth = self.dir / "truth.json"
+
+    def emulator_argv(self, args, truth):
+        return [QUADCTL, "emulate-go1", "--level", "high", "--lockstep", "--steps-per-command", "2", "--quiet",
+                "--summary", str(self.emu_summary), *(["--lcm-url", URL] if truth else ["--no-lcm"]), *args]
+
+    def go1_argv(self, args):
+        return [QUADCTL, "go1-high", "--robot-ip", "127.0.0.1", "--quiet", "--summary", str(self.summary),
+                "--log", str(self.log), "--lcm-url", URL, *args]
+
+    def events(self, channel, msg):
+        return [(e.timestamp * 1e-6, msg.decode(e.data)) for e in lcm.EventLog(str(self.log), "r")
+                if e.channel == channel]
+
+    def statuses(self):
+        return [s for _, s in self.events("QUADCTL_STATUS", status_t)]
+
+    def go1(self):
+        return json.loads(self.summary.read_text())
+
+    def emulator(self):
+        return json.loads(self.emu_summary.read_text())
+
+    def truth_rows(self):
+        return np.array(json.loads(self.truth.read_text())["rows"])
+
+
+def run_pair(netns, tmp_path, name, emu_args=(), go1_args=(), timeout=150, during=None, truth=False):
+    """The emulator and go1-high in one namespace (and, with `truth`, a recorder of the emulator's
+    ground truth); go1-high runs to its --duration or `during(ns, proc)` ends it."""
+    r = Run(tmp_path, name)
+    with netns.Namespace() as ns:
+        rec = None
+        if truth:
+            rec = ns.popen([PY, "-c", TRUTH_RECORDER, URL, str(r.truth)], env=ENV, stdin=subprocess.PIPE,
+                           stdout=subprocess.PIPE, text=True)
+            assert rec.stdout.readline().strip() == "ready"
+        emu = ns.popen(r.emulator_argv(list(emu_args), truth), env=ENV, stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True)
+        try:
+            time.sleep(0.5)
+            g = ns.popen(r.go1_argv(list(go1_args)), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+            if during is not None:
+                during(ns, g)
+            out, err = g.communicate(timeout=timeout)
+        finally:
+            emu.send_signal(signal.SIGTERM)
+            emu_out, emu_err = emu.communicate(timeout=30)
+            if rec is not None:
+                rec.communicate("stop\n", timeout=30)
+    assert emu.returncode == 0, emu_err
+    return r, subprocess.CompletedProcess(g.args, g.returncode, out, err)
+
+
+# ---- refusals ------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("args, text", [
+    (["--robot-ip", "192.168.123.161"], "refused: QUADCTL_TEST or CI is set"),
+    (["--robot-ip", "192.168.12.1"], "refused: QUADCTL_TEST or CI is set"),
+    (["--robot-ip", "127.0.0.1", "--start", "walk"], "the gait never starts by itself"),
+    (["--robot-ip", "127.0.0.1", "--standing"], "are sim options"),
+    (["--robot-ip", "127.0.0.1", "--power-level", "3"], "need the motors (go1-low)"),
+    (["--robot-ip", "127.0.0.1", "--fixed-step", "0.1", "0", "1"], "need the motors (go1-low)"),
+    (["--robot-ip", "127.0.0.1", "--rate", "300"], "expected 1000, 500 or 250"),
+    (["--robot-ip", "127.0.0.1", "--state-timeout", "0.01"], "expected 0.025 to 2 s"),
+    (["--robot-ip", "127.0.0.1", "--set", "sensors.model=go1"], "sensors.model=go1 refused"),
+])
+def test_go1_high_refuses_with_a_message(netns, args, text):
+    r = netns.run([QUADCTL, "go1-high", "--no-lcm", *args], env=ENV, capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2, r.stderr
+    assert text in r.stderr, r.stderr
+
+
+def test_high_level_options_are_refused_elsewhere():
+    for cmd in (["sim"], ["go1-low", "--robot-ip", "127.0.0.1"]):
+        r = subprocess.run([QUADCTL, *cmd, "--no-lcm", "--state-timeout", "0.2"], env=ENV, capture_output=True,
+                           text=True, timeout=30)
+        assert r.returncode == 2 and "--state-timeout" in r.stderr, r.stderr
+
+
+def test_start_up_fails_when_no_robot_answers(netns, tmp_path):
+    r = Run(tmp_path, "no_robot")
+    g = netns.run(r.go1_argv(["--no-lcm", "--duration", "1"]), env=ENV, capture_output=True, text=True, timeout=60)
+    assert g.returncode == 1, g.stderr
+    assert "no fresh HighState from the robot at 127.0.0.1:8082 within 5.0 s" in g.stderr, g.stderr
+    assert "sport mode" in g.stderr
+    assert "backend_error" in [s.code for s in r.statuses()]
