@@ -1,4 +1,4 @@
-// The Go1 low-level wire codec and the SDK-equivalent Safety (backends/go1_wire.hpp,
+// The Go1 wire codec (low level and the sport mode's HighCmd / HighState) and the SDK-equivalent Safety (backends/go1_wire.hpp,
 // backends/go1_safety.hpp), so that tests/python/test_go1_sdk.py can hold our bytes against
 // Unitree's compiled SDK binding, and tools can read and write Go1 datagrams.
 // Fixed-size arrays of numbers are numpy views into the object (writes go through: cmd.SN[0] = 5
@@ -42,6 +42,33 @@ void def_structs(py::class_<C>& cls, const char* name, std::array<T, N> C::*fiel
       [field](C& c, const std::array<T, N>& v) { c.*field = v; }, doc);
 }
 
+// A std::array<std::array<T, M>, N> member as an N x M numpy view into the object.
+template <typename C, typename T, std::size_t N, std::size_t M>
+void def_matrix(py::class_<C>& cls, const char* name, std::array<std::array<T, M>, N> C::*field,
+                const char* doc) {
+  static_assert(sizeof(std::array<std::array<T, M>, N>) == N * M * sizeof(T), "contiguous rows");
+  cls.def_property(
+      name,
+      [field](py::object self) {
+        C& c = self.cast<C&>();
+        return py::array_t<T>({static_cast<py::ssize_t>(N), static_cast<py::ssize_t>(M)},
+                              {static_cast<py::ssize_t>(M * sizeof(T)), static_cast<py::ssize_t>(sizeof(T))},
+                              (c.*field)[0].data(), self);
+      },
+      [field](C& c, const std::array<std::array<T, M>, N>& v) { c.*field = v; }, doc);
+}
+
+// A struct member (imu, bms) as a reference into the object; assigning copies.
+template <typename C, typename T>
+void def_struct(py::class_<C>& cls, const char* name, T C::*field, const char* doc) {
+  cls.def_property(
+      name,
+      [field](py::object self) {
+        return py::cast(&(self.cast<C&>().*field), py::return_value_policy::reference_internal, self);
+      },
+      [field](C& c, const T& v) { c.*field = v; }, doc);
+}
+
 py::bytes as_bytes(const uint8_t* data, std::size_t n) {
   return py::bytes(reinterpret_cast<const char*>(data), n);
 }
@@ -55,6 +82,10 @@ const uint8_t* data_of(std::string_view v) { return reinterpret_cast<const uint8
 void expose_go1(py::module_& m) {
   m.attr("GO1_LOW_CMD_LENGTH") = kLowCmdLength;
   m.attr("GO1_LOW_STATE_LENGTH") = kLowStateLength;
+  m.attr("GO1_HIGH_CMD_LENGTH") = kHighCmdLength;
+  m.attr("GO1_HIGH_STATE_LENGTH") = kHighStateLength;
+  m.attr("GO1_LOW_LEVEL") = kLowLevel;
+  m.attr("GO1_HIGH_LEVEL") = kHighLevel;
   m.attr("GO1_MOTORS") = kWireMotors;
   m.attr("GO1_POS_STOP_F") = kPosStopF32;
   m.attr("GO1_VEL_STOP_F") = kVelStopF32;
@@ -146,22 +177,10 @@ void expose_go1(py::module_& m) {
       .def_readwrite("levelFlag", &Go1LowState::levelFlag)
       .def_readwrite("frameReserve", &Go1LowState::frameReserve)
       .def_readwrite("bandWidth", &Go1LowState::bandWidth)
-      .def_property(
-          "imu",
-          [](py::object self) {
-            return py::cast(&self.cast<Go1LowState&>().imu, py::return_value_policy::reference_internal,
-                            self);
-          },
-          [](Go1LowState& s, const Go1Imu& v) { s.imu = v; })
-      .def_property(
-          "bms",
-          [](py::object self) {
-            return py::cast(&self.cast<Go1LowState&>().bms, py::return_value_policy::reference_internal,
-                            self);
-          },
-          [](Go1LowState& s, const Go1Bms& v) { s.bms = v; })
       .def_readwrite("tick", &Go1LowState::tick, "[ms]")
       .def_readwrite("reserve", &Go1LowState::reserve);
+  def_struct(low_state, "imu", &Go1LowState::imu, "Go1Imu");
+  def_struct(low_state, "bms", &Go1LowState::bms, "Go1Bms");
   def_numbers(low_state, "head", &Go1LowState::head, "u8[2], FE EF");
   def_numbers(low_state, "SN", &Go1LowState::SN, "u32[2]");
   def_numbers(low_state, "version", &Go1LowState::version, "u32[2]");
@@ -224,6 +243,95 @@ void expose_go1(py::module_& m) {
         return py::make_tuple(s, state);
       },
       py::arg("data"), "(WireStatus, Go1LowState); the state is the default one unless Ok.");
+
+  // ---- HighCmd / HighState (Unitree's sport mode) ----
+  m.def("go1_high_mode_name", &go1_high_mode_name, py::arg("mode"),
+        "The name of a HighCmd / HighState mode ('idle', 'velocity_walk', ..., 'unknown').");
+
+  py::class_<Go1HighCmd> high_cmd(m, "Go1HighCmd", "The SDK's HighCmd as InitCmdData leaves a zeroed one.");
+  high_cmd.def(py::init<>())
+      .def_readwrite("levelFlag", &Go1HighCmd::levelFlag)
+      .def_readwrite("frameReserve", &Go1HighCmd::frameReserve)
+      .def_readwrite("bandWidth", &Go1HighCmd::bandWidth)
+      .def_readwrite("mode", &Go1HighCmd::mode, "Go1HighMode")
+      .def_readwrite("gaitType", &Go1HighCmd::gaitType)
+      .def_readwrite("speedLevel", &Go1HighCmd::speedLevel)
+      .def_readwrite("footRaiseHeight", &Go1HighCmd::footRaiseHeight, "delta [m]")
+      .def_readwrite("bodyHeight", &Go1HighCmd::bodyHeight, "delta [m]")
+      .def_readwrite("yawSpeed", &Go1HighCmd::yawSpeed, "[rad/s]")
+      .def_readwrite("bms_off", &Go1HighCmd::bms_off, "never 0xA5 (battery off): sent as 0")
+      .def_readwrite("reserve", &Go1HighCmd::reserve);
+  def_numbers(high_cmd, "head", &Go1HighCmd::head, "u8[2], FE EF");
+  def_numbers(high_cmd, "SN", &Go1HighCmd::SN, "u32[2]");
+  def_numbers(high_cmd, "version", &Go1HighCmd::version, "u32[2]");
+  def_numbers(high_cmd, "position", &Go1HighCmd::position, "f32[2], reserved");
+  def_numbers(high_cmd, "euler", &Go1HighCmd::euler, "roll, pitch, yaw [rad]");
+  def_numbers(high_cmd, "velocity", &Go1HighCmd::velocity, "vx, vy [m/s], body frame");
+  def_numbers(high_cmd, "bms_reserve", &Go1HighCmd::bms_reserve, "u8[3]");
+  def_matrix(high_cmd, "led", &Go1HighCmd::led, "u8[4][3]: r, g, b");
+  def_numbers(high_cmd, "wirelessRemote", &Go1HighCmd::wirelessRemote, "u8[40]");
+
+  py::class_<Go1HighState> high_state(m, "Go1HighState", "The SDK's HighState.");
+  high_state.def(py::init<>())
+      .def_readwrite("levelFlag", &Go1HighState::levelFlag)
+      .def_readwrite("frameReserve", &Go1HighState::frameReserve)
+      .def_readwrite("bandWidth", &Go1HighState::bandWidth)
+      .def_readwrite("mode", &Go1HighState::mode)
+      .def_readwrite("progress", &Go1HighState::progress)
+      .def_readwrite("gaitType", &Go1HighState::gaitType)
+      .def_readwrite("footRaiseHeight", &Go1HighState::footRaiseHeight, "[m]")
+      .def_readwrite("bodyHeight", &Go1HighState::bodyHeight, "[m]")
+      .def_readwrite("yawSpeed", &Go1HighState::yawSpeed, "[rad/s]")
+      .def_readwrite("reserve", &Go1HighState::reserve);
+  def_struct(high_state, "imu", &Go1HighState::imu, "Go1Imu");
+  def_struct(high_state, "bms", &Go1HighState::bms, "Go1Bms (cell_vol any u16 on this wire)");
+  def_numbers(high_state, "head", &Go1HighState::head, "u8[2], FE EF");
+  def_numbers(high_state, "SN", &Go1HighState::SN, "u32[2]");
+  def_numbers(high_state, "version", &Go1HighState::version, "u32[2]");
+  def_structs(high_state, "motorState", &Go1HighState::motorState, "20 Go1MotorState (all f32 on this wire)");
+  def_numbers(high_state, "footForce", &Go1HighState::footForce, "i16[4]");
+  def_numbers(high_state, "footForceEst", &Go1HighState::footForceEst, "i16[4]");
+  def_numbers(high_state, "position", &Go1HighState::position, "f32[3], odometry [m]");
+  def_numbers(high_state, "velocity", &Go1HighState::velocity, "forward, side [m/s], rotate [rad/s]");
+  def_numbers(high_state, "rangeObstacle", &Go1HighState::rangeObstacle, "f32[4]");
+  def_matrix(high_state, "footPosition2Body", &Go1HighState::footPosition2Body, "f32[4][3] [m]");
+  def_matrix(high_state, "footSpeed2Body", &Go1HighState::footSpeed2Body, "f32[4][3] [m/s]");
+  def_numbers(high_state, "wirelessRemote", &Go1HighState::wirelessRemote, "u8[40]");
+
+  m.def(
+      "encode_high_cmd",
+      [](const Go1HighCmd& cmd) {
+        uint8_t buf[kHighCmdLength];
+        encode_high_cmd(cmd, buf);
+        return as_bytes(buf, kHighCmdLength);
+      },
+      py::arg("cmd"), "The 129 wire bytes of a HighCmd (plain CRC; bms_off 0xA5 sent as 0).");
+  m.def(
+      "decode_high_cmd",
+      [](const py::bytes& data) {
+        const std::string_view v = view_of(data);
+        Go1HighCmd cmd;
+        const WireStatus s = decode_high_cmd(data_of(v), v.size(), cmd);
+        return py::make_tuple(s, cmd);
+      },
+      py::arg("data"), "(WireStatus, Go1HighCmd): a datagram as the robot would read it (either CRC form).");
+  m.def(
+      "encode_high_state",
+      [](const Go1HighState& state) {
+        uint8_t buf[kHighStateLength];
+        encode_high_state(state, buf);
+        return as_bytes(buf, kHighStateLength);
+      },
+      py::arg("state"), "The 1087 wire bytes of a HighState (\"encrypted\" CRC, as the robot sends).");
+  m.def(
+      "decode_high_state",
+      [](const py::bytes& data) {
+        const std::string_view v = view_of(data);
+        Go1HighState state;
+        const WireStatus s = decode_high_state(data_of(v), v.size(), state);
+        return py::make_tuple(s, state);
+      },
+      py::arg("data"), "(WireStatus, Go1HighState); the state is the default one unless Ok.");
 
   py::class_<Go1Safety>(m, "Go1Safety",
                         "The SDK's Safety(LeggedType::Go1): the methods return the SDK's code and "

@@ -424,3 +424,275 @@ def test_power_protect_counter_on_long_sequences(rng):
         assert [m.mode for m in c_s.motorCmd] == [m.mode for m in c_o.motorCmd], f"step {step}"
         codes.append(r_o)
     assert codes.count(-1) > 50 and codes.count(1) > 50
+
+
+# ---- d. HighCmd (sport mode) ---------------------------------------------------------------------
+
+F32_SPECIALS = np.array([0.0, -0.0, np.inf, -np.inf, np.nan, 3.4028235e38, -3.4028235e38, 1e-45, -1e-45,
+                         1.1754944e-38, 2.146e9, 16000.0, 1.5, -1.1, 4.0, -0.13, 0.03], f32)
+
+
+def random_f32(rng, shape):
+    """Float32s a field may carry: plausible values, any bit pattern (signalling NaNs made quiet: a
+    float -> double conversion on the way through Python would quiet them) and the specials."""
+    shape = (shape,) if isinstance(shape, int) else shape
+    out = rng.uniform(-5, 5, shape).astype(f32)
+    bits = rng.integers(0, 2**32, shape, dtype=np.uint64).astype(np.uint32)
+    nan = (bits & 0x7F800000) == 0x7F800000
+    bits[nan & ((bits & 0x007FFFFF) != 0)] |= 0x00400000
+    pick = rng.random(shape)
+    out[pick < 0.25] = bits.view(f32)[pick < 0.25]
+    special = pick > 0.85
+    out[special] = rng.choice(F32_SPECIALS, int(special.sum()))
+    return out
+
+
+def f32_bits(x):
+    return np.ascontiguousarray(np.asarray(x, f32)).view(np.uint32)
+
+
+HIGH_CMD_FIELDS = ("head", "levelFlag", "frameReserve", "SN", "version", "bandWidth", "mode", "gaitType",
+                   "speedLevel", "footRaiseHeight", "bodyHeight", "position", "euler", "velocity", "yawSpeed",
+                   "bms_off", "bms_reserve", "led", "wirelessRemote", "reserve")
+
+
+def random_high_commands(rng, n):
+    u32 = lambda *shape: rng.integers(0, 2**32, shape, dtype=np.uint64).astype(np.uint32)  # noqa: E731
+    u8 = lambda *shape: rng.integers(0, 256, shape).astype(np.uint8)  # noqa: E731
+    d = {
+        "head": np.tile(np.array([0xFE, 0xEF], np.uint8), (n, 1)),
+        "levelFlag": np.full(n, 0xEE, np.uint8),
+        "frameReserve": u8(n), "SN": u32(n, 2), "version": u32(n, 2),
+        "bandWidth": rng.integers(0, 2**16, n).astype(np.uint16),
+        "mode": rng.choice(np.array([0, 1, 2, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 255], np.uint8), n),
+        "gaitType": rng.choice(np.array([0, 1, 2, 3, 4, 5, 255], np.uint8), n),
+        "speedLevel": u8(n),
+        "footRaiseHeight": random_f32(rng, n), "bodyHeight": random_f32(rng, n),
+        "position": random_f32(rng, (n, 2)), "euler": random_f32(rng, (n, 3)),
+        "velocity": random_f32(rng, (n, 2)), "yawSpeed": random_f32(rng, n),
+        "bms_off": rng.integers(0, 0xA5, n).astype(np.uint8),  # 0xA5: an edge case of its own
+        "bms_reserve": u8(n, 3), "led": u8(n, 4, 3), "wirelessRemote": u8(n, 40), "reserve": u32(n),
+    }
+    # edge values of the integer fields in a few commands
+    d["frameReserve"][:2], d["bandWidth"][:2], d["reserve"][:2] = (0, 255), (0, 65535), (0, 2**32 - 1)
+    d["SN"][:2], d["version"][:2] = [[0, 0], [2**32 - 1] * 2], [[0, 0], [2**32 - 1] * 2]
+    d["bms_off"][2] = 0xA4
+    d["levelFlag"][3], d["head"][4] = 0x00, (0x00, 0x00)  # the SDK sends what InitCmdData was overwritten with
+    return d
+
+
+def our_high_cmd(c):
+    cmd = q.Go1HighCmd()
+    for name in HIGH_CMD_FIELDS:
+        v = c[name]
+        setattr(cmd, name, int(v) if v.ndim == 0 and v.dtype.kind == "u" else (float(v) if v.ndim == 0 else v))
+    return cmd
+
+
+def test_high_cmd_bytes_equal_the_sdk(netns, tmp_path, rng):
+    n = 500
+    d = random_high_commands(rng, n)
+    zero = {name: np.zeros_like(v[0]) for name, v in d.items()}
+    zero.update(head=np.array([0xFE, 0xEF], np.uint8), levelFlag=np.uint8(0xEE))
+    battery = dict(zero, bms_off=np.uint8(0xA5))
+    entries = [{name: d[name][k] for name in HIGH_CMD_FIELDS} for k in range(n)] + [zero, battery]
+    inp = tmp_path / "high_cmds.npz"
+    np.savez(inp, **{name: np.stack([e[name] for e in entries]) for name in HIGH_CMD_FIELDS})
+    sent = run_probe(netns, "highcmd", inp, tmp_path / "high_sent.npz")["sent"]
+    assert sent.shape == (len(entries), 129)
+
+    compared = mismatches = 0
+    for k in range(n):
+        mine = np.frombuffer(q.encode_high_cmd(our_high_cmd(entries[k])), np.uint8)
+        compared += mine.size
+        bad = np.flatnonzero(mine != sent[k])
+        assert bad.size == 0, f"command {k}: bytes {bad.tolist()} differ: SDK {sent[k][bad]} ours {mine[bad]}"
+        # and the robot's side reads the SDK's datagram back into the same fields
+        st, back = q.decode_high_cmd(sent[k].tobytes())
+        if entries[k]["head"].tolist() == [0xFE, 0xEF] and entries[k]["levelFlag"] == 0xEE:
+            assert st == q.WireStatus.Ok
+            assert np.array_equal(np.frombuffer(q.encode_high_cmd(back), np.uint8), sent[k])
+        else:
+            assert st in (q.WireStatus.BadHead, q.WireStatus.BadLevel)
+    # the test vector: InitCmdData on a zeroed HighCmd, CRC 0xD8FC0F0B at 125
+    assert sent[-2][125:].tobytes() == bytes.fromhex("0b0ffcd8")
+    assert np.frombuffer(q.encode_high_cmd(q.Go1HighCmd()), np.uint8).tobytes() == sent[-2].tobytes()
+    # the battery: the SDK sends 0xA5 (battery off) as given; we send 0, otherwise the same bytes
+    assert sent[-1][65] == 0xA5
+    mine_battery = np.frombuffer(q.encode_high_cmd(our_high_cmd(battery)), np.uint8)
+    assert mine_battery[65] == 0 and np.array_equal(mine_battery, sent[-2])
+    nonfinite = sum(int(np.count_nonzero(~np.isfinite(d[f]))) for f in
+                    ("footRaiseHeight", "bodyHeight", "position", "euler", "velocity", "yawSpeed"))
+    print(f"\n[go1 sdk] HighCmd: {n} random commands ({nonfinite} non-finite floats among them) + the "
+          f"InitCmdData vector + bms_off 0xA5: {compared} bytes compared, {mismatches} mismatches")
+
+
+# ---- e. HighState (sport mode): accepted, read, rejected as the SDK ------------------------------
+
+def random_high_state(rng):
+    s = q.Go1HighState()
+    s.frameReserve = int(rng.integers(0, 256))
+    s.SN = rng.integers(0, 2**32, 2, dtype=np.uint64)
+    s.version = rng.integers(0, 2**32, 2, dtype=np.uint64)
+    s.bandWidth = int(rng.integers(0, 2**16))
+    s.imu.quaternion, s.imu.gyroscope = random_f32(rng, 4), random_f32(rng, 3)
+    s.imu.accelerometer, s.imu.rpy = random_f32(rng, 3), random_f32(rng, 3)
+    s.imu.temperature = int(rng.integers(-128, 128))
+    for m in s.motorState:
+        m.mode = int(rng.integers(0, 256))
+        m.q, m.dq, m.ddq, m.tauEst, m.q_raw, m.dq_raw, m.ddq_raw = (float(x) for x in random_f32(rng, 7))
+        m.temperature = int(rng.integers(-128, 128))
+        m.reserve = rng.integers(0, 2**32, 2, dtype=np.uint64)
+    b = s.bms
+    b.version_h, b.version_l, b.bms_status, b.SOC = (int(x) for x in rng.integers(0, 256, 4))
+    b.current = int(rng.integers(-2**31, 2**31))
+    b.cycle = int(rng.integers(0, 2**16))
+    b.BQ_NTC, b.MCU_NTC = rng.integers(-128, 128, 2), rng.integers(-128, 128, 2)
+    b.cell_vol = rng.integers(0, 2**16, 10)  # any u16 on this wire (LowState: bytes x 32)
+    s.footForce, s.footForceEst = rng.integers(-32768, 32768, 4), rng.integers(-32768, 32768, 4)
+    s.mode = int(rng.choice([0, 1, 2, 5, 6, 7, 8, int(rng.integers(0, 256))]))
+    s.progress = float(random_f32(rng, 1)[0])
+    s.gaitType = int(rng.integers(0, 256))
+    s.footRaiseHeight, s.bodyHeight, s.yawSpeed = (float(x) for x in random_f32(rng, 3))
+    s.position, s.velocity = random_f32(rng, 3), random_f32(rng, 3)
+    s.rangeObstacle = random_f32(rng, 4)
+    s.footPosition2Body, s.footSpeed2Body = random_f32(rng, (4, 3)), random_f32(rng, (4, 3))
+    s.wirelessRemote = rng.integers(0, 256, 40)
+    s.reserve = int(rng.integers(0, 2**32))
+    return s
+
+
+def high_fields(s):
+    """The probe's HIGH_STATE_FIELDS of our Go1HighState s."""
+    ms = s.motorState
+    return {
+        "head": s.head, "levelFlag": s.levelFlag, "frameReserve": s.frameReserve, "SN": s.SN,
+        "version": s.version, "bandWidth": s.bandWidth, "quaternion": s.imu.quaternion,
+        "gyroscope": s.imu.gyroscope, "accelerometer": s.imu.accelerometer, "rpy": s.imu.rpy,
+        "imu_temperature": s.imu.temperature,
+        **{f"m_{f}": [getattr(m, f) for m in ms]
+           for f in ("mode", "q", "dq", "ddq", "tauEst", "q_raw", "dq_raw", "ddq_raw", "temperature")},
+        "m_reserve": [m.reserve for m in ms],
+        **{f: getattr(s.bms, f) for f in ("version_h", "version_l", "bms_status", "SOC", "current", "cycle",
+                                          "BQ_NTC", "MCU_NTC", "cell_vol")},
+        **{f: getattr(s, f) for f in ("footForce", "footForceEst", "wirelessRemote", "reserve", "mode", "progress",
+                                      "gaitType", "footRaiseHeight", "position", "bodyHeight", "velocity",
+                                      "yawSpeed", "rangeObstacle", "footPosition2Body", "footSpeed2Body")},
+    }
+
+
+def same_value(sdk_value, ours_value, dtype):
+    """Equal, floats bit for bit (NaN, -0.0)."""
+    if dtype == np.float32:
+        return np.array_equal(f32_bits(sdk_value), f32_bits(np.asarray(ours_value, np.float64)))
+    return np.array_equal(np.asarray(sdk_value), np.asarray(ours_value).astype(dtype))
+
+
+def with_crc(data, encrypted):
+    """data (>= 1087 bytes) with the CRC of its first 1087 bytes made right, in the given form."""
+    out = bytearray(data)
+    crc = q.go1_packet_crc(bytes(out[:1087]))
+    out[1083:1087] = int(q.go1_encrypt_crc(crc) if encrypted else crc).to_bytes(4, "little")
+    return bytes(out)
+
+
+def test_high_state_accepted_read_and_rejected_as_the_sdk(netns, tmp_path, rng):
+    n_states = 300
+    datagrams, kinds, sources, states = [], [], [], []
+
+    def add(data, kind):
+        datagrams.append(bytes(data))
+        kinds.append(kind)
+        sources.append(len(states) - 1)
+
+    for k in range(n_states):
+        s = random_high_state(rng)
+        states.append(s)
+        good = q.encode_high_state(s)
+        assert len(good) == 1087 and q.decode_high_state(good)[0] == q.WireStatus.Ok
+        add(good, "good")
+        case = k % 10
+        if case == 0:
+            add(with_crc(good, encrypted=False), "plain_crc")
+        elif case == 1:  # one byte of the CRC-covered range after the head
+            bad = bytearray(good)
+            bad[int(rng.integers(2, 1080))] ^= int(rng.integers(1, 256))
+            add(bad, "flipped_covered")
+        elif case == 2:  # one byte of the stored CRC
+            bad = bytearray(good)
+            bad[int(rng.integers(1083, 1087))] ^= int(rng.integers(1, 256))
+            add(bad, "flipped_crc")
+        elif case == 3 and k < 120:  # the head, with the CRC made right for it
+            bad = bytearray(good)
+            bad[int(rng.integers(0, 2))] ^= int(rng.integers(1, 256))
+            add(with_crc(bad, encrypted=True), "bad_head")
+        elif case == 4:
+            add(good[: int(rng.choice([2, 3, 22, 129, 614, 807, 1000, 1079, 1083, 1086, rng.integers(2, 1087)]))],
+                "short")
+        elif case == 5:  # another level byte, the CRC right in either form
+            bad = bytearray(good)
+            bad[2] = int(rng.choice([0xFF, 0x00, 0xF0, int(rng.integers(0, 0xEE))]))
+            add(with_crc(bad, encrypted=bool(k % 20 < 10)), "level_encrypted" if k % 20 < 10 else "level_plain")
+        elif case == 6:  # bytes 1080-1082 (reserve's upper three): outside the CRC
+            bad = bytearray(good)
+            bad[int(rng.integers(1080, 1083))] ^= int(rng.integers(1, 256))
+            add(bad, "flipped_uncovered")
+        elif case == 7:
+            add(good + rng.integers(0, 256, int(rng.integers(1, 200))).astype(np.uint8).tobytes(), "padded")
+    for tiny in (b"", b"\xfe"):  # too short to hold the head
+        add(tiny, "short")
+    lengths = np.array([len(x) for x in datagrams])
+    data = np.zeros((len(datagrams), int(lengths.max())), np.uint8)
+    for k, x in enumerate(datagrams):
+        data[k, : len(x)] = np.frombuffer(x, np.uint8)
+    inp = tmp_path / "high_states.npz"
+    np.savez(inp, data=data, lengths=lengths)
+    got = run_probe(netns, "highstate", inp, tmp_path / "high_recv.npz")
+    codes = got["codes"]
+
+    names = list(high_fields(states[0]))
+    dtypes = {name: got[name].dtype for name in names}
+    sdk_codes = {}  # kind -> {Recv code: count}
+    ours_status = {}  # kind -> {status: count}
+    fields_compared = 0
+    last_accepted = None
+    for k, kind in enumerate(kinds):
+        st, decoded = q.decode_high_state(datagrams[k])
+        c = sdk_codes.setdefault(kind, {})
+        c[int(codes[k])] = c.get(int(codes[k]), 0) + 1
+        o = ours_status.setdefault(kind, {})
+        o[q.wire_status_name(st)] = o.get(q.wire_status_name(st), 0) + 1
+        sdk_ok = codes[k] == 0
+        if kind == "level_plain":
+            # The SDK's one laxity: the level byte only picks the CRC form, so a datagram with another
+            # level and a plain CRC is taken as a HighState. We refuse it (BadLevel), deliberately.
+            assert sdk_ok and st == q.WireStatus.BadLevel, f"datagram {k} ({kind}): Recv {codes[k]}, ours {st}"
+            want = dict(high_fields(states[sources[k]]), levelFlag=datagrams[k][2])
+        else:
+            assert sdk_ok == (st == q.WireStatus.Ok), f"datagram {k} ({kind}): SDK Recv {codes[k]}, ours {st}"
+            want = high_fields(decoded) if sdk_ok else {name: got[name][last_accepted] for name in names}
+        if kind in ("good", "padded"):
+            assert sdk_ok, f"the SDK refused our HighState {k} ({kind}): Recv {codes[k]}"
+            ours_fields = high_fields(states[sources[k]])  # what we encoded, read back by the SDK
+            for name in names:
+                assert same_value(got[name][k], ours_fields[name], dtypes[name]), f"{k} ({kind}) {name}"
+        if sdk_ok:
+            last_accepted = k
+        for name in names:
+            assert same_value(got[name][k], want[name], dtypes[name]), \
+                f"datagram {k} ({kind}) field {name}: SDK {got[name][k]}, ours {want[name]}"
+            fields_compared += got[name][k].size
+    # what the SDK does with each (docs/go1-protocol.md §9.2): -3 is its CRC error, -1 "nothing
+    # queued" (the datagram dropped without a count of its own)
+    expected_codes = {"good": {0}, "padded": {0}, "flipped_uncovered": {0}, "level_plain": {0},
+                      "plain_crc": {-3}, "flipped_covered": {-3}, "flipped_crc": {-3}, "level_encrypted": {-3},
+                      "bad_head": {-1}, "short": {-3, -1}}
+    for kind, seen in sdk_codes.items():
+        assert set(seen) <= expected_codes[kind], f"{kind}: the SDK's Recv codes {seen}"
+    for k, kind in enumerate(kinds):
+        if kind == "short":  # -1 exactly when the head is not there
+            assert codes[k] == (-1 if len(datagrams[k]) < 2 else -3), (len(datagrams[k]), codes[k])
+    print(f"\n[go1 sdk] HighState: {len(datagrams)} datagrams from {n_states} random states; "
+          f"{fields_compared} values GetRecv read compared with ours, 0 mismatches")
+    for kind in sdk_codes:
+        print(f"  {kind:18s} {sum(sdk_codes[kind].values()):4d}: SDK Recv {sdk_codes[kind]}, ours {ours_status[kind]}")
