@@ -813,7 +813,8 @@ TEST(Go1HighStateCodec, EachFieldAtItsDocumentedOffset) {
   for (int i = 0; i < 20; ++i) {
     const std::size_t m = 75 + 38 * i;
     w8(p, m + 0, static_cast<uint8_t>(i + 100));
-    for (int k = 0; k < 7; ++k) motor[i][k] = put_float(m + 1 + 4 * k);  // q dq ddq tauEst q_raw dq_raw ddq_raw
+    for (int k = 0; k < 7; ++k)
+      motor[i][k] = put_float(m + 1 + 4 * k);  // q dq ddq tauEst q_raw dq_raw ddq_raw
     w8(p, m + 29, static_cast<uint8_t>(-i));
     w32(p, m + 30, 0xA0000000u + i), w32(p, m + 34, 0xB0000000u + i);
   }
@@ -928,7 +929,8 @@ TEST(Go1HighStateCodec, OnlyTheEncryptedCrcAsTheSdk) {
   expect_high_state_eq(d, s);
   // bytes 1080..1082 (reserve's upper three) are outside the CRC: accepted, read as they are
   bad = buf;
-  bad[1080] ^= 0x11, bad[1082] ^= 0x80;
+  bad[1080] ^= 0x11;
+  bad[1082] ^= 0x80;
   ASSERT_EQ(decode_high_state(bad.data(), kHighStateLength, d), WireStatus::Ok);
   EXPECT_EQ(d.reserve, s.reserve ^ 0x80001100u);
   // a longer datagram: its first 1087 bytes
@@ -950,7 +952,8 @@ TEST(Go1HighWire, DecodersNeverReadPastLength) {
     GuardedBytes g(n);
     std::memcpy(g.data(), state.data(), n);
     Go1HighState s = s_before;
-    EXPECT_EQ(decode_high_state(g.data(), n, s), n < kHighStateLength ? WireStatus::Short : WireStatus::Ok) << n;
+    EXPECT_EQ(decode_high_state(g.data(), n, s), n < kHighStateLength ? WireStatus::Short : WireStatus::Ok)
+        << n;
     if (n < kHighStateLength) expect_high_state_eq(s, s_before);
   }
   for (std::size_t n = 0; n <= kHighCmdLength; ++n) {
@@ -975,8 +978,8 @@ TEST(Go1HighWire, DecodersNeverReadPastLength) {
 }
 
 TEST(Go1HighWire, ModeNames) {
-  const char* names[] = {"idle", "force_stand", "velocity_walk", "position_walk", "path",
-                         "stand_down", "stand_up", "damping", "recovery_stand"};
+  const char* names[] = {"idle",       "force_stand", "velocity_walk", "position_walk", "path",
+                         "stand_down", "stand_up",    "damping",       "recovery_stand"};
   for (uint8_t m = 0; m < 9; ++m) EXPECT_STREQ(go1_high_mode_name(m), names[m]);
   EXPECT_STREQ(go1_high_mode_name(9), "unknown");
   EXPECT_STREQ(go1_high_mode_name(255), "unknown");

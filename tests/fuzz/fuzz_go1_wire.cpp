@@ -1,15 +1,22 @@
 // libFuzzer target: the Go1 wire codec (backends/go1_wire.hpp) on the bytes. The first byte is
 // for the harness: bit 0 set, the LowCmd CRC of the datagram (the rest of the bytes) is made right
-// before decoding (bit 2: in the "encrypted" form), bit 1 set, the LowState CRC; so that mutations
-// of a valid packet get past the CRC to the fields (a random byte string never does).
+// before decoding (bit 2: in the "encrypted" form), bit 1 set, the LowState CRC; bit 3 the HighCmd
+// CRC (bit 5: encrypted), bit 4 the HighState CRC (encrypted, the only form its decoder takes); so
+// that mutations of a valid packet get past the CRC to the fields (a random byte string never does).
 //   1. decode_low_state and decode_low_cmd of the bytes as a datagram. An Ok LowState re-encodes
 //      to the same 807 bytes and decodes to the same fields; an Ok LowCmd re-encodes (plain CRC)
 //      and decodes to the same fields, except what the encoder refuses to send: negative Kp / Kd
 //      (clamped to 0 and counted) and bms_off = 0xA5 (sent as 0). A status other than Ok leaves
 //      the LowState untouched.
-//   2. The bytes as the fields of a LowCmd (any float: NaN, infinities, out of range): the
+//   2. decode_high_state and decode_high_cmd of the same bytes: an Ok HighState re-encodes to the
+//      same 1087 bytes (it accepts only the encrypted CRC, which the encoder writes) and decodes
+//      to the same fields; an Ok HighCmd re-encodes (plain CRC) to the same bytes but for the CRC
+//      form and bms_off = 0xA5 (sent as 0), and decodes to the same fields; a status other than
+//      Ok leaves the message untouched. decode(encode(decode(x))) == decode(x) throughout.
+//   3. The bytes as the fields of a LowCmd (any float: NaN, infinities, out of range): the
 //      encoder's output decodes Ok, q and dq bit for bit, tau / Kp / Kd finite, within the wire's
-//      range and equal to the encoder's clamp and truncation, the clamps counted.
+//      range and equal to the encoder's clamp and truncation, the clamps counted. The same bytes
+//      as the fields of a HighCmd and a HighState (any float): they decode to exactly those fields.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -65,6 +72,50 @@ bool same_fields(const Go1LowState& a, const Go1LowState& b) {
     return false;
   return a.footForce == b.footForce && a.footForceEst == b.footForceEst && a.tick == b.tick &&
          a.wirelessRemote == b.wirelessRemote && a.reserve == b.reserve;
+}
+
+bool same_imu(const Go1Imu& a, const Go1Imu& b) {
+  return same_bits(a.quaternion, b.quaternion) && same_bits(a.gyroscope, b.gyroscope) &&
+         same_bits(a.accelerometer, b.accelerometer) && same_bits(a.rpy, b.rpy) &&
+         a.temperature == b.temperature;
+}
+
+bool same_fields(const Go1HighState& a, const Go1HighState& b) {
+  if (a.head != b.head || a.levelFlag != b.levelFlag || a.frameReserve != b.frameReserve || a.SN != b.SN ||
+      a.version != b.version || a.bandWidth != b.bandWidth || !same_imu(a.imu, b.imu))
+    return false;
+  for (int i = 0; i < kWireMotors; ++i) {
+    const Go1MotorState &x = a.motorState[i], &y = b.motorState[i];
+    if (x.mode != y.mode || !same_bits(x.q, y.q) || !same_bits(x.dq, y.dq) || !same_bits(x.ddq, y.ddq) ||
+        !same_bits(x.tauEst, y.tauEst) || !same_bits(x.q_raw, y.q_raw) || !same_bits(x.dq_raw, y.dq_raw) ||
+        !same_bits(x.ddq_raw, y.ddq_raw) || x.temperature != y.temperature || x.reserve != y.reserve)
+      return false;
+  }
+  const Go1Bms &p = a.bms, &q = b.bms;
+  if (p.version_h != q.version_h || p.version_l != q.version_l || p.bms_status != q.bms_status ||
+      p.SOC != q.SOC || p.current != q.current || p.cycle != q.cycle || p.BQ_NTC != q.BQ_NTC ||
+      p.MCU_NTC != q.MCU_NTC || p.cell_vol != q.cell_vol)
+    return false;
+  return a.footForce == b.footForce && a.footForceEst == b.footForceEst && a.mode == b.mode &&
+         same_bits(a.progress, b.progress) && a.gaitType == b.gaitType &&
+         same_bits(a.footRaiseHeight, b.footRaiseHeight) && same_bits(a.position, b.position) &&
+         same_bits(a.bodyHeight, b.bodyHeight) && same_bits(a.velocity, b.velocity) &&
+         same_bits(a.yawSpeed, b.yawSpeed) && same_bits(a.rangeObstacle, b.rangeObstacle) &&
+         same_bits(a.footPosition2Body, b.footPosition2Body) &&
+         same_bits(a.footSpeed2Body, b.footSpeed2Body) && a.wirelessRemote == b.wirelessRemote &&
+         a.reserve == b.reserve;
+}
+
+// All but bms_off, which the encoder may refuse.
+bool same_fields_but_bms_off(const Go1HighCmd& a, const Go1HighCmd& b) {
+  return a.head == b.head && a.levelFlag == b.levelFlag && a.frameReserve == b.frameReserve && a.SN == b.SN &&
+         a.version == b.version && a.bandWidth == b.bandWidth && a.mode == b.mode &&
+         a.gaitType == b.gaitType && a.speedLevel == b.speedLevel &&
+         same_bits(a.footRaiseHeight, b.footRaiseHeight) && same_bits(a.bodyHeight, b.bodyHeight) &&
+         same_bits(a.position, b.position) && same_bits(a.euler, b.euler) &&
+         same_bits(a.velocity, b.velocity) && same_bits(a.yawSpeed, b.yawSpeed) &&
+         a.bms_reserve == b.bms_reserve && a.led == b.led && a.wirelessRemote == b.wirelessRemote &&
+         a.reserve == b.reserve;
 }
 
 bool same_header(const Go1LowCmd& a, const Go1LowCmd& b) {
@@ -146,6 +197,97 @@ void check_decoders(uint8_t flags, const uint8_t* datagram, std::size_t size) {
   }
 }
 
+void check_high_decoders(uint8_t flags, const uint8_t* datagram, std::size_t size) {
+  const std::vector<uint8_t> state_bytes = with_crc(datagram, size, kHighStateLength, flags & 16, true);
+  const std::vector<uint8_t> cmd_bytes = with_crc(datagram, size, kHighCmdLength, flags & 8, flags & 32);
+  Go1HighState s, untouched;
+  const uint8_t* data = state_bytes.data();
+  const WireStatus ss = decode_high_state(data, size, s);
+  if (ss != WireStatus::Ok) {
+    FUZZ_CHECK(same_fields(s, untouched));
+  } else {
+    FUZZ_CHECK(size >= kHighStateLength);
+    std::vector<uint8_t> buf(kHighStateLength);
+    FUZZ_CHECK(encode_high_state(s, buf.data()) == kHighStateLength);
+    FUZZ_CHECK(std::memcmp(buf.data(), data, kHighStateLength) == 0);
+    Go1HighState again;
+    FUZZ_CHECK(decode_high_state(buf.data(), kHighStateLength, again) == WireStatus::Ok);
+    FUZZ_CHECK(same_fields(s, again));
+  }
+
+  data = cmd_bytes.data();
+  Go1HighCmd c, c_untouched;
+  const WireStatus cs = decode_high_cmd(data, size, c);
+  if (cs != WireStatus::Ok) {
+    FUZZ_CHECK(same_fields_but_bms_off(c, c_untouched) && c.bms_off == c_untouched.bms_off);
+    return;
+  }
+  FUZZ_CHECK(size >= kHighCmdLength);
+  uint8_t buf[kHighCmdLength];
+  FUZZ_CHECK(encode_high_cmd(c, buf) == kHighCmdLength);
+  Go1HighCmd again;
+  FUZZ_CHECK(decode_high_cmd(buf, kHighCmdLength, again) == WireStatus::Ok);
+  FUZZ_CHECK(same_fields_but_bms_off(c, again));
+  FUZZ_CHECK(again.bms_off == (c.bms_off == 0xA5 ? 0 : c.bms_off));
+  if (c.bms_off != 0xA5) {  // the bytes: equal but for an encrypted CRC
+    FUZZ_CHECK(std::memcmp(buf, data, kHighCmdLength - 4) == 0);
+    uint32_t stored, sent;
+    std::memcpy(&stored, data + kHighCmdLength - 4, 4);
+    std::memcpy(&sent, buf + kHighCmdLength - 4, 4);
+    FUZZ_CHECK(stored == sent || stored == go1_encrypt_crc(sent));
+  }
+}
+
+void check_high_encoders(const uint8_t* data, std::size_t size) {
+  Fields in(data, size);
+  Go1HighCmd c;
+  c.frameReserve = in.next<uint8_t>();
+  c.SN = {in.next<uint32_t>(), in.next<uint32_t>()};
+  c.mode = in.next<uint8_t>();
+  c.gaitType = in.next<uint8_t>();
+  c.speedLevel = in.next<uint8_t>();
+  c.footRaiseHeight = in.next<float>();
+  c.bodyHeight = in.next<float>();
+  for (float& v : c.position) v = in.next<float>();
+  for (float& v : c.euler) v = in.next<float>();
+  for (float& v : c.velocity) v = in.next<float>();
+  c.yawSpeed = in.next<float>();
+  c.bms_off = in.next<uint8_t>();
+  for (auto& led : c.led)
+    for (uint8_t& b : led) b = in.next<uint8_t>();
+  c.reserve = in.next<uint32_t>();
+  uint8_t cbuf[kHighCmdLength];
+  FUZZ_CHECK(encode_high_cmd(c, cbuf) == kHighCmdLength);
+  FUZZ_CHECK(cbuf[65] != 0xA5);
+  Go1HighCmd rc;
+  FUZZ_CHECK(decode_high_cmd(cbuf, kHighCmdLength, rc) == WireStatus::Ok);
+  FUZZ_CHECK(same_fields_but_bms_off(c, rc) && rc.bms_off == (c.bms_off == 0xA5 ? 0 : c.bms_off));
+
+  Go1HighState s;
+  for (float& v : s.imu.quaternion) v = in.next<float>();
+  s.imu.temperature = in.next<int8_t>();
+  for (Go1MotorState& m : s.motorState) {
+    m.mode = in.next<uint8_t>();
+    m.q = in.next<float>();
+    m.dq = in.next<float>();
+    m.ddq = in.next<float>();
+    m.tauEst = in.next<float>();
+  }
+  for (uint16_t& v : s.bms.cell_vol) v = in.next<uint16_t>();
+  s.mode = in.next<uint8_t>();
+  s.progress = in.next<float>();
+  for (float& v : s.position) v = in.next<float>();
+  for (float& v : s.velocity) v = in.next<float>();
+  for (auto& f : s.footPosition2Body)
+    for (float& v : f) v = in.next<float>();
+  s.reserve = in.next<uint32_t>();
+  std::vector<uint8_t> sbuf(kHighStateLength);
+  FUZZ_CHECK(encode_high_state(s, sbuf.data()) == kHighStateLength);
+  Go1HighState rs;
+  FUZZ_CHECK(decode_high_state(sbuf.data(), kHighStateLength, rs) == WireStatus::Ok);
+  FUZZ_CHECK(same_fields(s, rs));
+}
+
 void check_encoder(const uint8_t* data, std::size_t size) {
   Fields in(data, size);
   Go1LowCmd c;
@@ -200,6 +342,8 @@ void check_encoder(const uint8_t* data, std::size_t size) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (size < 1) return 0;
   check_decoders(data[0], data + 1, size - 1);
+  check_high_decoders(data[0], data + 1, size - 1);
   check_encoder(data + 1, size - 1);
+  check_high_encoders(data + 1, size - 1);
   return 0;
 }

@@ -158,6 +158,21 @@ def low_state() -> "_core.Go1LowState":
     return s
 
 
+def high_state() -> "_core.Go1HighState":
+    s = _core.Go1HighState()
+    s.SN = [0x0304, 0]
+    s.imu.quaternion = [0.9998477, 0.0, 0.0174524, 0.0]
+    s.imu.accelerometer = [0.1, -0.05, 9.81]
+    for i, m in enumerate(s.motorState[:12]):
+        m.q, m.dq, m.tauEst, m.ddq, m.temperature = 0.1 * i, -0.01 * i, 0.5 - 0.1 * i, 3.25 * i, 30 + i
+    s.bms.SOC, s.bms.current, s.bms.cell_vol = 87, -1200, [4101] * 10
+    s.footForce = [180, 190, 170, 185]
+    s.mode, s.gaitType, s.bodyHeight, s.velocity, s.yawSpeed = 2, 1, 0.28, [0.4, -0.1, 0.5], 0.5
+    s.position = [1.5, -0.25, 0.28]
+    s.footPosition2Body = [[0.19, -0.13, -0.28], [0.19, 0.13, -0.28], [-0.19, -0.13, -0.28], [-0.19, 0.13, -0.28]]
+    return s
+
+
 def go1() -> None:
     default = _core.encode_low_cmd(_core.Go1LowCmd(), False)[0]
     stand = _core.encode_low_cmd(servo_command(60.0, 5.0, 1.5), False)[0]
@@ -185,6 +200,29 @@ def go1() -> None:
     write("go1_wire", "state_fixcrc", bytes([2]) + state)
     write("go1_wire", "state_padded", bytes([0]) + state + b"\xff" * 9)
     write("go1_wire", "state_bad_level", bytes([0]) + state[:2] + b"\xee" + state[3:])
+    # the sport mode: flags bit 3 HighCmd CRC made right (bit 5 encrypted), bit 4 HighState CRC
+    walk = _core.Go1HighCmd()
+    walk.mode, walk.gaitType, walk.velocity, walk.yawSpeed, walk.bodyHeight = 2, 1, [0.4, -0.1], 0.5, -0.05
+    high_cmd = _core.encode_high_cmd(walk)
+    hs = high_state()
+    high = _core.encode_high_state(hs)
+    plain = bytearray(high)
+    plain[1083:] = _core.go1_packet_crc(high).to_bytes(4, "little")
+    for name, flags, data in [
+        ("high_cmd_default", 0, _core.encode_high_cmd(_core.Go1HighCmd())),
+        ("high_cmd_walk", 0, high_cmd),
+        ("high_cmd_walk_fixcrc", 8, high_cmd),
+        ("high_cmd_walk_fixcrc_encrypted", 8 | 32, high_cmd),
+        ("high_cmd_padded", 0, high_cmd + b"\0" * 7),
+        ("high_cmd_short", 0, high_cmd[:-1]),
+        ("high_state", 0, high),
+        ("high_state_fixcrc", 16, high),
+        ("high_state_plain_crc", 0, bytes(plain)),
+        ("high_state_padded", 0, high + b"\xff" * 13),
+        ("high_state_short", 0, high[:-3]),
+        ("high_state_low_level", 0, high[:2] + b"\xff" + high[3:]),
+    ]:
+        write("go1_wire", name, bytes([flags]) + data)
 
 
 def main() -> None:

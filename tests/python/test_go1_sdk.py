@@ -8,7 +8,14 @@ reference nobody here wrote:
   b. LowState: the SDK accepts our encode_low_state datagrams and GetRecv reads back every field we
      put in; a corrupted or short one is rejected by the SDK and by our decode_low_state;
   c. Safety: our Go1Safety gives the SDK Safety class's codes and commands over long random
-     sequences (the power counter carried along).
+     sequences (the power counter carried along);
+  d. HighCmd (sport mode): our encode_high_cmd bytes equal the SDK's datagram on random commands
+     over every field (any float bit pattern, NaN and infinities included) and the edge values;
+  e. HighState: the SDK accepts our encode_high_state datagrams ("encrypted" CRC) and GetRecv
+     reads back every field; for mutated datagrams (plain CRC, flipped bytes inside and outside
+     the CRC, bad head, short, padded, another level byte) the SDK's Recv code and
+     decode_high_state's status agree case by case, with one deliberate exception (another level
+     byte with a plain CRC: the SDK takes it, we do not; docs/go1-protocol.md §9.4).
 All UDP runs in tests/python/go1_sdk_probe.py inside a private network namespace (quadctl.netns),
 on 127.0.0.1 only; data goes through .npz files in tmp_path. Part c needs no network.
 """
@@ -502,11 +509,14 @@ def test_high_cmd_bytes_equal_the_sdk(netns, tmp_path, rng):
     assert sent.shape == (len(entries), 129)
 
     compared = mismatches = 0
+    first_mismatch = None
     for k in range(n):
         mine = np.frombuffer(q.encode_high_cmd(our_high_cmd(entries[k])), np.uint8)
         compared += mine.size
         bad = np.flatnonzero(mine != sent[k])
-        assert bad.size == 0, f"command {k}: bytes {bad.tolist()} differ: SDK {sent[k][bad]} ours {mine[bad]}"
+        mismatches += bad.size
+        if bad.size and first_mismatch is None:
+            first_mismatch = f"command {k}: bytes {bad.tolist()} differ: SDK {sent[k][bad]} ours {mine[bad]}"
         # and the robot's side reads the SDK's datagram back into the same fields
         st, back = q.decode_high_cmd(sent[k].tobytes())
         if entries[k]["head"].tolist() == [0xFE, 0xEF] and entries[k]["levelFlag"] == 0xEE:
@@ -525,6 +535,7 @@ def test_high_cmd_bytes_equal_the_sdk(netns, tmp_path, rng):
                     ("footRaiseHeight", "bodyHeight", "position", "euler", "velocity", "yawSpeed"))
     print(f"\n[go1 sdk] HighCmd: {n} random commands ({nonfinite} non-finite floats among them) + the "
           f"InitCmdData vector + bms_off 0xA5: {compared} bytes compared, {mismatches} mismatches")
+    assert mismatches == 0, first_mismatch
 
 
 # ---- e. HighState (sport mode): accepted, read, rejected as the SDK ------------------------------
