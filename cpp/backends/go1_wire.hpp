@@ -270,9 +270,10 @@ std::size_t encode_high_cmd(const Go1HighCmd& cmd, uint8_t* out);
 WireStatus decode_high_cmd(const uint8_t* data, std::size_t length, Go1HighCmd& cmd);
 // The robot's side: the 1087 wire bytes of `state` with the "encrypted" CRC the sport mode sends.
 std::size_t encode_high_state(const Go1HighState& state, uint8_t* out);
-// A received datagram (>= 1087 bytes; the first 1087 parsed) into `state`. As the SDK: head,
-// HIGHLEVEL, then the stored CRC decrypted must match (a plain CRC is BadCrc). `state` is left
-// untouched unless Ok.
+// A received datagram (>= 1087 bytes; the first 1087 parsed) into `state`: head, HIGHLEVEL, then
+// the stored CRC decrypted must match (a plain CRC is BadCrc). It refuses whatever the SDK refuses
+// (docs/go1-protocol.md §9.4) and, unlike the SDK, a level byte other than 0xEE even with a plain
+// CRC. `state` is left untouched unless Ok.
 WireStatus decode_high_state(const uint8_t* data, std::size_t length, Go1HighState& state);
 
 }  // namespace quadctl
