@@ -202,9 +202,9 @@ enum class Go1Gait : uint8_t { Idle = 0, Trot = 1, TrotRunning = 2, ClimbStair =
 
 // The ranges the sport mode accepts in velocity walking with the trot (the SDK header's comments).
 struct Go1HighRanges {
-  static constexpr float kVxMin = -1.1f, kVxMax = 1.5f;  // [m/s] body x
-  static constexpr float kVyMax = 1.0f;                  // |vy| [m/s]
-  static constexpr float kYawSpeedMax = 4.0f;            // |yawSpeed| [rad/s]
+  static constexpr float kVxMin = -1.1f, kVxMax = 1.5f;                  // [m/s] body x
+  static constexpr float kVyMax = 1.0f;                                  // |vy| [m/s]
+  static constexpr float kYawSpeedMax = 4.0f;                            // |yawSpeed| [rad/s]
   static constexpr float kFootRaiseMin = -0.06f, kFootRaiseMax = 0.03f;  // delta [m]
   static constexpr float kBodyHeightMin = -0.13f, kBodyHeightMax = 0.03f;
   static constexpr float kEulerMax = 0.75f;  // roll, pitch [rad] (force stand)
@@ -219,11 +219,11 @@ struct Go1HighCmd {
   std::array<uint32_t, 2> SN{};
   std::array<uint32_t, 2> version{};
   uint16_t bandWidth = 0;
-  uint8_t mode = 0;       // Go1HighMode
-  uint8_t gaitType = 0;   // Go1Gait
-  uint8_t speedLevel = 0;  // reserved
-  float footRaiseHeight = 0.0f;  // delta from the sport mode's default [m]
-  float bodyHeight = 0.0f;       // delta [m]
+  uint8_t mode = 0;                 // Go1HighMode
+  uint8_t gaitType = 0;             // Go1Gait
+  uint8_t speedLevel = 0;           // reserved
+  float footRaiseHeight = 0.0f;     // delta from the sport mode's default [m]
+  float bodyHeight = 0.0f;          // delta [m]
   std::array<float, 2> position{};  // reserved
   std::array<float, 3> euler{};     // roll, pitch, yaw [rad] (force stand)
   std::array<float, 2> velocity{};  // vx, vy [m/s], body frame
@@ -248,14 +248,14 @@ struct Go1HighState {
   Go1Bms bms;                                           // cell_vol u16 on this wire
   std::array<int16_t, 4> footForce{};
   std::array<int16_t, 4> footForceEst{};
-  uint8_t mode = 0;        // the sport mode's current Go1HighMode
-  float progress = 0.0f;   // reserved
+  uint8_t mode = 0;       // the sport mode's current Go1HighMode
+  float progress = 0.0f;  // reserved
   uint8_t gaitType = 0;
-  float footRaiseHeight = 0.0f;      // [m]
-  std::array<float, 3> position{};   // odometry, inertial frame [m]; drifts
-  float bodyHeight = 0.0f;           // [m]
-  std::array<float, 3> velocity{};   // forward, side [m/s], rotate [rad/s]; body frame
-  float yawSpeed = 0.0f;             // [rad/s]
+  float footRaiseHeight = 0.0f;     // [m]
+  std::array<float, 3> position{};  // odometry, inertial frame [m]; drifts
+  float bodyHeight = 0.0f;          // [m]
+  std::array<float, 3> velocity{};  // forward, side [m/s], rotate [rad/s]; body frame
+  float yawSpeed = 0.0f;            // [rad/s]
   std::array<float, 4> rangeObstacle{};
   std::array<std::array<float, 3>, 4> footPosition2Body{};  // [m], trunk frame
   std::array<std::array<float, 3>, 4> footSpeed2Body{};     // [m/s]
