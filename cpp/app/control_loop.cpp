@@ -60,7 +60,11 @@ double ControlLoopStats::displacement() const {
 
 ControlLoop::ControlLoop(RobotBackend& backend, QuadrupedController& controller, LcmBridge& bridge,
                          const ControlLoopOptions& options)
-    : backend_(backend), controller_(controller), bridge_(bridge), options_(options), schedule_(options.schedule) {}
+    : backend_(backend),
+      controller_(controller),
+      bridge_(bridge),
+      options_(options),
+      schedule_(options.schedule) {}
 
 void ModeSchedule::merge(CommandState& command, double now) {
   if (command.mode_seq != lcm_mode_seq_) {

@@ -6,8 +6,8 @@
 // bridge's threads do the LCM and the log, a progress thread the printing.
 #pragma once
 
-#include <Eigen/Dense>
 #include <time.h>
+#include <Eigen/Dense>
 
 #include <array>
 #include <atomic>
@@ -92,7 +92,8 @@ struct ControlLoopProgress {
 // last wins; a scheduled e-stop is added to the e-stop count.
 class ModeSchedule {
  public:
-  explicit ModeSchedule(std::vector<std::pair<double, ModeRequest>> schedule) : schedule_(std::move(schedule)) {}
+  explicit ModeSchedule(std::vector<std::pair<double, ModeRequest>> schedule)
+      : schedule_(std::move(schedule)) {}
   void merge(CommandState& command, double now);
 
  private:

@@ -36,7 +36,11 @@ void to_robot_state(const HighLevelState& s, RobotState& out) {
 
 HighLevelLoop::HighLevelLoop(HighLevelBackend& backend, HighLevelController& controller, LcmBridge& bridge,
                              const ControlLoopOptions& options)
-    : backend_(backend), controller_(controller), bridge_(bridge), options_(options), schedule_(options.schedule) {
+    : backend_(backend),
+      controller_(controller),
+      bridge_(bridge),
+      options_(options),
+      schedule_(options.schedule) {
   stats_.metrics_from_ground_truth = false;
 }
 
@@ -50,7 +54,8 @@ void HighLevelLoop::report_backend_error(double time, const char* what) {
   for (int i = 0; i < 1000 && !bridge_.push_status(e, i < 999); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   ++stats_.events;
-  std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what, backend_.error_message());
+  std::fprintf(stderr, "quadctl: %s backend error (%s): %s\n", backend_.name(), what,
+               backend_.error_message());
 }
 
 int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progress) {

@@ -303,9 +303,10 @@ Options parse(int argc, char** argv) {
   if (robot) {
     if (o.start == "walk")
       usage_error(o.command + ": --start walk refused: on the robot the gait never starts by itself (--start "
-                  "stand, then an LCM mode command, teleop or --at T:trot)");
+                              "stand, then an LCM mode command, teleop or --at T:trot)");
     if (o.standing || o.physics_dt != 0.0 || o.quantize || o.suspended_height != 0.6)
-      usage_error(o.command + ": --standing, --physics-dt, --quantize and --suspended-height are sim options");
+      usage_error(o.command +
+                  ": --standing, --physics-dt, --quantize and --suspended-height are sim options");
     o.realtime = true;  // a robot is never run faster than real time
   }
   if (low) {
@@ -330,20 +331,23 @@ Options parse(int argc, char** argv) {
     if (o.rate == 0) o.rate = 500;
     if (o.link_timeout < 0) o.link_timeout = 0.1;
     if (o.state_timeout < 0) o.state_timeout = 0.1;
-    if (o.rate != 1000 && o.rate != 500 && o.rate != 250) usage_error("--rate: expected 1000, 500 or 250 (Hz)");
-    if (!(o.link_timeout >= 0.01 && o.link_timeout <= 2.0)) usage_error("--link-timeout: expected 0.01 to 2 s");
+    if (o.rate != 1000 && o.rate != 500 && o.rate != 250)
+      usage_error("--rate: expected 1000, 500 or 250 (Hz)");
+    if (!(o.link_timeout >= 0.01 && o.link_timeout <= 2.0))
+      usage_error("--link-timeout: expected 0.01 to 2 s");
     if (!(o.state_timeout >= 0.025 && o.state_timeout <= 2.0))
       usage_error("--state-timeout: expected 0.025 to 2 s (HighState is refreshed every ~0.02 s)");
     if (o.power_level != 0 || o.check_offsets || o.has_reference_pose || o.suspended || o.has_fixed_step)
-      usage_error("go1-high: --power-level, --check-offsets, --reference-pose, --suspended and --fixed-step need "
-                  "the motors (go1-low); at the high level the robot's own gait drives them");
+      usage_error(
+          "go1-high: --power-level, --check-offsets, --reference-pose, --suspended and --fixed-step need "
+          "the motors (go1-low); at the high level the robot's own gait drives them");
   } else if (o.check_offsets || o.has_reference_pose) {
     usage_error("--check-offsets and --reference-pose are go1-low options");
   } else if (!o.robot_ip.empty() || o.robot_port || o.local_port || o.rate || o.power_level ||
              o.link_timeout >= 0 || o.state_timeout >= 0) {
-    usage_error(
-        "--robot-ip, --robot-port, --local-port, --rate, --power-level, --link-timeout and --state-timeout are "
-        "robot options (go1-low, go1-high)");
+    usage_error("--robot-ip, --robot-port, --local-port, --rate, --power-level, --link-timeout and "
+                "--state-timeout are "
+                "robot options (go1-low, go1-high)");
   }
   if (o.rt_priority > 0 && !o.realtime) usage_error("--rt-priority needs --realtime");
   if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
@@ -429,8 +433,8 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
 
 // `final_mode`: the controller's at the end; `pose`: what the walking metrics' pose came from
 // (pose_source_name, or "odometry" for the robot's own at the high level).
-void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm, ControlMode final_mode,
-                   const char* pose, const QuadrupedModel& model, double dt) {
+void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+                   ControlMode final_mode, const char* pose, const QuadrupedModel& model, double dt) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.rms_path_error();
   const TickTimeHistogram& h = st.compute_times;
@@ -439,8 +443,8 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   std::printf("quadctl %s summary\n", o.command.c_str());
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
-  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(final_mode),
-              st.falls, st.events);
+  std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(final_mode), st.falls,
+              st.events);
   if (!st.pose_known) {  // no ground truth, and a walking tick without a valid estimate
     std::printf("  walked for %.3f s (distance and path error: the pose estimate was not valid throughout)\n",
                 st.walk_time);
@@ -449,8 +453,7 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
                 "(%.3f m/s)\n",
                 st.distance, metrics_pose, st.walk_time, st.walk_time > 0 ? st.distance / st.walk_time : 0.0,
                 displacement, st.walk_time > 0 ? displacement / st.walk_time : 0.0);
-    std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
-                pose);
+    std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms, pose);
   }
   if (st.estimator.ran) {
     const ControlLoopStats::Estimator& e = st.estimator;
@@ -787,7 +790,8 @@ int run(const Options& o) {
   loop_options.schedule = o.schedule;
   std::unique_ptr<ControlLoop> loop;
   std::unique_ptr<HighLevelLoop> high_loop;
-  if (high) high_loop = std::make_unique<HighLevelLoop>(*high_backend, *high_controller, bridge, loop_options);
+  if (high)
+    high_loop = std::make_unique<HighLevelLoop>(*high_backend, *high_controller, bridge, loop_options);
   else loop = std::make_unique<ControlLoop>(*backend, *controller, bridge, loop_options);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -847,10 +851,11 @@ int run(const Options& o) {
   print_summary(o, stats, lcm, final_mode, pose, model, dt);
   if (high) {
     const Go1HighRefreshStats& r = high_backend->refresh_stats();
-    std::printf("  HighState: %llu refreshes (%.1f Hz mean, longest interval %.1f ms), stale %llu times; %llu "
-                "twists clamped into the sport mode's ranges; %llu walks forced to zero velocity\n",
-                (unsigned long long)r.refreshes, r.rate(), r.max_interval * 1e3, (unsigned long long)r.stale_periods,
-                (unsigned long long)r.velocity_clamps, (unsigned long long)stats.link.damping_forced);
+    std::printf(
+        "  HighState: %llu refreshes (%.1f Hz mean, longest interval %.1f ms), stale %llu times; %llu "
+        "twists clamped into the sport mode's ranges; %llu walks forced to zero velocity\n",
+        (unsigned long long)r.refreshes, r.rate(), r.max_interval * 1e3, (unsigned long long)r.stale_periods,
+        (unsigned long long)r.velocity_clamps, (unsigned long long)stats.link.damping_forced);
   }
   int rc = exit_code;
   if (!o.summary.empty() &&

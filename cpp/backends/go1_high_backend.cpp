@@ -174,7 +174,8 @@ int Go1HighBackend::drain(bool* got_valid) {
     have_state_ = true;
     *got_valid = true;
     // A refresh: the content differs from the last sample's (HighState has no tick).
-    if (std::memcmp(rx_.data() + kContentBegin, sample_.data() + kContentBegin, kContentEnd - kContentBegin) != 0) {
+    if (std::memcmp(rx_.data() + kContentBegin, sample_.data() + kContentBegin,
+                    kContentEnd - kContentBegin) != 0) {
       std::memcpy(sample_.data(), rx_.data(), kHighStateLength);
       fresh_ = true;
     }
@@ -228,8 +229,9 @@ BackendStatus Go1HighBackend::activate() {
     if (fresh_) ++refreshed;
   }
   const Go1Imu& imu = state_.imu;
-  const double norm = std::sqrt(imu.quaternion[0] * imu.quaternion[0] + imu.quaternion[1] * imu.quaternion[1] +
-                                imu.quaternion[2] * imu.quaternion[2] + imu.quaternion[3] * imu.quaternion[3]);
+  const double norm =
+      std::sqrt(imu.quaternion[0] * imu.quaternion[0] + imu.quaternion[1] * imu.quaternion[1] +
+                imu.quaternion[2] * imu.quaternion[2] + imu.quaternion[3] * imu.quaternion[3]);
   if (!(norm > 0.9 && norm < 1.1))
     return fail("start-up: the robot's IMU quaternion has norm %.3f (no IMU data?): not starting", norm);
   const double t = now();
@@ -248,7 +250,8 @@ void Go1HighBackend::to_state(HighLevelState& s) const {
   s.velocity = Eigen::Vector3d(h.velocity[0], h.velocity[1], h.yawSpeed);
   s.body_height = h.bodyHeight;
   const Go1Imu& imu = h.imu;
-  s.imu.orientation = Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
+  s.imu.orientation =
+      Eigen::Quaterniond(imu.quaternion[0], imu.quaternion[1], imu.quaternion[2], imu.quaternion[3]);
   const double norm = s.imu.orientation.norm();
   if (norm > 0.5 && norm < 1.5) s.imu.orientation.normalize();
   else s.imu.orientation.coeffs().setConstant(NAN);  // no orientation: the estimate is not valid
@@ -277,7 +280,8 @@ BackendStatus Go1HighBackend::read(HighLevelState& state) {
     if (t - last_change_time_ > 1.5 * 0.02) {
       ++stats_.tick_gaps;  // a refresh later than 1.5 x the robot's 50 Hz
     }
-    stats_.max_tick_gap = std::max<uint64_t>(stats_.max_tick_gap, std::llround(1e3 * (t - last_change_time_)));
+    stats_.max_tick_gap =
+        std::max<uint64_t>(stats_.max_tick_gap, std::llround(1e3 * (t - last_change_time_)));
     last_change_time_ = t;
     ++refresh_.refreshes;
     refresh_.last_refresh = bt;
@@ -297,7 +301,9 @@ BackendStatus Go1HighBackend::read(HighLevelState& state) {
   state.time = t - start_time_;
   state.fresh = fresh_;
   state.state_age = t - last_change_time_;
-  state.fault = link_lost_ ? HighLevelFault::LinkLost : stale_ ? HighLevelFault::StaleState : HighLevelFault::None;
+  state.fault = link_lost_ ? HighLevelFault::LinkLost
+                : stale_   ? HighLevelFault::StaleState
+                           : HighLevelFault::None;
   stats_.last_state_age = t - last_valid_time_;
   return got ? BackendStatus::Ok : BackendStatus::Timeout;
 }

@@ -46,14 +46,15 @@ struct Go1HighBackendOptions {
 
 // What the backend counts besides LinkHealth: the HighState refreshes.
 struct Go1HighRefreshStats {
-  uint64_t refreshes = 0;         // samples whose content changed
-  double first_refresh = 0.0;     // [s] backend time of the first and the last
+  uint64_t refreshes = 0;      // samples whose content changed
+  double first_refresh = 0.0;  // [s] backend time of the first and the last
   double last_refresh = 0.0;
-  double max_interval = 0.0;      // [s] the longest time between two refreshes
-  uint64_t stale_periods = 0;     // times the state went stale
-  uint64_t velocity_clamps = 0;   // twists clamped into the sport mode's ranges
-  double rate() const {           // [Hz] mean refresh rate
-    return refreshes > 1 && last_refresh > first_refresh ? (refreshes - 1) / (last_refresh - first_refresh) : 0.0;
+  double max_interval = 0.0;     // [s] the longest time between two refreshes
+  uint64_t stale_periods = 0;    // times the state went stale
+  uint64_t velocity_clamps = 0;  // twists clamped into the sport mode's ranges
+  double rate() const {          // [Hz] mean refresh rate
+    return refreshes > 1 && last_refresh > first_refresh ? (refreshes - 1) / (last_refresh - first_refresh)
+                                                         : 0.0;
   }
 };
 

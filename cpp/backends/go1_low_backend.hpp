@@ -22,10 +22,10 @@
 // Per tick calls never allocate, lock or block (send and receive are non-blocking).
 #pragma once
 
+#include <time.h>
 #include <array>
 #include <cstdint>
 #include <string>
-#include <time.h>
 
 #include "backends/go1_safety.hpp"
 #include "backends/go1_wire.hpp"

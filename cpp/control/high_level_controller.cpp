@@ -54,8 +54,8 @@ const HighLevelSettings& validated(const HighLevelSettings& s) {
 bool reports_standing(uint8_t robot_mode) { return robot_mode <= 2; }
 }  // namespace
 
-HighLevelController::HighLevelController(const ControllerSettings& settings, const HighLevelSettings& high_level,
-                                         const Vector3& frame_point)
+HighLevelController::HighLevelController(const ControllerSettings& settings,
+                                         const HighLevelSettings& high_level, const Vector3& frame_point)
     : settings_(validated(settings)),
       high_level_(validated(high_level)),
       frame_point_(frame_point),
@@ -64,7 +64,8 @@ HighLevelController::HighLevelController(const ControllerSettings& settings, con
   if (settings_.modes.velocity_source == VelocitySource::FixedStep)
     throw std::invalid_argument("high level: the fixed-step leg test needs the legs (go1-low or sim)");
   if (settings_.auto_walk)
-    throw std::invalid_argument("high level: the walk never starts by itself (an LCM mode command or --at T:trot)");
+    throw std::invalid_argument(
+        "high level: the walk never starts by itself (an LCM mode command or --at T:trot)");
   auto_stand_pending_ = settings_.auto_stand;
 }
 
@@ -84,8 +85,8 @@ void HighLevelController::stop(LocomotionPhase then, double time) {
   stop_then_ = then;
 }
 
-void HighLevelController::step(const HighLevelState& s, const CommandState& c, double time, HighLevelCommand& cmd,
-                               ControllerOutput& out) noexcept {
+void HighLevelController::step(const HighLevelState& s, const CommandState& c, double time,
+                               HighLevelCommand& cmd, ControllerOutput& out) noexcept {
   out.num_events = 0;
   out.commands = MotorCommands{};
   out.commands.damping = true;  // not used: the robot's own gait drives its motors
@@ -128,9 +129,9 @@ void HighLevelController::check_state(const HighLevelState& s, double time, Cont
   const HighLevelFault f = s.fault;
   if (f != fault_) {
     if (f != HighLevelFault::None) {
-      add_event(out, time, Severity::Warning, mode_, high_level_fault_name(f),
-                "%s (state %.3f s old): %s", f == HighLevelFault::LinkLost ? "no valid state from the robot"
-                                                                          : "the robot's state is not refreshed",
+      add_event(out, time, Severity::Warning, mode_, high_level_fault_name(f), "%s (state %.3f s old): %s",
+                f == HighLevelFault::LinkLost ? "no valid state from the robot"
+                                              : "the robot's state is not refreshed",
                 s.state_age, is_gait_mode(mode_) ? "stopping, then standing" : "holding");
     } else {
       add_event(out, time, Severity::Info, mode_, "state", "the robot's state is fresh again (was %s)",
@@ -146,11 +147,10 @@ void HighLevelController::update_estimate(const HighLevelState& s) {
   // The robot's odometry as the estimate: position and velocity from its own estimator, attitude
   // from its IMU; valid while the state is fresh and finite.
   BodyEstimate& e = estimate_;
-  const bool finite = s.position.allFinite() && s.velocity.allFinite() && s.imu.orientation.coeffs().allFinite();
+  const bool finite =
+      s.position.allFinite() && s.velocity.allFinite() && s.imu.orientation.coeffs().allFinite();
   e.valid = finite && s.fault == HighLevelFault::None;
-  e.status = !finite ? EstimateStatus::BadInput
-             : e.valid ? EstimateStatus::Ok
-                       : EstimateStatus::NoContact;
+  e.status = !finite ? EstimateStatus::BadInput : e.valid ? EstimateStatus::Ok : EstimateStatus::NoContact;
   if (!finite) return;
   e.position = s.position;
   e.orientation = s.imu.orientation.normalized();
@@ -170,8 +170,8 @@ void HighLevelController::read_commands(const CommandState& c, double time, Cont
     if (std::isfinite(p.k_x)) gains_.k_x = p.k_x;  // Eq. 45 gains: at once
     if (std::isfinite(p.k_y)) gains_.k_y = p.k_y;
     if (std::isfinite(p.k_theta)) gains_.k_theta = p.k_theta;
-    const bool legs = std::isfinite(p.step_height) || std::isfinite(p.occupancy) || std::isfinite(p.stiffness) ||
-                      std::isfinite(p.damping);
+    const bool legs = std::isfinite(p.step_height) || std::isfinite(p.occupancy) ||
+                      std::isfinite(p.stiffness) || std::isfinite(p.damping);
     add_event(out, time, legs ? Severity::Warning : Severity::Info, mode_, "parameters", "%s",
               legs ? "body gains updated; step and leg parameters ignored (the robot's own gait steps)"
                    : "body gains updated");
@@ -232,7 +232,8 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
     case ControlMode::StandUp: {
       const double t = time - mode_start_;
       cmd.mode = t < high_level_.stand_up_time ? SportCommand::StandUp : SportCommand::Stand;
-      if (t >= high_level_.stand_up_time && reports_standing(s.robot_mode) && s.fault == HighLevelFault::None) {
+      if (t >= high_level_.stand_up_time && reports_standing(s.robot_mode) &&
+          s.fault == HighLevelFault::None) {
         lying_ = false;
         enter(ControlMode::Stand, time, out, Severity::Info, "mode", "standing");
       } else if (t >= high_level_.stand_up_timeout) {
@@ -242,9 +243,7 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
       }
       return;
     }
-    case ControlMode::Stand:
-      cmd.mode = SportCommand::Stand;
-      return;
+    case ControlMode::Stand: cmd.mode = SportCommand::Stand; return;
     case ControlMode::LieDown:
       cmd.mode = SportCommand::StandDown;
       if (time - mode_start_ >= high_level_.stand_down_time) {
@@ -255,16 +254,16 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
     case ControlMode::Walk:
     case ControlMode::Trot: {
       bool stop_now = false;
-      Eigen::Vector3d twist = body_.update(estimate_.valid ? &pose_ : nullptr, gains_, time, stopping_, mode_,
-                                           out, stop_now);
+      Eigen::Vector3d twist =
+          body_.update(estimate_.valid ? &pose_ : nullptr, gains_, time, stopping_, mode_, out, stop_now);
       if (stop_now) stop(LocomotionPhase::StoppingToStand, time);
       if (stopping_) twist.setZero();
       tel.twist_cmd = twist;  // Eq. 44's: of the robot frame
       cmd.mode = SportCommand::Walk;
       // The robot walks at the velocity of its trunk: the robot frame's point r (the front
       // shoulders, Eq. 33, or the body centre) moves at v_r = v_trunk + omega x r.
-      cmd.twist = Eigen::Vector3d(twist[0] + twist[2] * frame_point_.y(), twist[1] - twist[2] * frame_point_.x(),
-                                  twist[2]);
+      cmd.twist = Eigen::Vector3d(twist[0] + twist[2] * frame_point_.y(),
+                                  twist[1] - twist[2] * frame_point_.x(), twist[2]);
       if (stopping_ && time - stop_start_ >= high_level_.stop_time) {
         if (stop_then_ == LocomotionPhase::StoppingToLieDown) {
           enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");

@@ -20,10 +20,10 @@
 namespace quadctl {
 
 struct HighLevelSettings {
-  double stand_up_time = 2.0;        // [s] of stand-up command before the robot may report standing
-  double stand_up_timeout = 10.0;    // [s] without the robot reporting standing -> Stand, a warning
-  double stop_time = 1.0;            // [s] of zero velocity before a walk ends in the stand
-  double stand_down_time = 2.0;      // [s] of stand-down before the robot counts as lying
+  double stand_up_time = 2.0;      // [s] of stand-up command before the robot may report standing
+  double stand_up_timeout = 10.0;  // [s] without the robot reporting standing -> Stand, a warning
+  double stop_time = 1.0;          // [s] of zero velocity before a walk ends in the stand
+  double stand_down_time = 2.0;    // [s] of stand-down before the robot counts as lying
 };
 void validate(const HighLevelSettings& s);  // throws std::invalid_argument naming the field
 

@@ -190,8 +190,8 @@ TEST(HighLevelController, PathFollowerTracksTheLemniscateOnAnIdealSportMode) {
     }
   }
   const double rms = std::sqrt(sq / n);
-  std::printf("[high level] ideal sport mode, lemniscate %.1f s: RMS path error %.4f m, max %.4f m\n", loop, rms,
-              worst);
+  std::printf("[high level] ideal sport mode, lemniscate %.1f s: RMS path error %.4f m, max %.4f m\n", loop,
+              rms, worst);
   EXPECT_LT(rms, 0.005);
   EXPECT_LT(worst, 0.01);
 }
@@ -236,10 +236,11 @@ TEST(Go1HighBackend, CommandsBecomeTheSportModesHighCmd) {
     SportCommand mode;
     Go1HighMode wire;
   };
-  for (const Case& k : {Case{SportCommand::Idle, Go1HighMode::Idle}, Case{SportCommand::StandUp, Go1HighMode::StandUp},
-                        Case{SportCommand::Stand, Go1HighMode::ForceStand},
-                        Case{SportCommand::StandDown, Go1HighMode::StandDown},
-                        Case{SportCommand::Damping, Go1HighMode::Damping}}) {
+  for (const Case& k :
+       {Case{SportCommand::Idle, Go1HighMode::Idle}, Case{SportCommand::StandUp, Go1HighMode::StandUp},
+        Case{SportCommand::Stand, Go1HighMode::ForceStand},
+        Case{SportCommand::StandDown, Go1HighMode::StandDown},
+        Case{SportCommand::Damping, Go1HighMode::Damping}}) {
     HighLevelCommand c;
     c.mode = k.mode;
     c.twist = Eigen::Vector3d(0.3, 0.1, 0.2);  // ignored outside the walk

@@ -14,7 +14,6 @@ LCM on GO1_EMULATOR_TRUTH and is the oracle of where the robot went.
   - a signal ends with zero velocity, then the stand; LCM commands drive it.
 """
 import json
-import math
 import signal
 import subprocess
 import time
@@ -24,7 +23,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, status_t
+from quadctl.msgs.quadctl_lcm import status_t
 
 QUADCTL = str(REPO / "build" / "quadctl")
 PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() else "python3"
