@@ -29,6 +29,7 @@
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
 #include "emulator/go1_emulator.hpp"
+#include "emulator/go1_sport_mode_stand_in.hpp"
 #include "quadctl_lcm/robot_state_t.hpp"
 
 #ifndef QUADCTL_SOURCE_DIR
@@ -40,31 +41,46 @@ namespace {
 
 constexpr char kTruthChannel[] = "GO1_EMULATOR_TRUTH";  // robot_state_t, ground truth for test oracles
 
-const char* kEmulateUsage = R"(usage: quadctl emulate-go1 (--lockstep | --realtime) [options]
+const char* kEmulateUsage = R"(usage: quadctl emulate-go1 [--level low|high] (--lockstep | --realtime) [options]
 
-Answers on UDP as the Go1's low-level motor board does (614-byte LowCmd in, 807-byte LowState
-out, docs/go1-protocol.md), with the Go1 simulated in MuJoCo. For testing quadctl go1-low and
-Unitree's SDK on loopback, inside a private network namespace (docs/go1-emulator.md).
+Answers on UDP as the Go1 does, with the Go1 simulated in MuJoCo. For testing quadctl go1-low,
+go1-high and Unitree's SDK on loopback, inside a private network namespace (docs/go1-emulator.md).
+
+level:
+  --level low          (default) the low-level motor board: 614-byte LowCmd in, 807-byte
+                       LowState out (docs/go1-protocol.md), port 8007
+  --level high         the high level (sport mode): 129-byte HighCmd in, 1087-byte HighState out
+                       ("encrypted" CRC), port 8082. A STAND-IN, NOT UNITREE'S GAIT: quadctl's own
+                       controller walks the robot (HighCmd mode 0/1/6/8 stand, 2 trot at
+                       velocity/yawSpeed within the config's safety.max_velocity, 2 with gaitType
+                       0 stand, 5 lie down, 7 damping; 3, 4, 9+ ignored; euler, bodyHeight and
+                       footRaiseHeight are not applied). It stands up at the first HighCmd
+                       (unless mode 5 or 7). HighState.position is the controller's estimator
+                       (odometry that drifts: the Go1 sensor model feeds it)
+  --state-rate HZ      (high) HighState content refreshed every 1/HZ emulated seconds, the same
+                       bytes sent in between (default 50: a Go1's HighState is fresh at ~50 Hz)
+  --ideal-sensors      (high) the simulator's exact sensors instead of the Go1 sensor model
+                       (config sensors: section, its figures and sensors.seed)
 
 clock (one is required):
   --lockstep           one control period (1 ms) of physics per valid command received, then the
                        reply; deterministic (for CI)
   --steps-per-command N (lockstep) N periods of physics per command, then one reply: 2 for a
-                       client at 500 Hz (quadctl go1-low --rate 500); default 1
+                       client at 500 Hz (quadctl go1-low --rate 500, go1-high); default 1
   --realtime           its own 1 kHz clock; each tick applies the newest valid command queued,
                        steps and sends the state to the last sender; the last command is held
-  --command-timeout S  (realtime) damping on every motor once no valid command came for S
+  --command-timeout S  (realtime, low) damping on every motor once no valid command came for S
                        seconds; default: hold the last command forever (the real boards'
                        behaviour is undocumented, docs/go1-protocol.md §16)
 robot:
   --config FILE        run configuration (default: models/go1/quadctl.yaml): the MuJoCo scene
   --set KEY=VALUE      override one config key (repeatable)
-  --standing           start standing (the scene's home keyframe); default lying on the floor
+  --standing           (low) start standing (the scene's home keyframe); default lying on the floor
   --suspended          trunk held in the air (hung robot)
   --suspended-height M trunk height when suspended [m] (default 0.6)
   --physics-dt S       MuJoCo step (default: the model's, 0.0005); must divide 0.001
 network (loopback only):
-  --port P             UDP port to listen on (default 8007, the Go1's)
+  --port P             UDP port to listen on (default 8007 low, 8082 high: the Go1's)
   --bind-ip A          address to bind (default 127.0.0.1); anything but 127.0.0.0/8 is refused
                        without --allow-network
   --allow-network      allow a non-loopback address (refused when QUADCTL_TEST or CI is set)
@@ -76,6 +92,8 @@ faults (times are emulated seconds; random ones seeded, deterministic with --loc
   --delay K            send every reply K ticks late (0..1000)
   --corrupt P          flip one byte of a reply's CRC-covered range with probability P
   --silence-after T    no replies from time T on (commands still applied and recorded)
+  (--level high takes --seed, --loss, --burst-loss, --delay, --corrupt, --silence-after and
+  --state-rate; the ones below, --reorder and --record are low level only)
   --overheat J@T       from time T motor J (0..11) reports mode 0x08 and applies no torque
                        (repeatable)
   --power-cut T        from time T every motor applies no torque (limp legs) and reports 0x00
@@ -83,8 +101,8 @@ faults (times are emulated seconds; random ones seeded, deterministic with --loc
   --imu-bias GX,GY,GZ  added to the gyroscope [rad/s]
   --joint-offset J:RAD added to motor J's measured q (repeatable)
 outputs:
-  --record FILE        JSON lines: every valid command, bad packet and fault (the test oracle)
-  --record-states      also every LowState sent
+  --record FILE        (low) JSON lines: every valid command, bad packet and fault (the oracle)
+  --record-states      (low) also every LowState sent
   --summary FILE       the end-of-run summary as JSON (also printed)
   --lcm-url URL        LCM provider for ground truth on GO1_EMULATOR_TRUTH (robot_state_t)
                        (default udpm://239.255.76.67:7667?ttl=0)
@@ -131,6 +149,7 @@ double parse_time(const std::string& opt, const std::string& v) {
 }
 
 struct Options {
+  enum class Level { Low, High } level = Level::Low;
   enum class Clock { None, Lockstep, Realtime } clock = Clock::None;
   std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
   std::vector<std::string> sets;
@@ -147,6 +166,11 @@ struct Options {
   bool no_lcm = false, quiet = false;
   double duration = 0.0;
   int steps_per_command = 1;  // --lockstep: control periods (1 ms) of physics per command
+  bool port_given = false;
+  double state_rate = 50.0;  // --level high: HighState refreshes per emulated second
+  bool ideal_sensors = false;
+  std::vector<std::string> low_only;   // options given that only the low level has
+  std::vector<std::string> high_only;  // options given that only the high level has
 };
 
 Options parse(int argc, char** argv) {
@@ -157,10 +181,26 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usage_error(a + " needs a value");
       return argv[++i];
     };
+    static const char* const kLowOnly[] = {"--command-timeout", "--standing",  "--reorder",      "--overheat",
+                                           "--power-cut",       "--no-foot-sensors", "--imu-bias", "--joint-offset",
+                                           "--record",          "--record-states"};
+    for (const char* l : kLowOnly)
+      if (a == l) o.low_only.push_back(a);
+    if (a == "--state-rate" || a == "--ideal-sensors") o.high_only.push_back(a);
     if (a == "-h" || a == "--help") {
       std::fputs(kEmulateUsage, stdout);
       std::exit(0);
-    } else if (a == "--lockstep" || a == "--realtime") {
+    } else if (a == "--level") {
+      const std::string v = value();
+      if (v == "low") o.level = Options::Level::Low;
+      else if (v == "high") o.level = Options::Level::High;
+      else usage_error("--level: expected low or high, got '" + v + "'");
+    } else if (a == "--state-rate") {
+      o.state_rate = parse_number(a, value());
+      if (o.state_rate <= 0.0 || o.state_rate > 1000.0)
+        usage_error("--state-rate: expected a rate in (0, 1000] Hz, got '" + std::string(argv[i]) + "'");
+    } else if (a == "--ideal-sensors") o.ideal_sensors = true;
+    else if (a == "--lockstep" || a == "--realtime") {
       const Options::Clock c = a == "--lockstep" ? Options::Clock::Lockstep : Options::Clock::Realtime;
       if (o.clock != Options::Clock::None && o.clock != c)
         usage_error("--lockstep and --realtime exclude each other");
@@ -177,7 +217,10 @@ Options parse(int argc, char** argv) {
       if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
         usage_error("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
     } else if (a == "--physics-dt") o.physics_dt = parse_number(a, value());
-    else if (a == "--port") o.port = parse_int(a, value(), 1, 65535);
+    else if (a == "--port") {
+      o.port = parse_int(a, value(), 1, 65535);
+      o.port_given = true;
+    }
     else if (a == "--bind-ip") o.bind_ip = value();
     else if (a == "--allow-network") o.allow_network = true;
     else if (a == "--seed") {
@@ -242,6 +285,15 @@ Options parse(int argc, char** argv) {
     } else usage_error("unknown option '" + a + "'");
   }
   if (o.clock == Options::Clock::None) usage_error("choose a clock: --lockstep or --realtime");
+  if (o.level == Options::Level::High) {
+    if (!o.low_only.empty())
+      usage_error(o.low_only.front() +
+                  " is a low-level option, not implemented for --level high (the high level takes --seed, "
+                  "--loss, --burst-loss, --delay, --corrupt, --silence-after, --state-rate, --ideal-sensors)");
+    if (!o.port_given) o.port = 8082;  // the sport mode's port
+  } else if (!o.high_only.empty()) {
+    usage_error(o.high_only.front() + " needs --level high");
+  }
   if (o.command_timeout > 0.0 && o.clock == Options::Clock::Lockstep)
     usage_error("--command-timeout needs --realtime (with --lockstep time only moves with commands)");
   if (o.record_states && o.record.empty()) usage_error("--record-states needs --record FILE");
@@ -466,8 +518,10 @@ double seconds_since(const std::chrono::steady_clock::time_point& t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void send_outgoing(int fd, Go1Emulator& emu, const sockaddr_in& to, RunStats& rs) {
-  uint8_t out[kLowStateLength];
+// Go1Emulator (low level) or Go1SportModeStandIn (high level): the same calls.
+template <class Emulator>
+void send_outgoing(int fd, Emulator& emu, const sockaddr_in& to, RunStats& rs) {
+  uint8_t out[Emulator::kReplyLength];
   while (emu.pop_outgoing(out)) {
     const ssize_t n = sendto(fd, out, sizeof(out), 0, reinterpret_cast<const sockaddr*>(&to), sizeof(to));
     if (n == static_cast<ssize_t>(sizeof(out))) ++rs.replies_sent;
@@ -475,11 +529,13 @@ void send_outgoing(int fd, Go1Emulator& emu, const sockaddr_in& to, RunStats& rs
   }
 }
 
-bool reached(const Options& o, const Go1Emulator& emu) {
+template <class Emulator>
+bool reached(const Options& o, const Emulator& emu) {
   return o.duration > 0.0 && emu.time() >= o.duration - 1e-9;
 }
 
-void run_lockstep(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* truth, RunStats& rs) {
+template <class Emulator>
+void run_lockstep(const Options& o, int fd, Emulator& emu, TruthPublisher* truth, RunStats& rs) {
   uint8_t buf[2048];
   while (!g_stop.load() && !reached(o, emu)) {
     pollfd p{fd, POLLIN, 0};
@@ -526,7 +582,8 @@ double diff_s(const timespec& a, const timespec& b) {
   return static_cast<double>(a.tv_sec - b.tv_sec) + 1e-9 * static_cast<double>(a.tv_nsec - b.tv_nsec);
 }
 
-void run_realtime(const Options& o, int fd, Go1Emulator& emu, TruthPublisher* truth, RunStats& rs) {
+template <class Emulator>
+void run_realtime(const Options& o, int fd, Emulator& emu, TruthPublisher* truth, RunStats& rs) {
   constexpr long kPeriodNs = 1000000;
   uint8_t buf[2048];
   sockaddr_in last_sender{};
@@ -653,14 +710,160 @@ void summary_lines(std::FILE* f, const Options& o, const Go1Emulator& emu, const
                p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
 }
 
+// ---- the high level: Go1SportModeStandIn ------------------------------------------------------------
+
+void high_summary_lines(std::FILE* f, const Options& o, const Go1SportModeStandIn& emu, const RunStats& rs,
+                        bool json, uint64_t truth_published, uint64_t truth_dropped) {
+  const Go1SportModeStats& s = emu.stats();
+  const RobotState& st = emu.robot_state();
+  const Eigen::Vector3d& p = st.base_position;
+  const Eigen::Quaterniond& q = st.base_orientation;
+  const Go1HighState& h = emu.current_high_state();
+  const double active = rs.active_time();
+  const double cps = active > 0 && s.commands > 0 ? static_cast<double>(s.commands - 1) / active : 0.0;
+  const double mean_err = rs.period_samples ? rs.sum_period_error / rs.period_samples : 0.0;
+  const char* clock = o.clock == Options::Clock::Lockstep ? "lockstep" : "realtime";
+  const ControlMode mode = emu.controller().mode();
+  auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
+  if (json) {
+    std::fprintf(
+        f,
+        "{\n  \"level\": \"high\",\n  \"clock\": \"%s\",\n  \"datagrams\": %llu,\n  \"commands\": %llu,\n"
+        "  \"bad_packets\": {\"short\": %llu, \"bad_head\": %llu, \"bad_level\": %llu, \"bad_crc\": %llu},\n"
+        "  \"ignored_modes\": %llu,\n  \"nonfinite_velocity\": %llu,\n  \"mode_requests\": %llu,\n"
+        "  \"controller_events\": %llu,\n  \"steps\": %llu,\n  \"state_refreshes\": %llu,\n"
+        "  \"state_rate\": %.6g,\n  \"replies_built\": %llu,\n  \"replies_sent\": %llu,\n"
+        "  \"send_errors\": %llu,\n  \"dropped_loss\": %llu,\n  \"dropped_burst\": %llu,\n"
+        "  \"dropped_silence\": %llu,\n  \"corrupted\": %llu,\n  \"delayed\": %llu,\n"
+        "  \"truth_published\": %llu,\n  \"truth_dropped\": %llu,\n  \"final_time\": %.6f,\n  \"tick\": %u,\n"
+        "  \"wall_time\": %.6f,\n  \"commands_per_second\": %.1f,\n  \"missed_ticks\": %llu,\n"
+        "  \"worst_period_error\": %.9f,\n  \"mean_period_error\": %.9f,\n"
+        "  \"controller_mode\": \"%s\",\n  \"reported_mode\": %u,\n  \"sensors\": \"%s\",\n"
+        "  \"odometry_position\": [%.9g, %.9g, %.9g],\n"
+        "  \"trunk_position\": [%.9g, %.9g, %.9g],\n  \"trunk_orientation\": [%.9g, %.9g, %.9g, %.9g]\n}\n",
+        clock, u(s.datagrams), u(s.commands), u(s.bad_packets[1]), u(s.bad_packets[2]), u(s.bad_packets[3]),
+        u(s.bad_packets[4]), u(s.ignored_modes), u(s.nonfinite_velocity), u(s.mode_requests),
+        u(s.controller_events), u(s.steps), u(s.state_refreshes), o.state_rate, u(s.replies_built),
+        u(rs.replies_sent), u(rs.send_errors), u(s.dropped_loss), u(s.dropped_burst), u(s.dropped_silence),
+        u(s.corrupted), u(s.delayed), u(truth_published), u(truth_dropped), emu.time(), emu.tick(),
+        rs.wall_time, cps, u(rs.missed_ticks), rs.worst_period_error, mean_err, control_mode_name(mode),
+        emu.reported_mode(), sensor_model_name(emu.options().backend.sensors.model),
+        static_cast<double>(h.position[0]), static_cast<double>(h.position[1]),
+        static_cast<double>(h.position[2]), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+    return;
+  }
+  std::fprintf(f, "quadctl emulate-go1 summary (high level, %s; a stand-in for the sport mode)\n", clock);
+  std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(),
+               rs.wall_time, u(s.steps));
+  std::fprintf(f,
+               "  HighCmds: %llu valid (%.0f per wall second after the first), %llu with an ignored mode, %llu "
+               "with a non-finite velocity; %llu mode requests to the controller, %llu controller events\n",
+               u(s.commands), cps, u(s.ignored_modes), u(s.nonfinite_velocity), u(s.mode_requests),
+               u(s.controller_events));
+  std::fprintf(f, "  bad packets: %llu short, %llu bad head, %llu bad level, %llu bad CRC\n", u(s.bad_packets[1]),
+               u(s.bad_packets[2]), u(s.bad_packets[3]), u(s.bad_packets[4]));
+  std::fprintf(f,
+               "  HighState: %llu refreshes at %.4g Hz; replies %llu built, %llu sent (%llu send errors); dropped "
+               "%llu loss, %llu burst, %llu silence; %llu corrupted, %llu delayed\n",
+               u(s.state_refreshes), o.state_rate, u(s.replies_built), u(rs.replies_sent), u(rs.send_errors),
+               u(s.dropped_loss), u(s.dropped_burst), u(s.dropped_silence), u(s.corrupted), u(s.delayed));
+  if (o.clock == Options::Clock::Realtime)
+    std::fprintf(f, "  clock: worst period error %.1f us, mean %.1f us, %llu ticks missed\n",
+                 rs.worst_period_error * 1e6, mean_err * 1e6, u(rs.missed_ticks));
+  std::fprintf(f, "  truth: %llu published, %llu dropped; controller %s (reported mode %u), sensors %s\n",
+               u(truth_published), u(truth_dropped), control_mode_name(mode), emu.reported_mode(),
+               sensor_model_name(emu.options().backend.sensors.model));
+  std::fprintf(f, "  odometry at (%.4f, %.4f, %.4f) m; trunk (ground truth) at (%.4f, %.4f, %.4f) m, "
+               "orientation (w %.4f, x %.4f, y %.4f, z %.4f)\n",
+               static_cast<double>(h.position[0]), static_cast<double>(h.position[1]),
+               static_cast<double>(h.position[2]), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
+}
+
+// The summary printed and, with --summary, written as JSON (atomically: a temporary, renamed).
+template <class Print>
+int write_summaries(const Options& o, Print print) {
+  print(stdout, false);
+  std::fflush(stdout);
+  if (o.summary.empty()) return 0;
+  const std::string tmp = o.summary + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  bool ok = f != nullptr;
+  if (f) {
+    print(f, true);
+    ok = std::fclose(f) == 0;
+  }
+  if (!ok || std::rename(tmp.c_str(), o.summary.c_str()) != 0) {
+    std::fprintf(stderr, "quadctl emulate-go1: cannot write the summary '%s'\n", o.summary.c_str());
+    std::remove(tmp.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+int run_high(const Options& o, in_addr addr, const QuadctlConfig& config) {
+  Go1SportModeOptions so;
+  so.backend.scene_path = config.mjcf_path;
+  so.backend.physics_timestep = o.physics_dt;
+  so.backend.suspended = o.suspended;
+  so.backend.suspended_height = o.suspended_height;
+  so.backend.initial_pose = InitialPose::Lying;
+  so.backend.sensors = config.sensors;  // its figures and seed
+  so.backend.sensors.model = o.ideal_sensors ? SensorModelKind::Ideal : SensorModelKind::Go1;
+  so.controller = controller_settings(config);
+  so.model = config.model;
+  so.faults.seed = o.faults.seed;
+  so.faults.loss = o.faults.loss;
+  so.faults.burst_loss_time = o.faults.burst_loss_time;
+  so.faults.burst_loss_count = o.faults.burst_loss_count;
+  so.faults.delay_ticks = o.faults.delay_ticks;
+  so.faults.corrupt = o.faults.corrupt;
+  so.faults.silence_after = o.faults.silence_after;
+  so.state_rate = o.state_rate;
+  capture_mujoco_warnings();
+  Go1SportModeStandIn emu(so);
+  check_model_agreement(emu.backend(), *config.model, config.rotor_armature, config.source);
+  const int fd = open_socket(o, addr);
+  std::unique_ptr<TruthPublisher> truth;
+  if (!o.no_lcm) truth = std::make_unique<TruthPublisher>(o.lcm_url);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
+  const bool lockstep = o.clock == Options::Clock::Lockstep;
+  if (!o.quiet)
+    std::fprintf(stderr,
+                 "quadctl emulate-go1: high level (a stand-in for the sport mode: quadctl's controller), %s, "
+                 "listening on %s:%d, lying, sensors %s, HighState at %.4g Hz, seed %llu\n",
+                 lockstep ? "lockstep" : "realtime", o.bind_ip.c_str(), o.port,
+                 sensor_model_name(so.backend.sensors.model), o.state_rate, (unsigned long long)o.faults.seed);
+  RunStats rs;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (lockstep) run_lockstep(o, fd, emu, truth.get(), rs);
+  else run_realtime(o, fd, emu, truth.get(), rs);
+  rs.wall_time = seconds_since(t0);
+  close(fd);
+  uint64_t truth_published = 0, truth_dropped = 0;
+  if (truth) {
+    truth->stop();
+    truth_published = truth->published();
+    truth_dropped = truth->dropped();
+  }
+  const int rc = emu.backend().diverged() ? 1 : 0;
+  const int wrc = write_summaries(o, [&](std::FILE* f, bool json) {
+    high_summary_lines(f, o, emu, rs, json, truth_published, truth_dropped);
+  });
+  return rc ? rc : wrc;
+}
+
 int run(const Options& o) {
   const in_addr addr = checked_bind_address(o);
   QuadctlConfig config = load_config(o.config, o.sets);
+  if (o.level == Options::Level::High) return run_high(o, addr, config);
   // The emulator's board reports its own Go1 figures (foot force counts, the fault options); the
   // config's sensor model is not applied to it (yet): refuse rather than ignore it.
   if (config.sensors.model != SensorModelKind::Ideal)
     usage_error(std::string("sensors.model=") + sensor_model_name(config.sensors.model) +
-                " is not supported by emulate-go1 (its MuJoCo state is read ideal); use ideal");
+                " is not supported by emulate-go1 --level low (its MuJoCo state is read ideal); use ideal "
+                "(--level high applies the Go1 sensor model itself)");
   Go1EmulatorOptions eo;
   eo.backend.scene_path = config.mjcf_path;
   eo.backend.physics_timestep = o.physics_dt;

@@ -118,6 +118,7 @@ struct Go1EmulatorStats {
 class Go1Emulator {
  public:
   static constexpr int kMaxDelayTicks = 1000;
+  static constexpr std::size_t kReplyLength = kLowStateLength;
   // Robot identity in LowState.SN (docs/go1-protocol.md §3.2): byte 0 robot type, byte 1 model.
   static constexpr uint8_t kRobotTypeGo1 = 4, kModelEdu = 3;
 

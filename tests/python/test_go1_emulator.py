@@ -6,7 +6,10 @@ private network namespace whose only interface is loopback (python/quadctl/netns
     fields equal what the emulator recorded it sent (--record-states);
 (2) the SDK's example_position on a hung robot moves the emulated joints where it says;
 (3) faults: --corrupt gives the SDK CRC errors, --silence-after makes Recv fail, --power-cut shows
-    mode 0x00 and limp legs.
+    mode 0x00 and limp legs;
+(4) --level high (the sport-mode stand-in): the SDK's HighLevel client (tests/python/
+    go1_sdk_high_client.py) accepts the HighState ("encrypted" CRC), and mode 2 at 0.2 m/s walks
+    the emulated robot (ground truth from the summary).
 """
 import json
 import shutil
@@ -20,6 +23,7 @@ from conftest import REPO, tool_env
 PYTHON = sys.executable
 EXE = REPO / "build" / "quadctl"
 CLIENT = REPO / "tests" / "python" / "go1_sdk_client.py"
+HIGH_CLIENT = REPO / "tests" / "python" / "go1_sdk_high_client.py"
 
 pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
 
@@ -168,3 +172,87 @@ def test_power_cut_shows_damping_mode_and_limp_legs(sdk_ok, netns, tmp_path):
     assert all(a["q"] < b["q"] - 0.2 for a, b in zip(after["motors"][2::3], before["motors"][2::3]))
     assert summary["trunk_position"][2] < 0.2
     assert [e["fault"] for e in record if e["type"] == "fault"] == ["power_cut"]
+
+
+# ---- the high level: the sport-mode stand-in ------------------------------------------------------
+
+def high_session(netns, tmp_path, emulator_args, phases, timeout=300):
+    """`emulate-go1 --level high --lockstep --steps-per-command 2` and the SDK's high-level client
+    at "500 Hz" (2 ms of physics per HighCmd); returns (client lines, summary)."""
+    summary, out = tmp_path / "summary.json", tmp_path / "client.jsonl"
+    with netns.Namespace() as ns:
+        emu = ns.popen([str(EXE), "emulate-go1", "--level", "high", "--lockstep", "--steps-per-command", "2",
+                        "--no-lcm", "--summary", str(summary), *emulator_args],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=tool_env())
+        try:
+            started = emu.stderr.readline().decode()  # printed once the socket is bound
+            assert "listening on 127.0.0.1:8082" in started, started + emu.stderr.read().decode()
+            assert "stand-in" in started
+            r = ns.run([PYTHON, str(HIGH_CLIENT), json.dumps({"phases": phases, "out": str(out),
+                                                              "recv_timeout": 0.2})],
+                       capture_output=True, text=True, timeout=timeout, env=tool_env())
+            assert r.returncode == 0, r.stdout + r.stderr
+        finally:
+            emu.send_signal(2)  # SIGINT: summary
+            stdout, stderr = emu.communicate(timeout=30)
+        assert emu.returncode == 0, stdout.decode() + stderr.decode()
+    return read_jsonl(out), json.loads(summary.read_text())
+
+
+def test_sdk_high_level_client_walks_the_stand_in(sdk_ok, netns, tmp_path):
+    stand, walk = 1500, 3000  # 3 s standing up, 6 s of mode 2 at 0.2 m/s (2 ms per command)
+    lines, summary = high_session(netns, tmp_path, [], [
+        {"steps": stand, "mode": 0},
+        {"steps": walk, "mode": 2, "gaitType": 1, "velocity": [0.2, 0.0]}])
+    rets = [x["ret"] for x in lines]
+    assert rets == [0] * (stand + walk)  # the SDK accepts every HighState: the encrypted CRC
+    assert summary["level"] == "high" and summary["commands"] == stand + walk
+    assert summary["bad_packets"] == {"short": 0, "bad_head": 0, "bad_level": 0, "bad_crc": 0}
+    assert summary["sensors"] == "go1"
+    first, standing, walking = lines[0]["state"], lines[stand - 1]["state"], lines[-1]["state"]
+    assert first["mode"] == 5  # lying when the first HighCmd came
+    assert standing["mode"] == 0 and standing["bodyHeight"] > 0.25
+    assert all(m == 0x0A for m in standing["motor_modes"])
+    assert walking["mode"] == 2 and walking["gaitType"] == 1
+    assert walking["velocity"][0] == pytest.approx(0.2, abs=0.1)
+    # it walked: ground truth x over ~5.5 s of steady trot (a 0.5 s fade-in) at 0.2 m/s
+    x, y, z = summary["trunk_position"]
+    assert 0.85 < x < 1.35, summary["trunk_position"]
+    assert abs(y) < 0.25 and z > 0.25
+    # odometry (HighState.position, the stand-in's estimator on the Go1 sensor model) follows the
+    # truth within the drift bound of tests/cpp/test_go1_sport_mode_stand_in.cpp
+    odo = walking["position"]
+    assert abs(odo[0] - x) < 0.1 and abs(odo[1] - y) < 0.1, (odo, summary["trunk_position"])
+    # content refreshed at 50 Hz: 2 ms per HighCmd, so a change at most every 10th reply
+    changes = sum(1 for a, b in zip(lines, lines[1:]) if a["state"] != b["state"])
+    assert changes == pytest.approx((stand + walk) * 0.002 * 50, abs=2)
+    assert summary["state_refreshes"] >= changes
+
+
+def test_sdk_high_level_sees_corrupt_states_as_crc_errors(sdk_ok, netns, tmp_path):
+    lines, summary = high_session(netns, tmp_path, ["--corrupt", "0.3", "--seed", "5"],
+                                  [{"steps": 300, "mode": 0}])
+    rets = [x["ret"] for x in lines]
+    assert summary["corrupted"] > 50
+    # a flipped head byte reads as "no packet" (-1); every other flip is a CRC error (-3)
+    assert rets.count(-3) + rets.count(-1) == summary["corrupted"]
+    assert rets.count(-3) >= summary["corrupted"] - 3
+    assert rets.count(0) == 300 - summary["corrupted"]
+
+
+@pytest.mark.parametrize("option", [["--power-cut", "1"], ["--overheat", "0@1"], ["--no-foot-sensors"],
+                                    ["--imu-bias", "0,0,0.01"], ["--joint-offset", "1:0.1"],
+                                    ["--command-timeout", "0.5"], ["--reorder", "0.1"],
+                                    ["--record", "/tmp/x.jsonl"], ["--standing"]])
+def test_low_level_options_are_refused_with_level_high(option):
+    assert EXE.is_file(), "build/quadctl missing: build the project first"
+    r = subprocess.run([str(EXE), "emulate-go1", "--level", "high", "--realtime", *option],
+                       capture_output=True, text=True, env=tool_env(), timeout=30)
+    assert r.returncode == 2
+    assert option[0] in r.stderr and "--level high" in r.stderr
+
+
+def test_high_level_options_need_level_high():
+    r = subprocess.run([str(EXE), "emulate-go1", "--lockstep", "--state-rate", "5"],
+                       capture_output=True, text=True, env=tool_env(), timeout=30)
+    assert r.returncode == 2 and "--state-rate needs --level high" in r.stderr
