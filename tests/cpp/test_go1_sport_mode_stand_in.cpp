@@ -156,8 +156,9 @@ TEST(Go1SportModeStandIn, TrotsAtTheCommandedSpeedAndOdometryFollowsTheTruth) {
   EXPECT_EQ(s.mode, static_cast<uint8_t>(Go1HighMode::VelocityWalk));
   EXPECT_EQ(s.gaitType, 1);
   EXPECT_NEAR(reported_vx, speed, 0.02);  // the estimated forward speed, averaged
-  // Odometry drift bound: see the measured figure above and docs/go1-emulator.md.
-  EXPECT_LT(max_drift, 0.10);
+  // Odometry drift bound: measured 0.029-0.038 m (1.4-1.8 % of the 2 m) over sensors.seed 1..7,
+  // 0.036 m for seed 1 (docs/go1-emulator.md); twice the worst of those.
+  EXPECT_LT(max_drift, 0.075);
   EXPECT_GT(max_drift, 0.0);  // the estimator is not the ground truth
 }
 
