@@ -41,7 +41,8 @@ namespace {
 
 constexpr char kTruthChannel[] = "GO1_EMULATOR_TRUTH";  // robot_state_t, ground truth for test oracles
 
-const char* kEmulateUsage = R"(usage: quadctl emulate-go1 [--level low|high] (--lockstep | --realtime) [options]
+const char* kEmulateUsage =
+    R"(usage: quadctl emulate-go1 [--level low|high] (--lockstep | --realtime) [options]
 
 Answers on UDP as the Go1 does, with the Go1 simulated in MuJoCo. For testing quadctl go1-low,
 go1-high and Unitree's SDK on loopback, inside a private network namespace (docs/go1-emulator.md).
@@ -181,9 +182,9 @@ Options parse(int argc, char** argv) {
       if (i + 1 >= argc) usage_error(a + " needs a value");
       return argv[++i];
     };
-    static const char* const kLowOnly[] = {"--command-timeout", "--standing",  "--reorder",      "--overheat",
-                                           "--power-cut",       "--no-foot-sensors", "--imu-bias", "--joint-offset",
-                                           "--record",          "--record-states"};
+    static const char* const kLowOnly[] = {
+        "--command-timeout", "--standing", "--reorder",      "--overheat", "--power-cut",
+        "--no-foot-sensors", "--imu-bias", "--joint-offset", "--record",   "--record-states"};
     for (const char* l : kLowOnly)
       if (a == l) o.low_only.push_back(a);
     if (a == "--state-rate" || a == "--ideal-sensors") o.high_only.push_back(a);
@@ -220,8 +221,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--port") {
       o.port = parse_int(a, value(), 1, 65535);
       o.port_given = true;
-    }
-    else if (a == "--bind-ip") o.bind_ip = value();
+    } else if (a == "--bind-ip") o.bind_ip = value();
     else if (a == "--allow-network") o.allow_network = true;
     else if (a == "--seed") {
       const std::string v = value();
@@ -287,9 +287,10 @@ Options parse(int argc, char** argv) {
   if (o.clock == Options::Clock::None) usage_error("choose a clock: --lockstep or --realtime");
   if (o.level == Options::Level::High) {
     if (!o.low_only.empty())
-      usage_error(o.low_only.front() +
-                  " is a low-level option, not implemented for --level high (the high level takes --seed, "
-                  "--loss, --burst-loss, --delay, --corrupt, --silence-after, --state-rate, --ideal-sensors)");
+      usage_error(
+          o.low_only.front() +
+          " is a low-level option, not implemented for --level high (the high level takes --seed, "
+          "--loss, --burst-loss, --delay, --corrupt, --silence-after, --state-rate, --ideal-sensors)");
     if (!o.port_given) o.port = 8082;  // the sport mode's port
   } else if (!o.high_only.empty()) {
     usage_error(o.high_only.front() + " needs --level high");
@@ -755,25 +756,28 @@ void high_summary_lines(std::FILE* f, const Options& o, const Go1SportModeStandI
   std::fprintf(f, "quadctl emulate-go1 summary (high level, %s; a stand-in for the sport mode)\n", clock);
   std::fprintf(f, "  emulated %.3f s (tick %u) in %.3f s wall; %llu steps\n", emu.time(), emu.tick(),
                rs.wall_time, u(s.steps));
-  std::fprintf(f,
-               "  HighCmds: %llu valid (%.0f per wall second after the first), %llu with an ignored mode, %llu "
-               "with a non-finite velocity; %llu mode requests to the controller, %llu controller events\n",
-               u(s.commands), cps, u(s.ignored_modes), u(s.nonfinite_velocity), u(s.mode_requests),
-               u(s.controller_events));
-  std::fprintf(f, "  bad packets: %llu short, %llu bad head, %llu bad level, %llu bad CRC\n", u(s.bad_packets[1]),
-               u(s.bad_packets[2]), u(s.bad_packets[3]), u(s.bad_packets[4]));
-  std::fprintf(f,
-               "  HighState: %llu refreshes at %.4g Hz; replies %llu built, %llu sent (%llu send errors); dropped "
-               "%llu loss, %llu burst, %llu silence; %llu corrupted, %llu delayed\n",
-               u(s.state_refreshes), o.state_rate, u(s.replies_built), u(rs.replies_sent), u(rs.send_errors),
-               u(s.dropped_loss), u(s.dropped_burst), u(s.dropped_silence), u(s.corrupted), u(s.delayed));
+  std::fprintf(
+      f,
+      "  HighCmds: %llu valid (%.0f per wall second after the first), %llu with an ignored mode, %llu "
+      "with a non-finite velocity; %llu mode requests to the controller, %llu controller events\n",
+      u(s.commands), cps, u(s.ignored_modes), u(s.nonfinite_velocity), u(s.mode_requests),
+      u(s.controller_events));
+  std::fprintf(f, "  bad packets: %llu short, %llu bad head, %llu bad level, %llu bad CRC\n",
+               u(s.bad_packets[1]), u(s.bad_packets[2]), u(s.bad_packets[3]), u(s.bad_packets[4]));
+  std::fprintf(
+      f,
+      "  HighState: %llu refreshes at %.4g Hz; replies %llu built, %llu sent (%llu send errors); dropped "
+      "%llu loss, %llu burst, %llu silence; %llu corrupted, %llu delayed\n",
+      u(s.state_refreshes), o.state_rate, u(s.replies_built), u(rs.replies_sent), u(rs.send_errors),
+      u(s.dropped_loss), u(s.dropped_burst), u(s.dropped_silence), u(s.corrupted), u(s.delayed));
   if (o.clock == Options::Clock::Realtime)
     std::fprintf(f, "  clock: worst period error %.1f us, mean %.1f us, %llu ticks missed\n",
                  rs.worst_period_error * 1e6, mean_err * 1e6, u(rs.missed_ticks));
   std::fprintf(f, "  truth: %llu published, %llu dropped; controller %s (reported mode %u), sensors %s\n",
                u(truth_published), u(truth_dropped), control_mode_name(mode), emu.reported_mode(),
                sensor_model_name(emu.options().backend.sensors.model));
-  std::fprintf(f, "  odometry at (%.4f, %.4f, %.4f) m; trunk (ground truth) at (%.4f, %.4f, %.4f) m, "
+  std::fprintf(f,
+               "  odometry at (%.4f, %.4f, %.4f) m; trunk (ground truth) at (%.4f, %.4f, %.4f) m, "
                "orientation (w %.4f, x %.4f, y %.4f, z %.4f)\n",
                static_cast<double>(h.position[0]), static_cast<double>(h.position[1]),
                static_cast<double>(h.position[2]), p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z());
@@ -834,7 +838,8 @@ int run_high(const Options& o, in_addr addr, const QuadctlConfig& config) {
                  "quadctl emulate-go1: high level (a stand-in for the sport mode: quadctl's controller), %s, "
                  "listening on %s:%d, lying, sensors %s, HighState at %.4g Hz, seed %llu\n",
                  lockstep ? "lockstep" : "realtime", o.bind_ip.c_str(), o.port,
-                 sensor_model_name(so.backend.sensors.model), o.state_rate, (unsigned long long)o.faults.seed);
+                 sensor_model_name(so.backend.sensors.model), o.state_rate,
+                 (unsigned long long)o.faults.seed);
   RunStats rs;
   const auto t0 = std::chrono::steady_clock::now();
   if (lockstep) run_lockstep(o, fd, emu, truth.get(), rs);

@@ -13,9 +13,9 @@ namespace quadctl {
 namespace {
 
 // Plausible figures where the stand-in models nothing (docs/go1-emulator.md, "The high level").
-constexpr int8_t kImuTemperature = 38;    // [deg C]
-constexpr int8_t kMotorTemperature = 30;  // [deg C] no thermal model at the high level
-constexpr uint8_t kBatterySoc = 90;       // [%] no battery model at the high level
+constexpr int8_t kImuTemperature = 38;      // [deg C]
+constexpr int8_t kMotorTemperature = 30;    // [deg C] no thermal model at the high level
+constexpr uint8_t kBatterySoc = 90;         // [%] no battery model at the high level
 constexpr uint16_t kCellMillivolts = 4128;  // 3.5 + 0.7 * 0.9 V in the wire's 32 mV steps
 
 // The CRC-covered range of a HighState (docs/go1-protocol.md §7): bytes 0..1079.
@@ -132,8 +132,9 @@ void Go1SportModeStandIn::apply_command() {
     }
     if (!held && want_ == Want::Trot) {
       bool bad = false;
-      command_.velocity = Eigen::Vector3d(finite_or_zero(c.velocity[0], bad), finite_or_zero(c.velocity[1], bad),
-                                          finite_or_zero(c.yawSpeed, bad));
+      command_.velocity =
+          Eigen::Vector3d(finite_or_zero(c.velocity[0], bad), finite_or_zero(c.velocity[1], bad),
+                          finite_or_zero(c.yawSpeed, bad));
       if (bad) ++stats_.nonfinite_velocity;
       ++command_.velocity_seq;  // the controller clamps to safety.max_velocity
     }
@@ -261,8 +262,9 @@ void Go1SportModeStandIn::refresh_state() {
   // ---- foot force: raw counts (the sensor model's, or the low level's FootForceSensor) ----
   const bool raw = options_.backend.sensors.model == SensorModelKind::Go1;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    const double counts = raw ? state_.foot_force[leg]
-                              : options_.foot_sensor.offset[leg] + options_.foot_sensor.gain * state_.foot_force[leg];
+    const double counts =
+        raw ? state_.foot_force[leg]
+            : options_.foot_sensor.offset[leg] + options_.foot_sensor.gain * state_.foot_force[leg];
     h.footForce[leg] = static_cast<int16_t>(std::lround(std::clamp(counts, -32768.0, 32767.0)));
   }
   // ---- the sport mode's own fields ----

@@ -52,9 +52,9 @@ struct Go1SportModeStats {
   uint64_t commands = 0;                  // valid HighCmds
   std::array<uint64_t, 5> bad_packets{};  // by WireStatus (index 0 unused)
   uint64_t ignored_modes = 0;             // valid HighCmds with mode 3, 4, 9 and above (held the previous)
-  uint64_t nonfinite_velocity = 0;        // valid HighCmds whose velocity / yawSpeed was not finite (sent as 0)
-  uint64_t mode_requests = 0;             // ModeRequests given to the controller
-  uint64_t controller_events = 0;         // status events the controller reported
+  uint64_t nonfinite_velocity = 0;  // valid HighCmds whose velocity / yawSpeed was not finite (sent as 0)
+  uint64_t mode_requests = 0;       // ModeRequests given to the controller
+  uint64_t controller_events = 0;   // status events the controller reported
   uint64_t steps = 0;
   uint64_t state_refreshes = 0;  // HighState content rebuilt (state_rate)
   uint64_t replies_built = 0;

@@ -203,7 +203,8 @@ TEST(Go1SportModeStandIn, ContentChangesAtTheStateRateOnly) {
     const uint32_t period = static_cast<uint32_t>(std::lround(1000.0 / rate));
     EXPECT_EQ(changed_at.size(), static_cast<std::size_t>(std::lround(2.0 * rate))) << rate;
     for (uint32_t t : changed_at) EXPECT_EQ(t % period, 0u) << "rate " << rate << " tick " << t;
-    std::printf("state_rate %.0f Hz: %zu content changes in 2 s, every %u ms\n", rate, changed_at.size(), period);
+    std::printf("state_rate %.0f Hz: %zu content changes in 2 s, every %u ms\n", rate, changed_at.size(),
+                period);
   }
 }
 
