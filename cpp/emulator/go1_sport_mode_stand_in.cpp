@@ -30,6 +30,9 @@ void check(bool ok, const std::string& what) {
 ControllerSettings stand_in_settings(ControllerSettings s) {
   s.modes.velocity_source = VelocitySource::Command;  // HighCmd velocity / yawSpeed
   s.modes.pose_source = PoseSource::Estimator;        // HighState.position is odometry
+  // The sport mode's velocity is the trunk's: the stand-in's body kinematics take the twist at the
+  // body centre (Eq. 39/40, the feet's centroid: the trunk origin of the symmetric Go1 stance).
+  s.body_frame = BodyFrame::BodyCentre;
   s.auto_stand = false;
   s.auto_walk = false;
   return s;

@@ -14,6 +14,7 @@ LCM on GO1_EMULATOR_TRUTH and is the oracle of where the robot went.
   - a signal ends with zero velocity, then the stand; LCM commands drive it.
 """
 import json
+import math
 import signal
 import subprocess
 import time
@@ -23,7 +24,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl.msgs.quadctl_lcm import status_t
+from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, status_t
 
 QUADCTL = str(REPO / "build" / "quadctl")
 PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python").exists() else "python3"
@@ -51,7 +52,7 @@ def on(c, data):
         return
     m = robot_state_t.decode(data)
     w, x, y, z = m.base_orientation
-    rows.append([m.time, m.base_position[0], m.base_position[1],
+    rows.append([m.utime * 1e-6, m.base_position[0], m.base_position[1],
                  math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))])
 lc.subscribe("GO1_EMULATOR_TRUTH", on)
 print("ready", flush=True)
@@ -111,7 +112,7 @@ def run_pair(netns, tmp_path, name, emu_args=(), go1_args=(), timeout=150, durin
         rec = None
         if truth:
             rec = ns.popen([PY, "-c", TRUTH_RECORDER, URL, str(r.truth)], env=ENV, stdin=subprocess.PIPE,
-                           stdout=subprocess.PIPE, text=True)
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             assert rec.stdout.readline().strip() == "ready"
         emu = ns.popen(r.emulator_argv(list(emu_args), truth), env=ENV, stdout=subprocess.PIPE,
                        stderr=subprocess.PIPE, text=True)
@@ -126,7 +127,8 @@ def run_pair(netns, tmp_path, name, emu_args=(), go1_args=(), timeout=150, durin
             emu.send_signal(signal.SIGTERM)
             emu_out, emu_err = emu.communicate(timeout=30)
             if rec is not None:
-                rec.communicate("stop\n", timeout=30)
+                _, rec_err = rec.communicate("stop\n", timeout=60)
+                assert rec.returncode == 0, rec_err
     assert emu.returncode == 0, emu_err
     return r, subprocess.CompletedProcess(g.args, g.returncode, out, err)
 
@@ -164,3 +166,72 @@ def test_start_up_fails_when_no_robot_answers(netns, tmp_path):
     assert "no fresh HighState from the robot at 127.0.0.1:8082 within 5.0 s" in g.stderr, g.stderr
     assert "sport mode" in g.stderr
     assert "backend_error" in [s.code for s in r.statuses()]
+
+
+# ---- the paper's Fig. 25: the lemniscate on the robot's own gait ------------------------------------
+
+def walked_on_the_reference(r):
+    """Per controller_state_t while trotting: time, the reference point, the robot frame's point on
+    the odometry, and that point offset into the trunk frame (from the odometry's trunk pose)."""
+    est = {m.utime: m for _, m in r.events("QUADCTL_ESTIMATE", body_estimate_t)}
+    rows = []
+    for _, m in r.events("QUADCTL_CONTROLLER_STATE", controller_state_t):
+        e = est.get(m.utime)
+        if m.mode != controller_state_t.MODE_TROT or e is None or not e.valid:
+            continue
+        c, s = math.cos(e.rpy[2]), math.sin(e.rpy[2])
+        dx, dy = m.x - e.position[0], m.y - e.position[1]
+        rows.append([m.utime * 1e-6, *m.ref_position, m.x, m.y, c * dx + s * dy, -s * dx + c * dy])
+    return np.array(rows)
+
+
+def test_lemniscate_on_the_robots_own_gait_against_the_ground_truth(netns, tmp_path):
+    """go1-high follows the configured lemniscate (2 m, 15 deg/s) one loop on the robot's odometry,
+    the paper's Fig. 25 experiment, against the emulator's stand-in sport mode. The path error on the
+    odometry (what the controller sees) and against the emulator's ground truth (the MuJoCo trunk,
+    its robot-frame point, time-aligned), beside the same path through `quadctl sim`."""
+    loop = 2 * math.pi / 0.2617993878
+    r, g = run_pair(netns, tmp_path, "lemniscate", go1_args=[
+        *PATH, "--start", "stand", "--at", "4:trot", "--duration", str(4 + loop + 1)], truth=True, timeout=200)
+    assert g.returncode == 0, g.stderr
+    go1, emu = r.go1(), r.emulator()
+    assert go1["falls"] == 0 and go1["final_mode"] == "trot", go1
+    assert [s.code for s in r.statuses() if s.severity != status_t.INFO] == []
+    assert go1["path_error_pose"] == "odometry" and go1["distance"] > 5.0, go1
+    walked = walked_on_the_reference(r)
+    assert len(walked) > 10000, len(walked)
+    offset = walked[:, 5:7].mean(axis=0)  # the robot frame's point in the trunk frame (constant)
+    assert np.abs(walked[:, 5:7] - offset).max() < 1e-3 and 0.1 < offset[0] < 0.3, offset  # (tilt: < 1 mm)
+    # The emulator's clock: 2 ms per HighCmd (lockstep), the activation's commands first.
+    link = go1["link"]
+    shutdown = 2 * round(0.5 / 0.002)
+    activation = link["sent"] - go1["ticks"] - shutdown
+    assert 10 <= activation < 100, activation
+    truth = r.truth_rows()
+    truth[:, 3] = np.unwrap(truth[:, 3])  # the yaw, interpolated across +-pi
+    t_emu = walked[:, 0] + 0.002 * (activation + 1)
+    gx, gy, gyaw = (np.interp(t_emu, truth[:, 0], truth[:, k]) for k in (1, 2, 3))
+    px = gx + np.cos(gyaw) * offset[0] - np.sin(gyaw) * offset[1]  # the robot frame's point, truly
+    py = gy + np.sin(gyaw) * offset[0] + np.cos(gyaw) * offset[1]
+    late = walked[:, 0] - walked[0, 0] > 5.0
+    err_truth = np.hypot(walked[late, 1] - px[late], walked[late, 2] - py[late])
+    err_odom = np.hypot(walked[late, 1] - walked[late, 3], walked[late, 2] - walked[late, 4])
+    drift = np.hypot(walked[:, 3] - px, walked[:, 4] - py)
+    rms_truth, rms_odom = np.sqrt(np.mean(err_truth ** 2)), np.sqrt(np.mean(err_odom ** 2))
+    assert abs(rms_odom - go1["rms_path_error"]) < 0.002, (rms_odom, go1["rms_path_error"])
+    # The same path through the simulation (the full stack on MuJoCo's ground truth, 1 kHz).
+    sim_summary = r.dir / "sim.json"
+    s = subprocess.run([QUADCTL, "sim", "--no-lcm", "--quiet", "--gait", "trot", "--duration", str(4 + loop),
+                        "--summary", str(sim_summary)], env=ENV, capture_output=True, text=True, timeout=300)
+    assert s.returncode == 0, s.stderr
+    sim = json.loads(sim_summary.read_text())
+    cmd_rate = (link["sent"] - activation - shutdown) / go1["wall_time"]
+    print(f"\ngo1-high lemniscate, one loop ({loop:.0f} s) on the stand-in sport mode: RMS path error "
+          f"{rms_odom:.4f} m on the odometry, {rms_truth:.4f} m against the ground truth (max "
+          f"{err_truth.max():.4f} m); odometry drift at the end {drift[-1]:.4f} m (max {drift.max():.4f} m) over "
+          f"{go1['distance']:.2f} m; HighCmd rate {cmd_rate:.0f} Hz, HighState refreshed "
+          f"{emu.get('state_refreshes', 0)} times; sim (full stack, ground truth): RMS {sim['rms_path_error']:.4f} m")
+    assert rms_odom < 0.06, rms_odom
+    assert rms_truth < 0.10, rms_truth
+    assert drift.max() < 0.05 + 0.01 * go1["distance"], drift.max()
+    assert 450 < cmd_rate < 550, cmd_rate
