@@ -130,7 +130,8 @@ velocity are the robot's own odometry (HighState). Walk and trot requests both a
   --link-timeout S     no valid HighState for S seconds -> link_lost: the robot stops (zero
                        velocity for 1 s), then stands (default 0.1)
   --state-timeout S    HighState content not refreshed for S seconds (the robot refreshes it at
-                       ~50 Hz) -> stale_state: stop, then stand (default 0.1)
+                       ~50 Hz) -> stale_state: stop, then stand; fresh again after 10 timely
+                       refreshes (default 0.15: longer than --link-timeout, so silence is link_lost)
   --duration S         default 0: until SIGINT / SIGTERM / SIGHUP; then zero velocity for 0.5 s
                        and the stand for 0.5 s (a robot standing down or damped keeps that)
   --quiet              no progress line
@@ -330,7 +331,7 @@ Options parse(int argc, char** argv) {
     if (o.local_port == 0) o.local_port = 8090;
     if (o.rate == 0) o.rate = 500;
     if (o.link_timeout < 0) o.link_timeout = 0.1;
-    if (o.state_timeout < 0) o.state_timeout = 0.1;
+    if (o.state_timeout < 0) o.state_timeout = 0.15;
     if (o.rate != 1000 && o.rate != 500 && o.rate != 250)
       usage_error("--rate: expected 1000, 500 or 250 (Hz)");
     if (!(o.link_timeout >= 0.01 && o.link_timeout <= 2.0))

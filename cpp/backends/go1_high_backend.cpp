@@ -240,6 +240,7 @@ BackendStatus Go1HighBackend::activate() {
   refresh_.refreshes = 1;
   fresh_ = false;
   link_lost_ = stale_ = false;
+  timely_refreshes_ = kFreshAgainRefreshes;
   return BackendStatus::Ok;
 }
 
@@ -275,17 +276,17 @@ BackendStatus Go1HighBackend::read(HighLevelState& state) {
     link_lost_ = false;
   }
   if (fresh_) {
-    const double bt = t - start_time_;
-    refresh_.max_interval = std::max(refresh_.max_interval, t - last_change_time_);
-    if (t - last_change_time_ > 1.5 * 0.02) {
-      ++stats_.tick_gaps;  // a refresh later than 1.5 x the robot's 50 Hz
-    }
-    stats_.max_tick_gap =
-        std::max<uint64_t>(stats_.max_tick_gap, std::llround(1e3 * (t - last_change_time_)));
+    const double interval = t - last_change_time_;
+    refresh_.max_interval = std::max(refresh_.max_interval, interval);
+    if (interval > 1.5 * 0.02) ++stats_.tick_gaps;  // a refresh later than 1.5 x the robot's 50 Hz
+    stats_.max_tick_gap = std::max<uint64_t>(stats_.max_tick_gap, std::llround(1e3 * interval));
     last_change_time_ = t;
     ++refresh_.refreshes;
-    refresh_.last_refresh = bt;
-    stale_ = false;
+    refresh_.last_refresh = t - start_time_;
+    // Fresh again only after a run of timely refreshes (hysteresis: a robot refreshing just slower
+    // than the timeout stays stale instead of toggling at its refresh rate).
+    timely_refreshes_ = interval <= options_.state_timeout ? timely_refreshes_ + 1 : 0;
+    if (stale_ && timely_refreshes_ >= kFreshAgainRefreshes) stale_ = false;
   } else {
     ++stats_.stale_ticks;
   }
@@ -293,8 +294,10 @@ BackendStatus Go1HighBackend::read(HighLevelState& state) {
     link_lost_ = true;
     ++stats_.link_lost;
   }
-  if (!stale_ && t - last_change_time_ > options_.state_timeout) {
-    stale_ = true;
+  if (!stale_ && (t - last_change_time_ > options_.state_timeout ||
+                  (fresh_ && timely_refreshes_ == 0 && refresh_.refreshes > 1))) {
+    stale_ = true;  // no refresh for state_timeout, or one that came later than it
+    timely_refreshes_ = 0;
     ++refresh_.stale_periods;
   }
   to_state(state);

@@ -11,8 +11,9 @@
 //                 "encrypted" as the SDK); counts CRC errors, short and bad packets. HighState has
 //                 no tick: a sample is fresh when its content differs from the last one (the robot
 //                 refreshes it at about 50 Hz and repeats it in between). No valid datagram for
-//                 link_timeout: HighLevelFault::LinkLost; content unchanged for state_timeout:
-//                 HighLevelFault::StaleState.
+//                 link_timeout: HighLevelFault::LinkLost; content unchanged for state_timeout (or
+//                 a refresh later than that): HighLevelFault::StaleState, until 10 timely
+//                 refreshes in a row.
 //   write()       the HighCmd of the command: idle 0, stand up 6, stand 1 (level, default height),
 //                 walk 2 with the trot (gaitType 1) and the twist clamped into the sport mode's
 //                 ranges, stand down 5, damping 7. While the state is lost or stale a walk is sent
@@ -40,7 +41,9 @@ struct Go1HighBackendOptions {
   double start_timeout = 5.0;     // [s] for the first valid states
   int start_states = 10;          // valid HighStates before the run starts (two of them refreshed)
   double link_timeout = 0.1;      // [s] without a valid datagram -> link_lost
-  double state_timeout = 0.1;     // [s] without a refreshed HighState (5 refreshes at 50 Hz) -> stale
+  // [s] without a refreshed HighState (7 refreshes missed at 50 Hz) -> stale; longer than the link
+  // timeout, so that a silent robot is reported as link_lost. Fresh again after 10 timely refreshes.
+  double state_timeout = 0.15;
   double shutdown_stop = 0.5;     // [s] of zero velocity, then as long of the stand, at the end
 };
 
@@ -95,6 +98,8 @@ class Go1HighBackend : public HighLevelBackend {
   std::array<uint8_t, kHighStateLength> sample_{};  // the content of the last refresh
   double start_time_ = 0.0, last_valid_time_ = 0.0, last_change_time_ = 0.0, last_send_time_ = 0.0;
   bool link_lost_ = false, stale_ = false, fresh_ = false;
+  static constexpr int kFreshAgainRefreshes = 10;  // timely refreshes in a row that end a stale state
+  int timely_refreshes_ = 0;
   SportCommand last_mode_ = SportCommand::Idle;
   LinkHealth stats_;
   Go1HighRefreshStats refresh_;

@@ -232,8 +232,10 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
     case ControlMode::StandUp: {
       const double t = time - mode_start_;
       cmd.mode = t < high_level_.stand_up_time ? SportCommand::StandUp : SportCommand::Stand;
-      if (t >= high_level_.stand_up_time && reports_standing(s.robot_mode) &&
-          s.fault == HighLevelFault::None) {
+      // Standing once the robot says so in a state refreshed since the stand-up began (also when
+      // refreshed slowly: standing is no motion).
+      if (t >= high_level_.stand_up_time && reports_standing(s.robot_mode) && s.state_age < t &&
+          s.fault != HighLevelFault::LinkLost) {
         lying_ = false;
         enter(ControlMode::Stand, time, out, Severity::Info, "mode", "standing");
       } else if (t >= high_level_.stand_up_timeout) {

@@ -235,3 +235,115 @@ def test_lemniscate_on_the_robots_own_gait_against_the_ground_truth(netns, tmp_p
     assert rms_truth < 0.10, rms_truth
     assert drift.max() < 0.05 + 0.01 * go1["distance"], drift.max()
     assert 450 < cmd_rate < 550, cmd_rate
+
+
+# ---- faults and shutdown -------------------------------------------------------------------------
+
+TROT = ["--start", "stand", "--at", "4:trot", "--velocity", "0.2", "0", "0"]
+
+
+def twists(r):
+    """(time, mode, |twist|) of every controller_state_t."""
+    return [(m.utime * 1e-6, m.mode, math.hypot(*m.twist_cmd[:2]))
+            for _, m in r.events("QUADCTL_CONTROLLER_STATE", controller_state_t)]
+
+
+def warnings(r):
+    return [(s.utime * 1e-6, s.code, s.text) for s in r.statuses() if s.severity == status_t.WARNING]
+
+
+def test_a_silent_robot_is_link_lost_stop_then_stand(netns, tmp_path):
+    """HighState stops at 8 s (emulated; the robot keeps walking on our commands): link_lost after
+    the link timeout (0.1 s); zero velocity from that tick, the stand 1 s later; no walk again."""
+    r, g = run_pair(netns, tmp_path, "silent", ["--silence-after", "8"], [*TROT, "--duration", "12"])
+    assert g.returncode == 0, g.stderr
+    w = warnings(r)
+    assert [c for _, c, _ in w][:1] == ["link_lost"], w
+    t_lost = w[0][0]
+    assert 7.9 < t_lost < 8.3, t_lost  # the emulator's 8 s is go1-high's 8 s minus the activation
+    tw = twists(r)
+    assert any(m == controller_state_t.MODE_TROT and v > 0.15 for t, m, v in tw if t < t_lost)
+    assert all(v == 0.0 for t, m, v in tw if t >= t_lost), "a non-zero twist after the link was lost"
+    stand = next(t for t, m, v in tw if t > t_lost and m == controller_state_t.MODE_STAND)
+    assert abs(stand - t_lost - 1.0) < 0.01, stand - t_lost
+    go1 = r.go1()
+    assert go1["final_mode"] == "stand" and go1["link"]["link_lost"] == 1, go1["link"]
+
+
+def test_a_stale_robot_at_5_hz_stops_and_refuses_to_walk(netns, tmp_path):
+    """HighState refreshed at 5 Hz instead of ~50 Hz: stale_state (a refresh 0.2 s apart is later than
+    the 0.15 s timeout) from the first slow refresh on; the robot stands and a trot request is
+    refused with a reason, as long as it lasts."""
+    r, g = run_pair(netns, tmp_path, "stale", ["--state-rate", "5"], [*TROT, "--duration", "8"])
+    assert g.returncode == 0, g.stderr
+    w = warnings(r)
+    assert "stale_state" in [c for _, c, _ in w], w
+    assert any(c == "ignored" and "stale_state" in text for _, c, text in w), w
+    go1 = r.go1()
+    assert go1["final_mode"] == "stand" and go1["walk_time"] == 0.0, go1
+    assert all(v == 0.0 for _, _, v in twists(r))
+    emu = r.emulator()
+    assert abs(emu["trunk_position"][0]) < 0.05, emu["trunk_position"]  # it never walked
+    assert "fresh again" not in " ".join(s.text for s in r.statuses())
+
+
+def test_corrupted_states_are_dropped_and_counted_the_walk_goes_on(netns, tmp_path):
+    """30 % of the HighStates with a flipped byte: each is refused (CRC) and counted; the refreshes
+    that arrive keep the state fresh and the robot walks."""
+    r, g = run_pair(netns, tmp_path, "corrupt", ["--corrupt", "0.3", "--seed", "3"], [*TROT, "--duration", "10"])
+    assert g.returncode == 0, g.stderr
+    go1, emu = r.go1(), r.emulator()
+    link = go1["link"]
+    refused = link["crc_errors"] + link["bad_packets"]  # a flip in the head or level byte: bad_packets
+    assert abs(refused - emu["corrupted"]) <= 2 and link["crc_errors"] > 0.25 * link["datagrams"], (link, emu)
+    assert warnings(r) == [] and go1["final_mode"] == "trot", warnings(r)
+    assert emu["trunk_position"][0] > 0.8, emu["trunk_position"]
+
+
+def test_every_state_corrupted_fails_the_start_up(netns, tmp_path):
+    r, g = run_pair(netns, tmp_path, "all_corrupt", ["--corrupt", "1"], ["--duration", "2"])
+    assert g.returncode == 1, g.stderr
+    assert "no fresh HighState" in g.stderr and " CRC errors" in g.stderr, g.stderr
+    assert r.go1()["link"]["crc_errors"] > 1000
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=["SIGINT", "SIGTERM", "SIGHUP"])
+def test_a_signal_ends_with_zero_velocity_then_the_stand(netns, tmp_path, sig):
+    """Trotting at 0.2 m/s, a signal: go1-high sends zero velocity for 0.5 s, then the stand for 0.5 s,
+    then exits 0; the robot (the stand-in) has stopped and stands."""
+    def during(ns, g):
+        time.sleep(7.5)  # trotting since 4 s
+        g.send_signal(sig)
+
+    r, g = run_pair(netns, tmp_path, "signal", go1_args=[*TROT, "--duration", "0"], during=during, truth=True)
+    assert g.returncode == 0, g.stderr
+    emu, go1 = r.emulator(), r.go1()
+    assert go1["final_mode"] == "trot" and go1["walk_time"] > 2.0, go1  # the loop ended walking
+    assert emu["controller_mode"] == "stand" and emu["reported_mode"] == 1, emu
+    truth = r.truth_rows()
+    end = truth[-1, 0]
+    last = truth[truth[:, 0] > end - 0.3]
+    moving = truth[(truth[:, 0] > end - 2.5) & (truth[:, 0] < end - 1.5)]
+    speed = lambda rows: math.hypot(rows[-1, 1] - rows[0, 1], rows[-1, 2] - rows[0, 2]) / (rows[-1, 0] - rows[0, 0])
+    assert speed(moving) > 0.12 and speed(last) < 0.05, (speed(moving), speed(last))
+
+
+def test_lcm_commands_drive_the_robot(netns, tmp_path):
+    """The commander (what teleop sends), over LCM in the namespace: stand, trot, a velocity, e-stop."""
+    def during(ns, g):
+        time.sleep(1.0)
+        ns.run([PY, "-m", "quadctl", "send", "mode", "stand"], env=ENV, check=True, timeout=30)
+        time.sleep(3.0)
+        drive = ns.popen([PY, "-m", "quadctl", "send", "velocity", "0.2", "0", "0", "--duration", "5"], env=ENV)
+        time.sleep(1.0)  # streaming by now: the trot starts on a live velocity command
+        ns.run([PY, "-m", "quadctl", "send", "mode", "trot"], env=ENV, check=True, timeout=30)
+        assert drive.wait(timeout=30) == 0
+        ns.run([PY, "-m", "quadctl", "send", "mode", "estop"], env=ENV, check=True, timeout=30)
+
+    r, g = run_pair(netns, tmp_path, "lcm", go1_args=["--duration", "12"], during=during)
+    assert g.returncode == 0, g.stderr
+    texts = " | ".join(s.text for s in r.statuses())
+    assert "stand_up" in texts and "trot" in texts and "estop" in [s.code for s in r.statuses()], texts
+    assert r.go1()["final_mode"] == "damping"
+    emu = r.emulator()
+    assert emu["controller_mode"] == "damping" and emu["trunk_position"][0] > 0.3, emu
