@@ -133,7 +133,8 @@ velocity are the robot's own odometry (HighState). Walk and trot requests both a
                        ~50 Hz) -> stale_state: stop, then stand; fresh again after 10 timely
                        refreshes (default 0.15: longer than --link-timeout, so silence is link_lost)
   --duration S         default 0: until SIGINT / SIGTERM / SIGHUP; then zero velocity for 0.5 s
-                       and the stand for 0.5 s (a robot standing down or damped keeps that)
+                       and the stand until the robot reports it (0.5 to 2.5 s; a robot standing
+                       down or damped keeps that command for 1 s)
   --quiet              no progress line
   -h, --help           this text
 )";

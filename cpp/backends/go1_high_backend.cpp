@@ -339,9 +339,14 @@ BackendStatus Go1HighBackend::deactivate() {
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const long periods = static_cast<long>(std::ceil(options_.shutdown_stop / options_.control_period - 1e-9));
+  const uint8_t standing = static_cast<uint8_t>(Go1HighMode::ForceStand);
   BackendStatus status = BackendStatus::Ok;
-  for (long i = 0; i < 2 * periods; ++i) {
-    if (send(high_cmd(i < periods ? stop : stand)) == BackendStatus::Error) status = BackendStatus::Error;
+  // Zero velocity for shutdown_stop; then the stand for at least shutdown_stop and until the robot
+  // reports it (at most 4 x shutdown_stop more): its gait may take a few steps to stop.
+  for (long i = 0; i < 6 * periods; ++i) {
+    const bool stopping = i < periods;
+    if (!stopping && i >= 2 * periods && (down || state_.mode == standing)) break;
+    if (send(high_cmd(stopping ? stop : stand)) == BackendStatus::Error) status = BackendStatus::Error;
     add_period(next, options_.control_period);
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     bool got = false;

@@ -19,8 +19,9 @@
 //                 ranges, stand down 5, damping 7. While the state is lost or stale a walk is sent
 //                 with zero velocity (counted as forced stops), whatever the controller asks.
 //   deactivate()  a walking or standing robot gets zero velocity for shutdown_stop seconds, then
-//                 the stand for shutdown_stop seconds; a robot standing down or in damping keeps
-//                 that command for the same time. Then the socket closes.
+//                 the stand for shutdown_stop seconds and until the robot reports standing (at most
+//                 4 x shutdown_stop more); a robot standing down or in damping keeps that command
+//                 for 2 x shutdown_stop. Then the socket closes.
 // Per tick calls never allocate, lock or block.
 #pragma once
 
