@@ -15,6 +15,7 @@ LCM on GO1_EMULATOR_TRUTH and is the oracle of where the robot went.
 """
 import json
 import math
+import os
 import signal
 import subprocess
 import time
@@ -347,3 +348,41 @@ def test_lcm_commands_drive_the_robot(netns, tmp_path):
     assert r.go1()["final_mode"] == "damping"
     emu = r.emulator()
     assert emu["controller_mode"] == "damping" and emu["trunk_position"][0] > 0.3, emu
+
+
+def test_teleop_drives_the_robot_and_the_monitor_shows_it(netns, tmp_path):
+    """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
+    forward (w w), e-stop (x), quit (q); the monitor beside it sees the telemetry and the link."""
+    from test_tools_lcm import Terminal, _spawn_in_pty, _wait
+    seen = {}
+
+    def during(ns, g):
+        mon = ns.popen([PY, "-m", "quadctl", "monitor", "--duration", "6"], env=ENV, stdout=subprocess.PIPE,
+                       stderr=subprocess.PIPE, text=True)
+        pid, fd = _spawn_in_pty(ns, [PY, "-m", "quadctl", "teleop"])
+        term = Terminal(fd)
+        term.until_teleop_up()
+        os.write(fd, b"g")
+        term.read_for(3.5)  # the stand-up: 2 s, then the robot's report
+        os.write(fd, b"t")
+        term.read_for(1.0)
+        term.drive(b"ww", 0.10)
+        term.read_for(5.0)
+        os.write(fd, b"x")
+        term.read_for(1.0)
+        os.write(fd, b"q")
+        assert _wait(pid, 30) == 0
+        os.close(fd)
+        out, err = mon.communicate(timeout=60)
+        seen["monitor"] = (mon.returncode, out, err)
+
+    r, g = run_pair(netns, tmp_path, "teleop", go1_args=["--duration", "16"], during=during)
+    assert g.returncode == 0, g.stderr
+    codes = [s.code for s in r.statuses()]
+    texts = " | ".join(s.text for s in r.statuses())
+    assert "stand_up" in texts and "trot" in texts and "estop" in codes, texts
+    assert r.go1()["final_mode"] == "damping"
+    assert r.emulator()["trunk_position"][0] > 0.2, r.emulator()["trunk_position"]  # it walked forward
+    rc, out, err = seen["monitor"]
+    assert rc == 0, err
+    assert "link  go1-high: sent" in out, out
