@@ -441,7 +441,10 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
   const double rms = st.rms_path_error();
   const TickTimeHistogram& h = st.compute_times;
   const double displacement = st.displacement();
-  const char* metrics_pose = st.metrics_from_ground_truth ? "ground truth" : "estimate";
+  const bool odometry = std::strcmp(pose, "odometry") == 0;  // the robot's own (go1-high)
+  const char* metrics_pose = st.metrics_from_ground_truth ? "ground truth"
+                             : odometry                   ? "odometry"
+                                                          : "estimate";
   std::printf("quadctl %s summary\n", o.command.c_str());
   std::printf("  simulated %.3f s in %.3f s wall (%.1fx real time), %ld ticks\n", sim_time, wall,
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
@@ -546,7 +549,10 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(final_mode) << "\",\n  \"falls\": " << st.falls
      << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
-     << (st.metrics_from_ground_truth ? "ground_truth" : "estimate") << "\""
+     << (st.metrics_from_ground_truth         ? "ground_truth"
+         : std::strcmp(pose, "odometry") == 0 ? "odometry"
+                                              : "estimate")
+     << "\""
      << ",\n  \"path_error_pose\": \"" << pose << "\""
      << ",\n  \"pose_known\": " << (st.pose_known ? "true" : "false");
   if (st.pose_known) js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;

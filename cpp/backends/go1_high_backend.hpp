@@ -45,7 +45,7 @@ struct Go1HighBackendOptions {
   // [s] without a refreshed HighState (7 refreshes missed at 50 Hz) -> stale; longer than the link
   // timeout, so that a silent robot is reported as link_lost. Fresh again after 10 timely refreshes.
   double state_timeout = 0.15;
-  double shutdown_stop = 0.5;     // [s] of zero velocity, then as long of the stand, at the end
+  double shutdown_stop = 0.5;  // [s] of zero velocity, then as long of the stand, at the end
 };
 
 // What the backend counts besides LinkHealth: the HighState refreshes.

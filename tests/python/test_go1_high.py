@@ -266,6 +266,8 @@ def test_a_silent_robot_is_link_lost_stop_then_stand(netns, tmp_path):
     assert any(m == controller_state_t.MODE_TROT and v > 0.15 for t, m, v in tw if t < t_lost)
     assert all(v == 0.0 for t, m, v in tw if t >= t_lost), "a non-zero twist after the link was lost"
     stand = next(t for t, m, v in tw if t > t_lost and m == controller_state_t.MODE_STAND)
+    print(f"\nsilent from 8 s (emulated): link_lost at {t_lost:.3f} s, zero velocity from then, the stand at "
+          f"{stand:.3f} s")
     assert abs(stand - t_lost - 1.0) < 0.01, stand - t_lost
     go1 = r.go1()
     assert go1["final_mode"] == "stand" and go1["link"]["link_lost"] == 1, go1["link"]
