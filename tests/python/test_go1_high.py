@@ -327,7 +327,10 @@ def test_a_signal_ends_with_zero_velocity_then_the_stand(netns, tmp_path, sig):
     end = truth[-1, 0]
     last = truth[truth[:, 0] > end - 0.3]
     moving = truth[(truth[:, 0] > end - 2.5) & (truth[:, 0] < end - 1.5)]
-    speed = lambda rows: math.hypot(rows[-1, 1] - rows[0, 1], rows[-1, 2] - rows[0, 2]) / (rows[-1, 0] - rows[0, 0])
+
+    def speed(rows):
+        return math.hypot(rows[-1, 1] - rows[0, 1], rows[-1, 2] - rows[0, 2]) / (rows[-1, 0] - rows[0, 0])
+
     assert speed(moving) > 0.12 and speed(last) < 0.05, (speed(moving), speed(last))
 
 
