@@ -108,10 +108,13 @@ void HighLevelController::step(const HighLevelState& s, const CommandState& c, d
     cmd.mode = SportCommand::Stand;
     cmd.twist.setZero();
   }
-  // Safety after: a walking twist is finite and within safety.max_velocity, else the robot stands.
+  // Safety after: a walking twist is finite and the robot frame's (Eq. 44, what the limits are for)
+  // within safety.max_velocity, else the robot stands. (The trunk's may differ by omega x r; the
+  // backend clamps it into the sport mode's ranges.)
   if (cmd.mode == SportCommand::Walk) {
-    bool ok = cmd.twist.allFinite();
-    for (int i = 0; i < 3 && ok; ++i) ok = std::abs(cmd.twist[i]) <= settings_.safety.max_velocity[i] + 1e-12;
+    const Eigen::Vector3d& planned = out.telemetry.twist_cmd;
+    bool ok = cmd.twist.allFinite() && planned.allFinite();
+    for (int i = 0; i < 3 && ok; ++i) ok = std::abs(planned[i]) <= settings_.safety.max_velocity[i] + 1e-12;
     if (!ok) {
       enter(ControlMode::Stand, time, out, Severity::Fault, "unsafe_command",
             "a body twist that is not finite or beyond safety.max_velocity: standing");

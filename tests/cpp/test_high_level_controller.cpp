@@ -168,6 +168,23 @@ TEST(HighLevelController, AStaleStateStopsTheWalkThenStands) {
   }
 }
 
+TEST(HighLevelController, ATwistAtTheLimitsIsNoFaultWhateverTheTrunkDoes) {
+  // (0, -v_y max, omega max): the robot frame's twist is at the limits; the trunk's lateral speed is
+  // |v_y| + omega r_x, beyond safety.max_velocity's v_y: no fault (the limits are the robot frame's).
+  HighRig rig;
+  const Eigen::Vector3d& lim = rig.settings.safety.max_velocity;
+  rig.settings.constant_velocity = Eigen::Vector3d(0.0, -lim[1], lim[2]);
+  rig.c = std::make_unique<HighLevelController>(rig.settings, rig.high,
+                                                robot_frame_point(*config().model, rig.settings));
+  rig.request(ModeRequest::Stand);
+  rig.run(rig.high.stand_up_time + 0.1);
+  rig.request(ModeRequest::Trot);
+  rig.run(2.0);
+  EXPECT_EQ(rig.c->mode(), ControlMode::Trot) << rig.codes;
+  EXPECT_GT(std::abs(rig.cmd.twist[1]), lim[1] + 0.1) << rig.cmd.twist.transpose();
+  EXPECT_EQ(rig.codes.find("unsafe_command"), std::string::npos) << rig.codes;
+}
+
 TEST(HighLevelController, PathFollowerTracksTheLemniscateOnAnIdealSportMode) {
   // The configured path (the paper's lemniscate, 2 m at 15 deg/s) through Eq. 43-47 on a robot that
   // does the commanded twist: what is left is the body controller's own error.
