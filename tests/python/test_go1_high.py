@@ -32,6 +32,10 @@ PY = str(REPO / ".venv" / "bin" / "python") if (REPO / ".venv" / "bin" / "python
 ENV = tool_env(QUADCTL_TEST=1)
 URL = "udpm://239.255.76.67:7667?ttl=0"
 PATH = ["--set", "controller.velocity_source=path"]
+# This shared 2-core machine can starve the emulator for more than go1-high's 0.1 s link timeout
+# (measured under CI load: 0.156 s without a datagram). Runs that test something else allow 0.5 s;
+# the fault tests give their timeouts explicitly.
+RELAXED = ["--link-timeout", "0.5", "--state-timeout", "0.6"]
 
 
 @pytest.fixture(scope="module")
@@ -85,8 +89,9 @@ class Run:
                 "--summary", str(self.emu_summary), *(["--lcm-url", URL] if truth else ["--no-lcm"]), *args]
 
     def go1_argv(self, args):
+        relaxed = [] if "--link-timeout" in args or "--state-timeout" in args else RELAXED
         return [QUADCTL, "go1-high", "--robot-ip", "127.0.0.1", "--quiet", "--summary", str(self.summary),
-                "--log", str(self.log), "--lcm-url", URL, *args]
+                "--log", str(self.log), "--lcm-url", URL, *relaxed, *args]
 
     def events(self, channel, msg):
         return [(e.timestamp * 1e-6, msg.decode(e.data)) for e in lcm.EventLog(str(self.log), "r")
@@ -255,13 +260,15 @@ def warnings(r):
 
 def test_a_silent_robot_is_link_lost_stop_then_stand(netns, tmp_path):
     """HighState stops at 8 s (emulated; the robot keeps walking on our commands): link_lost after
-    the link timeout (0.1 s); zero velocity from that tick, the stand 1 s later; no walk again."""
-    r, g = run_pair(netns, tmp_path, "silent", ["--silence-after", "8"], [*TROT, "--duration", "12"])
+    the link timeout (0.3 s here: the default 0.1 s can be starved on this shared machine); zero
+    velocity from that tick, the stand 1 s later; no walk again."""
+    r, g = run_pair(netns, tmp_path, "silent", ["--silence-after", "8"],
+                    [*TROT, "--link-timeout", "0.3", "--state-timeout", "0.4", "--duration", "12"])
     assert g.returncode == 0, g.stderr
     w = warnings(r)
     assert [c for _, c, _ in w][:1] == ["link_lost"], w
     t_lost = w[0][0]
-    assert 7.9 < t_lost < 8.3, t_lost  # the emulator's 8 s is go1-high's 8 s minus the activation
+    assert 8.2 < t_lost < 8.45, t_lost  # the emulator's 8 s is go1-high's 8 s minus the activation
     tw = twists(r)
     assert any(m == controller_state_t.MODE_TROT and v > 0.15 for t, m, v in tw if t < t_lost)
     assert all(v == 0.0 for t, m, v in tw if t >= t_lost), "a non-zero twist after the link was lost"
@@ -277,7 +284,8 @@ def test_a_stale_robot_at_5_hz_stops_and_refuses_to_walk(netns, tmp_path):
     """HighState refreshed at 5 Hz instead of ~50 Hz: stale_state (a refresh 0.2 s apart is later than
     the 0.15 s timeout) from the first slow refresh on; the robot stands and a trot request is
     refused with a reason, as long as it lasts."""
-    r, g = run_pair(netns, tmp_path, "stale", ["--state-rate", "5"], [*TROT, "--duration", "8"])
+    r, g = run_pair(netns, tmp_path, "stale", ["--state-rate", "5"],
+                    [*TROT, "--link-timeout", "0.3", "--state-timeout", "0.15", "--duration", "8"])
     assert g.returncode == 0, g.stderr
     w = warnings(r)
     assert "stale_state" in [c for _, c, _ in w], w
