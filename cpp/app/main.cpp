@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -96,6 +97,13 @@ options:
   --summary FILE       write the end-of-run summary as JSON
   --lcm-url URL        LCM provider (default udpm://239.255.76.67:7667?ttl=0, host only)
   --no-lcm             no network: LCM in-process only (memq://); --log still works
+  --instance-id N      this controller's instance id (1 to 2^63-1), in every message it publishes
+                       (field instance) and the commands' target addresses it. Default: random
+                       (std::random_device, 1 to 2^32-1) except for a sim that is not --realtime,
+                       whose default is 1, so that its log stays the same bit for bit
+  --allow-second-instance  run although another quadctl already publishes on the LCM URL (found by
+                       listening 0.3 s at start-up, not with memq:// or --no-lcm; without this
+                       option that is refused, exit 2); still refused if it has the same id
   --rt-priority P      with --realtime: lock memory and run the loop at SCHED_FIFO priority P
                        (1-99; needs the privilege, e.g. root or CAP_SYS_NICE); default 0 = off
 
@@ -166,6 +174,8 @@ struct Options {
   std::string lcm_url = channels::kDefaultUrl;
   bool no_lcm = false, quiet = false;
   int rt_priority = 0;
+  int64_t instance_id = 0;  // 0: not given (resolve_instance_id)
+  bool allow_second_instance = false;
 };
 
 [[noreturn]] void usage_error(const std::string& what) {
@@ -292,6 +302,15 @@ Options parse(int argc, char** argv) {
     } else if (a == "--summary") o.summary = value();
     else if (a == "--lcm-url") o.lcm_url = value();
     else if (a == "--no-lcm") o.no_lcm = true;
+    else if (a == "--instance-id") {
+      const std::string v = value();
+      errno = 0;
+      char* end = nullptr;
+      const long long id = std::strtoll(v.c_str(), &end, 10);
+      if (errno || end == v.c_str() || *end != '\0' || id < 1)
+        usage_error("--instance-id: expected a whole number from 1 to 9223372036854775807, got '" + v + "'");
+      o.instance_id = id;
+    } else if (a == "--allow-second-instance") o.allow_second_instance = true;
     else if (a == "--quiet") o.quiet = true;
     else if (a == "--rt-priority") {
       const double p = parse_number(a, value());
@@ -301,6 +320,15 @@ Options parse(int argc, char** argv) {
   }
   const bool low = o.command == "go1-low", high = o.command == "go1-high", robot = low || high;
   if (o.start.empty()) o.start = robot ? "passive" : "walk";
+  if (o.instance_id == 0) {  // docs/design.md, "Instances"
+    if (o.command == "sim" && !o.realtime && !robot) o.instance_id = 1;  // deterministic: same log
+    else {
+      std::random_device rd;
+      uint32_t id = 0;
+      while (id == 0) id = rd();
+      o.instance_id = id;
+    }
+  }
   if (o.duration < 0) o.duration = robot ? 0.0 : 30.0;
   if (robot) {
     if (o.start == "walk")
@@ -522,6 +550,8 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
       static_cast<unsigned long long>(lcm.log_errors), static_cast<unsigned long long>(lcm.dropped_telemetry),
       static_cast<unsigned long long>(lcm.dropped_robot_state),
       static_cast<unsigned long long>(lcm.dropped_status));
+  std::printf("  instance %lld; %llu commands addressed to another instance (ignored)\n",
+              static_cast<long long>(o.instance_id), static_cast<unsigned long long>(lcm.other_instance_commands));
   if (!o.log.empty())
     std::printf("  log: %.1f MB written%s\n", lcm.log_bytes * 1e-6,
                 lcm.log_size_limited ? " (stopped at --log-max-size; later events not written)" : "");
@@ -537,7 +567,7 @@ bool written_in_place(const std::string& path) {
 
 bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                   ControlMode final_mode, const char* pose, const QuadrupedModel& model, const char* backend,
-                  double dt) {
+                  double dt, int64_t instance) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.rms_path_error();
   const double displacement = st.displacement();
@@ -545,7 +575,7 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js.precision(9);
   js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
      << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
-     << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \""
+     << ",\n  \"instance\": " << instance << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \""
      << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(final_mode) << "\",\n  \"falls\": " << st.falls
      << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
@@ -614,17 +644,17 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
 
 // The summary goes to a temporary file renamed into place at the end, so a run that dies never
 // leaves a truncated summary nor destroys an earlier one.
-bool write_summary_json(const std::string& path, const ControlLoopStats& st, const LcmBridgeStats& lcm,
+bool write_summary_json(const std::string& path, int64_t instance, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                         ControlMode final_mode, const char* pose, const QuadrupedModel& model,
                         const char* backend, double dt) {
   if (written_in_place(path)) {
     std::ofstream js(path);
-    return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt);
+    return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance);
   }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream js(tmp);
-    if (!js || !summary_json(js, st, lcm, final_mode, pose, model, backend, dt)) {
+    if (!js || !summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance)) {
       std::remove(tmp.c_str());
       return false;
     }
@@ -789,6 +819,42 @@ int run(const Options& o) {
   }
   lo.limits = command_limits(
       config.controller.safety.max_velocity);  // the bridge's checks (control/command_checks.hpp)
+  lo.instance_id = o.instance_id;
+  // Another quadctl on the URL (docs/design.md, "Instances"): its telemetry would interleave with
+  // ours and one command would drive both. Heard within kInstanceCheck (it publishes timing_t every
+  // tick); not in-process (memq://: nobody else there).
+  if (lo.url.rfind("memq://", 0) != 0) {
+    constexpr double kInstanceCheck = 0.3;  // [s]
+    const std::vector<SeenInstance> others = listen_for_instances(lo.url, kInstanceCheck);
+    if (!others.empty()) {
+      std::string ids;
+      bool same = false;
+      for (const SeenInstance& s : others) {
+        ids += (ids.empty() ? "" : ", ") + (s.id == SeenInstance::kUnknownInstance
+                                                ? std::string("unknown: messages of another build")
+                                                : std::to_string(s.id));
+        same = same || s.id == o.instance_id;
+      }
+      if (!o.allow_second_instance) {
+        std::fprintf(stderr,
+                     "quadctl: another quadctl (instance %s) already publishes on %s; "
+                     "--allow-second-instance to run anyway\n",
+                     ids.c_str(), lo.url.c_str());
+        return 2;
+      }
+      if (same) {
+        std::fprintf(stderr,
+                     "quadctl: another quadctl with this instance id (%lld) already publishes on %s: give "
+                     "--instance-id another value\n",
+                     static_cast<long long>(o.instance_id), lo.url.c_str());
+        return 2;
+      }
+      std::fprintf(stderr,
+                   "quadctl: warning: another quadctl (instance %s) publishes on %s too "
+                   "(--allow-second-instance); address this one with --instance %lld in the tools\n",
+                   ids.c_str(), lo.url.c_str(), static_cast<long long>(o.instance_id));
+    }
+  }
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -806,7 +872,8 @@ int run(const Options& o) {
   std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
 
   if (!o.quiet)
-    std::fprintf(stderr, "quadctl %s: %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
+    std::fprintf(stderr, "quadctl %s: instance %lld, %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
+                 static_cast<long long>(o.instance_id),
                  gait_name(config.controller.gait.type),
                  settings.modes.velocity_source == VelocitySource::Path       ? "path follower"
                  : settings.modes.velocity_source == VelocitySource::Command  ? "LCM velocity"
@@ -867,7 +934,7 @@ int run(const Options& o) {
   }
   int rc = exit_code;
   if (!o.summary.empty() &&
-      !write_summary_json(o.summary, stats, lcm, final_mode, pose, model, backend_name, dt)) {
+      !write_summary_json(o.summary, o.instance_id, stats, lcm, final_mode, pose, model, backend_name, dt)) {
     std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
                  std::strerror(errno));
     rc = 1;

@@ -392,8 +392,59 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
       rx_scratch_ = std::make_unique<RawCommand>();
     }
   }
+  if (options_.instance_id <= 0)
+    throw std::invalid_argument("LcmBridge: instance_id must be > 0, got " + std::to_string(options_.instance_id));
   for (const char* ch : kCommandChannels) lcm_->subscribe(ch, &LcmBridge::on_message, this);
   encode_buffer_.resize(4096);
+}
+
+namespace {
+const char* const kTelemetryChannels[] = {channels::kControllerState, channels::kRobotState, channels::kEstimate,
+                                          channels::kTiming,          channels::kStatus,     channels::kLink};
+
+template <class Msg>
+int64_t instance_in(const lcm::ReceiveBuffer* rbuf) {
+  Msg m{};
+  const int n = static_cast<int>(rbuf->data_size);
+  try {
+    if (m.decode(rbuf->data, 0, n) == n) return m.instance;
+  } catch (const std::exception&) {
+  }
+  return SeenInstance::kUnknownInstance;
+}
+}  // namespace
+
+namespace {
+struct InstanceListener {
+  std::vector<SeenInstance> seen;
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    const int64_t id = channel == channels::kControllerState ? instance_in<lcmt::controller_state_t>(rbuf)
+                       : channel == channels::kRobotState    ? instance_in<lcmt::robot_state_t>(rbuf)
+                       : channel == channels::kEstimate      ? instance_in<lcmt::body_estimate_t>(rbuf)
+                       : channel == channels::kTiming        ? instance_in<lcmt::timing_t>(rbuf)
+                       : channel == channels::kStatus        ? instance_in<lcmt::status_t>(rbuf)
+                                                             : instance_in<lcmt::link_health_t>(rbuf);
+    for (SeenInstance& s : seen)
+      if (s.id == id) {
+        ++s.messages;
+        return;
+      }
+    seen.push_back({id, 1});
+  }
+};
+}  // namespace
+
+std::vector<SeenInstance> listen_for_instances(const std::string& url, double seconds) {
+  lcm::LCM lc(url);
+  if (!lc.good()) throw std::runtime_error("cannot open LCM URL '" + url + "' to listen for other instances");
+  InstanceListener listener;
+  for (const char* ch : kTelemetryChannels) lc.subscribe(ch, &InstanceListener::on_message, &listener);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  for (auto now = std::chrono::steady_clock::now(); now < end; now = std::chrono::steady_clock::now()) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - now).count();
+    if (lc.handleTimeout(static_cast<int>(left) + 1) < 0) break;
+  }
+  return listener.seen;
 }
 
 LcmBridge::~LcmBridge() { stop(); }
@@ -488,6 +539,7 @@ LcmBridgeStats LcmBridge::stats() const {
   s.log_size_limited = log_size_limited_.load();
   s.log_skipped = log_skipped_.load();
   s.log_bytes = log_bytes_.load();
+  s.other_instance_commands = other_instance_.load();
   return s;
 }
 
@@ -582,6 +634,12 @@ void LcmBridge::report_suppressed(bool all) {
   }
 }
 
+bool LcmBridge::for_another_instance(int64_t target) {
+  if (target == 0 || target == options_.instance_id) return false;
+  other_instance_.fetch_add(1);
+  return true;
+}
+
 void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   received_.fetch_add(1);
   int index = -1;
@@ -595,6 +653,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     case kVel: {
       lcmt::velocity_command_t m{};
       why = decode(rbuf, m);
+      if (why.empty() && for_another_instance(m.target)) return;
       if (why.empty()) why = check_command(m, options_.limits);
       if (why.empty()) {
         merged_.velocity << m.vx, m.vy, m.wz;
@@ -605,6 +664,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     case kMode: {
       lcmt::mode_command_t m{};
       why = decode(rbuf, m);
+      if (why.empty() && for_another_instance(m.target)) return;
       if (why.empty()) why = check_command(m);
       if (why.empty()) {
         merged_.mode = static_cast<ModeRequest>(m.mode);
@@ -617,6 +677,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
       lcmt::path_command_t m{};
       why = precheck_path(rbuf);
       if (why.empty()) why = decode(rbuf, m);
+      if (why.empty() && for_another_instance(m.target)) return;
       if (why.empty()) why = check_command(m, options_.limits);
       if (why.empty()) {
         merged_.path = to_path_spec(m);
@@ -627,6 +688,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     case kParams: {
       lcmt::parameter_command_t m{};
       why = decode(rbuf, m);
+      if (why.empty() && for_another_instance(m.target)) return;
       if (why.empty()) why = check_command(m, options_.limits);
       if (why.empty()) {
         merge_parameters(m, merged_.params);
@@ -673,6 +735,7 @@ void LcmBridge::write_log(const char* channel, const void* data, int size, int64
     std::fprintf(stderr, "quadctl: %s\n", text);
     lcmt::status_t st{};
     to_message(bridge_event(Severity::Warning, "log_size_limit", text), st);
+    st.instance = options_.instance_id;
     const int n = st.getEncodedSize();
     std::vector<uint8_t> buf(n);  // the publish thread, once
     st.encode(buf.data(), 0, n);
@@ -700,7 +763,8 @@ void LcmBridge::write_log(const char* channel, const void* data, int size, int64
 }
 
 template <class Msg>
-void LcmBridge::send(const char* channel, const Msg& msg, bool to_network, bool to_log) {
+void LcmBridge::send(const char* channel, Msg& msg, bool to_network, bool to_log) {
+  msg.instance = options_.instance_id;
   const int n = msg.getEncodedSize();
   if (encode_buffer_.size() < std::size_t(n)) encode_buffer_.resize(n);
   if (msg.encode(encode_buffer_.data(), 0, n) != n) {

@@ -62,6 +62,17 @@ struct LcmBridgeOptions {
   // timing_t, body_estimate_t. Status events, link health and received commands are always logged
   // in full.
   int log_every_controller_state = 1, log_every_robot_state = 1, log_every_timing = 1, log_every_estimate = 1;
+  // This controller's instance id (docs/design.md, "Instances"), > 0: written into every message it
+  // publishes and logs (the field `instance`); a command whose `target` is neither 0 nor this id is
+  // meant for another controller on the URL: ignored and counted (other_instance_commands).
+  int64_t instance_id = 1;
+};
+
+// A quadctl seen on the URL by LcmBridge::listen_for_instances.
+struct SeenInstance {
+  int64_t id = 0;  // its instance id; kUnknownInstance: its messages did not decode (another build)
+  uint64_t messages = 0;
+  static constexpr int64_t kUnknownInstance = -1;
 };
 
 struct LcmBridgeStats {
@@ -83,6 +94,7 @@ struct LcmBridgeStats {
   bool log_size_limited = false;    // log_max_bytes reached: logging stopped
   uint64_t log_skipped = 0;         // events not written after that
   uint64_t log_bytes = 0;           // bytes written to the log
+  uint64_t other_instance_commands = 0;  // commands addressed to another instance id (ignored)
 };
 
 class LcmBridge {
@@ -127,14 +139,16 @@ class LcmBridge {
   void receive_loop();
   void publish_loop();
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  bool for_another_instance(int64_t target);  // a command's target: neither 0 nor ours (counted)
   // A status event of the bridge's own (allocates: not for the control thread).
   StatusEvent bridge_event(Severity severity, const char* code, const std::string& text) const;
   void reject(const std::string& channel, const std::string& why);
   void report_suppressed(bool all);  // receive thread: the counts of repeated rejections
   void report_unlogged();            // publish thread: commands the log missed, once a second
   void queue_raw(const lcm::ReceiveBuffer* rbuf, int channel_index);
+  // Sets msg.instance to options().instance_id, encodes, publishes and logs.
   template <class Msg>
-  void send(const char* channel, const Msg& msg, bool to_network, bool to_log = true);
+  void send(const char* channel, Msg& msg, bool to_network, bool to_log = true);
   void write_log(const char* channel, const void* data, int size, int64_t timestamp);
   void flush_log();          // publish thread (and stop(), once it has joined)
   void fail_log(int error);  // the first failure: say so (stderr, status event), stop logging
@@ -174,7 +188,7 @@ class LcmBridge {
   std::atomic<double> last_time_{0.0};
   std::atomic<uint8_t> last_mode_{0};
 
-  std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0};
+  std::atomic<uint64_t> received_{0}, accepted_{0}, rejected_{0}, other_instance_{0};
   // Identical rejections (same channel and reason) within kRejectWindow: the first is reported
   // verbatim, the rest counted and reported once when the window ends (receive thread only).
   struct RepeatedRejection {
@@ -198,6 +212,12 @@ class LcmBridge {
   char log_error_[256] = "";
   uint64_t telemetry_count_ = 0, robot_state_count_ = 0, estimate_count_ = 0;
 };
+
+// Listens on `url` for `seconds` for the telemetry of a quadctl (any QUADCTL_* telemetry channel)
+// and returns who publishes there, by instance id, in the order first heard (empty: nobody). Throws
+// std::runtime_error if the URL cannot be opened. Run before a bridge opens its log (a refused
+// start leaves an earlier log alone).
+std::vector<SeenInstance> listen_for_instances(const std::string& url, double seconds);
 
 // --- conversions and checks (used by LcmBridge; public for tests and tools) ---------------------
 

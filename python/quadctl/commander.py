@@ -10,6 +10,10 @@ Every argument is checked before anything is sent, by the checks the controller'
 applies (quadctl._core.check_*, with the limits quadctl sim derives from the run configuration's
 safety.max_velocity): a bad one is reported and the tool exits 2 with nothing on the wire. The controller runs with
 --set controller.velocity_source=command to take velocity commands.
+
+Two controllers on one URL (docs/design.md, "Instances"): every command names the controller meant
+in its `target` (--instance ID; 0 = any). Without --instance, send first listens LISTEN_SECONDS
+for the controllers' telemetry and refuses (exit 2, the ids listed) when it hears more than one.
 """
 import argparse
 import math
@@ -59,22 +63,88 @@ def open_lcm(url):
             "private network namespace, see quadctl.netns)") from e
 
 
+LISTEN_SECONDS = 0.3  # how long send listens for the controllers on the URL (they publish at 1 kHz)
+
+
+def instance_of(channel, data):
+    """The `instance` id of one message a controller published on `channel`, or None when it is not
+    that channel's type (another build's message). Cheap enough for 1 kHz: the fingerprint and the
+    last 8 bytes (`instance` is the last field of every published type, lcm_types/)."""
+    from quadctl.msgs import quadctl_lcm as t
+    cls = {ch.CONTROLLER_STATE: t.controller_state_t, ch.ROBOT_STATE: t.robot_state_t,
+           ch.ESTIMATE: t.body_estimate_t, ch.TIMING: t.timing_t, ch.STATUS: t.status_t,
+           ch.LINK: t.link_health_t}[channel]
+    if len(data) < 16 or data[:8] != cls._get_packed_fingerprint():
+        return None
+    return int.from_bytes(data[-8:], "big", signed=True)
+
+
+def listen_for_instances(lc, seconds):
+    """{instance id: messages heard} of the controllers publishing on lc's URL within `seconds`, in
+    the order first heard (None: messages that did not decode)."""
+    import select
+    seen = {}
+
+    def on_message(channel, data):
+        i = instance_of(channel, data)
+        seen[i] = seen.get(i, 0) + 1
+    subs = [lc.subscribe(c, on_message) for c in ch.PUBLISHED_CHANNELS]
+    end = time.monotonic() + seconds
+    try:
+        while (left := end - time.monotonic()) > 0:
+            if select.select([lc.fileno()], [], [], left)[0]:
+                lc.handle()
+    finally:
+        for sub in subs:
+            lc.unsubscribe(sub)
+    return seen
+
+
+def describe_instances(seen):
+    return ", ".join(f"instance {'?' if i is None else i}: {n} messages" for i, n in seen.items())
+
+
+def instance_id(text):
+    """--instance: a whole number >= 0 (0 = any controller)."""
+    try:
+        v = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number (an instance id, 0 = any)") from None
+    if v < 0 or v >= 2 ** 63:
+        raise argparse.ArgumentTypeError(f"{text} is not an instance id (0 to 2^63-1)")
+    return v
+
+
+def choose_target(lc, instance):
+    """The `target` for the commands: `instance` when given; else 0 (any) after listening that at
+    most one controller publishes on the URL; UsageError listing them when there are more."""
+    if instance is not None:
+        return instance
+    seen = listen_for_instances(lc, LISTEN_SECONDS)
+    if len(seen) > 1:
+        raise UsageError(f"{len(seen)} controllers publish on this URL ({describe_instances(seen)}): "
+                         "--instance ID to address one (--instance 0: all of them)")
+    return 0
+
+
 def now_us():
     return int(time.time() * 1e6)
 
 
-def mode_message(name):
+def mode_message(name, target=0):
     from quadctl.msgs.quadctl_lcm import mode_command_t
     m = mode_command_t()
     m.utime = now_us()
+    m.target = target
     m.mode = MODES[name]
     return m
 
 
-def velocity_message(vx, vy, wz):
+def velocity_message(vx, vy, wz, target=0):
     from quadctl.msgs.quadctl_lcm import velocity_command_t
     m = velocity_command_t()
     m.utime = now_us()
+    m.target = target
     m.vx, m.vy, m.wz = float(vx), float(vy), float(wz)
     return m
 
@@ -191,6 +261,10 @@ def build_parser():
         o.add_argument("--config", default=argparse.SUPPRESS if suppress else None,
                        help="run configuration whose safety.max_velocity bounds the commands "
                             "(default models/go1/quadctl.yaml)")
+        o.add_argument("--instance", type=instance_id, default=argparse.SUPPRESS if suppress else None,
+                       metavar="ID",
+                       help="the controller meant, by its instance id (quadctl prints it at start-up); "
+                            "0 = any. Default: any, after checking that only one publishes on the URL")
         return o
     common = options(suppress=True)
 
@@ -357,7 +431,7 @@ def _raise_stop(signum, frame):
     raise _Stop()
 
 
-def drive(lc, v, duration, rate, out=sys.stderr):
+def drive(lc, v, duration, rate, out=sys.stderr, target=0):
     """Publish velocity v at `rate` Hz for `duration` s, then zero (also on Ctrl-C/SIGTERM).
 
     Returns 0 when the whole duration was sent, 130 when interrupted.
@@ -374,7 +448,7 @@ def drive(lc, v, duration, rate, out=sys.stderr):
             t = time.monotonic()
             if t - start >= duration:
                 break
-            lc.publish(ch.CMD_VEL, velocity_message(*v).encode())
+            lc.publish(ch.CMD_VEL, velocity_message(*v, target=target).encode())
             sent += 1
             nxt += period
             delay = nxt - time.monotonic()
@@ -385,7 +459,7 @@ def drive(lc, v, duration, rate, out=sys.stderr):
     except (KeyboardInterrupt, _Stop):
         code = 130
     finally:
-        lc.publish(ch.CMD_VEL, velocity_message(0.0, 0.0, 0.0).encode())
+        lc.publish(ch.CMD_VEL, velocity_message(0.0, 0.0, 0.0, target=target).encode())
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGHUP, old_hup)
     print(f"sent velocity ({v[0]:g}, {v[1]:g}, {v[2]:g}) {sent} times at {rate:g} Hz, then zero"
@@ -422,11 +496,18 @@ def run(argv) -> int:
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
+    try:
+        target = choose_target(lc, args.instance)
+    except UsageError as e:
+        print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    to = f" to instance {target}" if target else ""
     if messages is None:
-        return drive(lc, v, args.duration, args.rate)
+        return drive(lc, v, args.duration, args.rate, target=target)
     for channel, msg in messages:
+        msg.target = target
         lc.publish(channel, msg.encode())
-        print(f"sent {describe(channel, msg)} on {channel}", file=sys.stderr)
+        print(f"sent {describe(channel, msg)} on {channel}{to}", file=sys.stderr)
     return 0
 
 

@@ -17,6 +17,8 @@ LINK = "QUADCTL_LINK"                          # link_health_t (robot backends o
 
 COMMAND_CHANNELS = (CMD_VEL, CMD_MODE, CMD_PATH, CMD_PARAMS)
 TELEMETRY_CHANNELS = (ROBOT_STATE, CONTROLLER_STATE, ESTIMATE, TIMING, STATUS)
+# Every channel a controller publishes on; each message carries its `instance` id.
+PUBLISHED_CHANNELS = TELEMETRY_CHANNELS + (LINK,)
 
 # Host-only multicast (ttl=0). On this machine udpm:// runs only inside a private network
 # namespace (quadctl.netns); in-process use memq://.

@@ -1,4 +1,10 @@
-"""Reading quadctl's LCM logs (written by `quadctl sim --log FILE`) into numpy arrays."""
+"""Reading quadctl's LCM logs (written by `quadctl sim --log FILE`) into numpy arrays.
+
+A log that a controller wrote holds its own telemetry only (one instance id). A log recorded off
+the network (lcm-logger) while two controllers ran on one URL holds both, interleaved: the readers
+then refuse with MixedInstancesError, which lists the ids and their message counts, unless told
+which one to keep (instance=ID; the tools' --instance ID). docs/design.md, "Instances".
+"""
 from __future__ import annotations
 
 import pathlib
@@ -22,8 +28,41 @@ def _types():
     }
 
 
-def read_messages(path, channels=None):
-    """{channel: [decoded message, ...]} for the known quadctl channels (others are skipped)."""
+ALL = "all"  # instance=ALL: every controller's messages, mixed or not, unchecked
+
+
+class MixedInstancesError(ValueError):
+    """The log holds the telemetry of more than one controller and none was picked."""
+
+
+def describe_instances(counts):
+    """'instance 1: 300 messages, instance 7: 298 messages' of {id: count}."""
+    return ", ".join(f"instance {i}: {n} messages" for i, n in counts.items())
+
+
+def pick_instance(counts, instance, what):
+    """The instance id to keep of the telemetry counted by id in `counts` ({id: messages}, in the
+    order first seen): `instance` when given (ValueError if `what` has none of it), None when there
+    is one id or none or instance is ALL (keep everything); MixedInstancesError for several and no
+    choice."""
+    if instance == ALL:
+        return None
+    if instance is not None:
+        if instance not in counts:
+            raise ValueError(f"{what} has no telemetry of instance {instance} "
+                             f"({describe_instances(counts) or 'no telemetry'})")
+        return instance
+    if len(counts) > 1:
+        raise MixedInstancesError(f"{what} holds the telemetry of {len(counts)} controllers "
+                                  f"({describe_instances(counts)}): --instance ID to pick one")
+    return None
+
+
+def read_messages(path, channels=None, instance=None):
+    """{channel: [decoded message, ...]} for the known quadctl channels (others are skipped).
+
+    Telemetry of several instance ids: MixedInstancesError unless `instance` picks one; then only
+    that one's telemetry and the commands addressed to it (target 0 or `instance`) are returned."""
     import lcm
     path = pathlib.Path(path)
     if not path.is_file():
@@ -34,6 +73,15 @@ def read_messages(path, channels=None):
         if ev.channel not in types or (channels is not None and ev.channel not in channels):
             continue
         out.setdefault(ev.channel, []).append(types[ev.channel].decode(ev.data))
+    counts: dict[int, int] = {}
+    for msgs in out.values():
+        for m in msgs:
+            if hasattr(m, "instance"):
+                counts[m.instance] = counts.get(m.instance, 0) + 1
+    keep = pick_instance(counts, instance, f"LCM log '{path}'")
+    if keep is not None:
+        out = {c: [m for m in msgs if getattr(m, "instance", keep) == keep and getattr(m, "target", 0) in (0, keep)]
+               for c, msgs in out.items()}
     return out
 
 
@@ -53,16 +101,16 @@ def stack(messages) -> dict[str, np.ndarray]:
     return out
 
 
-def controller_states(path) -> dict[str, np.ndarray]:
+def controller_states(path, instance=None) -> dict[str, np.ndarray]:
     """The controller_state_t stream of a log as arrays, with 't' = utime in seconds."""
     from . import lcm_channels as ch
-    msgs = read_messages(path, {ch.CONTROLLER_STATE}).get(ch.CONTROLLER_STATE, [])
+    msgs = read_messages(path, {ch.CONTROLLER_STATE}, instance).get(ch.CONTROLLER_STATE, [])
     data = stack(msgs)
     if data:
         data["t"] = data["utime"] * 1e-6
     return data
 
 
-def status_events(path) -> list:
+def status_events(path, instance=None) -> list:
     from . import lcm_channels as ch
-    return read_messages(path, {ch.STATUS}).get(ch.STATUS, [])
+    return read_messages(path, {ch.STATUS}, instance).get(ch.STATUS, [])

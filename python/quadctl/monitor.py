@@ -14,6 +14,10 @@ a robot the link health (link_health_t: commands sent, states received, CRC erro
 robot tick gaps, latency, safety-layer trips) and the last status messages. When nothing arrives
 it says "no telemetry for N s". Bad options exit 2 with a one-line message; so does a closed
 output.
+
+Two controllers on one URL (docs/design.md, "Instances"): the dashboard shows one controller's
+telemetry, --instance ID's or else the first heard, names it in its first line and, while more
+than one is heard, says so on the second with every id and its message count.
 """
 import argparse
 import collections
@@ -25,7 +29,7 @@ import textwrap
 import time
 
 from quadctl import lcm_channels as ch
-from quadctl import lcm_names, robot_config
+from quadctl import commander, lcm_names, robot_config
 from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, link_health_t, status_t
 
 MODE_NAMES = lcm_names.shown(lcm_names.MODES)  # {1: "STAND-UP", ...}
@@ -42,8 +46,11 @@ class Dashboard:
 
     torque_limits: hip, thigh, calf effort limits [N m] (default: the default configuration's URDF)."""
 
-    def __init__(self, lc, torque_limits=None):
+    def __init__(self, lc, torque_limits=None, instance=None):
         self.torque_limits = tuple(torque_limits or robot_config.effort_limits())
+        self.picked = instance is not None  # --instance given
+        self.shown = instance      # the instance id shown (None: the first heard)
+        self.ids = {}              # instance id -> [controller_state_t count, monotonic last heard]
         self.raw_state = None
         self.state = None
         self.state_time = None       # time.monotonic() of the last controller_state_t
@@ -62,7 +69,18 @@ class Dashboard:
         lc.subscribe(ch.STATUS, self._on_status)
         lc.subscribe(ch.LINK, self._on_link)
 
+    def _mine(self, channel, data):
+        """Whether a message is of the controller shown."""
+        return self.shown is None or commander.instance_of(channel, data) == self.shown
+
+    def heard(self, within=1.0):
+        """{instance id: controller_state_t messages} of the controllers heard in the last `within` s."""
+        now = time.monotonic()
+        return {i: n for i, (n, t) in self.ids.items() if now - t <= within}
+
     def _on_link(self, channel, data):
+        if not self._mine(channel, data):
+            return
         try:
             self.link = link_health_t.decode(data)
         except ValueError:
@@ -71,15 +89,26 @@ class Dashboard:
         self.link_time = time.monotonic()
 
     def _on_estimate(self, channel, data):
-        self.raw_estimate = data  # 1 kHz: decoded only when drawn
+        if self._mine(channel, data):
+            self.raw_estimate = data  # 1 kHz: decoded only when drawn
 
     def _on_state(self, channel, data):
+        i = commander.instance_of(channel, data)
+        seen = self.ids.setdefault(i, [0, 0.0])
+        seen[0] += 1
+        seen[1] = time.monotonic()
+        if self.shown is None:
+            self.shown = i
+        if i != self.shown:
+            return
         self.raw_state = data
         self.state_time = time.monotonic()
         self.state_count += 1
 
     def _on_timing(self, channel, data):
         from quadctl.msgs.quadctl_lcm import timing_t
+        if not self._mine(channel, data):
+            return
         try:
             t = timing_t.decode(data)
         except ValueError:
@@ -91,6 +120,8 @@ class Dashboard:
             self.timing.popleft()
 
     def _on_status(self, channel, data):
+        if not self._mine(channel, data):
+            return
         try:
             s = status_t.decode(data)
         except ValueError:
@@ -121,6 +152,13 @@ class Dashboard:
         self.decode()
         now = time.monotonic()
         out = [f"quadctl monitor  {url}"]
+        heard = self.heard()
+        if len(heard) > 1:
+            out.append(f"!! {len(heard)} controllers on this URL"
+                       + (" (showing --instance's)" if self.picked else "; --instance ID to pick one"))
+            out += textwrap.wrap("   instances: " + ", ".join(
+                f"{'?' if i is None else i} ({n} msgs{', shown' if i == self.shown else ''})"
+                for i, n in heard.items()), WIDTH, subsequent_indent=" " * 3)
         m = self.state
         if m is None:
             out.append(f"no telemetry for {now - self.started:.1f} s "
@@ -128,7 +166,7 @@ class Dashboard:
             return out + self._status_lines()
         age = now - self.state_time
         stale = age > 0.5
-        out[0] += f"   t = {m.utime * 1e-6:.3f} s   tick {m.tick}"
+        out[0] += f"   t = {m.utime * 1e-6:.3f} s   tick {m.tick}   instance {m.instance}"
         if stale:
             out.append(f"!! no telemetry for {age:.1f} s (showing the last)")
         out.append(f"mode {MODE_NAMES.get(m.mode, m.mode):<9} gait {GAIT_NAMES.get(m.gait, m.gait):<12}"
@@ -252,6 +290,9 @@ def run(argv) -> int:
     p.add_argument("--duration", type=float, default=0.0, metavar="S",
                    help="stop after S seconds (default 0: until Ctrl-C)")
     p.add_argument("--rate", type=float, default=10.0, metavar="HZ", help="redraw rate (default %(default)s)")
+    p.add_argument("--instance", type=commander.instance_id, default=None, metavar="ID",
+                   help="show the controller with this instance id (quadctl prints it at start-up; "
+                        "default: the first heard)")
     try:
         args = p.parse_args(argv)
     except SystemExit as e:
@@ -266,13 +307,12 @@ def run(argv) -> int:
     except ValueError as e:
         print(f"{p.prog}: error: --config: {e}", file=sys.stderr)
         return 2
-    from quadctl import commander
     try:
         lc = commander.open_lcm(args.lcm_url)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    dash = Dashboard(lc, limits)
+    dash = Dashboard(lc, limits, args.instance)
     try:
         return _show(args, lc, dash)
     except BrokenPipeError:

@@ -111,14 +111,15 @@ def _decode_fixed(raw, cls, lcm_file):
         return lcm_log.stack([cls.decode(bytes(m)) for m in raw])
 
 
-def load_log(path):
+def load_log(path, instance=None):
     """(controller states {field: array, 't': s}, status events [status_t]) in one pass.
 
     Decodes only the controller_state_t and status_t channels (and body_estimate_t, into
     d["estimate"] with 't' = utime in seconds, when the log has it); controller_state_t (fixed
     size) is decoded all at once with a numpy structured dtype built from lcm_types/, checked
     against lcm's own decoder on the first message (falls back to lcm_log.controller_states
-    otherwise).
+    otherwise). A log with the telemetry of several controllers (instance ids) raises
+    lcm_log.MixedInstancesError unless `instance` picks one (docs/design.md, "Instances").
     """
     from . import lcm_channels as ch
     from .msgs import quadctl_lcm
@@ -126,13 +127,38 @@ def load_log(path):
     status = [quadctl_lcm.status_t.decode(bytes(m)) for m in msgs[ch.STATUS]]
     raw = msgs[ch.CONTROLLER_STATE]
     if not raw:
+        lcm_log.pick_instance(_count_ids([], status), instance, f"LCM log '{path}'")
         return {}, status
     d, status = _load_controller_states(path, msgs, status)
+    keep = lcm_log.pick_instance(_count_ids(d["instance"], status), instance, f"LCM log '{path}'")
+    if keep is not None:  # one controller's messages of a mixed log
+        mask = d["instance"] == keep
+        d = {k: v[mask] if isinstance(v, np.ndarray) and v.shape[:1] == mask.shape else v for k, v in d.items()}
+        status = [e for e in status if e.instance == keep]
+        robot = [m for m in msgs[ch.ROBOT_STATE] if quadctl_lcm.robot_state_t.decode(bytes(m)).instance == keep]
+        d["has_ground_truth"] = (bool(quadctl_lcm.robot_state_t.decode(bytes(robot[0])).has_ground_truth)
+                                 if robot else True)
     if msgs[ch.ESTIMATE]:  # the controller walked on the estimator
         est = _decode_fixed(msgs[ch.ESTIMATE], quadctl_lcm.body_estimate_t, ESTIMATE_LCM_FILE)
+        if keep is not None:
+            mask = est["instance"] == keep
+            est = {k: v[mask] for k, v in est.items()}
         est["t"] = est["utime"] * 1e-6
-        d["estimate"] = est
+        if len(est["t"]):
+            d["estimate"] = est
     return d, status
+
+
+def _count_ids(state_ids, status):
+    """{instance id: messages} of the controller states' ids and the status events, in the order
+    first seen."""
+    counts: dict[int, int] = {}
+    ids, first, n = np.unique(np.asarray(state_ids, dtype=np.int64), return_index=True, return_counts=True)
+    for i in np.argsort(first):
+        counts[int(ids[i])] = int(n[i])
+    for e in status:
+        counts[e.instance] = counts.get(e.instance, 0) + 1
+    return counts
 
 
 def _load_controller_states(path, msgs, status):
@@ -166,7 +192,7 @@ def _load_controller_states(path, msgs, status):
                 raise ValueError(f"layout mismatch at field {name}")
     except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
         print(f"note: fast reader unavailable ({e}); using lcm's decoder", file=sys.stderr)
-        d = lcm_log.controller_states(path)
+        d = lcm_log.controller_states(path, instance=lcm_log.ALL)
         for name in booleans:
             if name in d:
                 d[name] = np.array([list(v) for v in d[name]], dtype=bool)
@@ -177,9 +203,9 @@ def _load_controller_states(path, msgs, status):
     return d, status
 
 
-def load(path):
+def load(path, instance=None):
     """The controller_state_t stream as arrays (like lcm_log.controller_states, faster)."""
-    return load_log(path)[0]
+    return load_log(path, instance)[0]
 
 
 # ---- helpers ------------------------------------------------------------------------------------
@@ -578,12 +604,15 @@ def run(argv=None) -> int:
     p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
     p.add_argument("--out", type=pathlib.Path, default=None, help="figure folder (default: next to the log)")
     p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
+    p.add_argument("--instance", type=int, default=None, metavar="ID",
+                   help="the controller whose telemetry to plot, when the log holds several "
+                        "(recorded off the network with two running; without it such a log is refused)")
     try:
         args = p.parse_args(argv)
     except SystemExit as e:
         return e.code if isinstance(e.code, int) else 2
     try:
-        d = load(args.log)
+        d = load(args.log, args.instance)
     except (OSError, ValueError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

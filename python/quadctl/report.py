@@ -231,6 +231,9 @@ def run(argv=None) -> int:
     p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
     p.add_argument("--summary", type=pathlib.Path, default=None, help="summary JSON of quadctl sim --summary")
     p.add_argument("--out", type=pathlib.Path, default=None, help="HTML file (default: report.html next to the log)")
+    p.add_argument("--instance", type=int, default=None, metavar="ID",
+                   help="the controller to report on, when the log holds several (recorded off the "
+                        "network with two running; without it such a log is refused)")
     try:
         args = p.parse_args(argv)
     except SystemExit as e:
@@ -247,7 +250,7 @@ def run(argv=None) -> int:
                 check_summary(summary)
             except (OSError, ValueError) as exc:  # json.JSONDecodeError is a ValueError
                 raise ValueError(f"--summary {args.summary}: {getattr(exc, 'strerror', None) or exc}") from None
-        d, events = plot_log.load_log(args.log)
+        d, events = plot_log.load_log(args.log, args.instance)
     except (OSError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -16,6 +16,10 @@ SIGTERM and when the terminal goes away (SIGHUP, or its input hangs up or ends) 
 is sent ZERO_REPEATS times. The screen
 shows the controller's mode, its commanded twist and the measured body speed (controller_state_t).
 The controller runs with --set controller.velocity_source=command.
+
+Two controllers on one URL (docs/design.md, "Instances"): --instance ID addresses one (its
+commands name it as their target, the screen shows its telemetry only); without it the commands go
+to any controller and the screen warns when it hears more than one, listing their ids.
 """
 import argparse
 import curses
@@ -100,7 +104,9 @@ def handle_key(state, key):
 class Telemetry:
     """The latest controller_state_t (decoded lazily: it arrives at 1 kHz) and status texts."""
 
-    def __init__(self, lc):
+    def __init__(self, lc, instance=None):
+        self.instance = instance  # show only this controller's telemetry (None: any)
+        self.ids = {}          # instance id -> time.monotonic() last heard (controller_state_t)
         self._raw = None
         self.received = None  # time.monotonic() of the last one
         self.state = None
@@ -111,8 +117,19 @@ class Telemetry:
         lc.subscribe(ch.STATUS, self._on_status)
 
     def _on_state(self, channel, data):
+        i = commander.instance_of(channel, data)
+        now = time.monotonic()
+        self.ids[i] = now
+        if self.instance is not None and i != self.instance:
+            return
         self._raw = data
-        self.received = time.monotonic()
+        self.received = now
+
+    def others(self, within=1.0):
+        """The instance ids heard within the last `within` s, when more than one."""
+        now = time.monotonic()
+        ids = [i for i, t in self.ids.items() if now - t <= within]
+        return ids if len(ids) > 1 else []
 
     def _on_status(self, channel, data):
         from quadctl.msgs.quadctl_lcm import status_t
@@ -120,6 +137,8 @@ class Telemetry:
             s = status_t.decode(data)
         except ValueError:  # a malformed message on the channel: skipped, teleop goes on
             self.bad_messages += 1
+            return
+        if self.instance is not None and s.instance != self.instance:
             return
         self.status.append(f"{s.code}: {s.text}")
         del self.status[:-3]
@@ -160,7 +179,13 @@ HELP = ["w/s Up/Down: v_x   a/d: v_y   z/c Left/Right (e): w_z   space: stop",
 def draw(scr, state, tel, url, sent):
     scr.erase()
     rows, cols = scr.getmaxyx()
-    lines = [f"quadctl teleop  {url}", ""]
+    lines = [f"quadctl teleop  {url}" + (f"  instance {tel.instance}" if tel.instance is not None else ""), ""]
+    ids = tel.others()
+    if ids:
+        names = ", ".join("?" if i is None else str(i) for i in ids)
+        lines[1] = (f"!! {len(ids)} controllers on this URL (instances {names}): "
+                    + ("showing and driving only the one of --instance" if tel.instance is not None
+                       else "commands drive ALL; quit and use --instance ID"))
     lines.append(f"command   v_x {state.vx:+.2f} m/s   v_y {state.vy:+.2f} m/s   "
                  f"w_z {state.wz:+.2f} rad/s   sent {sent}")
     lines.append(f"limits    |v_x| {state.limits[0]:g} m/s   |v_y| {state.limits[1]:g} m/s   "
@@ -240,11 +265,12 @@ def _with_curses(fn):
                 pass
 
 
-def loop(scr, lc, state, url):
+def loop(scr, lc, state, url, instance=None):
     curses.curs_set(0) if hasattr(curses, "curs_set") else None
     scr.keypad(True)
     scr.timeout(10)
-    tel = Telemetry(lc)
+    tel = Telemetry(lc, instance)
+    target = instance or 0
     poller = select.poll()
     poller.register(0, select.POLLIN)
     period = 1.0 / SEND_RATE
@@ -256,7 +282,7 @@ def loop(scr, lc, state, url):
         while key != -1:
             state = handle_key(state, key)
             if state.mode_request:
-                lc.publish(ch.CMD_MODE, commander.mode_message(state.mode_request).encode())
+                lc.publish(ch.CMD_MODE, commander.mode_message(state.mode_request, target).encode())
                 state = dataclasses.replace(state, message=f"sent mode {state.mode_request}",
                                             mode_request=None)
             if state.quit:
@@ -265,7 +291,7 @@ def loop(scr, lc, state, url):
         _check_terminal(poller)
         now = time.monotonic()
         if now >= next_send:
-            lc.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz).encode())
+            lc.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz, target).encode())
             sent += 1
             next_send += period
             if next_send < now:
@@ -291,6 +317,9 @@ def run(argv) -> int:
     p.add_argument("--config", default=None,
                    help="run configuration whose safety.max_velocity bounds the speeds "
                         "(default models/go1/quadctl.yaml)")
+    p.add_argument("--instance", type=commander.instance_id, default=None, metavar="ID",
+                   help="drive and show only the controller with this instance id (quadctl prints it "
+                        "at start-up; default: any)")
     try:
         args = p.parse_args(argv)
     except SystemExit as e:
@@ -313,7 +342,7 @@ def run(argv) -> int:
     signal.signal(signal.SIGHUP, _hang_up)
     signal.signal(signal.SIGTERM, _hang_up)
     try:
-        _with_curses(lambda scr: loop(scr, lc, state, args.lcm_url))
+        _with_curses(lambda scr: loop(scr, lc, state, args.lcm_url, args.instance))
     except KeyboardInterrupt:
         how = "Ctrl-C"
     except _HangUp:
@@ -325,7 +354,7 @@ def run(argv) -> int:
     finally:
         # First thing on every way out: stop the robot (a few times: UDP may drop one).
         _ignore_stop_signals()
-        stop_robot(lc)
+        stop_robot(lc, target=args.instance or 0)
     _last_words(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times")
     return 0
 
@@ -342,11 +371,11 @@ def _last_words(text):
         sys.stdout = sys.stderr = open(os.devnull, "w")
 
 
-def stop_robot(lc, repeats=ZERO_REPEATS, gap=0.02):
+def stop_robot(lc, repeats=ZERO_REPEATS, gap=0.02, target=0):
     for i in range(repeats):
         if i:
             time.sleep(gap)
-        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0).encode())
+        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0, target).encode())
 
 
 if __name__ == "__main__":

@@ -408,7 +408,7 @@ TEST_F(BridgeTest, BadVelocityCommandsAreRejected) {
   std::vector<uint8_t> bytes = encode(velocity(0.1, 0.0, 0.0));
   std::vector<uint8_t> truncated(bytes.begin(), bytes.end() - 3);
   expect_rejected([&] { send_raw(channels::kCmdVel, truncated); },
-                  "cannot decode a velocity_command_t from 37 bytes (truncated");
+                  "cannot decode a velocity_command_t from 45 bytes (truncated");
   bytes.push_back(0);
   expect_rejected([&] { send_raw(channels::kCmdVel, bytes); }, "trailing data");
   // Another type on the channel: the fingerprint does not match.
@@ -1276,4 +1276,118 @@ TEST(LcmBridge, TheEstimateFollowsItsControllerStateOnlyWhenThereIsOne) {
   }
   std::filesystem::remove(path);
   EXPECT_EQ(estimates, kWithEstimate);
+}
+
+// ---- instances (docs/design.md, "Instances") ----------------------------------------------------
+
+namespace {
+// The `instance` of every message on the channels a controller publishes on, by channel.
+struct InstanceSink {
+  std::mutex m;
+  std::map<std::string, std::vector<int64_t>> ids;
+  template <class Msg>
+  void add(const std::string& channel, const lcm::ReceiveBuffer* rbuf) {
+    Msg msg{};
+    const int n = static_cast<int>(rbuf->data_size);
+    std::lock_guard<std::mutex> l(m);
+    ids[channel].push_back(msg.decode(rbuf->data, 0, n) == n ? msg.instance : -999);
+  }
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch) {
+    if (ch == channels::kControllerState) add<lcmt::controller_state_t>(ch, rbuf);
+    else if (ch == channels::kRobotState) add<lcmt::robot_state_t>(ch, rbuf);
+    else if (ch == channels::kEstimate) add<lcmt::body_estimate_t>(ch, rbuf);
+    else if (ch == channels::kTiming) add<lcmt::timing_t>(ch, rbuf);
+    else if (ch == channels::kStatus) add<lcmt::status_t>(ch, rbuf);
+    else if (ch == channels::kLink) add<lcmt::link_health_t>(ch, rbuf);
+  }
+  std::size_t channels_seen() {
+    std::lock_guard<std::mutex> l(m);
+    return ids.size();
+  }
+};
+}  // namespace
+
+TEST(LcmBridgeInstance, EveryPublishedMessageCarriesTheInstanceId) {
+  LcmBridgeOptions opt;
+  opt.url = "memq://";
+  opt.instance_id = 4242;
+  opt.limits.max_vx = 1.0;
+  LcmBridge bridge(opt);
+  InstanceSink sink;
+  bridge.lcm().subscribe("QUADCTL_.*", &InstanceSink::on_message, &sink);
+  bridge.start();
+  Telemetry t;
+  t.has_estimate = true;
+  ASSERT_TRUE(bridge.push_telemetry(t));  // controller_state_t, body_estimate_t, timing_t
+  ASSERT_TRUE(bridge.push_robot_state(RobotState{}));
+  StatusEvent e;
+  std::snprintf(e.code, sizeof e.code, "test");
+  ASSERT_TRUE(bridge.push_status(e));
+  ASSERT_TRUE(bridge.push_link_health(0.0, "go1-low", LinkHealth{}));
+  // and a status event of the bridge's own: a rejected command
+  lcmt::velocity_command_t bad{};
+  bad.vx = NAN;
+  ASSERT_EQ(bridge.lcm().publish(channels::kCmdVel, &bad), 0);
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard<std::mutex> l(sink.m);
+    return sink.ids.size() == 6 && sink.ids[channels::kStatus].size() >= 2;
+  })) << "channels seen: " << sink.channels_seen();
+  bridge.stop();
+  std::lock_guard<std::mutex> l(sink.m);
+  for (const auto& [channel, ids] : sink.ids)
+    for (int64_t id : ids) EXPECT_EQ(id, 4242) << channel;
+}
+
+TEST(LcmBridgeInstance, CommandsForAnotherInstanceAreIgnoredAndCounted) {
+  LcmBridgeOptions opt;
+  opt.url = "memq://";
+  opt.instance_id = 7;
+  opt.limits.max_vx = 1.0;
+  LcmBridge bridge(opt);
+  bridge.start();
+  auto vel = [&](double vx, int64_t target) {
+    lcmt::velocity_command_t v{};
+    v.vx = vx;
+    v.target = target;
+    ASSERT_EQ(bridge.lcm().publish(channels::kCmdVel, &v), 0);
+  };
+  auto mode = [&](int8_t m, int64_t target) {
+    lcmt::mode_command_t c{};
+    c.mode = m;
+    c.target = target;
+    ASSERT_EQ(bridge.lcm().publish(channels::kCmdMode, &c), 0);
+  };
+  vel(0.1, 0);  // any
+  vel(0.2, 7);  // this one
+  vel(0.3, 8);  // another
+  mode(lcmt::mode_command_t::TROT, 8);
+  lcmt::path_command_t p{};
+  p.type = lcmt::path_command_t::LINE;
+  p.p0 = 0.1;
+  p.target = 9;
+  ASSERT_EQ(bridge.lcm().publish(channels::kCmdPath, &p), 0);
+  lcmt::parameter_command_t q = no_parameters();
+  q.step_height = 0.05;
+  q.target = 9;
+  ASSERT_EQ(bridge.lcm().publish(channels::kCmdParams, &q), 0);
+  vel(NAN, 8);  // another's, bad or not: not ours to judge
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().received == 7; }));
+  ASSERT_TRUE(wait_for([&] { return bridge.stats().other_instance_commands == 5; }));
+  const LcmBridgeStats s = bridge.stats();
+  EXPECT_EQ(s.accepted, 2u);
+  EXPECT_EQ(s.rejected, 0u);
+  CommandState c;
+  bridge.latest_commands(c);
+  EXPECT_EQ(c.velocity_seq, 2u);
+  EXPECT_EQ(c.velocity.x(), 0.2);
+  EXPECT_EQ(c.mode_seq, 0u);
+  EXPECT_EQ(c.path_seq, 0u);
+  EXPECT_EQ(c.params_seq, 0u);
+}
+
+TEST(LcmBridgeInstance, TheIdMustBePositive) {
+  LcmBridgeOptions opt;
+  opt.url = "memq://";
+  opt.instance_id = 0;
+  EXPECT_THROW(LcmBridge{opt}, std::invalid_argument);
 }
