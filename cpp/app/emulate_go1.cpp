@@ -479,7 +479,8 @@ class TruthPublisher {
  private:
   void run() {
     RobotState s;
-    quadctl_lcm::robot_state_t m{};  // instance 0: the emulator is no controller (docs/design.md, "Instances")
+    quadctl_lcm::robot_state_t
+        m{};  // instance 0: the emulator is no controller (docs/design.md, "Instances")
     for (;;) {
       bool any = false;
       while (ring_.try_pop(s)) {

@@ -320,7 +320,7 @@ Options parse(int argc, char** argv) {
   }
   const bool low = o.command == "go1-low", high = o.command == "go1-high", robot = low || high;
   if (o.start.empty()) o.start = robot ? "passive" : "walk";
-  if (o.instance_id == 0) {  // docs/design.md, "Instances"
+  if (o.instance_id == 0) {                                              // docs/design.md, "Instances"
     if (o.command == "sim" && !o.realtime && !robot) o.instance_id = 1;  // deterministic: same log
     else {
       std::random_device rd;
@@ -551,7 +551,8 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
       static_cast<unsigned long long>(lcm.dropped_robot_state),
       static_cast<unsigned long long>(lcm.dropped_status));
   std::printf("  instance %lld; %llu commands addressed to another instance (ignored)\n",
-              static_cast<long long>(o.instance_id), static_cast<unsigned long long>(lcm.other_instance_commands));
+              static_cast<long long>(o.instance_id),
+              static_cast<unsigned long long>(lcm.other_instance_commands));
   if (!o.log.empty())
     std::printf("  log: %.1f MB written%s\n", lcm.log_bytes * 1e-6,
                 lcm.log_size_limited ? " (stopped at --log-max-size; later events not written)" : "");
@@ -575,8 +576,8 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js.precision(9);
   js << "{\n  \"sim_time\": " << sim_time << ",\n  \"wall_time\": " << wall
      << ",\n  \"real_time_factor\": " << (wall > 0 ? sim_time / wall : 0.0) << ",\n  \"ticks\": " << st.ticks
-     << ",\n  \"instance\": " << instance << ",\n  \"backend\": \"" << backend << "\",\n  \"backend_status\": \""
-     << backend_status_name(st.end_status) << "\""
+     << ",\n  \"instance\": " << instance << ",\n  \"backend\": \"" << backend
+     << "\",\n  \"backend_status\": \"" << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(final_mode) << "\",\n  \"falls\": " << st.falls
      << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
      << (st.metrics_from_ground_truth         ? "ground_truth"
@@ -618,6 +619,7 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   js << "],\n  \"torque_limit\": [";
   for (int j = 0; j < kNumJoints; ++j) js << (j ? ", " : "") << model.legs[j / 3].limits[j % 3].effort;
   js << "],\n  \"lcm_received\": " << lcm.received << ",\n  \"lcm_rejected\": " << lcm.rejected
+     << ",\n  \"lcm_other_instance\": " << lcm.other_instance_commands
      << ",\n  \"suppressed_status\": " << lcm.suppressed_status << ",\n  \"logged\": " << lcm.logged
      << ",\n  \"log_errors\": " << lcm.log_errors << ",\n  \"unlogged_oversize\": " << lcm.unlogged_oversize
      << ",\n  \"unlogged_ring_full\": " << lcm.unlogged_ring_full << ",\n  \"log_bytes\": " << lcm.log_bytes
@@ -644,9 +646,9 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
 
 // The summary goes to a temporary file renamed into place at the end, so a run that dies never
 // leaves a truncated summary nor destroys an earlier one.
-bool write_summary_json(const std::string& path, int64_t instance, const ControlLoopStats& st, const LcmBridgeStats& lcm,
-                        ControlMode final_mode, const char* pose, const QuadrupedModel& model,
-                        const char* backend, double dt) {
+bool write_summary_json(const std::string& path, int64_t instance, const ControlLoopStats& st,
+                        const LcmBridgeStats& lcm, ControlMode final_mode, const char* pose,
+                        const QuadrupedModel& model, const char* backend, double dt) {
   if (written_in_place(path)) {
     std::ofstream js(path);
     return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance);
@@ -873,8 +875,7 @@ int run(const Options& o) {
 
   if (!o.quiet)
     std::fprintf(stderr, "quadctl %s: instance %lld, %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
-                 static_cast<long long>(o.instance_id),
-                 gait_name(config.controller.gait.type),
+                 static_cast<long long>(o.instance_id), gait_name(config.controller.gait.type),
                  settings.modes.velocity_source == VelocitySource::Path       ? "path follower"
                  : settings.modes.velocity_source == VelocitySource::Command  ? "LCM velocity"
                  : settings.modes.velocity_source == VelocitySource::Constant ? "constant velocity"

@@ -393,14 +393,16 @@ LcmBridge::LcmBridge(const LcmBridgeOptions& options)
     }
   }
   if (options_.instance_id <= 0)
-    throw std::invalid_argument("LcmBridge: instance_id must be > 0, got " + std::to_string(options_.instance_id));
+    throw std::invalid_argument("LcmBridge: instance_id must be > 0, got " +
+                                std::to_string(options_.instance_id));
   for (const char* ch : kCommandChannels) lcm_->subscribe(ch, &LcmBridge::on_message, this);
   encode_buffer_.resize(4096);
 }
 
 namespace {
-const char* const kTelemetryChannels[] = {channels::kControllerState, channels::kRobotState, channels::kEstimate,
-                                          channels::kTiming,          channels::kStatus,     channels::kLink};
+const char* const kTelemetryChannels[] = {channels::kControllerState, channels::kRobotState,
+                                          channels::kEstimate,        channels::kTiming,
+                                          channels::kStatus,          channels::kLink};
 
 template <class Msg>
 int64_t instance_in(const lcm::ReceiveBuffer* rbuf) {

@@ -88,12 +88,12 @@ struct LcmBridgeStats {
   uint64_t suppressed_status = 0;  // identical bad_command events folded into a count
   uint64_t log_errors = 0;  // events lost: a write or flush failed (logging stops at the first failure)
   // Received commands not in the log, by cause (the command itself was still checked and used):
-  uint64_t unlogged_oversize = 0;   // over the 2048-byte slot (no legal command is: the largest,
-                                    // a 64-waypoint path, is 1093 bytes)
-  uint64_t unlogged_ring_full = 0;  // the log writer fell behind a flood
-  bool log_size_limited = false;    // log_max_bytes reached: logging stopped
-  uint64_t log_skipped = 0;         // events not written after that
-  uint64_t log_bytes = 0;           // bytes written to the log
+  uint64_t unlogged_oversize = 0;        // over the 2048-byte slot (no legal command is: the largest,
+                                         // a 64-waypoint path, is 1093 bytes)
+  uint64_t unlogged_ring_full = 0;       // the log writer fell behind a flood
+  bool log_size_limited = false;         // log_max_bytes reached: logging stopped
+  uint64_t log_skipped = 0;              // events not written after that
+  uint64_t log_bytes = 0;                // bytes written to the log
   uint64_t other_instance_commands = 0;  // commands addressed to another instance id (ignored)
 };
 

@@ -28,8 +28,8 @@ import sys
 import textwrap
 import time
 
-from quadctl import lcm_channels as ch
 from quadctl import commander, lcm_names, robot_config
+from quadctl import lcm_channels as ch
 from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, link_health_t, status_t
 
 MODE_NAMES = lcm_names.shown(lcm_names.MODES)  # {1: "STAND-UP", ...}

@@ -1331,7 +1331,8 @@ TEST(LcmBridgeInstance, EveryPublishedMessageCarriesTheInstanceId) {
   ASSERT_TRUE(wait_for([&] {
     std::lock_guard<std::mutex> l(sink.m);
     return sink.ids.size() == 6 && sink.ids[channels::kStatus].size() >= 2;
-  })) << "channels seen: " << sink.channels_seen();
+  })) << "channels seen: "
+      << sink.channels_seen();
   bridge.stop();
   std::lock_guard<std::mutex> l(sink.m);
   for (const auto& [channel, ids] : sink.ids)
