@@ -166,7 +166,8 @@ class Dashboard:
             return out + self._status_lines()
         age = now - self.state_time
         stale = age > 0.5
-        out[0] += f"   t = {m.utime * 1e-6:.3f} s   tick {m.tick}   instance {m.instance}"
+        out[0] += f"   t = {m.utime * 1e-6:.3f} s   tick {m.tick}"
+        out.insert(1, f"instance {m.instance}" + ("   (--instance)" if self.picked else ""))
         if stale:
             out.append(f"!! no telemetry for {age:.1f} s (showing the last)")
         out.append(f"mode {MODE_NAMES.get(m.mode, m.mode):<9} gait {GAIT_NAMES.get(m.gait, m.gait):<12}"

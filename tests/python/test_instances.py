@@ -181,7 +181,7 @@ def test_a_second_controller_on_the_url_is_refused_unless_allowed(exe, ns, tmp_p
                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     second = None
     try:
-        assert "instance 11" in _monitor(ns)
+        assert re.search(r"^instance 11$", _monitor(ns), re.M)
         # refused: exit 2, the other's id named, within the short start-up check
         t = time.monotonic()
         r = ns.run(_quadctl(exe, "--duration", "5"), capture_output=True, text=True, timeout=60)
@@ -202,7 +202,7 @@ def test_a_second_controller_on_the_url_is_refused_unless_allowed(exe, ns, tmp_p
         both = _until(lambda: (s := _monitor(ns)) and "2 controllers on this URL" in s and s,
                       "the monitor reporting two controllers")
         assert "instances: 11 (" in both and " 22 (" in both and "--instance ID to pick one" in both, both
-        assert "instance 22" in _monitor(ns, "--instance", "22").splitlines()[0]
+        assert re.search(r"^instance 22   \(--instance\)$", _monitor(ns, "--instance", "22"), re.M)
         # send without --instance refuses, naming both
         r = ns.run([PY, "-m", "quadctl", "send", "mode", "walk"], env=ENV, capture_output=True, text=True,
                    timeout=60)

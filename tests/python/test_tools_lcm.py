@@ -159,6 +159,8 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
             self.sent.append((channel, data))
     fake = Fake()
     monkeypatch.setattr(commander, "open_lcm", lambda url: fake)
+    heard = {}  # the controllers send hears on the URL (test_instances.py runs it live)
+    monkeypatch.setattr(commander, "listen_for_instances", lambda lc, seconds: heard)
     f = tmp_path / "p.yaml"
     f.write_text("type: waypoints\nfrom_start: false\nspeed: 0.25\npoints: [[0, 0], [1, 0], [1, 1]]\n")
     assert commander.run(["path", "--file", str(f)]) == 0
@@ -181,6 +183,16 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     monkeypatch.setattr(commander, "open_lcm", lambda url: urls.append(url) or fake)
     assert commander.run(["--lcm-url", "memq://", "mode", "stand"]) == 0
     assert urls == ["memq://"]
+    # the target: any (0) when one controller is heard, --instance's when given, refused for two heard
+    heard.update({3: 100})
+    assert commander.run(["mode", "stand"]) == 0 and mode_command_t.decode(fake.sent[-1][1]).target == 0
+    assert commander.run(["mode", "stand", "--instance", "3"]) == 0
+    assert mode_command_t.decode(fake.sent[-1][1]).target == 3
+    heard.update({4: 90})
+    n = len(fake.sent)
+    assert commander.run(["params", "--kx", "0.8"]) == 2 and len(fake.sent) == n
+    assert commander.run(["--instance", "4", "params", "--kx", "0.8"]) == 0
+    assert parameter_command_t.decode(fake.sent[-1][1]).target == 4
 
 
 def test_cli_exit_code_and_help():
