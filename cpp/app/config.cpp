@@ -500,6 +500,11 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   } catch (const std::invalid_argument& e) {
     r.fail("(settings)", e.what());
   }
+  try {  // safety.max_velocity within the step envelope the gait limits allow
+    check_velocity_envelope(robot, k);
+  } catch (const std::invalid_argument& e) {
+    r.fail_at(e.what());
+  }
   c.model = std::make_shared<const QuadrupedModel>(std::move(robot));
   return c;
 }

@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -404,9 +405,12 @@ ControllerSettings run_settings(const Options& o, const QuadctlConfig& config) {
     settings.modes.velocity_source = VelocitySource::Constant;
     settings.constant_velocity = Eigen::Vector3d(o.velocity[0], o.velocity[1], o.velocity[2]);
     for (int i = 0; i < 3; ++i)
-      if (std::abs(o.velocity[i]) > config.controller.safety.max_velocity[i])
-        throw std::runtime_error("--velocity: component " + std::to_string(i) +
-                                 " exceeds safety.max_velocity");
+      if (std::abs(o.velocity[i]) > config.controller.safety.max_velocity[i]) {
+        std::ostringstream os;  // the config's limit, itself within the step envelope (config check)
+        os << "--velocity: component " << i << " (" << o.velocity[i] << ") exceeds safety.max_velocity[" << i
+           << "] " << config.controller.safety.max_velocity[i];
+        throw std::runtime_error(os.str());
+      }
   }
   if (o.command == "go1-low" &&
       o.link_timeout >= settings.safety.max_stale_ticks * (o.rate == 500 ? 0.002 : 0.001))

@@ -198,6 +198,7 @@ void to_message(const Telemetry& t, lcmt::controller_state_t& m) {
   }
   for (int i = 0; i < 3; ++i) {
     m.twist_cmd[i] = t.twist_cmd[i];
+    m.twist_planned[i] = t.twist_planned[i];
     m.auxiliary[i] = t.auxiliary[i];
   }
   m.heading_ref = t.heading_ref;

@@ -162,6 +162,8 @@ struct Telemetry {
   double x = 0.0, y = 0.0, yaw = 0.0;
   Eigen::Vector2d ref_position = Eigen::Vector2d::Zero(), ref_velocity = Eigen::Vector2d::Zero();
   Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();        // [v_rx, v_ry, omega_r] (Eq. 44)
+  // The twist the gait plans: twist_cmd scaled into the step envelope (control/velocity_cap.hpp)
+  Eigen::Vector3d twist_planned = Eigen::Vector3d::Zero();
   Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();        // [u_ax, u_ay, u_aw] (Eq. 45)
   double heading_ref = 0.0;                                   // theta_d (Eq. 46)
   std::array<double, kNumLegs> leg_speed{}, leg_direction{};  // Eq. 41, 42

@@ -261,6 +261,7 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
       if (stop_now) stop(LocomotionPhase::StoppingToStand, time);
       if (stopping_) twist.setZero();
       tel.twist_cmd = twist;  // Eq. 44's: of the robot frame
+      tel.twist_planned = twist;  // the Go1's own gait plans it (no step envelope of ours)
       cmd.mode = SportCommand::Walk;
       // The robot walks at the velocity of its trunk: the robot frame's point r (the front
       // shoulders, Eq. 33, or the body centre) moves at v_r = v_trunk + omega x r.

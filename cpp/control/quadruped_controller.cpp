@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -71,6 +72,29 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
     throw std::invalid_argument(envelope_error(s));
 }
 
+Eigen::Vector3d velocity_envelope(const QuadrupedModel& model, const ControllerSettings& s) {
+  return twist_envelope(s.body_frame, body_geometry_from_feet(standing_feet(model, s)), s.gait.step_limits);
+}
+
+void check_velocity_envelope(const QuadrupedModel& model, const ControllerSettings& s) {
+  validate(s);
+  const Eigen::Vector3d envelope = velocity_envelope(model, s);
+  static const char* axis[3] = {"|v_x| alone", "|v_y| alone", "|omega_z| alone"};
+  static const char* unit[3] = {"m/s", "m/s", "rad/s"};
+  for (int i = 0; i < 3; ++i) {
+    if (s.safety.max_velocity[i] <= envelope[i]) continue;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "safety.max_velocity[%d]: value %g is beyond the step envelope %.4g %s (%s: the fastest "
+                  "leg reaches gait.max_step_length %g m x gait.max_frequency %g Hz = %g m/s; "
+                  "body_controller.frame %s)",
+                  i, s.safety.max_velocity[i], envelope[i], unit[i], axis[i], s.gait.step_limits.max_length,
+                  s.gait.step_limits.max_frequency, max_leg_speed(s.gait.step_limits),
+                  s.body_frame == BodyFrame::FrontShoulders ? "front_shoulders" : "body_centre");
+    throw std::invalid_argument(text);
+  }
+}
+
 Vector3 robot_frame_point(const QuadrupedModel& model, const ControllerSettings& s) {
   return robot_frame_point(s.body_frame, standing_feet(model, s));
 }
@@ -90,7 +114,9 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       estimator_(make_state_estimator(settings_.modes.pose_source, model_, settings_.estimator)),
       body_(settings_),
       locomotion_(settings_, nominal_feet_),
-      legs_(model, settings_) {
+      legs_(model, settings_),
+      cap_(settings_.body_frame, geometry_, settings_.gait.step_limits) {
+  check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
   ref_.position = nominal_feet_;
@@ -172,6 +198,7 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
   }
   // the mode's step: body motion -> gait or foot transition -> legs
   run_mode(s, time, dt, out);
+  cap_.report(time, mode_, out);  // velocity_capped, at most once a second
   // safety after the step: every command finite and within the limits
   if (!out.commands.damping && mode_ != ControlMode::Passive && safety_.unsafe_command(out.commands, f)) {
     fault(f, time, out);
@@ -341,6 +368,10 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // (a sudden zero would make the support feet jump back to P3).
   if (locomotion_.stopping()) twist *= locomotion_.fade();
   tel.twist_cmd = twist;
+  // Within the step envelope: the whole twist scaled by one factor (direction kept), not each leg
+  // capped by Algorithm 1 on its own (control/velocity_cap.hpp).
+  twist = cap_.plan(twist);
+  tel.twist_planned = twist;
 
   // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).
   const Eigen::Vector4d sides = body_inverse_kinematics(settings_.body_frame, geometry_, twist);

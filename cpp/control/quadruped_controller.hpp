@@ -20,6 +20,7 @@
 #include "control/mode_machine.hpp"
 #include "control/robot_io.hpp"
 #include "control/safety_monitor.hpp"
+#include "control/velocity_cap.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
@@ -44,6 +45,14 @@ struct RuntimeParameters {
 // stance, the lying pose and the step envelope within the legs' reach and joint limits. Throws
 // std::invalid_argument saying which. The controller's constructor makes the same checks.
 void check_settings_reachable(const QuadrupedModel& model, const ControllerSettings& settings);
+// The step envelope of the settings' gait limits and body geometry (the nominal stance): per axis,
+// the largest |v_x|, |v_y|, |omega_z| alone whose fastest leg (Eq. 38/40-41) reaches
+// gait.max_step_length x gait.max_frequency (core/body_kinematics: twist_envelope).
+Eigen::Vector3d velocity_envelope(const QuadrupedModel& model, const ControllerSettings& settings);
+// safety.max_velocity within velocity_envelope, axis by axis. Throws std::invalid_argument naming
+// the key, the value and the envelope figure ("safety.max_velocity[0]: value 0.4 is beyond the
+// step envelope 0.36 m/s ..."). The controller's constructor makes the same check.
+void check_velocity_envelope(const QuadrupedModel& model, const ControllerSettings& settings);
 // The robot frame of the planar model (settings.body_frame: between the front shoulders, Eq. 33,
 // or at the body centre, Eq. 39) in the trunk frame, from the nominal stance.
 Vector3 robot_frame_point(const QuadrupedModel& model, const ControllerSettings& settings);
@@ -74,6 +83,7 @@ class QuadrupedController {
   // Nominal (standing) foot positions in the trunk frame, legs FR, FL, RR, RL.
   const std::array<Vector3, kNumLegs>& nominal_feet() const { return nominal_feet_; }
   const BodyGeometry& body_geometry() const { return geometry_; }
+  const VelocityCap& velocity_cap() const { return cap_; }
 
  private:
   void enter(ControlMode mode, double time, ControllerOutput& out, Severity sev, const char* code,
@@ -113,6 +123,7 @@ class QuadrupedController {
   Locomotion locomotion_;
   FootTransition transition_;  // stand-up, lie-down, settle into the stance
   LegDriver legs_;
+  VelocityCap cap_;  // the twist within the step envelope (velocity_capped)
 
   ControlMode mode_ = ControlMode::Passive;
   double mode_start_ = 0.0;

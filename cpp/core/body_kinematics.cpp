@@ -1,5 +1,6 @@
 #include "core/body_kinematics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -88,6 +89,33 @@ LegVelocities leg_velocities(const Eigen::Vector4d& s) {
     out.direction[i] = std::atan2(lat[i], lon[i]);  // Eq. 42: atan2(y = lateral, x = longitudinal)
   }
   return out;
+}
+
+double max_leg_speed(const StepLimits& limits) {
+  validate(limits);
+  return limits.max_length * limits.max_frequency;  // Algorithm 1, line 7
+}
+
+double fastest_leg_speed(BodyFrame frame, const BodyGeometry& g, const Eigen::Vector3d& twist) {
+  const LegVelocities lv = leg_velocities(body_inverse_kinematics(frame, g, twist));  // Eq. 38/40-41
+  double fastest = 0.0;
+  for (double v : lv.speed) fastest = std::max(fastest, v);
+  return fastest;
+}
+
+Eigen::Vector3d twist_envelope(BodyFrame frame, const BodyGeometry& g, const StepLimits& limits) {
+  const double v_max = max_leg_speed(limits);
+  Eigen::Vector3d envelope;
+  for (int axis = 0; axis < 3; ++axis)
+    envelope[axis] = v_max / fastest_leg_speed(frame, g, Eigen::Vector3d::Unit(axis));
+  return envelope;
+}
+
+double envelope_scale(BodyFrame frame, const BodyGeometry& g, const StepLimits& limits,
+                      const Eigen::Vector3d& twist) {
+  const double v_max = max_leg_speed(limits);
+  const double fastest = fastest_leg_speed(frame, g, twist);
+  return fastest > v_max * (1.0 + 1e-9) ? v_max / fastest : 1.0;
 }
 
 }  // namespace quadctl

@@ -49,4 +49,23 @@ struct LegVelocities {
 };
 LegVelocities leg_velocities(const Eigen::Vector4d& sides);
 
+// ---- The step envelope ----------------------------------------------------------------------
+// No leg steps faster than max step length x max frequency (Algorithm 1, line 7; Eq. 21): beyond
+// it Algorithm 1 caps the leg's step length, each leg on its own. A body twist is inside the
+// envelope when its fastest leg (Eq. 38/40-41) is within that speed. The fastest leg's speed is a
+// norm-like function of the twist (positively homogeneous: twist * s moves every leg at s times the
+// speed), so one factor brings any twist inside while keeping its direction.
+
+// cp_max f_max [m/s]; validates the limits.
+double max_leg_speed(const StepLimits& limits);
+// Speed of the fastest leg (Eq. 41) for a body twist [v_rx, v_ry, omega_r].
+double fastest_leg_speed(BodyFrame frame, const BodyGeometry& g, const Eigen::Vector3d& twist);
+// Per axis: the largest |v_rx| (v_ry = omega_r = 0), |v_ry| and |omega_r| alone inside the envelope.
+Eigen::Vector3d twist_envelope(BodyFrame frame, const BodyGeometry& g, const StepLimits& limits);
+// The factor in (0, 1] that brings the twist inside the envelope: 1 when it is inside (within a
+// relative 1e-9, so that a twist at an envelope figure is not capped by rounding), otherwise
+// max_leg_speed / fastest_leg_speed.
+double envelope_scale(BodyFrame frame, const BodyGeometry& g, const StepLimits& limits,
+                      const Eigen::Vector3d& twist);
+
 }  // namespace quadctl
