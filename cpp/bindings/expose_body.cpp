@@ -46,6 +46,18 @@ void expose_body(py::module_& m) {
       py::arg("sides"),
       "Speeds (Eq. 41) and directions (Eq. 42) of the legs FR, FL, RR, RL from [v_d, v_e, v_f, v_t].");
 
+  // ---- The step envelope (Algorithm 1 line 7 through Eq. 38/40-41) ------------------------------
+  m.def("max_leg_speed", &max_leg_speed, py::arg("limits"),
+        "max step length x max frequency [m/s]: no leg steps faster (Algorithm 1, line 7).");
+  m.def("fastest_leg_speed", &fastest_leg_speed, py::arg("frame"), py::arg("geometry"), py::arg("twist"),
+        "Speed of the fastest leg (Eq. 38/40-41) for the twist [v_rx, v_ry, omega_r].");
+  m.def("twist_envelope", &twist_envelope, py::arg("frame"), py::arg("geometry"), py::arg("limits"),
+        "Per axis, the largest |v_rx|, |v_ry|, |omega_r| alone whose fastest leg is within "
+        "max_leg_speed(limits).");
+  m.def("envelope_scale", &envelope_scale, py::arg("frame"), py::arg("geometry"), py::arg("limits"),
+        py::arg("twist"),
+        "The factor in (0, 1] that brings the twist's fastest leg within max_leg_speed (1 inside).");
+
   // ---- Body controller (Eq. 43-47) ----------------------------------------------------------
   py::class_<BodyControllerGains>(m, "BodyControllerGains",
                                   "Gains k_x, k_y, k_theta of Eq. 45 and the speed below which "

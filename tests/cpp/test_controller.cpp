@@ -11,6 +11,8 @@
 #include <cstring>
 #include <new>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "app/config.hpp"
 #include "control/quadruped_controller.hpp"
@@ -585,4 +587,125 @@ TEST(Controller, ModeTableHoldsThroughTheController) {
     EXPECT_EQ(r.c->locomotion_phase(), want)
         << where << ": got " << locomotion_phase_name(r.c->locomotion_phase());
   }
+}
+
+// ---- the step envelope (control/velocity_cap.hpp) ---------------------------------------------
+
+TEST(StepEnvelope, FiguresFollowTheGeometryAndTheGaitLimits) {
+  Fixture f;
+  QuadrupedController c(f.model, f.settings);
+  const double L = c.body_geometry().width, C = c.body_geometry().length;
+  const double v = f.settings.gait.step_limits.max_length * f.settings.gait.step_limits.max_frequency;
+  EXPECT_DOUBLE_EQ(v, 0.36);  // models/go1/quadctl.yaml: 0.18 m x 2 Hz
+  // Hand-derived (Eq. 38): v_x or v_y alone moves every leg at that speed; omega alone moves the
+  // rear legs fastest, at omega hypot(C, L/2) (front shoulders) or omega hypot(C/2, L/2) (centre).
+  const Eigen::Vector3d fs = c.velocity_cap().per_axis();
+  EXPECT_NEAR(fs[0], v, 1e-12);
+  EXPECT_NEAR(fs[1], v, 1e-12);
+  EXPECT_NEAR(fs[2], v / std::hypot(C, L / 2), 1e-12);
+  EXPECT_NEAR(fs[2], 0.9068, 1e-4);  // the Go1's nominal stance: L 0.2535 m, C 0.3762 m
+  EXPECT_TRUE(velocity_envelope(f.model, f.settings).isApprox(fs, 1e-15));
+  const Eigen::Vector3d bc = twist_envelope(BodyFrame::BodyCentre, c.body_geometry(), f.settings.gait.step_limits);
+  EXPECT_NEAR(bc[2], v / std::hypot(C / 2, L / 2), 1e-12);
+  // The default config is within it, axis by axis.
+  for (int i = 0; i < 3; ++i) EXPECT_LE(f.settings.safety.max_velocity[i], fs[i]) << i;
+}
+
+TEST(StepEnvelope, MaxVelocityBeyondItIsRefusedNamingKeyValueAndFigure) {
+  const std::pair<Eigen::Vector3d, std::string> cases[] = {
+      {{0.4, 0.3, 0.9}, "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone"},
+      {{0.36, 0.37, 0.9}, "safety.max_velocity[1]: value 0.37 is beyond the step envelope 0.36 m/s"},
+      {{0.36, 0.3, 1.0}, "safety.max_velocity[2]: value 1 is beyond the step envelope 0.9068 rad/s"},
+      {{5, 5, 5}, "safety.max_velocity[0]: value 5 is beyond the step envelope 0.36 m/s"}};
+  for (const auto& [max_velocity, message] : cases) {
+    Fixture f;
+    f.settings.safety.max_velocity = max_velocity;
+    try {
+      QuadrupedController c(f.model, f.settings);
+      ADD_FAILURE() << "accepted " << max_velocity.transpose();
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+  // A shorter step or a lower frequency shrinks the envelope under the same max_velocity.
+  Fixture g;
+  g.settings.gait.step_limits.max_frequency = 1.5;  // 0.27 m/s
+  EXPECT_THROW(QuadrupedController(g.model, g.settings), std::invalid_argument);
+}
+
+TEST(StepEnvelope, CappedTwistKeepsItsDirectionAndIsReportedOnceASecond) {
+  Fixture f;
+  f.settings.auto_walk = true;
+  f.settings.modes.velocity_source = VelocitySource::Constant;
+  const Eigen::Vector3d asked(0.36, 0.3, 0.9);  // each axis at its limit: far beyond combined
+  f.settings.constant_velocity = asked;
+  QuadrupedController c(f.model, f.settings);
+  const StepLimits& lim = f.settings.gait.step_limits;
+  f.run(c, 3.5);
+  ASSERT_EQ(c.mode(), ControlMode::Trot);
+  f.events.clear();
+  int capped_events = 0, ticks = 0;
+  std::string first;
+  first.reserve(kStatusTextSize);  // the test's own copy must not allocate on the ticking thread
+  const uint64_t capped_before = c.velocity_cap().capped_ticks();
+  const long before = thread_allocations();
+  for (int k = 0; k < 10000; ++k) {  // 10 s
+    f.tick(c);
+    const Telemetry& tel = f.out.telemetry;
+    for (int i = 0; i < f.out.num_events; ++i)
+      if (std::strcmp(f.out.events[i].code, "velocity_capped") == 0) {
+        if (capped_events++ == 0) first = f.out.events[i].text;
+        EXPECT_EQ(f.out.events[i].severity, Severity::Warning);
+      }
+    if (tel.mode != ControlMode::Trot) continue;
+    ++ticks;
+    EXPECT_TRUE(tel.twist_cmd.isApprox(asked, 1e-15));  // the telemetry says what was asked ...
+    // ... and what was planned: inside the envelope, the fastest leg at its edge, the direction kept
+    const double fastest = fastest_leg_speed(f.settings.body_frame, c.body_geometry(), tel.twist_planned);
+    EXPECT_NEAR(fastest, max_leg_speed(lim), 1e-12);
+    EXPECT_NEAR(tel.twist_planned[2] / tel.twist_planned[0], asked[2] / asked[0], 1e-12);
+    EXPECT_NEAR(tel.twist_planned[1] / tel.twist_planned[0], asked[1] / asked[0], 1e-12);
+    for (double v : tel.leg_speed) EXPECT_LE(v, max_leg_speed(lim) * (1 + 1e-12));
+  }
+  EXPECT_EQ(thread_allocations() - before, 0) << "capping or its report allocated";
+  EXPECT_EQ(ticks, 10000);
+  // 10 s of capped ticks: one event a second (10 or 11 by the window's phase), not 10000
+  EXPECT_GE(capped_events, 10);
+  EXPECT_LE(capped_events, 11);
+  EXPECT_EQ(c.velocity_cap().capped_ticks() - capped_before, 10000u) << "every tick capped";
+  EXPECT_NE(first.find("ticks capped"), std::string::npos) << first;  // later in the run: a count
+  EXPECT_NE(first.find("twist [0.360, 0.300, 0.900] planned as"), std::string::npos) << first;
+}
+
+TEST(StepEnvelope, TheFirstCappedTickIsReportedVerbatimAndTheLastCountAfterwards) {
+  Fixture f;
+  f.settings.auto_stand = true;
+  f.settings.modes.velocity_source = VelocitySource::Command;
+  QuadrupedController c(f.model, f.settings);
+  f.run(c, 2.5);
+  f.request(ModeRequest::Trot);
+  auto send = [&](const Eigen::Vector3d& v) {
+    f.command.velocity = v;
+    ++f.command.velocity_seq;
+  };
+  send(Eigen::Vector3d(0.2, 0, 0));  // inside: nothing to report
+  std::vector<std::string> texts;
+  auto run = [&](double seconds, const Eigen::Vector3d& v) {
+    for (long k = 0; k < std::lround(seconds / 0.001); ++k) {
+      if (k % 50 == 0) send(v);  // 20 Hz, as an operator's tool
+      f.tick(c);
+      for (int i = 0; i < f.out.num_events; ++i)
+        if (std::strcmp(f.out.events[i].code, "velocity_capped") == 0) texts.emplace_back(f.out.events[i].text);
+    }
+  };
+  run(1.0, Eigen::Vector3d(0.2, 0, 0));
+  EXPECT_TRUE(texts.empty());
+  EXPECT_TRUE(f.out.telemetry.twist_planned.isApprox(f.out.telemetry.twist_cmd, 0.0));
+  run(0.3, Eigen::Vector3d(0.3, 0, 0.6));  // beyond combined for 0.3 s
+  ASSERT_EQ(texts.size(), 1u);
+  EXPECT_EQ(texts[0].rfind("1 tick capped (fastest leg", 0), 0u) << texts[0];
+  run(1.5, Eigen::Vector3d(0.2, 0, 0));  // inside again: the rest is counted once, within a second
+  ASSERT_EQ(texts.size(), 2u);
+  EXPECT_EQ(texts[1].rfind("299 ticks capped", 0), 0u) << texts[1];
+  EXPECT_TRUE(f.out.telemetry.twist_planned.isApprox(Eigen::Vector3d(0.2, 0, 0), 1e-15));
 }

@@ -294,3 +294,49 @@ def test_path_bad_input():
         PATHS["line"].sample(-1.0)
     with pytest.raises(ValueError, match="time"):
         PATHS["line"].sample(float("nan"))
+
+
+# ---- the step envelope (issue 16 item 9) ------------------------------------------------------
+def fastest_by_eq41(frame, g, twist):
+    """The fastest leg from Eq. 38/40 and Eq. 41 themselves (not fastest_leg_speed)."""
+    speeds, _ = c.leg_velocities(c.body_inverse_kinematics(frame, g, twist))
+    return max(speeds)
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_envelope_per_axis_is_the_largest_twist_inside_by_a_finite_search(frame):
+    lim = c.StepLimits(0.18, 1.0, 2.0)
+    v_max = lim.max_length * lim.max_frequency
+    env = c.twist_envelope(frame, GEOM, lim)
+    for axis in range(3):
+        grid = np.linspace(0.0, 3.0, 300001)  # 1e-5 steps, up to 3 m/s or rad/s
+        inside = [x for x in grid[::100] if fastest_by_eq41(frame, GEOM, np.eye(3)[axis] * x) <= v_max]
+        coarse = max(inside)  # then refine around it on the fine grid
+        fine = [x for x in grid[(grid > coarse - 1e-3) & (grid < coarse + 2e-3)]
+                if fastest_by_eq41(frame, GEOM, np.eye(3)[axis] * x) <= v_max]
+        assert env[axis] == pytest.approx(max(fine), abs=1e-5), axis
+    # and by hand from the geometry (Eq. 38 / 40): omega alone moves the rear legs fastest
+    L, C = GEOM.width, GEOM.length
+    arm = math.hypot(C, L / 2) if frame == c.BodyFrame.FRONT_SHOULDERS else math.hypot(C / 2, L / 2)
+    np.testing.assert_allclose(env, [v_max, v_max, v_max / arm], rtol=1e-12)
+
+
+def test_envelope_scale_puts_the_fastest_leg_on_the_edge_keeping_the_direction(rng):
+    lim = c.StepLimits(0.18, 1.0, 2.0)
+    v_max = c.max_leg_speed(lim)
+    frame = c.BodyFrame.FRONT_SHOULDERS
+    for _ in range(200):
+        twist = rng.uniform([-0.6, -0.6, -2.0], [0.6, 0.6, 2.0])
+        s = c.envelope_scale(frame, GEOM, lim, twist)
+        if fastest_by_eq41(frame, GEOM, twist) <= v_max:
+            assert s == 1.0
+            continue
+        # the largest factor whose twist is inside, by bisection on Eq. 41
+        lo, hi = 0.0, 1.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if fastest_by_eq41(frame, GEOM, twist * mid) <= v_max else (lo, mid)
+        assert s == pytest.approx(lo, rel=1e-12)
+    # at an envelope figure itself: inside (not capped by the last bit)
+    assert c.envelope_scale(frame, GEOM, lim, [0.0, 0.0, c.twist_envelope(frame, GEOM, lim)[2]]) == 1.0
+    assert c.envelope_scale(frame, GEOM, lim, [0.36, 0.0, 0.0]) == 1.0

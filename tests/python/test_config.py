@@ -109,6 +109,17 @@ def test_stance_force_and_stroke_options_are_read(config_path):
     ("gyro_noise_density: 2.4e-4", "gyro_noise_density: -1", "sensors.gyro_noise_density: value -1 is out of range"),
     ("foot_force_sensors: true", "foot_force_sensors: no_idea", "sensors.foot_force_sensors: expected true or false"),
     ("sensors:", "sensorz:", "sensorz: unknown key"),
+    # issue 16 item 9: safety.max_velocity within the step envelope (0.18 m x 2 Hz = 0.36 m/s a leg)
+    ("max_velocity: [0.36, 0.3, 0.9]", "max_velocity: [0.4, 0.3, 1.0]",
+     "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone: the fastest leg "
+     "reaches gait.max_step_length 0.18 m x gait.max_frequency 2 Hz = 0.36 m/s; body_controller.frame "
+     "front_shoulders)"),
+    ("max_velocity: [0.36, 0.3, 0.9]", "max_velocity: [5, 5, 5]",
+     "safety.max_velocity[0]: value 5 is beyond the step envelope 0.36 m/s"),
+    ("max_velocity: [0.36, 0.3, 0.9]", "max_velocity: [0.36, 0.3, 1.0]",
+     "safety.max_velocity[2]: value 1 is beyond the step envelope 0.9068 rad/s (|omega_z| alone"),
+    ("max_frequency: 2.0", "max_frequency: 1.9",
+     "safety.max_velocity[0]: value 0.36 is beyond the step envelope 0.342 m/s"),
 ])
 def test_bad_config_names_the_key(config_path, old, new, message):
     text = config_path.read_text()
@@ -151,3 +162,14 @@ def test_a_list_as_key_is_an_error_naming_the_section(config_path, where):
         c.load_config_from_string(text, str(config_path.parent), "x")
     with pytest.raises(RuntimeError, match=r"path: a key must be a name"):
         c.load_path_from_string("type: line\n? [a]\n: 1\nfrom_start: true\nspeed: 0.2\n")
+
+
+def test_max_velocity_is_within_the_step_envelope(config_path):
+    """The shipped limits sit within the envelope the gait limits allow; a frame whose envelope is
+    wider (body_centre: the rear legs turn about the centre) accepts a larger omega_z."""
+    cfg = c.load_config(str(config_path))
+    env = np.asarray(c.velocity_envelope(cfg))
+    assert np.all(np.asarray(cfg.safety.max_velocity) <= env)
+    np.testing.assert_allclose(env[:2], [0.36, 0.36], rtol=1e-15)
+    wide = c.load_config(str(config_path), ["body_controller.frame=body_centre", "safety.max_velocity=[0.36, 0.3, 1.5]"])
+    assert c.velocity_envelope(wide)[2] > 1.5

@@ -179,6 +179,46 @@ def test_fall_detection_goes_to_damping(quadctl, tmp_path):
     assert d["mode"][-1] == controller_state_t.MODE_DAMPING
 
 
+# ---- commands beyond the step envelope (issue 16 item 9) -------------------------------------
+def test_a_combined_command_beyond_the_envelope_is_scaled_keeping_its_direction(quadctl, tmp_path):
+    """(0.36, 0.3, 0.9): each axis at safety.max_velocity, far beyond the step envelope combined.
+    The twist is scaled as a whole (not each leg by Algorithm 1, which cut the turn rate), the
+    telemetry says both, and 10 s of it are about 10 velocity_capped events, not 10000."""
+    asked = np.array([0.36, 0.3, 0.9])
+    summary, log, _ = sim(quadctl, tmp_path, "--velocity", *map(str, asked), "--duration", "13.5")
+    cfg = _core.load_config(str(quadctl.parents[1] / "models/go1/quadctl.yaml"))
+    v_max = cfg.gait.step_limits.max_length * cfg.gait.step_limits.max_frequency
+    d = lcm_log.controller_states(log)
+    w = gait_window(d, after=0.01)  # from the gait's second tick (the first is the mode change)
+    assert w.sum() >= 10000
+    np.testing.assert_allclose(d["twist_cmd"][w], np.tile(asked, (w.sum(), 1)), rtol=0, atol=1e-15)
+    planned = d["twist_planned"][w]
+    # direction kept: the ratios of the planned twist are the command's
+    np.testing.assert_allclose(planned[:, 2] / planned[:, 0], asked[2] / asked[0], rtol=1e-12)
+    np.testing.assert_allclose(planned[:, 1] / planned[:, 0], asked[1] / asked[0], rtol=1e-12)
+    # inside the envelope, at its edge: the fastest leg at 0.36 m/s (Eq. 41, the telemetry's speeds)
+    fastest = d["leg_speed"][w].max(axis=1)
+    np.testing.assert_allclose(fastest, v_max, rtol=1e-12)
+    model = _core.load_model_from_config(cfg)
+    geom = _core.body_geometry_from_feet([model.nominal_foot_position(leg, cfg.gait.base_height) for leg in range(4)])
+    asked_fastest = _core.fastest_leg_speed(cfg.body_frame, geom, asked)
+    np.testing.assert_allclose(planned, np.tile(asked * v_max / asked_fastest, (len(planned), 1)), rtol=1e-12)
+    capped = [e for e in lcm_log.status_events(log) if e.code == "velocity_capped"]
+    print(f"{len(capped)} velocity_capped events; planned {planned[0]} for {asked}; first: {capped[0].text}")
+    assert 10 <= len(capped) <= 12 and all(e.severity == status_t.WARNING for e in capped)
+    assert capped[0].text.startswith(f"1 tick capped (fastest leg {asked_fastest:.4f} > step envelope 0.3600 m/s)")
+    assert "ticks capped" in capped[1].text
+
+
+def test_a_velocity_beyond_max_velocity_is_refused_not_capped_silently(quadctl):
+    """--velocity 0.40 0 0 ran bit for bit as 0.36 (Algorithm 1 capped every leg), the telemetry
+    saying 0.40: max_velocity is now within the envelope, and a command beyond it is refused."""
+    r = subprocess.run([str(quadctl), "sim", "--no-lcm", "--quiet", "--duration", "1", "--velocity", "0.40", "0",
+                        "0"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "--velocity: component 0 (0.4) exceeds safety.max_velocity[0] 0.36" in r.stderr
+
+
 # ---- run-level guarantees -------------------------------------------------------------------
 def test_deterministic_log_bit_for_bit(quadctl, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
