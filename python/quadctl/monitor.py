@@ -141,6 +141,9 @@ class Dashboard:
         out.append(f"speed measured v_x {bvx:+.3f}  v_y {bvy:+.3f} m/s   |v| {math.hypot(bvx, bvy):.3f} m/s")
         out.append(f"      command  v_x {m.twist_cmd[0]:+.3f}  v_y {m.twist_cmd[1]:+.3f} m/s"
                    f"   w_z {m.twist_cmd[2]:+.3f} rad/s")
+        if tuple(m.twist_planned) != tuple(m.twist_cmd):  # scaled into the step envelope
+            out.append(f"      planned  v_x {m.twist_planned[0]:+.3f}  v_y {m.twist_planned[1]:+.3f} m/s"
+                       f"   w_z {m.twist_planned[2]:+.3f} rad/s  (capped: step envelope)")
         if m.velocity_source == controller_state_t.SOURCE_PATH:
             err = math.hypot(m.ref_position[0] - m.x, m.ref_position[1] - m.y)
             out.append(f"path  error {err * 100:6.1f} cm   ref ({m.ref_position[0]:+.3f}, "

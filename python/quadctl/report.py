@@ -69,6 +69,8 @@ def metrics_from_log(d, events) -> dict:
     if iw.size:
         sel &= t - t[iw[0]] > 5.0
     err = np.linalg.norm(d["ref_position"][sel] - xy[sel], axis=1)
+    # walking with the twist scaled into the step envelope (twist_planned short of twist_cmd)
+    capped = walking & np.any(d["twist_planned"] != d["twist_cmd"], axis=1) if "twist_planned" in d else None
     tau_limit = [plot_log.TORQUE_LIMITS[j % 3] for j in range(12)]
     if not d.get("has_ground_truth", True):  # a robot run: the trunk's path is not known
         distance = displacement = None
@@ -84,6 +86,7 @@ def metrics_from_log(d, events) -> dict:
         "walk_time": walk_time,
         "mean_speed": None if distance is None else distance / walk_time if walk_time > 0 else 0.0,
         "rms_path_error": float(np.sqrt(np.mean(err ** 2))) if err.size else float("nan"),
+        "velocity_capped_time": None if capped is None else float(capped.sum() * dt),
         "peak_torque": np.abs(d["tau"]).max(axis=0).tolist(),
         "torque_limit": tau_limit,
         "overruns": int(d["overruns"].max()) if len(t) else 0,
@@ -112,6 +115,7 @@ ROWS = (  # key, label, unit, scale
     ("displacement", "displacement", "m", 1), ("mean_speed", "mean speed (walking)", "m/s", 1),
     ("rms_path_error", "RMS path error", "m", 1), ("falls", "falls", "", 1), ("faults", "faults", "", 1),
     ("status_events", "status events", "", 1),
+    ("velocity_capped_time", "walking with the twist capped to the step envelope", "s", 1),
     ("compute_time_median", "tick compute time, median", "us", 1e6),
     ("compute_time_p99", "tick compute time, p99", "us", 1e6),
     ("compute_time_max", "tick compute time, max", "us", 1e6),

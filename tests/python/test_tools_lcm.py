@@ -91,9 +91,9 @@ def quadctl(*args):
 # ---- without a namespace: argument errors exit 2 and send nothing -------------------------------
 
 BAD = [
-    (["velocity", "0.5", "0", "0", "--duration", "1"], "vx = 0.5 m/s exceeds the limit 0.4 m/s"),
+    (["velocity", "0.5", "0", "0", "--duration", "1"], "vx = 0.5 m/s exceeds the limit 0.36 m/s"),
     (["velocity", "0", "-0.31", "0", "--duration", "1"], "vy = -0.31 m/s exceeds the limit 0.3 m/s"),
-    (["velocity", "0", "0", "1.5", "--duration", "1"], "wz = 1.5 rad/s exceeds the limit 1 rad/s"),
+    (["velocity", "0", "0", "1.5", "--duration", "1"], "wz = 1.5 rad/s exceeds the limit 0.9 rad/s"),
     (["velocity", "nan", "0", "0", "--duration", "1"], "not a finite number"),
     (["velocity", "0.1", "0", "0", "--duration", "-1"], "must be > 0"),
     (["velocity", "0.1", "0", "0"], "--duration"),
@@ -186,7 +186,7 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
 def test_cli_exit_code_and_help():
     r = subprocess.run(quadctl("send", "velocity", "0.9", "0", "0", "--duration", "1"), env=ENV,
                        capture_output=True, text=True, timeout=30)
-    assert r.returncode == 2 and "0.4" in r.stderr, r.stderr
+    assert r.returncode == 2 and "0.36" in r.stderr, r.stderr
     for tool in (["send", "velocity"], ["send", "path", "circle"], ["teleop"], ["monitor"]):
         r = subprocess.run(quadctl(*tool, "--help"), env=ENV, capture_output=True, text=True, timeout=30)
         assert r.returncode == 0 and "usage:" in r.stdout, (tool, r.stderr)
@@ -819,7 +819,7 @@ def test_teleop_drives_and_shows_the_speed(live):
     assert rc == 0, "\n".join(shown)
     text = "\n".join(shown)
     assert shown[0].startswith("quadctl teleop"), text
-    assert "limits    |v_x| 0.4 m/s   |v_y| 0.3 m/s   |w_z| 1 rad/s" in text, text
+    assert "limits    |v_x| 0.36 m/s   |v_y| 0.3 m/s   |w_z| 0.9 rad/s" in text, text
     assert max(len(line) for line in shown) < 79  # nothing cut off at the 79 columns drawn
     assert "robot     mode TROT   source command" in text, text
     assert re.search(r"twist     v_x \+0\.20   v_y \+0\.05   w_z \+0\.00   \(controller\)", text), text

@@ -297,12 +297,17 @@ def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
     assert np.all(np.asarray(m["peak_torque"]) <= np.asarray(summary["peak_torque"]) + 1e-6)
     assert np.all(np.asarray(m["peak_torque"]) > 0.8 * np.asarray(summary["peak_torque"]))
     assert m["ticks"] == summary["ticks"]
+    # the lemniscate's lobes are beyond the step envelope (issue 16 item 9): the time capped, from
+    # twist_planned, is at least what the velocity_capped events have counted so far
+    counted = sum(int(e.text.split()[0]) for e in events if e.code == "velocity_capped")
+    assert 0 < counted * 0.001 <= m["velocity_capped_time"] + 1e-9
     out = tmp_path / "r.html"
     assert report.run([str(log), "--out", str(out)]) == 0
     html = out.read_text()
     assert len(_images(html)) == 7
     assert "computed from the log" in html and "not logged" in html
     assert f"<td>{m['rms_path_error']:.4g} m</td>" in html
+    assert f"<td>walking with the twist capped to the step envelope</td><td>{m['velocity_capped_time']:.4g} s" in html
     assert report.run([str(tmp_path / "missing.lcm")]) == 2
 
 
@@ -391,16 +396,16 @@ def test_path_designer_rounded_waypoints(exe, tmp_path, capsys):
 
 def test_path_designer_fails_a_too_fast_path(exe, tmp_path):
     out = tmp_path / "fast.yaml"
-    assert path_designer.run(["line", "--speed", "0.6", "--out", str(out), "--no-png"]) == 1  # > 0.4 m/s
+    assert path_designer.run(["line", "--speed", "0.6", "--out", str(out), "--no-png"]) == 1  # > 0.36 m/s
     assert not out.exists()
     assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png"]) == 1
     # --force writes it anyway (a valid path file), and the executable refuses it with the bridge's words:
-    # every path source goes through the same check (turning at 1.5 rad/s, beyond |omega_z| 1 rad/s)
+    # every path source goes through the same check (turning at 1.5 rad/s, beyond |omega_z| 0.9 rad/s)
     assert path_designer.run(["circle", "--radius", "0.2", "--speed", "0.3", "--out", str(out), "--no-png",
                               "--force"]) == 1
     assert "radius: 0.2" in out.read_text()
     rc, log = _accepts(exe, out)
-    assert rc == 2 and "path command: peak turn rate 1.5 rad/s exceeds the limit 1 rad/s" in log, log
+    assert rc == 2 and "path command: peak turn rate 1.5 rad/s exceeds the limit 0.9 rad/s" in log, log
 
 
 @pytest.mark.parametrize("argv", [
@@ -423,7 +428,7 @@ def test_path_designer_bad_input(tmp_path, argv, capsys):
 
 def test_path_designer_limits_come_from_the_config(tmp_path, repo):
     lim = path_designer.load_limits(repo / "models" / "go1" / "quadctl.yaml")
-    assert lim == {"max_speed": 0.4, "max_turn_rate": 1.0, "max_velocity": (0.4, 0.3, 1.0)}
+    assert lim == {"max_speed": 0.36, "max_turn_rate": 0.9, "max_velocity": (0.36, 0.3, 0.9)}
     bad = tmp_path / "c.yaml"
     bad.write_text("safety: {}\n")
     assert path_designer.run(["line", "--config", str(bad), "--out", str(tmp_path / "p.yaml")]) == 2
@@ -490,4 +495,4 @@ def test_path_designer_applies_the_limits_of_send(exe, tmp_path, capsys, monkeyp
     real = commander.check_path_limits
     monkeypatch.setattr(commander, "check_path_limits", lambda p, lim: calls.append(lim) or real(p, lim))
     assert path_designer.run(["line", "--out", str(out), "--no-png"]) == 0
-    assert calls == [(0.4, 0.3, 1.0)]
+    assert calls == [(0.36, 0.3, 0.9)]
