@@ -185,8 +185,8 @@ void expose_controller(py::module_& m) {
           "the LegContacts the estimator was given this tick (a copy)");
 
   m.def(
-      "velocity_envelope",
-      [](const QuadctlConfig& c) { return velocity_envelope(*c.model, c.controller); }, py::arg("config"),
+      "velocity_envelope", [](const QuadctlConfig& c) { return velocity_envelope(*c.model, c.controller); },
+      py::arg("config"),
       "The config's step envelope per axis [|v_x|, |v_y|, |omega_z|] alone (its gait limits, body frame "
       "and nominal stance): what safety.max_velocity is checked against.");
   m.def(

@@ -161,7 +161,7 @@ struct Telemetry {
   // body (planar): pose of the robot frame, path reference, control
   double x = 0.0, y = 0.0, yaw = 0.0;
   Eigen::Vector2d ref_position = Eigen::Vector2d::Zero(), ref_velocity = Eigen::Vector2d::Zero();
-  Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();        // [v_rx, v_ry, omega_r] (Eq. 44)
+  Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();  // [v_rx, v_ry, omega_r] (Eq. 44)
   // The twist the gait plans: twist_cmd scaled into the step envelope (control/velocity_cap.hpp)
   Eigen::Vector3d twist_planned = Eigen::Vector3d::Zero();
   Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();        // [u_ax, u_ay, u_aw] (Eq. 45)

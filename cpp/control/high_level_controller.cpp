@@ -260,7 +260,7 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
           body_.update(estimate_.valid ? &pose_ : nullptr, gains_, time, stopping_, mode_, out, stop_now);
       if (stop_now) stop(LocomotionPhase::StoppingToStand, time);
       if (stopping_) twist.setZero();
-      tel.twist_cmd = twist;  // Eq. 44's: of the robot frame
+      tel.twist_cmd = twist;      // Eq. 44's: of the robot frame
       tel.twist_planned = twist;  // the Go1's own gait plans it (no step envelope of ours)
       cmd.mode = SportCommand::Walk;
       // The robot walks at the velocity of its trunk: the robot frame's point r (the front

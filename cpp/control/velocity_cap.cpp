@@ -27,8 +27,8 @@ void VelocityCap::report(double time, ControlMode mode, ControllerOutput& out) {
   add_event(out, time, Severity::Warning, mode, "velocity_capped",
             "%llu tick%s capped (fastest leg %.4f > step envelope %.4f m/s): twist "
             "[%.3f, %.3f, %.3f] planned as [%.3f, %.3f, %.3f] (x %.4f)",
-            static_cast<unsigned long long>(unreported_), unreported_ == 1 ? "" : "s", fastest, max_leg_speed_,
-            c[0], c[1], c[2], p[0], p[1], p[2], last_scale_);
+            static_cast<unsigned long long>(unreported_), unreported_ == 1 ? "" : "s", fastest,
+            max_leg_speed_, c[0], c[1], c[2], p[0], p[1], p[2], last_scale_);
   unreported_ = 0;
   last_report_ = time;
 }

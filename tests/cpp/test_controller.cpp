@@ -605,7 +605,8 @@ TEST(StepEnvelope, FiguresFollowTheGeometryAndTheGaitLimits) {
   EXPECT_NEAR(fs[2], v / std::hypot(C, L / 2), 1e-12);
   EXPECT_NEAR(fs[2], 0.9068, 1e-4);  // the Go1's nominal stance: L 0.2535 m, C 0.3762 m
   EXPECT_TRUE(velocity_envelope(f.model, f.settings).isApprox(fs, 1e-15));
-  const Eigen::Vector3d bc = twist_envelope(BodyFrame::BodyCentre, c.body_geometry(), f.settings.gait.step_limits);
+  const Eigen::Vector3d bc =
+      twist_envelope(BodyFrame::BodyCentre, c.body_geometry(), f.settings.gait.step_limits);
   EXPECT_NEAR(bc[2], v / std::hypot(C / 2, L / 2), 1e-12);
   // The default config is within it, axis by axis.
   for (int i = 0; i < 3; ++i) EXPECT_LE(f.settings.safety.max_velocity[i], fs[i]) << i;
@@ -613,7 +614,8 @@ TEST(StepEnvelope, FiguresFollowTheGeometryAndTheGaitLimits) {
 
 TEST(StepEnvelope, MaxVelocityBeyondItIsRefusedNamingKeyValueAndFigure) {
   const std::pair<Eigen::Vector3d, std::string> cases[] = {
-      {{0.4, 0.3, 0.9}, "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone"},
+      {{0.4, 0.3, 0.9},
+       "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone"},
       {{0.36, 0.37, 0.9}, "safety.max_velocity[1]: value 0.37 is beyond the step envelope 0.36 m/s"},
       {{0.36, 0.3, 1.0}, "safety.max_velocity[2]: value 1 is beyond the step envelope 0.9068 rad/s"},
       {{5, 5, 5}, "safety.max_velocity[0]: value 5 is beyond the step envelope 0.36 m/s"}};
@@ -695,7 +697,8 @@ TEST(StepEnvelope, TheFirstCappedTickIsReportedVerbatimAndTheLastCountAfterwards
       if (k % 50 == 0) send(v);  // 20 Hz, as an operator's tool
       f.tick(c);
       for (int i = 0; i < f.out.num_events; ++i)
-        if (std::strcmp(f.out.events[i].code, "velocity_capped") == 0) texts.emplace_back(f.out.events[i].text);
+        if (std::strcmp(f.out.events[i].code, "velocity_capped") == 0)
+          texts.emplace_back(f.out.events[i].text);
     }
   };
   run(1.0, Eigen::Vector3d(0.2, 0, 0));

@@ -171,5 +171,6 @@ def test_max_velocity_is_within_the_step_envelope(config_path):
     env = np.asarray(c.velocity_envelope(cfg))
     assert np.all(np.asarray(cfg.safety.max_velocity) <= env)
     np.testing.assert_allclose(env[:2], [0.36, 0.36], rtol=1e-15)
-    wide = c.load_config(str(config_path), ["body_controller.frame=body_centre", "safety.max_velocity=[0.36, 0.3, 1.5]"])
+    wide = c.load_config(str(config_path),
+                         ["body_controller.frame=body_centre", "safety.max_velocity=[0.36, 0.3, 1.5]"])
     assert c.velocity_envelope(wide)[2] > 1.5
