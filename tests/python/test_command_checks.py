@@ -176,6 +176,8 @@ def wire(monkeypatch):
         def publish(self, channel, data):
             sent.append((channel, data))
     monkeypatch.setattr(commander, "open_lcm", lambda url: Lcm())
+    # send listens for the controllers on the URL first (test_instances.py runs that live): none here
+    monkeypatch.setattr(commander, "listen_for_instances", lambda lc, seconds: {})
     return sent
 
 

@@ -375,6 +375,7 @@ def test_teleop_drives_the_robot_and_the_monitor_shows_it(netns, tmp_path):
         pid, fd = _spawn_in_pty(ns, [PY, "-m", "quadctl", "teleop"])
         term = Terminal(fd)
         term.until_teleop_up()
+        term.until_robot_seen()
         os.write(fd, b"g")
         term.read_for(3.5)  # the stand-up: 2 s, then the robot's report
         os.write(fd, b"t")

@@ -388,6 +388,7 @@ def test_teleop_drives_the_robot(netns, tmp_path):
         pid, fd = _spawn_in_pty(ns, [PY, "-m", "quadctl", "teleop"])
         term = Terminal(fd)
         term.until_teleop_up()
+        term.until_robot_seen()
         os.write(fd, b"g")
         term.read_for(3.0)  # stand-up takes 2 s
         os.write(fd, b"t")

@@ -374,6 +374,11 @@ class Terminal:
     def until_teleop_up(self):
         return self.until(lambda text: text.startswith("quadctl teleop"), 30, "teleop's first screen")
 
+    def until_robot_seen(self):
+        """Teleop shows the controller's telemetry: the controller is up and listening (a key typed
+        before it would be sent to nobody)."""
+        return self.until(lambda text: "robot     mode" in text, 60, "the robot's telemetry in teleop")
+
     def drive(self, keys, vx):
         """Types keys at teleop, waits until it shows v_x commanded, then lets it send a few times."""
         os.write(self.fd, keys)
