@@ -104,11 +104,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   FUZZ_CHECK(after.received == before.received + 1);
   const bool accepted = after.accepted == before.accepted + 1;
   const bool rejected = after.rejected == before.rejected + 1;
-  FUZZ_CHECK(accepted != rejected);
+  // addressed to another controller on the URL (a target that is neither 0 nor ours): ignored
+  const bool ignored = after.other_instance_commands == before.other_instance_commands + 1;
+  FUZZ_CHECK(int(accepted) + int(rejected) + int(ignored) == 1);
 
   CommandState now = old;
   const bool changed = h.bridge->latest_commands(now);
   FUZZ_CHECK(changed == accepted);
+  if (ignored) {
+    FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) && same_params(now, old));
+    return 0;
+  }
   if (rejected) {
     FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) &&
                same_params(now, old));
