@@ -112,7 +112,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const bool changed = h.bridge->latest_commands(now);
   FUZZ_CHECK(changed == accepted);
   if (ignored) {
-    FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) && same_params(now, old));
+    FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) &&
+               same_params(now, old));
     return 0;
   }
   if (rejected) {
