@@ -122,7 +122,7 @@ void HighLevelController::step(const HighLevelState& s, const CommandState& c, d
       cmd.twist.setZero();
     }
   }
-  fill_telemetry(s, cmd, out);
+  fill_telemetry(s, out);
 }
 
 void HighLevelController::check_state(const HighLevelState& s, double time, ControllerOutput& out) {
@@ -285,8 +285,7 @@ void HighLevelController::run_mode(const HighLevelState& s, double time, HighLev
   }
 }
 
-void HighLevelController::fill_telemetry(const HighLevelState& s, const HighLevelCommand& cmd,
-                                         ControllerOutput& out) const {
+void HighLevelController::fill_telemetry(const HighLevelState& s, ControllerOutput& out) const {
   Telemetry& tel = out.telemetry;
   tel.mode = mode_;
   tel.gait = GaitType::Trot;

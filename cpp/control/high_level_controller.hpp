@@ -54,7 +54,7 @@ class HighLevelController {
   void request_mode(ModeRequest r, double time, ControllerOutput& out);
   void stop(LocomotionPhase then, double time);
   void run_mode(const HighLevelState& s, double time, HighLevelCommand& cmd, ControllerOutput& out);
-  void fill_telemetry(const HighLevelState& s, const HighLevelCommand& cmd, ControllerOutput& out) const;
+  void fill_telemetry(const HighLevelState& s, ControllerOutput& out) const;
 
   const ControllerSettings settings_;
   const HighLevelSettings high_level_;
