@@ -12,6 +12,7 @@ TOOLS = {
     "send": ("quadctl.commander", "send mode, velocity, path and parameter commands over LCM"),
     "teleop": ("quadctl.teleop", "keyboard driving in the terminal over LCM"),
     "monitor": ("quadctl.monitor", "live text dashboard of the controller's telemetry"),
+    "sweep": ("quadctl.sweep", "parameter sweeps of quadctl sim on Ray: results table and success-rate maps"),
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
 }
