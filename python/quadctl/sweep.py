@@ -6,8 +6,8 @@ default, ray.init(); --address for a cluster) with a progress line. Each run kee
 (runs/<id>/: summary.json, output.txt, result.json); the results table (results.csv, or
 results.parquet with --format parquet) has one row per run: its parameters, its exit status and
 its summary's figures. An interrupted sweep resumes: a run that completed (its result.json says
-so) is not run again; one that failed or timed out is. The spec's figures (success-rate maps, a figure against a parameter) are drawn from the
-table. docs/sweeps.md has the spec's format.
+so) is not run again; one that failed or timed out is. The spec's figures (success-rate maps, a
+figure against a parameter) are drawn from the table. docs/sweeps.md has the spec's format.
 
 Spec (YAML):
 
@@ -473,7 +473,7 @@ def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathli
     import matplotlib.pyplot as plt
     import numpy as np
     written = []
-    for i, f in enumerate(spec.figures):
+    for f in spec.figures:
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         if f["type"] == "map":
             xs, ys, key = spec.grid[f["x"]], spec.grid[f["y"]], f.get("value", "success")

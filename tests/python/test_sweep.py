@@ -7,8 +7,8 @@ import subprocess
 import sys
 
 import pytest
-from conftest import REPO, tool_env
 
+from conftest import REPO, tool_env
 from quadctl import sweep
 
 QUADCTL = REPO / "build" / "quadctl"
