@@ -6,13 +6,16 @@
 #   tools/setup.sh --test   also the test-only Python packages (Pinocchio, pytest, ruff, and Unitree's
 #                           SDK binding, the Go1 wire reference: tools/requirements-sdk.txt)
 #   tools/setup.sh --lint   also clang-format (tools/lint.sh)
+#   tools/setup.sh --sweep  also Ray and pyarrow for python -m quadctl sweep (tools/requirements-sweep.txt,
+#                           about 300 MB; --test implies it: the sweep's tests run on Ray)
 set -euo pipefail
-with_test=0 with_lint=0
+with_test=0 with_lint=0 with_sweep=0
 for a in "$@"; do
   case "$a" in
-    --test) with_test=1 ;;
+    --test) with_test=1; with_sweep=1 ;;
     --lint) with_lint=1 ;;
-    *) echo "usage: tools/setup.sh [--test] [--lint]" >&2; exit 2 ;;
+    --sweep) with_sweep=1 ;;
+    *) echo "usage: tools/setup.sh [--test] [--lint] [--sweep]" >&2; exit 2 ;;
   esac
 done
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -67,6 +70,7 @@ print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requ
   > .venv/build-requirements.txt
 install_requirements .venv/build-requirements.txt
 [ "$with_test" = 1 ] && install_requirements tools/requirements-test.txt
+[ "$with_sweep" = 1 ] && install_requirements tools/requirements-sweep.txt
 # Unitree's SDK binding, the reference of tests/python/test_go1_sdk.py: one wheel pinned by hash
 # (CPython 3.11, x86_64). --no-deps: its metadata lists build tools (pybind11, auditwheel, twine,
 # wheel, setuptools) as requirements, but the module needs only libc and libstdc++ (ldd). Elsewhere
