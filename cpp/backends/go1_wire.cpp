@@ -100,6 +100,7 @@ constexpr std::size_t kCmdCrcOffset = 610;
 constexpr std::size_t kStateImuOffset = 22, kStateMotorOffset = 75, kStateMotorBytes = 32;
 constexpr std::size_t kStateBmsOffset = 715, kStateFootForceOffset = 739;
 constexpr std::size_t kStateFootForceEstOffset = 747, kStateTickOffset = 755;
+static_assert(kStateFootForceOffset + 8 == kStateFootForceEstOffset, "LowState layout: put_foot_forces");
 constexpr std::size_t kStateRemoteOffset = 759, kStateReserveOffset = 799, kStateCrcOffset = 803;
 static_assert(kCmdMotorOffset + kWireMotors * kCmdMotorBytes == kCmdBmsOffset, "LowCmd layout");
 static_assert(kCmdCrcOffset + 4 == kLowCmdLength, "LowCmd layout");
@@ -164,6 +165,62 @@ WireStatus check_identity(const uint8_t* data, std::size_t length, std::size_t w
   if (data[0] != kWireHead0 || data[1] != kWireHead1) return WireStatus::BadHead;
   if (data[2] != level) return WireStatus::BadLevel;
   return WireStatus::Ok;
+}
+
+// The IMU block (53 bytes), the same in LowState and HighState.
+void put_imu(uint8_t* p, const Go1Imu& imu) {
+  for (int k = 0; k < 4; ++k) put_f32(p + 4 * k, imu.quaternion[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 16 + 4 * k, imu.gyroscope[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 28 + 4 * k, imu.accelerometer[k]);
+  for (int k = 0; k < 3; ++k) put_f32(p + 40 + 4 * k, imu.rpy[k]);
+  put_i8(p + 52, imu.temperature);
+}
+
+void get_imu(const uint8_t* p, Go1Imu& imu) {
+  for (int k = 0; k < 4; ++k) imu.quaternion[k] = get_f32(p + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.gyroscope[k] = get_f32(p + 16 + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.accelerometer[k] = get_f32(p + 28 + 4 * k);
+  for (int k = 0; k < 3; ++k) imu.rpy[k] = get_f32(p + 40 + 4 * k);
+  imu.temperature = get_i8(p + 52);
+}
+
+// The BMS's first 14 bytes, the same in LowState and HighState (cell_vol follows: 10 x uint8 of
+// 32 mV in LowState, 10 x uint16 mV in HighState).
+void put_bms_head(uint8_t* p, const Go1Bms& b) {
+  put_u8(p + 0, b.version_h);
+  put_u8(p + 1, b.version_l);
+  put_u8(p + 2, b.bms_status);
+  put_u8(p + 3, b.SOC);
+  put_i32(p + 4, b.current);
+  put_u16(p + 8, b.cycle);
+  put_i8(p + 10, b.BQ_NTC[0]);
+  put_i8(p + 11, b.BQ_NTC[1]);
+  put_i8(p + 12, b.MCU_NTC[0]);
+  put_i8(p + 13, b.MCU_NTC[1]);
+}
+
+void get_bms_head(const uint8_t* p, Go1Bms& b) {
+  b.version_h = p[0];
+  b.version_l = p[1];
+  b.bms_status = p[2];
+  b.SOC = p[3];
+  b.current = get_i32(p + 4);
+  b.cycle = get_u16(p + 8);
+  b.BQ_NTC = {get_i8(p + 10), get_i8(p + 11)};
+  b.MCU_NTC = {get_i8(p + 12), get_i8(p + 13)};
+}
+
+// footForce then footForceEst, 4 x int16 each, consecutive in both states.
+template <typename State>
+void put_foot_forces(uint8_t* p, const State& state) {
+  for (int k = 0; k < 4; ++k) put_i16(p + 2 * k, state.footForce[k]);
+  for (int k = 0; k < 4; ++k) put_i16(p + 8 + 2 * k, state.footForceEst[k]);
+}
+
+template <typename State>
+void get_foot_forces(const uint8_t* p, State& state) {
+  for (int k = 0; k < 4; ++k) state.footForce[k] = get_i16(p + 2 * k);
+  for (int k = 0; k < 4; ++k) state.footForceEst[k] = get_i16(p + 8 + 2 * k);
 }
 
 }  // namespace
@@ -260,12 +317,7 @@ WireStatus decode_low_cmd(const uint8_t* data, std::size_t length, Go1LowCmd& cm
 // ---- LowState (docs/go1-protocol.md §7) -------------------------------------------------------
 std::size_t encode_low_state(const Go1LowState& state, uint8_t* out) {
   put_header(out, state.head, state.levelFlag, state.frameReserve, state.SN, state.version, state.bandWidth);
-  uint8_t* p = out + kStateImuOffset;
-  for (int k = 0; k < 4; ++k) put_f32(p + 4 * k, state.imu.quaternion[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 16 + 4 * k, state.imu.gyroscope[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 28 + 4 * k, state.imu.accelerometer[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 40 + 4 * k, state.imu.rpy[k]);
-  put_i8(p + 52, state.imu.temperature);
+  put_imu(out + kStateImuOffset, state.imu);
   for (int i = 0; i < kWireMotors; ++i) {
     const Go1MotorState& m = state.motorState[i];
     uint8_t* s = out + kStateMotorOffset + kStateMotorBytes * i;
@@ -281,22 +333,11 @@ std::size_t encode_low_state(const Go1LowState& state, uint8_t* out) {
     put_u32(s + 24, m.reserve[0]);
     put_u32(s + 28, m.reserve[1]);
   }
-  const Go1Bms& b = state.bms;
-  p = out + kStateBmsOffset;
-  put_u8(p + 0, b.version_h);
-  put_u8(p + 1, b.version_l);
-  put_u8(p + 2, b.bms_status);
-  put_u8(p + 3, b.SOC);
-  put_i32(p + 4, b.current);
-  put_u16(p + 8, b.cycle);
-  put_i8(p + 10, b.BQ_NTC[0]);
-  put_i8(p + 11, b.BQ_NTC[1]);
-  put_i8(p + 12, b.MCU_NTC[0]);
-  put_i8(p + 13, b.MCU_NTC[1]);
+  put_bms_head(out + kStateBmsOffset, state.bms);
   for (int k = 0; k < 10; ++k)
-    put_u8(p + 14 + k, static_cast<uint8_t>(std::min<int>(b.cell_vol[k] / 32, 255)));
-  for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceOffset + 2 * k, state.footForce[k]);
-  for (int k = 0; k < 4; ++k) put_i16(out + kStateFootForceEstOffset + 2 * k, state.footForceEst[k]);
+    put_u8(out + kStateBmsOffset + 14 + k,
+           static_cast<uint8_t>(std::min<int>(state.bms.cell_vol[k] / 32, 255)));
+  put_foot_forces(out + kStateFootForceOffset, state);
   put_u32(out + kStateTickOffset, state.tick);
   std::memcpy(out + kStateRemoteOffset, state.wirelessRemote.data(), state.wirelessRemote.size());
   put_u32(out + kStateReserveOffset, state.reserve);
@@ -310,12 +351,7 @@ WireStatus decode_low_state(const uint8_t* data, std::size_t length, Go1LowState
   // The first 807 bytes only (a longer, padded datagram: docs/go1-protocol.md §3.1); plain CRC.
   if (get_u32(data + kStateCrcOffset) != go1_packet_crc(data, kLowStateLength)) return WireStatus::BadCrc;
   get_header(data, state);
-  const uint8_t* p = data + kStateImuOffset;
-  for (int k = 0; k < 4; ++k) state.imu.quaternion[k] = get_f32(p + 4 * k);
-  for (int k = 0; k < 3; ++k) state.imu.gyroscope[k] = get_f32(p + 16 + 4 * k);
-  for (int k = 0; k < 3; ++k) state.imu.accelerometer[k] = get_f32(p + 28 + 4 * k);
-  for (int k = 0; k < 3; ++k) state.imu.rpy[k] = get_f32(p + 40 + 4 * k);
-  state.imu.temperature = get_i8(p + 52);
+  get_imu(data + kStateImuOffset, state.imu);
   for (int i = 0; i < kWireMotors; ++i) {
     Go1MotorState& m = state.motorState[i];
     const uint8_t* s = data + kStateMotorOffset + kStateMotorBytes * i;
@@ -330,19 +366,10 @@ WireStatus decode_low_state(const uint8_t* data, std::size_t length, Go1LowState
     m.temperature = get_i8(s + 23);
     m.reserve = {get_u32(s + 24), get_u32(s + 28)};
   }
-  Go1Bms& b = state.bms;
-  p = data + kStateBmsOffset;
-  b.version_h = p[0];
-  b.version_l = p[1];
-  b.bms_status = p[2];
-  b.SOC = p[3];
-  b.current = get_i32(p + 4);
-  b.cycle = get_u16(p + 8);
-  b.BQ_NTC = {get_i8(p + 10), get_i8(p + 11)};
-  b.MCU_NTC = {get_i8(p + 12), get_i8(p + 13)};
-  for (int k = 0; k < 10; ++k) b.cell_vol[k] = static_cast<uint16_t>(p[14 + k] * 32);  // mV
-  for (int k = 0; k < 4; ++k) state.footForce[k] = get_i16(data + kStateFootForceOffset + 2 * k);
-  for (int k = 0; k < 4; ++k) state.footForceEst[k] = get_i16(data + kStateFootForceEstOffset + 2 * k);
+  get_bms_head(data + kStateBmsOffset, state.bms);
+  for (int k = 0; k < 10; ++k)
+    state.bms.cell_vol[k] = static_cast<uint16_t>(data[kStateBmsOffset + 14 + k] * 32);  // mV
+  get_foot_forces(data + kStateFootForceOffset, state);
   state.tick = get_u32(data + kStateTickOffset);
   std::memcpy(state.wirelessRemote.data(), data + kStateRemoteOffset, state.wirelessRemote.size());
   state.reserve = get_u32(data + kStateReserveOffset);
@@ -359,24 +386,9 @@ constexpr std::size_t kHsYawSpeed = 923, kHsRange = 927, kHsFootPos = 943, kHsFo
 constexpr std::size_t kHsRemote = 1039, kHsReserve = 1079, kHsCrc = 1083;
 static_assert(kHsMotor + kWireMotors * kHsMotorBytes == kHsBms, "HighState layout");
 static_assert(kHsBms + 34 == kHsFootForce, "HighState layout");
+static_assert(kHsFootForce + 8 == kHsFootForceEst, "HighState layout: put_foot_forces");
 static_assert(kHsCrc + 4 == kHighStateLength, "HighState layout");
 static_assert(kHighCmdCrcOffset + 4 == kHighCmdLength, "HighCmd layout");
-
-void put_imu(uint8_t* p, const Go1Imu& imu) {
-  for (int k = 0; k < 4; ++k) put_f32(p + 4 * k, imu.quaternion[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 16 + 4 * k, imu.gyroscope[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 28 + 4 * k, imu.accelerometer[k]);
-  for (int k = 0; k < 3; ++k) put_f32(p + 40 + 4 * k, imu.rpy[k]);
-  put_i8(p + 52, imu.temperature);
-}
-
-void get_imu(const uint8_t* p, Go1Imu& imu) {
-  for (int k = 0; k < 4; ++k) imu.quaternion[k] = get_f32(p + 4 * k);
-  for (int k = 0; k < 3; ++k) imu.gyroscope[k] = get_f32(p + 16 + 4 * k);
-  for (int k = 0; k < 3; ++k) imu.accelerometer[k] = get_f32(p + 28 + 4 * k);
-  for (int k = 0; k < 3; ++k) imu.rpy[k] = get_f32(p + 40 + 4 * k);
-  imu.temperature = get_i8(p + 52);
-}
 
 template <std::size_t N>
 void put_f32s(uint8_t* p, const std::array<float, N>& v) {
@@ -465,21 +477,9 @@ std::size_t encode_high_state(const Go1HighState& state, uint8_t* out) {
     put_u32(s + 30, m.reserve[0]);
     put_u32(s + 34, m.reserve[1]);
   }
-  const Go1Bms& b = state.bms;
-  uint8_t* p = out + kHsBms;
-  put_u8(p + 0, b.version_h);
-  put_u8(p + 1, b.version_l);
-  put_u8(p + 2, b.bms_status);
-  put_u8(p + 3, b.SOC);
-  put_i32(p + 4, b.current);
-  put_u16(p + 8, b.cycle);
-  put_i8(p + 10, b.BQ_NTC[0]);
-  put_i8(p + 11, b.BQ_NTC[1]);
-  put_i8(p + 12, b.MCU_NTC[0]);
-  put_i8(p + 13, b.MCU_NTC[1]);
-  for (int k = 0; k < 10; ++k) put_u16(p + 14 + 2 * k, b.cell_vol[k]);
-  for (int k = 0; k < 4; ++k) put_i16(out + kHsFootForce + 2 * k, state.footForce[k]);
-  for (int k = 0; k < 4; ++k) put_i16(out + kHsFootForceEst + 2 * k, state.footForceEst[k]);
+  put_bms_head(out + kHsBms, state.bms);
+  for (int k = 0; k < 10; ++k) put_u16(out + kHsBms + 14 + 2 * k, state.bms.cell_vol[k]);
+  put_foot_forces(out + kHsFootForce, state);
   put_u8(out + kHsMode, state.mode);
   put_f32(out + kHsProgress, state.progress);
   put_u8(out + kHsGait, state.gaitType);
@@ -518,19 +518,9 @@ WireStatus decode_high_state(const uint8_t* data, std::size_t length, Go1HighSta
     m.temperature = get_i8(s + 29);
     m.reserve = {get_u32(s + 30), get_u32(s + 34)};
   }
-  Go1Bms& b = state.bms;
-  const uint8_t* p = data + kHsBms;
-  b.version_h = p[0];
-  b.version_l = p[1];
-  b.bms_status = p[2];
-  b.SOC = p[3];
-  b.current = get_i32(p + 4);
-  b.cycle = get_u16(p + 8);
-  b.BQ_NTC = {get_i8(p + 10), get_i8(p + 11)};
-  b.MCU_NTC = {get_i8(p + 12), get_i8(p + 13)};
-  for (int k = 0; k < 10; ++k) b.cell_vol[k] = get_u16(p + 14 + 2 * k);
-  for (int k = 0; k < 4; ++k) state.footForce[k] = get_i16(data + kHsFootForce + 2 * k);
-  for (int k = 0; k < 4; ++k) state.footForceEst[k] = get_i16(data + kHsFootForceEst + 2 * k);
+  get_bms_head(data + kHsBms, state.bms);
+  for (int k = 0; k < 10; ++k) state.bms.cell_vol[k] = get_u16(data + kHsBms + 14 + 2 * k);
+  get_foot_forces(data + kHsFootForce, state);
   state.mode = data[kHsMode];
   state.progress = get_f32(data + kHsProgress);
   state.gaitType = data[kHsGait];
