@@ -14,6 +14,7 @@ TOOLS = {
     "monitor": ("quadctl.monitor", "live text dashboard of the controller's telemetry"),
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
+    "export": ("quadctl.mcap_export", "an LCM log as an MCAP file for Foxglove (every channel, 3D transforms, log)"),
 }
 
 
