@@ -213,7 +213,7 @@ def test_transforms_chain_to_the_controllers_feet_and_pinocchios(run, mcap_messa
     model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
     data = model.createData()
     checked = 0
-    for k in range(0, len(robots), 97):
+    for k in range(0, len(robots), 23):
         robot, ctrl, transforms = robots[k], controllers[k], tfs[k]
         assert robot.utime == ctrl.utime
         children = {tf["child_frame_id"] for tf in transforms}
@@ -230,13 +230,14 @@ def test_transforms_chain_to_the_controllers_feet_and_pinocchios(run, mcap_messa
         pin.framesForwardKinematics(model, data, qpin)
         for leg, name in enumerate(mcap_export.LEGS):
             trunk_foot = _chain(transforms, f"{name}_foot", "trunk")[:3, 3]
+            # the controller's FK (of q clamped into the joint limits while lying, so not compared there)
             if ctrl.mode in (t.controller_state_t.MODE_STAND, t.controller_state_t.MODE_TROT):
-                np.testing.assert_allclose(trunk_foot, ctrl.foot[leg], rtol=0, atol=1e-12)  # the controller's FK
+                np.testing.assert_allclose(trunk_foot, ctrl.foot[leg], rtol=0, atol=1e-12)
                 checked += 1
             world_foot = _chain(transforms, f"{name}_foot", "world")[:3, 3]
             np.testing.assert_allclose(world_foot, data.oMf[model.getFrameId(f"{name}_foot")].translation,
                                        rtol=0, atol=1e-12)
-    assert checked >= 40
+    assert checked >= 100
 
 
 def test_without_ground_truth_the_trunk_is_placed_by_the_estimate(run, tmp_path):
@@ -245,6 +246,7 @@ def test_without_ground_truth_the_trunk_is_placed_by_the_estimate(run, tmp_path)
         if c == ch.ROBOT_STATE:
             m = t.robot_state_t.decode(data)
             m.has_ground_truth = False
+            m.foot_contact = list(m.foot_contact)  # lcm's decoder gives a map, its encoder wants a list
             data = m.encode()
         events.append((c, ts, data))
     log, out = tmp_path / "no_truth.lcm", tmp_path / "no_truth.mcap"
