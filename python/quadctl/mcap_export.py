@@ -218,8 +218,9 @@ def _quat_mul(a, b):
 
 def _quat_rpy(r, p, y):
     """The URDF's fixed-axis roll-pitch-yaw: R = Rz(y) Ry(p) Rx(r), as [w, x, y, z]."""
-    return _quat_mul(_quat_mul((math.cos(y / 2), 0.0, 0.0, math.sin(y / 2)), (math.cos(p / 2), 0.0, math.sin(p / 2), 0.0)),
-                     (math.cos(r / 2), math.sin(r / 2), 0.0, 0.0))
+    yaw = (math.cos(y / 2), 0.0, 0.0, math.sin(y / 2))
+    pitch = (math.cos(p / 2), 0.0, math.sin(p / 2), 0.0)
+    return _quat_mul(_quat_mul(yaw, pitch), (math.cos(r / 2), math.sin(r / 2), 0.0, 0.0))
 
 
 class UrdfJoints:
@@ -239,7 +240,9 @@ class UrdfJoints:
             o = j.find("origin")
             xyz = tuple(float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split())
             rpy = tuple(float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split())
-            parent, child = j.find("parent").get("link"), j.find("child").get("link")
+            parent, child = (j.find(k).get("link") if j.find(k) is not None else None for k in ("parent", "child"))
+            if not (parent and child):
+                raise ExportError(f"URDF {path}: joint {name} lacks its parent or child link")
             axis = index = None
             if kind in ("revolute", "continuous"):
                 a = j.find("axis")
@@ -263,15 +266,24 @@ class UrdfJoints:
         indices = sorted(i for *_, i in self.joints if i is not None)
         if indices != list(range(12)):
             raise ExportError(f"URDF {path}: the 12 leg joints are not all there")
+        # what does not change from tick to tick, made once: each joint's translation, and a fixed
+        # joint's rotation
+        self._constant = [({"x": xyz[0], "y": xyz[1], "z": xyz[2]},
+                           None if axis is not None else {"x": quat[1], "y": quat[2], "z": quat[3], "w": quat[0]})
+                          for _, _, _, xyz, quat, axis, _ in self.joints]
 
     def transforms(self, q, stamp):
-        """foxglove.FrameTransform dicts of every joint at joint angles q[12]."""
+        """foxglove.FrameTransform dicts of every joint at joint angles q[12]: the origin's rotation
+        times the rotation by q about the joint's axis."""
         out = []
-        for _, parent, child, xyz, quat, axis, index in self.joints:
-            if axis is not None:
-                s = math.sin(q[index] / 2)
-                quat = _quat_mul(quat, (math.cos(q[index] / 2), axis[0] * s, axis[1] * s, axis[2] * s))
-            out.append(_transform(stamp, parent, child, xyz, quat))
+        for (_, parent, child, _, quat, axis, index), (translation, rotation) in zip(self.joints, self._constant):
+            if rotation is None:
+                h = q[index] / 2
+                c, s = math.cos(h), math.sin(h)
+                w, x, y, z = _quat_mul(quat, (c, axis[0] * s, axis[1] * s, axis[2] * s))
+                rotation = {"x": x, "y": y, "z": z, "w": w}
+            out.append({"timestamp": stamp, "parent_frame_id": parent, "child_frame_id": child,
+                        "translation": translation, "rotation": rotation})
         return out
 
 
@@ -408,7 +420,8 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
                 except Exception:  # noqa: BLE001 - lcm's decoders raise ValueError, struct.error, ...
                     stats["undecodable"][c] = stats["undecodable"].get(c, 0) + 1
                     continue
-                if keep is not None and (getattr(m, "instance", keep) != keep or getattr(m, "target", 0) not in (0, keep)):
+                if keep is not None and (getattr(m, "instance", keep) != keep
+                                         or getattr(m, "target", 0) not in (0, keep)):
                     stats["other_instance"] += 1
                     continue
                 log_time = ev.timestamp * 1000

@@ -55,7 +55,8 @@ def _commands():
     q.step_height, q.occupancy, q.stiffness, q.damping = 0.07, math.nan, math.nan, math.nan
     q.k_x, q.k_y, q.k_theta = math.nan, 0.5, math.nan
     link = t.link_health_t()
-    link.utime, link.backend, link.sent, link.latency_mean, link.instance = 2_100_000, "go1-low", 2100, 2.5e-4, INSTANCE
+    link.utime, link.backend, link.sent, link.latency_mean = 2_100_000, "go1-low", 2100, 2.5e-4
+    link.instance = INSTANCE
     return [(2_000_500, ch.CMD_VEL, v), (2_200_000, ch.CMD_MODE, m), (2_300_000, ch.CMD_PATH, p),
             (2_400_000, ch.CMD_PARAMS, q), (2_100_000, ch.LINK, link)]
 
@@ -165,7 +166,7 @@ def test_every_field_and_time_equals_the_lcm_log(run, mcap_messages):
 def test_every_message_matches_its_json_schema(mcap_messages):
     import jsonschema
     validators = {}
-    for i, (topic, name, _, schema, _, _, _, data) in enumerate(mcap_messages):
+    for i, (topic, _, _, schema, _, _, _, data) in enumerate(mcap_messages):
         if topic not in validators:
             s = json.loads(schema)
             jsonschema.Draft202012Validator.check_schema(s)
@@ -202,8 +203,9 @@ def _chain(transforms, frame, stop):
 
 
 def test_transforms_chain_to_the_controllers_feet_and_pinocchios(run, mcap_messages, repo):
-    import pinocchio as pin
     import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
     urdf = repo / "models" / "go1" / "go1.urdf"
     links = {e.get("name") for e in ET.parse(urdf).getroot().findall("link")}
     decoded = _decoded(run)
