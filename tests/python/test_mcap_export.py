@@ -69,7 +69,8 @@ def run(repo, tmp_path_factory):
     base = d / "base.lcm"
     r = subprocess.run([str(exe), "sim", "--no-lcm", "--quiet", "--duration", "3", "--gait", "trot", "--log-timing",
                         "--set", "controller.pose_source=estimator", "--at", "2.7:estop",
-                        "--instance-id", str(INSTANCE), "--log", str(base)], capture_output=True, text=True, timeout=300)
+                        "--instance-id", str(INSTANCE), "--log", str(base)],
+                       capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     events = _events(base)
     extra = [(c, ts, m.encode()) for ts, c, m in _commands()]
