@@ -354,6 +354,8 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
         raise ExportError(f"--mcap {out}: the folder {out.parent} does not exist")
     if out.is_dir():
         raise ExportError(f"--mcap {out} is a folder: give the MCAP file's name")
+    if out.resolve() == pathlib.Path(log).resolve():
+        raise ExportError(f"--mcap {out} is the LCM log itself")
     types = lcm_types()
     joints = UrdfJoints(urdf)
 

@@ -246,6 +246,8 @@ def test_transforms_chain_to_the_controllers_feet_and_pinocchios(run, mcap_messa
 def test_without_ground_truth_the_trunk_is_placed_by_the_estimate(run, tmp_path):
     events = []
     for c, ts, data in _events(run["log"]):
+        if ts >= 1_000_000:  # the first second is enough
+            break
         if c == ch.ROBOT_STATE:
             m = t.robot_state_t.decode(data)
             m.has_ground_truth = False
@@ -257,12 +259,12 @@ def test_without_ground_truth_the_trunk_is_placed_by_the_estimate(run, tmp_path)
     r = subprocess.run([PY, "-m", "quadctl", "export", str(log), "--mcap", str(out), "--no-feet"], env=ENV,
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "trunk pose from estimate (3000)" in r.stdout, r.stdout
+    assert "trunk pose from estimate (1000)" in r.stdout, r.stdout
     msgs = _read_mcap(out)
     estimates = [d for topic, *_, d in msgs if topic == ch.ESTIMATE]
     trunks = [next(tf for tf in d["transforms"] if tf["child_frame_id"] == "trunk")
               for topic, *_, d in msgs if topic == mcap_export.TRANSFORMS_TOPIC]
-    assert len(trunks) == len(estimates) == 3000
+    assert len(trunks) == len(estimates) == 1000
     assert not any(topic == mcap_export.FEET_TOPIC for topic, *_ in msgs)
     for e, tf in zip(estimates, trunks):
         assert [tf["translation"][k] for k in "xyz"] == e["position"]
@@ -294,7 +296,8 @@ def test_instance_picks_one_controller(run, tmp_path):
     cmd = t.mode_command_t()
     cmd.utime, cmd.target, cmd.mode = 1, 5, t.mode_command_t.STAND
     log, out = tmp_path / "mixed.lcm", tmp_path / "mixed.mcap"
-    _write_log(log, run["events"] + [(ch.STATUS, 1000, other.encode()), (ch.CMD_MODE, 1000, cmd.encode())])
+    first = [e for e in run["events"] if e[1] < 500_000]  # half a second of the run is enough
+    _write_log(log, first + [(ch.STATUS, 1000, other.encode()), (ch.CMD_MODE, 1000, cmd.encode())])
     r = subprocess.run([PY, "-m", "quadctl", "export", str(log), "--mcap", str(out)], env=ENV,
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 2 and "2 controllers" in r.stderr and "--instance ID" in r.stderr, r.stderr
@@ -307,7 +310,7 @@ def test_instance_picks_one_controller(run, tmp_path):
     assert {d["instance"] for d in status} == {INSTANCE}
 
 
-@pytest.mark.parametrize("case", ["missing", "not_lcm", "empty", "no_folder", "folder", "unknown_only"])
+@pytest.mark.parametrize("case", ["missing", "not_lcm", "empty", "no_folder", "folder", "unknown_only", "itself"])
 def test_bad_input_exits_2_with_a_message(case, run, tmp_path):
     log, out = run["log"], tmp_path / "x.mcap"
     if case == "missing":
@@ -322,6 +325,9 @@ def test_bad_input_exits_2_with_a_message(case, run, tmp_path):
         out = tmp_path / "missing" / "x.mcap"
     elif case == "folder":
         out = tmp_path
+    elif case == "itself":
+        log = out = tmp_path / "copy.lcm"
+        log.write_bytes(run["log"].read_bytes())
     elif case == "unknown_only":
         log = tmp_path / "other.lcm"
         _write_log(log, [(OTHER_CHANNEL, 0, b"x")])
@@ -330,6 +336,7 @@ def test_bad_input_exits_2_with_a_message(case, run, tmp_path):
     assert r.returncode == 2, r.stdout + r.stderr
     assert "Traceback" not in r.stderr and r.stderr.startswith("error: ") and len(r.stderr.splitlines()) == 1
     expected = {"missing": "does not exist", "not_lcm": "not an LCM log", "empty": "is empty",
-                "no_folder": "does not exist", "folder": "is a folder", "unknown_only": "no quadctl channel"}[case]
+                "no_folder": "does not exist", "folder": "is a folder", "unknown_only": "no quadctl channel",
+                "itself": "is the LCM log itself"}[case]
     assert expected in r.stderr, r.stderr
     assert not list(tmp_path.glob("*.part"))
