@@ -46,6 +46,10 @@ class ExportError(ValueError):
     """Bad input (file, log, URDF, message definition): the message names it."""
 
 
+def _obj(props, description=""):
+    return {"type": "object", "description": description, "properties": props, "required": list(props)}
+
+
 # ---- JSON Schemas of the LCM types ----------------------------------------------------------------
 
 # The fields whose values are a type's constants: (type, field) -> (type holding them, prefix,
@@ -99,8 +103,9 @@ def _drop_own_line_comments(body):
 
 def _scalar_schema(lcm_type):
     if lcm_type == "double" or lcm_type == "float":
-        # JSON has no NaN or infinity: such a value is written as null
-        return {"type": ["number", "null"]}
+        # JSON has no NaN or infinity: such a value is written as null. The type stays "number":
+        # Foxglove's JSON Schema reader takes one type per field (no ["number", "null"]).
+        return {"type": "number"}
     if lcm_type == "boolean":
         return {"type": "boolean"}
     if lcm_type == "string":
@@ -111,14 +116,32 @@ def _scalar_schema(lcm_type):
     raise ExportError(f"LCM type '{lcm_type}' has no JSON Schema here")
 
 
-def _values_text(consts, prefix, exclude):
-    return ", ".join(f"{v} = {k[len(prefix):].lower()}" for k, v in sorted(consts.items(), key=lambda kv: kv[1])
-                     if k.startswith(prefix) and k not in exclude)
+def _values(consts, prefix, exclude):
+    """[(value, name)] of the constants named PREFIX* (the name lower case without the prefix)."""
+    return [(v, k[len(prefix):].lower()) for k, v in sorted(consts.items(), key=lambda kv: kv[1])
+            if k.startswith(prefix) and k not in exclude]
+
+
+# Types whose enum fields the controller itself writes: their values are always one of the constants,
+# so the schema lists them as oneOf/const, which Foxglove shows by name. A command's fields hold what
+# a sender sent (a rejected value is logged too): their values are named in the description only.
+_ENUMS_AS_ONE_OF = {"controller_state_t", "status_t", "body_estimate_t"}
+AXES = ("x", "y", "z")
+
+
+def _to_list(v):
+    return list(v)
+
+
+def _to_vectors(v):
+    return [{"x": a[0], "y": a[1], "z": a[2]} for a in v]
 
 
 def json_schema(name, lcm_dir=LCM_TYPES):
-    """(JSON Schema (draft 2020-12) of the LCM type `name` from lcm_types/NAME.lcm, [boolean array
-    fields], [float fields]) — the last two for the encoder."""
+    """(JSON Schema (draft 2020-12) of the LCM type `name` from lcm_types/NAME.lcm, {field: function
+    that turns lcm's decoded value into the schema's}) for the fields whose value changes form:
+    boolean arrays (lcm's decoder gives a map) and [n][3] arrays, whose rows become {x, y, z}
+    objects (Foxglove's JSON Schema reader has no arrays of arrays)."""
     definitions = {}
 
     def read(type_name):
@@ -131,23 +154,35 @@ def json_schema(name, lcm_dir=LCM_TYPES):
         return definitions[type_name]
 
     intro, fields, consts = read(name)
-    props, booleans = {}, []
+    props, convert = {}, {}
     for lcm_type, field, dims, comment in fields:
         s = _scalar_schema(lcm_type)
         text = comment
         if (name, field) in ENUM_FIELDS:
             owner, prefix, exclude = ENUM_FIELDS[(name, field)]
-            text = f"{text}; values: {_values_text(read(owner)[2], prefix, exclude)}".lstrip("; ")
+            values = _values(read(owner)[2], prefix, exclude)
+            text = f"{text}; values: {', '.join(f'{v} = {n}' for v, n in values)}".lstrip("; ")
+            if name in _ENUMS_AS_ONE_OF:
+                s = {"oneOf": [{"title": n, "const": v} for v, n in values]}
         if lcm_type in ("double", "float"):
             text = f"{text} (null: NaN or infinite)".strip()
-        for d in reversed(dims):
+        if len(dims) == 2:
+            if dims[1] != 3:
+                raise ExportError(f"lcm_types/{name}.lcm: {field}{dims}: only [n][3] arrays are exported")
+            s = _obj({a: s for a in AXES}, "x, y, z")
+            convert[field] = _to_vectors
+            dims = dims[:1]
+        elif len(dims) > 2:
+            raise ExportError(f"lcm_types/{name}.lcm: {field}{dims}: arrays of more than 2 dimensions")
+        if dims:
+            d = dims[0]
             s = {"type": "array", "items": s}
             if isinstance(d, int):
                 s.update(minItems=d, maxItems=d)
             else:
                 s["description"] = f"{d} elements"
-        if dims and lcm_type == "boolean":
-            booleans.append(field)
+            if lcm_type == "boolean":
+                convert[field] = _to_list
         if text:
             s["description"] = f"{text}; {s['description']}" if "description" in s else text
         props[field] = s
@@ -157,7 +192,7 @@ def json_schema(name, lcm_dir=LCM_TYPES):
     schema = {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": f"quadctl_lcm.{name}",
               "description": description.strip(), "type": "object", "properties": props,
               "required": list(props), "additionalProperties": False}
-    return schema, booleans
+    return schema, convert
 
 
 def lcm_types():
@@ -168,8 +203,6 @@ def lcm_types():
 
 # ---- Foxglove's well-known types, as JSON Schemas (docs.foxglove.dev, "Message schemas") -------
 
-def _obj(props, description=""):
-    return {"type": "object", "description": description, "properties": props, "required": list(props)}
 
 
 _NUM = {"type": "number"}
@@ -181,7 +214,7 @@ _COLOR = _obj({"r": _NUM, "g": _NUM, "b": _NUM, "a": _NUM})
 _FRAME_TRANSFORM = _obj({"timestamp": _TIME, "parent_frame_id": {"type": "string"},
                          "child_frame_id": {"type": "string"}, "translation": _VEC3, "rotation": _QUAT},
                         "A transform between two reference frames in 3D space")
-_ARRAY = {"type": "array"}
+_ARRAY = {"type": "array", "items": _obj({}, "not used here")}  # Foxglove's reader wants `items`
 _SPHERE = _obj({"pose": _obj({"position": _VEC3, "orientation": _QUAT}), "size": _VEC3, "color": _COLOR})
 _SCENE_ENTITY = _obj({"timestamp": _TIME, "frame_id": {"type": "string"}, "id": {"type": "string"},
                       "lifetime": _obj({"sec": {"type": "integer"}, "nsec": {"type": "integer"}}),
@@ -383,10 +416,10 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
             w = Writer(f, compression={"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                                        "none": CompressionType.NONE}[compression])
             w.start(profile="", library="quadctl export (mcap-python)")
-            chan, booleans = {}, {}
+            chan, convert = {}, {}
             for c in known:
                 name = types[c].__name__
-                schema, booleans[c] = json_schema(name)
+                schema, convert[c] = json_schema(name)
                 sid = w.register_schema(name=f"quadctl_lcm.{name}", encoding="jsonschema",
                                         data=json.dumps(schema).encode())
                 chan[c] = w.register_channel(c, "json", sid, {"lcm_type": f"quadctl_lcm.{name}"})
@@ -428,8 +461,8 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
                     continue
                 log_time = ev.timestamp * 1000
                 d = {k: getattr(m, k) for k in fields[c]}
-                for k in booleans[c]:
-                    d[k] = list(d[k])
+                for k, f in convert[c].items():
+                    d[k] = f(d[k])
                 utime = d["utime"]
                 publish = utime * 1000 if utime >= 0 else log_time
                 n[c] += 1

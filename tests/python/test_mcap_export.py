@@ -117,9 +117,14 @@ def _decoded(run):
 
 
 def _lcm_value(v):
+    """What the JSON holds for lcm's decoded value: NaN and infinities null, rows of [n][3] arrays
+    {x, y, z}."""
     if isinstance(v, float):
         return v if math.isfinite(v) else None
     if isinstance(v, (tuple, list, map)):
+        v = list(v)
+        if v and isinstance(v[0], (tuple, list)):
+            return [dict(zip("xyz", _lcm_value(row), strict=True)) for row in v]
         return [_lcm_value(x) for x in v]
     return v
 
@@ -164,12 +169,50 @@ def test_every_field_and_time_equals_the_lcm_log(run, mcap_messages):
     assert by_topic[ch.CMD_PATH][0][2]["waypoints_y"][2] == 1.0 / 3.0
 
 
+def _allow_null_numbers(schema):
+    """The schema with null allowed wherever it says number: the export writes NaN as null, and the
+    file's schemas say "number" alone, the one type Foxglove's reader takes (_foxglove_can_read)."""
+    if isinstance(schema, dict):
+        out = {k: _allow_null_numbers(v) for k, v in schema.items()}
+        if schema.get("type") == "number":
+            out["type"] = ["number", "null"]
+        return out
+    if isinstance(schema, list):
+        return [_allow_null_numbers(v) for v in schema]
+    return schema
+
+
+def _foxglove_can_read(schema, where):
+    """The rules of Foxglove's JSON Schema reader (the mcap repository's TypeScript support package,
+    parseJsonSchema), restated: an object's every property is a boolean, string, number, integer,
+    object, or array, or a oneOf of numeric consts; an array has `items` of one of those scalar types
+    or an object: no arrays of arrays, no type lists."""
+    assert schema.get("type") == "object", where
+    for name, field in schema["properties"].items():
+        at = f"{where}.{name}"
+        if "oneOf" in field:
+            assert all(isinstance(a.get("const"), int) and a.get("title") for a in field["oneOf"]), at
+            continue
+        kind = field.get("type")
+        assert kind in ("boolean", "string", "number", "integer", "object", "array"), (at, kind)
+        if kind == "object":
+            _foxglove_can_read(field, at)
+        elif kind == "array":
+            items = field.get("items")
+            assert isinstance(items, dict), f"{at}: an array without items"
+            assert items.get("type") in ("boolean", "string", "number", "integer", "object"), (at, items.get("type"))
+            if items["type"] == "object":
+                _foxglove_can_read(items, at + "[]")
+
+
 def test_every_message_matches_its_json_schema(mcap_messages):
     import jsonschema
     validators = {}
     for i, (topic, _, _, schema, _, _, _, data) in enumerate(mcap_messages):
         if topic not in validators:
             s = json.loads(schema)
+            _foxglove_can_read(s, topic)
+            s = _allow_null_numbers(s)
             jsonschema.Draft202012Validator.check_schema(s)
             validators[topic] = jsonschema.Draft202012Validator(s)
         if i % 7 == 0 or topic not in (ch.CONTROLLER_STATE, ch.ROBOT_STATE, ch.ESTIMATE, ch.TIMING,
@@ -179,7 +222,9 @@ def test_every_message_matches_its_json_schema(mcap_messages):
     # the schema says what the values mean: the modes' names from the type's constants
     s = json.loads(next(m[3] for m in mcap_messages if m[0] == ch.CONTROLLER_STATE))
     assert "4 = trot" in s["properties"]["mode"]["description"]
-    assert s["properties"]["foot"]["items"]["maxItems"] == 3 and s["properties"]["foot"]["maxItems"] == 4
+    assert {"title": "trot", "const": t.controller_state_t.MODE_TROT} in s["properties"]["mode"]["oneOf"]
+    foot = s["properties"]["foot"]
+    assert foot["maxItems"] == 4 and list(foot["items"]["properties"]) == ["x", "y", "z"]
 
 
 def _matrix(tf):
