@@ -4,8 +4,9 @@ Every quadctl channel of the log becomes an MCAP channel of the same name, its m
 JSON Schema generated from the message definition (lcm_types/*.lcm: field names, types, array
 sizes, the comments and the type's constants as descriptions), so Foxglove plots every field with
 no plugin. Derived channels in Foxglove's well-known types (JSON encoding) add the 3D view and the
-log: `/transforms` (foxglove.FrameTransforms: world -> trunk and every URDF joint's parent link ->
-child link, one message per robot_state_t), `/feet` (foxglove.SceneUpdate: the feet's references
+log: `/robot_description` (the URDF's text, once, which Foxglove's URDF layer reads),
+`/transforms` (foxglove.FrameTransforms: world -> trunk and every URDF joint's parent link -> child
+link, one message per robot_state_t), `/feet` (foxglove.SceneUpdate: the feet's references
 and measured positions as spheres in the trunk frame, one per controller_state_t) and `/log`
 (foxglove.Log: one per status_t event). docs/foxglove.md says how to open it.
 
@@ -39,6 +40,7 @@ LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = ("hip", "thigh", "calf")  # q[3 * leg + joint], docs/design.md §6; names as in the URDF
 WORLD_FRAME = "world"
 TRANSFORMS_TOPIC, FEET_TOPIC, LOG_TOPIC = "/transforms", "/feet", "/log"
+ROBOT_DESCRIPTION_TOPIC = "/robot_description"  # the topic Foxglove's URDF layer reads the robot from
 _LCM_MAGIC = b"\xed\xa1\xda\x01"
 
 
@@ -221,7 +223,9 @@ _SCENE_ENTITY = _obj({"timestamp": _TIME, "frame_id": {"type": "string"}, "id": 
                       "frame_locked": {"type": "boolean"}, "metadata": _ARRAY, "arrows": _ARRAY, "cubes": _ARRAY,
                       "spheres": {"type": "array", "items": _SPHERE}, "cylinders": _ARRAY, "lines": _ARRAY,
                       "triangles": _ARRAY, "texts": _ARRAY, "models": _ARRAY})
-FOXGLOVE_SCHEMAS = {
+FOXGLOVE_SCHEMAS = {  # and one of ROS's:
+    # the URDF text, as ROS's std_msgs/String carries it (the `data` field is what Foxglove reads)
+    "std_msgs/String": _obj({"data": {"type": "string", "description": "the robot's URDF"}}, "The URDF"),
     "foxglove.FrameTransforms": _obj({"transforms": {"type": "array", "items": _FRAME_TRANSFORM}},
                                      "An array of FrameTransform messages"),
     "foxglove.SceneUpdate": _obj({"deletions": _ARRAY, "entities": {"type": "array", "items": _SCENE_ENTITY}},
@@ -296,6 +300,7 @@ class UrdfJoints:
         if len(roots) != 1:
             raise ExportError(f"URDF {path}: {len(roots)} root links ({', '.join(roots)}), want one")
         self.root = roots[0]
+        self.text = path.read_text()
         indices = sorted(i for *_, i in self.joints if i is not None)
         if indices != list(range(12)):
             raise ExportError(f"URDF {path}: the 12 leg joints are not all there")
@@ -393,9 +398,10 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
     joints = UrdfJoints(urdf)
 
     # pass 1: which channels, which controllers (the last 8 bytes of the telemetry, commander.instance_of)
-    counts, present = {}, {}
+    counts, present, first_time = {}, {}, None
     for ev in lcm.EventLog(str(log), "r"):
         present[ev.channel] = present.get(ev.channel, 0) + 1
+        first_time = ev.timestamp if first_time is None else min(first_time, ev.timestamp)
         if ev.channel in ch.PUBLISHED_CHANNELS:
             i = commander.instance_of(ev.channel, ev.data)
             if i is not None:
@@ -432,7 +438,16 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
                     sid = w.register_schema(name=schema_name, encoding="jsonschema",
                                             data=json.dumps(FOXGLOVE_SCHEMAS[schema_name]).encode())
                     derived[topic] = w.register_channel(topic, "json", sid)
+            sid = w.register_schema(name="std_msgs/String", encoding="jsonschema",
+                                    data=json.dumps(FOXGLOVE_SCHEMAS["std_msgs/String"]).encode())
+            derived[ROBOT_DESCRIPTION_TOPIC] = w.register_channel(ROBOT_DESCRIPTION_TOPIC, "json", sid,
+                                                                  {"source": str(urdf)})
             n = dict.fromkeys(list(chan) + list(derived), 0)
+            # the URDF once, at the log's first time stamp
+            n[ROBOT_DESCRIPTION_TOPIC] = 1
+            start = first_time * 1000
+            w.add_message(derived[ROBOT_DESCRIPTION_TOPIC], start, to_json({"data": joints.text}), publish_time=start,
+                          sequence=1)
             fields = {c: types[c].__slots__ for c in known}
             pending = None  # the robot_state_t whose transforms wait for its tick's estimate
 

@@ -146,6 +146,7 @@ def test_every_channel_becomes_a_json_channel_with_every_message(run, mcap_messa
     assert counts[mcap_export.TRANSFORMS_TOPIC] == len(decoded[ch.ROBOT_STATE])
     assert counts[mcap_export.FEET_TOPIC] == len(decoded[ch.CONTROLLER_STATE])
     assert counts[mcap_export.LOG_TOPIC] == len(decoded[ch.STATUS])
+    assert counts[mcap_export.ROBOT_DESCRIPTION_TOPIC] == 1
     assert OTHER_CHANNEL not in counts
     assert f"skipped: 3 events of channel {OTHER_CHANNEL}" in run["stdout"]
     assert f"skipped: 1 events of {ch.CMD_VEL} that do not decode" in run["stdout"]
@@ -218,7 +219,9 @@ def test_every_message_matches_its_json_schema(mcap_messages):
         if i % 7 == 0 or topic not in (ch.CONTROLLER_STATE, ch.ROBOT_STATE, ch.ESTIMATE, ch.TIMING,
                                        mcap_export.TRANSFORMS_TOPIC, mcap_export.FEET_TOPIC):
             validators[topic].validate(data)
-    assert len(validators) == 13
+    assert len(validators) == 14
+    urdf = next(d for topic, *_, d in mcap_messages if topic == mcap_export.ROBOT_DESCRIPTION_TOPIC)
+    assert urdf["data"] == mcap_export.DEFAULT_URDF.read_text()
     # the schema says what the values mean: the modes' names from the type's constants
     s = json.loads(next(m[3] for m in mcap_messages if m[0] == ch.CONTROLLER_STATE))
     assert "4 = trot" in s["properties"]["mode"]["description"]
