@@ -15,6 +15,7 @@ TOOLS = {
     "sweep": ("quadctl.sweep", "parameter sweeps of quadctl sim on Ray: results table and success-rate maps"),
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
+    "export": ("quadctl.mcap_export", "an LCM log as an MCAP file for Foxglove (every channel, 3D transforms, log)"),
 }
 
 
