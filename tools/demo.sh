@@ -4,7 +4,7 @@
 # gains, headless and as fast as possible; then the figures. Everything goes to out/demo/:
 #   run.lcm (LCM log of every telemetry message), summary.json, the paper's figures from the log
 #   (path, body, feet, foot errors, torques, gait diagram, timing, modes), report.html, and the
-#   Bezier step checker's figures in out/demo/bezier/.
+#   Bezier step checker's figures in out/demo/bezier/, and run.mcap (the log for Foxglove).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
@@ -16,6 +16,9 @@ echo
 echo "[demo] figures and the run report from the log"
 .venv/bin/python -m quadctl plot out/demo/run.lcm --out out/demo
 .venv/bin/python -m quadctl report out/demo/run.lcm --summary out/demo/summary.json --out out/demo/report.html
+echo
+echo "[demo] the log as MCAP for Foxglove (docs/foxglove.md)"
+.venv/bin/python -m quadctl export out/demo/run.lcm --mcap out/demo/run.mcap
 echo
 echo "[demo] the step curves of this configuration (Bezier step checker)"
 .venv/bin/python -m quadctl bezier --body-velocity 0.2 0.0 0.2 --out out/demo/bezier
