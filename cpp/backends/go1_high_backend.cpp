@@ -1,10 +1,6 @@
 #include "backends/go1_high_backend.hpp"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -13,17 +9,11 @@
 #include <cstdio>
 #include <cstring>
 
-#include "backends/go1_low_backend.hpp"  // is_loopback_ipv4, test_environment, add_period
+#include "backends/go1_low_backend.hpp"  // add_period
 
 namespace quadctl {
 
 namespace {
-
-double realtime_now() {
-  timespec t;
-  clock_gettime(CLOCK_REALTIME, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
 
 float clamped(double v, float lo, float hi, bool& clamped_any) {
   const float f = std::isnan(v) ? 0.0f : static_cast<float>(std::clamp(v, double(lo), double(hi)));
@@ -38,9 +28,7 @@ constexpr std::size_t kContentBegin = 22, kContentEnd = 1080;
 
 Go1HighBackend::Go1HighBackend(const Go1HighBackendOptions& options) : options_(options) {}
 
-Go1HighBackend::~Go1HighBackend() {
-  if (fd_ >= 0) ::close(fd_);
-}
+Go1HighBackend::~Go1HighBackend() = default;
 
 double Go1HighBackend::now() const {
   timespec t;
@@ -72,31 +60,7 @@ BackendStatus Go1HighBackend::configure() {
     return fail("shutdown stop %g s: expected 0.2 to 10 s", o.shutdown_stop);
   if (!(o.start_timeout > 0 && o.start_timeout <= 60) || o.start_states < 2)
     return fail("start timeout %g s / start states %d out of range", o.start_timeout, o.start_states);
-  in_addr robot{};
-  if (inet_pton(AF_INET, o.robot_ip.c_str(), &robot) != 1)
-    return fail("robot address '%s' is not an IPv4 address", o.robot_ip.c_str());
-  const bool loopback = is_loopback_ipv4(o.robot_ip);
-  if (!loopback && test_environment())
-    return fail("robot address %s refused: QUADCTL_TEST or CI is set, and tests only ever talk to an "
-                "emulator on 127.0.0.1",
-                o.robot_ip.c_str());
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) return fail("socket: %s", std::strerror(errno));
-  const int on = 1;
-  setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on));
-  sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_port = htons(static_cast<uint16_t>(o.local_port));
-  local.sin_addr.s_addr = loopback ? htonl(INADDR_LOOPBACK) : htonl(INADDR_ANY);
-  if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local)) != 0)
-    return fail("bind to local port %d: %s (another quadctl or SDK program running?)", o.local_port,
-                std::strerror(errno));
-  sockaddr_in peer{};
-  peer.sin_family = AF_INET;
-  peer.sin_port = htons(static_cast<uint16_t>(o.robot_port));
-  peer.sin_addr = robot;
-  if (::connect(fd_, reinterpret_cast<sockaddr*>(&peer), sizeof(peer)) != 0)
-    return fail("connect to %s:%d: %s", o.robot_ip.c_str(), o.robot_port, std::strerror(errno));
+  if (!link_.open(o.robot_ip, o.robot_port, o.local_port)) return fail("%s", link_.error());
   return BackendStatus::Ok;
 }
 
@@ -123,40 +87,20 @@ Go1HighCmd Go1HighBackend::high_cmd(const HighLevelCommand& c, bool* clamped_out
 
 BackendStatus Go1HighBackend::send(const Go1HighCmd& cmd) {
   encode_high_cmd(cmd, tx_.data());
-  last_send_time_ = realtime_now();
-  const ssize_t n = ::send(fd_, tx_.data(), tx_.size(), MSG_DONTWAIT);
-  if (n == static_cast<ssize_t>(tx_.size())) {
-    ++stats_.sent;
-    return BackendStatus::Ok;
-  }
-  ++stats_.send_errors;
-  if (n < 0 && (errno == EBADF || errno == ENOTSOCK)) return fail("send: %s", std::strerror(errno));
+  if (!link_.send(tx_.data(), tx_.size())) return fail("%s", link_.error());
   return BackendStatus::Ok;
 }
 
 int Go1HighBackend::drain(bool* got_valid) {
   *got_valid = false;
-  double arrival = 0.0;
+  double arrival = 0.0, newest_arrival = 0.0;
   for (;;) {
-    iovec iov{rx_.data(), rx_.size()};
-    alignas(cmsghdr) char control[128];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof(control);
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    const long n = link_.receive(rx_.data(), rx_.size(), &arrival);
+    if (n == 0) break;
     if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-      if (errno == EINTR) continue;
-      if (errno == ECONNREFUSED) {  // an earlier send met a closed port: the robot is not there
-        ++stats_.send_errors;
-        continue;
-      }
-      fail("receive: %s", std::strerror(errno));
+      fail("%s", link_.error());
       return -1;
     }
-    ++stats_.datagrams;
     const WireStatus ws = decode_high_state(rx_.data(), static_cast<std::size_t>(n), state_);
     if (ws == WireStatus::BadCrc) {
       ++stats_.crc_errors;
@@ -179,26 +123,14 @@ int Go1HighBackend::drain(bool* got_valid) {
       std::memcpy(sample_.data(), rx_.data(), kHighStateLength);
       fresh_ = true;
     }
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts;
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        arrival = ts.tv_sec + 1e-9 * ts.tv_nsec;
-      }
+    newest_arrival = arrival;
   }
-  if (*got_valid && arrival > 0.0 && last_send_time_ > 0.0) {
-    const double latency = arrival - last_send_time_;
-    if (latency >= 0.0 && latency < 1.0) {
-      stats_.latency_sum += latency;
-      stats_.latency_max = std::max(stats_.latency_max, latency);
-      ++stats_.latency_n;
-    }
-  }
+  if (*got_valid) link_.note_latency(newest_arrival);
   return 0;
 }
 
 BackendStatus Go1HighBackend::activate() {
-  if (fd_ < 0) return fail("activate before configure");
+  if (!link_.is_open()) return fail("activate before configure");
   Go1HighCmd idle;  // mode 0: the robot stays as it is
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
@@ -328,7 +260,7 @@ BackendStatus Go1HighBackend::write(const HighLevelCommand& command) {
 }
 
 BackendStatus Go1HighBackend::deactivate() {
-  if (fd_ < 0) return BackendStatus::Ok;
+  if (!link_.is_open()) return BackendStatus::Ok;
   // Shutdown: a robot on its feet stops (zero velocity), then stands; one standing down or in
   // damping keeps that command (it is not made to stand up on the way out).
   const bool down = last_mode_ == SportCommand::StandDown || last_mode_ == SportCommand::Damping;

@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <string>
 
+#include "backends/go1_udp_link.hpp"
 #include "backends/go1_wire.hpp"
 #include "control/high_level_io.hpp"
 
@@ -93,16 +94,16 @@ class Go1HighBackend : public HighLevelBackend {
   double now() const;  // [s] monotonic
 
   Go1HighBackendOptions options_;
-  int fd_ = -1;
+  LinkHealth stats_;
+  Go1UdpLink link_{stats_};
   Go1HighState state_;  // newest valid
   bool have_state_ = false;
   std::array<uint8_t, kHighStateLength> sample_{};  // the content of the last refresh
-  double start_time_ = 0.0, last_valid_time_ = 0.0, last_change_time_ = 0.0, last_send_time_ = 0.0;
+  double start_time_ = 0.0, last_valid_time_ = 0.0, last_change_time_ = 0.0;
   bool link_lost_ = false, stale_ = false, fresh_ = false;
   static constexpr int kFreshAgainRefreshes = 10;  // timely refreshes in a row that end a stale state
   int timely_refreshes_ = 0;
   SportCommand last_mode_ = SportCommand::Idle;
-  LinkHealth stats_;
   Go1HighRefreshStats refresh_;
   std::array<uint8_t, 2048> rx_{};
   std::array<uint8_t, kHighCmdLength> tx_{};

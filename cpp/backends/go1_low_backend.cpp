@@ -2,11 +2,7 @@
 
 #include "backends/go1_sensor_model.hpp"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -27,12 +23,6 @@ constexpr const char* kJointNames[kNumJoints] = {"FR_hip",   "FR_thigh", "FR_cal
 // backend says motor_off (the state may lag the command by a tick or two).
 constexpr int kModeMismatchTicks = 10;
 
-double realtime_now() {
-  timespec t;
-  clock_gettime(CLOCK_REALTIME, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 }  // namespace
 
 void add_period(timespec& t, double period) {
@@ -43,23 +33,9 @@ void add_period(timespec& t, double period) {
   }
 }
 
-bool test_environment() {
-  const char* t = std::getenv("QUADCTL_TEST");
-  const char* ci = std::getenv("CI");
-  return (t && *t) || (ci && *ci);
-}
-
-bool is_loopback_ipv4(const std::string& ip) {
-  in_addr a{};
-  if (inet_pton(AF_INET, ip.c_str(), &a) != 1) return false;
-  return (ntohl(a.s_addr) >> 24) == 127;
-}
-
 Go1LowBackend::Go1LowBackend(const Go1LowBackendOptions& options) : options_(options) {}
 
-Go1LowBackend::~Go1LowBackend() {
-  if (fd_ >= 0) ::close(fd_);
-}
+Go1LowBackend::~Go1LowBackend() = default;
 
 double Go1LowBackend::now() const {
   timespec t;
@@ -91,34 +67,7 @@ BackendStatus Go1LowBackend::configure() {
   if (!(o.start_timeout > 0 && o.start_timeout <= 60) || o.start_fresh_states < 1)
     return fail("start timeout %g s / fresh states %d out of range", o.start_timeout, o.start_fresh_states);
   if (!(o.damping_kd >= 0 && o.damping_kd <= 10)) return fail("damping Kd %g: expected 0..10", o.damping_kd);
-  in_addr robot{};
-  if (inet_pton(AF_INET, o.robot_ip.c_str(), &robot) != 1)
-    return fail("robot address '%s' is not an IPv4 address", o.robot_ip.c_str());
-  const bool loopback = is_loopback_ipv4(o.robot_ip);
-  if (!loopback && test_environment())
-    return fail("robot address %s refused: QUADCTL_TEST or CI is set, and tests only ever talk to an "
-                "emulator on 127.0.0.1",
-                o.robot_ip.c_str());
-
-  fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd_ < 0) return fail("socket: %s", std::strerror(errno));
-  const int on = 1;
-  setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof(on));  // kernel receive times (latency)
-  sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_port = htons(static_cast<uint16_t>(o.local_port));
-  // The SDK binds any address; against an emulator on loopback we stay on loopback.
-  local.sin_addr.s_addr = loopback ? htonl(INADDR_LOOPBACK) : htonl(INADDR_ANY);
-  if (::bind(fd_, reinterpret_cast<sockaddr*>(&local), sizeof(local)) != 0)
-    return fail("bind to local port %d: %s (another quadctl or SDK program running?)", o.local_port,
-                std::strerror(errno));
-  sockaddr_in peer{};
-  peer.sin_family = AF_INET;
-  peer.sin_port = htons(static_cast<uint16_t>(o.robot_port));
-  peer.sin_addr = robot;
-  // Connected: send() goes to the robot and only the robot's datagrams are received.
-  if (::connect(fd_, reinterpret_cast<sockaddr*>(&peer), sizeof(peer)) != 0)
-    return fail("connect to %s:%d: %s", o.robot_ip.c_str(), o.robot_port, std::strerror(errno));
+  if (!link_.open(o.robot_ip, o.robot_port, o.local_port)) return fail("%s", link_.error());
   return BackendStatus::Ok;
 }
 
@@ -137,40 +86,20 @@ void Go1LowBackend::damping_command(Go1LowCmd& cmd) const {
 BackendStatus Go1LowBackend::send(const Go1LowCmd& cmd) {
   encode_low_cmd(cmd, tx_.data(), &clamps_, options_.encrypted_crc);
   stats_.clamped = clamps_.total();
-  last_send_time_ = realtime_now();
-  const ssize_t n = ::send(fd_, tx_.data(), tx_.size(), MSG_DONTWAIT);
-  if (n == static_cast<ssize_t>(tx_.size())) {
-    ++stats_.sent;
-    return BackendStatus::Ok;
-  }
-  ++stats_.send_errors;  // buffer full, no route, port unreachable: the link watchdog decides
-  if (n < 0 && (errno == EBADF || errno == ENOTSOCK)) return fail("send: %s", std::strerror(errno));
+  if (!link_.send(tx_.data(), tx_.size())) return fail("%s", link_.error());
   return BackendStatus::Ok;
 }
 
 int Go1LowBackend::drain(bool* got_new) {
   *got_new = false;
-  double arrival = 0.0;
+  double arrival = 0.0, newest_arrival = 0.0;
   for (;;) {
-    iovec iov{rx_.data(), rx_.size()};
-    alignas(cmsghdr) char control[128];
-    msghdr msg{};
-    msg.msg_iov = &iov;
-    msg.msg_iovlen = 1;
-    msg.msg_control = control;
-    msg.msg_controllen = sizeof(control);
-    const ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    const long n = link_.receive(rx_.data(), rx_.size(), &arrival);
+    if (n == 0) break;
     if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
-      if (errno == EINTR) continue;
-      if (errno == ECONNREFUSED) {  // an earlier send met a closed port: the robot is not there
-        ++stats_.send_errors;
-        continue;
-      }
-      fail("receive: %s", std::strerror(errno));
+      fail("%s", link_.error());
       return -1;
     }
-    ++stats_.datagrams;
     Go1LowState s;
     const WireStatus ws = decode_low_state(rx_.data(), static_cast<std::size_t>(n), s);
     if (ws == WireStatus::BadCrc) {
@@ -201,27 +130,14 @@ int Go1LowBackend::drain(bool* got_new) {
     state_ = s;
     have_state_ = true;
     *got_new = true;
-    arrival = 0.0;
-    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c; c = CMSG_NXTHDR(&msg, c))
-      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-        timespec ts;
-        std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        arrival = ts.tv_sec + 1e-9 * ts.tv_nsec;
-      }
+    newest_arrival = arrival;
   }
-  if (*got_new && arrival > 0.0 && last_send_time_ > 0.0) {
-    const double latency = arrival - last_send_time_;
-    if (latency >= 0.0 && latency < 1.0) {
-      stats_.latency_sum += latency;
-      stats_.latency_max = std::max(stats_.latency_max, latency);
-      ++stats_.latency_n;
-    }
-  }
+  if (*got_new) link_.note_latency(newest_arrival);
   return 0;
 }
 
 BackendStatus Go1LowBackend::activate() {
-  if (fd_ < 0) return fail("activate before configure");
+  if (!link_.is_open()) return fail("activate before configure");
   // Start-up (docs/real-robot.md): zero-torque commands (InitCmdData: servo mode, PosStopF,
   // VelStopF, no gains) until the state is fresh: a run of valid states with an advancing tick.
   const Go1LowCmd zero_torque;
@@ -407,7 +323,7 @@ BackendStatus Go1LowBackend::write(const MotorCommands& commands) {
 }
 
 BackendStatus Go1LowBackend::deactivate() {
-  if (fd_ < 0) return BackendStatus::Ok;
+  if (!link_.is_open()) return BackendStatus::Ok;
   // Damping for shutdown_damping seconds, then stop (the SDK examples just stop sending).
   Go1LowCmd cmd;
   damping_command(cmd);

@@ -28,6 +28,7 @@
 #include <string>
 
 #include "backends/go1_safety.hpp"
+#include "backends/go1_udp_link.hpp"
 #include "backends/go1_wire.hpp"
 #include "control/robot_io.hpp"
 
@@ -86,13 +87,14 @@ class Go1LowBackend : public RobotBackend {
   double now() const;
 
   Go1LowBackendOptions options_;
-  int fd_ = -1;
+  LinkHealth stats_;
+  Go1UdpLink link_{stats_};
   Go1Safety safety_;
   Go1LowState state_;  // newest valid state
   Go1LowCmd cmd_;      // the command being built (slots 12..19 stay as InitCmdData left them)
   bool have_state_ = false;
   uint32_t first_tick_ = 0;
-  double last_valid_time_ = 0.0, last_send_time_ = 0.0;
+  double last_valid_time_ = 0.0;
   bool link_lost_ = false;
   RobotFault pending_fault_ = RobotFault::None;  // from the last write's safety layer
   int pending_fault_joint_ = -1;
@@ -101,17 +103,12 @@ class Go1LowBackend : public RobotBackend {
   int motor_fault_joint_ = -1;
   bool commanded_servo_ = false;
   std::array<double, kNumLegs> foot_floor_{};  // lowest footForce reading per leg
-  LinkHealth stats_;
   WireClamps clamps_;
   std::array<uint8_t, 2048> rx_{};
   std::array<uint8_t, kLowCmdLength> tx_{};
   char error_[256] = "";
 };
 
-// Whether `ip` is a loopback address (127.0.0.0/8); false when not an IPv4 address.
-bool is_loopback_ipv4(const std::string& ip);
-// Whether QUADCTL_TEST or CI is set: then only loopback robot addresses are accepted.
-bool test_environment();
 // t += period [s] (absolute-time pacing with clock_nanosleep).
 void add_period(timespec& t, double period);
 
