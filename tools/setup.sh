@@ -24,13 +24,19 @@ cd "$repo"
 #                            depending on it;
 #   libgl-dev libopengl-dev  Debian's mujocoConfig.cmake calls find_dependency(OpenGL) (headers,
 #                            libOpenGL, libGLX), which libmujoco-dev does not depend on;
-#   iproute2 util-linux      ip and unshare: the private network namespaces of the LCM tests.
+#   iproute2 util-linux      ip and unshare: the private network namespaces of the LCM tests;
+#   libegl1 libegl-mesa0 libgl1-mesa-dri
+#                            python -m quadctl replay (docs/replay.md): the mujoco wheel renders
+#                            headless through EGL (MUJOCO_GL=egl) with Mesa's software llvmpipe;
+#                            libegl-mesa0 does not depend on libgl1-mesa-dri, which holds llvmpipe
+#                            (swrast_dri.so), so it is named here (libgl-dev pulls it in too).
 # pybind11 comes from the venv (pyproject.toml's build requirements), not from Debian's older
 # pybind11-dev.
 debs=(build-essential cmake pkg-config
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
       liblcm-dev liblcm-bin libmujoco-dev libqhull-dev libgl-dev libopengl-dev libyaml-cpp-dev
-      libgtest-dev python3-dev python3-venv iproute2 util-linux)
+      libgtest-dev python3-dev python3-venv iproute2 util-linux
+      libegl1 libegl-mesa0 libgl1-mesa-dri)
 [ "$with_lint" = 1 ] && debs+=(clang-format)  # 14 on Debian 12: the version .clang-format is for
 missing=()
 for p in "${debs[@]}"; do

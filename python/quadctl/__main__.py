@@ -12,6 +12,7 @@ TOOLS = {
     "send": ("quadctl.commander", "send mode, velocity, path and parameter commands over LCM"),
     "teleop": ("quadctl.teleop", "keyboard driving in the terminal over LCM"),
     "monitor": ("quadctl.monitor", "live text dashboard of the controller's telemetry"),
+    "replay": ("quadctl.replay", "the Go1 in 3D from a log: an MP4 video (MuJoCo offscreen) and PNG stills"),
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
 }

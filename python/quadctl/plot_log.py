@@ -103,7 +103,9 @@ def _decode_fixed(raw, cls, lcm_file):
              for n in dt.names}
         ref = cls.decode(bytes(raw[0]))
         for n in dt.names:
-            if not np.array_equal(np.asarray(d[n][0]), np.asarray(getattr(ref, n)), equal_nan=True):
+            want = getattr(ref, n)  # lcm-gen decodes boolean arrays as map objects
+            want = list(want) if isinstance(want, map) else want
+            if not np.array_equal(np.asarray(d[n][0]), np.asarray(want), equal_nan=True):
                 raise ValueError(f"{cls.__name__}: layout mismatch at field {n}")
         return d
     except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
