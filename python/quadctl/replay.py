@@ -32,7 +32,7 @@ POSE_TEXT = {
     "truth": "ground truth (robot_state_t base_position, base_orientation)",
     "estimate": "the state estimate (body_estimate_t position, orientation)",
     "controller": "the controller's x, y, yaw (controller_state_t, moved from the robot frame to the trunk "
-                  "origin), roll and pitch of the IMU, height gait.base_height of the configuration (assumed)",
+                  "origin), roll and pitch of the IMU, height of the nominal stance (gait.base_height + the foot radius, assumed)",
 }
 # The follow camera: looks at the trunk origin from a fixed world direction (so the floor's path
 # moves under it), at this distance [m], azimuth and elevation [deg] (MuJoCo's free camera).
@@ -40,7 +40,8 @@ CAMERA_DISTANCE = 1.6
 CAMERA_AZIMUTH = -130.0
 CAMERA_ELEVATION = -25.0
 LEG_RGBA = ((0.90, 0.25, 0.20, 1.0), (0.20, 0.45, 0.90, 1.0), (0.95, 0.65, 0.10, 1.0), (0.20, 0.70, 0.30, 1.0))
-PATH_RGBA = (0.95, 0.95, 0.95, 1.0)
+PATH_RGBA = (0.15, 0.15, 0.15, 1.0)
+FLOOR_RGBA = (0.80, 0.82, 0.85, 1.0)
 MAX_FOOTPRINTS = 80    # the newest footprints drawn
 MAX_PATH_POINTS = 300  # the reference path is drawn as this many segments at most
 TOUCHDOWN_GAP = 0.05   # [s] out of contact before a contact counts as a touchdown
@@ -143,7 +144,7 @@ def poses(log, source, t, config=None):
     from . import _core, robot_config
     cfg = robot_config.load(config)
     model = _core.load_model_from_config(cfg)
-    h = cfg.controller.gait.base_height
+    h = cfg.gait.base_height
     feet = np.array([model.nominal_foot_position(leg, h) for leg in range(4)])
     front = cfg.body_frame == _core.BodyFrame.FRONT_SHOULDERS  # the robot frame (Eq. 33 / 39)
     point = np.array([*(feet[:2, :2].mean(axis=0) if front else feet[:, :2].mean(axis=0)), 0.0])
@@ -154,11 +155,21 @@ def poses(log, source, t, config=None):
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
     quat = quat_from_rpy(roll, pitch, c["yaw"][i])
-    pos = np.stack([c["x"][i], c["y"][i], np.full(len(t), h)], axis=-1) - rotate(quat, np.broadcast_to(point, (len(t), 3)))
+    # the robot frame's point at the nominal stance's height: the feet's centres base_height below
+    # the trunk, on the floor
+    pos = np.stack([c["x"][i], c["y"][i], np.full(len(t), h + FOOT_RADIUS)], axis=-1) - rotate(quat, np.broadcast_to(point, (len(t), 3)))
     return pos, quat
 
 
 # ---- the model -----------------------------------------------------------------------------------
+
+def import_mujoco():
+    """The mujoco module, with MUJOCO_GL=egl unless the user set it (read when mujoco is imported:
+    headless, Mesa's llvmpipe without a GPU; worker processes inherit it)."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import mujoco
+    return mujoco
+
 
 class Model:
     """models/go1/scene.xml in the mujoco wheel, with the qpos addresses of the trunk's free joint and
@@ -166,13 +177,16 @@ class Model:
     C++ backend does (cpp/backends/mujoco_backend.cpp)."""
 
     def __init__(self, width=640, height=480):
-        import mujoco
-        self.mj = mujoco
+        mujoco = self.mj = import_mujoco()
         self.model = mujoco.MjModel.from_xml_path(str(SCENE))
-        self.model.vis.global_.offwidth = max(width, self.model.vis.global_.offwidth)
-        self.model.vis.global_.offheight = max(height, self.model.vis.global_.offheight)
-        self.data = mujoco.MjData(self.model)
+        # The offscreen buffer of exactly the frame's size: a smaller viewport in a larger buffer
+        # renders with another frustum (seen with the wheel 4.1 on EGL).
+        self.model.vis.global_.offwidth, self.model.vis.global_.offheight = width, height
         m = self.model
+        floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MATERIAL, "floor")
+        if floor >= 0:  # lighter than the simulation's scene: the dark robot stands out on it
+            m.mat_rgba[floor] = FLOOR_RGBA
+        self.data = mujoco.MjData(m)
         trunk = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "trunk")
         if trunk < 0 or m.body_jntnum[trunk] < 1 or m.jnt_type[m.body_jntadr[trunk]] != mujoco.mjtJoint.mjJNT_FREE:
             raise ReplayError(f"{SCENE}: body 'trunk' with a free joint not found")
@@ -325,7 +339,7 @@ class Renderer:
             self._line([a[0], a[1], z], [b[0], b[1], z], 2.0, PATH_RGBA)
         if plan_["ref_on"][k]:
             ref = plan_["ref"][k]
-            self._geom(mj.mjtGeom.mjGEOM_CYLINDER, [0.02, 0.002, 0], [ref[0], ref[1], z], (1.0, 1.0, 1.0, 1.0))
+            self._geom(mj.mjtGeom.mjGEOM_CYLINDER, [0.02, 0.002, 0], [ref[0], ref[1], z], (0.1, 0.1, 0.1, 1.0))
         shown = np.flatnonzero(plan_["footprint_t"] <= t)[-MAX_FOOTPRINTS:]
         for n in shown:  # the footprints, per leg colour
             rgba = LEG_RGBA[plan_["footprint_leg"][n]]
@@ -488,7 +502,6 @@ def _run(args) -> int:
         raise ReplayError(f"--video {args.video}: the file must end in .mp4")
     if args.pose is not None and args.pose not in POSE_SOURCES:
         raise ReplayError(f"--pose '{args.pose}': expected one of {', '.join(POSE_SOURCES)}")
-    os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported (workers inherit it)
     started = time.monotonic()
     log = load(args.log, args.instance)
     t_log0 = max(log["controller"]["t"][0], log["robot"]["t"][0])

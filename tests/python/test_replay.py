@@ -80,7 +80,9 @@ def _robot_at(frame, background, pixel, half=2, threshold=25.0):
     assert half <= c < W - half and half <= r < H - half, f"pixel {pixel} outside the {W}x{H} frame"
     a = frame[r - half:r + half + 1, c - half:c + half + 1].astype(float)
     b = background[r - half:r + half + 1, c - half:c + half + 1].astype(float)
-    return float(np.abs(a - b).mean()) > threshold
+    diff = float(np.abs(a - b).mean())
+    print(f"pixel {pixel}: mean |frame - no robot| {diff:.1f}")
+    return diff > threshold
 
 
 def test_video_frames_size_duration_and_the_robot_where_the_log_puts_it(trot_log, tmp_path):
@@ -126,11 +128,12 @@ def test_video_frames_size_duration_and_the_robot_where_the_log_puts_it(trot_log
 def test_the_model_moves_as_the_controller_computes(trot_log):
     """The wheel's kinematics of scene.xml with the logged pose and joints puts each foot where the
     controller's URDF model (controller_state_t.foot, trunk frame) has it: same joint order, same
-    frames."""
+    frames. From 2.5 s (standing, trotting): lying, the controller clamps the joint angles into their
+    limits before its kinematics (LegDriver::measure)."""
     log = replay.load(trot_log)
     model = replay.Model()
     c, rs = log["controller"], log["robot"]
-    for k in np.linspace(0, len(c["t"]) - 1, 25).astype(int):
+    for k in np.linspace(np.searchsorted(c["t"], 2.5), len(c["t"]) - 1, 25).astype(int):
         j = replay.latest(rs["t"], c["t"][k])
         d = model.kinematics(model.qpos(rs["base_position"][j], rs["base_orientation"][j], rs["q"][j]))
         rot, origin = d.xmat[model.trunk].reshape(3, 3), d.xpos[model.trunk]
@@ -147,7 +150,9 @@ def test_controller_pose_is_the_trunk_origin(trot_log):
     truth, _ = replay.poses(log, "truth", t)
     ctrl, quat = replay.poses(log, "controller", t)
     np.testing.assert_allclose(ctrl[:, :2], truth[:, :2], atol=1e-6)
-    assert np.all(ctrl[:, 2] == pytest.approx(0.3))  # gait.base_height of the configuration
+    # the robot frame's point at the nominal stance's height (gait.base_height 0.3 m + the foot
+    # radius), the trunk's pitch from the IMU: the trunk origin within 1.5 cm of the truth
+    assert np.abs(ctrl[:, 2] - truth[:, 2]).max() < 0.015
     np.testing.assert_allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-12)
 
 
