@@ -32,7 +32,8 @@ POSE_TEXT = {
     "truth": "ground truth (robot_state_t base_position, base_orientation)",
     "estimate": "the state estimate (body_estimate_t position, orientation)",
     "controller": "the controller's x, y, yaw (controller_state_t, moved from the robot frame to the trunk "
-                  "origin), roll and pitch of the IMU, height of the nominal stance (gait.base_height + the foot radius, assumed)",
+                  "origin), roll and pitch of the IMU, height of the nominal stance (gait.base_height + the "
+                  "foot radius, assumed)",
 }
 # The follow camera: looks at the trunk origin from a fixed world direction (so the floor's path
 # moves under it), at this distance [m], azimuth and elevation [deg] (MuJoCo's free camera).
@@ -44,6 +45,7 @@ PATH_RGBA = (0.15, 0.15, 0.15, 1.0)
 FLOOR_RGBA = (0.80, 0.82, 0.85, 1.0)
 MAX_FOOTPRINTS = 80    # the newest footprints drawn
 MAX_PATH_POINTS = 300  # the reference path is drawn as this many segments at most
+PATH_GAP = 0.2         # [m] at least, between two drawn samples of p_d: a new path (not joined)
 TOUCHDOWN_GAP = 0.05   # [s] out of contact before a contact counts as a touchdown
 FOOT_RADIUS = 0.02     # the foot sphere of models/go1/go1.xml
 
@@ -157,7 +159,8 @@ def poses(log, source, t, config=None):
     quat = quat_from_rpy(roll, pitch, c["yaw"][i])
     # the robot frame's point at the nominal stance's height: the feet's centres base_height below
     # the trunk, on the floor
-    pos = np.stack([c["x"][i], c["y"][i], np.full(len(t), h + FOOT_RADIUS)], axis=-1) - rotate(quat, np.broadcast_to(point, (len(t), 3)))
+    frame = np.stack([c["x"][i], c["y"][i], np.full(len(t), h + FOOT_RADIUS)], axis=-1)
+    pos = frame - rotate(quat, np.broadcast_to(point, (len(t), 3)))
     return pos, quat
 
 
@@ -176,12 +179,16 @@ class Model:
     of the 12 joints in the log's order (FR, FL, RR, RL x hip, thigh, calf), looked up by name as the
     C++ backend does (cpp/backends/mujoco_backend.cpp)."""
 
-    def __init__(self, width=640, height=480):
+    def __init__(self, width=640, height=480, samples=0):
         mujoco = self.mj = import_mujoco()
         self.model = mujoco.MjModel.from_xml_path(str(SCENE))
         # The offscreen buffer of exactly the frame's size: a smaller viewport in a larger buffer
         # renders with another frustum (seen with the wheel 4.1 on EGL).
         self.model.vis.global_.offwidth, self.model.vis.global_.offheight = width, height
+        # llvmpipe's cost is multisampling (4 samples: 3x the time of none at 640x480) and the
+        # shadow map (4096 by default; 1024 looks the same here)
+        self.model.vis.quality.offsamples = samples
+        self.model.vis.quality.shadowsize = 1024
         m = self.model
         floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MATERIAL, "floor")
         if floor >= 0:  # lighter than the simulation's scene: the dark robot stands out on it
@@ -274,29 +281,35 @@ def plan(log, model, times, pose_source, config=None):
     path = c["ref_position"][following]
     if len(path) > MAX_PATH_POINTS:
         path = path[np.linspace(0, len(path) - 1, MAX_PATH_POINTS).astype(int)]
+    steps = np.hypot(*np.diff(path, axis=0).T) if len(path) > 1 else np.zeros(1)
+    gap = max(PATH_GAP, 3.0 * float(np.median(steps)))  # a jump much longer than the sampling's
     ft, fl, fw = footprints(model, log, times[-1], pose_source, config)
     modes = lcm_names.shown(lcm_names.MODES)
     return {
         "times": times, "qpos": qpos, "lookat": pos, "foot_des": foot_des,
         "ref": c["ref_position"][i], "ref_on": following[i],
         "mode": [lcm_names.name_of(modes, int(m)) for m in c["mode"][i]],
-        "path": path, "footprint_t": ft, "footprint_leg": fl, "footprint_pos": fw,
+        "path": path, "path_gap": gap, "footprint_t": ft, "footprint_leg": fl, "footprint_pos": fw,
     }
 
 
 class Renderer:
     """One offscreen OpenGL context and scene (one per worker process)."""
 
-    def __init__(self, width, height, hide_robot=False):
-        self.m = Model(width, height)
+    def __init__(self, width, height, hide_robot=False, samples=0):
+        self.m = Model(width, height, samples)
         mj = self.mj = self.m.mj
         self.width, self.height = width, height
         if hide_robot:  # for the tests: the same frame without the robot
             for g in self.m.robot_geoms:
                 self.m.model.geom_rgba[g, 3] = 0.0
-        self.gl = mj.GLContext(width, height)
-        self.gl.make_current()
-        self.ctx = mj.MjrContext(self.m.model, mj.mjtFontScale.mjFONTSCALE_150)
+        try:
+            self.gl = mj.GLContext(width, height)
+            self.gl.make_current()
+            self.ctx = mj.MjrContext(self.m.model, mj.mjtFontScale.mjFONTSCALE_150)
+        except Exception as exc:  # mujoco.FatalError, or PyOpenGL's errors without EGL
+            raise ReplayError(f"no offscreen OpenGL context (MUJOCO_GL={os.environ.get('MUJOCO_GL')}): {exc}; "
+                              "on Debian: apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri") from None
         mj.mjr_setBuffer(mj.mjtFramebuffer.mjFB_OFFSCREEN, self.ctx)
         self.scene = mj.MjvScene(self.m.model, maxgeom=2000)
         # The floor reflects nothing (reflectance 0 in scene.xml): skip the mirrored pass.
@@ -335,7 +348,9 @@ class Renderer:
         t = plan_["times"][k]
         path = plan_["path"]
         z = 0.002
-        for a, b in zip(path[:-1], path[1:]):  # the reference path p_d
+        for a, b in zip(path[:-1], path[1:]):  # the reference path p_d, broken where a new path starts
+            if np.hypot(*(b - a)) > plan_["path_gap"]:
+                continue
             self._line([a[0], a[1], z], [b[0], b[1], z], 2.0, PATH_RGBA)
         if plan_["ref_on"][k]:
             ref = plan_["ref"][k]
@@ -360,43 +375,25 @@ class Renderer:
         self.gl.free()
 
 
-def projection(lookat, width, height, fovy, distance=CAMERA_DISTANCE, azimuth=CAMERA_AZIMUTH,
-               elevation=CAMERA_ELEVATION):
-    """A function world point (3,) -> (column, row) of the follow camera looking at `lookat`."""
-    az, el = math.radians(azimuth), math.radians(elevation)
-    forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    eye = np.asarray(lookat, float) - distance * forward
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    f = 0.5 * height / math.tan(math.radians(fovy) / 2)
-
-    def project(p):
-        v = np.asarray(p, float) - eye
-        zc = v @ forward
-        return 0.5 * width + f * (v @ right) / zc, 0.5 * height - f * (v @ up) / zc
-    return project
-
-
 # ---- workers -------------------------------------------------------------------------------------
 
 _worker = {}
 
 
-def _init_worker(plan_, width, height):
+def _init_worker(plan_, width, height, samples):
     _worker["plan"] = plan_
-    _worker["renderer"] = Renderer(width, height)
+    _worker["renderer"] = Renderer(width, height, samples=samples)
 
 
 def _render_one(k):
     return k, _worker["renderer"].render(_worker["plan"], k)
 
 
-def render_frames(plan_, width, height, workers):
+def render_frames(plan_, width, height, workers, samples=0):
     """The frames in order (generator); `workers` > 1 renders in that many processes."""
     n = len(plan_["times"])
     if workers <= 1 or n < 2:
-        r = Renderer(width, height)
+        r = Renderer(width, height, samples=samples)
         try:
             for k in range(n):
                 yield r.render(plan_, k)
@@ -404,7 +401,7 @@ def render_frames(plan_, width, height, workers):
             r.close()
         return
     ctx = multiprocessing.get_context("spawn")  # a fresh process per worker: its own GL context
-    with ctx.Pool(workers, initializer=_init_worker, initargs=(plan_, width, height)) as pool:
+    with ctx.Pool(workers, initializer=_init_worker, initargs=(plan_, width, height, samples)) as pool:
         for _, img in pool.imap(_render_one, range(n), chunksize=4):
             yield img
 
@@ -468,6 +465,9 @@ def run(argv=None) -> int:
     p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT of the frames (default 640x480)")
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
                    help="render processes, each with its own renderer (default min(2, CPUs))")
+    p.add_argument("--samples", type=int, default=0, metavar="N",
+                   help="multisampling anti-aliasing samples (default 0; 4 smooths the edges at 3x the "
+                        "time in software OpenGL)")
     p.add_argument("--pose", default=None, metavar="SOURCE",
                    help="base pose: truth, estimate or controller (default: truth if the log has it, "
                         "else the estimate, else the controller's)")
@@ -496,6 +496,8 @@ def _run(args) -> int:
         _positive(name, value)
     if args.png_every is not None:
         _positive("--png-every", args.png_every)
+    if not 0 <= args.samples <= 16:
+        raise ReplayError(f"--samples {args.samples}: expected 0 to 16")
     if args.workers < 1:
         raise ReplayError(f"--workers {args.workers}: must be >= 1")
     if args.video is not None and args.video.suffix.lower() != ".mp4":
@@ -515,7 +517,7 @@ def _run(args) -> int:
     source = choose_pose(log, args.pose)
     print(f"replay: {args.log}, {t0:g} to {t1:g} s; pose: {POSE_TEXT[source]}")
     try:
-        model = Model(width, height)
+        model = Model(width, height, args.samples)
     except Exception as exc:  # the wheel is missing or cannot load the scene
         raise ReplayError(f"cannot load {SCENE} with mujoco: {exc}") from None
     if args.video is not None:
@@ -538,11 +540,14 @@ def _video(args, log, model, source, times, width, height, started):
     progress = Progress(n, "rendering", enabled=not args.quiet)
     t_render = time.monotonic()
     try:
-        for k, img in enumerate(render_frames(plan_, width, height, workers)):
+        for k, img in enumerate(render_frames(plan_, width, height, workers, args.samples)):
             writer.send(np.ascontiguousarray(img))
             progress.update(k + 1)
-    finally:
+    except BaseException:
         writer.close()
+        args.video.unlink(missing_ok=True)  # no half video
+        raise
+    writer.close()
     took = time.monotonic() - t_render
     print(f"video: {args.video}, {n} frames {width}x{height} at {args.fps:g} fps ({n / args.fps:.2f} s, "
           f"speed {args.speed:g}); rendered in {took:.1f} s with {workers} worker(s): {n / took:.2f} frames/s, "
@@ -553,7 +558,8 @@ def _stills(args, log, model, source, times, width, height):
     plan_ = plan(log, model, times, source, args.config)
     args.png_dir.mkdir(parents=True, exist_ok=True)
     from matplotlib import image as mpimg
-    r = Renderer(width, height)
+    started = time.monotonic()
+    r = Renderer(width, height, samples=args.samples)
     written = []
     try:
         for k, t in enumerate(times):
@@ -562,4 +568,5 @@ def _stills(args, log, model, source, times, width, height):
             written.append(path)
     finally:
         r.close()
-    print(f"stills: {len(written)} PNG files {width}x{height} in {args.png_dir} (every {args.png_every:g} s)")
+    print(f"stills: {len(written)} PNG files {width}x{height} in {args.png_dir} (every {args.png_every:g} s), "
+          f"rendered in {time.monotonic() - started:.1f} s")

@@ -189,7 +189,7 @@ def _controller_only(src, dst):
 
 
 @pytest.mark.parametrize("case", ["missing", "no_robot_state", "size", "odd_size", "start_end", "outside",
-                                  "pose", "no_estimate", "nothing", "suffix"])
+                                  "pose", "no_estimate", "nothing", "suffix", "samples", "workers", "speed"])
 def test_bad_input(trot_log, tmp_path, case):
     video = tmp_path / "v.mp4"
     args, want = {
@@ -203,6 +203,9 @@ def test_bad_input(trot_log, tmp_path, case):
         "no_estimate": ([trot_log, "--video", video, "--pose", "estimate"], "has no body_estimate_t"),
         "nothing": ([trot_log], "nothing to write"),
         "suffix": ([trot_log, "--video", tmp_path / "v.avi"], "must end in .mp4"),
+        "samples": ([trot_log, "--video", video, "--samples", 17], "--samples 17"),
+        "workers": ([trot_log, "--video", video, "--workers", 0], "--workers 0"),
+        "speed": ([trot_log, "--video", video, "--speed", 0], "--speed 0"),
     }[case]
     if args[0] is None:
         args[0] = _controller_only(trot_log, tmp_path / "ctrl.lcm")
