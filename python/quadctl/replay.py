@@ -482,6 +482,10 @@ def run(argv=None) -> int:
         return e.code if isinstance(e.code, int) else 2
     try:
         return _run(args)
+    except ImportError as exc:  # mujoco or imageio-ffmpeg missing
+        print(f"error: {exc}: the replay needs the mujoco and imageio-ffmpeg wheels of pyproject.toml "
+              "(tools/setup.sh installs them)", file=sys.stderr)
+        return 2
     except (OSError, ValueError) as exc:  # ReplayError, MixedInstancesError, FileNotFoundError
         print(f"error: {getattr(exc, 'strerror', None) and f'{exc.filename}: {exc.strerror}' or exc}",
               file=sys.stderr)

@@ -214,3 +214,16 @@ def test_bad_input(trot_log, tmp_path, case):
     assert r.stderr.startswith("error: ") and want in r.stderr, r.stderr
     assert "Traceback" not in r.stderr
     assert not video.exists()
+
+
+def test_pose_source_order():
+    """Ground truth when the log has it (simulation), else the estimate (go1-low), else the
+    controller's pose; a forced source the log lacks is refused."""
+    robot = {"has_ground_truth": np.array([False, False])}
+    assert replay.choose_pose({"robot": robot, "estimate": {"t": np.zeros(2)}}) == "estimate"
+    assert replay.choose_pose({"robot": robot, "estimate": None}) == "controller"
+    truth = {"robot": {"has_ground_truth": np.array([True, True])}, "estimate": {"t": np.zeros(2)}}
+    assert replay.choose_pose(truth) == "truth"
+    assert replay.choose_pose(truth, "estimate") == "estimate"
+    with pytest.raises(replay.ReplayError, match="no ground truth"):
+        replay.choose_pose({"robot": robot, "estimate": None}, "truth")
