@@ -13,6 +13,7 @@ TOOLS = {
     "teleop": ("quadctl.teleop", "keyboard driving in the terminal over LCM"),
     "monitor": ("quadctl.monitor", "live text dashboard of the controller's telemetry"),
     "sweep": ("quadctl.sweep", "parameter sweeps of quadctl sim on Ray: results table and success-rate maps"),
+    "replay": ("quadctl.replay", "the Go1 in 3D from a log: an MP4 video (MuJoCo offscreen) and PNG stills"),
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
     "export": ("quadctl.mcap_export", "an LCM log as an MCAP file for Foxglove (every channel, 3D transforms, log)"),
