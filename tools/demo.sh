@@ -4,7 +4,8 @@
 # gains, headless and as fast as possible; then the figures. Everything goes to out/demo/:
 #   run.lcm (LCM log of every telemetry message), summary.json, the paper's figures from the log
 #   (path, body, feet, foot errors, torques, gait diagram, timing, modes), report.html, and the
-#   Bezier step checker's figures in out/demo/bezier/, and run.mcap (the log for Foxglove).
+#   Bezier step checker's figures in out/demo/bezier/, run.mcap (the log for Foxglove) and run.mp4
+#   (the run replayed in 3D).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
@@ -19,6 +20,9 @@ echo "[demo] figures and the run report from the log"
 echo
 echo "[demo] the log as MCAP for Foxglove (docs/foxglove.md)"
 .venv/bin/python -m quadctl export out/demo/run.lcm --mcap out/demo/run.mcap
+echo
+echo "[demo] the run in 3D (MuJoCo offscreen, headless; docs/replay.md): out/demo/run.mp4"
+.venv/bin/python -m quadctl replay out/demo/run.lcm --video out/demo/run.mp4
 echo
 echo "[demo] the step curves of this configuration (Bezier step checker)"
 .venv/bin/python -m quadctl bezier --body-velocity 0.2 0.0 0.2 --out out/demo/bezier
