@@ -79,10 +79,10 @@ if(QUADCTL_CONTROL_SOURCES)
   target_link_libraries(quadctl_control PUBLIC quadctl_core)
 endif()
 
-# --- go1: the Go1 wire codec, the SDK-equivalent Safety and the simulated Go1 sensors (no MuJoCo:
+# --- go1: the Go1 wire codec, the SDK-equivalent Safety, the simulated Go1 sensors and world (no MuJoCo:
 # the Python module and the config use it; the MuJoCo backend and the emulator apply the sensors) --
 set(QUADCTL_GO1_SOURCES ${CMAKE_SOURCE_DIR}/cpp/backends/go1_wire.cpp ${CMAKE_SOURCE_DIR}/cpp/backends/go1_safety.cpp
-    ${CMAKE_SOURCE_DIR}/cpp/backends/go1_sensor_model.cpp)
+    ${CMAKE_SOURCE_DIR}/cpp/backends/go1_sensor_model.cpp ${CMAKE_SOURCE_DIR}/cpp/backends/sim_world.cpp)
 add_library(quadctl_go1 STATIC ${QUADCTL_GO1_SOURCES})
 target_include_directories(quadctl_go1 PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 target_link_libraries(quadctl_go1 PUBLIC quadctl_core)

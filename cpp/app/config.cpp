@@ -333,7 +333,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   c.source = source;
   r.section(root, "",
             {"model", "gait", "body_controller", "impedance", "controller", "safety", "estimator", "path",
-             "sensors"});
+             "sensors", "sim", "terrain"});
 
   const YAML::Node model = r.section(root, "model", {"urdf", "mjcf", "rotor_armature"});
   c.urdf_path = r.model_file(model, "model", "urdf", base_dir);
@@ -478,6 +478,40 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
     validate(ss);
   } catch (const std::invalid_argument& e) {
     r.fail_at(e.what());
+  }
+
+  // The simulated world (sim only; validate(SimWorldSettings) checks every range).
+  const YAML::Node sim = r.section(root, "sim", {"floor_friction", "payload_mass", "payload_position"});
+  SimWorldSettings& w = c.world;
+  w.floor_friction = r.values<3>(sim, "sim", "floor_friction");
+  w.payload_mass = r.value(sim, "sim", "payload_mass");
+  w.payload_position = r.values<3>(sim, "sim", "payload_position");
+  const YAML::Node ter = r.section(root, "terrain",
+                                   {"type", "start", "length", "width", "step_height", "ramp_angle",
+                                    "rough_amplitude", "rough_seed", "patch_friction"});
+  TerrainSettings& t = w.terrain;
+  t.type = r.choice(ter, "terrain", "type", terrain_type_from_name);
+  t.start = r.value(ter, "terrain", "start");
+  t.length = r.value(ter, "terrain", "length");
+  t.width = r.value(ter, "terrain", "width");
+  t.step_height = r.value(ter, "terrain", "step_height");
+  t.ramp_angle = r.value(ter, "terrain", "ramp_angle");
+  t.rough_amplitude = r.value(ter, "terrain", "rough_amplitude");
+  const int terrain_seed = r.integer(ter, "terrain", "rough_seed");
+  if (terrain_seed < 0)
+    r.fail("terrain.rough_seed", "expected a whole number >= 0, got " + ter["rough_seed"].Scalar());
+  t.rough_seed = static_cast<uint64_t>(terrain_seed);
+  t.patch_friction = r.value(ter, "terrain", "patch_friction");
+  try {
+    validate(w);
+  } catch (const std::invalid_argument& e) {
+    r.fail_at(e.what());
+  }
+  if (t.type != TerrainType::Flat) {  // its scene beside model.mjcf
+    const std::string scene = terrain_scene_path(c.mjcf_path, t.type);
+    if (!std::ifstream(scene).good())
+      r.fail("terrain.type", std::string(terrain_type_name(t.type)) + ": its scene '" + scene +
+                                 "' cannot be opened (terrain_<type>.xml beside model.mjcf)");
   }
 
   const PathConfig path = read_path(r, root, "path");

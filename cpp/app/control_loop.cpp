@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "app/allocation_counter.hpp"
+#include "estimation/state_estimator.hpp"
 
 namespace quadctl {
 
@@ -162,6 +163,36 @@ void ControlLoop::account(const RobotState& state, const Telemetry& tel, double 
                                  ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
                                  : Eigen::Vector2d(est.position.x(), est.position.y());
   walk_.add(stats_, tel, xy, state.has_ground_truth, state.has_ground_truth || est.valid, dt);
+  if (std::isnan(stats_.first_fall_time)) {
+    double roll = 0.0, pitch = 0.0, yaw = 0.0;
+    roll_pitch_yaw(state.has_ground_truth ? state.base_orientation : state.imu.orientation, roll, pitch, yaw);
+    stats_.max_roll = std::max(stats_.max_roll, std::abs(roll));
+    stats_.max_pitch = std::max(stats_.max_pitch, std::abs(pitch));
+  }
+}
+
+void ControlLoop::emit(const StatusEvent& e) {
+  if (options_.realtime) bridge_.push_status(e);  // a full ring drops (counted)
+  else
+    while (!bridge_.push_status(e, true)) std::this_thread::yield();
+  ++stats_.events;
+}
+
+void ControlLoop::push_trunk(const TrunkPush& p, bool from_lcm) {
+  const bool applied = backend_.push_trunk(p.force, p.duration);
+  ++stats_.pushes_total;
+  if (!applied) ++stats_.pushes_refused;
+  if (stats_.num_pushes < ControlLoopStats::kMaxRecordedPushes)
+    stats_.pushes[stats_.num_pushes++] = ControlLoopStats::AppliedPush{p, applied, from_lcm};
+  StatusEvent e;
+  e.time = p.time;
+  e.severity = applied ? Severity::Info : Severity::Warning;
+  e.mode = controller_.mode();
+  std::snprintf(e.code, sizeof(e.code), applied ? "push" : "push_refused");
+  std::snprintf(e.text, sizeof(e.text), "%s trunk push (%.5g, %.5g, %.5g) N for %.5g s, world frame%s",
+                from_lcm ? "LCM" : "--push", p.force[0], p.force[1], p.force[2], p.duration,
+                applied ? "" : ": refused (only a simulation can push)");
+  emit(e);
 }
 
 void ControlLoop::report_backend_error(const RobotState& state, const char* what) {
@@ -217,12 +248,15 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     last_t0 = t0;
     // status events and robot state before the telemetry: the log keeps this push order
     for (int i = 0; i < out.num_events; ++i) {
-      if (options_.realtime) bridge_.push_status(out.events[i]);  // a full ring drops (counted)
-      else
-        while (!bridge_.push_status(out.events[i], true)) std::this_thread::yield();
-      if (std::strcmp(out.events[i].code, "fall") == 0) ++stats_.falls;
-      ++stats_.events;
+      emit(out.events[i]);
+      if (std::strcmp(out.events[i].code, "fall") == 0) {
+        ++stats_.falls;
+        if (std::isnan(stats_.first_fall_time)) stats_.first_fall_time = out.events[i].time;
+      }
     }
+    // The pushes due now act from the next physics step on (before this tick's robot state in the log).
+    for (; next_push_ < options_.pushes.size() && options_.pushes[next_push_].time <= now + 1e-9; ++next_push_)
+      push_trunk(options_.pushes[next_push_], false);
     if (options_.realtime) {
       bridge_.push_robot_state(state);  // never waits: a full ring drops (counted)
       bridge_.push_telemetry(tel);

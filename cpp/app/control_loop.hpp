@@ -21,6 +21,14 @@
 
 namespace quadctl {
 
+// A push on the trunk (docs/terrain-and-pushes.md): `force` [N] in the world frame at its centre
+// of mass for `duration` [s] from controller time `time` [s] (--push T:FX,FY,FZ[:DURATION]).
+struct TrunkPush {
+  double time = 0.0;
+  double force[3] = {0.0, 0.0, 0.0};
+  double duration = 0.1;
+};
+
 struct ControlLoopOptions {
   // Every this many ticks a robot backend's link health goes to the bridge (QUADCTL_LINK).
   static constexpr long kLinkHealthTicks = 100;
@@ -29,6 +37,8 @@ struct ControlLoopOptions {
   // --at T:MODE, sorted by T (controller time [s]): merged with the LCM mode requests (whichever
   // came last wins).
   std::vector<std::pair<double, ModeRequest>> schedule;
+  // --push, sorted by time: handed to the backend (RobotBackend::push_trunk) at their tick.
+  std::vector<TrunkPush> pushes;
 };
 
 // Tick compute times in 0.1 us bins up to 10 ms (and one bin beyond): fixed memory, so the
@@ -77,6 +87,21 @@ struct ControlLoopStats {
   double rms_path_error() const;                 // NaN when no tick counted
   double displacement() const;                   // net, from the first to the last walking tick [m]
   BackendStatus end_status = BackendStatus::Ok;  // Error: the backend failed and the loop stopped
+  // Robustness (docs/terrain-and-pushes.md): the first fall (the safety monitor's "fall" event:
+  // tilt beyond safety.max_tilt -> damping) and the largest |roll| and |pitch| of the trunk
+  // (ground truth, else the IMU) up to it (the whole run without a fall).
+  double first_fall_time = NAN;
+  double max_roll = 0.0, max_pitch = 0.0;
+  // The pushes handed to the backend (the first kMaxRecordedPushes), whether it applied them.
+  struct AppliedPush {
+    TrunkPush push;
+    bool applied = false;
+    bool from_lcm = false;
+  };
+  static constexpr int kMaxRecordedPushes = 64;
+  std::array<AppliedPush, kMaxRecordedPushes> pushes{};
+  int num_pushes = 0;
+  long pushes_total = 0, pushes_refused = 0;
   // A robot backend's link health at the end of the run (after deactivate).
   bool has_link = false;
   LinkHealth link;
@@ -147,6 +172,9 @@ class ControlLoop {
  private:
   void account(const RobotState& state, const Telemetry& tel, double dt);
   void report_backend_error(const RobotState& state, const char* what);
+  // Hands a push to the backend, records it and says so (status push, or push_refused).
+  void push_trunk(const TrunkPush& push, bool from_lcm);
+  void emit(const StatusEvent& e);
 
   RobotBackend& backend_;
   QuadrupedController& controller_;
@@ -155,6 +183,7 @@ class ControlLoop {
   ControlLoopStats stats_;
   ModeSchedule schedule_;
   WalkMetrics walk_;
+  std::size_t next_push_ = 0;
 };
 
 }  // namespace quadctl

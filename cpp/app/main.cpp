@@ -75,6 +75,11 @@ options:
   --at T:MODE          at simulated time T [s] request MODE (stand, walk, trot, lie_down, estop,
                        resume), as an LCM mode command would; repeatable, e.g. --at 10:walk
                        --at 20:trot for a scripted gait switch
+  --push T:FX,FY,FZ[:DURATION]  at simulated time T [s] push the trunk with the force (FX, FY, FZ)
+                       [N, world frame] at its centre of mass for DURATION [s] (default 0.1);
+                       repeatable, e.g. --push 10:0,60,0 (sim only; docs/terrain-and-pushes.md)
+  --terrain TYPE       shorthand for --set terrain.type=TYPE: flat, step, ramp, rough, slippery
+                       (their parameters: --set terrain.step_height=0.05 etc.)
   --duration S         simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM; at most 1e7)
   --realtime           pace ticks on the wall clock (absolute-time sleeps); default: as fast as
                        possible and deterministic (same inputs, same log, bit for bit)
@@ -153,6 +158,7 @@ struct Options {
   std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
   std::vector<std::string> sets;
   std::vector<std::pair<double, ModeRequest>> schedule;  // --at T:MODE, sorted by T
+  std::vector<TrunkPush> pushes;                         // --push, sorted by T
   std::string path_file;
   std::string start;  // "" : not given (sim walk, robot passive)
   bool has_velocity = false, has_fixed_step = false;
@@ -191,6 +197,44 @@ double parse_number(const std::string& opt, const char* v) {
   return x;
 }
 
+// --push T:FX,FY,FZ[:DURATION]: time >= 0, |F| components within 2000 N, duration (0, 10] s.
+TrunkPush parse_push(const std::string& v) {
+  const std::string form = "--push: expected T:FX,FY,FZ[:DURATION] (e.g. 10:0,60,0 or 10:0,60,0:0.1), got '" + v + "'";
+  std::vector<std::string> parts;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = v.find(':', a);
+    parts.push_back(v.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  if (parts.size() != 2 && parts.size() != 3) usage_error(form);
+  TrunkPush p;
+  const auto number = [&](const std::string& text, const char* what) {
+    double x = 0.0;
+    if (!parse_decimal(text, x)) usage_error(form + ": " + what + " '" + text + "' is not a number");
+    return x;
+  };
+  p.time = number(parts[0], "the time");
+  if (p.time < 0) usage_error("--push '" + v + "': the time must be >= 0 s");
+  std::vector<std::string> f;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = parts[1].find(',', a);
+    f.push_back(parts[1].substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  if (f.size() != 3) usage_error(form + ": the force needs 3 components FX,FY,FZ");
+  for (int k = 0; k < 3; ++k) {
+    p.force[k] = number(f[k], "a force component");
+    if (std::abs(p.force[k]) > 2000.0) usage_error("--push '" + v + "': each force component must be within 2000 N");
+  }
+  if (parts.size() == 3) {
+    p.duration = number(parts[2], "the duration");
+    if (!(p.duration > 0.0 && p.duration <= 10.0)) usage_error("--push '" + v + "': the duration must be in (0, 10] s");
+  }
+  return p;
+}
+
 // Whether two paths name one file, also through symbolic links and when neither exists yet.
 bool same_file(const std::string& a, const std::string& b) {
   std::error_code ea, eb, e;
@@ -219,6 +263,8 @@ Options parse(int argc, char** argv) {
     } else if (a == "--config") o.config = value();
     else if (a == "--set") o.sets.push_back(value());
     else if (a == "--gait") o.sets.push_back(std::string("gait.type=") + value());
+    else if (a == "--terrain") o.sets.push_back(std::string("terrain.type=") + value());
+    else if (a == "--push") o.pushes.push_back(parse_push(value()));
     else if (a == "--path") o.path_file = value();
     else if (a == "--robot-ip") o.robot_ip = value();
     else if (a == "--robot-port" || a == "--local-port" || a == "--rate" || a == "--power-level") {
@@ -338,6 +384,8 @@ Options parse(int argc, char** argv) {
     if (o.standing || o.physics_dt != 0.0 || o.quantize || o.suspended_height != 0.6)
       usage_error(o.command +
                   ": --standing, --physics-dt, --quantize and --suspended-height are sim options");
+    if (!o.pushes.empty())
+      usage_error(o.command + ": --push is a sim option (a robot cannot push itself; push it by hand)");
     o.realtime = true;  // a robot is never run faster than real time
   }
   if (low) {
@@ -385,6 +433,8 @@ Options parse(int argc, char** argv) {
     usage_error("--log and --summary name the same file ('" + o.log + "', '" + o.summary + "')");
   std::stable_sort(o.schedule.begin(), o.schedule.end(),  // same time: in the order given
                    [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::stable_sort(o.pushes.begin(), o.pushes.end(),
+                   [](const TrunkPush& x, const TrunkPush& y) { return x.time < y.time; });
   return o;
 }
 
@@ -416,6 +466,9 @@ std::unique_ptr<RobotBackend> make_backend(const Options& o, const QuadctlConfig
   bo.initial_pose = o.standing ? InitialPose::Standing : InitialPose::Lying;
   bo.quantize_wire = o.quantize;
   bo.sensors = config.sensors;
+  bo.apply_world = true;  // the config's sim and terrain sections
+  bo.world = config.world;
+  bo.scene_path = terrain_scene_path(config.mjcf_path, config.world.terrain.type);
   capture_mujoco_warnings();
   auto backend = std::make_unique<MujocoBackend>(bo);
   check_model_agreement(*backend, model, config.rotor_armature, config.source);
@@ -482,6 +535,11 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               wall > 0 ? sim_time / wall : 0.0, st.ticks);
   std::printf("  final mode %s, falls %ld, status events %ld\n", control_mode_name(final_mode), st.falls,
               st.events);
+  std::printf("  largest |roll| %.3f rad, |pitch| %.3f rad%s", st.max_roll, st.max_pitch,
+              std::isfinite(st.first_fall_time) ? "" : "\n");
+  if (std::isfinite(st.first_fall_time)) std::printf(" (before the first fall, at %.3f s)\n", st.first_fall_time);
+  if (st.pushes_total > 0)
+    std::printf("  pushes: %ld handed to the backend, %ld refused\n", st.pushes_total, st.pushes_refused);
   if (!st.pose_known) {  // no ground truth, and a walking tick without a valid estimate
     std::printf("  walked for %.3f s (distance and path error: the pose estimate was not valid throughout)\n",
                 st.walk_time);
@@ -572,7 +630,7 @@ bool written_in_place(const std::string& path) {
 
 bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeStats& lcm,
                   ControlMode final_mode, const char* pose, const QuadrupedModel& model, const char* backend,
-                  double dt, int64_t instance) {
+                  double dt, int64_t instance, const SimWorldSettings* world) {
   const double sim_time = st.ticks * dt, wall = st.wall_time;
   const double rms = st.rms_path_error();
   const double displacement = st.displacement();
@@ -583,7 +641,35 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
      << ",\n  \"instance\": " << instance << ",\n  \"backend\": \"" << backend
      << "\",\n  \"backend_status\": \"" << backend_status_name(st.end_status) << "\""
      << ",\n  \"final_mode\": \"" << control_mode_name(final_mode) << "\",\n  \"falls\": " << st.falls
-     << ",\n  \"status_events\": " << st.events << ",\n  \"metrics_pose\": \""
+     << ",\n  \"status_events\": " << st.events << ",\n  \"fell\": " << (st.falls > 0 ? "true" : "false")
+     << ",\n  \"fall_time\": ";
+  if (std::isfinite(st.first_fall_time)) js << st.first_fall_time;
+  else js << "null";
+  js << ",\n  \"max_roll\": " << st.max_roll << ",\n  \"max_pitch\": " << st.max_pitch
+     << ",\n  \"saturated_ticks_total\": ";
+  long saturated = 0;
+  for (long n : st.saturated_ticks) saturated += n;
+  js << saturated << ",\n  \"pushes\": [";
+  for (int i = 0; i < st.num_pushes; ++i) {
+    const ControlLoopStats::AppliedPush& a = st.pushes[i];
+    js << (i ? ", " : "") << "{\"time\": " << a.push.time << ", \"force\": [" << a.push.force[0] << ", "
+       << a.push.force[1] << ", " << a.push.force[2] << "], \"duration\": " << a.push.duration
+       << ", \"source\": \"" << (a.from_lcm ? "lcm" : "command_line") << "\", \"applied\": "
+       << (a.applied ? "true" : "false") << "}";
+  }
+  js << "],\n  \"pushes_total\": " << st.pushes_total << ",\n  \"pushes_refused\": " << st.pushes_refused;
+  if (world) {  // the simulated world (sim only)
+    const TerrainSettings& t = world->terrain;
+    js << ",\n  \"world\": {\"floor_friction\": [" << world->floor_friction[0] << ", " << world->floor_friction[1]
+       << ", " << world->floor_friction[2] << "], \"payload_mass\": " << world->payload_mass
+       << ", \"payload_position\": [" << world->payload_position[0] << ", " << world->payload_position[1] << ", "
+       << world->payload_position[2] << "], \"terrain\": {\"type\": \"" << terrain_type_name(t.type)
+       << "\", \"start\": " << t.start << ", \"length\": " << t.length << ", \"width\": " << t.width
+       << ", \"step_height\": " << t.step_height << ", \"ramp_angle\": " << t.ramp_angle
+       << ", \"rough_amplitude\": " << t.rough_amplitude << ", \"rough_seed\": " << t.rough_seed
+       << ", \"patch_friction\": " << t.patch_friction << "}}";
+  }
+  js << ",\n  \"metrics_pose\": \""
      << (st.metrics_from_ground_truth         ? "ground_truth"
          : std::strcmp(pose, "odometry") == 0 ? "odometry"
                                               : "estimate")
@@ -652,15 +738,16 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
 // leaves a truncated summary nor destroys an earlier one.
 bool write_summary_json(const std::string& path, int64_t instance, const ControlLoopStats& st,
                         const LcmBridgeStats& lcm, ControlMode final_mode, const char* pose,
-                        const QuadrupedModel& model, const char* backend, double dt) {
+                        const QuadrupedModel& model, const char* backend, double dt,
+                        const SimWorldSettings* world) {
   if (written_in_place(path)) {
     std::ofstream js(path);
-    return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance);
+    return js && summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance, world);
   }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream js(tmp);
-    if (!js || !summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance)) {
+    if (!js || !summary_json(js, st, lcm, final_mode, pose, model, backend, dt, instance, world)) {
       std::remove(tmp.c_str());
       return false;
     }
@@ -868,6 +955,7 @@ int run(const Options& o) {
   loop_options.realtime = o.realtime;
   loop_options.max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
   loop_options.schedule = o.schedule;
+  loop_options.pushes = o.pushes;
   std::unique_ptr<ControlLoop> loop;
   std::unique_ptr<HighLevelLoop> high_loop;
   if (high)
@@ -939,7 +1027,8 @@ int run(const Options& o) {
   }
   int rc = exit_code;
   if (!o.summary.empty() &&
-      !write_summary_json(o.summary, o.instance_id, stats, lcm, final_mode, pose, model, backend_name, dt)) {
+      !write_summary_json(o.summary, o.instance_id, stats, lcm, final_mode, pose, model, backend_name, dt,
+                          o.command == "sim" ? &config.world : nullptr)) {
     std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
                  std::strerror(errno));
     rc = 1;

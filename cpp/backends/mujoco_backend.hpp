@@ -21,6 +21,7 @@
 #include <mujoco/mujoco.h>
 
 #include "backends/go1_sensor_model.hpp"
+#include "backends/sim_world.hpp"
 #include "control/robot_io.hpp"
 
 namespace quadctl {
@@ -67,6 +68,11 @@ struct MujocoBackendOptions {
   // the measured fields as a Go1 reports them (backends/go1_sensor_model.hpp: foot_force then in
   // raw counts and foot_contact from them, contact_threshold unused). reset() reseeds.
   SensorSettings sensors;
+  // The world (backends/sim_world.hpp): with apply_world, `world`'s foot-ground friction, payload
+  // and terrain are applied to the loaded scene (whose file must then be the terrain's scene,
+  // terrain_scene_path); without, the scene is used as it is (tests' small models).
+  bool apply_world = false;
+  SimWorldSettings world;
 };
 
 constexpr double kMinPhysicsTimestep = 1e-5;  // [s] 100 sub-steps per 1 ms tick
@@ -125,6 +131,15 @@ class MujocoBackend : public RobotBackend {
   // Trunk height of the lying pose [m], from the geometry.
   double lying_height() const { return lying_height_; }
 
+  // A force [N] (world frame) at the trunk's centre of mass for `duration` [s] from the next
+  // physics step on (rounded to whole physics steps, at least one), added to any other push
+  // under way. False (nothing applied) for a non-finite force, a duration outside (0, 10] s or
+  // when kMaxPushes pushes are already under way. No allocation.
+  static constexpr int kMaxPushes = 8;
+  bool push_trunk(const double force[3], double duration) override;
+  int pushes_under_way() const { return num_pushes_; }
+  int trunk_body() const { return trunk_body_; }
+
  private:
   // One motor's law after sentinels, damping mode and quantisation have been resolved.
   struct ServoLaw {
@@ -136,6 +151,10 @@ class MujocoBackend : public RobotBackend {
   int bad_state() const;
   bool check_divergence(double t);
   void compute_lying_height();
+  void apply_world();
+  void apply_terrain();
+  void apply_payload();
+  void apply_pushes();
 
   MujocoBackendOptions options_;
   mjModel* m_ = nullptr;
@@ -160,6 +179,12 @@ class MujocoBackend : public RobotBackend {
   uint64_t rejected_count_ = 0;
   bool diverged_ = false;
   std::array<int, 8> warning_seen_{};
+  struct Push {
+    double force[3] = {0, 0, 0};
+    long steps_left = 0;  // physics steps it still acts
+  };
+  std::array<Push, kMaxPushes> pushes_{};
+  int num_pushes_ = 0;
   char error_[160] = "";
 };
 

@@ -137,6 +137,15 @@ class RobotBackend {
     (void)out;
     return false;
   }
+  // A force on the trunk's centre of mass in the world frame [N] for `duration` [s] from now (a
+  // disturbance for robustness tests; docs/terrain-and-pushes.md). A simulation applies it and
+  // returns true; a robot cannot push itself and returns false (nothing reaches the motors).
+  // Called from the control thread: no allocation.
+  virtual bool push_trunk(const double force[3], double duration) {
+    (void)force;
+    (void)duration;
+    return false;
+  }
 };
 
 }  // namespace quadctl

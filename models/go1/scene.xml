@@ -3,6 +3,9 @@
   only matter if a viewer is attached. No textures or asset files.
   Contact with the floor: the feet have priority 1, so foot-floor contacts use the foot's
   condim/friction/solref/solimp (go1.xml); the other robot geoms use max(0.6, floor) = 0.6.
+  So the floor's friction below does NOT reach the feet: the foot-ground friction is the config
+  key sim.floor_friction (models/go1/quadctl.yaml), which quadctl sim writes into the four foot
+  geoms at load (docs/terrain-and-pushes.md). Terrains: terrain_<type>.xml beside this file.
 -->
 <mujoco model="go1_scene">
   <include file="go1.xml"/>
