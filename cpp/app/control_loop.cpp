@@ -257,6 +257,13 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     // The pushes due now act from the next physics step on (before this tick's robot state in the log).
     for (; next_push_ < options_.pushes.size() && options_.pushes[next_push_].time <= now + 1e-9; ++next_push_)
       push_trunk(options_.pushes[next_push_], false);
+    for (PushRequest r; bridge_.next_push(r);) {  // LCM push commands (QUADCTL_CMD_PUSH)
+      TrunkPush p;
+      p.time = now;
+      for (int k = 0; k < 3; ++k) p.force[k] = r.force[k];
+      p.duration = r.duration;
+      push_trunk(p, true);
+    }
     if (options_.realtime) {
       bridge_.push_robot_state(state);  // never waits: a full ring drops (counted)
       bridge_.push_telemetry(tel);

@@ -97,6 +97,19 @@ int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progr
       bridge_.push_status(out.events[i]);  // a full ring drops (counted)
       ++stats_.events;
     }
+    for (PushRequest r; bridge_.next_push(r);) {  // a robot cannot push itself: refused, said so
+      StatusEvent e;
+      e.time = now;
+      e.severity = Severity::Warning;
+      e.mode = controller_.mode();
+      std::snprintf(e.code, sizeof(e.code), "push_refused");
+      std::snprintf(e.text, sizeof(e.text), "LCM trunk push (%.5g, %.5g, %.5g) N for %.5g s: refused (only a simulation can push)",
+                    r.force[0], r.force[1], r.force[2], r.duration);
+      bridge_.push_status(e);
+      ++stats_.events;
+      ++stats_.pushes_total;
+      ++stats_.pushes_refused;
+    }
     to_robot_state(state, robot);
     bridge_.push_robot_state(robot);
     bridge_.push_telemetry(tel);

@@ -197,7 +197,7 @@ double parse_number(const std::string& opt, const char* v) {
   return x;
 }
 
-// --push T:FX,FY,FZ[:DURATION]: time >= 0, |F| components within 2000 N, duration (0, 10] s.
+// --push T:FX,FY,FZ[:DURATION]: time >= 0, then check_push_command (as an LCM push command).
 TrunkPush parse_push(const std::string& v) {
   const std::string form = "--push: expected T:FX,FY,FZ[:DURATION] (e.g. 10:0,60,0 or 10:0,60,0:0.1), got '" + v + "'";
   std::vector<std::string> parts;
@@ -224,14 +224,11 @@ TrunkPush parse_push(const std::string& v) {
     a = b + 1;
   }
   if (f.size() != 3) usage_error(form + ": the force needs 3 components FX,FY,FZ");
-  for (int k = 0; k < 3; ++k) {
-    p.force[k] = number(f[k], "a force component");
-    if (std::abs(p.force[k]) > 2000.0) usage_error("--push '" + v + "': each force component must be within 2000 N");
-  }
-  if (parts.size() == 3) {
-    p.duration = number(parts[2], "the duration");
-    if (!(p.duration > 0.0 && p.duration <= 10.0)) usage_error("--push '" + v + "': the duration must be in (0, 10] s");
-  }
+  for (int k = 0; k < 3; ++k) p.force[k] = number(f[k], "a force component");
+  if (parts.size() == 3) p.duration = number(parts[2], "the duration");
+  // The LCM push command's check, the same words (control/command_checks.hpp).
+  const std::string problem = check_push_command(p.force[0], p.force[1], p.force[2], p.duration);
+  if (!problem.empty()) usage_error("--push '" + v + "': " + problem);
   return p;
 }
 

@@ -55,6 +55,9 @@ void expose_commands(py::module_& m) {
         py::arg("limits") = defaults,
         "Why the LCM bridge would refuse the velocity command [v_x, v_y, omega_z], or '' if it "
         "accepts it.");
+  m.def("check_push_command", &check_push_command, py::arg("fx"), py::arg("fy"), py::arg("fz"),
+        py::arg("duration"),
+        "Why a push command (force [N] world frame, duration [s]) is invalid, or '' (simulation only).");
   m.def("check_mode_request", &check_mode_request, py::arg("mode"),
         "Why the LCM bridge would refuse a mode command with this value (mode_command_t), or ''.");
   m.def(

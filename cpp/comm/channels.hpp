@@ -8,6 +8,7 @@ inline constexpr char kCmdVel[] = "QUADCTL_CMD_VEL";        // velocity_command_
 inline constexpr char kCmdMode[] = "QUADCTL_CMD_MODE";      // mode_command_t
 inline constexpr char kCmdPath[] = "QUADCTL_CMD_PATH";      // path_command_t
 inline constexpr char kCmdParams[] = "QUADCTL_CMD_PARAMS";  // parameter_command_t
+inline constexpr char kCmdPush[] = "QUADCTL_CMD_PUSH";      // push_command_t (simulation only)
 // Telemetry (controller -> tools).
 inline constexpr char kRobotState[] = "QUADCTL_ROBOT_STATE";            // robot_state_t
 inline constexpr char kControllerState[] = "QUADCTL_CONTROLLER_STATE";  // controller_state_t

@@ -53,9 +53,10 @@ static_assert(lcmt::status_t::FAULT == int(Severity::Fault));
 
 namespace {
 
-enum CommandChannel : int { kVel = 0, kMode = 1, kPath = 2, kParams = 3, kNumCommandChannels };
+enum CommandChannel : int { kVel = 0, kMode = 1, kPath = 2, kParams = 3, kPush = 4, kNumCommandChannels };
 const char* const kCommandChannels[kNumCommandChannels] = {channels::kCmdVel, channels::kCmdMode,
-                                                           channels::kCmdPath, channels::kCmdParams};
+                                                           channels::kCmdPath, channels::kCmdParams,
+                                                           channels::kCmdPush};
 
 // Largest command on the wire: a path with kMaxWaypoints waypoints.
 int path_fixed_size() {
@@ -131,6 +132,10 @@ std::string text_of(const char (&a)[N]) {
 }  // namespace
 
 // ---- checks (control/command_checks.hpp, on the decoded fields) ---------------------------------
+
+std::string check_command(const lcmt::push_command_t& m) {
+  return check_push_command(m.force[0], m.force[1], m.force[2], m.duration);
+}
 
 std::string check_command(const lcmt::velocity_command_t& m, const CommandLimits& lim) {
   return check_velocity_command(m.vx, m.vy, m.wz, lim);
@@ -362,6 +367,7 @@ struct LcmBridge::RawCommand {
 
 LcmBridge::LcmBridge(const LcmBridgeOptions& options)
     : options_(options),
+      pushes_(kPushCapacity),
       telemetry_(options.telemetry_capacity),
       robot_states_(options.robot_state_capacity),
       status_(options.status_capacity),
@@ -506,6 +512,7 @@ void LcmBridge::fail_log(int error) {
 }
 
 bool LcmBridge::latest_commands(CommandState& out) { return commands_.read(out); }
+bool LcmBridge::next_push(PushRequest& out) { return pushes_.try_pop(out); }
 // The element first, then its tag: once the publish thread sees the tag, the element is there.
 bool LcmBridge::push_telemetry(const Telemetry& t, bool retry) {
   return telemetry_.try_push(t, !retry) && push_order_.try_push(Pushed::Telemetry);
@@ -685,6 +692,24 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
       if (why.empty()) {
         merged_.path = to_path_spec(m);
         ++merged_.path_seq;
+      }
+      break;
+    }
+    case kPush: {  // not a state: each accepted push is queued once for the loop
+      lcmt::push_command_t m{};
+      why = decode(rbuf, m);
+      if (why.empty() && for_another_instance(m.target)) return;
+      if (why.empty()) why = check_command(m);
+      if (why.empty()) {
+        PushRequest p;
+        for (int k = 0; k < 3; ++k) p.force[k] = m.force[k];
+        p.duration = m.duration;
+        if (!pushes_.try_push(p, false))
+          why = "push command: " + std::to_string(kPushCapacity) + " pushes already wait for the control loop";
+      }
+      if (why.empty()) {
+        accepted_.fetch_add(1);
+        return;
       }
       break;
     }

@@ -29,6 +29,7 @@
 #include "quadctl_lcm/robot_state_t.hpp"
 #include "quadctl_lcm/status_t.hpp"
 #include "quadctl_lcm/timing_t.hpp"
+#include "quadctl_lcm/push_command_t.hpp"
 #include "quadctl_lcm/velocity_command_t.hpp"
 
 namespace quadctl {
@@ -97,6 +98,12 @@ struct LcmBridgeStats {
   uint64_t other_instance_commands = 0;  // commands addressed to another instance id (ignored)
 };
 
+// An accepted push command (push_command_t, simulation only): the loop hands it to the backend.
+struct PushRequest {
+  double force[3] = {0.0, 0.0, 0.0};  // [N] world frame, at the trunk's centre of mass
+  double duration = 0.0;              // [s]
+};
+
 class LcmBridge {
  public:
   // Opens the LCM URL and the log file (throws std::runtime_error naming the one that failed) and
@@ -119,6 +126,8 @@ class LcmBridge {
   // Copies the latest accepted commands into `out` (a default CommandState before the first);
   // true if they changed since the previous call.
   bool latest_commands(CommandState& out);
+  // The oldest accepted push command not taken yet (false: none). Each is taken once.
+  bool next_push(PushRequest& out);
   // Queue for publication; false (and counted) when the ring is full. Call all three from one
   // thread (the control thread): they are published and logged in the order they were pushed.
   // retry = true: the caller tries again until it succeeds (a simulation that waits for the log
@@ -160,6 +169,8 @@ class LcmBridge {
   // receive thread -> control thread
   LatestValue<CommandState> commands_;
   CommandState merged_;  // receive thread's copy
+  static constexpr std::size_t kPushCapacity = 16;  // a push command still queued when more arrive
+  SpscRing<PushRequest> pushes_;
   // control thread -> publish thread
   SpscRing<Telemetry> telemetry_;
   SpscRing<RobotState> robot_states_;
@@ -227,6 +238,7 @@ std::string check_command(const quadctl_lcm::velocity_command_t& m, const Comman
 std::string check_command(const quadctl_lcm::mode_command_t& m);
 std::string check_command(const quadctl_lcm::path_command_t& m, const CommandLimits& lim);
 std::string check_command(const quadctl_lcm::parameter_command_t& m, const CommandLimits& lim);
+std::string check_command(const quadctl_lcm::push_command_t& m);
 
 // Valid commands -> plain data.
 PathSpec to_path_spec(const quadctl_lcm::path_command_t& m);

@@ -65,6 +65,16 @@ std::string check_velocity_command(double vx, double vy, double wz, const Comman
   return {};
 }
 
+std::string check_push_command(double fx, double fy, double fz, double duration) {
+  for (const std::string& e : {within("fx", fx, kMaxPushForce, "N"), within("fy", fy, kMaxPushForce, "N"),
+                               within("fz", fz, kMaxPushForce, "N")})
+    if (!e.empty()) return "push command: " + e;
+  if (std::string f = finite("duration", duration); !f.empty()) return "push command: " + f;
+  if (!(duration > 0.0 && duration <= kMaxPushDuration))
+    return "push command: duration = " + num(duration) + " s is outside (0, " + num(kMaxPushDuration) + "] s";
+  return {};
+}
+
 std::string check_mode_request(int mode) {
   if (mode < static_cast<int>(ModeRequest::Stand) || mode > static_cast<int>(ModeRequest::Resume))
     return "mode command: unknown mode " + std::to_string(mode) +

@@ -46,6 +46,10 @@ std::string interval_text(const ParameterRange& r);
 // kind ("velocity command: ", "mode command: ", ...).
 std::string check_velocity_command(double vx, double vy, double wz, const CommandLimits& lim);
 std::string check_mode_request(int mode);  // a ModeRequest value other than None
+// A push on the trunk (simulation only, docs/terrain-and-pushes.md): each force component [N]
+// finite and within kMaxPushForce, the duration [s] in (0, kMaxPushDuration].
+constexpr double kMaxPushForce = 2000.0, kMaxPushDuration = 10.0;
+std::string check_push_command(double fx, double fy, double fz, double duration);
 std::string check_path_command(const PathCommand& c, const CommandLimits& lim);
 // A path from any other source (the config's path: section, a --path file) through the same check
 // as a path command, so every source refuses the same paths with the same words.

@@ -274,7 +274,7 @@ def build_parser():
                     "is checked first; a bad one exits 2 with nothing sent.",
         epilog="examples:\n  send mode trot\n  send velocity 0.2 0 0 --duration 3\n"
                "  send path circle --radius 1 --speed 0.2\n  send path --file my_path.yaml\n"
-               "  send params --step-height 0.08",
+               "  send params --step-height 0.08\n  send push 0 60 0 --duration 0.1",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", metavar="{mode,velocity,path,params}")
     sub.required = True
@@ -349,6 +349,15 @@ def build_parser():
     pr.add_argument("--ky", type=finite, metavar="K", help=f"body controller gain k_y of Eq. 45, in {r['k_y']} 1/s")
     pr.add_argument("--ktheta", type=finite, metavar="K",
                     help=f"body controller heading gain k_theta of Eq. 45, in {r['k_theta']} 1/s")
+    pu = sub.add_parser("push", parents=[common], help="push the simulated robot's trunk",
+                        description="Push the trunk with a force [N] in the world frame at its centre "
+                                    "of mass for DURATION seconds from when the controller receives "
+                                    "it (quadctl sim only: a robot backend refuses it with a "
+                                    "push_refused status event). docs/terrain-and-pushes.md")
+    pu.add_argument("fx", type=finite, metavar="FX", help="force along world x [N]")
+    pu.add_argument("fy", type=finite, metavar="FY", help="force along world y [N]")
+    pu.add_argument("fz", type=finite, metavar="FZ", help="force along world z [N]")
+    pu.add_argument("--duration", type=finite, default=0.1, metavar="S", help="(default %(default)s s)")
     return p
 
 
@@ -405,6 +414,16 @@ def plan(args):
         for k, v in fields.items():
             setattr(m, k, v)
         return [(ch.CMD_PARAMS, m)]
+    if args.command == "push":
+        from quadctl.msgs.quadctl_lcm import push_command_t
+        why = _core.check_push_command(args.fx, args.fy, args.fz, args.duration)
+        if why:
+            raise UsageError(why)
+        m = push_command_t()
+        m.utime = now_us()
+        m.force = [float(args.fx), float(args.fy), float(args.fz)]
+        m.duration = float(args.duration)
+        return [(ch.CMD_PUSH, m)]
     raise UsageError(f"unknown command {args.command}")
 
 
@@ -420,6 +439,8 @@ def describe(channel, msg):
         fields = [(n, getattr(msg, n)) for n in ("step_height", "occupancy", "stiffness", "damping",
                                                   "k_x", "k_y", "k_theta")]
         return "params " + ", ".join(f"{n} = {v:g}" for n, v in fields if not math.isnan(v))
+    if channel == ch.CMD_PUSH:
+        return f"push ({msg.force[0]:g}, {msg.force[1]:g}, {msg.force[2]:g}) N for {msg.duration:g} s"
     return channel
 
 

@@ -25,6 +25,7 @@ def _types():
         ch.CMD_MODE: quadctl_lcm.mode_command_t,
         ch.CMD_PATH: quadctl_lcm.path_command_t,
         ch.CMD_PARAMS: quadctl_lcm.parameter_command_t,
+        ch.CMD_PUSH: quadctl_lcm.push_command_t,
     }
 
 

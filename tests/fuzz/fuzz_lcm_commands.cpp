@@ -1,12 +1,13 @@
 // libFuzzer target: the LCM command path as the controller runs it. The first byte picks the
-// command channel (velocity, mode, path, parameters), the rest is the message's bytes; they are
+// command channel (velocity, mode, path, parameters, push), the rest is the message's bytes; they are
 // published on a real LcmBridge over memq:// and handled on this thread (no bridge threads), so
 // the bridge's own decode, bounds and checks decide what reaches the controller.
 // Invariants (a failed one aborts: a finding):
 //   - every message is counted once, as accepted or rejected;
 //   - a rejected message leaves the commands the controller reads unchanged;
 //   - an accepted one changes only its own kind (its sequence number + 1), and what it sets is
-//     finite and within the limits of the checks (control/command_checks.hpp);
+//     finite and within the limits of the checks (control/command_checks.hpp); an accepted push
+//     changes no command state and queues exactly one push, finite and within its limits;
 //   - the bridge accepts exactly what the generated decoder decodes whole and check_command passes.
 #include <cmath>
 #include <cstdint>
@@ -90,11 +91,11 @@ struct Harness {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   static Harness h;
   if (size < 1) return 0;
-  const int kind = data[0] % 4;
+  const int kind = data[0] % 5;
   const uint8_t* msg = data + 1;
   const std::size_t n = size - 1;
-  static const char* const kChannels[4] = {channels::kCmdVel, channels::kCmdMode, channels::kCmdPath,
-                                           channels::kCmdParams};
+  static const char* const kChannels[5] = {channels::kCmdVel, channels::kCmdMode, channels::kCmdPath,
+                                           channels::kCmdParams, channels::kCmdPush};
 
   const LcmBridgeStats before = h.bridge->stats();
   const CommandState old = h.state;
@@ -110,7 +111,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
 
   CommandState now = old;
   const bool changed = h.bridge->latest_commands(now);
-  FUZZ_CHECK(changed == accepted);
+  FUZZ_CHECK(changed == (accepted && kind != 4));  // a push is no command state
+  PushRequest push;
+  const bool pushed = h.bridge->next_push(push);
+  FUZZ_CHECK(pushed == (accepted && kind == 4));
   if (ignored) {
     FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) &&
                same_params(now, old));
@@ -187,6 +191,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
           FUZZ_CHECK(r.hi_open ? v < r.hi : v <= r.hi);
         }
         FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old));
+      }
+      break;
+    case 4:
+      expect = decodes_and_passes<lcmt::push_command_t>(
+          msg, n, [](const lcmt::push_command_t& m) { return check_command(m); });
+      if (accepted) {
+        for (double f : push.force) FUZZ_CHECK(std::isfinite(f) && std::abs(f) <= kMaxPushForce);
+        FUZZ_CHECK(push.duration > 0.0 && push.duration <= kMaxPushDuration);
+        FUZZ_CHECK(same_velocity(now, old) && same_mode(now, old) && same_path(now, old) &&
+                   same_params(now, old));
       }
       break;
   }

@@ -18,7 +18,8 @@ import struct
 from pathlib import Path
 
 from quadctl import _core
-from quadctl.msgs.quadctl_lcm import mode_command_t, parameter_command_t, path_command_t, velocity_command_t
+from quadctl.msgs.quadctl_lcm import (mode_command_t, parameter_command_t, path_command_t, push_command_t,
+                                      velocity_command_t)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]
@@ -32,7 +33,7 @@ def write(target: str, name: str, data: bytes) -> None:
     (d / name).write_bytes(data)
 
 
-# ---- fuzz_lcm_commands: [channel byte: 0 vel, 1 mode, 2 path, 3 params] + the message ----------
+# ---- fuzz_lcm_commands: [channel byte: 0 vel, 1 mode, 2 path, 3 params, 4 push] + the message --
 def velocity(vx: float, vy: float, wz: float) -> bytes:
     m = velocity_command_t()
     m.utime, m.vx, m.vy, m.wz = 1_000_000, vx, vy, wz
@@ -63,8 +64,19 @@ def params(**fields: float) -> bytes:
     return bytes([3]) + m.encode()
 
 
+def push(fx: float, fy: float, fz: float, duration: float) -> bytes:
+    m = push_command_t()
+    m.utime, m.force, m.duration = 5_000_000, [fx, fy, fz], duration
+    return bytes([4]) + m.encode()
+
+
 def lcm_commands() -> None:
     t = "lcm_commands"
+    write(t, "push_side", push(0.0, 60.0, 0.0, 0.1))
+    write(t, "push_limits", push(2000.0, -2000.0, 0.0, 10.0))
+    write(t, "push_over", push(2000.0000001, 0.0, 0.0, 0.1))
+    write(t, "push_nan", push(NAN, 0.0, 0.0, 0.1))
+    write(t, "push_zero_duration", push(0.0, 60.0, 0.0, 0.0))
     write(t, "vel_walk", velocity(0.3, 0.0, 0.0))
     write(t, "vel_limits", velocity(1.0, -0.5, 2.0))  # CommandLimits' defaults: accepted
     write(t, "vel_over", velocity(1.0000001, 0.0, 0.0))
