@@ -1,0 +1,149 @@
+"""Terrain, friction, payload and pushes in `quadctl sim`, end to end (docs/terrain-and-pushes.md):
+a push changes the trunk's velocity by about F dt / m (from the command line and over LCM in a
+private network namespace), the payload raises the stance forces by its weight, the terrain and the
+pushes are in the summary, and bad values are refused with exit 2 and the key's name."""
+import json
+import math
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from conftest import tool_env
+from quadctl import lcm_channels as ch
+from quadctl import lcm_log
+
+ENV = tool_env(QUADCTL_TEST=1)
+
+
+def quadctl(repo, *args, timeout=120):
+    return subprocess.run([str(repo / "build" / "quadctl"), "sim", "--no-lcm", "--quiet", *args],
+                          capture_output=True, text=True, timeout=timeout, env=ENV)
+
+
+def total_mass(repo):
+    """The Go1's mass in MuJoCo: every body's inertial mass in go1.xml."""
+    root = ET.parse(repo / "models" / "go1" / "go1.xml").getroot()
+    return sum(float(i.get("mass")) for i in root.iter("inertial"))
+
+
+def robot_states(log):
+    s = lcm_log.read_messages(log, channels=[ch.ROBOT_STATE])[ch.ROBOT_STATE]
+    t = np.array([m.utime for m in s]) * 1e-6
+    v = np.array([m.base_linear_velocity for m in s])
+    f = np.array([m.foot_force for m in s])
+    return t, v, f
+
+
+@pytest.mark.parametrize("args, words", [
+    (["--set", "terrain.step_height=-0.01"], "terrain.step_height"),
+    (["--set", "terrain.step_height=0.09"], "terrain.step_height"),
+    (["--terrain", "ramp", "--set", "terrain.ramp_angle=1.0472"], "terrain.ramp_angle"),  # 60 deg
+    (["--terrain", "stairs"], "unknown terrain type 'stairs'"),
+    (["--set", "terrain.rough_seed=-1"], "terrain.rough_seed"),
+    (["--set", "sim.payload_mass=-1"], "sim.payload_mass"),
+    (["--set", "sim.floor_friction=[0, 0.02, 0.01]"], "sim.floor_friction[0]"),
+    (["--set", "terrain.bumpiness=1"], "--set terrain.bumpiness: unknown key"),
+    (["--push", "5:1,2"], "FX,FY,FZ"),
+    (["--push", "x:1,2,3"], "the time 'x' is not a number"),
+    (["--push", "5:1,2,3:0"], "duration = 0 s is outside (0, 10] s"),
+    (["--push", "5:3000,0,0"], "fx = 3000 N exceeds the limit 2000 N"),
+    (["--push", "-1:1,2,3"], "the time must be >= 0"),
+])
+def test_bad_values_exit_2(repo, args, words):
+    r = quadctl(repo, "--duration", "0.01", *args)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert words in r.stderr, r.stderr
+
+
+def test_push_changes_the_trunk_velocity(repo, tmp_path):
+    """A standing robot pushed sideways by 60 N for 0.1 s: its trunk's lateral velocity jumps by
+    about F dt / m (less: the feet's friction pushes back during the push)."""
+    log, summary = tmp_path / "push.lcm", tmp_path / "push.json"
+    r = quadctl(repo, "--start", "stand", "--duration", "4", "--push", "3:0,60,0:0.1", "--terrain", "step",
+                "--log", str(log), "--summary", str(summary))
+    assert r.returncode == 0, r.stderr
+    t, v, _ = robot_states(log)
+    before = np.abs(v[(t > 2.8) & (t < 3.0), 1]).max()
+    peak = np.abs(v[(t > 3.0) & (t < 3.3), 1]).max()
+    expected = 60 * 0.1 / total_mass(repo)
+    print(f"lateral speed before {before:.4f}, peak after {peak:.4f} m/s; F dt / m = {expected:.4f}")
+    assert before < 0.02
+    assert 0.3 * expected < peak < 1.1 * expected
+    s = json.loads(summary.read_text())
+    assert s["pushes"] == [{"time": 3, "force": [0, 60, 0], "duration": 0.1, "source": "command_line",
+                            "applied": True}]
+    assert s["pushes_refused"] == 0 and s["fell"] is False and s["fall_time"] is None
+    assert s["world"]["terrain"]["type"] == "step" and s["world"]["terrain"]["step_height"] == 0.05
+    events = [(e.code, e.text) for e in lcm_log.status_events(log)]
+    assert any(c == "push" and "(0, 60, 0) N for 0.1 s" in text for c, text in events), events
+
+
+def test_payload_raises_the_stance_forces(repo, tmp_path):
+    def stance_force(*args):
+        log = tmp_path / "stand.lcm"
+        r = quadctl(repo, "--start", "stand", "--duration", "4", "--log", str(log), *args)
+        assert r.returncode == 0, r.stderr
+        t, _, f = robot_states(log)
+        return f[t > 3.5].sum(axis=1).mean()
+    plain, loaded = stance_force(), stance_force("--set", "sim.payload_mass=3", "--set",
+                                                 "sim.payload_position=[0.05, 0, 0.06]")
+    print(f"feet carry {plain:.1f} N, with 3 kg {loaded:.1f} N")
+    assert abs(plain - total_mass(repo) * 9.81) < 0.1 * plain
+    assert abs((loaded - plain) - 3 * 9.81) < 0.15 * 3 * 9.81
+
+
+def test_floor_friction_acts(repo, tmp_path):
+    """A slippery floor (mu 0.1 instead of 0.8) changes where the trot goes."""
+    def run(*args):
+        p = tmp_path / "s.json"
+        r = quadctl(repo, "--gait", "trot", "--velocity", "0.2", "0", "0", "--duration", "8",
+                    "--summary", str(p), *args)
+        assert r.returncode == 0, r.stderr
+        return json.loads(p.read_text())
+    default, slippery = run(), run("--set", "sim.floor_friction=[0.1, 0.02, 0.01]")
+    assert slippery["world"]["floor_friction"] == [0.1, 0.02, 0.01]
+    print(default["distance"], slippery["distance"])
+    assert abs(default["distance"] - slippery["distance"]) > 0.01
+
+
+@pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
+def test_push_command_over_lcm(repo, tmp_path):
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    summary, log = tmp_path / "summary.json", tmp_path / "lcm.lcm"
+    waiter = ("import lcm, sys\nfrom quadctl import lcm_channels as ch\n"
+              "from quadctl.msgs.quadctl_lcm import controller_state_t as S\n"
+              "lc = lcm.LCM(ch.default_url()); seen = []\n"
+              "lc.subscribe(ch.CONTROLLER_STATE, lambda c, d: seen.append(S.decode(d).mode))\n"
+              "while not seen or seen[-1] != S.MODE_STAND: lc.handle_timeout(100)\n")
+    with netns.Namespace() as ns:
+        sim = ns.popen([str(repo / "build" / "quadctl"), "sim", "--realtime", "--start", "stand", "--quiet",
+                        "--duration", "60", "--summary", str(summary), "--log", str(log)],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            ns.run([sys.executable, "-c", waiter], env=ENV, timeout=30, check=True)
+            bad = ns.run([sys.executable, "-m", "quadctl", "send", "push", "0", "0", "0", "--duration", "20"],
+                         env=ENV, capture_output=True, text=True, timeout=30)
+            sent = ns.run([sys.executable, "-m", "quadctl", "send", "push", "0", "60", "0", "--duration", "0.1"],
+                          env=ENV, capture_output=True, text=True, timeout=30)
+            ns.run([sys.executable, "-c", "import time; time.sleep(1.0)"], timeout=10)
+        finally:
+            sim.send_signal(2)
+            _, sim_err = sim.communicate(timeout=30)
+    assert bad.returncode == 2 and "duration = 20 s is outside (0, 10] s" in bad.stderr, bad.stderr
+    assert sent.returncode == 0, sent.stderr
+    assert "sent push (0, 60, 0) N for 0.1 s on QUADCTL_CMD_PUSH" in sent.stderr
+    assert sim.returncode == 0, sim_err
+    s = json.loads(summary.read_text())
+    assert len(s["pushes"]) == 1, s["pushes"]
+    p = s["pushes"][0]
+    assert p["source"] == "lcm" and p["applied"] and p["force"] == [0, 60, 0] and p["duration"] == 0.1
+    t, v, _ = robot_states(log)
+    peak = np.abs(v[(t > p["time"]) & (t < p["time"] + 0.3), 1]).max()
+    assert peak > 0.3 * 60 * 0.1 / total_mass(repo)
+    assert s["allocations"] == 0  # the push path on the control thread allocates nothing
