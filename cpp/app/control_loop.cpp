@@ -255,7 +255,8 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
       }
     }
     // The pushes due now act from the next physics step on (before this tick's robot state in the log).
-    for (; next_push_ < options_.pushes.size() && options_.pushes[next_push_].time <= now + 1e-9; ++next_push_)
+    for (; next_push_ < options_.pushes.size() && options_.pushes[next_push_].time <= now + 1e-9;
+         ++next_push_)
       push_trunk(options_.pushes[next_push_], false);
     for (PushRequest r; bridge_.next_push(r);) {  // LCM push commands (QUADCTL_CMD_PUSH)
       TrunkPush p;

@@ -103,7 +103,8 @@ int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progr
       e.severity = Severity::Warning;
       e.mode = controller_.mode();
       std::snprintf(e.code, sizeof(e.code), "push_refused");
-      std::snprintf(e.text, sizeof(e.text), "LCM trunk push (%.5g, %.5g, %.5g) N for %.5g s: refused (only a simulation can push)",
+      std::snprintf(e.text, sizeof(e.text),
+                    "LCM trunk push (%.5g, %.5g, %.5g) N for %.5g s: refused (only a simulation can push)",
                     r.force[0], r.force[1], r.force[2], r.duration);
       bridge_.push_status(e);
       ++stats_.events;

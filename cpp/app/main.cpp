@@ -199,7 +199,8 @@ double parse_number(const std::string& opt, const char* v) {
 
 // --push T:FX,FY,FZ[:DURATION]: time >= 0, then check_push_command (as an LCM push command).
 TrunkPush parse_push(const std::string& v) {
-  const std::string form = "--push: expected T:FX,FY,FZ[:DURATION] (e.g. 10:0,60,0 or 10:0,60,0:0.1), got '" + v + "'";
+  const std::string form =
+      "--push: expected T:FX,FY,FZ[:DURATION] (e.g. 10:0,60,0 or 10:0,60,0:0.1), got '" + v + "'";
   std::vector<std::string> parts;
   for (std::size_t a = 0;;) {
     const std::size_t b = v.find(':', a);
@@ -534,7 +535,8 @@ void print_summary(const Options& o, const ControlLoopStats& st, const LcmBridge
               st.events);
   std::printf("  largest |roll| %.3f rad, |pitch| %.3f rad%s", st.max_roll, st.max_pitch,
               std::isfinite(st.first_fall_time) ? "" : "\n");
-  if (std::isfinite(st.first_fall_time)) std::printf(" (before the first fall, at %.3f s)\n", st.first_fall_time);
+  if (std::isfinite(st.first_fall_time))
+    std::printf(" (before the first fall, at %.3f s)\n", st.first_fall_time);
   if (st.pushes_total > 0)
     std::printf("  pushes: %ld handed to the backend, %ld refused\n", st.pushes_total, st.pushes_refused);
   if (!st.pose_known) {  // no ground truth, and a walking tick without a valid estimate
@@ -651,15 +653,16 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
     const ControlLoopStats::AppliedPush& a = st.pushes[i];
     js << (i ? ", " : "") << "{\"time\": " << a.push.time << ", \"force\": [" << a.push.force[0] << ", "
        << a.push.force[1] << ", " << a.push.force[2] << "], \"duration\": " << a.push.duration
-       << ", \"source\": \"" << (a.from_lcm ? "lcm" : "command_line") << "\", \"applied\": "
-       << (a.applied ? "true" : "false") << "}";
+       << ", \"source\": \"" << (a.from_lcm ? "lcm" : "command_line")
+       << "\", \"applied\": " << (a.applied ? "true" : "false") << "}";
   }
   js << "],\n  \"pushes_total\": " << st.pushes_total << ",\n  \"pushes_refused\": " << st.pushes_refused;
   if (world) {  // the simulated world (sim only)
     const TerrainSettings& t = world->terrain;
-    js << ",\n  \"world\": {\"floor_friction\": [" << world->floor_friction[0] << ", " << world->floor_friction[1]
-       << ", " << world->floor_friction[2] << "], \"payload_mass\": " << world->payload_mass
-       << ", \"payload_position\": [" << world->payload_position[0] << ", " << world->payload_position[1] << ", "
+    js << ",\n  \"world\": {\"floor_friction\": [" << world->floor_friction[0] << ", "
+       << world->floor_friction[1] << ", " << world->floor_friction[2]
+       << "], \"payload_mass\": " << world->payload_mass << ", \"payload_position\": ["
+       << world->payload_position[0] << ", " << world->payload_position[1] << ", "
        << world->payload_position[2] << "], \"terrain\": {\"type\": \"" << terrain_type_name(t.type)
        << "\", \"start\": " << t.start << ", \"length\": " << t.length << ", \"width\": " << t.width
        << ", \"step_height\": " << t.step_height << ", \"ramp_angle\": " << t.ramp_angle

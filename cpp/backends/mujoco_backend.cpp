@@ -288,10 +288,12 @@ void rough_heights(float* data, int nrow, int ncol, double size_x, double size_y
     const double y = (nrow > 1 ? 2.0 * size_y * r / (nrow - 1) : 0.0);  // from the -y edge
     for (int c = 0; c < ncol; ++c) {
       const double x = (ncol > 1 ? 2.0 * size_x * c / (ncol - 1) : 0.0);
-      const int i = std::min(static_cast<int>(x / kCell), nx - 2), j = std::min(static_cast<int>(y / kCell), ny - 2);
+      const int i = std::min(static_cast<int>(x / kCell), nx - 2),
+                j = std::min(static_cast<int>(y / kCell), ny - 2);
       const double u = smooth(std::min(1.0, x / kCell - i)), v = smooth(std::min(1.0, y / kCell - j));
       const auto at = [&](int a, int b) { return lattice[static_cast<std::size_t>(b) * nx + a]; };
-      const double h = (1 - v) * ((1 - u) * at(i, j) + u * at(i + 1, j)) + v * ((1 - u) * at(i, j + 1) + u * at(i + 1, j + 1));
+      const double h = (1 - v) * ((1 - u) * at(i, j) + u * at(i + 1, j)) +
+                       v * ((1 - u) * at(i, j + 1) + u * at(i + 1, j + 1));
       const double edge = std::min({x, y, 2.0 * size_x - x, 2.0 * size_y - y}) / kCell;
       data[r * ncol + c] = static_cast<float>(h * smooth(std::clamp(edge, 0.0, 1.0)));
     }
@@ -329,8 +331,10 @@ void MujocoBackend::apply_terrain() {
     const int g = mj_name2id(m_, mjOBJ_GEOM, name);
     if (g < 0)
       scene_error(path, std::string("geom '") + name + "' not found (terrain " + terrain_type_name(t.type) +
-                            ": model.mjcf's folder must hold its terrain_" + terrain_type_name(t.type) + ".xml)");
-    if (m_->geom_bodyid[g] != 0) scene_error(path, std::string("geom '") + name + "' must belong to the world body");
+                            ": model.mjcf's folder must hold its terrain_" + terrain_type_name(t.type) +
+                            ".xml)");
+    if (m_->geom_bodyid[g] != 0)
+      scene_error(path, std::string("geom '") + name + "' must belong to the world body");
     return g;
   };
   const auto need_box = [&](int g, const char* name) {
@@ -342,7 +346,8 @@ void MujocoBackend::apply_terrain() {
     case TerrainType::Step: {  // a box across the path, its top step_height above the floor
       const int g = geom("terrain_step");
       need_box(g, "terrain_step");
-      set_box(m_, g, 0.5 * t.length, half_w, 0.5 * t.step_height, t.start + 0.5 * t.length, 0.5 * t.step_height);
+      set_box(m_, g, 0.5 * t.length, half_w, 0.5 * t.step_height, t.start + 0.5 * t.length,
+              0.5 * t.step_height);
       return;
     }
     case TerrainType::Ramp: {  // an inclined box whose top face rises from (start, 0), then a plateau
@@ -384,10 +389,13 @@ void MujocoBackend::apply_terrain() {
       const int floor = geom("floor");
       m_->geom_contype[floor] = 0;
       m_->geom_conaffinity[floor] = 0;
-      const int near = geom("terrain_ground_near"), patch = geom("terrain_patch"), far = geom("terrain_ground_far");
-      for (int g : {near, patch, far}) need_box(g, "terrain_ground_near, terrain_patch and terrain_ground_far");
+      const int near = geom("terrain_ground_near"), patch = geom("terrain_patch"),
+                far = geom("terrain_ground_far");
+      for (int g : {near, patch, far})
+        need_box(g, "terrain_ground_near, terrain_patch and terrain_ground_far");
       constexpr double kHalfDepth = 0.5, kBack = 20.0, kAhead = 40.0, kHalfWidth = 20.0;  // [m]
-      set_box(m_, near, 0.5 * (t.start + kBack), kHalfWidth, kHalfDepth, 0.5 * (t.start - kBack), -kHalfDepth);
+      set_box(m_, near, 0.5 * (t.start + kBack), kHalfWidth, kHalfDepth, 0.5 * (t.start - kBack),
+              -kHalfDepth);
       set_box(m_, patch, 0.5 * t.length, kHalfWidth, kHalfDepth, t.start + 0.5 * t.length, -kHalfDepth);
       set_box(m_, far, 0.5 * kAhead, kHalfWidth, kHalfDepth, t.start + t.length + 0.5 * kAhead, -kHalfDepth);
       m_->geom_friction[3 * patch] = t.patch_friction;
@@ -408,7 +416,8 @@ void MujocoBackend::apply_payload() {
   const Eigen::Vector3d p(w.payload_position[0], w.payload_position[1], w.payload_position[2]);
   const mjtNum* iq = m_->body_iquat + 4 * b;
   const Eigen::Matrix3d R = Eigen::Quaterniond(iq[0], iq[1], iq[2], iq[3]).toRotationMatrix();
-  const Eigen::Vector3d diag(m_->body_inertia[3 * b], m_->body_inertia[3 * b + 1], m_->body_inertia[3 * b + 2]);
+  const Eigen::Vector3d diag(m_->body_inertia[3 * b], m_->body_inertia[3 * b + 1],
+                             m_->body_inertia[3 * b + 2]);
   const Eigen::Vector3d cn = (M * c + mp * p) / total;
   const auto shift = [](double mass, const Eigen::Vector3d& d) {  // parallel axis theorem
     return (mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose())).eval();

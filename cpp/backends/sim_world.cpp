@@ -29,10 +29,11 @@ const char* terrain_type_name(TerrainType t) {
 }
 
 TerrainType terrain_type_from_name(const std::string& name) {
-  for (TerrainType t : {TerrainType::Flat, TerrainType::Step, TerrainType::Ramp, TerrainType::Rough,
-                        TerrainType::Slippery})
+  for (TerrainType t :
+       {TerrainType::Flat, TerrainType::Step, TerrainType::Ramp, TerrainType::Rough, TerrainType::Slippery})
     if (name == terrain_type_name(t)) return t;
-  throw std::invalid_argument("unknown terrain type '" + name + "' (expected flat, step, ramp, rough or slippery)");
+  throw std::invalid_argument("unknown terrain type '" + name +
+                              "' (expected flat, step, ramp, rough or slippery)");
 }
 
 void validate(const SimWorldSettings& s) {
@@ -40,8 +41,8 @@ void validate(const SimWorldSettings& s) {
   check(std::isfinite(s.floor_friction[0]) && s.floor_friction[0] > 0.0 && s.floor_friction[0] <= 5.0, f[0],
         s.floor_friction[0], "(0, 5]");
   for (int k = 1; k < 3; ++k)
-    check(std::isfinite(s.floor_friction[k]) && s.floor_friction[k] >= 0.0 && s.floor_friction[k] <= 1.0, f[k],
-          s.floor_friction[k], "[0, 1]");
+    check(std::isfinite(s.floor_friction[k]) && s.floor_friction[k] >= 0.0 && s.floor_friction[k] <= 1.0,
+          f[k], s.floor_friction[k], "[0, 1]");
   check(std::isfinite(s.payload_mass) && s.payload_mass >= 0.0 && s.payload_mass <= 10.0, "sim.payload_mass",
         s.payload_mass, "[0, 10] kg");
   for (int k = 0; k < 3; ++k)
@@ -50,7 +51,8 @@ void validate(const SimWorldSettings& s) {
   const TerrainSettings& t = s.terrain;
   check(std::isfinite(t.start) && t.start >= 0.3 && t.start <= 50.0, "terrain.start", t.start,
         "[0.3, 50] m (the robot stands up at x = 0, its feet within 0.25 m)");
-  check(std::isfinite(t.length) && t.length >= 0.2 && t.length <= 20.0, "terrain.length", t.length, "[0.2, 20] m");
+  check(std::isfinite(t.length) && t.length >= 0.2 && t.length <= 20.0, "terrain.length", t.length,
+        "[0.2, 20] m");
   check(std::isfinite(t.width) && t.width >= 0.5 && t.width <= 20.0, "terrain.width", t.width, "[0.5, 20] m");
   check(std::isfinite(t.step_height) && t.step_height > 0.0 && t.step_height <= 0.08, "terrain.step_height",
         t.step_height, "(0, 0.08] m");

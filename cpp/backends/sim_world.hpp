@@ -38,7 +38,7 @@ struct SimWorldSettings {
   // the four foot geoms: it is what acts between a foot and the floor or the terrain (the floor's
   // own friction only reaches the trunk and the legs). go1.xml's value is 0.8 0.02 0.01.
   std::array<double, 3> floor_friction{0.8, 0.02, 0.01};
-  double payload_mass = 0.0;                      // [kg] a point mass fixed to the trunk (0: none)
+  double payload_mass = 0.0;                        // [kg] a point mass fixed to the trunk (0: none)
   std::array<double, 3> payload_position{0, 0, 0};  // [m] where, in the trunk frame
   TerrainSettings terrain;
 };

@@ -54,9 +54,8 @@ static_assert(lcmt::status_t::FAULT == int(Severity::Fault));
 namespace {
 
 enum CommandChannel : int { kVel = 0, kMode = 1, kPath = 2, kParams = 3, kPush = 4, kNumCommandChannels };
-const char* const kCommandChannels[kNumCommandChannels] = {channels::kCmdVel, channels::kCmdMode,
-                                                           channels::kCmdPath, channels::kCmdParams,
-                                                           channels::kCmdPush};
+const char* const kCommandChannels[kNumCommandChannels] = {
+    channels::kCmdVel, channels::kCmdMode, channels::kCmdPath, channels::kCmdParams, channels::kCmdPush};
 
 // Largest command on the wire: a path with kMaxWaypoints waypoints.
 int path_fixed_size() {
@@ -705,7 +704,8 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
         for (int k = 0; k < 3; ++k) p.force[k] = m.force[k];
         p.duration = m.duration;
         if (!pushes_.try_push(p, false))
-          why = "push command: " + std::to_string(kPushCapacity) + " pushes already wait for the control loop";
+          why =
+              "push command: " + std::to_string(kPushCapacity) + " pushes already wait for the control loop";
       }
       if (why.empty()) {
         accepted_.fetch_add(1);

@@ -26,10 +26,10 @@
 #include "quadctl_lcm/mode_command_t.hpp"
 #include "quadctl_lcm/parameter_command_t.hpp"
 #include "quadctl_lcm/path_command_t.hpp"
+#include "quadctl_lcm/push_command_t.hpp"
 #include "quadctl_lcm/robot_state_t.hpp"
 #include "quadctl_lcm/status_t.hpp"
 #include "quadctl_lcm/timing_t.hpp"
-#include "quadctl_lcm/push_command_t.hpp"
 #include "quadctl_lcm/velocity_command_t.hpp"
 
 namespace quadctl {
@@ -168,7 +168,7 @@ class LcmBridge {
 
   // receive thread -> control thread
   LatestValue<CommandState> commands_;
-  CommandState merged_;  // receive thread's copy
+  CommandState merged_;                             // receive thread's copy
   static constexpr std::size_t kPushCapacity = 16;  // a push command still queued when more arrive
   SpscRing<PushRequest> pushes_;
   // control thread -> publish thread

@@ -66,7 +66,8 @@ TEST(SimWorld, RampFollowsItsSlopeThenPlateau) {
   MujocoBackend b(world_options(t));
   move_robot_aside(b);
   EXPECT_NEAR(ground_height(b, 0.9, 0.0), 0.0, 1e-9);
-  for (double x : {1.1, 1.5, 1.9}) EXPECT_NEAR(ground_height(b, x, 0.2), (x - 1.0) * std::tan(t.ramp_angle), 1e-9);
+  for (double x : {1.1, 1.5, 1.9})
+    EXPECT_NEAR(ground_height(b, x, 0.2), (x - 1.0) * std::tan(t.ramp_angle), 1e-9);
   EXPECT_NEAR(ground_height(b, 3.0, 0.0), std::tan(t.ramp_angle), 1e-9);  // the plateau
 }
 
@@ -79,7 +80,8 @@ TEST(SimWorld, RoughGroundIsSeededAndWithinItsAmplitude) {
     MujocoBackend b(world_options(t));
     move_robot_aside(b);
     std::vector<double> h;
-    for (double x = t.start + 0.05; x < t.start + t.length; x += 0.037) h.push_back(ground_height(b, x, 0.13));
+    for (double x = t.start + 0.05; x < t.start + t.length; x += 0.037)
+      h.push_back(ground_height(b, x, 0.13));
     return h;
   };
   const std::vector<double> a = profile(1), a2 = profile(1), c = profile(2);
@@ -92,8 +94,8 @@ TEST(SimWorld, RoughGroundIsSeededAndWithinItsAmplitude) {
   }
   EXPECT_GE(lo, -1e-6);
   EXPECT_LE(hi, 0.015 + 1e-6);
-  EXPECT_GT(hi - lo, 0.005);   // really rough
-  EXPECT_GT(diff, 0.003);      // another seed, another ground
+  EXPECT_GT(hi - lo, 0.005);  // really rough
+  EXPECT_GT(diff, 0.003);     // another seed, another ground
 }
 
 // The friction of the contacts between a standing robot's feet and what it stands on.
@@ -115,7 +117,6 @@ double foot_contact_friction(MujocoBackend& b, double x) {
   b.data()->qpos[2] += 0.01;
   return mu;
 }
-
 
 TEST(SimWorld, FloorFrictionKeyIsWhatTheFeetGet) {
   TerrainSettings t;  // flat
@@ -153,8 +154,8 @@ TEST(SimWorld, PayloadAddsMassWhereItIs) {
   const int tr = plain.trunk_body();
   const double M = m0->body_mass[tr];
   for (int k = 0; k < 3; ++k)  // the trunk's centre of mass moves toward the payload
-    EXPECT_NEAR(m1->body_ipos[3 * tr + k], (M * m0->body_ipos[3 * tr + k] + 2.5 * o.world.payload_position[k]) / (M + 2.5),
-                1e-12);
+    EXPECT_NEAR(m1->body_ipos[3 * tr + k],
+                (M * m0->body_ipos[3 * tr + k] + 2.5 * o.world.payload_position[k]) / (M + 2.5), 1e-12);
   EXPECT_GT(m1->body_inertia[3 * tr] + m1->body_inertia[3 * tr + 1] + m1->body_inertia[3 * tr + 2],
             m0->body_inertia[3 * tr] + m0->body_inertia[3 * tr + 1] + m0->body_inertia[3 * tr + 2]);
 }

@@ -18,8 +18,13 @@ import struct
 from pathlib import Path
 
 from quadctl import _core
-from quadctl.msgs.quadctl_lcm import (mode_command_t, parameter_command_t, path_command_t, push_command_t,
-                                      velocity_command_t)
+from quadctl.msgs.quadctl_lcm import (
+    mode_command_t,
+    parameter_command_t,
+    path_command_t,
+    push_command_t,
+    velocity_command_t,
+)
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[1]

@@ -3,7 +3,6 @@ a push changes the trunk's velocity by about F dt / m (from the command line and
 private network namespace), the payload raises the stance forces by its weight, the terrain and the
 pushes are in the summary, and bad values are refused with exit 2 and the key's name."""
 import json
-import math
 import shutil
 import subprocess
 import sys

@@ -69,7 +69,12 @@ safety:
   joint_limit_margin: 0.1        # ours: a measured joint angle this far [rad] past its URDF limit -> damping
   command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
   max_stale_ticks: 20            # ours: ticks (1 ms) without a fresh robot state (lost packets) -> damping
-  max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
+  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted. Each must be within the step envelope
+  # of the gait limits (max_step_length x max_frequency = 0.36 m/s for the fastest leg): 0.36 m/s,
+  # 0.36 m/s, 0.907 rad/s alone with the front_shoulders frame (a larger value is refused). A twist
+  # within these but beyond the envelope combined (say forward and turning) is scaled down as a
+  # whole, direction kept, and reported (velocity_capped). docs/design.md, "The step envelope".
+  max_velocity: [0.36, 0.3, 0.9]
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
@@ -114,3 +119,22 @@ sensors:                         # ours: the simulated robot's sensors (sim only
   foot_force_drift: 0.5          # [counts/sqrt(s)] random walk of each foot's offset
   foot_force_noise: 2.0          # [counts] white noise, per sample
   foot_contact_threshold: 40     # [counts] contact: above the foot's lowest reading so far by this (go1-low's)
+
+sim:                             # ours: the simulated world (sim only; docs/terrain-and-pushes.md)
+  # Foot-ground friction: sliding, torsional, rolling. The feet win the contact by priority
+  # (go1.xml), so this, written into the foot geoms at load, is what acts; scene.xml's floor
+  # friction only reaches the trunk and legs. go1.xml's value: 0.8 0.02 0.01.
+  floor_friction: [0.8, 0.02, 0.01]
+  payload_mass: 0.0              # [kg] a point mass on the trunk in MuJoCo only (unmodelled by the controller)
+  payload_position: [0.0, 0.0, 0.0]  # [m] where, in the trunk frame
+
+terrain:                         # ours: in front of the robot along world +x (sim only; --terrain TYPE)
+  type: flat                     # flat (model.mjcf as it is) | step | ramp | rough | slippery (terrain_<type>.xml)
+  start: 1.0                     # [m] near edge of the feature on the x axis (the robot starts at 0)
+  length: 1.0                    # [m] along x: step top, ramp run (then a 3 m plateau), rough ground, patch
+  width: 2.0                     # [m] across, centred on y = 0 (the slippery patch spans the whole ground)
+  step_height: 0.05              # [m] (0, 0.08]
+  ramp_angle: 0.1745329252       # [rad] (0, 20 deg]; 10 deg
+  rough_amplitude: 0.02          # [m] highest bump (0, 0.05]
+  rough_seed: 1                  # the heightfield's seed (whole number >= 0)
+  patch_friction: 0.2            # sliding friction of the slippery patch (0, 2]

@@ -69,7 +69,12 @@ safety:
   joint_limit_margin: 0.1        # ours: a measured joint angle this far [rad] past its URDF limit -> damping
   command_timeout: 0.5           # no velocity command for this long [s] -> stop walking, stand
   max_stale_ticks: 20            # ours: ticks (1 ms) without a fresh robot state (lost packets) -> damping
-  max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
+  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted. Each must be within the step envelope
+  # of the gait limits (max_step_length x max_frequency = 0.36 m/s for the fastest leg): 0.36 m/s,
+  # 0.36 m/s, 0.907 rad/s alone with the front_shoulders frame (a larger value is refused). A twist
+  # within these but beyond the envelope combined (say forward and turning) is scaled down as a
+  # whole, direction kept, and reported (velocity_capped). docs/design.md, "The step envelope".
+  max_velocity: [0.36, 0.3, 0.9]
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
