@@ -1,10 +1,11 @@
-"""python -m quadctl send: send mode, velocity, path and parameter commands over LCM.
+"""python -m quadctl send: send mode, velocity, path, parameter and push commands over LCM.
 
     python -m quadctl send mode trot
     python -m quadctl send velocity 0.2 0 0 --duration 3        # re-sent at 20 Hz, then zero
     python -m quadctl send path lemniscate --length 2 --angular-speed-deg 15
     python -m quadctl send path --file my_path.yaml              # the format of quadctl sim --path
     python -m quadctl send params --step-height 0.08 --occupancy 0.75
+    python -m quadctl send push 0 60 0 --duration 0.1            # the simulated trunk, world frame
 
 Every argument is checked before anything is sent, by the checks the controller's LCM bridge
 applies (quadctl._core.check_*, with the limits quadctl sim derives from the run configuration's
