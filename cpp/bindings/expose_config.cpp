@@ -71,6 +71,20 @@ void expose_config(py::module_& m) {
           },
           "the sensors section (simulated sensors, docs/model-choices.md §5) as a dict of its keys")
       .def_property_readonly(
+          "velocity_loop",
+          [](const QuadctlConfig& c) {
+            const VelocityLoopSettings& v = c.controller.velocity_loop;
+            py::dict d;  // the config's keys
+            d["enabled"] = v.enabled;
+            d["filter_time_constant"] = v.filter_time_constant;
+            d["kp"] = v.kp;
+            d["ki"] = v.ki;
+            d["integrator_limit"] = v.integrator_limit;
+            d["heading_gain"] = v.heading_gain;
+            return d;
+          },
+          "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")
+      .def_property_readonly(
           "estimator", [](const QuadctlConfig& c) { return c.controller.estimator; },
           "the estimator section: EstimatorSettings (a copy)")
       .def_property_readonly(

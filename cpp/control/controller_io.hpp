@@ -164,6 +164,12 @@ struct Telemetry {
   Eigen::Vector3d twist_cmd = Eigen::Vector3d::Zero();  // [v_rx, v_ry, omega_r] (Eq. 44)
   // The twist the gait plans: twist_cmd scaled into the step envelope (control/velocity_cap.hpp)
   Eigen::Vector3d twist_planned = Eigen::Vector3d::Zero();
+  // Ours (velocity_loop, command mode): whether the loop ran this tick, the twist it measured
+  // (filtered, robot frame's point, heading frame) and its correction (twist_planned minus the
+  // capped command). Not in controller_state_t: the log stays as it was (twist_planned shows it).
+  bool velocity_loop = false;
+  Eigen::Vector3d twist_measured = Eigen::Vector3d::Zero();
+  Eigen::Vector3d twist_correction = Eigen::Vector3d::Zero();
   Eigen::Vector3d auxiliary = Eigen::Vector3d::Zero();        // [u_ax, u_ay, u_aw] (Eq. 45)
   double heading_ref = 0.0;                                   // theta_d (Eq. 46)
   std::array<double, kNumLegs> leg_speed{}, leg_direction{};  // Eq. 41, 42

@@ -110,6 +110,13 @@ void validate(const ControllerSettings& s) {
   check(f.max_stale_ticks, closed(0, 1000), "safety.max_stale_ticks");
   check_each(f.max_velocity, closed(0.0, 5.0), "safety.max_velocity");
 
+  const VelocityLoopSettings& v = s.velocity_loop;  // ours: checked whether enabled or not
+  check(v.filter_time_constant, closed(0.0, 5.0), "velocity_loop.filter_time_constant");
+  check_each(v.kp, closed(0.0, 5.0), "velocity_loop.kp");
+  check_each(v.ki, closed(0.0, 20.0), "velocity_loop.ki");
+  check_each(v.integrator_limit, closed(0.0, 1.0), "velocity_loop.integrator_limit");
+  check(v.heading_gain, closed(0.0, 10.0), "velocity_loop.heading_gain");
+
   if (m.pose_source == PoseSource::Estimator) validate(s.estimator);
 
   if (m.velocity_source == VelocitySource::Path && s.path.type == PathType::None)

@@ -115,7 +115,9 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       body_(settings_),
       locomotion_(settings_, nominal_feet_),
       legs_(model, settings_),
-      cap_(settings_.body_frame, geometry_, settings_.gait.step_limits) {
+      cap_(settings_.body_frame, geometry_, settings_.gait.step_limits),
+      vloop_(settings_.velocity_loop, settings_.body_frame, geometry_, settings_.gait.step_limits,
+             settings_.safety.max_velocity) {
   check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
@@ -299,6 +301,7 @@ void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOut
       locomotion_.switch_to(gait_of(t.mode), time);
       enter(t.mode, time, out, t.severity, t.code, t.text);
       body_.gait_resumed(time);
+      vloop_.reset();  // the other gait: its own gain error
       return;
     case ModeAction::KeepGait:
       locomotion_.keep();
@@ -311,6 +314,7 @@ void QuadrupedController::request_mode(ModeRequest r, double time, ControllerOut
 void QuadrupedController::start_gait(GaitType g, double time, ControllerOutput& out, const char* text) {
   locomotion_.start(g);
   body_.gait_started(time);
+  vloop_.reset();
   enter(gait_mode_of(g), time, out, Severity::Info, "mode", text);
 }
 
@@ -371,6 +375,32 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // Within the step envelope: the whole twist scaled by one factor (direction kept), not each leg
   // capped by Algorithm 1 on its own (control/velocity_cap.hpp).
   twist = cap_.plan(twist);
+  // Ours (velocity_loop): in command mode the twist planned is corrected by the twist measured
+  // from the estimate, within the envelope (control/velocity_loop.hpp). Never for the path
+  // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
+  const VelocitySource source = body_.source();
+  if (settings_.velocity_loop.enabled && (source == VelocitySource::Command || source == VelocitySource::Constant)) {
+    const Eigen::Vector3d measured = estimate_.valid ? heading_frame_twist(estimate_, frame_point_)
+                                                     : Eigen::Vector3d::Constant(std::nan(""));
+    const bool stopping = locomotion_.stopping();
+    const VelocityLoopOutput v = vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
+                                               stopping ? locomotion_.fade() : 1.0);
+    if (!v.measurement_ok && !vloop_lost_) {
+      add_event(out, time, Severity::Warning, mode_, "velocity_loop",
+                "no valid velocity estimate (controller.pose_source %s): the twist is open loop until it is back",
+                pose_source_name(settings_.modes.pose_source));
+      vloop_lost_ = true;
+    } else if (v.measurement_ok && vloop_lost_) {
+      add_event(out, time, Severity::Info, mode_, "velocity_loop", "velocity estimate back: closed loop again");
+      vloop_lost_ = false;
+    }
+    tel.velocity_loop = v.measurement_ok;
+    tel.twist_measured = v.measured;
+    tel.twist_correction = v.correction;
+    twist = v.planned;
+  } else {
+    vloop_.reset();
+  }
   tel.twist_planned = twist;
 
   // 2. Leg speeds and directions (Eq. 38/40-42), step frequency and lengths (Alg. 1, Eq. 21).

@@ -21,6 +21,7 @@
 #include "control/robot_io.hpp"
 #include "control/safety_monitor.hpp"
 #include "control/velocity_cap.hpp"
+#include "control/velocity_loop.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
@@ -84,6 +85,7 @@ class QuadrupedController {
   const std::array<Vector3, kNumLegs>& nominal_feet() const { return nominal_feet_; }
   const BodyGeometry& body_geometry() const { return geometry_; }
   const VelocityCap& velocity_cap() const { return cap_; }
+  const VelocityLoop& velocity_loop() const { return vloop_; }
 
  private:
   void enter(ControlMode mode, double time, ControllerOutput& out, Severity sev, const char* code,
@@ -124,6 +126,8 @@ class QuadrupedController {
   FootTransition transition_;  // stand-up, lie-down, settle into the stance
   LegDriver legs_;
   VelocityCap cap_;  // the twist within the step envelope (velocity_capped)
+  VelocityLoop vloop_;        // ours: the commanded twist held closed-loop (velocity_loop)
+  bool vloop_lost_ = false;   // the loop has no measurement (reported once until it is back)
 
   ControlMode mode_ = ControlMode::Passive;
   double mode_start_ = 0.0;

@@ -69,8 +69,16 @@ def metrics_from_log(d, events) -> dict:
     if iw.size:
         sel &= t - t[iw[0]] > 5.0
     err = np.linalg.norm(d["ref_position"][sel] - xy[sel], axis=1)
-    # walking with the twist scaled into the step envelope (twist_planned short of twist_cmd)
+    # walking with the twist scaled into the step envelope (twist_planned short of twist_cmd). In
+    # command mode the velocity loop adds its correction to the capped twist, so a capped tick is
+    # only seen when the loop is off (docs/design.md, "The velocity loop")
     capped = walking & np.any(d["twist_planned"] != d["twist_cmd"], axis=1) if "twist_planned" in d else None
+    if capped is not None:
+        closed = np.isin(d["velocity_source"], (controller_state_t.SOURCE_COMMAND, controller_state_t.SOURCE_CONSTANT))
+        cmd, plan = d["twist_cmd"], d["twist_planned"]
+        scale = np.einsum("ij,ij->i", plan, cmd) / np.maximum(np.einsum("ij,ij->i", cmd, cmd), 1e-300)
+        parallel = np.all(np.abs(plan - scale[:, None] * cmd) <= 1e-9, axis=1) & (scale < 1.0)
+        capped &= ~closed | parallel
     tau_limit = [plot_log.TORQUE_LIMITS[j % 3] for j in range(12)]
     if not d.get("has_ground_truth", True):  # a robot run: the trunk's path is not known
         distance = displacement = None

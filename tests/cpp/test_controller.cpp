@@ -36,6 +36,10 @@ struct Fixture {
   std::string events;  // codes of all events so far, space separated
 
   Fixture() {
+    // The rig's trunk does not move (its ground truth stays put): the velocity loop (ours) would
+    // see a robot that never walks. The open-loop chain is tested here; test_velocity_loop.cpp
+    // closes the loop on a rig whose trunk moves.
+    settings.velocity_loop.enabled = false;
     events.reserve(1 << 16);  // appending event codes must not allocate on the ticking thread
     for (int leg = 0; leg < kNumLegs; ++leg)
       for (int j = 0; j < 3; ++j) state.q[3 * leg + j] = settings.modes.lying_joint_angles[j];

@@ -109,6 +109,17 @@ def test_stance_force_and_stroke_options_are_read(config_path):
     ("gyro_noise_density: 2.4e-4", "gyro_noise_density: -1", "sensors.gyro_noise_density: value -1 is out of range"),
     ("foot_force_sensors: true", "foot_force_sensors: no_idea", "sensors.foot_force_sensors: expected true or false"),
     ("sensors:", "sensorz:", "sensorz: unknown key"),
+    # ours: the velocity loop of command mode (docs/design.md, "The velocity loop")
+    ("velocity_loop:", "velocity_lop:", "velocity_lop: unknown key"),
+    ("  heading_gain: 1.0", "", "velocity_loop.heading_gain: missing key"),
+    ("  heading_gain: 1.0", "  heading_gain: 1.0\n  heading_gian: 1", "velocity_loop.heading_gian: unknown key"),
+    ("  enabled: true", "  enabled: sometimes", "velocity_loop.enabled: expected true or false"),
+    ("ki: [1.0, 1.0, 1.0]", "ki: [1.0, -1.0, 1.0]", "velocity_loop.ki[1]: value -1 is out of range [0, 20]"),
+    ("kp: [0.2, 0.2, 0.2]", "kp: [0.2, 0.2]", "velocity_loop.kp: expected a list of 3 numbers"),
+    ("filter_time_constant: 0.25", "filter_time_constant: .nan",
+     "velocity_loop.filter_time_constant: value nan is out of range [0, 5]"),
+    ("integrator_limit: [0.15, 0.15, 0.5]", "integrator_limit: [0.15, 0.15, 2]",
+     "velocity_loop.integrator_limit[2]: value 2 is out of range [0, 1]"),
     # issue 16 item 9: safety.max_velocity within the step envelope (0.18 m x 2 Hz = 0.36 m/s a leg)
     ("max_velocity: [0.36, 0.3, 0.9]", "max_velocity: [0.4, 0.3, 1.0]",
      "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone: the fastest leg "
@@ -135,6 +146,14 @@ def test_sensors_section_is_read(config_path):
     s = c.load_config(str(config_path), ["sensors.model=go1", "sensors.foot_force_sensors=false",
                                          "sensors.latency_ticks=3"]).sensors
     assert (s["model"], s["foot_force_sensors"], s["latency_ticks"]) == ("go1", False, 3)
+
+
+def test_velocity_loop_section_is_read(config_path):
+    v = c.load_config(str(config_path)).velocity_loop
+    assert v["enabled"] is True  # on by measurement; it acts in command mode only
+    assert set(v) == {"enabled", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain"}
+    v = c.load_config(str(config_path), ["velocity_loop.enabled=false", "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
+    assert v["enabled"] is False and list(v["kp"]) == [0.1, 0.2, 0.3]
 
 
 def test_missing_sensors_section_is_an_error(config_path):

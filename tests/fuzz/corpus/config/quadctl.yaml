@@ -71,6 +71,18 @@ safety:
   max_stale_ticks: 20            # ours: ticks (1 ms) without a fresh robot state (lost packets) -> damping
   max_velocity: [0.4, 0.3, 1.0]  # ours: |v_x| [m/s], |v_y| [m/s], |omega_z| [rad/s] accepted
 
+velocity_loop:                   # ours: the commanded twist held closed-loop (docs/design.md, "The velocity loop")
+  # Command mode only (controller.velocity_source command, --velocity); never the path follower or
+  # --fixed-step. A PI per axis [v_x, v_y, omega_z] on the twist measured from the pose source's
+  # estimate at the robot frame's point, added to the twist the gait plans (within the step
+  # envelope), and a heading hold at zero yaw-rate command. false = the paper (open loop).
+  enabled: true
+  filter_time_constant: 0.25     # tau_f [s]: low-pass of the measured twist (the trot's step-frequency swing)
+  kp: [0.2, 0.2, 0.2]            # k_p per axis [1]
+  ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]
+  integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
+  heading_gain: 1.0              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
+
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
   foot_slip_noise: 0.002         # [m per sqrt(s)] a stance foot's process noise

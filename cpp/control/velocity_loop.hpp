@@ -1,0 +1,87 @@
+// Ours (config velocity_loop; enabled false = the paper's open-loop chain): the body twist held
+// closed-loop in command mode (velocity_source command or --velocity). The paper turns a commanded
+// twist into steps open loop (Eq. 38/40-42, Algorithm 1 / Eq. 21, the step curve); on the Go1 the
+// achieved twist differs from the command by up to 30 % per axis and the heading drifts. This
+// loop measures the twist from the body estimate (the controller's pose source: ground truth or
+// the estimator's velocity and gyro), at the robot frame's point and in the heading frame (where
+// the command is defined, Eq. 44), low-passes it (the trot's velocity oscillates at the step
+// frequency) and adds a PI correction per axis to the twist the gait plans, with a heading hold at
+// zero yaw-rate command. The planned twist stays within the step envelope and safety.max_velocity:
+// the correction is shortened to fit (never the command), and the integrator does not wind up
+// against that limit. docs/design.md, "The velocity loop" (Eq. V1-V6).
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "core/body_kinematics.hpp"
+#include "core/gait.hpp"
+#include "estimation/state_estimator.hpp"
+
+namespace quadctl {
+
+// config "velocity_loop"; the numbers are unset (NaN) until the loader fills them
+struct VelocityLoopSettings {
+  bool enabled = false;  // false = the paper (open loop)
+  double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
+  // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit
+  Eigen::Vector3d kp = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d ki = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d integrator_limit = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double heading_gain = std::numeric_limits<double>::quiet_NaN();  // k_psi [1/s] of Eq. V3
+};
+
+// The twist [v_x, v_y, omega_z] of the trunk's point `frame_point` (trunk frame), in the heading
+// frame (the estimate's yaw only), from the estimate's world linear velocity and trunk angular
+// velocity (Eq. V1). Not finite when the estimate is not.
+Eigen::Vector3d heading_frame_twist(const BodyEstimate& estimate, const Eigen::Vector3d& frame_point);
+
+// What one update did.
+struct VelocityLoopOutput {
+  Eigen::Vector3d planned = Eigen::Vector3d::Zero();     // the twist for the gait (Eq. V6)
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();  // planned - reference
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();    // the filtered twist m_f (Eq. V2)
+  double heading_error = 0.0;                            // wrap(psi_hold - psi) while holding [rad]
+  double limit_scale = 1.0;  // alpha of Eq. V6: 1 = the whole correction fits
+  bool measurement_ok = true;  // false: no finite measurement this tick, open loop (the loop reset)
+};
+
+class VelocityLoop {
+ public:
+  // `max_velocity`: safety.max_velocity (|v_x|, |v_y|, |omega_z|). Throws std::invalid_argument
+  // for bad geometry or limits (as the step envelope does).
+  VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame, const BodyGeometry& geometry,
+               const StepLimits& limits, const Eigen::Vector3d& max_velocity);
+
+  // Forget the integrator, the filter and the held heading (gait start, gait switch, the loop off).
+  void reset();
+
+  // One tick. `reference`: the twist asked for, already inside the envelope (VelocityCap::plan);
+  // `measured`: heading_frame_twist of this tick's estimate and `yaw` its yaw, `valid` whether the
+  // estimate is; `dt` [s]. `freeze`: hold the integrator and scale the correction by
+  // `correction_scale` (a gait stopping: the correction fades with the twist). A non-finite
+  // measurement or an invalid estimate resets the loop and returns the reference unchanged with
+  // measurement_ok false. Never allocates.
+  VelocityLoopOutput update(const Eigen::Vector3d& reference, const Eigen::Vector3d& measured, double yaw,
+                            bool valid, double dt, bool freeze = false, double correction_scale = 1.0);
+
+  const Eigen::Vector3d& integrator() const { return integrator_; }
+  bool holding_heading() const { return holding_; }
+  double held_heading() const { return heading_hold_; }
+
+ private:
+  bool inside(const Eigen::Vector3d& twist) const;
+
+  VelocityLoopSettings settings_;
+  BodyFrame frame_;
+  BodyGeometry geometry_;
+  StepLimits limits_;
+  Eigen::Vector3d max_velocity_;
+  // state
+  bool started_ = false;  // the filter holds a measurement
+  Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d integrator_ = Eigen::Vector3d::Zero();
+  bool holding_ = false;
+  double heading_hold_ = 0.0;
+};
+
+}  // namespace quadctl
