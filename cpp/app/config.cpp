@@ -332,8 +332,8 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   QuadctlConfig c;
   c.source = source;
   r.section(root, "",
-            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop", "estimator",
-             "path", "sensors"});
+            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop",
+             "estimator", "path", "sensors"});
 
   const YAML::Node model = r.section(root, "model", {"urdf", "mjcf", "rotor_armature"});
   c.urdf_path = r.model_file(model, "model", "urdf", base_dir);
@@ -403,9 +403,9 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.safety.max_stale_ticks = r.integer(saf, "safety", "max_stale_ticks");
   k.safety.max_velocity = r.values3(saf, "safety", "max_velocity");
 
-  const YAML::Node vl = r.section(root, "velocity_loop",  // ours: command mode's closed loop
-                                  {"enabled", "filter_time_constant", "kp", "ki", "integrator_limit",
-                                   "heading_gain"});
+  const YAML::Node vl =
+      r.section(root, "velocity_loop",  // ours: command mode's closed loop
+                {"enabled", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain"});
   k.velocity_loop.enabled = r.boolean(vl, "velocity_loop", "enabled");
   k.velocity_loop.filter_time_constant = r.value(vl, "velocity_loop", "filter_time_constant");
   k.velocity_loop.kp = r.values3(vl, "velocity_loop", "kp");

@@ -77,12 +77,12 @@ struct ControllerSettings {
   BodyControllerGains body_gains;
   ImpedanceSettings impedance;  // config "impedance"
   StanceForceSettings stance_force;
-  ModeSettings modes;           // config "controller"
-  SafetySettings safety;        // config "safety"
+  ModeSettings modes;                  // config "controller"
+  SafetySettings safety;               // config "safety"
   VelocityLoopSettings velocity_loop;  // config "velocity_loop" (ours; command mode only)
-  EstimatorSettings estimator;  // config "estimator" (checked when modes.pose_source is Estimator)
-  PathSpec path;                // config "path" (VelocitySource::Path)
-  bool path_from_start = true;  // place the path at the robot's pose when walking starts
+  EstimatorSettings estimator;         // config "estimator" (checked when modes.pose_source is Estimator)
+  PathSpec path;                       // config "path" (VelocitySource::Path)
+  bool path_from_start = true;         // place the path at the robot's pose when walking starts
   // What a run adds (quadctl sim's options; not config keys):
   bool auto_stand = false;  // Passive -> StandUp at the first tick, then wait in Stand
   bool auto_walk = false;   // Passive -> StandUp -> gait without commands

@@ -379,19 +379,22 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // from the estimate, within the envelope (control/velocity_loop.hpp). Never for the path
   // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
   const VelocitySource source = body_.source();
-  if (settings_.velocity_loop.enabled && (source == VelocitySource::Command || source == VelocitySource::Constant)) {
+  if (settings_.velocity_loop.enabled &&
+      (source == VelocitySource::Command || source == VelocitySource::Constant)) {
     const Eigen::Vector3d measured = estimate_.valid ? heading_frame_twist(estimate_, frame_point_)
                                                      : Eigen::Vector3d::Constant(std::nan(""));
     const bool stopping = locomotion_.stopping();
     const VelocityLoopOutput v = vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
                                                stopping ? locomotion_.fade() : 1.0);
     if (!v.measurement_ok && !vloop_lost_) {
-      add_event(out, time, Severity::Warning, mode_, "velocity_loop",
-                "no valid velocity estimate (controller.pose_source %s): the twist is open loop until it is back",
-                pose_source_name(settings_.modes.pose_source));
+      add_event(
+          out, time, Severity::Warning, mode_, "velocity_loop",
+          "no valid velocity estimate (controller.pose_source %s): the twist is open loop until it is back",
+          pose_source_name(settings_.modes.pose_source));
       vloop_lost_ = true;
     } else if (v.measurement_ok && vloop_lost_) {
-      add_event(out, time, Severity::Info, mode_, "velocity_loop", "velocity estimate back: closed loop again");
+      add_event(out, time, Severity::Info, mode_, "velocity_loop",
+                "velocity estimate back: closed loop again");
       vloop_lost_ = false;
     }
     tel.velocity_loop = v.measurement_ok;

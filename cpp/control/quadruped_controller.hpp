@@ -125,9 +125,9 @@ class QuadrupedController {
   Locomotion locomotion_;
   FootTransition transition_;  // stand-up, lie-down, settle into the stance
   LegDriver legs_;
-  VelocityCap cap_;  // the twist within the step envelope (velocity_capped)
-  VelocityLoop vloop_;        // ours: the commanded twist held closed-loop (velocity_loop)
-  bool vloop_lost_ = false;   // the loop has no measurement (reported once until it is back)
+  VelocityCap cap_;          // the twist within the step envelope (velocity_capped)
+  VelocityLoop vloop_;       // ours: the commanded twist held closed-loop (velocity_loop)
+  bool vloop_lost_ = false;  // the loop has no measurement (reported once until it is back)
 
   ControlMode mode_ = ControlMode::Passive;
   double mode_start_ = 0.0;

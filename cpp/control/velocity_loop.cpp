@@ -17,8 +17,9 @@ Eigen::Vector3d heading_frame_twist(const BodyEstimate& e, const Eigen::Vector3d
   return {c * v_point.x() + s * v_point.y(), -s * v_point.x() + c * v_point.y(), w_world.z()};
 }
 
-VelocityLoop::VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame, const BodyGeometry& geometry,
-                           const StepLimits& limits, const Eigen::Vector3d& max_velocity)
+VelocityLoop::VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame,
+                           const BodyGeometry& geometry, const StepLimits& limits,
+                           const Eigen::Vector3d& max_velocity)
     : settings_(settings), frame_(frame), geometry_(geometry), limits_(limits), max_velocity_(max_velocity) {
   validate(limits_);
 }
@@ -38,10 +39,12 @@ bool VelocityLoop::inside(const Eigen::Vector3d& t) const {
 }
 
 VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const Eigen::Vector3d& measured,
-                                        double yaw, bool valid, double dt, bool freeze, double correction_scale) {
+                                        double yaw, bool valid, double dt, bool freeze,
+                                        double correction_scale) {
   VelocityLoopOutput out;
   out.planned = reference;
-  if (!valid || !measured.allFinite() || !std::isfinite(yaw) || !reference.allFinite() || !std::isfinite(dt)) {
+  if (!valid || !measured.allFinite() || !std::isfinite(yaw) || !reference.allFinite() ||
+      !std::isfinite(dt)) {
     reset();  // open loop until the estimate is back; the caller reports it
     out.measurement_ok = false;
     return out;
@@ -87,15 +90,26 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   out.limit_scale = alpha;
   out.correction = alpha * correction;
   out.planned = reference + out.correction;
-
-  // Eq. V4: I += k_i e dt, |I| <= I_max; not while frozen, and not on an axis whose error would
-  // push the correction further into the limit (conditional integration: no wind-up).
+  // Eq. V4: I += k_i e dt, |I| <= I_max. Not while frozen. While the correction is limited
+  // (alpha < 1), an axis whose error pushes the planned twist further out (its fastest leg faster,
+  // or past safety.max_velocity) keeps only what was applied (back-calculation, I *= alpha) and
+  // does not integrate: no wind-up. The other axes go on (at the envelope, a robot too fast can
+  // still be slowed down while the heading hold pushes outwards).
   if (!freeze) {
+    const double fastest = alpha < 1.0 ? fastest_leg_speed(frame_, geometry_, out.planned) : 0.0;
     for (int i = 0; i < 3; ++i) {
-      const bool pushing_limit = alpha < 1.0 && error[i] * correction[i] > 0.0;
-      if (pushing_limit) continue;
-      integrator_[i] = std::clamp(integrator_[i] + settings_.ki[i] * error[i] * dt, -settings_.integrator_limit[i],
-                                  settings_.integrator_limit[i]);
+      if (alpha < 1.0) {
+        Eigen::Vector3d probe = out.planned;
+        probe[i] += error[i] > 0.0 ? 1e-6 : -1e-6;
+        const bool pushing =
+            fastest_leg_speed(frame_, geometry_, probe) > fastest || std::abs(probe[i]) > max_velocity_[i];
+        if (pushing) {
+          integrator_[i] *= alpha;
+          continue;
+        }
+      }
+      integrator_[i] = std::clamp(integrator_[i] + settings_.ki[i] * error[i] * dt,
+                                  -settings_.integrator_limit[i], settings_.integrator_limit[i]);
     }
   }
   return out;

@@ -8,7 +8,8 @@
 // frequency) and adds a PI correction per axis to the twist the gait plans, with a heading hold at
 // zero yaw-rate command. The planned twist stays within the step envelope and safety.max_velocity:
 // the correction is shortened to fit (never the command), and the integrator does not wind up
-// against that limit. docs/design.md, "The velocity loop" (Eq. V1-V6).
+// against that limit (it keeps what was applied, and does not grow into the limit). docs/design.md, "The
+// velocity loop" (Eq. V1-V6).
 #pragma once
 
 #include <Eigen/Dense>
@@ -21,7 +22,7 @@ namespace quadctl {
 
 // config "velocity_loop"; the numbers are unset (NaN) until the loader fills them
 struct VelocityLoopSettings {
-  bool enabled = false;  // false = the paper (open loop)
+  bool enabled = false;                                                    // false = the paper (open loop)
   double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
   // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -41,7 +42,7 @@ struct VelocityLoopOutput {
   Eigen::Vector3d correction = Eigen::Vector3d::Zero();  // planned - reference
   Eigen::Vector3d measured = Eigen::Vector3d::Zero();    // the filtered twist m_f (Eq. V2)
   double heading_error = 0.0;                            // wrap(psi_hold - psi) while holding [rad]
-  double limit_scale = 1.0;  // alpha of Eq. V6: 1 = the whole correction fits
+  double limit_scale = 1.0;                              // alpha of Eq. V6: 1 = the whole correction fits
   bool measurement_ok = true;  // false: no finite measurement this tick, open loop (the loop reset)
 };
 

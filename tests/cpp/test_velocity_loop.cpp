@@ -59,6 +59,23 @@ VelocityLoopOutput run(VelocityLoop& loop, Plant& p, const Eigen::Vector3d& refe
   return o;
 }
 
+// One controller tick on the kinematic rig: each joint goes where it was commanded.
+void rig_step(QuadrupedController& c, RobotState& s, const CommandState& cmd, double t,
+              ControllerOutput& out) {
+  s.time = t;
+  c.step(s, cmd, t, out);
+  if (!out.commands.damping)
+    for (int j = 0; j < kNumJoints; ++j)
+      if (out.commands.joint[j].kp > 0) s.q[j] = out.commands.joint[j].q;
+}
+
+RobotState lying(const ControllerSettings& settings) {
+  RobotState s;
+  for (int leg = 0; leg < kNumLegs; ++leg)
+    for (int j = 0; j < 3; ++j) s.q[3 * leg + j] = settings.modes.lying_joint_angles[j];
+  return s;
+}
+
 }  // namespace
 
 TEST(VelocityLoop, ConvergesOnAPlantWithAGainError) {
@@ -86,7 +103,7 @@ TEST(VelocityLoop, HeadingHoldRemovesTheDriftNotJustTheRate) {
   run(loop, p, reference, 0.001);
   ASSERT_TRUE(loop.holding_heading());
   EXPECT_DOUBLE_EQ(loop.held_heading(), 0.7);  // captured at the first zero-rate tick
-  const VelocityLoopOutput o = run(loop, p, reference, 20.0);
+  const VelocityLoopOutput o = run(loop, p, reference, 40.0);
   EXPECT_NEAR(p.yaw, 0.7, 1e-3) << "the heading came back";
   EXPECT_NEAR(o.heading_error, 0.0, 1e-3);
   EXPECT_NEAR(p.y[1], 0.0, 1e-3) << "no sideways slide";
@@ -106,7 +123,7 @@ TEST(VelocityLoop, StaysInsideTheEnvelopeWithoutWindingUp) {
   const Loop f;
   VelocityLoop loop = f.make();
   Plant p;
-  p.gain = Eigen::Vector3d(0.5, 1.0, 1.0);  // can never reach 0.36 m/s
+  p.gain = Eigen::Vector3d(0.5, 1.0, 1.0);                                  // can never reach 0.36 m/s
   const Eigen::Vector3d edge(f.settings.safety.max_velocity[0], 0.0, 0.0);  // at the envelope
   const long before = thread_allocations();
   VelocityLoopOutput o = run(loop, p, edge, 10.0);
@@ -124,7 +141,9 @@ TEST(VelocityLoop, StaysInsideTheEnvelopeWithoutWindingUp) {
     p.step(o.planned, 0.001);
     if (k > 2000) peak = std::max(peak, p.y[0]);
   }
-  EXPECT_LT(peak, 0.2 * 1.02);
+  // A pure integral loop overshoots a little by itself; an integrator wound up to its limit
+  // (0.15 m/s) would take the plant towards 0.35 m/s.
+  EXPECT_LT(peak, 0.2 * 1.06);
   // The integrator limit holds on a plant that never answers.
   Plant dead;
   dead.gain.setZero();
@@ -245,12 +264,12 @@ TEST(VelocityLoop, NotForThePathFollowerAndSaysSoWhenTheEstimateIsLost) {
   f.settings.modes.velocity_source = VelocitySource::Path;
   {
     QuadrupedController c(f.model, f.settings);
-    RobotState s;
+    RobotState s = lying(f.settings);
     s.has_ground_truth = true;
     s.base_position = Eigen::Vector3d(0, 0, 0.3);
     CommandState cmd;
     ControllerOutput out;
-    for (int k = 0; k < 5000; ++k) c.step(s, cmd, k * 0.001, out);
+    for (int k = 0; k < 5000; ++k) rig_step(c, s, cmd, k * 0.001, out);
     ASSERT_EQ(out.telemetry.mode, ControlMode::Trot);
     EXPECT_FALSE(out.telemetry.velocity_loop);
     EXPECT_EQ(out.telemetry.twist_correction, Eigen::Vector3d::Zero());
@@ -259,13 +278,13 @@ TEST(VelocityLoop, NotForThePathFollowerAndSaysSoWhenTheEstimateIsLost) {
   f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);
   QuadrupedController c(f.model, f.settings);
-  RobotState s;  // has_ground_truth false: the ground-truth estimate is not valid
+  RobotState s = lying(f.settings);  // has_ground_truth false: the ground-truth estimate is not valid
   CommandState cmd;
   ControllerOutput out;
   int warnings = 0;
   std::string text;
   for (int k = 0; k < 6000; ++k) {
-    c.step(s, cmd, k * 0.001, out);
+    rig_step(c, s, cmd, k * 0.001, out);
     for (int i = 0; i < out.num_events; ++i)
       if (std::strcmp(out.events[i].code, "velocity_loop") == 0) {
         ++warnings;

@@ -111,12 +111,12 @@ def test_stance_force_and_stroke_options_are_read(config_path):
     ("sensors:", "sensorz:", "sensorz: unknown key"),
     # ours: the velocity loop of command mode (docs/design.md, "The velocity loop")
     ("velocity_loop:", "velocity_lop:", "velocity_lop: unknown key"),
-    ("  heading_gain: 1.0", "", "velocity_loop.heading_gain: missing key"),
-    ("  heading_gain: 1.0", "  heading_gain: 1.0\n  heading_gian: 1", "velocity_loop.heading_gian: unknown key"),
+    ("  heading_gain: 0.3", "", "velocity_loop.heading_gain: missing key"),
+    ("  heading_gain: 0.3", "  heading_gain: 0.3\n  heading_gian: 1", "velocity_loop.heading_gian: unknown key"),
     ("  enabled: true", "  enabled: sometimes", "velocity_loop.enabled: expected true or false"),
     ("ki: [1.0, 1.0, 1.0]", "ki: [1.0, -1.0, 1.0]", "velocity_loop.ki[1]: value -1 is out of range [0, 20]"),
-    ("kp: [0.2, 0.2, 0.2]", "kp: [0.2, 0.2]", "velocity_loop.kp: expected a list of 3 numbers"),
-    ("filter_time_constant: 0.25", "filter_time_constant: .nan",
+    ("kp: [0.0, 0.0, 0.0]", "kp: [0.2, 0.2]", "velocity_loop.kp: expected a list of 3 numbers"),
+    ("filter_time_constant: 0.5", "filter_time_constant: .nan",
      "velocity_loop.filter_time_constant: value nan is out of range [0, 5]"),
     ("integrator_limit: [0.15, 0.15, 0.5]", "integrator_limit: [0.15, 0.15, 2]",
      "velocity_loop.integrator_limit[2]: value 2 is out of range [0, 1]"),
@@ -152,7 +152,8 @@ def test_velocity_loop_section_is_read(config_path):
     v = c.load_config(str(config_path)).velocity_loop
     assert v["enabled"] is True  # on by measurement; it acts in command mode only
     assert set(v) == {"enabled", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain"}
-    v = c.load_config(str(config_path), ["velocity_loop.enabled=false", "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
+    v = c.load_config(str(config_path),
+                      ["velocity_loop.enabled=false", "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
     assert v["enabled"] is False and list(v["kp"]) == [0.1, 0.2, 0.3]
 
 

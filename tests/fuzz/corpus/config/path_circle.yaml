@@ -77,11 +77,11 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   # estimate at the robot frame's point, added to the twist the gait plans (within the step
   # envelope), and a heading hold at zero yaw-rate command. false = the paper (open loop).
   enabled: true
-  filter_time_constant: 0.25     # tau_f [s]: low-pass of the measured twist (the trot's step-frequency swing)
-  kp: [0.2, 0.2, 0.2]            # k_p per axis [1]
+  filter_time_constant: 0.5      # tau_f [s]: low-pass of the measured twist (the gaits' step-frequency sway)
+  kp: [0.0, 0.0, 0.0]            # k_p per axis [1]; 0.2 (with tau_f 0.25 s) made the walk sway and fall backwards
   ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]
   integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
-  heading_gain: 1.0              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
+  heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
