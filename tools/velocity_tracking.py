@@ -79,8 +79,9 @@ def run(quadctl, out, gait, pose, loop, cmd, walk):
         args = [str(quadctl), "sim", "--no-lcm", "--quiet", "--gait", gait, "--duration", str(START + walk),
                 "--velocity", *map(str, cmd), "--set", f"controller.pose_source={pose}", "--log", str(log),
                 "--log-rate", "robot_state=50", "--log-rate", "controller_state=1", "--summary", str(summary)]
-        if loop != "default":
-            args += ["--set", f"velocity_loop.enabled={'true' if loop == 'on' else 'false'}"]
+        if loop != "default":  # on: in either gait (velocity_loop.static_walk too)
+            on = "true" if loop == "on" else "false"
+            args += ["--set", f"velocity_loop.enabled={on}", "--set", f"velocity_loop.static_walk={on}"]
         subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
     return log, json.loads(summary.read_text())
 
@@ -100,7 +101,8 @@ def main():
     p.add_argument("--out", type=pathlib.Path, default=REPO / "out" / "velocity_tracking")
     p.add_argument("--gaits", nargs="+", default=["trot", "walk"])
     p.add_argument("--poses", nargs="+", default=["ground_truth", "estimator"])
-    p.add_argument("--loop", nargs="+", default=["off", "on"], help="velocity_loop.enabled (or 'default')")
+    p.add_argument("--loop", nargs="+", default=["off", "on"],
+                   help="velocity_loop.enabled and .static_walk (or 'default': as configured)")
     p.add_argument("--walk", type=float, default=20.0, help="seconds of gait per run")
     p.add_argument("--window", type=float, default=10.0, help="the last seconds measured")
     p.add_argument("--commands", type=float, nargs="+", help="VX VY WZ triples (default: the built-in set)")

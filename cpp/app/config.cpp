@@ -405,13 +405,15 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 
   const YAML::Node vl =
       r.section(root, "velocity_loop",  // ours: command mode's closed loop
-                {"enabled", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain"});
+                {"enabled", "static_walk", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain", "settle_time"});
   k.velocity_loop.enabled = r.boolean(vl, "velocity_loop", "enabled");
+  k.velocity_loop.static_walk = r.boolean(vl, "velocity_loop", "static_walk");
   k.velocity_loop.filter_time_constant = r.value(vl, "velocity_loop", "filter_time_constant");
   k.velocity_loop.kp = r.values3(vl, "velocity_loop", "kp");
   k.velocity_loop.ki = r.values3(vl, "velocity_loop", "ki");
   k.velocity_loop.integrator_limit = r.values3(vl, "velocity_loop", "integrator_limit");
   k.velocity_loop.heading_gain = r.value(vl, "velocity_loop", "heading_gain");
+  k.velocity_loop.settle_time = r.value(vl, "velocity_loop", "settle_time");
 
   const YAML::Node est =
       r.section(root, "estimator",

@@ -76,11 +76,13 @@ void expose_config(py::module_& m) {
             const VelocityLoopSettings& v = c.controller.velocity_loop;
             py::dict d;  // the config's keys
             d["enabled"] = v.enabled;
+            d["static_walk"] = v.static_walk;
             d["filter_time_constant"] = v.filter_time_constant;
             d["kp"] = v.kp;
             d["ki"] = v.ki;
             d["integrator_limit"] = v.integrator_limit;
             d["heading_gain"] = v.heading_gain;
+            d["settle_time"] = v.settle_time;
             return d;
           },
           "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")

@@ -380,7 +380,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
   const VelocitySource source = body_.source();
   if (settings_.velocity_loop.enabled &&
-      (source == VelocitySource::Command || source == VelocitySource::Constant)) {
+      (source == VelocitySource::Command || source == VelocitySource::Constant) &&
+      (mode_ == ControlMode::Trot || settings_.velocity_loop.static_walk)) {
     const Eigen::Vector3d measured = estimate_.valid ? heading_frame_twist(estimate_, frame_point_)
                                                      : Eigen::Vector3d::Constant(std::nan(""));
     const bool stopping = locomotion_.stopping();

@@ -26,6 +26,7 @@ VelocityLoop::VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame
 
 void VelocityLoop::reset() {
   started_ = false;
+  since_reset_ = 0.0;
   filtered_.setZero();
   integrator_.setZero();
   holding_ = false;
@@ -90,12 +91,13 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   out.limit_scale = alpha;
   out.correction = alpha * correction;
   out.planned = reference + out.correction;
-  // Eq. V4: I += k_i e dt, |I| <= I_max. Not while frozen. While the correction is limited
+  // Eq. V4: I += k_i e dt, |I| <= I_max. Not while frozen, nor for settle_time after a reset. While the correction is limited
   // (alpha < 1), an axis whose error pushes the planned twist further out (its fastest leg faster,
   // or past safety.max_velocity) keeps only what was applied (back-calculation, I *= alpha) and
   // does not integrate: no wind-up. The other axes go on (at the envelope, a robot too fast can
   // still be slowed down while the heading hold pushes outwards).
-  if (!freeze) {
+  since_reset_ += dt;
+  if (!freeze && since_reset_ >= settings_.settle_time) {
     const double fastest = alpha < 1.0 ? fastest_leg_speed(frame_, geometry_, out.planned) : 0.0;
     for (int i = 0; i < 3; ++i) {
       if (alpha < 1.0) {

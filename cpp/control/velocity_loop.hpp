@@ -22,13 +22,17 @@ namespace quadctl {
 
 // config "velocity_loop"; the numbers are unset (NaN) until the loader fills them
 struct VelocityLoopSettings {
-  bool enabled = false;                                                    // false = the paper (open loop)
+  bool enabled = false;      // false = the paper (open loop)
+  bool static_walk = false;  // also in the static walk (else the trot only)
   double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
   // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d ki = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   Eigen::Vector3d integrator_limit = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double heading_gain = std::numeric_limits<double>::quiet_NaN();  // k_psi [1/s] of Eq. V3
+  // [s] after a reset (gait start or switch) before the integrator runs: the robot accelerates
+  // to the command meanwhile, and integrating that lag winds the integrator up
+  double settle_time = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The twist [v_x, v_y, omega_z] of the trunk's point `frame_point` (trunk frame), in the heading
@@ -79,6 +83,7 @@ class VelocityLoop {
   Eigen::Vector3d max_velocity_;
   // state
   bool started_ = false;  // the filter holds a measurement
+  double since_reset_ = 0.0;  // [s]
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integrator_ = Eigen::Vector3d::Zero();
   bool holding_ = false;

@@ -77,11 +77,15 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   # estimate at the robot frame's point, added to the twist the gait plans (within the step
   # envelope), and a heading hold at zero yaw-rate command. false = the paper (open loop).
   enabled: true
+  # Also in the static walk (false: the trot only). Measured: the walk tracks as well, but walking
+  # sideways at +0.25 m/s it sways over and falls (the open-loop walk does not).
+  static_walk: false
   filter_time_constant: 0.5      # tau_f [s]: low-pass of the measured twist (the gaits' step-frequency sway)
   kp: [0.0, 0.0, 0.0]            # k_p per axis [1]; 0.2 (with tau_f 0.25 s) made the walk sway and fall backwards
   ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]
   integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
   heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
+  settle_time: 1.5               # [s] after a gait start or switch before integrating (the robot accelerates)
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
