@@ -403,9 +403,9 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.safety.max_stale_ticks = r.integer(saf, "safety", "max_stale_ticks");
   k.safety.max_velocity = r.values3(saf, "safety", "max_velocity");
 
-  const YAML::Node vl =
-      r.section(root, "velocity_loop",  // ours: command mode's closed loop
-                {"enabled", "static_walk", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain", "settle_time"});
+  const YAML::Node vl = r.section(root, "velocity_loop",  // ours: command mode's closed loop
+                                  {"enabled", "static_walk", "filter_time_constant", "kp", "ki",
+                                   "integrator_limit", "heading_gain", "settle_time"});
   k.velocity_loop.enabled = r.boolean(vl, "velocity_loop", "enabled");
   k.velocity_loop.static_walk = r.boolean(vl, "velocity_loop", "static_walk");
   k.velocity_loop.filter_time_constant = r.value(vl, "velocity_loop", "filter_time_constant");

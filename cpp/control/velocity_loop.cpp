@@ -91,9 +91,9 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   out.limit_scale = alpha;
   out.correction = alpha * correction;
   out.planned = reference + out.correction;
-  // Eq. V4: I += k_i e dt, |I| <= I_max. Not while frozen, nor for settle_time after a reset. While the correction is limited
-  // (alpha < 1), an axis whose error pushes the planned twist further out (its fastest leg faster,
-  // or past safety.max_velocity) keeps only what was applied (back-calculation, I *= alpha) and
+  // Eq. V4: I += k_i e dt, |I| <= I_max. Not while frozen, nor for settle_time after a reset. While the
+  // correction is limited (alpha < 1), an axis whose error pushes the planned twist further out (its fastest
+  // leg faster, or past safety.max_velocity) keeps only what was applied (back-calculation, I *= alpha) and
   // does not integrate: no wind-up. The other axes go on (at the envelope, a robot too fast can
   // still be slowed down while the heading hold pushes outwards).
   since_reset_ += dt;

@@ -82,7 +82,7 @@ class VelocityLoop {
   StepLimits limits_;
   Eigen::Vector3d max_velocity_;
   // state
-  bool started_ = false;  // the filter holds a measurement
+  bool started_ = false;      // the filter holds a measurement
   double since_reset_ = 0.0;  // [s]
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integrator_ = Eigen::Vector3d::Zero();

@@ -16,6 +16,7 @@
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
 
+#include "control/velocity_loop.hpp"
 #include "core/impedance.hpp"
 #include "core/leg_model.hpp"
 #include "core/reference_paths.hpp"
@@ -130,5 +131,37 @@ TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
   }
   const long allocations = thread_allocations() - before;
   EXPECT_EQ(allocations, 0) << "the leg model / impedance law allocated " << allocations << " times";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+// Ours: the velocity loop of command mode (control/velocity_loop.*): its update on every path
+// (inside, limited at the envelope with the back-calculation, frozen, a bad measurement, reset).
+TEST(NoAllocation, VelocityLoopDoesNotAllocate) {
+  VelocityLoopSettings vs;
+  vs.enabled = true;
+  vs.filter_time_constant = 0.5;
+  vs.kp = Eigen::Vector3d::Constant(0.1);
+  vs.ki = Eigen::Vector3d::Ones();
+  vs.integrator_limit = Eigen::Vector3d(0.15, 0.15, 0.5);
+  vs.heading_gain = 0.3;
+  vs.settle_time = 0.1;
+  const BodyGeometry geom{0.2535, 0.3762};
+  VelocityLoop loop(vs, BodyFrame::FrontShoulders, geom, StepLimits{}, Eigen::Vector3d(0.36, 0.3, 0.9));
+  BodyEstimate e;
+  e.valid = true;
+  double sink = 0;
+  const long before = thread_allocations();
+  for (int tick = 0; tick < 5000; ++tick) {
+    e.yaw = 0.01 * std::sin(tick * 1e-2);
+    e.orientation = Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ());
+    e.linear_velocity = Eigen::Vector3d(0.1 + 0.05 * std::sin(tick * 1e-2), 0.0, 0.0);
+    const Eigen::Vector3d m = heading_frame_twist(e, Eigen::Vector3d(0.19, 0, 0));
+    const Eigen::Vector3d ref = tick % 2 ? Eigen::Vector3d(0.36, 0, 0) : Eigen::Vector3d(0.2, 0.1, 0.3);
+    const VelocityLoopOutput o = loop.update(ref, tick % 97 ? m : Eigen::Vector3d::Constant(NAN), e.yaw, true,
+                                             1e-3, tick % 500 > 450, 0.5);
+    sink += o.planned.sum() + o.limit_scale;
+    if (tick % 1000 == 999) loop.reset();
+  }
+  EXPECT_EQ(thread_allocations() - before, 0) << "the velocity loop allocated";
   EXPECT_TRUE(std::isfinite(sink));
 }
