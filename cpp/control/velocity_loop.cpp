@@ -55,7 +55,8 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
     filtered_ = measured;
     started_ = true;
   } else {
-    filtered_ += (dt / (settings_.filter_time_constant + dt)) * (measured - filtered_);
+    const double tau = settings_.filter_time_constant;
+    filtered_ += (tau + dt > 0.0 ? dt / (tau + dt) : 1.0) * (measured - filtered_);
   }
   out.measured = filtered_;
 

@@ -1,18 +1,19 @@
 // Ours (config velocity_loop; enabled false = the paper's open-loop chain): the body twist held
-// closed-loop in command mode (velocity_source command or --velocity). The paper turns a commanded
-// twist into steps open loop (Eq. 38/40-42, Algorithm 1 / Eq. 21, the step curve); on the Go1 the
-// achieved twist differs from the command by up to 30 % per axis and the heading drifts. This
-// loop measures the twist from the body estimate (the controller's pose source: ground truth or
-// the estimator's velocity and gyro), at the robot frame's point and in the heading frame (where
-// the command is defined, Eq. 44), low-passes it (the trot's velocity oscillates at the step
-// frequency) and adds a PI correction per axis to the twist the gait plans, with a heading hold at
-// zero yaw-rate command. The planned twist stays within the step envelope and safety.max_velocity:
-// the correction is shortened to fit (never the command), and the integrator does not wind up
-// against that limit (it keeps what was applied, and does not grow into the limit). docs/design.md, "The
-// velocity loop" (Eq. V1-V6).
+// closed-loop in command mode (velocity_source command or --velocity), in the trot (and the static
+// walk with static_walk). The paper turns a commanded twist into steps open loop (Eq. 38/40-42,
+// Algorithm 1 / Eq. 21, the step curve); on the simulated Go1 the achieved twist differs from the
+// command by up to a third per axis and the heading drifts. This loop measures the twist from the
+// body estimate (the controller's pose source: ground truth or the estimator's velocity and gyro),
+// at the robot frame's point and in the heading frame (where the command is defined, Eq. 44),
+// low-passes it (the gaits sway at the step frequency) and adds a PI correction per axis to the
+// twist the gait plans, with a heading hold at zero yaw-rate command. The planned twist stays
+// within the step envelope and safety.max_velocity: the correction is shortened to fit (never the
+// command), and the integrator does not wind up against that limit. docs/design.md, "The velocity
+// loop" (Eq. V1-V6).
 #pragma once
 
 #include <Eigen/Dense>
+#include <limits>
 
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
