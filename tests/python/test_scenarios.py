@@ -106,7 +106,9 @@ def test_stepping_in_place_barely_drifts_with_the_stance_force(quadctl, tmp_path
     def drift(tag, *extra):
         d_ = tmp_path / tag
         d_.mkdir()
-        summary, log, _ = sim(quadctl, d_, "--gait", gait, "--velocity", "0", "0", "0", "--duration", "20", *extra)
+        # the leg laws open loop: the velocity loop (ours, command mode) would hide the drift
+        summary, log, _ = sim(quadctl, d_, "--gait", gait, "--velocity", "0", "0", "0", "--duration", "20",
+                              "--set", "velocity_loop.enabled=false", *extra)
         assert summary["falls"] == 0 and summary["final_mode"] == gait
         d = lcm_log.controller_states(log)
         w = d["t"] >= d["t"][-1] - 15.0
@@ -185,7 +187,9 @@ def test_a_combined_command_beyond_the_envelope_is_scaled_keeping_its_direction(
     The twist is scaled as a whole (not each leg by Algorithm 1, which cut the turn rate), the
     telemetry says both, and 10 s of it are about 10 velocity_capped events, not 10000."""
     asked = np.array([0.36, 0.3, 0.9])
-    summary, log, _ = sim(quadctl, tmp_path, "--velocity", *map(str, asked), "--duration", "13.5")
+    # the cap alone: the velocity loop (ours) adds its correction to the capped twist
+    summary, log, _ = sim(quadctl, tmp_path, "--velocity", *map(str, asked), "--duration", "13.5",
+                          "--set", "velocity_loop.enabled=false")
     cfg = _core.load_config(str(quadctl.parents[1] / "models/go1/quadctl.yaml"))
     v_max = cfg.gait.step_limits.max_length * cfg.gait.step_limits.max_frequency
     d = lcm_log.controller_states(log)
