@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from . import lcm_log, lcm_names
+from .progress import Progress
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 SCENE = REPO / "models" / "go1" / "scene.xml"
@@ -406,32 +407,6 @@ def render_frames(plan_, width, height, workers, samples=0):
             yield img
 
 
-class Progress:
-    """A plain progress bar on stderr."""
-
-    def __init__(self, total, what, enabled=True):
-        self.total, self.what, self.enabled = total, what, enabled
-        self.start = time.monotonic()
-        self.last = -1.0
-
-    def update(self, done):
-        if not self.enabled:
-            return
-        now = time.monotonic()
-        if done < self.total and now - self.last < 0.5:
-            return
-        self.last = now
-        width = 30
-        filled = int(width * done / max(self.total, 1))
-        elapsed = now - self.start
-        eta = elapsed / done * (self.total - done) if done else 0.0
-        sys.stderr.write(f"\r{self.what} [{'#' * filled}{'.' * (width - filled)}] {done}/{self.total} "
-                         f"{elapsed:5.1f} s, {eta:5.1f} s left ")
-        if done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 # ---- the tool ------------------------------------------------------------------------------------
 
 def parse_size(text):
@@ -548,9 +523,11 @@ def _video(args, log, model, source, times, width, height, started):
             writer.send(np.ascontiguousarray(img))
             progress.update(k + 1)
     except BaseException:
+        progress.close()
         writer.close()
         args.video.unlink(missing_ok=True)  # no half video
         raise
+    progress.close()
     writer.close()
     took = time.monotonic() - t_render
     print(f"video: {args.video}, {n} frames {width}x{height} at {args.fps:g} fps ({n / args.fps:.2f} s, "

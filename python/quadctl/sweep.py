@@ -49,6 +49,8 @@ import subprocess
 import sys
 import time
 
+from .progress import Progress
+
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_EXECUTABLE = REPO / "build" / "quadctl"
 
@@ -549,35 +551,6 @@ def start_ray(address, workers):
     return int(ray.cluster_resources().get("CPU", 0))
 
 
-class Progress:
-    """A progress bar on stderr: redrawn in place on a terminal, else one line a tenth of the runs."""
-
-    def __init__(self, total, skipped, stream=sys.stderr):
-        self.total, self.skipped, self.stream = total, skipped, stream
-        self.tty = stream.isatty()
-        self.t0 = time.monotonic()
-        self.last_tenth = -1
-
-    def show(self, done, failed):
-        elapsed = time.monotonic() - self.t0
-        ran = done - self.skipped
-        rate = ran / elapsed * 60 if elapsed > 0 and ran > 0 else 0.0
-        width = 30
-        filled = int(width * done / self.total) if self.total else width
-        line = (f"[sweep] [{'#' * filled}{'.' * (width - filled)}] {done}/{self.total} runs, {failed} failed, "
-                f"{rate:.1f} runs/min, {elapsed:.0f} s")
-        if self.tty:
-            self.stream.write("\r" + line)
-        elif (tenth := 10 * done // max(self.total, 1)) != self.last_tenth:
-            self.last_tenth = tenth
-            self.stream.write(line + "\n")
-        self.stream.flush()
-
-    def close(self):
-        if self.tty:
-            self.stream.write("\n")
-
-
 def execute(spec: Spec, runs: list[Run], out: pathlib.Path, executable: str, address, workers) -> dict:
     """Runs what is not done yet on Ray; returns {run_id: result} for every run."""
     results, pending = {}, []
@@ -603,8 +576,8 @@ def execute(spec: Spec, runs: list[Run], out: pathlib.Path, executable: str, add
         t0 = time.monotonic()
         task = ray.remote(num_cpus=1)(run_one)
         futures = {task.remote(executable, r.argv, str(out / "runs" / r.run_id), spec.timeout): r for r in pending}
-        bar = Progress(len(runs), skipped)
-        bar.show(len(results), failed)
+        bar = Progress(len(runs), "[sweep] runs", start=skipped)
+        bar.update(len(results), f"{failed} failed")
         try:
             remaining = list(futures)
             while remaining:
@@ -613,7 +586,7 @@ def execute(spec: Spec, runs: list[Run], out: pathlib.Path, executable: str, add
                     res = ray.get(fut)
                     results[futures[fut].run_id] = res
                     failed += res["status"] != "ok"
-                bar.show(len(results), failed)
+                bar.update(len(results), f"{failed} failed")
         finally:
             bar.close()
             ray.shutdown()
