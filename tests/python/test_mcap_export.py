@@ -54,11 +54,13 @@ def _commands():
     q.utime, q.target = 1_700_000_001_000_000, 0
     q.step_height, q.occupancy, q.stiffness, q.damping = 0.07, math.nan, math.nan, math.nan
     q.k_x, q.k_y, q.k_theta = math.nan, 0.5, math.nan
+    push = t.push_command_t()
+    push.utime, push.target, push.force, push.duration = 1_700_000_001_500_000, 0, [0.0, 60.0, 0.0], 0.1
     link = t.link_health_t()
     link.utime, link.backend, link.sent, link.latency_mean = 2_100_000, "go1-low", 2100, 2.5e-4
     link.instance = INSTANCE
     return [(2_000_500, ch.CMD_VEL, v), (2_200_000, ch.CMD_MODE, m), (2_300_000, ch.CMD_PATH, p),
-            (2_400_000, ch.CMD_PARAMS, q), (2_100_000, ch.LINK, link)]
+            (2_400_000, ch.CMD_PARAMS, q), (2_450_000, ch.CMD_PUSH, push), (2_100_000, ch.LINK, link)]
 
 
 @pytest.fixture(scope="module")
@@ -219,7 +221,9 @@ def test_every_message_matches_its_json_schema(mcap_messages):
         if i % 7 == 0 or topic not in (ch.CONTROLLER_STATE, ch.ROBOT_STATE, ch.ESTIMATE, ch.TIMING,
                                        mcap_export.TRANSFORMS_TOPIC, mcap_export.FEET_TOPIC):
             validators[topic].validate(data)
-    assert len(validators) == 14
+    derived = (mcap_export.TRANSFORMS_TOPIC, mcap_export.FEET_TOPIC, mcap_export.LOG_TOPIC,
+               mcap_export.ROBOT_DESCRIPTION_TOPIC)
+    assert set(validators) == {*ch.PUBLISHED_CHANNELS, *ch.COMMAND_CHANNELS, *derived}
     urdf = next(d for topic, *_, d in mcap_messages if topic == mcap_export.ROBOT_DESCRIPTION_TOPIC)
     assert urdf["data"] == mcap_export.DEFAULT_URDF.read_text()
     # the schema says what the values mean: the modes' names from the type's constants
