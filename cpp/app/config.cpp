@@ -405,7 +405,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 
   const YAML::Node vl = r.section(root, "velocity_loop",  // ours: command mode's closed loop
                                   {"enabled", "static_walk", "filter_time_constant", "kp", "ki",
-                                   "integrator_limit", "heading_gain", "settle_time"});
+                                   "integrator_limit", "heading_gain", "settle_time", "response_time"});
   k.velocity_loop.enabled = r.boolean(vl, "velocity_loop", "enabled");
   k.velocity_loop.static_walk = r.boolean(vl, "velocity_loop", "static_walk");
   k.velocity_loop.filter_time_constant = r.value(vl, "velocity_loop", "filter_time_constant");
@@ -414,6 +414,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.velocity_loop.integrator_limit = r.values3(vl, "velocity_loop", "integrator_limit");
   k.velocity_loop.heading_gain = r.value(vl, "velocity_loop", "heading_gain");
   k.velocity_loop.settle_time = r.value(vl, "velocity_loop", "settle_time");
+  k.velocity_loop.response_time = r.value(vl, "velocity_loop", "response_time");
 
   const YAML::Node est =
       r.section(root, "estimator",

@@ -83,6 +83,7 @@ void expose_config(py::module_& m) {
             d["integrator_limit"] = v.integrator_limit;
             d["heading_gain"] = v.heading_gain;
             d["settle_time"] = v.settle_time;
+            d["response_time"] = v.response_time;
             return d;
           },
           "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")

@@ -117,6 +117,7 @@ void validate(const ControllerSettings& s) {
   check_each(v.integrator_limit, closed(0.0, 1.0), "velocity_loop.integrator_limit");
   check(v.heading_gain, closed(0.0, 10.0), "velocity_loop.heading_gain");
   check(v.settle_time, closed(0.0, 10.0), "velocity_loop.settle_time");
+  check(v.response_time, closed(0.0, 5.0), "velocity_loop.response_time");
 
   if (m.pose_source == PoseSource::Estimator) validate(s.estimator);
 

@@ -29,6 +29,9 @@ void VelocityLoop::reset() {
   since_reset_ = 0.0;
   filtered_.setZero();
   integrator_.setZero();
+  response_.setZero();
+  expected_.setZero();
+  last_reference_.setZero();
   holding_ = false;
   heading_hold_ = 0.0;
 }
@@ -51,14 +54,32 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
     return out;
   }
   // Eq. V2: first-order low-pass, m_f += dt / (tau_f + dt) (m - m_f), started at the first sample.
-  if (!started_) {
+  const double tau_f = settings_.filter_time_constant, tau_r = settings_.response_time;
+  const double filter_gain = tau_f + dt > 0.0 ? dt / (tau_f + dt) : 1.0;
+  const bool first = !started_;
+  if (first) {
     filtered_ = measured;
+    response_ = measured;  // the reference model starts where the robot is (Eq. V7)
+    expected_ = measured;
+    last_reference_ = reference;
     started_ = true;
   } else {
-    const double tau = settings_.filter_time_constant;
-    filtered_ += (tau + dt > 0.0 ? dt / (tau + dt) : 1.0) * (measured - filtered_);
+    filtered_ += filter_gain * (measured - filtered_);
   }
   out.measured = filtered_;
+
+  // Eq. V8: the correction is mostly a gain error of the gait (it grows with the twist), so when
+  // an axis's command shrinks the integrator shrinks with it, I_i *= u_i / u_i,prev, and a command
+  // through zero or to zero empties it: a robot told to stop stops, instead of walking backwards
+  // on what it learnt at speed. A growing command leaves it (the integrator learns the rest).
+  if (!freeze && !first) {
+    for (int i = 0; i < 3; ++i) {
+      const double prev = last_reference_[i], now = reference[i];
+      if (prev == 0.0 || std::abs(now) >= std::abs(prev)) continue;
+      integrator_[i] *= now * prev > 0.0 ? now / prev : 0.0;
+    }
+  }
+  last_reference_ = reference;
 
   // Eq. V3: the heading hold. At a zero yaw-rate command the heading of the first such tick is
   // held: omega_ref = k_psi wrap(psi_hold - psi), so drift is removed, not just the rate.
@@ -73,7 +94,13 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   } else {
     holding_ = false;
   }
-  const Eigen::Vector3d error = ref - filtered_;  // e = u_ref - m_f
+  // Eq. V7: the reference model, the reference through the gait's lag tau_r and the same filter,
+  // m_r: what m_f would be if the gait did exactly what it is asked for. e = m_r - m_f: at a steady
+  // command it is u_ref - m_f; after a change of the command, only the part the lag does not explain.
+  response_ += (tau_r + dt > 0.0 ? dt / (tau_r + dt) : 1.0) * (ref - response_);
+  expected_ += filter_gain * (response_ - expected_);
+  out.expected = expected_;
+  const Eigen::Vector3d error = expected_ - filtered_;  // e = m_r - m_f
 
   // Eq. V5: c = k_p e + I, then Eq. V6: the largest alpha in [0, 1] with u_ref + alpha c inside the
   // step envelope and safety.max_velocity (a convex set holding u_ref: bisection).
@@ -108,6 +135,9 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
             fastest_leg_speed(frame_, geometry_, probe) > fastest || std::abs(probe[i]) > max_velocity_[i];
         if (pushing) {
           integrator_[i] *= alpha;
+          // the reference model follows the robot while the loop cannot act on the axis: else it
+          // would remember a twist never reached, and integrate that once the command comes back in
+          response_[i] = expected_[i] = filtered_[i];
           continue;
         }
       }

@@ -9,7 +9,7 @@
 // twist the gait plans, with a heading hold at zero yaw-rate command. The planned twist stays
 // within the step envelope and safety.max_velocity: the correction is shortened to fit (never the
 // command), and the integrator does not wind up against that limit. docs/design.md, "The velocity
-// loop" (Eq. V1-V6).
+// loop" (Eq. V1-V8).
 #pragma once
 
 #include <Eigen/Dense>
@@ -34,6 +34,10 @@ struct VelocityLoopSettings {
   // [s] after a reset (gait start or switch) before the integrator runs: the robot accelerates
   // to the command meanwhile, and integrating that lag winds the integrator up
   double settle_time = std::numeric_limits<double>::quiet_NaN();
+  // tau_r [s] of Eq. V7: the gait's first-order lag from the twist planned to the twist achieved;
+  // the integrator compares the measurement with the reference passed through this lag and the
+  // filter, so a change of the command is not taken for a tracking error
+  double response_time = std::numeric_limits<double>::quiet_NaN();
 };
 
 // The twist [v_x, v_y, omega_z] of the trunk's point `frame_point` (trunk frame), in the heading
@@ -46,6 +50,7 @@ struct VelocityLoopOutput {
   Eigen::Vector3d planned = Eigen::Vector3d::Zero();     // the twist for the gait (Eq. V6)
   Eigen::Vector3d correction = Eigen::Vector3d::Zero();  // planned - reference
   Eigen::Vector3d measured = Eigen::Vector3d::Zero();    // the filtered twist m_f (Eq. V2)
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();    // the reference model's m_r (Eq. V7)
   double heading_error = 0.0;                            // wrap(psi_hold - psi) while holding [rad]
   double limit_scale = 1.0;                              // alpha of Eq. V6: 1 = the whole correction fits
   bool measurement_ok = true;  // false: no finite measurement this tick, open loop (the loop reset)
@@ -87,6 +92,9 @@ class VelocityLoop {
   double since_reset_ = 0.0;  // [s]
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integrator_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d response_ = Eigen::Vector3d::Zero();  // the reference through the gait's lag (Eq. V7)
+  Eigen::Vector3d expected_ = Eigen::Vector3d::Zero();  // ... and through the filter: m_r (Eq. V7)
+  Eigen::Vector3d last_reference_ = Eigen::Vector3d::Zero();  // the previous tick's reference (Eq. V8)
   bool holding_ = false;
   double heading_hold_ = 0.0;
 };

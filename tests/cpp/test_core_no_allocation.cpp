@@ -145,6 +145,7 @@ TEST(NoAllocation, VelocityLoopDoesNotAllocate) {
   vs.integrator_limit = Eigen::Vector3d(0.15, 0.15, 0.5);
   vs.heading_gain = 0.3;
   vs.settle_time = 0.1;
+  vs.response_time = 0.3;
   const BodyGeometry geom{0.2535, 0.3762};
   VelocityLoop loop(vs, BodyFrame::FrontShoulders, geom, StepLimits{}, Eigen::Vector3d(0.36, 0.3, 0.9));
   BodyEstimate e;

@@ -119,6 +119,54 @@ TEST(VelocityLoop, HeadingHoldRemovesTheDriftNotJustTheRate) {
   EXPECT_GT(std::abs(q.yaw), 0.1);
 }
 
+// Eq. V7, V8: trotting at 0.2 m/s on a gait that overshoots by a third, then told to stop (the
+// go1-high shutdown, a released joystick): the robot stops. Before the reference model and the
+// integrator's scaling it walked backwards at 0.1 m/s for half a second (the filter's lag read as
+// a tracking error, on top of the correction learnt at speed).
+TEST(VelocityLoop, AStopIsAStopNotABackwardWalk) {
+  const Loop f;
+  VelocityLoop loop = f.make();
+  Plant p;
+  p.gain = Eigen::Vector3d(1.33, 1.25, 1.0);
+  run(loop, p, Eigen::Vector3d(0.2, 0.1, 0.0), 10.0);
+  ASSERT_NEAR(p.y[0], 0.2, 0.004);
+  ASSERT_LT(loop.integrator()[0], -0.03) << "the loop took out the overshoot";
+  double low_x = 0.0, low_y = 0.0;
+  VelocityLoopOutput o;
+  for (int k = 0; k < 3000; ++k) {
+    o = loop.update(Eigen::Vector3d::Zero(), p.y, p.yaw, true, 0.001);
+    p.step(o.planned, 0.001);
+    low_x = std::min(low_x, p.y[0]);
+    low_y = std::min(low_y, p.y[1]);
+  }
+  EXPECT_GT(low_x, -0.005) << "walked backwards after the stop";
+  EXPECT_GT(low_y, -0.005) << "walked to the right after the stop";
+  EXPECT_NEAR(loop.integrator()[0], 0.0, 1e-4) << "a command to zero empties the integrator";
+  EXPECT_NEAR(o.planned[0], 0.0, 1e-3);
+  // A command that shrinks scales the correction with it. A growing one meets the correction learnt
+  // at the lower speed: the gain error shows until the integrator has learnt the rest (before the
+  // reference model, the lag wound it up as well: 0.373 m/s here).
+  VelocityLoop l2 = f.make();
+  Plant q;
+  q.gain = Eigen::Vector3d(1.33, 1.0, 1.0);
+  run(l2, q, Eigen::Vector3d(0.2, 0.0, 0.0), 10.0);
+  const double learnt = l2.integrator()[0];
+  l2.update(Eigen::Vector3d(0.1, 0.0, 0.0), q.y, q.yaw, true, 0.001);
+  EXPECT_NEAR(l2.integrator()[0], 0.5 * learnt, 1e-3 * std::abs(learnt));
+  double low = 1.0, high = 0.0;
+  for (const double u : {0.1, 0.25}) {
+    for (int k = 0; k < 6000; ++k) {
+      const VelocityLoopOutput r = l2.update(Eigen::Vector3d(u, 0.0, 0.0), q.y, q.yaw, true, 0.001);
+      q.step(r.planned, 0.001);
+      if (u == 0.1) low = std::min(low, q.y[0]);
+      if (u == 0.25) high = std::max(high, q.y[0]);
+    }
+    EXPECT_NEAR(q.y[0], u, 0.003) << u;
+  }
+  EXPECT_GT(low, 0.1 * 0.97) << "undershoot after a step down";
+  EXPECT_LT(high, 0.25 * 1.15) << "overshoot after a step up";
+}
+
 TEST(VelocityLoop, StaysInsideTheEnvelopeWithoutWindingUp) {
   const Loop f;
   VelocityLoop loop = f.make();
@@ -128,10 +176,10 @@ TEST(VelocityLoop, StaysInsideTheEnvelopeWithoutWindingUp) {
   const long before = thread_allocations();
   VelocityLoopOutput o = run(loop, p, edge, 10.0);
   EXPECT_EQ(thread_allocations() - before, 0) << "the loop allocated";
-  EXPECT_LT(o.limit_scale, 1.0);
   EXPECT_LE(o.planned[0], edge[0] + 1e-12);
   EXPECT_GE(envelope_scale(f.settings.body_frame, f.geometry, f.settings.gait.step_limits, o.planned), 1.0);
-  EXPECT_NEAR(loop.integrator()[0], 0.0, 1e-9) << "no wind-up against the envelope";
+  // (what the integrator gathers in a tick, it gives back at the next: alpha < 1 there)
+  EXPECT_NEAR(loop.integrator()[0], 0.0, 1e-6) << "no wind-up against the envelope";
   // Back inside: the plant is right again, and the loop does not overshoot from a wound integrator.
   p.gain.setOnes();
   const Eigen::Vector3d inside(0.2, 0.0, 0.0);
