@@ -92,8 +92,8 @@ class VelocityLoop {
   double since_reset_ = 0.0;  // [s]
   Eigen::Vector3d filtered_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integrator_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d response_ = Eigen::Vector3d::Zero();  // the reference through the gait's lag (Eq. V7)
-  Eigen::Vector3d expected_ = Eigen::Vector3d::Zero();  // ... and through the filter: m_r (Eq. V7)
+  Eigen::Vector3d response_ = Eigen::Vector3d::Zero();        // the reference through the gait's lag (Eq. V7)
+  Eigen::Vector3d expected_ = Eigen::Vector3d::Zero();        // ... and through the filter: m_r (Eq. V7)
   Eigen::Vector3d last_reference_ = Eigen::Vector3d::Zero();  // the previous tick's reference (Eq. V8)
   bool holding_ = false;
   double heading_hold_ = 0.0;
