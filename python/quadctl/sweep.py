@@ -57,7 +57,8 @@ DEFAULT_EXECUTABLE = REPO / "build" / "quadctl"
 SPEC_KEYS = {"name", "duration", "args", "parameters", "trials", "seed", "command", "success", "figures",
              "timeout"}
 DISTRIBUTIONS = ("uniform", "choice", "integers")
-FIGURE_KEYS = {"map": {"type", "x", "y", "value", "title"}, "line": {"type", "x", "y", "group", "title"}}
+FIGURE_KEYS = {"map": {"type", "x", "y", "value", "title"}, "line": {"type", "x", "y", "group", "title"},
+               "table": {"type", "x", "y", "value", "title"}}
 RESULT_FILE = "result.json"
 
 
@@ -308,7 +309,7 @@ def load_spec(path: pathlib.Path) -> Spec:
         bad = set(f) - FIGURE_KEYS[f["type"]]
         if bad:
             raise SpecError(f"{where}: unknown key(s) {', '.join(sorted(bad))}")
-        for axis in ("x", "y") if f["type"] == "map" else ("x",):
+        for axis in ("x", "y") if f["type"] in ("map", "table") else ("x",):
             if f.get(axis) not in grid:
                 raise SpecError(f"{where}.{axis}: expected a grid parameter ({', '.join(grid) or 'none'}), "
                                 f"got {f.get(axis)!r}")
@@ -469,6 +470,29 @@ def _figure_value(row, key):
     return None if v is None or v == "" else float(v)
 
 
+def markdown_table(spec: Spec, rows: list[dict], f: dict) -> str:
+    """A Markdown table: a row per value of f["y"], a column per value of f["x"]; a cell is the success
+    count of its runs ("19/20 (95 %)") or a figure's mean over them ("-" when none completed)."""
+    key = f.get("value", "success")
+    xs, ys = spec.grid[f["x"]], spec.grid[f["y"]]
+    lines = [f"| {f['y']} | " + " | ".join(format_value(x) for x in xs) + " |", "|---" * (len(xs) + 1) + "|"]
+    for yv in ys:
+        cells = []
+        for xv in xs:
+            vals = [_figure_value(r, key) for r in rows if r.get(f["x"]) == xv and r.get(f["y"]) == yv]
+            vals = [v for v in vals if v is not None]
+            if not vals:
+                cells.append("-")
+            elif key == "success":
+                k = int(sum(vals))
+                cells.append(f"{k}/{len(vals)} ({100 * k / len(vals):.0f} %)")
+            else:
+                cells.append(f"{sum(vals) / len(vals):.3g}")
+        lines.append(f"| {format_value(yv)} | " + " | ".join(cells) + " |")
+    title = f.get("title", f"{'success' if key == 'success' else key}: {f['y']} x {f['x']}")
+    return f"{title}\n\n" + "\n".join(lines) + "\n"
+
+
 def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathlib.Path]:
     import matplotlib
     matplotlib.use("Agg")
@@ -476,6 +500,11 @@ def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathli
     import numpy as np
     written = []
     for f in spec.figures:
+        if f["type"] == "table":
+            path = out / f"table_{f['y']}_{f['x']}_{f.get('value', 'success')}.md"
+            path.write_text(markdown_table(spec, rows, f))
+            written.append(path)
+            continue
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
         if f["type"] == "map":
             xs, ys, key = spec.grid[f["x"]], spec.grid[f["y"]], f.get("value", "success")
@@ -654,6 +683,8 @@ def run(argv=None) -> int:
           f"of {len(ok)} completed runs")
     for f in figures:
         print(f"[sweep] figure: {f}")
+        if f.suffix == ".md":
+            print(f.read_text())
     for r in bad[:5]:
         tail = (out / "runs" / r["run_id"] / "output.txt").read_text().strip().splitlines()[-1:] or [""]
         print(f"[sweep] run {r['run_id']} {r['status']} (exit {r['exit_code']}): {tail[0]}", file=sys.stderr)

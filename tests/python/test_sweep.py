@@ -144,6 +144,8 @@ success: "falls == 0 and distance > 0.05"
 figures:
   - {type: map, x: gait, y: occupancy, value: success}
   - {type: line, x: occupancy, y: distance, group: gait}
+  - {type: table, x: gait, y: occupancy, value: success}
+  - {type: table, x: gait, y: occupancy, value: distance}
 """)
     out = d / "out"
 
@@ -185,6 +187,14 @@ def test_a_real_sweep_tables_every_run_with_its_summary(real_sweep):
     assert sum(r["success"] is True for r in rows) == 2  # both gaits walked at 0.15 m/s
     for name in ("map_occupancy_gait_success.png", "line_distance_occupancy.png"):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the tables: a row per occupancy, a column per gait; the failed runs are "-"
+    by = {(r["gait"], r["occupancy"]): r for r in rows}
+    success = (out / "table_occupancy_gait_success.md").read_text().splitlines()
+    assert success[2:] == ["| occupancy | walk | trot |", "|---|---|---|", "| 0.8 | 1/1 (100 %) | 1/1 (100 %) |",
+                           "| 1.5 | - | - |"], success
+    distance = (out / "table_occupancy_gait_distance.md").read_text().splitlines()
+    assert distance[4] == f"| 0.8 | {by['walk', 0.8]['distance']:.3g} | {by['trot', 0.8]['distance']:.3g} |"
+    assert "| 0.8 | 1/1 (100 %) | 1/1 (100 %) |" in first.stdout  # printed at the end
 
 
 def test_a_rerun_resumes_only_what_did_not_complete(real_sweep):
