@@ -13,7 +13,6 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-import shutil
 import struct
 from pathlib import Path
 
@@ -243,8 +242,10 @@ def go1() -> None:
 
 
 def main() -> None:
-    if CORPUS.exists():
-        shutil.rmtree(CORPUS)
+    # The seeds written here are replaced; regress_* are inputs a fuzzer found (kept as they are).
+    for old in CORPUS.rglob("*") if CORPUS.exists() else ():
+        if old.is_file() and not old.name.startswith("regress_"):
+            old.unlink()
     lcm_commands()
     path_file()
     config()

@@ -91,7 +91,7 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
   heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
   settle_time: 1.5               # [s] after a gait start or switch before integrating (the robot accelerates)
-  response_time: 0.3
+  response_time: 0.3             # tau_r [s]: the gait's lag from a planned to an achieved twist (reference model)
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
