@@ -332,7 +332,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   QuadctlConfig c;
   c.source = source;
   r.section(root, "",
-            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop",
+            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop", "recovery",
              "estimator", "path", "sensors", "sim", "terrain"});
 
   const YAML::Node model = r.section(root, "model", {"urdf", "mjcf", "rotor_armature"});
@@ -414,6 +414,17 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.velocity_loop.integrator_limit = r.values3(vl, "velocity_loop", "integrator_limit");
   k.velocity_loop.heading_gain = r.value(vl, "velocity_loop", "heading_gain");
   k.velocity_loop.settle_time = r.value(vl, "velocity_loop", "settle_time");
+
+  const YAML::Node rec = r.section(root, "recovery",  // ours: attitude hold, step placement
+                                   {"enabled", "attitude_hold", "attitude_gain", "attitude_limit",
+                                    "step_placement", "placement_gain", "placement_limit"});
+  k.recovery.enabled = r.boolean(rec, "recovery", "enabled");
+  k.recovery.attitude_hold = r.boolean(rec, "recovery", "attitude_hold");
+  k.recovery.attitude_gain = r.value(rec, "recovery", "attitude_gain");
+  k.recovery.attitude_limit = r.value(rec, "recovery", "attitude_limit");
+  k.recovery.step_placement = r.boolean(rec, "recovery", "step_placement");
+  k.recovery.placement_gain = r.value(rec, "recovery", "placement_gain");
+  k.recovery.placement_limit = r.value(rec, "recovery", "placement_limit");
 
   const YAML::Node est =
       r.section(root, "estimator",

@@ -679,6 +679,11 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   if (st.pose_known) js << ",\n  \"distance\": " << st.distance << ",\n  \"displacement\": " << displacement;
   else  // a robot run without a pose: unknown, not zero
     js << ",\n  \"distance\": null,\n  \"displacement\": null";
+  // the trunk's x, y at the last walking tick (a terrain's feature crossed: walk_end_x beyond it)
+  if (st.pose_known && st.walk_to.allFinite())
+    js << ",\n  \"walk_end_x\": " << st.walk_to.x() << ",\n  \"walk_end_y\": " << st.walk_to.y();
+  else
+    js << ",\n  \"walk_end_x\": null,\n  \"walk_end_y\": null";
   js << ",\n  \"walk_time\": " << st.walk_time << ",\n  \"mean_speed\": ";
   if (st.pose_known) js << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0);
   else js << "null";

@@ -87,6 +87,21 @@ void expose_config(py::module_& m) {
           },
           "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")
       .def_property_readonly(
+          "recovery",
+          [](const QuadctlConfig& c) {
+            const RecoverySettings& r = c.controller.recovery;
+            py::dict d;  // the config's keys
+            d["enabled"] = r.enabled;
+            d["attitude_hold"] = r.attitude_hold;
+            d["attitude_gain"] = r.attitude_gain;
+            d["attitude_limit"] = r.attitude_limit;
+            d["step_placement"] = r.step_placement;
+            d["placement_gain"] = r.placement_gain;
+            d["placement_limit"] = r.placement_limit;
+            return d;
+          },
+          "ours: the recovery section (attitude hold, step placement; command mode) as a dict of its keys")
+      .def_property_readonly(
           "estimator", [](const QuadctlConfig& c) { return c.controller.estimator; },
           "the estimator section: EstimatorSettings (a copy)")
       .def_property_readonly(

@@ -118,6 +118,12 @@ void validate(const ControllerSettings& s) {
   check(v.heading_gain, closed(0.0, 10.0), "velocity_loop.heading_gain");
   check(v.settle_time, closed(0.0, 10.0), "velocity_loop.settle_time");
 
+  const RecoverySettings& r = s.recovery;  // ours: checked whether enabled or not
+  check(r.attitude_gain, closed(0.0, 2.0), "recovery.attitude_gain");
+  check(r.attitude_limit, closed(0.0, 0.3), "recovery.attitude_limit");
+  check(r.placement_gain, closed(0.0, 1.0), "recovery.placement_gain");
+  check(r.placement_limit, closed(0.0, 0.1), "recovery.placement_limit");
+
   if (m.pose_source == PoseSource::Estimator) validate(s.estimator);
 
   if (m.velocity_source == VelocitySource::Path && s.path.type == PathType::None)

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "control/controller_io.hpp"
+#include "control/recovery.hpp"
 #include "control/velocity_loop.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
@@ -80,6 +81,7 @@ struct ControllerSettings {
   ModeSettings modes;                  // config "controller"
   SafetySettings safety;               // config "safety"
   VelocityLoopSettings velocity_loop;  // config "velocity_loop" (ours; command mode only)
+  RecoverySettings recovery;           // config "recovery" (ours; command mode, trot only)
   EstimatorSettings estimator;         // config "estimator" (checked when modes.pose_source is Estimator)
   PathSpec path;                       // config "path" (VelocitySource::Path)
   bool path_from_start = true;         // place the path at the robot's pose when walking starts

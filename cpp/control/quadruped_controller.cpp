@@ -117,7 +117,8 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       legs_(model, settings_),
       cap_(settings_.body_frame, geometry_, settings_.gait.step_limits),
       vloop_(settings_.velocity_loop, settings_.body_frame, geometry_, settings_.gait.step_limits,
-             settings_.safety.max_velocity) {
+             settings_.safety.max_velocity),
+      recovery_(settings_.recovery) {
   check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
@@ -315,6 +316,7 @@ void QuadrupedController::start_gait(GaitType g, double time, ControllerOutput& 
   locomotion_.start(g);
   body_.gait_started(time);
   vloop_.reset();
+  recovery_.reset();
   enter(gait_mode_of(g), time, out, Severity::Info, "mode", text);
 }
 
@@ -439,6 +441,21 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   } else if (ended == LocomotionPhase::StoppingToStand) {
     transition_.begin(ref_.position, nominal_feet_, time, settings_.modes.gait_blend_duration);
     enter(ControlMode::Stand, time, out, Severity::Info, "mode", "stopped");
+  }
+  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the references turned
+  // against the trunk's tilt (Eq. R1) and the landing points moved by the velocity error (Eq. R2).
+  if (settings_.recovery.enabled && mode_ == ControlMode::Trot && !fixed_step &&
+      (source == VelocitySource::Command || source == VelocitySource::Constant)) {
+    std::array<double, kNumLegs> phase;
+    for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
+    Eigen::Vector2d error = Eigen::Vector2d::Constant(std::nan(""));
+    if (estimate_.valid) {
+      const Eigen::Vector3d measured = heading_frame_twist(estimate_, frame_point_);
+      if (measured.allFinite()) error = measured.head<2>() - twist.head<2>();
+    }
+    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), ref_);
+  } else {
+    recovery_.reset();
   }
   // 4. The legs.
   drive_legs(s, 1.0, locomotion_.support_weight(), time, out);

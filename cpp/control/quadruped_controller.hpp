@@ -127,6 +127,7 @@ class QuadrupedController {
   LegDriver legs_;
   VelocityCap cap_;          // the twist within the step envelope (velocity_capped)
   VelocityLoop vloop_;       // ours: the commanded twist held closed-loop (velocity_loop)
+  Recovery recovery_;        // ours: attitude hold and step placement (recovery)
   bool vloop_lost_ = false;  // the loop has no measurement (reported once until it is back)
 
   ControlMode mode_ = ControlMode::Passive;

@@ -1,0 +1,57 @@
+// Ours (config "recovery"; docs/terrain-and-pushes.md, "Recovery"): what the paper's law lacks on
+// a step, a slope or after a push, added to the foot references the gait plans (Eq. 19-20), in
+// command mode only. Each feature has its own switch; enabled: false is the paper.
+//   R1 attitude hold: the feet's references turned about the trunk origin by k_a times the
+//      IMU's roll and pitch (clamped), so the legs push the trunk back towards level.
+//   R2 step placement (Raibert): a swing foot's landing point moved by k_r (v_measured - v_planned)
+//      in the trunk's x-y plane (clamped), blended in over the swing and held through the stance.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <limits>
+
+#include "control/foot_references.hpp"
+#include "core/leg_model.hpp"
+
+namespace quadctl {
+
+struct RecoverySettings {
+  bool enabled = false;  // false = the paper (every feature off)
+  bool attitude_hold = false;
+  double attitude_gain = std::numeric_limits<double>::quiet_NaN();   // k_a [1] of Eq. R1
+  double attitude_limit = std::numeric_limits<double>::quiet_NaN();  // |correction| per axis [rad]
+  bool step_placement = false;
+  double placement_gain = std::numeric_limits<double>::quiet_NaN();   // k_r [s] of Eq. R2
+  double placement_limit = std::numeric_limits<double>::quiet_NaN();  // |offset| per axis [m]
+};
+
+// The per-tick state of the recovery features (fixed size, no allocation).
+class Recovery {
+ public:
+  explicit Recovery(const RecoverySettings& s) : settings_(s) { reset(); }
+
+  // Forget the held landing offsets (gait start, stop, a mode change).
+  void reset();
+
+  // Eq. R1 and R2 applied to `ref` in place (trunk frame). `roll`, `pitch`: the IMU's attitude;
+  // `velocity_error`: measured - planned body velocity [v_x, v_y] at the trunk (heading frame),
+  // or NaN when there is no valid estimate (R2 then holds its offsets); `phase`: each leg's
+  // gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t; `blend`: the step curves' fade
+  // in [0, 1] (the corrections fade with them at gait start and stop).
+  void apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
+             const std::array<double, kNumLegs>& phase, double occupancy, double blend,
+             FootReferences& ref);
+
+  const Eigen::Vector2d& attitude_correction() const { return attitude_; }  // [roll, pitch] [rad]
+  const std::array<Eigen::Vector2d, kNumLegs>& placement() const { return offset_; }
+
+ private:
+  const RecoverySettings& settings_;
+  Eigen::Vector2d attitude_ = Eigen::Vector2d::Zero();
+  std::array<Eigen::Vector2d, kNumLegs> offset_;  // the landing offset now
+  std::array<Eigen::Vector2d, kNumLegs> held_;    // the offset of the last touchdown
+  std::array<bool, kNumLegs> in_swing_{};
+};
+
+}  // namespace quadctl
