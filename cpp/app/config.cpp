@@ -417,7 +417,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 
   const YAML::Node rec = r.section(root, "recovery",  // ours: attitude hold, step placement
                                    {"enabled", "attitude_hold", "attitude_gain", "attitude_limit",
-                                    "step_placement", "placement_gain", "placement_limit"});
+                                    "step_placement", "placement_gain", "placement_limit", "swing_clearance"});
   k.recovery.enabled = r.boolean(rec, "recovery", "enabled");
   k.recovery.attitude_hold = r.boolean(rec, "recovery", "attitude_hold");
   k.recovery.attitude_gain = r.value(rec, "recovery", "attitude_gain");
@@ -425,6 +425,7 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.recovery.step_placement = r.boolean(rec, "recovery", "step_placement");
   k.recovery.placement_gain = r.value(rec, "recovery", "placement_gain");
   k.recovery.placement_limit = r.value(rec, "recovery", "placement_limit");
+  k.recovery.swing_clearance = r.value(rec, "recovery", "swing_clearance");
 
   const YAML::Node est =
       r.section(root, "estimator",

@@ -98,6 +98,7 @@ void expose_config(py::module_& m) {
             d["step_placement"] = r.step_placement;
             d["placement_gain"] = r.placement_gain;
             d["placement_limit"] = r.placement_limit;
+            d["swing_clearance"] = r.swing_clearance;
             return d;
           },
           "ours: the recovery section (attitude hold, step placement; command mode) as a dict of its keys")

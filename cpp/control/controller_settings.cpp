@@ -123,6 +123,7 @@ void validate(const ControllerSettings& s) {
   check(r.attitude_limit, closed(0.0, 0.3), "recovery.attitude_limit");
   check(r.placement_gain, closed(0.0, 1.0), "recovery.placement_gain");
   check(r.placement_limit, closed(0.0, 0.1), "recovery.placement_limit");
+  check(r.swing_clearance, closed(0.0, 0.06), "recovery.swing_clearance");
 
   if (m.pose_source == PoseSource::Estimator) validate(s.estimator);
 

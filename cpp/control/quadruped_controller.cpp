@@ -59,6 +59,16 @@ std::string envelope_error(const ControllerSettings& s) {
          " takes a foot out of reach or beyond the joint limits";
 }
 
+// The highest step the trot may plan: h, plus Eq. R3's clearance when recovery is on (ours).
+double recovery_step_height(const ControllerSettings& s) {
+  return s.gait.step_height + (s.recovery.enabled ? s.recovery.swing_clearance : 0.0);
+}
+
+std::string recovery_error(const ControllerSettings& s) {
+  return "recovery.swing_clearance: " + std::to_string(s.recovery.swing_clearance) + " on gait.step_height " +
+         std::to_string(s.gait.step_height) + " takes a foot out of reach or beyond the joint limits";
+}
+
 GaitType gait_of(ControlMode m) { return m == ControlMode::Trot ? GaitType::Trot : GaitType::StaticWalk; }
 
 }  // namespace
@@ -70,6 +80,8 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
   StepCurve scratch(s.gait.curve_support_share);
   if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, s.gait.step_height, scratch))
     throw std::invalid_argument(envelope_error(s));
+  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, recovery_step_height(s), scratch))
+    throw std::invalid_argument(recovery_error(s));
 }
 
 Eigen::Vector3d velocity_envelope(const QuadrupedModel& model, const ControllerSettings& s) {
@@ -122,6 +134,8 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
   check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
+  if (!locomotion_.step_envelope_reachable(model, recovery_step_height(settings_)))
+    throw std::invalid_argument(recovery_error(settings_));
   ref_.position = nominal_feet_;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     ref_.velocity[leg].setZero();
@@ -266,7 +280,9 @@ void QuadrupedController::apply_pending_parameters(double time, ControllerOutput
   const ParameterUpdate p = pending_params_;
   pending_params_ = ParameterUpdate{};
   if (std::isfinite(p.step_height)) {
-    if (p.step_height >= 0.0 && locomotion_.step_envelope_reachable(model_, p.step_height))
+    const double clearance = settings_.recovery.enabled ? settings_.recovery.swing_clearance : 0.0;  // Eq. R3
+    if (p.step_height >= 0.0 && locomotion_.step_envelope_reachable(model_, p.step_height) &&
+        locomotion_.step_envelope_reachable(model_, p.step_height + clearance))
       runtime_.step_height = p.step_height;
     else
       add_event(out, time, Severity::Warning, mode_, "bad_parameter",
@@ -433,7 +449,14 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   const double stroke_scale = settings_.gait.support_stroke_matches_speed && !fixed_step
                                   ? runtime_.occupancy / kStepSupportStroke
                                   : 1.0;
-  const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, runtime_.step_height,
+  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the swing raised by a
+  // clearance (Eq. R3), the references turned against the trunk's tilt (Eq. R1) and the landing
+  // points moved by the velocity error (Eq. R2).
+  const bool recovering = settings_.recovery.enabled && mode_ == ControlMode::Trot && !fixed_step &&
+                          (source == VelocitySource::Command || source == VelocitySource::Constant);
+  const double step_height =
+      recovery_.step_height(runtime_.step_height, recovering, dt, settings_.modes.gait_blend_duration);
+  const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, step_height,
                                                    runtime_.occupancy, ref_, tel);
   if (ended == LocomotionPhase::StoppingToLieDown) {
     transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
@@ -442,10 +465,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     transition_.begin(ref_.position, nominal_feet_, time, settings_.modes.gait_blend_duration);
     enter(ControlMode::Stand, time, out, Severity::Info, "mode", "stopped");
   }
-  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the references turned
-  // against the trunk's tilt (Eq. R1) and the landing points moved by the velocity error (Eq. R2).
-  if (settings_.recovery.enabled && mode_ == ControlMode::Trot && !fixed_step &&
-      (source == VelocitySource::Command || source == VelocitySource::Constant)) {
+  if (recovering) {
     std::array<double, kNumLegs> phase;
     for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
     Eigen::Vector2d error = Eigen::Vector2d::Constant(std::nan(""));

@@ -5,6 +5,8 @@
 //      IMU's roll and pitch (clamped), so the legs push the trunk back towards level.
 //   R2 step placement (Raibert): a swing foot's landing point moved by k_r (v_measured - v_planned)
 //      in the trunk's x-y plane (clamped), blended in over the swing and held through the stance.
+//   R3 swing clearance: the step height h of Eq. 19 raised by a clearance, so a swing foot clears
+//      an edge the trunk-frame curve would hit (ramped in and out over the gait blend time).
 #pragma once
 
 #include <Eigen/Dense>
@@ -24,6 +26,7 @@ struct RecoverySettings {
   bool step_placement = false;
   double placement_gain = std::numeric_limits<double>::quiet_NaN();   // k_r [s] of Eq. R2
   double placement_limit = std::numeric_limits<double>::quiet_NaN();  // |offset| per axis [m]
+  double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
 };
 
 // The per-tick state of the recovery features (fixed size, no allocation).
@@ -43,6 +46,12 @@ class Recovery {
              const std::array<double, kNumLegs>& phase, double occupancy, double blend,
              FootReferences& ref);
 
+  // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
+  // swing_clearance while `active` (else towards 0) at swing_clearance / ramp_time per second, so
+  // a change of gait or of velocity source never makes the swing curve jump. Not reset by reset().
+  double step_height(double h, bool active, double dt, double ramp_time);
+  double clearance() const { return clearance_; }
+
   const Eigen::Vector2d& attitude_correction() const { return attitude_; }  // [roll, pitch] [rad]
   const std::array<Eigen::Vector2d, kNumLegs>& placement() const { return offset_; }
 
@@ -52,6 +61,7 @@ class Recovery {
   std::array<Eigen::Vector2d, kNumLegs> offset_;  // the landing offset now
   std::array<Eigen::Vector2d, kNumLegs> held_;    // the offset of the last touchdown
   std::array<bool, kNumLegs> in_swing_{};
+  double clearance_ = 0.0;  // Eq. R3's clearance now [m]
 };
 
 }  // namespace quadctl

@@ -102,6 +102,7 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
   placement_gain: 0.1            # k_r [s]
   placement_limit: 0.05          # [m] per axis
+  swing_clearance: 0.04          # Eq. R3 [m]: added to gait.step_height (0.06 -> 0.10); 0 = off
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)

@@ -16,6 +16,7 @@
 #include "core/body_kinematics.hpp"
 #include "core/gait.hpp"
 
+#include "control/recovery.hpp"
 #include "control/velocity_loop.hpp"
 #include "core/impedance.hpp"
 #include "core/leg_model.hpp"
@@ -163,5 +164,38 @@ TEST(NoAllocation, VelocityLoopDoesNotAllocate) {
     if (tick % 1000 == 999) loop.reset();
   }
   EXPECT_EQ(thread_allocations() - before, 0) << "the velocity loop allocated";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+// Ours: the recovery features (control/recovery.*): attitude hold and step placement on every
+// path (swing, touchdown, stance, clamped, no valid error, reset) and the swing clearance.
+TEST(NoAllocation, RecoveryDoesNotAllocate) {
+  RecoverySettings rs;
+  rs.enabled = rs.attitude_hold = rs.step_placement = true;
+  rs.attitude_gain = 1.0;
+  rs.attitude_limit = 0.2;
+  rs.placement_gain = 0.1;
+  rs.placement_limit = 0.05;
+  rs.swing_clearance = 0.04;
+  Recovery recovery(rs);
+  FootReferences ref;
+  double sink = 0;
+  const long before = thread_allocations();
+  for (int tick = 0; tick < 5000; ++tick) {
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      ref.position[leg] = Vector3(leg < 2 ? 0.19 : -0.19, leg % 2 ? 0.13 : -0.13, -0.3);
+      ref.velocity[leg] = Vector3(0.1, 0.0, 0.0);
+      ref.acceleration[leg].setZero();
+    }
+    const double s = std::fmod(tick * 1e-3, 1.0);
+    const Eigen::Vector2d error = tick % 101 ? Eigen::Vector2d(0.5 * std::sin(tick * 1e-2), 0.1)
+                                             : Eigen::Vector2d::Constant(NAN);
+    recovery.apply(0.3 * std::sin(tick * 3e-3), -0.2, error, {s, std::fmod(s + 0.5, 1.0), std::fmod(s + 0.5, 1.0), s},
+                   0.8, 1.0, ref);
+    for (int leg = 0; leg < kNumLegs; ++leg) sink += ref.position[leg].sum();
+    sink += recovery.step_height(0.06, tick % 2000 < 1500, 1e-3, 0.5);
+    if (tick % 1000 == 999) recovery.reset();
+  }
+  EXPECT_EQ(thread_allocations() - before, 0) << "the recovery features allocated";
   EXPECT_TRUE(std::isfinite(sink));
 }

@@ -122,6 +122,16 @@ def test_stance_force_and_stroke_options_are_read(config_path):
      "velocity_loop.filter_time_constant: value nan is out of range [0, 5]"),
     ("integrator_limit: [0.15, 0.15, 0.5]", "integrator_limit: [0.15, 0.15, 2]",
      "velocity_loop.integrator_limit[2]: value 2 is out of range [0, 1]"),
+    # ours: the recovery features of command mode (docs/terrain-and-pushes.md, "Recovery")
+    ("recovery:", "recovry:", "recovry: unknown key"),
+    ("  placement_limit: 0.05", "", "recovery.placement_limit: missing key"),
+    ("  attitude_hold: true", "  attitude_hold: maybe", "recovery.attitude_hold: expected true or false"),
+    ("attitude_gain: 1.0", "attitude_gain: -0.5", "recovery.attitude_gain: value -0.5 is out of range [0, 2]"),
+    ("attitude_limit: 0.2", "attitude_limit: 0.5", "recovery.attitude_limit: value 0.5 is out of range [0, 0.3]"),
+    ("placement_gain: 0.1", "placement_gain: .nan", "recovery.placement_gain: value nan is out of range [0, 1]"),
+    ("placement_limit: 0.05", "placement_limit: 0.2",
+     "recovery.placement_limit: value 0.2 is out of range [0, 0.1]"),
+    ("swing_clearance: 0.04", "swing_clearance: 0.1", "recovery.swing_clearance: value 0.1 is out of range [0, 0.06]"),
     # issue 16 item 9: safety.max_velocity within the step envelope (0.18 m x 2 Hz = 0.36 m/s a leg)
     ("max_velocity: [0.36, 0.3, 0.9]", "max_velocity: [0.4, 0.3, 1.0]",
      "safety.max_velocity[0]: value 0.4 is beyond the step envelope 0.36 m/s (|v_x| alone: the fastest leg "
@@ -159,6 +169,17 @@ def test_velocity_loop_section_is_read(config_path):
     v = c.load_config(str(config_path),
                       ["velocity_loop.enabled=false", "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
     assert v["enabled"] is False and list(v["kp"]) == [0.1, 0.2, 0.3]
+
+
+def test_recovery_section_is_read(config_path):
+    r = c.load_config(str(config_path)).recovery
+    assert r["enabled"] is True  # on by measurement; it acts in command mode, trotting, only
+    assert r["attitude_hold"] is True and r["step_placement"] is True
+    assert r["swing_clearance"] == 0.04
+    assert set(r) == {"enabled", "attitude_hold", "attitude_gain", "attitude_limit", "step_placement",
+                      "placement_gain", "placement_limit", "swing_clearance"}
+    r = c.load_config(str(config_path), ["recovery.enabled=false", "recovery.placement_gain=0.2"]).recovery
+    assert r["enabled"] is False and r["placement_gain"] == 0.2
 
 
 def test_missing_sensors_section_is_an_error(config_path):
