@@ -332,8 +332,8 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   QuadctlConfig c;
   c.source = source;
   r.section(root, "",
-            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop", "recovery",
-             "estimator", "path", "sensors", "sim", "terrain"});
+            {"model", "gait", "body_controller", "impedance", "controller", "safety", "velocity_loop",
+             "recovery", "estimator", "path", "sensors", "sim", "terrain"});
 
   const YAML::Node model = r.section(root, "model", {"urdf", "mjcf", "rotor_armature"});
   c.urdf_path = r.model_file(model, "model", "urdf", base_dir);
@@ -415,9 +415,10 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
   k.velocity_loop.heading_gain = r.value(vl, "velocity_loop", "heading_gain");
   k.velocity_loop.settle_time = r.value(vl, "velocity_loop", "settle_time");
 
-  const YAML::Node rec = r.section(root, "recovery",  // ours: attitude hold, step placement
-                                   {"enabled", "attitude_hold", "attitude_gain", "attitude_limit",
-                                    "step_placement", "placement_gain", "placement_limit", "swing_clearance"});
+  const YAML::Node rec =
+      r.section(root, "recovery",  // ours: swing clearance, attitude hold, step placement
+                {"enabled", "attitude_hold", "attitude_gain", "attitude_limit", "step_placement",
+                 "placement_gain", "placement_limit", "swing_clearance"});
   k.recovery.enabled = r.boolean(rec, "recovery", "enabled");
   k.recovery.attitude_hold = r.boolean(rec, "recovery", "attitude_hold");
   k.recovery.attitude_gain = r.value(rec, "recovery", "attitude_gain");

@@ -682,8 +682,7 @@ bool summary_json(std::ostream& js, const ControlLoopStats& st, const LcmBridgeS
   // the trunk's x, y at the last walking tick (a terrain's feature crossed: walk_end_x beyond it)
   if (st.pose_known && st.walk_to.allFinite())
     js << ",\n  \"walk_end_x\": " << st.walk_to.x() << ",\n  \"walk_end_y\": " << st.walk_to.y();
-  else
-    js << ",\n  \"walk_end_x\": null,\n  \"walk_end_y\": null";
+  else js << ",\n  \"walk_end_x\": null,\n  \"walk_end_y\": null";
   js << ",\n  \"walk_time\": " << st.walk_time << ",\n  \"mean_speed\": ";
   if (st.pose_known) js << (st.walk_time > 0 ? st.distance / st.walk_time : 0.0);
   else js << "null";

@@ -80,7 +80,8 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
   StepCurve scratch(s.gait.curve_support_share);
   if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, s.gait.step_height, scratch))
     throw std::invalid_argument(envelope_error(s));
-  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, recovery_step_height(s), scratch))
+  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, recovery_step_height(s),
+                               scratch))
     throw std::invalid_argument(recovery_error(s));
 }
 
@@ -456,8 +457,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
                           (source == VelocitySource::Command || source == VelocitySource::Constant);
   const double step_height =
       recovery_.step_height(runtime_.step_height, recovering, dt, settings_.modes.gait_blend_duration);
-  const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, step_height,
-                                                   runtime_.occupancy, ref_, tel);
+  const LocomotionPhase ended =
+      locomotion_.update(plan, lv, dt, time, stroke_scale, step_height, runtime_.occupancy, ref_, tel);
   if (ended == LocomotionPhase::StoppingToLieDown) {
     transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
     enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");

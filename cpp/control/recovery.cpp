@@ -17,7 +17,8 @@ void Recovery::reset() {
 double Recovery::step_height(double h, bool active, double dt, double ramp_time) {
   const double target = settings_.enabled && active ? settings_.swing_clearance : 0.0;
   const double step = settings_.swing_clearance / ramp_time * dt;  // Eq. R3, rate-limited
-  clearance_ = clearance_ < target ? std::min(target, clearance_ + step) : std::max(target, clearance_ - step);
+  clearance_ =
+      clearance_ < target ? std::min(target, clearance_ + step) : std::max(target, clearance_ - step);
   return clearance_ > 0.0 ? h + clearance_ : h;
 }
 

@@ -43,8 +43,7 @@ class Recovery {
   // gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t; `blend`: the step curves' fade
   // in [0, 1] (the corrections fade with them at gait start and stop).
   void apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
-             const std::array<double, kNumLegs>& phase, double occupancy, double blend,
-             FootReferences& ref);
+             const std::array<double, kNumLegs>& phase, double occupancy, double blend, FootReferences& ref);
 
   // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
   // swing_clearance while `active` (else towards 0) at swing_clearance / ramp_time per second, so
