@@ -94,7 +94,7 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
 
 recovery:                        # ours: on a step, a slope, after a push (docs/terrain-and-pushes.md, "Recovery")
   # Command mode and the trot only (never the path follower: the demo is the paper's law). Each
-  # feature is added to the foot references the gait plans. false = the paper.
+  # feature changes what the gait plans (the swing height, the foot references). false = the paper.
   enabled: true
   attitude_hold: true            # Eq. R1: the feet's references turned against the IMU's roll and pitch
   attitude_gain: 1.0             # k_a [1]: the fraction of the tilt turned

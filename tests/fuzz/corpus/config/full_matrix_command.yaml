@@ -92,6 +92,18 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
   settle_time: 1.5               # [s] after a gait start or switch before integrating (the robot accelerates)
 
+recovery:                        # ours: on a step, a slope, after a push (docs/terrain-and-pushes.md, "Recovery")
+  # Command mode and the trot only (never the path follower: the demo is the paper's law). Each
+  # feature changes what the gait plans (the swing height, the foot references). false = the paper.
+  enabled: true
+  attitude_hold: true            # Eq. R1: the feet's references turned against the IMU's roll and pitch
+  attitude_gain: 1.0             # k_a [1]: the fraction of the tilt turned
+  attitude_limit: 0.2            # [rad] per axis
+  step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
+  placement_gain: 0.1            # k_r [s]
+  placement_limit: 0.05          # [m] per axis
+  swing_clearance: 0.04          # Eq. R3 [m]: added to gait.step_height (0.06 -> 0.10); 0 = off
+
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
   foot_slip_noise: 0.002         # [m per sqrt(s)] a stance foot's process noise
