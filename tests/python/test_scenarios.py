@@ -106,9 +106,10 @@ def test_stepping_in_place_barely_drifts_with_the_stance_force(quadctl, tmp_path
     def drift(tag, *extra):
         d_ = tmp_path / tag
         d_.mkdir()
-        # the leg laws open loop: the velocity loop (ours, command mode) would hide the drift
+        # the leg laws open loop: the velocity loop and recovery (ours, command mode) would hide the
+        # drift and level the pitch
         summary, log, _ = sim(quadctl, d_, "--gait", gait, "--velocity", "0", "0", "0", "--duration", "20",
-                              "--set", "velocity_loop.enabled=false", *extra)
+                              "--set", "velocity_loop.enabled=false", "--set", "recovery.enabled=false", *extra)
         assert summary["falls"] == 0 and summary["final_mode"] == gait
         d = lcm_log.controller_states(log)
         w = d["t"] >= d["t"][-1] - 15.0

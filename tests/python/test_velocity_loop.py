@@ -25,7 +25,9 @@ def test_backwards_trot_achieves_the_commanded_speed_only_with_the_loop(repo, tm
     log, summary = tmp_path / "run.lcm", tmp_path / "summary.json"
     r = subprocess.run([str(repo / "build" / "quadctl"), "sim", "--no-lcm", "--quiet", "--gait", "trot",
                         "--duration", "15", "--velocity", *map(str, command), "--set",
-                        f"velocity_loop.enabled={'true' if enabled else 'false'}", "--log", str(log),
+                        f"velocity_loop.enabled={'true' if enabled else 'false'}",
+                        # off: the paper's chain (recovery's step placement, Eq. R2, feeds the velocity back too)
+                        "--set", f"recovery.enabled={'true' if enabled else 'false'}", "--log", str(log),
                         "--log-rate", "robot_state=50", "--log-rate", "controller_state=10", "--summary",
                         str(summary)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
