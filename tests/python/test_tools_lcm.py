@@ -581,7 +581,10 @@ def live(repo):
                         # the watchdog at 1.5 s, not 0.5: a Python sender starved for half a second
                         # on a loaded test machine must not stop the gait under test (the watchdog's
                         # own tests: test_lcm_commanding.py and the C++ controller tests)
-                        "--set", "safety.command_timeout=1.5", "--duration", "3600"],  # SIGINT ends it
+                        "--set", "safety.command_timeout=1.5",
+                        # the step curve as planned: test_send_params_and_velocity checks the step
+                        # height sent exactly (recovery, ours, raises and turns the swing, Eq. R1/R3)
+                        "--set", "recovery.enabled=false", "--duration", "3600"],  # SIGINT ends it
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         rec = ns.popen([PY, "-c", RECORDER], env=ENV, stdin=subprocess.PIPE,
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
