@@ -59,6 +59,16 @@ std::string envelope_error(const ControllerSettings& s) {
          " takes a foot out of reach or beyond the joint limits";
 }
 
+// The highest step the trot may plan: h, plus Eq. R3's clearance when recovery is on (ours).
+double recovery_step_height(const ControllerSettings& s) {
+  return s.gait.step_height + (s.recovery.enabled ? s.recovery.swing_clearance : 0.0);
+}
+
+std::string recovery_error(const ControllerSettings& s) {
+  return "recovery.swing_clearance: " + std::to_string(s.recovery.swing_clearance) + " on gait.step_height " +
+         std::to_string(s.gait.step_height) + " takes a foot out of reach or beyond the joint limits";
+}
+
 GaitType gait_of(ControlMode m) { return m == ControlMode::Trot ? GaitType::Trot : GaitType::StaticWalk; }
 
 }  // namespace
@@ -70,6 +80,9 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
   StepCurve scratch(s.gait.curve_support_share);
   if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, s.gait.step_height, scratch))
     throw std::invalid_argument(envelope_error(s));
+  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, recovery_step_height(s),
+                               scratch))
+    throw std::invalid_argument(recovery_error(s));
 }
 
 Eigen::Vector3d velocity_envelope(const QuadrupedModel& model, const ControllerSettings& s) {
@@ -117,10 +130,13 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
       legs_(model, settings_),
       cap_(settings_.body_frame, geometry_, settings_.gait.step_limits),
       vloop_(settings_.velocity_loop, settings_.body_frame, geometry_, settings_.gait.step_limits,
-             settings_.safety.max_velocity) {
+             settings_.safety.max_velocity),
+      recovery_(settings_.recovery) {
   check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
+  if (!locomotion_.step_envelope_reachable(model, recovery_step_height(settings_)))
+    throw std::invalid_argument(recovery_error(settings_));
   ref_.position = nominal_feet_;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     ref_.velocity[leg].setZero();
@@ -265,7 +281,9 @@ void QuadrupedController::apply_pending_parameters(double time, ControllerOutput
   const ParameterUpdate p = pending_params_;
   pending_params_ = ParameterUpdate{};
   if (std::isfinite(p.step_height)) {
-    if (p.step_height >= 0.0 && locomotion_.step_envelope_reachable(model_, p.step_height))
+    const double clearance = settings_.recovery.enabled ? settings_.recovery.swing_clearance : 0.0;  // Eq. R3
+    if (p.step_height >= 0.0 && locomotion_.step_envelope_reachable(model_, p.step_height) &&
+        locomotion_.step_envelope_reachable(model_, p.step_height + clearance))
       runtime_.step_height = p.step_height;
     else
       add_event(out, time, Severity::Warning, mode_, "bad_parameter",
@@ -315,6 +333,7 @@ void QuadrupedController::start_gait(GaitType g, double time, ControllerOutput& 
   locomotion_.start(g);
   body_.gait_started(time);
   vloop_.reset();
+  recovery_.reset();
   enter(gait_mode_of(g), time, out, Severity::Info, "mode", text);
 }
 
@@ -431,14 +450,33 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   const double stroke_scale = settings_.gait.support_stroke_matches_speed && !fixed_step
                                   ? runtime_.occupancy / kStepSupportStroke
                                   : 1.0;
-  const LocomotionPhase ended = locomotion_.update(plan, lv, dt, time, stroke_scale, runtime_.step_height,
-                                                   runtime_.occupancy, ref_, tel);
+  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the swing raised by a
+  // clearance (Eq. R3), the references turned against the trunk's tilt (Eq. R1) and the landing
+  // points moved by the velocity error (Eq. R2).
+  const bool recovering = settings_.recovery.enabled && mode_ == ControlMode::Trot && !fixed_step &&
+                          (source == VelocitySource::Command || source == VelocitySource::Constant);
+  const double step_height =
+      recovery_.step_height(runtime_.step_height, recovering, dt, settings_.modes.gait_blend_duration);
+  const LocomotionPhase ended =
+      locomotion_.update(plan, lv, dt, time, stroke_scale, step_height, runtime_.occupancy, ref_, tel);
   if (ended == LocomotionPhase::StoppingToLieDown) {
     transition_.begin(ref_.position, lying_feet_, time, settings_.modes.lie_down_duration);
     enter(ControlMode::LieDown, time, out, Severity::Info, "mode", "stopped, lying down");
   } else if (ended == LocomotionPhase::StoppingToStand) {
     transition_.begin(ref_.position, nominal_feet_, time, settings_.modes.gait_blend_duration);
     enter(ControlMode::Stand, time, out, Severity::Info, "mode", "stopped");
+  }
+  if (recovering) {
+    std::array<double, kNumLegs> phase;
+    for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
+    Eigen::Vector2d error = Eigen::Vector2d::Constant(std::nan(""));
+    if (estimate_.valid) {
+      const Eigen::Vector3d measured = heading_frame_twist(estimate_, frame_point_);
+      if (measured.allFinite()) error = measured.head<2>() - twist.head<2>();
+    }
+    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), ref_);
+  } else {
+    recovery_.reset();
   }
   // 4. The legs.
   drive_legs(s, 1.0, locomotion_.support_weight(), time, out);

@@ -1,0 +1,66 @@
+// Ours (config "recovery"; docs/terrain-and-pushes.md, "Recovery"): what the paper's law lacks on
+// a step, a slope or after a push, added to the foot references the gait plans (Eq. 19-20), in
+// command mode only. Each feature has its own switch; enabled: false is the paper.
+//   R1 attitude hold: the feet's references turned about the trunk origin by k_a times the
+//      IMU's roll and pitch (clamped), so the legs push the trunk back towards level.
+//   R2 step placement (Raibert): a swing foot's landing point moved by k_r (v_measured - v_planned)
+//      in the trunk's x-y plane (clamped), blended in over the swing and held through the stance.
+//   R3 swing clearance: the step height h of Eq. 19 raised by a clearance, so a swing foot clears
+//      an edge the trunk-frame curve would hit (ramped in and out over the gait blend time).
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <limits>
+
+#include "control/foot_references.hpp"
+#include "core/leg_model.hpp"
+
+namespace quadctl {
+
+struct RecoverySettings {
+  bool enabled = false;  // false = the paper (every feature off)
+  bool attitude_hold = false;
+  double attitude_gain = std::numeric_limits<double>::quiet_NaN();   // k_a [1] of Eq. R1
+  double attitude_limit = std::numeric_limits<double>::quiet_NaN();  // |correction| per axis [rad]
+  bool step_placement = false;
+  double placement_gain = std::numeric_limits<double>::quiet_NaN();   // k_r [s] of Eq. R2
+  double placement_limit = std::numeric_limits<double>::quiet_NaN();  // |offset| per axis [m]
+  double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
+};
+
+// The per-tick state of the recovery features (fixed size, no allocation).
+class Recovery {
+ public:
+  explicit Recovery(const RecoverySettings& s) : settings_(s) { reset(); }
+
+  // Forget the held landing offsets (gait start, stop, a mode change).
+  void reset();
+
+  // Eq. R1 and R2 applied to `ref` in place (trunk frame). `roll`, `pitch`: the IMU's attitude;
+  // `velocity_error`: measured - planned body velocity [v_x, v_y] at the trunk (heading frame),
+  // or NaN when there is no valid estimate (R2 then holds its offsets); `phase`: each leg's
+  // gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t; `blend`: the step curves' fade
+  // in [0, 1] (the corrections fade with them at gait start and stop).
+  void apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
+             const std::array<double, kNumLegs>& phase, double occupancy, double blend, FootReferences& ref);
+
+  // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
+  // swing_clearance while `active` (else towards 0) at swing_clearance / ramp_time per second, so
+  // a change of gait or of velocity source never makes the swing curve jump. Not reset by reset().
+  double step_height(double h, bool active, double dt, double ramp_time);
+  double clearance() const { return clearance_; }
+
+  const Eigen::Vector2d& attitude_correction() const { return attitude_; }  // [roll, pitch] [rad]
+  const std::array<Eigen::Vector2d, kNumLegs>& placement() const { return offset_; }
+
+ private:
+  const RecoverySettings& settings_;
+  Eigen::Vector2d attitude_ = Eigen::Vector2d::Zero();
+  std::array<Eigen::Vector2d, kNumLegs> offset_;  // the landing offset now
+  std::array<Eigen::Vector2d, kNumLegs> held_;    // the offset of the last touchdown
+  std::array<bool, kNumLegs> in_swing_{};
+  double clearance_ = 0.0;  // Eq. R3's clearance now [m]
+};
+
+}  // namespace quadctl
