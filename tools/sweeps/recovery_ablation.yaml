@@ -1,5 +1,5 @@
 # What each recovery feature adds (docs/terrain-and-pushes.md, "Recovery"): the cases of
-# tools/sweeps/recovery.yaml with the defaults but recovery off (the velocity loop alone) or one
+# tools/sweeps/robustness.yaml (step, ramp, push) with the defaults but recovery off (the velocity loop alone) or one
 # feature off (Eq. R3 swing clearance 0, Eq. R1 attitude hold off, Eq. R2 step placement off),
 # 10 seeded trials per cell.
 #   .venv/bin/python -m quadctl sweep tools/sweeps/recovery_ablation.yaml        # 120 runs
