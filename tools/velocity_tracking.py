@@ -8,7 +8,10 @@ The achieved twist is measured on the simulator's ground truth (the robot_state_
 controller's pose source), at the robot frame's point (body_controller.frame: the front shoulders
 by default, where the commanded twist is defined) in the heading frame (the trunk's yaw only), as
 the mean over the last --window seconds: v = sum_k Rz(-yaw_k) (p_r[k+1] - p_r[k]) / T (yaw_k the
-midpoint of the two samples), omega = (yaw(end) - yaw(start)) / T, yaw unwrapped. The error of a
+midpoint of the two samples), omega = the least-squares slope of the unwrapped yaw over the window
+(not (yaw(end) - yaw(start)) / T: the static walk's yaw sways 0.12 rad peak to peak at the step
+frequency, and an end-to-end difference read that sway's phase as up to 7 deg per 10 s of drift
+with the heading still). The error of a
 commanded axis is in % of the command; of an axis commanded zero, the achieved value itself
 (m/s; the heading drift in deg per 10 s). + = faster than commanded. Logs are kept under --out and reused when present.
 """
@@ -69,7 +72,7 @@ def achieved(log, r, window):
     c, s = np.cos(mid), np.sin(mid)
     local = np.stack([c * dp[:, 0] + s * dp[:, 1], -s * dp[:, 0] + c * dp[:, 1]], axis=1)
     T = t[keep][-1] - t[keep][0]
-    return np.array([local[:, 0].sum() / T, local[:, 1].sum() / T, (yaw[-1] - yaw[0]) / T])
+    return np.array([local[:, 0].sum() / T, local[:, 1].sum() / T, np.polyfit(t[keep], yaw, 1)[0]])
 
 
 def run(quadctl, out, gait, pose, loop, cmd, walk):
@@ -79,9 +82,10 @@ def run(quadctl, out, gait, pose, loop, cmd, walk):
         args = [str(quadctl), "sim", "--no-lcm", "--quiet", "--gait", gait, "--duration", str(START + walk),
                 "--velocity", *map(str, cmd), "--set", f"controller.pose_source={pose}", "--log", str(log),
                 "--log-rate", "robot_state=50", "--log-rate", "controller_state=1", "--summary", str(summary)]
-        if loop != "default":  # on: in either gait (velocity_loop.static_walk too)
-            on = "true" if loop == "on" else "false"
-            args += ["--set", f"velocity_loop.enabled={on}", "--set", f"velocity_loop.static_walk={on}"]
+        if loop == "on":  # in either gait (velocity_loop.static_walk too), recovery as configured
+            args += ["--set", "velocity_loop.enabled=true", "--set", "velocity_loop.static_walk=true"]
+        elif loop == "off":  # the paper's open-loop chain: recovery's step placement (Eq. R2) feeds back too
+            args += ["--set", "velocity_loop.enabled=false", "--set", "recovery.enabled=false"]
         subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
     return log, json.loads(summary.read_text())
 
@@ -102,7 +106,8 @@ def main():
     p.add_argument("--gaits", nargs="+", default=["trot", "walk"])
     p.add_argument("--poses", nargs="+", default=["ground_truth", "estimator"])
     p.add_argument("--loop", nargs="+", default=["off", "on"],
-                   help="velocity_loop.enabled and .static_walk (or 'default': as configured)")
+                   help="on: velocity_loop.enabled and .static_walk; off: the paper's chain (no velocity "
+                        "loop, no recovery); default: as configured")
     p.add_argument("--walk", type=float, default=20.0, help="seconds of gait per run")
     p.add_argument("--window", type=float, default=10.0, help="the last seconds measured")
     p.add_argument("--commands", type=float, nargs="+", help="VX VY WZ triples (default: the built-in set)")

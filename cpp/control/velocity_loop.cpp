@@ -8,13 +8,20 @@
 namespace quadctl {
 
 Eigen::Vector3d heading_frame_twist(const BodyEstimate& e, const Eigen::Vector3d& r) {
-  // Eq. V1: v_r = Rz(psi)^T (v + R (omega x r)), omega_z,world = (R omega)_z: the robot frame's
-  // point moves with the trunk origin plus the rotation about it; the heading frame drops roll
-  // and pitch, as the planar model of Eq. 33/44 does.
+  // Eq. V1: v_r = Rz(psi)^T (v + R (omega x r)): the robot frame's point moves with the trunk
+  // origin plus the rotation about it; the heading frame drops roll and pitch, as the planar model
+  // of Eq. 33/44 does. The yaw rate is psi' of the Z-Y-X angles, (sin(phi) w_y + cos(phi) w_z) /
+  // cos(theta) (trunk-frame w): the derivative of the heading itself. The world frame's (R w)_z is
+  // not: under a coning sway of roll and pitch its mean is not zero while the heading stays (the
+  // static walk sideways: +0.022 rad/s, which the heading hold balanced with a 4 deg offset).
   const Eigen::Vector3d v_point = e.linear_velocity + e.orientation * e.angular_velocity.cross(r);
   const double c = std::cos(e.yaw), s = std::sin(e.yaw);
-  const Eigen::Vector3d w_world = e.orientation * e.angular_velocity;
-  return {c * v_point.x() + s * v_point.y(), -s * v_point.x() + c * v_point.y(), w_world.z()};
+  const double cos_pitch = std::cos(e.pitch);
+  const double yaw_rate = std::abs(cos_pitch) > 1e-6
+                              ? (std::sin(e.roll) * e.angular_velocity.y() + std::cos(e.roll) * e.angular_velocity.z()) /
+                                    cos_pitch
+                              : std::nan("");  // pitched 90 deg: the heading is undefined
+  return {c * v_point.x() + s * v_point.y(), -s * v_point.x() + c * v_point.y(), yaw_rate};
 }
 
 VelocityLoop::VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame,
@@ -83,24 +90,27 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
 
   // Eq. V3: the heading hold. At a zero yaw-rate command the heading of the first such tick is
   // held: omega_ref = k_psi wrap(psi_hold - psi), so drift is removed, not just the rate.
-  Eigen::Vector3d ref = reference;
+  double heading_rate = 0.0;
   if (reference[2] == 0.0) {
     if (!holding_) {
       holding_ = true;
       heading_hold_ = yaw;
     }
     out.heading_error = wrap_angle(heading_hold_ - yaw);
-    ref[2] += settings_.heading_gain * out.heading_error;
+    heading_rate = settings_.heading_gain * out.heading_error;
   } else {
     holding_ = false;
   }
-  // Eq. V7: the reference model, the reference through the gait's lag tau_r and the same filter,
-  // m_r: what m_f would be if the gait did exactly what it is asked for. e = m_r - m_f: at a steady
-  // command it is u_ref - m_f; after a change of the command, only the part the lag does not explain.
-  response_ += (tau_r + dt > 0.0 ? dt / (tau_r + dt) : 1.0) * (ref - response_);
+  // Eq. V7: the reference model, the command through the gait's lag tau_r and the same filter,
+  // m_r: what m_f would be if the gait did exactly what it is asked for. e = m_r + [0, 0, omega_ref]
+  // - m_f: at a steady command it is u + [0, 0, omega_ref] - m_f; after a change of the command,
+  // only the part the lag does not explain. The heading hold's omega_ref is feedback, not a command:
+  // it bypasses the model (through it, 0.8 s more lag in the heading loop: an overshoot of 80 %).
+  response_ += (tau_r + dt > 0.0 ? dt / (tau_r + dt) : 1.0) * (reference - response_);
   expected_ += filter_gain * (response_ - expected_);
   out.expected = expected_;
-  const Eigen::Vector3d error = expected_ - filtered_;  // e = m_r - m_f
+  Eigen::Vector3d error = expected_ - filtered_;  // e = m_r - m_f
+  error[2] += heading_rate;
 
   // Eq. V5: c = k_p e + I, then Eq. V6: the largest alpha in [0, 1] with u_ref + alpha c inside the
   // step envelope and safety.max_velocity (a convex set holding u_ref: bisection).

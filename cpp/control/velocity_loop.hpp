@@ -24,7 +24,7 @@ namespace quadctl {
 // config "velocity_loop"; the numbers are unset (NaN) until the loader fills them
 struct VelocityLoopSettings {
   bool enabled = false;      // false = the paper (open loop)
-  bool static_walk = false;  // also in the static walk (else the trot only)
+  bool static_walk = true;  // also in the static walk (else the trot only)
   double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
   // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -42,7 +42,8 @@ struct VelocityLoopSettings {
 
 // The twist [v_x, v_y, omega_z] of the trunk's point `frame_point` (trunk frame), in the heading
 // frame (the estimate's yaw only), from the estimate's world linear velocity and trunk angular
-// velocity (Eq. V1). Not finite when the estimate is not.
+// velocity, and the rate of the estimate's yaw (Eq. V1). Not finite when the estimate is not, nor
+// at a pitch of 90 deg.
 Eigen::Vector3d heading_frame_twist(const BodyEstimate& estimate, const Eigen::Vector3d& frame_point);
 
 // What one update did.

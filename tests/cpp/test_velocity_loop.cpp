@@ -245,6 +245,47 @@ TEST(VelocityLoop, MeasuresTheTwistOfTheRobotFramesPointInTheHeadingFrame) {
   EXPECT_FALSE(heading_frame_twist(e, r).allFinite());
 }
 
+// Eq. V1's yaw rate is the heading's own rate: under a coning sway (roll and pitch 90 deg apart in
+// phase, as the static walk sways sideways) the world frame's (R w)_z has a mean of its own while
+// the heading turns at a constant rate. The trunk's angular velocity here is a central difference
+// of the orientation, the heading's rate a difference of the yaw: no formula of ours in either.
+TEST(VelocityLoop, MeasuresTheHeadingsRateNotTheWorldFramesUnderAConingSway) {
+  const double amplitude = 0.15, frequency = 2.0 * M_PI * 1.5, turn = 0.02;  // [rad], [rad/s], [rad/s]
+  auto euler = [&](double t) {
+    return Eigen::Vector3d(amplitude * std::sin(frequency * t), amplitude * std::cos(frequency * t), 0.3 + turn * t);
+  };
+  auto rotation = [&](double t) {
+    const Eigen::Vector3d a = euler(t);  // roll, pitch, yaw (Z-Y-X)
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()));
+  };
+  const double h = 1e-6, period = 2.0 * M_PI / frequency;
+  const int n = 400;
+  double heading_rate = 0.0, world_rate = 0.0, worst = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t = period * k / n;
+    BodyEstimate e;
+    e.valid = true;
+    e.orientation = rotation(t);
+    const Eigen::AngleAxisd step(rotation(t - h).inverse() * rotation(t + h));  // trunk frame
+    e.angular_velocity = step.axis() * step.angle() / (2.0 * h);
+    const Eigen::Vector3d a = euler(t);
+    e.roll = a[0];
+    e.pitch = a[1];
+    e.yaw = a[2];
+    const double rate = heading_frame_twist(e, Eigen::Vector3d(0.1881, 0, 0))[2];
+    worst = std::max(worst, std::abs(rate - (euler(t + h)[2] - euler(t - h)[2]) / (2.0 * h)));
+    heading_rate += rate / n;
+    world_rate += (e.orientation * e.angular_velocity).z() / n;
+  }
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_NEAR(heading_rate, turn, 1e-6);
+  // what the world frame's z would have read: a drift of its own, which the heading hold balanced
+  // with a heading offset
+  EXPECT_GT(std::abs(world_rate - turn), 0.05) << world_rate;
+}
+
 // The controller on the kinematic rig: the trunk (ground truth) moves at a plant's response to the
 // twist the gait plans, with the gain errors; the loop brings the measured twist to the
 // command, stays out of the path follower, and never allocates.
