@@ -1,5 +1,5 @@
 # Lateral and longitudinal pushes while trotting at 0.2 m/s on flat ground (command mode, the
-# velocity loop on, the defaults): a 0.1 s world-frame force on the trunk at a random time in one
+# velocity loop and recovery on, the defaults): a 0.1 s world-frame force on the trunk at a random time in one
 # gait cycle (4.0-4.5 s, so at a random phase), 3 seeded trials a cell. Success: no fall.
 #   .venv/bin/python -m quadctl sweep tools/sweeps/push_map.yaml        # 60 runs
 name: push_map
