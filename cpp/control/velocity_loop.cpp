@@ -17,10 +17,11 @@ Eigen::Vector3d heading_frame_twist(const BodyEstimate& e, const Eigen::Vector3d
   const Eigen::Vector3d v_point = e.linear_velocity + e.orientation * e.angular_velocity.cross(r);
   const double c = std::cos(e.yaw), s = std::sin(e.yaw);
   const double cos_pitch = std::cos(e.pitch);
-  const double yaw_rate = std::abs(cos_pitch) > 1e-6
-                              ? (std::sin(e.roll) * e.angular_velocity.y() + std::cos(e.roll) * e.angular_velocity.z()) /
-                                    cos_pitch
-                              : std::nan("");  // pitched 90 deg: the heading is undefined
+  const double yaw_rate =
+      std::abs(cos_pitch) > 1e-6
+          ? (std::sin(e.roll) * e.angular_velocity.y() + std::cos(e.roll) * e.angular_velocity.z()) /
+                cos_pitch
+          : std::nan("");  // pitched 90 deg: the heading is undefined
   return {c * v_point.x() + s * v_point.y(), -s * v_point.x() + c * v_point.y(), yaw_rate};
 }
 

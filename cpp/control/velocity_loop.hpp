@@ -23,7 +23,7 @@ namespace quadctl {
 
 // config "velocity_loop"; the numbers are unset (NaN) until the loader fills them
 struct VelocityLoopSettings {
-  bool enabled = false;      // false = the paper (open loop)
+  bool enabled = false;     // false = the paper (open loop)
   bool static_walk = true;  // also in the static walk (else the trot only)
   double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
   // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit

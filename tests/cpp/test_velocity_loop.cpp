@@ -252,7 +252,8 @@ TEST(VelocityLoop, MeasuresTheTwistOfTheRobotFramesPointInTheHeadingFrame) {
 TEST(VelocityLoop, MeasuresTheHeadingsRateNotTheWorldFramesUnderAConingSway) {
   const double amplitude = 0.15, frequency = 2.0 * M_PI * 1.5, turn = 0.02;  // [rad], [rad/s], [rad/s]
   auto euler = [&](double t) {
-    return Eigen::Vector3d(amplitude * std::sin(frequency * t), amplitude * std::cos(frequency * t), 0.3 + turn * t);
+    return Eigen::Vector3d(amplitude * std::sin(frequency * t), amplitude * std::cos(frequency * t),
+                           0.3 + turn * t);
   };
   auto rotation = [&](double t) {
     const Eigen::Vector3d a = euler(t);  // roll, pitch, yaw (Z-Y-X)

@@ -115,7 +115,7 @@ def test_stance_force_and_stroke_options_are_read(config_path):
     ("  heading_gain: 0.3", "  heading_gain: 0.3\n  heading_gian: 1", "velocity_loop.heading_gian: unknown key"),
     ("  settle_time: 1.5", "  settle_time: -1", "velocity_loop.settle_time: value -1 is out of range [0, 10]"),
     ("  response_time: 0.3", "  response_time: 6", "velocity_loop.response_time: value 6 is out of range [0, 5]"),
-    ("  static_walk: false", "", "velocity_loop.static_walk: missing key"),
+    ("  static_walk: true", "", "velocity_loop.static_walk: missing key"),
     ("  enabled: true", "  enabled: sometimes", "velocity_loop.enabled: expected true or false"),
     ("ki: [1.0, 1.0, 1.0]", "ki: [1.0, -1.0, 1.0]", "velocity_loop.ki[1]: value -1 is out of range [0, 20]"),
     ("kp: [0.0, 0.0, 0.0]", "kp: [0.2, 0.2]", "velocity_loop.kp: expected a list of 3 numbers"),
@@ -164,12 +164,13 @@ def test_sensors_section_is_read(config_path):
 def test_velocity_loop_section_is_read(config_path):
     v = c.load_config(str(config_path)).velocity_loop
     assert v["enabled"] is True  # on by measurement; it acts in command mode only
-    assert v["static_walk"] is False  # the trot only, by measurement
+    assert v["static_walk"] is True  # in both gaits, by measurement
     assert set(v) == {"enabled", "static_walk", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain",
                       "settle_time", "response_time"}
     v = c.load_config(str(config_path),
-                      ["velocity_loop.enabled=false", "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
-    assert v["enabled"] is False and list(v["kp"]) == [0.1, 0.2, 0.3]
+                      ["velocity_loop.enabled=false", "velocity_loop.static_walk=false",
+                       "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
+    assert v["enabled"] is False and v["static_walk"] is False and list(v["kp"]) == [0.1, 0.2, 0.3]
 
 
 def test_recovery_section_is_read(config_path):

@@ -82,9 +82,9 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   # estimate at the robot frame's point, added to the twist the gait plans (within the step
   # envelope), and a heading hold at zero yaw-rate command. false = the paper (open loop).
   enabled: true
-  # Also in the static walk (false: the trot only). Measured: the walk tracks as well, but walking
-  # sideways at +0.25 m/s it sways over and falls (the open-loop walk does not).
-  static_walk: false
+  # Also in the static walk (false: the trot only). Measured: the walk within 4.3 % of the command
+  # and 1.6 deg per 10 s of heading drift, where open loop it was off by up to 20 % and 18 deg.
+  static_walk: true
   filter_time_constant: 0.5      # tau_f [s]: low-pass of the measured twist (the gaits' step-frequency sway)
   kp: [0.0, 0.0, 0.0]            # k_p per axis [1]; 0.2 (with tau_f 0.25 s) made the walk sway and fall backwards
   ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]
