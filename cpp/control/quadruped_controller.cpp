@@ -59,9 +59,10 @@ std::string envelope_error(const ControllerSettings& s) {
          " takes a foot out of reach or beyond the joint limits";
 }
 
-// The highest step the trot may plan: h, plus Eq. R3's clearance when recovery is on (ours).
-double recovery_step_height(const ControllerSettings& s) {
-  return s.gait.step_height + (s.recovery.enabled ? s.recovery.swing_clearance : 0.0);
+// The highest step the trot may plan for a step height h: h, plus Eq. R3's clearance when recovery
+// is on (ours).
+double recovery_step_height(const ControllerSettings& s, double h) {
+  return h + (s.recovery.enabled ? s.recovery.swing_clearance : 0.0);
 }
 
 std::string recovery_error(const ControllerSettings& s) {
@@ -80,8 +81,8 @@ void check_settings_reachable(const QuadrupedModel& model, const ControllerSetti
   StepCurve scratch(s.gait.curve_support_share);
   if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, s.gait.step_height, scratch))
     throw std::invalid_argument(envelope_error(s));
-  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length, recovery_step_height(s),
-                               scratch))
+  if (!step_envelope_reachable(model, nominal, s.gait.step_limits.max_length,
+                               recovery_step_height(s, s.gait.step_height), scratch))
     throw std::invalid_argument(recovery_error(s));
 }
 
@@ -135,7 +136,8 @@ QuadrupedController::QuadrupedController(const QuadrupedModel& model, const Cont
   check_velocity_envelope(model, settings_);
   if (!locomotion_.step_envelope_reachable(model, settings_.gait.step_height))
     throw std::invalid_argument(envelope_error(settings_));
-  if (!locomotion_.step_envelope_reachable(model, recovery_step_height(settings_)))
+  if (!locomotion_.step_envelope_reachable(model,
+                                           recovery_step_height(settings_, settings_.gait.step_height)))
     throw std::invalid_argument(recovery_error(settings_));
   ref_.position = nominal_feet_;
   for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -281,9 +283,8 @@ void QuadrupedController::apply_pending_parameters(double time, ControllerOutput
   const ParameterUpdate p = pending_params_;
   pending_params_ = ParameterUpdate{};
   if (std::isfinite(p.step_height)) {
-    const double clearance = settings_.recovery.enabled ? settings_.recovery.swing_clearance : 0.0;  // Eq. R3
     if (p.step_height >= 0.0 && locomotion_.step_envelope_reachable(model_, p.step_height) &&
-        locomotion_.step_envelope_reachable(model_, p.step_height + clearance))
+        locomotion_.step_envelope_reachable(model_, recovery_step_height(settings_, p.step_height)))
       runtime_.step_height = p.step_height;
     else
       add_event(out, time, Severity::Warning, mode_, "bad_parameter",
@@ -397,12 +398,19 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // Ours (velocity_loop): in command mode the twist planned is corrected by the twist measured
   // from the estimate, within the envelope (control/velocity_loop.hpp). Never for the path
   // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
+  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the swing raised by a
+  // clearance (Eq. R3), the references turned against the trunk's tilt (Eq. R1) and the landing
+  // points moved by the velocity error (Eq. R2).
   const VelocitySource source = body_.source();
-  if (settings_.velocity_loop.enabled &&
-      (source == VelocitySource::Command || source == VelocitySource::Constant) &&
-      (mode_ == ControlMode::Trot || settings_.velocity_loop.static_walk)) {
-    const Eigen::Vector3d measured = estimate_.valid ? heading_frame_twist(estimate_, frame_point_)
-                                                     : Eigen::Vector3d::Constant(std::nan(""));
+  const bool command_mode = source == VelocitySource::Command || source == VelocitySource::Constant;
+  const bool looping = settings_.velocity_loop.enabled && command_mode &&
+                       (mode_ == ControlMode::Trot || settings_.velocity_loop.static_walk);
+  const bool recovering = settings_.recovery.enabled && command_mode && mode_ == ControlMode::Trot;
+  // Eq. V1, the twist measured from the estimate: for the loop and for Eq. R2 alike
+  const Eigen::Vector3d measured = (looping || recovering) && estimate_.valid
+                                       ? heading_frame_twist(estimate_, frame_point_)
+                                       : Eigen::Vector3d::Constant(std::nan(""));
+  if (looping) {
     const bool stopping = locomotion_.stopping();
     const VelocityLoopOutput v = vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
                                                stopping ? locomotion_.fade() : 1.0);
@@ -430,7 +438,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   const Eigen::Vector4d sides = body_inverse_kinematics(settings_.body_frame, geometry_, twist);
   LegVelocities lv = leg_velocities(sides);
   StepPlan plan = plan_steps(lv.speed, settings_.gait.step_limits);
-  const bool fixed_step = body_.source() == VelocitySource::FixedStep;
+  const bool fixed_step = source == VelocitySource::FixedStep;
   if (fixed_step) {
     plan.frequency = settings_.fixed_step_frequency;
     for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -450,11 +458,6 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   const double stroke_scale = settings_.gait.support_stroke_matches_speed && !fixed_step
                                   ? runtime_.occupancy / kStepSupportStroke
                                   : 1.0;
-  // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the swing raised by a
-  // clearance (Eq. R3), the references turned against the trunk's tilt (Eq. R1) and the landing
-  // points moved by the velocity error (Eq. R2).
-  const bool recovering = settings_.recovery.enabled && mode_ == ControlMode::Trot && !fixed_step &&
-                          (source == VelocitySource::Command || source == VelocitySource::Constant);
   const double step_height =
       recovery_.step_height(runtime_.step_height, recovering, dt, settings_.modes.gait_blend_duration);
   const LocomotionPhase ended =
@@ -469,11 +472,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   if (recovering) {
     std::array<double, kNumLegs> phase;
     for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
-    Eigen::Vector2d error = Eigen::Vector2d::Constant(std::nan(""));
-    if (estimate_.valid) {
-      const Eigen::Vector3d measured = heading_frame_twist(estimate_, frame_point_);
-      if (measured.allFinite()) error = measured.head<2>() - twist.head<2>();
-    }
+    const Eigen::Vector2d error = measured.allFinite() ? Eigen::Vector2d(measured.head<2>() - twist.head<2>())
+                                                       : Eigen::Vector2d::Constant(std::nan(""));
     recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), ref_);
   } else {
     recovery_.reset();
