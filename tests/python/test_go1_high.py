@@ -341,11 +341,13 @@ def test_a_signal_ends_with_zero_velocity_then_the_stand(netns, tmp_path, sig):
 
     assert speed(moving) > 0.12 and speed(last) < 0.05, (speed(moving), speed(last))
     # A stop, not a backward walk: the stand-in trots with our velocity loop, whose integrator once
-    # took the lag of a stop for an error (0.1 m/s backwards for 0.5 s; docs/design.md, Eq. V7/V8).
-    stop = truth[truth[:, 0] > end - 1.2]
-    back = [(rows[-1, 1] - rows[0, 1]) / (rows[-1, 0] - rows[0, 0])
-            for rows in (stop[(stop[:, 0] >= t) & (stop[:, 0] < t + 0.2)] for t in stop[::5, 0]) if len(rows) > 10]
-    assert min(back) > -0.04, back
+    # took the lag of a stop for an error (0.1 m/s backwards for 0.5 s, 5 cm; docs/design.md, Eq.
+    # V7/V8). What is left is the trunk settling back as the feet return for the stand: measured
+    # 1.0-1.2 cm of retreat (peaks of 0.035 m/s, up to 0.054 in CI, over 0.2 s), the same before and
+    # after the velocity loop's Eq. V1 change.
+    x = truth[truth[:, 0] > end - 1.2, 1]
+    retreat = np.max(np.maximum.accumulate(x) - x)  # the furthest back from the furthest forward
+    assert retreat < 0.025, retreat
 
 
 def test_lcm_commands_drive_the_robot(netns, tmp_path):
