@@ -8,12 +8,29 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra)
+# ccache (Debian's package) when it is installed: every build directory (build/, the sanitizer and
+# fuzz builds, pip's) compiles through it, so an object once compiled with the same flags is not
+# compiled again on this machine, in another build directory or a fresh clone elsewhere: paths
+# under the source directory are hashed relative to it (CCACHE_BASEDIR), the working directory is
+# not hashed (CCACHE_NOHASHDIR). The cache is ccache's own (~/.cache/ccache, or CCACHE_DIR), which
+# outlives the clone. -DQUADCTL_CCACHE=OFF compiles directly.
+option(QUADCTL_CCACHE "compile through ccache when it is installed" ON)
+if(QUADCTL_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(QUADCTL_CCACHE_PROGRAM ccache)
+  find_program(QUADCTL_ENV_PROGRAM env)
+  if(QUADCTL_CCACHE_PROGRAM AND QUADCTL_ENV_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${QUADCTL_ENV_PROGRAM} CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}
+        CCACHE_NOHASHDIR=1 ${QUADCTL_CCACHE_PROGRAM})
+  endif()
+endif()
 # Sanitizer builds (tools/sanitizers.sh): -DQUADCTL_SANITIZE=address,undefined or thread; every
 # target is instrumented, and a UBSan finding ends the test (no recovery). Allocation counting
-# then goes through the sanitizer's allocator (cpp/app/allocation_counter.cpp).
+# then goes through the sanitizer's allocator (cpp/app/allocation_counter.cpp). Optimisation and
+# debug information come with the build type: tools/sanitizers.sh and tools/fuzz.sh build with
+# -O1 -g1 (line tables: a report's stack names file and line), half the compile time of -O2 -g.
 set(QUADCTL_SANITIZE "" CACHE STRING "sanitizers to build with (-fsanitize=...), empty for none")
 if(QUADCTL_SANITIZE)
-  add_compile_options(-fsanitize=${QUADCTL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_compile_options(-fsanitize=${QUADCTL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${QUADCTL_SANITIZE})
   # Not UBSan's vptr check: GCC 12 instruments a call through a pointer to member function (LCM's
   # subscription callbacks, lcm-cpp-impl.hpp) with a null and vptr check of a register that only
@@ -40,7 +57,7 @@ if(QUADCTL_FUZZ)
   # Every library: coverage for the fuzzer and the sanitizers; the targets link libFuzzer's main.
   # A UBSan finding aborts (a crash the fuzzer reports), as in the sanitizer builds.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -135,14 +152,17 @@ if(QUADCTL_FUZZ)
 endif()
 
 # --- the executable ----------------------------------------------------------------------------
+# The allocation counter (it interposes malloc, so it must be linked into each executable that
+# counts): compiled once, its object linked into the executable and every C++ test.
+add_library(quadctl_allocation_counter OBJECT ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp)
+target_include_directories(quadctl_allocation_counter PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 if(TARGET quadctl_backends AND TARGET quadctl_comm)
   # the 1 kHz loop against RobotBackend (thread_allocations() comes from the executable)
   add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp
               ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
-  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp
-                         ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)
-  target_link_libraries(quadctl PRIVATE quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator)
+  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)
+  target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator)
   target_compile_definitions(quadctl PRIVATE QUADCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
@@ -188,8 +208,8 @@ enable_testing()
 file(GLOB QUADCTL_CPP_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/cpp/test_*.cpp)
 foreach(src ${QUADCTL_CPP_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} ${CMAKE_SOURCE_DIR}/cpp/app/allocation_counter.cpp)
-  target_link_libraries(${name} PRIVATE quadctl_app mujoco::mujoco GTest::gtest GTest::gtest_main)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE quadctl_allocation_counter quadctl_app mujoco::mujoco GTest::gtest GTest::gtest_main)
   foreach(lib quadctl_loop quadctl_control quadctl_backends quadctl_go1 quadctl_comm quadctl_emulator)
     if(TARGET ${lib})
       target_link_libraries(${name} PRIVATE ${lib})

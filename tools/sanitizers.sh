@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
 # The C++ tests under the sanitizers (CI runs this after tools/test.sh, which installs what the
-# build needs):
-#   build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer): every C++ test,
-#                and a short simulated run of the executable
+# build needs), built -O1 -g1 (line tables) through ccache when it is installed:
+#   build-asan/  AddressSanitizer + UndefinedBehaviorSanitizer (and LeakSanitizer): every C++ test
+#                but the estimator's accuracy table (minutes of simulated walking that add nothing
+#                the other tests' controller steps do not; the Release run bounds it), the
+#                exhaustive safety edge sweeps in one loaded mode (trot: every stage of the step; the
+#                Release run sweeps all six), and a short simulated run of the executable with the
+#                state estimator in the loop; ctest runs the tests QUADCTL_JOBS at a time
 #   build-tsan/  ThreadSanitizer: test_comm (the lock-free rings, the LCM receive and publish
 #                threads), and a short simulated run of the executable (control + publish threads)
 # Only the libraries, the executable and the tests are built: no Python module, no benchmarks.
@@ -18,20 +22,22 @@ which=("$@")
 configure_and_build() {  # $1: build dir, $2: sanitizers, $3...: targets
   local dir=$1 sanitize=$2
   shift 2
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADCTL_SANITIZE="$sanitize" \
-        -DQUADCTL_PYTHON_MODULE=OFF -DQUADCTL_BENCHMARKS=OFF >/dev/null
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+        -DQUADCTL_SANITIZE="$sanitize" -DQUADCTL_PYTHON_MODULE=OFF -DQUADCTL_BENCHMARKS=OFF >/dev/null
   local targets=()
   for t in "$@"; do targets+=(--target "$t"); done
   cmake --build "$dir" -j"$jobs" "${targets[@]}"
 }
 
-sim_run() {  # $1: build dir; the demo's scenario (stand up, 3 s of trot), checked for 0 allocations
-  local out
+sim_run() {  # $1: build dir, then quadctl options; the demo's scenario (stand up, 3 s of trot),
+             # checked for 0 allocations
+  local out dir=$1
+  shift
   out=$(mktemp -d)
-  "$1/quadctl" sim --no-lcm --quiet --duration 6 --gait trot --log "$out/run.lcm" \
+  "$dir/quadctl" sim --no-lcm --quiet --duration 6 --gait trot "$@" --log "$out/run.lcm" \
       --summary "$out/summary.json" > "$out/stdout" || { cat "$out/stdout"; exit 1; }
   grep -q '"allocations": 0,' "$out/summary.json" || {
-    echo "[sanitizers] $1/quadctl: the control loop allocated:" >&2
+    echo "[sanitizers] $dir/quadctl: the control loop allocated:" >&2
     grep '"allocations"' "$out/summary.json" >&2
     exit 1
   }
@@ -45,9 +51,12 @@ for w in "${which[@]}"; do
       configure_and_build build-asan address,undefined all
       export ASAN_OPTIONS=detect_stack_use_after_return=1:check_initialization_order=1:strict_init_order=1
       export UBSAN_OPTIONS=print_stacktrace=1
-      ctest --test-dir build-asan --output-on-failure
-      sim_run build-asan
-      echo "[sanitizers] build-asan/quadctl sim: no finding, 0 allocations in the control loop"
+      GTEST_FILTER="-EstimatorAccuracy.*:*LoadedMode.JointLimitTrips*:*LoadedMode.MeasuredJointSpeed*" \
+        ctest --test-dir build-asan --output-on-failure -j"$jobs"
+      build-asan/test_controller_safety --gtest_brief=1 \
+        --gtest_filter='*LoadedMode.JointLimitTrips*/trot:*LoadedMode.MeasuredJointSpeed*/trot'
+      sim_run build-asan --set controller.pose_source=estimator
+      echo "[sanitizers] build-asan/quadctl sim (estimator in the loop): no finding, 0 allocations in the control loop"
       ;;
     tsan)
       echo "[sanitizers] ThreadSanitizer: build-tsan/"

@@ -3,19 +3,17 @@
 # the CMake build in build/ and the package installed into the venv (pip install -e .). Run as root
 # (or with sudo available). Re-running is cheap.
 #   tools/setup.sh          everything the tools and the demo need
-#   tools/setup.sh --test   also the test-only Python packages (Pinocchio, pytest, ruff, and Unitree's
-#                           SDK binding, the Go1 wire reference: tools/requirements-sdk.txt)
-#   tools/setup.sh --lint   also clang-format (tools/lint.sh)
+#   tools/setup.sh --test   also the test-only packages (ccache, Pinocchio, pytest, pytest-xdist, and
+#                           Unitree's SDK binding, the Go1 wire reference: tools/requirements-sdk.txt)
 #   tools/setup.sh --sweep  also Ray and pyarrow for python -m quadctl sweep (tools/requirements-sweep.txt,
 #                           about 300 MB; --test implies it: the sweep's tests run on Ray)
 set -euo pipefail
-with_test=0 with_lint=0 with_sweep=0
+with_test=0 with_sweep=0
 for a in "$@"; do
   case "$a" in
     --test) with_test=1; with_sweep=1 ;;
-    --lint) with_lint=1 ;;
     --sweep) with_sweep=1 ;;
-    *) echo "usage: tools/setup.sh [--test] [--lint] [--sweep]" >&2; exit 2 ;;
+    *) echo "usage: tools/setup.sh [--test] [--sweep]" >&2; exit 2 ;;
   esac
 done
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -40,50 +38,27 @@ debs=(build-essential cmake pkg-config
       liblcm-dev liblcm-bin libmujoco-dev libqhull-dev libgl-dev libopengl-dev libyaml-cpp-dev
       libgtest-dev python3-dev python3-venv iproute2 util-linux
       libegl1 libegl-mesa0 libgl1-mesa-dri)
-[ "$with_lint" = 1 ] && debs+=(clang-format)  # 14 on Debian 12: the version .clang-format is for
-missing=()
-for p in "${debs[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "[setup] installing Debian packages: ${missing[*]}"
-  sudo_cmd=""; [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
-  $sudo_cmd apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
-
-# Python: the interpreter on PATH (Debian's python3 on a stock machine).
-py=${QUADCTL_PYTHON:-python3}
-if [ ! -x .venv/bin/python ]; then
-  echo "[setup] creating .venv with $($py --version 2>&1)"
-  "$py" -m venv .venv
-fi
-install_requirements() {  # $1: requirements file, then pip options; re-installs only when the file changed
-  local file=$1; shift
-  local stamp=".venv/.$(basename "$file").sha" want
-  want=$(sha256sum "$file" | cut -d' ' -f1)
-  if [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
-    echo "[setup] installing Python packages from $file"
-    .venv/bin/python -m pip install -q --disable-pip-version-check "$@" -r "$file"
-    echo "$want" > "$stamp"
-  fi
-}
+[ "$with_test" = 1 ] && debs+=(ccache)        # every build compiles through it when present (CMakeLists.txt)
+# shellcheck source=tools/lib.sh
+. tools/lib.sh
+apt_ensure "${debs[@]}"
+venv_ensure
 # What building the package needs (pyproject.toml's build-system.requires: scikit-build-core,
 # pybind11), in the venv: the package is installed without build isolation, so that its build is
 # the build in build/ (one compile, not two).
 .venv/bin/python -c 'import tomllib
 print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))' \
   > .venv/build-requirements.txt
-install_requirements .venv/build-requirements.txt
-[ "$with_test" = 1 ] && install_requirements tools/requirements-test.txt
-[ "$with_sweep" = 1 ] && install_requirements tools/requirements-sweep.txt
+pip_requirements .venv/build-requirements.txt
+[ "$with_test" = 1 ] && pip_requirements tools/requirements-test.txt
+[ "$with_sweep" = 1 ] && pip_requirements tools/requirements-sweep.txt
 # Unitree's SDK binding, the reference of tests/python/test_go1_sdk.py: one wheel pinned by hash
 # (CPython 3.11, x86_64). --no-deps: its metadata lists build tools (pybind11, auditwheel, twine,
 # wheel, setuptools) as requirements, but the module needs only libc and libstdc++ (ldd). Elsewhere
 # the test skips, saying why.
 if [ "$with_test" = 1 ]; then
   if .venv/bin/python -c 'import platform, sys; sys.exit(not (sys.version_info[:2] == (3, 11) and platform.machine() == "x86_64"))'; then
-    install_requirements tools/requirements-sdk.txt --require-hashes --no-deps
+    pip_requirements tools/requirements-sdk.txt --require-hashes --no-deps
   else
     echo "[setup] no pinned Unitree SDK wheel for this Python/architecture: test_go1_sdk.py will skip"
   fi

@@ -1,11 +1,21 @@
 #!/usr/bin/env bash
 # Front door #2: set everything up (idempotent) and run every test: the C++ tests through ctest,
 # then the pytest suites. Exit status is non-zero if anything fails.
+#   QUADCTL_JOBS             ctest's parallel tests (default: the number of cores)
+#   QUADCTL_PYTEST_WORKERS   pytest-xdist workers (default: twice the cores: most of the suite's
+#                            time is live processes pacing themselves in real time, not computing;
+#                            1 runs the suite in this process, serially)
+# Further arguments go to pytest (e.g. -k NAME, or -x).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 bash tools/setup.sh --test
-echo "[test] C++ tests (ctest)"
-ctest --test-dir build --output-on-failure
-echo "[test] Python tests (pytest)"
-.venv/bin/python -m pytest -q tests/python "$@"
+cores=$(nproc)
+jobs=${QUADCTL_JOBS:-$cores}
+workers=${QUADCTL_PYTEST_WORKERS:-$((2 * cores))}
+echo "[test] C++ tests (ctest, $jobs at a time)"
+ctest --test-dir build --output-on-failure -j"$jobs"
+echo "[test] Python tests (pytest, $workers workers)"
+xdist=()
+[ "$workers" -gt 1 ] && xdist=(-n "$workers")
+.venv/bin/python -m pytest -q "${xdist[@]}" tests/python "$@"

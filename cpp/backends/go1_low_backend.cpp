@@ -139,12 +139,16 @@ int Go1LowBackend::drain(bool* got_new) {
 BackendStatus Go1LowBackend::activate() {
   if (!link_.is_open()) return fail("activate before configure");
   // Start-up (docs/real-robot.md): zero-torque commands (InitCmdData: servo mode, PosStopF,
-  // VelStopF, no gains) until the state is fresh: a run of valid states with an advancing tick.
+  // VelStopF, no gains) until the state is fresh: a run of start_fresh_states valid states with an
+  // advancing tick, none more than link_timeout after the one before. A period without a new state
+  // does not break the run (a reordered or late reply, a busy host): only a silence the running
+  // link would call lost does.
   const Go1LowCmd zero_torque;
   timespec next;
   clock_gettime(CLOCK_MONOTONIC, &next);
   const double start = now();
   int fresh = 0;
+  double last_new = -1e9;
   while (fresh < options_.start_fresh_states) {
     if (now() - start > options_.start_timeout)
       return fail(
@@ -163,7 +167,11 @@ BackendStatus Go1LowBackend::activate() {
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     bool got_new = false;
     if (drain(&got_new) < 0) return BackendStatus::Error;
-    fresh = got_new ? fresh + 1 : 0;
+    if (got_new) {
+      const double t = now();
+      fresh = t - last_new > options_.link_timeout ? 1 : fresh + 1;
+      last_new = t;
+    }
   }
   // Plausible joint angles: within the SDK's limits (+ the PositionProtect margin), and lying on
   // the folded legs when that is how the user says the robot starts.

@@ -5,7 +5,8 @@
 //                 (robot_ip:robot_port); refuses a non-loopback robot address when QUADCTL_TEST
 //                 or CI is set (these machines never talk to a robot).
 //   activate()    start-up (docs/real-robot.md): zero-torque commands every period until
-//                 start_fresh_states consecutive valid states with an advancing tick arrived
+//                 a run of start_fresh_states valid states with an advancing tick arrived, none
+//                 more than link_timeout after the one before (a tick without one is no break)
 //                 (else Error after start_timeout, saying what to check); then the joint angles
 //                 must be plausible (within the SDK limits + margin, and near the lying pose when
 //                 expect_lying). Nothing moves: the controller starts in passive.
@@ -40,7 +41,7 @@ struct Go1LowBackendOptions {
   int local_port = 8090;          // the SDK examples' local port
   double control_period = 0.001;  // [s] 0.001 (1 kHz, supported on the Go1) or 0.002 (500 Hz)
   double start_timeout = 5.0;     // [s] for the first fresh states
-  int start_fresh_states = 50;    // consecutive valid states with an advancing tick to start
+  int start_fresh_states = 50;    // valid states with an advancing tick, gaps < link_timeout, to start
   // [s] without a valid state -> link_lost. Shorter than the controller's safety.max_stale_ticks
   // periods (20 ms), so that a silent robot is reported as link_lost, not stale_state.
   double link_timeout = 0.015;

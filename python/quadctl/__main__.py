@@ -1,6 +1,7 @@
 """quadctl tools: python -m quadctl <tool> [options]; python -m quadctl <tool> --help."""
 import importlib
 import importlib.util
+import signal
 import sys
 
 # name -> (module, one line). Only tools whose module is present are offered.
@@ -35,6 +36,9 @@ def main(argv=None) -> int:
             print(f"\nerror: unknown tool '{argv[0]}'", file=sys.stderr)
             return 2
         return 0
+    # Ctrl-C stops every tool, whatever SIGINT disposition it was started with: a shell starts a
+    # background job's commands with SIGINT ignored, and Python then leaves it ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     module = importlib.import_module(tools[argv[0]][0])
     return module.run(argv[1:])
 

@@ -4,6 +4,12 @@
 // figures are printed ([estimator] lines; the README's table comes from them) and bounded by the
 // goals of docs/estimation.md: drift <= 1 % of the distance on the lemniscate, RMS velocity error
 // <= 0.03 m/s, path error <= 6 cm.
+//
+// CI bounds the figures on the fewest runs that catch a regression (EstimatorAccuracy.*: standing,
+// the lemniscate in both gaits, the trot without foot sensors; 4 runs). The README's whole table
+// (12 runs, each still bounded) is EstimatorTable.*, disabled in ctest:
+//     build/test_estimator_accuracy --gtest_also_run_disabled_tests | grep '\[estimator\]'
+
 #include <gtest/gtest.h>
 
 #include "estimator_runs.hpp"
@@ -34,7 +40,7 @@ TEST(EstimatorAccuracy, Standing60s) {
   EXPECT_EQ(f.invalid_time, 0.0);
 }
 
-TEST(EstimatorAccuracy, StraightTrotAndWalk) {
+TEST(EstimatorTable, DISABLED_StraightTrotAndWalk) {
   for (GaitType g : {GaitType::Trot, GaitType::StaticWalk}) {
     EstimatorRun r;
     r.name = g == GaitType::Trot ? "trot 0.2 m/s 30 s" : "walk 0.2 m/s 30 s";
@@ -61,10 +67,23 @@ TEST(EstimatorAccuracy, LemniscateBothGaits) {
   }
 }
 
+// The degraded path CI keeps: no foot force sensors, the contacts from the plan and the feet's
+// kinematics alone (the bounds of the table's worse-sensor rows below).
+TEST(EstimatorAccuracy, LemniscateTrotWithoutFootSensors) {
+  EstimatorRun r = lemniscate("lemniscate trot no feet", GaitType::Trot);
+  r.foot_sensors = false;
+  const auto f = run_estimator(r);
+  EXPECT_FALSE(f.fell);
+  EXPECT_EQ(f.invalid_time, 0.0);
+  EXPECT_LT(f.drift_percent, 3.0);
+  EXPECT_LT(f.rms_velocity_error, 0.1);
+  EXPECT_LT(f.path_rms_error, 0.06);
+}
+
 // Worse ground and worse sensors: how much worse, and never diverging. On the slippery floor the
 // controller's own path error grows too (the feet slide): the estimator's is compared with the
 // same run on ground truth.
-TEST(EstimatorAccuracy, LemniscateSlipperyAndWithoutFootSensors) {
+TEST(EstimatorTable, DISABLED_LemniscateSlipperyAndWithoutFootSensors) {
   for (GaitType g : {GaitType::Trot, GaitType::StaticWalk}) {
     const bool trot = g == GaitType::Trot;
     EstimatorRun truth = lemniscate(trot ? "lemniscate trot mu 0.4 GT" : "lemniscate walk mu 0.4 GT", g);
@@ -87,7 +106,7 @@ TEST(EstimatorAccuracy, LemniscateSlipperyAndWithoutFootSensors) {
 }
 
 // The same lemniscate on ideal sensors: what the sensor model costs.
-TEST(EstimatorAccuracy, LemniscateIdealSensors) {
+TEST(EstimatorTable, DISABLED_LemniscateIdealSensors) {
   EstimatorRun r = lemniscate("lemniscate trot ideal", GaitType::Trot);
   r.go1_sensors = false;
   const auto f = run_estimator(r);

@@ -21,6 +21,26 @@ def tool_env(**extra):
     return env
 
 
+# Under pytest-xdist (tools/test.sh) the tests that take longest start first and the short ones
+# fill the gaps, rather than a 50 s test starting when the rest is done: the tests marked `long`
+# (over 15 s of wall time each, measured with --durations; .ci/run prints the 15 slowest), then the
+# files whose tests run live processes for the longest, then the rest, each file in its own order.
+_LONG_FIRST = ("test_go1_low.py", "test_go1_high.py", "test_scenarios.py", "test_tools_lcm.py",
+               "test_lcm_commanding.py")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "long: over 15 s of wall time; collected first (conftest.py)")
+
+
+def pytest_collection_modifyitems(config, items):
+    def rank(item):
+        name = item.path.name
+        return (item.get_closest_marker("long") is None,
+                _LONG_FIRST.index(name) if name in _LONG_FIRST else len(_LONG_FIRST))
+    items.sort(key=rank)  # stable
+
+
 @pytest.fixture
 def rng():
     return np.random.default_rng(20240613)

@@ -191,6 +191,7 @@ def walked_on_the_reference(r):
     return np.array(rows)
 
 
+@pytest.mark.long
 def test_lemniscate_on_the_robots_own_gait_against_the_ground_truth(netns, tmp_path):
     """go1-high follows the configured lemniscate (2 m, 15 deg/s) one loop on the robot's odometry,
     the paper's Fig. 25 experiment, against the emulator's stand-in sport mode. The path error on the
@@ -258,6 +259,7 @@ def warnings(r):
     return [(s.utime * 1e-6, s.code, s.text) for s in r.statuses() if s.severity == status_t.WARNING]
 
 
+@pytest.mark.long
 def test_a_silent_robot_is_link_lost_stop_then_stand(netns, tmp_path):
     """HighState stops at 8 s (emulated; the robot keeps walking on our commands): link_lost after
     the link timeout (0.3 s here: the default 0.1 s can be starved on this shared machine); zero
@@ -371,6 +373,7 @@ def test_lcm_commands_drive_the_robot(netns, tmp_path):
     assert emu["controller_mode"] == "damping" and emu["trunk_position"][0] > 0.3, emu
 
 
+@pytest.mark.long
 def test_teleop_drives_the_robot_and_the_monitor_shows_it(netns, tmp_path):
     """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
     forward (w w), e-stop (x), quit (q); the monitor beside it sees the telemetry and the link."""

@@ -242,6 +242,19 @@ def test_each_fault_ends_in_its_documented_state(netns, tmp_path, name, faults, 
         assert link["power_trips"] > 0, link
 
 
+def test_reordered_replies_do_not_defeat_the_start_up(netns, tmp_path):
+    """A third of the replies reordered: the period of a held reply brings no new state (it comes a
+    period late, after its successor). The start-up's run of 50 fresh states counts states, not
+    periods, so the robot starts: a rule of 50 periods in a row each with a new state would need
+    0.7^-50 (6e7) tries, and on a busy host, where replies bunch, did not start even at 5 %."""
+    r, g = run_pair(netns, tmp_path, "reorder_start", ["--reorder", "0.3"],
+                    ["--start", "stand", "--duration", "2"])
+    assert g.returncode == 0, g.stderr
+    link = r.go1()["link"]
+    assert link["old_states"] > 100, link
+    assert r.codes() == [], [(t, s.code, s.text) for t, s in r.statuses()]
+
+
 def test_suspended_legs_step_in_the_air(netns, tmp_path):
     """The paper's Fig. 8 on a hung robot: stand, then fixed steps on request; no fault."""
     r, g = run_pair(netns, tmp_path, "fig8", ["--suspended"],
@@ -267,6 +280,7 @@ def final_base_position(log):
     return robot_state_t.decode(last.data).base_position
 
 
+@pytest.mark.long
 def test_end_to_end_trot_matches_sim_and_the_tools_work(netns, tmp_path):
     # the simulation's run of the scenario: the reference
     sim_log, sim_summary = tmp_path / "sim.lcm", tmp_path / "sim.json"
@@ -323,6 +337,7 @@ def test_end_to_end_trot_matches_sim_and_the_tools_work(netns, tmp_path):
     assert "mode TROT" in out and "link  go1-low: sent" in out, out
 
 
+@pytest.mark.long
 def test_the_path_follower_walks_on_the_estimate(netns, tmp_path):
     """go1-low follows the configured lemniscate (2 m, 15 deg/s) on its state estimate, a robot having
     no ground truth: lying 3 s (the gyro bias), standing up, trotting one loop. The estimate's final
@@ -379,6 +394,7 @@ def test_joint_offset_check(netns, tmp_path):
         assert all(m["mode"] == DAMPING or (m["Kp"] == 0 and m["Kd"] == 0 and m["tau"] == 0) for m in c["motors"])
 
 
+@pytest.mark.long
 def test_teleop_drives_the_robot(netns, tmp_path):
     """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
     forward (w w), e-stop (x), quit (q): the robot stands, trots forward and ends in damping."""

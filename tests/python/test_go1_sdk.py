@@ -19,6 +19,7 @@ reference nobody here wrote:
 All UDP runs in tests/python/go1_sdk_probe.py inside a private network namespace (quadctl.netns),
 on 127.0.0.1 only; data goes through .npz files in tmp_path. Part c needs no network.
 """
+import ctypes
 import platform
 import shutil
 import sys
@@ -149,6 +150,15 @@ def ours(c):
 def counts(datagram, motor, field):
     off = 22 + 27 * motor + {"tau": 9, "Kp": 11, "Kd": 13}[field]
     return int(datagram[off]) | int(datagram[off + 1]) << 8  # the low 16 bits, unsigned
+
+
+@pytest.fixture(autouse=True)
+def _the_sdks_prints_stay_with_their_test():
+    """The SDK's Safety prints "Error: Power Protection." through C stdio, which buffers it until
+    the process exits, after pytest's capture: flushed at the end of each test, it is captured with
+    the test's own output (shown only if the test fails) instead of burying the summary."""
+    yield
+    ctypes.CDLL(None).fflush(None)
 
 
 def test_low_cmd_bytes_equal_the_sdk(netns, tmp_path, rng):

@@ -201,7 +201,10 @@ def test_a_second_controller_on_the_url_is_refused_unless_allowed(exe, ns, tmp_p
         # the monitor hears two ids and says so; --instance picks one
         both = _until(lambda: (s := _monitor(ns)) and "2 controllers on this URL" in s and s,
                       "the monitor reporting two controllers")
-        assert "instances: 11 (" in both and " 22 (" in both and "--instance ID to pick one" in both, both
+        # both ids on the instances line, in the order of their message counts (whichever sent more)
+        line = re.search(r"^.*instances: .*$", both, re.M)
+        assert line and re.search(r"\b11 \(", line[0]) and re.search(r"\b22 \(", line[0]), both
+        assert "--instance ID to pick one" in both, both
         assert re.search(r"^instance 22   \(--instance\)$", _monitor(ns, "--instance", "22"), re.M)
         # send without --instance refuses, naming both
         r = ns.run([PY, "-m", "quadctl", "send", "mode", "walk"], env=ENV, capture_output=True, text=True,

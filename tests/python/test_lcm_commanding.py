@@ -162,6 +162,7 @@ CLIENT = textwrap.dedent(r"""
 """)
 
 
+@pytest.mark.long
 def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     from quadctl import netns
     ok, why = netns.available()

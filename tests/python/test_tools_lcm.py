@@ -508,7 +508,10 @@ class Live:
         return self.ns.run(quadctl(*args), env=ENV, capture_output=True, text=True, timeout=timeout)
 
     def popen(self, *args):
-        return self.ns.popen(quadctl(*args), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        """Starts `ARGS` with SIGINT ignored, as a shell starts a background job (and as a test runner
+        may have been started): a tool stopped with SIGINT must reset it."""
+        return self.ns.popen(quadctl(*args), env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
 
     def send(self, *args):
         """Runs `send ARGS`; the wall time just before it."""
