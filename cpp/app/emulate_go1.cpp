@@ -1,6 +1,7 @@
 // quadctl emulate-go1: options, the UDP socket, the two clocks (--lockstep, --realtime), the record
 // writer, the ground-truth publisher and the summary around Go1Emulator (docs/go1-emulator.md).
 #include "app/emulate_go1.hpp"
+#include "app/source_dir.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -31,10 +32,6 @@
 #include "emulator/go1_emulator.hpp"
 #include "emulator/go1_sport_mode_stand_in.hpp"
 #include "quadctl_lcm/robot_state_t.hpp"
-
-#ifndef QUADCTL_SOURCE_DIR
-#define QUADCTL_SOURCE_DIR "."
-#endif
 
 namespace quadctl {
 namespace {
@@ -152,7 +149,7 @@ double parse_time(const std::string& opt, const std::string& v) {
 struct Options {
   enum class Level { Low, High } level = Level::Low;
   enum class Clock { None, Lockstep, Realtime } clock = Clock::None;
-  std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
+  std::string config = std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml";
   std::vector<std::string> sets;
   bool standing = false, suspended = false;
   double suspended_height = 0.6, physics_dt = 0.0;

@@ -31,6 +31,7 @@
 #include "app/control_loop.hpp"
 #include "app/emulate_go1.hpp"
 #include "app/high_level_loop.hpp"
+#include "app/source_dir.hpp"
 #include "backends/go1_high_backend.hpp"
 #include "backends/go1_low_backend.hpp"
 #include "backends/mujoco_backend.hpp"
@@ -38,10 +39,6 @@
 #include "control/command_checks.hpp"
 #include "control/high_level_controller.hpp"
 #include "control/quadruped_controller.hpp"
-
-#ifndef QUADCTL_SOURCE_DIR
-#define QUADCTL_SOURCE_DIR "."
-#endif
 
 using namespace quadctl;
 
@@ -155,7 +152,7 @@ velocity are the robot's own odometry (HighState). Walk and trot requests both a
 
 struct Options {
   std::string command;
-  std::string config = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml";
+  std::string config = std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml";
   std::vector<std::string> sets;
   std::vector<std::pair<double, ModeRequest>> schedule;  // --at T:MODE, sorted by T
   std::vector<TrunkPush> pushes;                         // --push, sorted by T

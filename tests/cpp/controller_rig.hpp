@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "control/quadruped_controller.hpp"
 
 namespace quadctl {
@@ -17,7 +18,7 @@ namespace test {
 constexpr double kDt = 0.001;
 
 inline const QuadctlConfig& config() {
-  static const QuadctlConfig c = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  static const QuadctlConfig c = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   return c;
 }
 inline const QuadrupedModel& model() {  // outlives every controller

@@ -10,6 +10,7 @@
 #include <mujoco/mujoco.h>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "control/quadruped_controller.hpp"
 
@@ -49,7 +50,7 @@ struct EstimatorFigures {
 };
 
 inline EstimatorFigures run_estimator(const EstimatorRun& run) {
-  QuadctlConfig config = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  QuadctlConfig config = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   config.controller.modes.pose_source = PoseSource::Estimator;
   if (run.configure) run.configure(config);
   ControllerSettings s = controller_settings(config);

@@ -10,12 +10,13 @@
 
 #include "app/config.hpp"
 #include "app/control_loop.hpp"
+#include "app/source_dir.hpp"
 
 using namespace quadctl;
 
 namespace {
 
-const std::string kRepo = QUADCTL_SOURCE_DIR;
+const std::string kRepo = quadctl::source_dir();
 
 class FakeBackend final : public RobotBackend {
  public:

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "app/allocation_counter.hpp"
+#include "app/source_dir.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -92,7 +93,8 @@ TEST(NoAllocation, RunTimeCoreCallsDoNotAllocate) {
 }
 
 TEST(NoAllocation, LegModelAndImpedanceDoNotAllocate) {
-  const QuadrupedModel model = load_quadruped_model(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/go1.urdf");
+  const QuadrupedModel model =
+      load_quadruped_model(std::string(quadctl::source_dir()) + "/models/go1/go1.urdf");
   ImpedanceSettings joint_pd, task, coupled;
   task.mode = ImpedanceMode::TaskTorque;
   coupled.joint_coupling_feed_forward = true;

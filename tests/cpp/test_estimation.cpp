@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "app/source_dir.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "controller_rig.hpp"
 #include "estimation/leg_inertial_odometry.hpp"
@@ -91,7 +92,7 @@ TEST(EstimationSeam, PathFollowerRefusesWithoutAPoseInsteadOfCommandingZero) {
 // same robot states with the ground truth NaN (has_ground_truth still set) commands the motors
 // bit for bit the same. The telemetry's ground-truth fields may differ; the commands must not.
 TEST(EstimationSeam, TheEstimatorReadsNoGroundTruth) {
-  const std::string repo = QUADCTL_SOURCE_DIR;
+  const std::string repo = quadctl::source_dir();
   const QuadctlConfig config =
       load_config(repo + "/models/go1/quadctl.yaml", {"controller.pose_source=estimator", "gait.type=trot"});
   const QuadrupedModel& model = *config.model;

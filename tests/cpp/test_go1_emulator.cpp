@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "app/source_dir.hpp"
 #include "backends/go1_wire.hpp"
 #include "emulator/go1_emulator.hpp"
 
@@ -13,7 +14,7 @@ using namespace quadctl;
 
 namespace {
 
-std::string scene() { return std::string(QUADCTL_SOURCE_DIR) + "/models/go1/scene.xml"; }
+std::string scene() { return std::string(quadctl::source_dir()) + "/models/go1/scene.xml"; }
 
 Go1EmulatorOptions base_options() {
   Go1EmulatorOptions o;

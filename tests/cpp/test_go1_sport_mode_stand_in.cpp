@@ -11,6 +11,7 @@
 
 #include "app/allocation_counter.hpp"
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "backends/go1_wire.hpp"
 #include "emulator/go1_sport_mode_stand_in.hpp"
 #include "estimation/state_estimator.hpp"
@@ -20,7 +21,7 @@ using namespace quadctl;
 namespace {
 
 const QuadctlConfig& config() {
-  static const QuadctlConfig c = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  static const QuadctlConfig c = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   return c;
 }
 

@@ -8,6 +8,7 @@
 
 #include "app/allocation_counter.hpp"
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "backends/go1_high_backend.hpp"
 #include "control/high_level_controller.hpp"
 #include "control/quadruped_controller.hpp"
@@ -19,7 +20,7 @@ namespace {
 constexpr double kDt = 0.002;  // go1-high's default 500 Hz
 
 const QuadctlConfig& config() {
-  static const QuadctlConfig c = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  static const QuadctlConfig c = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   return c;
 }
 

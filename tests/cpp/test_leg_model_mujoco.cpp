@@ -11,13 +11,14 @@
 #include <string>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "core/leg_model.hpp"
 
 using namespace quadctl;
 
 namespace {
 
-const std::string kRepo = QUADCTL_SOURCE_DIR;
+const std::string kRepo = quadctl::source_dir();
 
 // go1.xml with the free joint (and keyframes) removed: the trunk is welded to the world.
 mjModel* load_fixed_base_mjcf() {

@@ -26,6 +26,8 @@
 #include <utility>
 #include <vector>
 
+#include "app/source_dir.hpp"
+
 namespace {
 
 using Eigen::Isometry3d;
@@ -35,7 +37,7 @@ using ::testing::AssertionFailure;
 using ::testing::AssertionResult;
 using ::testing::AssertionSuccess;
 
-const std::string kModelDir = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/";
+const std::string kModelDir = std::string(quadctl::source_dir()) + "/models/go1/";
 
 // ---- tolerances --------------------------------------------------------------------------------
 constexpr double kTolExact = 1e-12;    // figures parsed from identical decimal text

@@ -6,6 +6,7 @@
 
 #include <mujoco/mujoco.h>
 #include "app/allocation_counter.hpp"
+#include "app/source_dir.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -25,7 +26,7 @@ using namespace quadctl;
 
 namespace {
 
-const std::string kRepo = QUADCTL_SOURCE_DIR;
+const std::string kRepo = quadctl::source_dir();
 const std::string kScene = kRepo + "/models/go1/scene.xml";
 constexpr double kTinyLimit[3] = {5.0, 7.0, 9.0};  // tiny model forcerange: hip, thigh, calf [Nm]
 

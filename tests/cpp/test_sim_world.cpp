@@ -9,13 +9,14 @@
 #include <string>
 
 #include "app/allocation_counter.hpp"
+#include "app/source_dir.hpp"
 #include "backends/mujoco_backend.hpp"
 
 using namespace quadctl;
 
 namespace {
 
-const std::string kModels = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/";
+const std::string kModels = std::string(quadctl::source_dir()) + "/models/go1/";
 
 MujocoBackendOptions world_options(const TerrainSettings& t, InitialPose pose = InitialPose::Lying) {
   MujocoBackendOptions o;

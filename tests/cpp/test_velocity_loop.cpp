@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "app/allocation_counter.hpp"
+#include "app/source_dir.hpp"
 
 #include <cmath>
 #include <cstring>
@@ -17,7 +18,7 @@ using namespace quadctl;
 
 namespace {
 
-const std::string kRepo = QUADCTL_SOURCE_DIR;
+const std::string kRepo = quadctl::source_dir();
 
 struct Loop {
   QuadctlConfig config = load_config(kRepo + "/models/go1/quadctl.yaml");

@@ -12,12 +12,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "control/command_checks.hpp"
 #include "fuzz_check.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace quadctl;
-  static const std::string base_dir = std::string(QUADCTL_SOURCE_DIR) + "/models/go1";
+  static const std::string base_dir = std::string(quadctl::source_dir()) + "/models/go1";
   const std::string yaml(reinterpret_cast<const char*>(data), size);
   QuadctlConfig c;
   try {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "app/source_dir.hpp"
 #include "backends/go1_wire.hpp"
 #include "emulator/go1_emulator.hpp"
 #include "fuzz_check.hpp"
@@ -20,7 +21,7 @@ using namespace quadctl;
 
 Go1EmulatorOptions options() {
   Go1EmulatorOptions o;
-  o.backend.scene_path = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/scene.xml";
+  o.backend.scene_path = std::string(quadctl::source_dir()) + "/models/go1/scene.xml";
   o.record_capacity = 8;  // the record path runs too (the ring drained after each input)
   return o;
 }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/source_dir.hpp"
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"
 #include "core/body_kinematics.hpp"
@@ -132,7 +133,8 @@ int main(int argc, char** argv) {
       },
       quick ? 400 : 4000, batches);
 
-  const QuadrupedModel model = load_quadruped_model(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/go1.urdf");
+  const QuadrupedModel model =
+      load_quadruped_model(std::string(quadctl::source_dir()) + "/models/go1/go1.urdf");
   std::array<LegWorkspace, kNumLegs> ws;
   const LegVector qd(0.3, -0.2, 0.5);
   const double leg_all = ns_per_call(

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "bench_timing.hpp"
 #include "control/quadruped_controller.hpp"
@@ -16,7 +17,7 @@
 using namespace quadctl;
 
 int main() {
-  QuadctlConfig config = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  QuadctlConfig config = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   config.controller.modes.pose_source = PoseSource::Estimator;
   ControllerSettings s = controller_settings(config);
   s.auto_walk = true;

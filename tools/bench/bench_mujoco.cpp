@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/config.hpp"
+#include "app/source_dir.hpp"
 #include "backends/mujoco_backend.hpp"
 #include "control/quadruped_controller.hpp"
 
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const double sim_seconds = quick ? 1.0 : 5.0;
   const int runs = quick ? 3 : 7;
-  const std::string scene = std::string(QUADCTL_SOURCE_DIR) + "/models/go1/scene.xml";
+  const std::string scene = std::string(quadctl::source_dir()) + "/models/go1/scene.xml";
 
   char err[1000] = "";
   mjModel* m = mj_loadXML(scene.c_str(), nullptr, err, sizeof(err));
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
 
   // (c) the whole stack of quadctl sim without LCM: the controller step (trot at 0.2 m/s after a
   // short stand-up, paper gains) on the backend.
-  const QuadctlConfig config = load_config(std::string(QUADCTL_SOURCE_DIR) + "/models/go1/quadctl.yaml");
+  const QuadctlConfig config = load_config(std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml");
   QuadrupedModel model = load_quadruped_model(config.urdf_path);
   set_armature(model, config.rotor_armature);
   ControllerSettings settings = controller_settings(config);
