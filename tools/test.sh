@@ -9,13 +9,21 @@
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
+SECONDS=0
 bash tools/setup.sh --test
+echo "[test] set-up and build: $SECONDS s"
 cores=$(nproc)
 jobs=${QUADCTL_JOBS:-$cores}
 workers=${QUADCTL_PYTEST_WORKERS:-$((2 * cores))}
 echo "[test] C++ tests (ctest, $jobs at a time)"
+SECONDS=0
 ctest --test-dir build --output-on-failure -j"$jobs"
+echo "[test] ctest: $SECONDS s"
 echo "[test] Python tests (pytest, $workers workers)"
 xdist=()
 [ "$workers" -gt 1 ] && xdist=(-n "$workers")
-.venv/bin/python -m pytest -q "${xdist[@]}" tests/python "$@"
+SECONDS=0
+rc=0
+.venv/bin/python -m pytest -q "${xdist[@]}" tests/python "$@" || rc=$?
+echo "[test] pytest: $SECONDS s"
+exit "$rc"

@@ -21,24 +21,18 @@ def tool_env(**extra):
     return env
 
 
-# Under pytest-xdist (tools/test.sh) the tests that take longest start first and the short ones
-# fill the gaps, rather than a 50 s test starting when the rest is done: the tests marked `long`
-# (over 15 s of wall time each, measured with --durations; .ci/run prints the 15 slowest), then the
-# files whose tests run live processes for the longest, then the rest, each file in its own order.
-_LONG_FIRST = ("test_go1_low.py", "test_go1_high.py", "test_scenarios.py", "test_tools_lcm.py",
-               "test_lcm_commanding.py")
-
-
+# Under pytest-xdist (tools/test.sh) the tests marked `long` (over 15 s of wall time each, measured
+# with --durations; .ci/run prints the 15 slowest) are collected first, so that they start first
+# rather than one of them starting when the rest is done. They pace themselves in real time and
+# leave the cores mostly idle; the rest keep their files' order, which mixes such tests with ones
+# that compute (ordering whole live-process files first left the computing ones to the end, on
+# more workers than cores: 345 s against 236 s).
 def pytest_configure(config):
     config.addinivalue_line("markers", "long: over 15 s of wall time; collected first (conftest.py)")
 
 
 def pytest_collection_modifyitems(config, items):
-    def rank(item):
-        name = item.path.name
-        return (item.get_closest_marker("long") is None,
-                _LONG_FIRST.index(name) if name in _LONG_FIRST else len(_LONG_FIRST))
-    items.sort(key=rank)  # stable
+    items.sort(key=lambda item: item.get_closest_marker("long") is None)  # stable
 
 
 @pytest.fixture
