@@ -67,17 +67,24 @@ TEST(EstimatorAccuracy, LemniscateBothGaits) {
   }
 }
 
+namespace {
+// Worse ground or worse sensors: how much worse, and never diverging.
+void expect_degraded_but_sound(const EstimatorRun& r, double path_bound) {
+  const auto f = run_estimator(r);
+  EXPECT_FALSE(f.fell) << r.name;
+  EXPECT_EQ(f.invalid_time, 0.0) << r.name;
+  EXPECT_LT(f.drift_percent, 3.0) << r.name;
+  EXPECT_LT(f.rms_velocity_error, 0.1) << r.name;
+  EXPECT_LT(f.path_rms_error, path_bound) << r.name;
+}
+}  // namespace
+
 // The degraded path CI keeps: no foot force sensors, the contacts from the plan and the feet's
-// kinematics alone (the bounds of the table's worse-sensor rows below).
+// kinematics alone.
 TEST(EstimatorAccuracy, LemniscateTrotWithoutFootSensors) {
   EstimatorRun r = lemniscate("lemniscate trot no feet", GaitType::Trot);
   r.foot_sensors = false;
-  const auto f = run_estimator(r);
-  EXPECT_FALSE(f.fell);
-  EXPECT_EQ(f.invalid_time, 0.0);
-  EXPECT_LT(f.drift_percent, 3.0);
-  EXPECT_LT(f.rms_velocity_error, 0.1);
-  EXPECT_LT(f.path_rms_error, 0.06);
+  expect_degraded_but_sound(r, 0.06);
 }
 
 // Worse ground and worse sensors: how much worse, and never diverging. On the slippery floor the
@@ -94,14 +101,8 @@ TEST(EstimatorTable, DISABLED_LemniscateSlipperyAndWithoutFootSensors) {
     slip.foot_friction = 0.4;
     EstimatorRun air = lemniscate(trot ? "lemniscate trot no feet" : "lemniscate walk no feet", g);
     air.foot_sensors = false;
-    for (const EstimatorRun& r : {slip, air}) {
-      const auto f = run_estimator(r);
-      EXPECT_FALSE(f.fell) << r.name;
-      EXPECT_EQ(f.invalid_time, 0.0) << r.name;
-      EXPECT_LT(f.drift_percent, 3.0) << r.name;
-      EXPECT_LT(f.rms_velocity_error, 0.1) << r.name;
-      EXPECT_LT(f.path_rms_error, std::max(0.06, truth_path + 0.03)) << r.name;
-    }
+    expect_degraded_but_sound(slip, std::max(0.06, truth_path + 0.03));
+    if (!trot) expect_degraded_but_sound(air, std::max(0.06, truth_path + 0.03));  // trot: above
   }
 }
 
