@@ -79,8 +79,8 @@ fuzz_one() {  # $1: target; writes build-fuzz/runs/<target>/{log,corpus,artifact
     # What the run found beyond the seeds and the grown corpus (-merge=1 keeps an input only if it
     # adds coverage to the first directory) becomes the new grown corpus, minus the seeds.
     local merged="$run/merged" before f
-    before=$(find "tests/fuzz/grown/$t" -type f 2>/dev/null | wc -l)
-    mkdir -p "$merged"
+    mkdir -p "tests/fuzz/grown/$t" "$merged"
+    before=$(find "tests/fuzz/grown/$t" -type f | wc -l)
     cp tests/fuzz/corpus/"$t"/* tests/fuzz/grown/"$t"/* "$merged/" 2>/dev/null || true
     if "build-fuzz/fuzz_$t" -merge=1 -timeout=10 -rss_limit_mb=2048 "$merged" "$run/corpus" \
         > "$run/merge.log" 2>&1; then
