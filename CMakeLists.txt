@@ -169,8 +169,8 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
               ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
   add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)
-  target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator)
-  target_link_libraries(quadctl PRIVATE quadctl_source_dir)
+  target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_source_dir quadctl_loop quadctl_app
+                                        quadctl_backends quadctl_comm quadctl_emulator)
 endif()
 
 # --- Python module quadctl._core, written next to the package sources -------------------------

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The quick local loop (11 s on two cores with the build up to date; add the build of what
-# changed): lint, the build, and the unit tests: every C++ test but the estimator's accuracy runs, and the pytest files that
-# start no live process. CI (.ci/run) runs everything; run it, or tools/test.sh, before you push.
+# changed): lint, the build, and the unit tests: every C++ test but the estimator's accuracy runs,
+# and the pytest files that start no live process. CI (.ci/run) runs everything; run it, or
+# tools/test.sh, before you push.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"

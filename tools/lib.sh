@@ -1,5 +1,5 @@
-# Shell helpers shared by tools/setup.sh, tools/lint.sh, tools/fuzz.sh, tools/sanitizers.sh and
-# .ci/run (sourced, not run). Each is idempotent and cheap when there is nothing to do.
+# Shell helpers shared by tools/setup.sh, tools/lint.sh and tools/fuzz.sh (sourced, not run).
+# Each is idempotent and cheap when there is nothing to do.
 
 # apt_ensure PKG...: install the Debian packages that are not installed yet (root, or sudo).
 apt_ensure() {
