@@ -1,5 +1,6 @@
 #include "app/config.hpp"
 
+#include "app/model_file.hpp"
 #include "control/command_checks.hpp"
 #include "control/quadruped_controller.hpp"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "backends/go1_sensor_model.hpp"
-#include "backends/sim_world.hpp"
+#include "backends/go1/go1_sensor_model.hpp"
+#include "backends/mujoco/sim_world.hpp"
 #include "control/controller_io.hpp"
 #include "control/controller_settings.hpp"
 
@@ -21,8 +21,8 @@ struct QuadctlConfig {
   std::string mjcf_path;
   std::array<double, 3> rotor_armature{};  // hip, thigh, calf [kg m^2] (the MJCF must agree)
   ControllerSettings controller;           // every other section, validated (control/controller_settings.hpp)
-  SensorSettings sensors;                  // the simulated sensors (backends/go1_sensor_model.hpp)
-  SimWorldSettings world;                  // the sections sim and terrain (backends/sim_world.hpp)
+  SensorSettings sensors;                  // the simulated sensors (backends/go1/go1_sensor_model.hpp)
+  SimWorldSettings world;                  // the sections sim and terrain (backends/mujoco/sim_world.hpp)
   // The URDF's legs with the rotor armature, loaded once by the loader (the run uses this one).
   std::shared_ptr<const QuadrupedModel> model;
 };

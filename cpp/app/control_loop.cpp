@@ -11,24 +11,10 @@
 #include <thread>
 
 #include "app/allocation_counter.hpp"
+#include "common/clock.hpp"
 #include "estimation/state_estimator.hpp"
 
 namespace quadctl {
-
-namespace {
-
-double now_s() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
-void sleep_until(const timespec& t, const std::atomic<bool>& stop) {
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !stop.load()) {
-  }
-}
-
-}  // namespace
 
 void TickTimeHistogram::add(double t, double half_period) {
   const double b = std::max(t, 0.0) / kBin;
@@ -107,18 +93,14 @@ void WalkMetrics::add(ControlLoopStats& st, const Telemetry& tel, const Eigen::V
 TickPacer::TickPacer(double period) : period_(period) {}
 
 void TickPacer::start() {
-  clock_gettime(CLOCK_MONOTONIC, &next_);
-  last_wake_ = now_s();
+  next_ = monotonic_now();
+  last_wake_ = monotonic_seconds();
 }
 
 void TickPacer::wait(ControlLoopStats& st, const std::atomic<bool>& stop) {
-  next_.tv_nsec += static_cast<long>(std::llround(period_ * 1e9));
-  if (next_.tv_nsec >= 1000000000) {
-    next_.tv_nsec -= 1000000000;
-    ++next_.tv_sec;
-  }
-  const double target = next_.tv_sec + 1e-9 * next_.tv_nsec;
-  const double before_sleep = now_s();
+  add_period(next_, period_);
+  const double target = to_seconds(next_);
+  const double before_sleep = monotonic_seconds();
   const double work = before_sleep - last_wake_;
   st.worst_work = std::max(st.worst_work, work);
   if (work > period_) ++st.late_work;
@@ -127,13 +109,13 @@ void TickPacer::wait(ControlLoopStats& st, const std::atomic<bool>& stop) {
     ++st.overruns;
     if (late > period_) {  // more than a period behind: resynchronise instead of bursting ticks
       st.missed_ticks += static_cast<long>(late / period_);
-      clock_gettime(CLOCK_MONOTONIC, &next_);
+      next_ = monotonic_now();
     }
   } else {
     sleep_until(next_, stop);
-    st.worst_wake_late = std::max(st.worst_wake_late, now_s() - target);
+    st.worst_wake_late = std::max(st.worst_wake_late, monotonic_seconds() - target);
   }
-  const double wake = now_s();
+  const double wake = monotonic_seconds();
   st.worst_period_error = std::max(st.worst_period_error, std::abs(wake - last_wake_ - period_));
   last_wake_ = wake;
 }
@@ -220,7 +202,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
 
   TickPacer pacer(dt);
   pacer.start();
-  const double wall_start = now_s();
+  const double wall_start = monotonic_seconds();
   double last_t0 = NAN;
   long tick = 0;
   for (; !failed && (options_.max_ticks < 0 || tick < options_.max_ticks) && !stop.load(); ++tick) {
@@ -237,9 +219,9 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     // replay of the logged states through the bindings reproduces the run bit for bit).
     const double now = static_cast<double>(tick) * dt;
     schedule_.merge(command, now);
-    const double t0 = now_s();
+    const double t0 = monotonic_seconds();
     controller_.step(state, command, now, out);
-    const double compute = now_s() - t0;
+    const double compute = monotonic_seconds() - t0;
     if (backend_.write(out.commands) == BackendStatus::Error) failed = "write";
     Telemetry& tel = out.telemetry;
     tel.compute_time = compute;
@@ -297,7 +279,7 @@ int ControlLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progres
     }
   }
   stats_.ticks = tick;
-  stats_.wall_time = now_s() - wall_start;
+  stats_.wall_time = monotonic_seconds() - wall_start;
   stats_.last_state_time = state.time;
   // Leave the motors in damping mode (on the robot this is what a stop must do).
   const BackendStatus stopped = backend_.deactivate();

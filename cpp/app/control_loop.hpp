@@ -17,7 +17,7 @@
 
 #include "comm/lcm_bridge.hpp"
 #include "control/quadruped_controller.hpp"
-#include "control/robot_io.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -29,6 +29,7 @@
 #include "app/config.hpp"
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "common/clock.hpp"
 #include "emulator/go1_emulator.hpp"
 #include "emulator/go1_sport_mode_stand_in.hpp"
 #include "quadctl_lcm/robot_state_t.hpp"
@@ -568,39 +569,23 @@ void run_lockstep(const Options& o, int fd, Emulator& emu, TruthPublisher* truth
   }
 }
 
-timespec add_ns(timespec t, long ns) {
-  t.tv_nsec += ns;
-  while (t.tv_nsec >= 1000000000L) {
-    t.tv_nsec -= 1000000000L;
-    ++t.tv_sec;
-  }
-  return t;
-}
-
-double diff_s(const timespec& a, const timespec& b) {
-  return static_cast<double>(a.tv_sec - b.tv_sec) + 1e-9 * static_cast<double>(a.tv_nsec - b.tv_nsec);
-}
-
 template <class Emulator>
 void run_realtime(const Options& o, int fd, Emulator& emu, TruthPublisher* truth, RunStats& rs) {
-  constexpr long kPeriodNs = 1000000;
+  constexpr double kPeriod = 1e-3;  // [s]
   uint8_t buf[2048];
   sockaddr_in last_sender{};
   bool has_sender = false;
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec next = monotonic_now();
   while (!g_stop.load() && !reached(o, emu)) {
-    next = add_ns(next, kPeriodNs);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR && !g_stop.load()) {
-    }
-    timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    const double late = diff_s(now, next);
+    add_period(next, kPeriod);
+    sleep_until(next, g_stop);
+    const timespec now = monotonic_now();
+    const double late = seconds_between(now, next);
     rs.worst_period_error = std::max(rs.worst_period_error, std::abs(late));
     rs.sum_period_error += std::abs(late);
     ++rs.period_samples;
-    if (late > 1e-3) {  // more than a period behind: resynchronise (emulated time lags the wall)
-      rs.missed_ticks += static_cast<uint64_t>(late / 1e-3);
+    if (late > kPeriod) {  // more than a period behind: resynchronise (emulated time lags the wall)
+      rs.missed_ticks += static_cast<uint64_t>(late / kPeriod);
       next = now;
     }
     // every queued datagram; the emulator keeps the newest valid one

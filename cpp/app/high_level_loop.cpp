@@ -9,16 +9,9 @@
 #include <thread>
 
 #include "app/allocation_counter.hpp"
+#include "common/clock.hpp"
 
 namespace quadctl {
-
-namespace {
-double now_s() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-}  // namespace
 
 void to_robot_state(const HighLevelState& s, RobotState& out) {
   out.time = s.time;
@@ -70,7 +63,7 @@ int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progr
   if (backend_.activate() == BackendStatus::Error) failed = "activate";
   TickPacer pacer(dt);
   pacer.start();
-  const double wall_start = now_s();
+  const double wall_start = monotonic_seconds();
   double last_t0 = NAN;
   long tick = 0;
   for (; !failed && (options_.max_ticks < 0 || tick < options_.max_ticks) && !stop.load(); ++tick) {
@@ -84,9 +77,9 @@ int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progr
     bridge_.latest_commands(command);
     const double now = static_cast<double>(tick) * dt;
     schedule_.merge(command, now);
-    const double t0 = now_s();
+    const double t0 = monotonic_seconds();
     controller_.step(state, command, now, cmd, out);
-    const double compute = now_s() - t0;
+    const double compute = monotonic_seconds() - t0;
     if (backend_.write(cmd) == BackendStatus::Error) failed = "write";
     Telemetry& tel = out.telemetry;
     tel.compute_time = compute;
@@ -134,7 +127,7 @@ int HighLevelLoop::run(const std::atomic<bool>& stop, ControlLoopProgress* progr
     }
   }
   stats_.ticks = tick;
-  stats_.wall_time = now_s() - wall_start;
+  stats_.wall_time = monotonic_seconds() - wall_start;
   stats_.last_state_time = state.time;
   const BackendStatus stopped = backend_.deactivate();  // zero velocity, then the stand
   stats_.has_link = backend_.link_health(stats_.link);

@@ -7,7 +7,7 @@
 
 #include "app/control_loop.hpp"
 #include "control/high_level_controller.hpp"
-#include "control/high_level_io.hpp"
+#include "robot/high_level_io.hpp"
 
 namespace quadctl {
 

@@ -32,10 +32,11 @@
 #include "app/emulate_go1.hpp"
 #include "app/high_level_loop.hpp"
 #include "app/source_dir.hpp"
-#include "backends/go1_high_backend.hpp"
-#include "backends/go1_low_backend.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/go1/go1_high_backend.hpp"
+#include "backends/go1/go1_low_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "common/clock.hpp"
 #include "control/command_checks.hpp"
 #include "control/high_level_controller.hpp"
 #include "control/quadruped_controller.hpp"
@@ -773,9 +774,7 @@ int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& b
   MotorCommands zero_torque;  // servo mode, PosStopF, VelStopF, no gains, no torque
   std::array<double, kNumJoints> sum{}, sum_sq{};
   int n = 0;
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
-  const long period_ns = static_cast<long>(std::llround(backend.control_period() * 1e9));
+  timespec next = monotonic_now();
   RobotState s;
   for (int tick = 0; tick < kTicks && !g_stop.load(); ++tick) {
     const BackendStatus r = backend.read(s);
@@ -788,12 +787,8 @@ int check_offsets(const Options& o, const QuadctlConfig& config, RobotBackend& b
       ++n;
     }
     backend.write(zero_torque);
-    next.tv_nsec += period_ns;
-    if (next.tv_nsec >= 1000000000) {
-      next.tv_nsec -= 1000000000;
-      ++next.tv_sec;
-    }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    add_period(next, backend.control_period());
+    sleep_until(next, g_stop);
   }
   backend.deactivate();
   if (n < kTicks / 2) {

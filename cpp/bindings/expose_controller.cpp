@@ -58,7 +58,7 @@ void expose_controller(py::module_& m) {
   m.def("controller_settings", &controller_settings, py::arg("config"),
         "The controller's settings from a validated config (auto_walk and auto_stand off).");
   py::class_<RobotState>(m, "RobotState",
-                         "What a backend measured in one tick (cpp/control/robot_io.hpp). Joint "
+                         "What a backend measured in one tick (cpp/robot/robot_io.hpp). Joint "
                          "index 3 * leg + joint; quaternions [w, x, y, z].")
       .def(py::init<>())
       .def_readwrite("time", &RobotState::time, "backend time [s]")

@@ -1,13 +1,13 @@
 // The Go1 wire codec (low level and the sport mode's HighCmd / HighState) and the SDK-equivalent Safety
-// (backends/go1_wire.hpp, backends/go1_safety.hpp), so that tests/python/test_go1_sdk.py can hold our bytes
-// against Unitree's compiled SDK binding, and tools can read and write Go1 datagrams. Fixed-size arrays of
-// numbers are numpy views into the object (writes go through: cmd.SN[0] = 5 works); arrays of motors are
+// (backends/go1/go1_wire.hpp, backends/go1/go1_safety.hpp), so that tests/python/test_go1_sdk.py can hold our
+// bytes against Unitree's compiled SDK binding, and tools can read and write Go1 datagrams. Fixed-size arrays
+// of numbers are numpy views into the object (writes go through: cmd.SN[0] = 5 works); arrays of motors are
 // lists of references (cmd.motorCmd[3].q = 0.5 works). Assigning a whole array takes any sequence of the
 // right length.
 #include <pybind11/numpy.h>
 
-#include "backends/go1_safety.hpp"
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_safety.hpp"
+#include "backends/go1/go1_wire.hpp"
 #include "bindings/expose.hpp"
 
 namespace quadctl::bindings {

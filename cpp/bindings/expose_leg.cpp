@@ -1,4 +1,5 @@
 // The leg model read from the URDF (Eq. 1) and the impedance law (Eq. 48-50).
+#include "app/model_file.hpp"
 #include "bindings/expose.hpp"
 
 #include <cmath>

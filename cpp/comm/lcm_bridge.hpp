@@ -19,7 +19,6 @@
 #include "comm/lock_free.hpp"
 #include "control/command_checks.hpp"
 #include "control/controller_io.hpp"
-#include "control/robot_io.hpp"
 #include "quadctl_lcm/body_estimate_t.hpp"
 #include "quadctl_lcm/controller_state_t.hpp"
 #include "quadctl_lcm/link_health_t.hpp"
@@ -31,6 +30,7 @@
 #include "quadctl_lcm/status_t.hpp"
 #include "quadctl_lcm/timing_t.hpp"
 #include "quadctl_lcm/velocity_command_t.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -1,11 +1,12 @@
 #include "control/body_motion.hpp"
 
+#include "control/controller_settings.hpp"
+#include "control/mode_machine.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include "control/quadruped_controller.hpp"
 
 namespace quadctl {
 

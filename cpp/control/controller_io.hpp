@@ -7,10 +7,10 @@
 #include <array>
 #include <cstdint>
 
-#include "control/robot_io.hpp"
 #include "core/gait.hpp"
 #include "core/reference_paths.hpp"
 #include "estimation/state_estimator.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -14,8 +14,8 @@
 #include "control/command_inbox.hpp"
 #include "control/controller_io.hpp"
 #include "control/controller_settings.hpp"
-#include "control/high_level_io.hpp"
 #include "control/mode_machine.hpp"
+#include "robot/high_level_io.hpp"
 
 namespace quadctl {
 

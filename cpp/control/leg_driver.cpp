@@ -1,9 +1,10 @@
 #include "control/leg_driver.hpp"
 
+#include "control/controller_settings.hpp"
+#include "control/mode_machine.hpp"
+
 #include <algorithm>
 #include <cmath>
-
-#include "control/quadruped_controller.hpp"
 
 namespace quadctl {
 

@@ -8,9 +8,9 @@
 
 #include "control/controller_io.hpp"
 #include "control/foot_references.hpp"
-#include "control/robot_io.hpp"
 #include "core/impedance.hpp"
 #include "core/leg_model.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

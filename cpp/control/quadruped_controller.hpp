@@ -18,7 +18,6 @@
 #include "control/leg_driver.hpp"
 #include "control/locomotion.hpp"
 #include "control/mode_machine.hpp"
-#include "control/robot_io.hpp"
 #include "control/safety_monitor.hpp"
 #include "control/velocity_cap.hpp"
 #include "control/velocity_loop.hpp"
@@ -30,6 +29,7 @@
 #include "core/reference_paths.hpp"
 #include "core/step_curve.hpp"
 #include "estimation/state_estimator.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

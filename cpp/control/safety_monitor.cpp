@@ -1,10 +1,12 @@
 #include "control/safety_monitor.hpp"
 
+#include "control/controller_settings.hpp"
+#include "control/mode_machine.hpp"
+
 #include <cmath>
 #include <cstdio>
 
 #include "control/mode_machine.hpp"
-#include "control/quadruped_controller.hpp"
 
 namespace quadctl {
 

@@ -13,8 +13,8 @@
 #pragma once
 
 #include "control/controller_io.hpp"
-#include "control/robot_io.hpp"
 #include "core/leg_model.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -6,8 +6,6 @@
 
 #include <cctype>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 namespace quadctl {
@@ -217,14 +215,6 @@ QuadrupedModel load_quadruped_model_from_string(const std::string& xml, const st
     for (const auto& link : out.legs[l].link) out.total_mass += link.mass;
   }
   return out;
-}
-
-QuadrupedModel load_quadruped_model(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("robot model '" + path + "': cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_quadruped_model_from_string(ss.str(), path);
 }
 
 void set_armature(QuadrupedModel& model, const std::array<double, kJointsPerLeg>& armature) {

@@ -67,15 +67,15 @@ struct QuadrupedModel {
   Vector3 gravity = Vector3(0.0, 0.0, -9.81);
 };
 
-// Builds the model from a URDF file. Joints and links are looked up by name
-// ("<LEG>_<hip|thigh|calf>_joint", foot link "<LEG>_foot"), never by urdfdom's (alphabetical)
-// map order. Throws std::runtime_error naming the file and the joint/link when the file is
-// missing, does not parse, lacks a joint, has the wrong joint type or chain, has a zero axis, when
-// a moving link (hip, thigh, calf) lacks an <inertial> or has a non-positive mass or an inertia
-// that is not positive definite, when any link's inertia breaks the triangle inequality of its
-// principal moments (I1 + I2 >= I3, ...), or when a leg does not have the hip-x / thigh-y / calf-y
-// layout that the analytic inverse kinematics assumes.
-QuadrupedModel load_quadruped_model(const std::string& urdf_path);
+// Builds the model from the text of a URDF (`source_name`: the file it came from, for the
+// messages; reading the file is the app's, app/model_file.hpp: the core does no I/O). Joints and
+// links are looked up by name ("<LEG>_<hip|thigh|calf>_joint", foot link "<LEG>_foot"), never by
+// urdfdom's (alphabetical) map order. Throws std::runtime_error naming the source and the
+// joint/link when the text does not parse, lacks a joint, has the wrong joint type or chain, has a zero axis,
+// when a moving link (hip, thigh, calf) lacks an <inertial> or has a non-positive mass or an inertia that is
+// not positive definite, when any link's inertia breaks the triangle inequality of its principal moments (I1
+// + I2 >= I3, ...), or when a leg does not have the hip-x / thigh-y / calf-y layout that the analytic inverse
+// kinematics assumes.
 QuadrupedModel load_quadruped_model_from_string(const std::string& urdf_xml,
                                                 const std::string& source_name = "<string>");
 

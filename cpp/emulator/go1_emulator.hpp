@@ -18,8 +18,8 @@
 #include <memory>
 #include <vector>
 
-#include "backends/go1_wire.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/go1/go1_wire.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "comm/lock_free.hpp"
 
 namespace quadctl {

@@ -6,7 +6,7 @@
 // (the table in docs/go1-emulator.md), velocity walking becomes our trot at the commanded twist
 // within our controller's limits, and euler / bodyHeight / footRaiseHeight are not applied.
 //
-// The backend's sensors are the Go1 sensor model by default (backends/go1_sensor_model.hpp), so
+// The backend's sensors are the Go1 sensor model by default (backends/go1/go1_sensor_model.hpp), so
 // the estimator behind HighState.position drifts as a real robot's odometry does.
 //
 // Same shape as Go1Emulator: no sockets, no clock; the caller (cpp/app/emulate_go1.cpp) calls, per
@@ -18,8 +18,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "backends/go1_wire.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/go1/go1_wire.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "control/quadruped_controller.hpp"
 #include "emulator/go1_emulator.hpp"
 

@@ -33,13 +33,6 @@ PoseSource pose_source_from_name(const std::string& name) {
   throw std::invalid_argument("unknown pose source '" + name + "' (expected ground_truth or estimator)");
 }
 
-void roll_pitch_yaw(const Eigen::Quaterniond& q, double& roll, double& pitch, double& yaw) {
-  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
-  roll = std::atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y));
-  pitch = std::asin(std::clamp(2.0 * (w * y - z * x), -1.0, 1.0));
-  yaw = std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
-}
-
 void GroundTruthEstimator::update(const RobotState& s, const LegContacts&, double, BodyEstimate& out) {
   out.valid = s.has_ground_truth && s.base_position.allFinite() && s.base_orientation.coeffs().allFinite() &&
               s.base_linear_velocity.allFinite() && s.base_angular_velocity.allFinite();

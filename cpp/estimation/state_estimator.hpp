@@ -12,8 +12,9 @@
 #include <memory>
 #include <string>
 
-#include "control/robot_io.hpp"
+#include "common/rotation.hpp"  // roll_pitch_yaw, used with every estimate
 #include "core/body_controller.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 
@@ -87,8 +88,5 @@ class GroundTruthEstimator final : public StateEstimator {
   PoseSource source() const override { return PoseSource::GroundTruth; }
   void update(const RobotState& state, const LegContacts& contacts, double dt, BodyEstimate& out) override;
 };
-
-// Roll, pitch, yaw (Z-Y-X Euler angles) of a body -> world rotation.
-void roll_pitch_yaw(const Eigen::Quaterniond& q, double& roll, double& pitch, double& yaw);
 
 }  // namespace quadctl

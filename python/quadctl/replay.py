@@ -178,7 +178,7 @@ def import_mujoco():
 class Model:
     """models/go1/scene.xml in the mujoco wheel, with the qpos addresses of the trunk's free joint and
     of the 12 joints in the log's order (FR, FL, RR, RL x hip, thigh, calf), looked up by name as the
-    C++ backend does (cpp/backends/mujoco_backend.cpp)."""
+    C++ backend does (cpp/backends/mujoco/mujoco_backend.cpp)."""
 
     def __init__(self, width=640, height=480, samples=0):
         mujoco = self.mj = import_mujoco()

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/config.hpp"
+#include "app/model_file.hpp"
 #include "app/source_dir.hpp"
 #include "control/quadruped_controller.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "app/config.hpp"
 #include "app/source_dir.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "control/quadruped_controller.hpp"
 
 namespace quadctl {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "app/config.hpp"
+#include "app/model_file.hpp"
 #include "control/quadruped_controller.hpp"
 #include "controller_rig.hpp"
 #include "mode_table.hpp"

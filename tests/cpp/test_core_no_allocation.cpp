@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "app/allocation_counter.hpp"
+#include "app/model_file.hpp"
 #include "app/source_dir.hpp"
 
 #include <atomic>

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "app/source_dir.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "controller_rig.hpp"
 #include "estimation/leg_inertial_odometry.hpp"
 #include "estimation/state_estimator.hpp"

@@ -1,4 +1,4 @@
-// The SDK's Safety class re-implemented (cpp/backends/go1_safety.hpp): the semantics measured on
+// The SDK's Safety class re-implemented (cpp/backends/go1/go1_safety.hpp): the semantics measured on
 // Unitree's compiled binding (docs/go1-protocol.md §12.1), pinned here on hand-made cases; the
 // random comparison against the SDK itself is tests/python/test_go1_sdk.py.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "app/allocation_counter.hpp"
-#include "backends/go1_safety.hpp"
+#include "backends/go1/go1_safety.hpp"
 
 using namespace quadctl;
 

@@ -1,10 +1,10 @@
-// The simulated Go1 sensors (backends/go1_sensor_model.hpp): ideal changes nothing; a seed gives
+// The simulated Go1 sensors (backends/go1/go1_sensor_model.hpp): ideal changes nothing; a seed gives
 // one sequence; the noise, bias walks, encoder steps, latency, foot counts, contact detector and
 // attitude filter error have the configured statistics; no allocation per tick.
 #include <gtest/gtest.h>
 
 #include "app/allocation_counter.hpp"
-#include "backends/go1_sensor_model.hpp"
+#include "backends/go1/go1_sensor_model.hpp"
 
 #include <cmath>
 #include <cstring>

@@ -12,7 +12,7 @@
 #include "app/allocation_counter.hpp"
 #include "app/config.hpp"
 #include "app/source_dir.hpp"
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 #include "emulator/go1_sport_mode_stand_in.hpp"
 #include "estimation/state_estimator.hpp"
 

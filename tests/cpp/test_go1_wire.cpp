@@ -1,4 +1,4 @@
-// The Go1 wire codec (cpp/backends/go1_wire.hpp) against the protocol's figures
+// The Go1 wire codec (cpp/backends/go1/go1_wire.hpp) against the protocol's figures
 // (docs/go1-protocol.md §4 - §7): the quantisation helpers (scales, truncation toward zero after the
 // float product, float32 q/dq with the stop sentinels exact, saturation where the real wire would
 // wrap), the CRC and its test vectors, LowCmd / LowState round trips, the encoder's clamps, the
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "app/allocation_counter.hpp"
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 
 using namespace quadctl;
 

@@ -9,7 +9,7 @@
 #include "app/allocation_counter.hpp"
 #include "app/config.hpp"
 #include "app/source_dir.hpp"
-#include "backends/go1_high_backend.hpp"
+#include "backends/go1/go1_high_backend.hpp"
 #include "control/high_level_controller.hpp"
 #include "control/quadruped_controller.hpp"
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "app/config.hpp"
+#include "app/model_file.hpp"
 #include "app/source_dir.hpp"
 #include "core/leg_model.hpp"
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 
 using namespace quadctl;
 
@@ -857,7 +857,7 @@ TEST(MujocoBackendNoAllocation, ReadWriteTickDoNotAllocate) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
-// sensors.model go1 (backends/go1_sensor_model.hpp): the same commands give the same physics as an
+// sensors.model go1 (backends/go1/go1_sensor_model.hpp): the same commands give the same physics as an
 // ideal backend (ground truth and torques bit for bit), and the measured fields differ from the
 // truth by what the sensor figures allow; reset() reseeds.
 TEST(MujocoBackendGo1, Go1SensorsMeasureTheSamePhysics) {

@@ -1,4 +1,4 @@
-// The simulated world (backends/sim_world.hpp, docs/terrain-and-pushes.md) on the shipped Go1
+// The simulated world (backends/mujoco/sim_world.hpp, docs/terrain-and-pushes.md) on the shipped Go1
 // scenes: the terrains are where their settings put them (MuJoCo's own ray cast finds their
 // surface), the foot-ground friction and the payload act, and a push gives the impulse F dt.
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 
 #include "app/allocation_counter.hpp"
 #include "app/source_dir.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 
 using namespace quadctl;
 

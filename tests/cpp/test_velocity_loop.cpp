@@ -11,6 +11,7 @@
 #include <string>
 
 #include "app/config.hpp"
+#include "app/model_file.hpp"
 #include "control/quadruped_controller.hpp"
 #include "control/velocity_loop.hpp"
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "app/source_dir.hpp"
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 #include "emulator/go1_emulator.hpp"
 #include "fuzz_check.hpp"
 

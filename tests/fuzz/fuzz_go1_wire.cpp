@@ -1,4 +1,4 @@
-// libFuzzer target: the Go1 wire codec (backends/go1_wire.hpp) on the bytes. The first byte is
+// libFuzzer target: the Go1 wire codec (backends/go1/go1_wire.hpp) on the bytes. The first byte is
 // for the harness: bit 0 set, the LowCmd CRC of the datagram (the rest of the bytes) is made right
 // before decoding (bit 2: in the "encrypted" form), bit 1 set, the LowState CRC; bit 3 the HighCmd
 // CRC (bit 5: encrypted), bit 4 the HighState CRC (encrypted, the only form its decoder takes); so
@@ -23,7 +23,7 @@
 #include <cstring>
 #include <vector>
 
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 #include "fuzz_check.hpp"
 
 namespace {

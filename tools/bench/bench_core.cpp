@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "app/model_file.hpp"
 #include "app/source_dir.hpp"
 #include "core/bezier.hpp"
 #include "core/body_controller.hpp"

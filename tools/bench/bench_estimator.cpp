@@ -9,7 +9,7 @@
 
 #include "app/config.hpp"
 #include "app/source_dir.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "bench_timing.hpp"
 #include "control/quadruped_controller.hpp"
 #include "estimation/leg_inertial_odometry.hpp"

@@ -1,4 +1,4 @@
-// Benchmark of the Go1 wire codec (cpp/backends/go1_wire.hpp): nanoseconds per encode_low_cmd and
+// Benchmark of the Go1 wire codec (cpp/backends/go1/go1_wire.hpp): nanoseconds per encode_low_cmd and
 // per decode_low_state (median of batches), each beside a baseline measured in the same run, a
 // plain memcpy of the same number of bytes, printed as a ratio. Not a test: this machine is shared.
 //   build/bench_go1_wire [--quick]
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 
 #include "bench_timing.hpp"
 

@@ -16,8 +16,9 @@
 #include <vector>
 
 #include "app/config.hpp"
+#include "app/model_file.hpp"
 #include "app/source_dir.hpp"
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 #include "control/quadruped_controller.hpp"
 
 using namespace quadctl;

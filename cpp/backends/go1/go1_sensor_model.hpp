@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <string>
 
-#include "control/robot_io.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -1,4 +1,4 @@
-#include "control/robot_io.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

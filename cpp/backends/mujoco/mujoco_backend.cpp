@@ -1,6 +1,6 @@
-#include "backends/mujoco_backend.hpp"
+#include "backends/mujoco/mujoco_backend.hpp"
 
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 
 #include <Eigen/Dense>
 

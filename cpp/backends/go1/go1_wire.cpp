@@ -1,4 +1,4 @@
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -29,9 +29,9 @@
 #include <cstdint>
 #include <string>
 
-#include "backends/go1_udp_link.hpp"
-#include "backends/go1_wire.hpp"
-#include "control/high_level_io.hpp"
+#include "backends/go1/go1_udp_link.hpp"
+#include "backends/go1/go1_wire.hpp"
+#include "robot/high_level_io.hpp"
 
 namespace quadctl {
 

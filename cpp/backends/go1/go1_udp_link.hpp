@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <string>
 
-#include "control/robot_io.hpp"  // LinkHealth
+#include "robot/robot_io.hpp"  // LinkHealth
 
 namespace quadctl {
 

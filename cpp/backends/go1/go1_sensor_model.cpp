@@ -1,4 +1,4 @@
-#include "backends/go1_sensor_model.hpp"
+#include "backends/go1/go1_sensor_model.hpp"
 
 #include <algorithm>
 #include <cmath>

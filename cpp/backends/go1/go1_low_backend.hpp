@@ -28,10 +28,10 @@
 #include <cstdint>
 #include <string>
 
-#include "backends/go1_safety.hpp"
-#include "backends/go1_udp_link.hpp"
-#include "backends/go1_wire.hpp"
-#include "control/robot_io.hpp"
+#include "backends/go1/go1_safety.hpp"
+#include "backends/go1/go1_udp_link.hpp"
+#include "backends/go1/go1_wire.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 
@@ -109,8 +109,5 @@ class Go1LowBackend : public RobotBackend {
   std::array<uint8_t, kLowCmdLength> tx_{};
   char error_[256] = "";
 };
-
-// t += period [s] (absolute-time pacing with clock_nanosleep).
-void add_period(timespec& t, double period);
 
 }  // namespace quadctl

@@ -17,7 +17,7 @@
 
 #include <array>
 
-#include "backends/go1_wire.hpp"
+#include "backends/go1/go1_wire.hpp"
 
 namespace quadctl {
 

@@ -1,6 +1,7 @@
-#include "backends/go1_low_backend.hpp"
+#include "backends/go1/go1_low_backend.hpp"
 
-#include "backends/go1_sensor_model.hpp"
+#include "backends/go1/go1_sensor_model.hpp"
+#include "common/clock.hpp"
 
 #include <time.h>
 
@@ -25,23 +26,11 @@ constexpr int kModeMismatchTicks = 10;
 
 }  // namespace
 
-void add_period(timespec& t, double period) {
-  t.tv_nsec += static_cast<long>(std::llround(period * 1e9));
-  while (t.tv_nsec >= 1000000000) {
-    t.tv_nsec -= 1000000000;
-    ++t.tv_sec;
-  }
-}
-
 Go1LowBackend::Go1LowBackend(const Go1LowBackendOptions& options) : options_(options) {}
 
 Go1LowBackend::~Go1LowBackend() = default;
 
-double Go1LowBackend::now() const {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
+double Go1LowBackend::now() const { return monotonic_seconds(); }
 
 BackendStatus Go1LowBackend::fail(const char* fmt, ...) {
   va_list args;
@@ -144,8 +133,7 @@ BackendStatus Go1LowBackend::activate() {
   // does not break the run (a reordered or late reply, a busy host): only a silence the running
   // link would call lost does.
   const Go1LowCmd zero_torque;
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec next = monotonic_now();
   const double start = now();
   int fresh = 0;
   double last_new = -1e9;
@@ -164,7 +152,7 @@ BackendStatus Go1LowBackend::activate() {
           static_cast<unsigned long long>(stats_.send_errors));
     if (send(zero_torque) == BackendStatus::Error) return BackendStatus::Error;
     add_period(next, options_.control_period);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    sleep_until(next);
     bool got_new = false;
     if (drain(&got_new) < 0) return BackendStatus::Error;
     if (got_new) {
@@ -335,8 +323,7 @@ BackendStatus Go1LowBackend::deactivate() {
   // Damping for shutdown_damping seconds, then stop (the SDK examples just stop sending).
   Go1LowCmd cmd;
   damping_command(cmd);
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec next = monotonic_now();
   const long periods =
       static_cast<long>(std::ceil(options_.shutdown_damping / options_.control_period - 1e-9));
   BackendStatus status = BackendStatus::Ok;
@@ -344,7 +331,7 @@ BackendStatus Go1LowBackend::deactivate() {
     if (send(cmd) == BackendStatus::Error) status = BackendStatus::Error;
     ++stats_.damping_forced;
     add_period(next, options_.control_period);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    sleep_until(next);
     bool got_new = false;
     drain(&got_new);
   }

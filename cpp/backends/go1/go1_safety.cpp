@@ -1,4 +1,4 @@
-#include "backends/go1_safety.hpp"
+#include "backends/go1/go1_safety.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -20,9 +20,9 @@
 
 #include <mujoco/mujoco.h>
 
-#include "backends/go1_sensor_model.hpp"
-#include "backends/sim_world.hpp"
-#include "control/robot_io.hpp"
+#include "backends/go1/go1_sensor_model.hpp"
+#include "backends/mujoco/sim_world.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 
@@ -65,10 +65,10 @@ struct MujocoBackendOptions {
   double damping_kd = 10.0;
   double contact_threshold = 5.0;  // [N] a foot is in contact above this normal force (stance ~32 N)
   // The sensors read() reports: ideal (the default) = the simulator's exact state, above; go1 =
-  // the measured fields as a Go1 reports them (backends/go1_sensor_model.hpp: foot_force then in
+  // the measured fields as a Go1 reports them (backends/go1/go1_sensor_model.hpp: foot_force then in
   // raw counts and foot_contact from them, contact_threshold unused). reset() reseeds.
   SensorSettings sensors;
-  // The world (backends/sim_world.hpp): with apply_world, `world`'s foot-ground friction, payload
+  // The world (backends/mujoco/sim_world.hpp): with apply_world, `world`'s foot-ground friction, payload
   // and terrain are applied to the loaded scene (whose file must then be the terrain's scene,
   // terrain_scene_path); without, the scene is used as it is (tests' small models).
   bool apply_world = false;

@@ -20,7 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "control/robot_io.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 

@@ -1,4 +1,4 @@
-#include "backends/go1_high_backend.hpp"
+#include "backends/go1/go1_high_backend.hpp"
 
 #include <time.h>
 
@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "backends/go1_low_backend.hpp"  // add_period
+#include "common/clock.hpp"
 
 namespace quadctl {
 
@@ -30,11 +30,7 @@ Go1HighBackend::Go1HighBackend(const Go1HighBackendOptions& options) : options_(
 
 Go1HighBackend::~Go1HighBackend() = default;
 
-double Go1HighBackend::now() const {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
+double Go1HighBackend::now() const { return monotonic_seconds(); }
 
 BackendStatus Go1HighBackend::fail(const char* fmt, ...) {
   va_list args;
@@ -132,8 +128,7 @@ int Go1HighBackend::drain(bool* got_valid) {
 BackendStatus Go1HighBackend::activate() {
   if (!link_.is_open()) return fail("activate before configure");
   Go1HighCmd idle;  // mode 0: the robot stays as it is
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec next = monotonic_now();
   start_time_ = now();
   int valid = 0, refreshed = 0;
   while (valid < options_.start_states || refreshed < 2) {
@@ -153,7 +148,7 @@ BackendStatus Go1HighBackend::activate() {
           options_.robot_port);
     if (send(idle) == BackendStatus::Error) return BackendStatus::Error;
     add_period(next, options_.control_period);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    sleep_until(next);
     bool got = false;
     fresh_ = false;
     if (drain(&got) < 0) return BackendStatus::Error;
@@ -268,8 +263,7 @@ BackendStatus Go1HighBackend::deactivate() {
   stop.mode = down ? last_mode_ : SportCommand::Walk;
   HighLevelCommand stand;
   stand.mode = down ? last_mode_ : SportCommand::Stand;
-  timespec next;
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  timespec next = monotonic_now();
   const long periods = static_cast<long>(std::ceil(options_.shutdown_stop / options_.control_period - 1e-9));
   const uint8_t standing = static_cast<uint8_t>(Go1HighMode::ForceStand);
   BackendStatus status = BackendStatus::Ok;
@@ -280,7 +274,7 @@ BackendStatus Go1HighBackend::deactivate() {
     if (!stopping && i >= 2 * periods && (down || state_.mode == standing)) break;
     if (send(high_cmd(stopping ? stop : stand)) == BackendStatus::Error) status = BackendStatus::Error;
     add_period(next, options_.control_period);
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    sleep_until(next);
     bool got = false;
     drain(&got);
   }

@@ -1,4 +1,4 @@
-#include "backends/sim_world.hpp"
+#include "backends/mujoco/sim_world.hpp"
 
 #include <cmath>
 #include <sstream>

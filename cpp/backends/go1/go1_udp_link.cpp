@@ -1,4 +1,4 @@
-#include "backends/go1_udp_link.hpp"
+#include "backends/go1/go1_udp_link.hpp"
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -12,15 +12,13 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "common/clock.hpp"
+
 namespace quadctl {
 
 namespace {
 
-double realtime_now() {
-  timespec t;
-  clock_gettime(CLOCK_REALTIME, &t);
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
+double realtime_now() { return realtime_seconds(); }
 
 }  // namespace
 

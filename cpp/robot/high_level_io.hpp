@@ -8,7 +8,7 @@
 #include <array>
 #include <cstdint>
 
-#include "control/robot_io.hpp"
+#include "robot/robot_io.hpp"
 
 namespace quadctl {
 
