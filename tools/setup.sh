@@ -20,7 +20,7 @@ repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
 
 # What the build and the tests need on a stock Debian 12, and nothing more (checked with
-# ../shared/tools/fresh-debian12, see the README's development notes):
+# ../shared/tools/fresh-debian12, see docs/development.md):
 #   libqhull-dev             Debian's MuJoCo CMake target names /usr/include/libqhull_r/ without
 #                            depending on it;
 #   libgl-dev libopengl-dev  Debian's mujocoConfig.cmake calls find_dependency(OpenGL) (headers,

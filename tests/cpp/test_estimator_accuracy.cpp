@@ -1,12 +1,12 @@
 // The estimator against MuJoCo's ground truth, closed loop (the controller walks on the estimate,
 // the Go1 sensor model on: noise, biases, drifting attitude, raw foot counts, one tick of
 // latency). Each run lies 2 s, stands up, stands 3 s, then walks 30 s (or stands 60 s). The
-// figures are printed ([estimator] lines; the README's table comes from them) and bounded by the
-// goals of docs/estimation.md: drift <= 1 % of the distance on the lemniscate, RMS velocity error
-// <= 0.03 m/s, path error <= 6 cm.
+// figures are printed ([estimator] lines; docs/estimation.md's table comes from them) and bounded
+// by the goals of docs/estimation.md: drift <= 1 % of the distance on the lemniscate, RMS velocity
+// error <= 0.03 m/s, path error <= 6 cm.
 //
 // CI bounds the figures on the fewest runs that catch a regression (EstimatorAccuracy.*: standing,
-// the lemniscate in both gaits, the trot without foot sensors; 4 runs). The README's whole table
+// the lemniscate in both gaits, the trot without foot sensors; 4 runs). The whole table
 // (12 runs, each still bounded) is EstimatorTable.*, disabled in ctest:
 //     build/test_estimator_accuracy --gtest_also_run_disabled_tests | grep '\[estimator\]'
 

@@ -1,7 +1,8 @@
 // The mode machine as a table: every (mode, request, locomotion phase) against the outcome written
-// out here by hand from the documented behaviour (README "Modes", cpp/control/mode_machine.hpp),
-// not computed from the code under test. The same table is driven through the whole controller in
-// tests/cpp/test_controller.cpp (ModeTableHoldsThroughTheController).
+// out here by hand from the documented behaviour (docs/simulation.md "Modes and faults",
+// cpp/control/mode_machine.hpp), not computed from the code under test. The same table is driven
+// through the whole controller in tests/cpp/test_controller.cpp
+// (ModeTableHoldsThroughTheController).
 #include <gtest/gtest.h>
 
 #include <cstring>

@@ -1,7 +1,7 @@
 // libFuzzer target: the config loader, load_config_from_string() of app/config.hpp, on the bytes
 // as the YAML text, with the repository's models/go1 as the base directory (so the seed corpus'
 // configs name the real URDF and MJCF). A config that passes every check loads the URDF (about a
-// millisecond: see the README's development notes for the cost per input).
+// millisecond: see docs/development.md, "Fuzzing", for the cost per input).
 // Invariants: it returns a config or throws std::runtime_error starting "config '<source>': "
 // (never a YAML or other exception, never a crash); a returned config has its model loaded, its
 // settings pass validate() again, and its path passes the bridge's path check.

@@ -1,5 +1,6 @@
-# The README's robustness table (issue 14): the trot at 0.2 m/s in command mode over terrain and
-# through a lateral push, the paper's law against ours, 20 seeded trials a cell.
+# The robustness table of docs/terrain-and-pushes.md (issue 14): the trot at 0.2 m/s in command
+# mode over terrain and through a lateral push, the paper's law against ours, 20 seeded trials a
+# cell.
 #   .venv/bin/python -m quadctl sweep tools/sweeps/robustness.yaml         # 240 runs
 # law paper: the paper's chain open loop (velocity_loop and recovery off); ours: the defaults.
 # case: flat ground; a 5 cm step (a box 1 m long: up, then down); a 10 deg ramp (then a plateau);
