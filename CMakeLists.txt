@@ -78,6 +78,8 @@ if(QUADCTL_PYTHON_MODULE)
 endif()
 if(NOT QUADCTL_FUZZ)
   find_package(GTest REQUIRED)
+  find_package(CLI11 2.1 REQUIRED)           # the command line (libcli11-dev)
+  find_package(nlohmann_json 3.11 REQUIRED)  # the run summary's JSON (nlohmann-json3-dev)
 endif()
 find_package(yaml-cpp REQUIRED)
 
@@ -175,9 +177,16 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
   add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp
               ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
-  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp ${CMAKE_SOURCE_DIR}/cpp/app/emulate_go1.cpp)
-  target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_source_dir quadctl_loop quadctl_app
-                                        quadctl_backends quadctl_comm quadctl_emulator)
+  # a controller run (start-up, summary) and the subcommands (app/commands/), without main: the tests
+  # of the command line link it too
+  file(GLOB QUADCTL_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/app/commands/*.cpp)
+  add_library(quadctl_run STATIC ${CMAKE_SOURCE_DIR}/cpp/app/cli.cpp ${CMAKE_SOURCE_DIR}/cpp/app/run_options.cpp
+              ${CMAKE_SOURCE_DIR}/cpp/app/run_controller.cpp ${CMAKE_SOURCE_DIR}/cpp/app/run_summary.cpp
+              ${CMAKE_SOURCE_DIR}/cpp/app/check_offsets.cpp ${QUADCTL_COMMAND_SOURCES})
+  target_link_libraries(quadctl_run PUBLIC quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator
+                                           quadctl_source_dir CLI11::CLI11 nlohmann_json::nlohmann_json)
+  add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp)
+  target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_run)
 endif()
 
 # --- Python module quadctl._core, written next to the package sources -------------------------

@@ -36,6 +36,7 @@ cd "$repo"
 debs=(build-essential cmake pkg-config
       libeigen3-dev liburdfdom-dev liburdfdom-headers-dev
       liblcm-dev liblcm-bin libmujoco-dev libqhull-dev libgl-dev libopengl-dev libyaml-cpp-dev
+      libcli11-dev nlohmann-json3-dev
       libgtest-dev python3-dev python3-venv iproute2 util-linux
       libegl1 libegl-mesa0 libgl1-mesa-dri)
 [ "$with_test" = 1 ] && debs+=(ccache)        # every build compiles through it when present (CMakeLists.txt)

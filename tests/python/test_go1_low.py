@@ -116,7 +116,7 @@ def run_pair(netns, tmp_path, name, emu_args=(), go1_args=(), timeout=120, durin
     (["--robot-ip", "10.0.0.1"], "refused: QUADCTL_TEST or CI is set"),
     (["--robot-ip", "not-an-ip"], "is not an IPv4 address"),
     (["--robot-ip", "127.0.0.1", "--start", "walk"], "the gait never starts by itself"),
-    (["--robot-ip", "127.0.0.1", "--standing"], "are sim options"),
+    (["--robot-ip", "127.0.0.1", "--standing"], "--standing is an option of sim, not of go1-low"),
     (["--robot-ip", "127.0.0.1", "--set", "sensors.model=go1"], "sensors.model=go1 refused: the robot has real"),
     (["--robot-ip", "127.0.0.1", "--rate", "300"], "expected 1000 or 500"),
     (["--robot-ip", "127.0.0.1", "--power-level", "11"], "expected 1..10"),
@@ -131,7 +131,7 @@ def test_go1_low_refuses_with_a_message(netns, args, text):
 def test_robot_options_are_refused_by_sim():
     r = subprocess.run([QUADCTL, "sim", "--no-lcm", "--robot-ip", "127.0.0.1"], env=ENV, capture_output=True,
                        text=True, timeout=30)
-    assert r.returncode == 2 and "are robot options (go1-low, go1-high)" in r.stderr, r.stderr
+    assert r.returncode == 2 and "--robot-ip is an option of go1-low, go1-high, not of sim" in r.stderr, r.stderr
 
 
 def test_start_up_fails_when_no_robot_answers(netns, tmp_path):

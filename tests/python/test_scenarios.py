@@ -322,18 +322,6 @@ def test_missing_model_file_is_named(quadctl, tmp_path, repo):
     assert "model.urdf: model file" in r.stderr and "missing.urdf" in r.stderr
 
 
-def test_help_lists_every_option(quadctl, repo):
-    r = subprocess.run([str(quadctl), "--help"], capture_output=True, text=True)
-    assert r.returncode == 0
-    # every option the parser accepts (read from its source) is explained in --help
-    import re
-    source = (repo / "cpp/app/main.cpp").read_text()
-    accepted = set(re.findall(r'a == "(--[a-z-]+)"', source))
-    assert len(accepted) >= 20
-    documented = set(re.findall(r"^\s+(?:-h, )?(--[a-z-]+)", r.stdout, re.M))
-    assert accepted <= documented, f"not in --help: {sorted(accepted - documented)}"
-
-
 def test_quoted_number_in_a_config_file_is_rejected(quadctl, tmp_path, repo):
     cfg = (repo / "models/go1/quadctl.yaml").read_text()
     assert "occupancy: 0.8" in cfg

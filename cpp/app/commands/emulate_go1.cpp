@@ -1,6 +1,6 @@
 // quadctl emulate-go1: options, the UDP socket, the two clocks (--lockstep, --realtime), the record
 // writer, the ground-truth publisher and the summary around Go1Emulator (docs/go1-emulator.md).
-#include "app/emulate_go1.hpp"
+#include "app/commands/commands.hpp"
 #include "app/source_dir.hpp"
 
 #include <arpa/inet.h>
@@ -925,12 +925,30 @@ int run(const Options& o) {
 }  // namespace
 }  // namespace quadctl
 
-int emulate_go1_main(int argc, char** argv) {
-  const quadctl::Options o = quadctl::parse(argc, argv);
-  try {
-    return quadctl::run(o);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "quadctl emulate-go1: %s\n", e.what());
-    return 2;
-  }
+namespace quadctl {
+
+// Its options are still read by its own parser (parse(), above): the subcommand hands them over.
+void add_emulate_go1_command(CLI::App& app, CommandRunner& run) {
+  CLI::App* sub =
+      app.add_subcommand("emulate-go1", "the Go1's motor board (or its sport mode) on UDP, emulated in "
+                                        "MuJoCo; quadctl emulate-go1 --help for its options");
+  sub->set_help_flag();  // its own --help
+  sub->prefix_command();
+  sub->callback([sub, &run] {
+    run = [sub] {
+      std::vector<std::string> args = {"quadctl", "emulate-go1"};
+      for (const std::string& a : sub->remaining()) args.push_back(a);
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      const Options o = parse(static_cast<int>(argv.size()), argv.data());
+      try {
+        return quadctl::run(o);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "quadctl emulate-go1: %s\n", e.what());
+        return 2;
+      }
+    };
+  });
 }
+
+}  // namespace quadctl

@@ -1,0 +1,116 @@
+#include "app/cli.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "app/commands/commands.hpp"
+#include "app/config.hpp"
+
+namespace quadctl::cli {
+
+void refuse(const std::string& what) { throw UsageError(what); }
+
+double number(const std::string& option, const std::string& text) {
+  double x = 0.0;
+  if (!parse_decimal(text, x))
+    refuse(option + ": expected a number, got '" + text + "' (decimal notation, finite)");
+  return x;
+}
+
+long whole_number(const std::string& option, const std::string& text, double lo, double hi,
+                  const std::string& expected) {
+  const double x = number(option, text);
+  if (x != std::floor(x) || x < lo || x > hi)
+    refuse(option + ": expected " + (expected.empty() ? std::string("a whole number") : expected) +
+           ", got '" + text + "'");
+  return static_cast<long>(x);
+}
+
+CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& out, const std::string& type,
+                      const std::string& help) {
+  return app.add_option(name, out, help)->type_name(type);
+}
+
+CLI::Option* add_number(CLI::App& app, const std::string& name, double& out, const std::string& type,
+                        const std::string& help) {
+  return app
+      .add_option_function<std::string>(
+          name, [name, &out](const std::string& v) { out = number(name, v); }, help)
+      ->type_name(type);
+}
+
+CLI::Option* add_each(CLI::App& app, const std::string& name, std::function<void(const std::string&)> each,
+                      const std::string& type, const std::string& help) {
+  return app.add_option(name, help)
+      ->type_name(type)
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->each(std::move(each));
+}
+
+namespace {
+
+// "--robot-ip is an option of go1-low, go1-high, not of sim" when the unexpected `arg` is an
+// option of other subcommands; "" otherwise.
+std::string home_of(const CLI::App& app, const CLI::App& sub, const std::string& arg) {
+  const std::string name = arg.substr(0, arg.find('='));
+  if (name.rfind("--", 0) != 0) return "";
+  std::string homes;
+  for (const CLI::App* other : app.get_subcommands([](const CLI::App*) { return true; }))
+    if (other->get_option_no_throw(name) != nullptr) homes += (homes.empty() ? "" : ", ") + other->get_name();
+  return homes.empty() ? "" : name + " is an option of " + homes + ", not of " + sub.get_name();
+}
+
+}  // namespace
+
+int parse(CLI::App& app, int argc, char** argv) {
+  std::string what;
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    what = e.what();
+  } catch (const UsageError& e) {  // a value read by an option's callback
+    what = e.what();
+  }
+  const std::vector<CLI::App*> chosen = app.get_subcommands();
+  std::string command = "quadctl";
+  if (chosen.empty() && argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    what = std::string("unknown command '") + argv[1] + "' (expected " + names + ")";
+  }
+  for (const CLI::App* sub : chosen) {
+    command += " " + sub->get_name();
+    for (const std::string& extra : sub->remaining())
+      if (const std::string home = home_of(app, *sub, extra); !home.empty()) what = home;
+  }
+  std::fprintf(stderr, "%s: %s\n(%s --help for the options)\n", command.c_str(), what.c_str(),
+               command.c_str());
+  return 2;
+}
+
+int run_command(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {  // UsageError or a start-up failure: nothing ran
+    std::fprintf(stderr, "quadctl: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace quadctl::cli
+
+namespace quadctl {
+
+CLI::App* add_subcommand(CLI::App& app, const std::string& name, const std::string& description) {
+  CLI::App* sub = app.add_subcommand(name, description);
+  sub->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // a later one wins
+  sub->get_formatter()->column_width(30);
+  return sub;
+}
+
+}  // namespace quadctl
