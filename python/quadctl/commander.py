@@ -71,10 +71,10 @@ def instance_of(channel, data):
     """The `instance` id of one message a controller published on `channel`, or None when it is not
     that channel's type (another build's message). Cheap enough for 1 kHz: the fingerprint and the
     last 8 bytes (`instance` is the last field of every published type, lcm_types/)."""
-    from quadctl.msgs import quadctl_lcm as t
-    cls = {ch.CONTROLLER_STATE: t.controller_state_t, ch.ROBOT_STATE: t.robot_state_t,
-           ch.ESTIMATE: t.body_estimate_t, ch.TIMING: t.timing_t, ch.STATUS: t.status_t,
-           ch.LINK: t.link_health_t}[channel]
+    from quadctl import lcm_log
+    if channel not in ch.PUBLISHED_CHANNELS:
+        raise KeyError(channel)
+    cls = lcm_log.message_types()[channel]
     if len(data) < 16 or data[:8] != cls._get_packed_fingerprint():
         return None
     return int.from_bytes(data[-8:], "big", signed=True)

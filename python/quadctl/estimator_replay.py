@@ -19,6 +19,7 @@ import sys
 import numpy as np
 
 from . import lcm_channels as ch
+from . import lcm_log
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
@@ -34,14 +35,9 @@ def ticks(path):
     tick's robot state before its controller state, and the estimate follows the controller state,
     so each estimate pairs with the robot state logged last; their utime must agree (ValueError
     otherwise: a decimated log cannot be replayed)."""
-    import lcm
-
     from .msgs.quadctl_lcm import body_estimate_t, robot_state_t
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"LCM log '{path}' does not exist")
     state, last_tick = None, None
-    for ev in lcm.EventLog(str(path), "r"):
+    for ev in lcm_log.events(path, (ch.ROBOT_STATE, ch.ESTIMATE)):
         if ev.channel == ch.ROBOT_STATE:
             state = robot_state_t.decode(ev.data)
             state.foot_contact = list(state.foot_contact)  # lcm-gen decodes boolean arrays as map objects

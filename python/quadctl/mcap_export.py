@@ -41,11 +41,11 @@ JOINTS = ("hip", "thigh", "calf")  # q[3 * leg + joint], docs/design.md §6; nam
 WORLD_FRAME = "world"
 TRANSFORMS_TOPIC, FEET_TOPIC, LOG_TOPIC = "/transforms", "/feet", "/log"
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"  # the topic Foxglove's URDF layer reads the robot from
-_LCM_MAGIC = b"\xed\xa1\xda\x01"
 
 
 class ExportError(ValueError):
-    """Bad input (file, log, URDF, message definition): the message names it."""
+    """Bad input (the MCAP file, the URDF, a message definition): the message names it. A bad LCM
+    log raises lcm_log's errors."""
 
 
 def _obj(props, description=""):
@@ -54,53 +54,8 @@ def _obj(props, description=""):
 
 # ---- JSON Schemas of the LCM types ----------------------------------------------------------------
 
-# The fields whose values are a type's constants: (type, field) -> (type holding them, prefix,
-# constants that are not values of the field). The same tables as lcm_names.py.
-ENUM_FIELDS = {
-    ("controller_state_t", "mode"): ("controller_state_t", "MODE_", ()),
-    ("controller_state_t", "gait"): ("controller_state_t", "GAIT_", ()),
-    ("controller_state_t", "velocity_source"): ("controller_state_t", "SOURCE_", ()),
-    ("status_t", "severity"): ("status_t", "", ()),
-    ("status_t", "mode"): ("controller_state_t", "MODE_", ()),
-    ("body_estimate_t", "status"): ("body_estimate_t", "STATUS_", ()),
-    ("mode_command_t", "mode"): ("mode_command_t", "", ()),
-    ("path_command_t", "type"): ("path_command_t", "", ("MAX_WAYPOINTS",)),
-}
 _INTEGER_RANGES = {"int8_t": (-2**7, 2**7 - 1), "int16_t": (-2**15, 2**15 - 1), "int32_t": (-2**31, 2**31 - 1),
                    "int64_t": (-2**63, 2**63 - 1), "byte": (0, 255)}
-
-
-def parse_lcm(text, name):
-    """(comment before the struct, [(type, field, [dims: int or field name], comment)], {constant:
-    value}) of one struct of an .lcm file."""
-    head, _, rest = text.partition("struct " + name)
-    if not rest:
-        raise ExportError(f"lcm_types/{name}.lcm: no 'struct {name}'")
-    intro = " ".join(line.strip()[2:].strip() for line in head.splitlines() if line.strip().startswith("//"))
-    body = rest[rest.index("{") + 1:rest.rindex("}")]
-    fields, consts = [], {}
-    # each declaration with the // comment that follows it on its line
-    for decl, comment in re.findall(r"([^;]*);[ \t]*(?://([^\n]*))?", _drop_own_line_comments(body)):
-        decl = " ".join(decl.split())
-        if not decl:
-            continue
-        if decl.startswith("const "):
-            _, ctype, assigns = decl.split(" ", 2)
-            for a in assigns.split(","):
-                k, v = (s.strip() for s in a.split("="))
-                consts[k] = int(v, 0)
-            continue
-        m = re.fullmatch(r"(\w+) (\w+)((?: ?\[ ?\w+ ?\])*)", decl)
-        if not m:
-            raise ExportError(f"lcm_types/{name}.lcm: cannot read the declaration '{decl}'")
-        dims = [int(d) if d.isdigit() else d for d in re.findall(r"\[ ?(\w+) ?\]", m.group(3))]
-        fields.append((m.group(1), m.group(2), dims, (comment or "").strip()))
-    return intro, fields, consts
-
-
-def _drop_own_line_comments(body):
-    """The struct body without the comment lines that stand alone (section headings)."""
-    return "\n".join(line for line in body.splitlines() if not line.strip().startswith("//"))
 
 
 def _scalar_schema(lcm_type):
@@ -116,12 +71,6 @@ def _scalar_schema(lcm_type):
         lo, hi = _INTEGER_RANGES[lcm_type]
         return {"type": "integer", "minimum": lo, "maximum": hi}
     raise ExportError(f"LCM type '{lcm_type}' has no JSON Schema here")
-
-
-def _values(consts, prefix, exclude):
-    """[(value, name)] of the constants named PREFIX* (the name lower case without the prefix)."""
-    return [(v, k[len(prefix):].lower()) for k, v in sorted(consts.items(), key=lambda kv: kv[1])
-            if k.startswith(prefix) and k not in exclude]
 
 
 # Types whose enum fields the controller itself writes: their values are always one of the constants,
@@ -144,15 +93,12 @@ def json_schema(name, lcm_dir=LCM_TYPES):
     that turns lcm's decoded value into the schema's}) for the fields whose value changes form:
     boolean arrays (lcm's decoder gives a map) and [n][3] arrays, whose rows become {x, y, z}
     objects (Foxglove's JSON Schema reader has no arrays of arrays)."""
+    from . import lcm_names
     definitions = {}
 
     def read(type_name):
         if type_name not in definitions:
-            path = pathlib.Path(lcm_dir) / f"{type_name}.lcm"
-            try:
-                definitions[type_name] = parse_lcm(path.read_text(), type_name)
-            except OSError as exc:
-                raise ExportError(f"message definition {path}: {exc.strerror or exc}") from None
+            definitions[type_name] = lcm_log.definition(type_name, lcm_dir)
         return definitions[type_name]
 
     intro, fields, consts = read(name)
@@ -160,9 +106,9 @@ def json_schema(name, lcm_dir=LCM_TYPES):
     for lcm_type, field, dims, comment in fields:
         s = _scalar_schema(lcm_type)
         text = comment
-        if (name, field) in ENUM_FIELDS:
-            owner, prefix, exclude = ENUM_FIELDS[(name, field)]
-            values = _values(read(owner)[2], prefix, exclude)
+        if (name, field) in lcm_names.ENUM_FIELDS:
+            owner = lcm_names.ENUM_FIELDS[(name, field)][0]
+            values = lcm_names.named(read(owner)[2], name, field).items()
             text = f"{text}; values: {', '.join(f'{v} = {n}' for v, n in values)}".lstrip("; ")
             if name in _ENUMS_AS_ONE_OF:
                 s = {"oneOf": [{"title": n, "const": v} for v, n in values]}
@@ -199,13 +145,10 @@ def json_schema(name, lcm_dir=LCM_TYPES):
 
 def lcm_types():
     """{channel: generated LCM class} of every channel quadctl writes or reads."""
-    from .msgs import quadctl_lcm as t
-    return {**lcm_log._types(), ch.LINK: t.link_health_t}
+    return lcm_log.message_types()
 
 
 # ---- Foxglove's well-known types, as JSON Schemas (docs.foxglove.dev, "Message schemas") -------
-
-
 
 _NUM = {"type": "number"}
 _TIME = _obj({"sec": {"type": "integer", "minimum": 0}, "nsec": {"type": "integer", "minimum": 0,
@@ -339,19 +282,6 @@ def to_json(d):
     return orjson.dumps(d)
 
 
-def check_log(path):
-    """Refuses what is not an LCM log with events: missing, empty, or not starting with an event."""
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise ExportError(f"LCM log '{path}' does not exist")
-    with open(path, "rb") as f:
-        head = f.read(4)
-    if not head:
-        raise ExportError(f"LCM log '{path}' is empty")
-    if head != _LCM_MAGIC:
-        raise ExportError(f"'{path}' is not an LCM log (no LCM event header at its start)")
-
-
 class _Base:
     """Picks the trunk's pose for each robot_state_t: its ground truth when it has one, else the
     estimate of the same tick (the last valid body_estimate_t: a log at a lower --log-rate for the
@@ -381,12 +311,11 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
     """Writes the MCAP file `out` of the LCM log `log`; returns what it wrote: {"channels": {topic:
     messages}, "skipped": {channel: events}, "undecodable": {channel: events}, "base_pose": {source:
     transforms messages}}."""
-    import lcm
     from mcap.writer import CompressionType, Writer
 
     from . import commander
 
-    check_log(log)
+    lcm_log.check_log(log)
     out = pathlib.Path(out)
     if not out.parent.is_dir():
         raise ExportError(f"--mcap {out}: the folder {out.parent} does not exist")
@@ -399,7 +328,7 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
 
     # pass 1: which channels, which controllers (the last 8 bytes of the telemetry, commander.instance_of)
     counts, present, first_time = {}, {}, None
-    for ev in lcm.EventLog(str(log), "r"):
+    for ev in lcm_log.events(log):
         present[ev.channel] = present.get(ev.channel, 0) + 1
         first_time = ev.timestamp if first_time is None else min(first_time, ev.timestamp)
         if ev.channel in ch.PUBLISHED_CHANNELS:
@@ -461,7 +390,7 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
                               publish_time=stamp["sec"] * 1_000_000_000 + stamp["nsec"],
                               sequence=n[TRANSFORMS_TOPIC])
 
-            for ev in lcm.EventLog(str(log), "r"):
+            for ev in lcm_log.events(log):
                 c = ev.channel
                 if c not in chan:
                     continue
@@ -470,8 +399,7 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
                 except Exception:  # noqa: BLE001 - lcm's decoders raise ValueError, struct.error, ...
                     stats["undecodable"][c] = stats["undecodable"].get(c, 0) + 1
                     continue
-                if keep is not None and (getattr(m, "instance", keep) != keep
-                                         or getattr(m, "target", 0) not in (0, keep)):
+                if keep is not None and not lcm_log.addressed_to(m, keep):
                     stats["other_instance"] += 1
                     continue
                 log_time = ev.timestamp * 1000

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import argparse
 import pathlib
-import re
-import struct
 import sys
 
 import numpy as np
@@ -31,177 +29,43 @@ JOINTS = ("hip", "thigh", "calf")
 TORQUE_LIMITS = robot_config.effort_limits()  # hip, thigh, calf [N m], from the URDF
 MAX_POINTS = 20000  # time-series plots are thinned to about this many samples per line
 DPI = 110
-REPO = pathlib.Path(__file__).resolve().parents[2]
-LCM_FILE = REPO / "lcm_types" / "controller_state_t.lcm"
-ESTIMATE_LCM_FILE = REPO / "lcm_types" / "body_estimate_t.lcm"
 
 
-# ---- fast log reading -------------------------------------------------------------------------
-_LCM_MAGIC = 0xEDA1DA01
-_SCALARS = {"int8_t": "i1", "boolean": "i1", "byte": "u1", "int16_t": ">i2", "int32_t": ">i4",
-            "int64_t": ">i8", "float": ">f4", "double": ">f8"}
-
-
-def _scan(path, channels):
-    """{channel: [memoryview of each message's payload]} from an LCM event log, headers only."""
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"LCM log '{path}' does not exist")
-    buf = memoryview(path.read_bytes())
-    out = {c: [] for c in channels}
-    head = struct.Struct(">IqqII")
-    pos, n = 0, len(buf)
-    names: dict[bytes, str] = {}
-    while pos + head.size <= n:
-        magic, _, _, clen, dlen = head.unpack_from(buf, pos)
-        if magic != _LCM_MAGIC:
-            raise ValueError(f"{path}: not an LCM log (bad event header at byte {pos})")
-        pos += head.size
-        if pos + clen + dlen > n:  # the last event was cut short (a killed run): it is dropped
-            break
-        cb = bytes(buf[pos:pos + clen])
-        ch = names.get(cb)
-        if ch is None:
-            ch = names[cb] = cb.decode("utf-8", "replace")
-        pos += clen
-        if ch in out:
-            out[ch].append(buf[pos:pos + dlen])
-        pos += dlen
-    return out
-
-
-def _layout_from_lcm(text):
-    """(numpy structured dtype, big-endian and packed; names of the boolean fields) of a
-    fixed-size LCM struct definition."""
-    body = text[text.index("{") + 1:text.rindex("}")]
-    body = re.sub(r"//[^\n]*", "", body)
-    fields, booleans = [], []
-    for decl in body.split(";"):
-        decl = decl.strip()
-        if not decl or decl.startswith("const"):
-            continue
-        m = re.fullmatch(r"(\w+)\s+(\w+)((?:\s*\[\s*\d+\s*\])*)", decl)
-        if not m or m.group(1) not in _SCALARS:
-            raise ValueError(f"unsupported LCM declaration '{decl}'")
-        dims = tuple(int(x) for x in re.findall(r"\d+", m.group(3)))
-        fields.append((m.group(2), _SCALARS[m.group(1)], dims) if dims else (m.group(2), _SCALARS[m.group(1)]))
-        if m.group(1) == "boolean":
-            booleans.append(m.group(2))
-    return np.dtype(fields), tuple(booleans)
-
-
-def _decode_fixed(raw, cls, lcm_file):
-    """{field: array} of the fixed-size messages `raw` of the generated type `cls`, decoded at once
-    with a structured dtype from its .lcm file and checked against lcm's decoder on the first;
-    lcm's decoder for each message when that fails."""
-    try:
-        dt, booleans = _layout_from_lcm(pathlib.Path(lcm_file).read_text())
-        if any(len(m) != dt.itemsize + 8 for m in raw) or bytes(raw[0][:8]) != cls._get_packed_fingerprint():
-            raise ValueError(f"{cls.__name__} size or fingerprint mismatch")
-        rec = np.frombuffer(b"".join(m[8:] for m in raw), dtype=dt)
-        d = {n: rec[n].astype(bool) if n in booleans else rec[n].astype(rec[n].dtype.newbyteorder("="))
-             for n in dt.names}
-        ref = cls.decode(bytes(raw[0]))
-        for n in dt.names:
-            want = getattr(ref, n)  # lcm-gen decodes boolean arrays as map objects
-            want = list(want) if isinstance(want, map) else want
-            if not np.array_equal(np.asarray(d[n][0]), np.asarray(want), equal_nan=True):
-                raise ValueError(f"{cls.__name__}: layout mismatch at field {n}")
-        return d
-    except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
-        print(f"note: fast reader unavailable ({e}); using lcm's decoder", file=sys.stderr)
-        return lcm_log.stack([cls.decode(bytes(m)) for m in raw])
-
-
+# ---- the log --------------------------------------------------------------------------------------
 def load_log(path, instance=None):
-    """(controller states {field: array, 't': s}, status events [status_t]) in one pass.
+    """(controller states {field: array, 't': s, 'has_ground_truth'}, status events [status_t]) in
+    one pass (lcm_log's reader).
 
     Decodes only the controller_state_t and status_t channels (and body_estimate_t, into
-    d["estimate"] with 't' = utime in seconds, when the log has it); controller_state_t (fixed
-    size) is decoded all at once with a numpy structured dtype built from lcm_types/, checked
-    against lcm's own decoder on the first message (falls back to lcm_log.controller_states
-    otherwise). A log with the telemetry of several controllers (instance ids) raises
-    lcm_log.MixedInstancesError unless `instance` picks one (docs/design.md, "Instances").
+    d["estimate"] with 't' = utime in seconds, when the log has it; the first robot_state_t for
+    'has_ground_truth'); the fixed-size streams all at once (lcm_log.decode_fixed). A log with
+    the telemetry of several controllers (instance ids) raises lcm_log.MixedInstancesError unless
+    `instance` picks one (docs/design.md, "Instances").
     """
     from . import lcm_channels as ch
     from .msgs import quadctl_lcm
-    msgs = _scan(path, (ch.CONTROLLER_STATE, ch.STATUS, ch.ROBOT_STATE, ch.ESTIMATE))
-    status = [quadctl_lcm.status_t.decode(bytes(m)) for m in msgs[ch.STATUS]]
+    msgs = lcm_log.scan(path, (ch.CONTROLLER_STATE, ch.STATUS, ch.ROBOT_STATE, ch.ESTIMATE))
+    status = [quadctl_lcm.status_t.decode(m) for m in msgs[ch.STATUS]]
     raw = msgs[ch.CONTROLLER_STATE]
-    if not raw:
-        lcm_log.pick_instance(_count_ids([], status), instance, f"LCM log '{path}'")
+    d = lcm_log.decode_fixed(raw, quadctl_lcm.controller_state_t) if raw else {}
+    keep = lcm_log.pick_instance(lcm_log.count_ids(d.get("instance", ()), [e.instance for e in status]),
+                                 instance, f"LCM log '{path}'")
+    if not d:
         return {}, status
-    d, status = _load_controller_states(path, msgs, status)
-    keep = lcm_log.pick_instance(_count_ids(d["instance"], status), instance, f"LCM log '{path}'")
+    # A robot run (quadctl go1-low) has no ground truth: its trunk position is unknown, not zero.
+    robot = (quadctl_lcm.robot_state_t.decode(m) for m in msgs[ch.ROBOT_STATE])
     if keep is not None:  # one controller's messages of a mixed log
-        mask = d["instance"] == keep
-        d = {k: v[mask] if isinstance(v, np.ndarray) and v.shape[:1] == mask.shape else v for k, v in d.items()}
+        d = lcm_log.select(d, keep)
         status = [e for e in status if e.instance == keep]
-        robot = [m for m in msgs[ch.ROBOT_STATE] if quadctl_lcm.robot_state_t.decode(bytes(m)).instance == keep]
-        d["has_ground_truth"] = (bool(quadctl_lcm.robot_state_t.decode(bytes(robot[0])).has_ground_truth)
-                                 if robot else True)
+        robot = (m for m in robot if m.instance == keep)
+    first = next(robot, None)
+    d["t"] = d["utime"] * 1e-6
+    d["has_ground_truth"] = bool(first.has_ground_truth) if first is not None else True
     if msgs[ch.ESTIMATE]:  # the controller walked on the estimator
-        est = _decode_fixed(msgs[ch.ESTIMATE], quadctl_lcm.body_estimate_t, ESTIMATE_LCM_FILE)
-        if keep is not None:
-            mask = est["instance"] == keep
-            est = {k: v[mask] for k, v in est.items()}
+        est = lcm_log.select(lcm_log.decode_fixed(msgs[ch.ESTIMATE], quadctl_lcm.body_estimate_t), keep)
         est["t"] = est["utime"] * 1e-6
         if len(est["t"]):
             d["estimate"] = est
-    return d, status
-
-
-def _count_ids(state_ids, status):
-    """{instance id: messages} of the controller states' ids and the status events, in the order
-    first seen."""
-    counts: dict[int, int] = {}
-    ids, first, n = np.unique(np.asarray(state_ids, dtype=np.int64), return_index=True, return_counts=True)
-    for i in np.argsort(first):
-        counts[int(ids[i])] = int(n[i])
-    for e in status:
-        counts[e.instance] = counts.get(e.instance, 0) + 1
-    return counts
-
-
-def _load_controller_states(path, msgs, status):
-    from . import lcm_channels as ch
-    from .msgs import quadctl_lcm
-    raw = msgs[ch.CONTROLLER_STATE]
-    # A robot run (quadctl go1-low) has no ground truth: its trunk position is unknown, not zero.
-    robot = msgs[ch.ROBOT_STATE]
-    ground_truth = bool(quadctl_lcm.robot_state_t.decode(bytes(robot[0])).has_ground_truth) if robot else True
-    cls = quadctl_lcm.controller_state_t
-    booleans = ("support", "contact")
-    try:
-        dt, booleans = _layout_from_lcm(LCM_FILE.read_text())
-        fp = cls._get_packed_fingerprint()
-        if any(len(m) != dt.itemsize + 8 for m in raw) or bytes(raw[0][:8]) != fp:
-            raise ValueError("controller_state_t size or fingerprint mismatch")
-        blob = b"".join(m[8:] for m in raw)
-        rec = np.frombuffer(blob, dtype=dt)
-        d = {}
-        for name in dt.names:
-            a = rec[name]
-            if name in booleans:
-                a = a.astype(bool)
-            else:
-                a = a.astype(a.dtype.newbyteorder("="))
-            d[name] = a
-        ref = cls.decode(bytes(raw[0]))
-        for name in dt.names:  # cross-check the layout on the first message
-            want = np.asarray(list(getattr(ref, name)) if name in booleans else getattr(ref, name))
-            if not np.array_equal(np.asarray(d[name][0]).astype(want.dtype), want):
-                raise ValueError(f"layout mismatch at field {name}")
-    except (OSError, ValueError) as e:  # pragma: no cover - generated types changed
-        print(f"note: fast reader unavailable ({e}); using lcm's decoder", file=sys.stderr)
-        d = lcm_log.controller_states(path, instance=lcm_log.ALL)
-        for name in booleans:
-            if name in d:
-                d[name] = np.array([list(v) for v in d[name]], dtype=bool)
-        d["has_ground_truth"] = ground_truth
-        return d, status
-    d["t"] = d["utime"] * 1e-6
-    d["has_ground_truth"] = ground_truth
     return d, status
 
 

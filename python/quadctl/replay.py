@@ -61,35 +61,23 @@ def load(path, instance=None):
     """{'controller': {field: array}, 'robot': {...}, 'estimate': {...} or None} of a log, each with
     't' = utime in seconds. ReplayError when the log lacks robot_state_t or controller_state_t."""
     from . import lcm_channels as ch
-    from . import plot_log
     from .msgs import quadctl_lcm
-    msgs = plot_log._scan(path, (ch.CONTROLLER_STATE, ch.ROBOT_STATE, ch.ESTIMATE))
-    for channel, name in ((ch.CONTROLLER_STATE, "controller_state_t"), (ch.ROBOT_STATE, "robot_state_t")):
+    streams = {"controller": (ch.CONTROLLER_STATE, quadctl_lcm.controller_state_t),
+               "robot": (ch.ROBOT_STATE, quadctl_lcm.robot_state_t),
+               "estimate": (ch.ESTIMATE, quadctl_lcm.body_estimate_t)}
+    msgs = lcm_log.scan(path, [c for c, _ in streams.values()])
+    for key in ("controller", "robot"):
+        channel, cls = streams[key]
         if not msgs[channel]:
-            raise ReplayError(f"LCM log '{path}' has no {name} messages ({channel}): the replay needs "
+            raise ReplayError(f"LCM log '{path}' has no {cls.__name__} messages ({channel}): the replay needs "
                               "the joint angles and the controller's telemetry")
-    out = {
-        "controller": plot_log._decode_fixed(msgs[ch.CONTROLLER_STATE], quadctl_lcm.controller_state_t,
-                                             REPO / "lcm_types" / "controller_state_t.lcm"),
-        "robot": plot_log._decode_fixed(msgs[ch.ROBOT_STATE], quadctl_lcm.robot_state_t,
-                                        REPO / "lcm_types" / "robot_state_t.lcm"),
-        "estimate": (plot_log._decode_fixed(msgs[ch.ESTIMATE], quadctl_lcm.body_estimate_t,
-                                            REPO / "lcm_types" / "body_estimate_t.lcm")
-                     if msgs[ch.ESTIMATE] else None),
-    }
-    counts: dict[int, int] = {}
-    for d in out.values():
-        if d is not None:
-            ids, n = np.unique(d["instance"], return_counts=True)
-            for i, k in zip(ids, n):
-                counts[int(i)] = counts.get(int(i), 0) + int(k)
+    out = {key: lcm_log.decode_fixed(msgs[c], cls) if msgs[c] else None for key, (c, cls) in streams.items()}
+    counts = lcm_log.count_ids(*(d["instance"] for d in out.values() if d is not None))
     keep = lcm_log.pick_instance(counts, instance, f"LCM log '{path}'")
     for key, d in out.items():
         if d is None:
             continue
-        if keep is not None:
-            mask = d["instance"] == keep
-            d = {k: v[mask] for k, v in d.items()}
+        d = lcm_log.select(d, keep)
         d["t"] = d["utime"] * 1e-6
         out[key] = d if len(d["t"]) else None
     for key in ("controller", "robot"):

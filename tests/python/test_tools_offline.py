@@ -253,6 +253,38 @@ def test_a_log_cut_short_loads_fast_without_its_last_event(trot, tmp_path, capsy
     np.testing.assert_array_equal(d2["foot"], d["foot"][:n])
 
 
+def _event_starts(raw):
+    """Byte offsets of the events of an LCM log, walked here from the format (not lcm_log)."""
+    starts, pos = [], 0
+    while pos + 28 <= len(raw):
+        assert raw[pos:pos + 4] == b"\xed\xa1\xda\x01"
+        starts.append(pos)
+        pos += 28 + int.from_bytes(raw[pos + 20:pos + 24], "big") + int.from_bytes(raw[pos + 24:pos + 28], "big")
+    return starts
+
+
+@pytest.mark.parametrize("damage", ["header", "channel_length", "garbage_at_the_end"])
+def test_a_corrupt_log_is_an_error_naming_the_byte_for_every_reader(damage, trot, tmp_path):
+    """lcm's EventLog stops (or skips bytes) at a damaged event; lcm_log's reader says where."""
+    from quadctl import estimator_replay, replay
+    raw = bytearray(trot[0].read_bytes())
+    at = _event_starts(raw)[len(_event_starts(raw)) // 2]
+    if damage == "header":
+        raw[at:at + 4] = bytes(4)
+    elif damage == "channel_length":
+        raw[at + 20:at + 24] = (5000).to_bytes(4, "big")
+    else:
+        at = len(raw)
+        raw += b"not an event" * 4
+    bad = tmp_path / "bad.lcm"
+    bad.write_bytes(bytes(raw))
+    readers = (plot_log.load_log, lcm_log.read_messages, replay.load, lambda p: list(estimator_replay.ticks(p)))
+    for read in readers:
+        with pytest.raises(lcm_log.LogError, match=f"is corrupt: no .* at byte {at}$"):
+            read(bad)
+    _one_line_error(_tool("plot", bad, "--out", tmp_path), f"at byte {at}")
+
+
 # ---- report -------------------------------------------------------------------------------------
 def _images(html):
     imgs = re.findall(r"src='data:image/png;base64,([A-Za-z0-9+/=]+)'", html)
