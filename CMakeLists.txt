@@ -174,8 +174,8 @@ add_library(quadctl_allocation_counter OBJECT ${CMAKE_SOURCE_DIR}/cpp/app/alloca
 target_include_directories(quadctl_allocation_counter PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 if(TARGET quadctl_backends AND TARGET quadctl_comm)
   # the 1 kHz loop against RobotBackend (thread_allocations() comes from the executable)
-  add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp
-              ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
+  add_library(quadctl_loop STATIC ${CMAKE_SOURCE_DIR}/cpp/app/loop_parts.cpp
+              ${CMAKE_SOURCE_DIR}/cpp/app/control_loop.cpp ${CMAKE_SOURCE_DIR}/cpp/app/high_level_loop.cpp)
   target_link_libraries(quadctl_loop PUBLIC quadctl_control quadctl_comm)
   # a controller run (start-up, summary) and the subcommands (app/commands/), without main: the tests
   # of the command line link it too
