@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
+#include <sstream>
 
 #include "app/commands/commands.hpp"
 #include "app/config.hpp"
@@ -106,10 +108,53 @@ int run_command(const std::function<int()>& body) {
 
 namespace quadctl {
 
+namespace {
+
+// `text` broken into lines of at most `width` characters at spaces.
+std::string wrap(const std::string& text, std::size_t width) {
+  std::string out, line;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    std::size_t end = text.find(' ', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(start, end - start);
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out += line + "\n";
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    start = end + 1;
+  }
+  return out + line;
+}
+
+constexpr std::size_t kNameColumn = 30, kHelpWidth = 100;
+
+// CLI11's help with the descriptions wrapped to the terminal's usual width.
+class WrappingFormatter : public CLI::Formatter {
+ public:
+  WrappingFormatter() { column_width(kNameColumn); }
+  std::string make_option_desc(const CLI::Option* opt) const override {
+    return wrap(CLI::Formatter::make_option_desc(opt), kHelpWidth - kNameColumn);
+  }
+  std::string make_description(const CLI::App* app) const override {
+    return wrap(app->get_description(), kHelpWidth) + "\n";
+  }
+  std::string make_subcommand(const CLI::App* sub) const override {
+    std::stringstream out;
+    CLI::detail::format_help(out, sub->get_name(), wrap(sub->get_description(), kHelpWidth - kNameColumn),
+                             kNameColumn);
+    return out.str();
+  }
+};
+
+}  // namespace
+
+std::shared_ptr<CLI::Formatter> help_formatter() { return std::make_shared<WrappingFormatter>(); }
+
 CLI::App* add_subcommand(CLI::App& app, const std::string& name, const std::string& description) {
   CLI::App* sub = app.add_subcommand(name, description);
   sub->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // a later one wins
-  sub->get_formatter()->column_width(30);
   return sub;
 }
 

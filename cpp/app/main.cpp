@@ -33,7 +33,7 @@ constexpr Command kCommands[] = {
 int main(int argc, char** argv) {
   CLI::App app(kAbout, "quadctl");
   app.require_subcommand(1);
-  app.get_formatter()->column_width(30);
+  app.formatter(quadctl::help_formatter());
   quadctl::CommandRunner run;
   for (const Command& c : kCommands) c.add(app, run);
   if (const int rc = quadctl::cli::parse(app, argc, argv); rc >= 0) return rc;

@@ -240,4 +240,18 @@ void finish_run_options(const CLI::App& app, RunOptions& o) {
                    [](const TrunkPush& x, const TrunkPush& y) { return x.time < y.time; });
 }
 
+CLI::App* add_run_command(CLI::App& app, CommandRunner& run, const std::string& name,
+                          const std::string& description, std::shared_ptr<RunOptions> o,
+                          int (*body)(const RunOptions&)) {
+  CLI::App* sub = add_subcommand(app, name, description);
+  add_run_options(*sub, *o);
+  sub->callback([o, sub, body, &run] {
+    run = [o, sub, body] {
+      finish_run_options(*sub, *o);
+      return body(*o);
+    };
+  });
+  return sub;
+}
+
 }  // namespace quadctl

@@ -7,11 +7,13 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "app/control_loop.hpp"  // TrunkPush, ModeRequest
+#include "app/commands/commands.hpp"
+#include "app/loop_parts.hpp"  // TrunkPush, ModeRequest
 
 namespace quadctl {
 
@@ -65,5 +67,12 @@ void add_link_options(CLI::App& app, RunOptions& o, const std::string& rates, co
 // the pushes sorted by time. Throws cli::UsageError.
 // `app`: the parsed subcommand (--set, --gait and --terrain are applied in the order given).
 void finish_run_options(const CLI::App& app, RunOptions& o);
+
+// The subcommand of a controller run: declares the options every run has on it (the command adds
+// its own on the returned subcommand); once it is the one parsed, `run` finishes the options
+// (finish_run_options) and calls `body`.
+CLI::App* add_run_command(CLI::App& app, CommandRunner& run, const std::string& name,
+                          const std::string& description, std::shared_ptr<RunOptions> o,
+                          int (*body)(const RunOptions&));
 
 }  // namespace quadctl

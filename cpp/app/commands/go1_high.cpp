@@ -81,15 +81,15 @@ void add_go1_high_command(CLI::App& app, CommandRunner& run) {
   o->rate = 500;
   o->link_timeout = 0.1;
   o->state_timeout = 0.15;
-  CLI::App* sub = add_subcommand(
-      app, "go1-high",
+  CLI::App* sub = add_run_command(
+      app, run, "go1-high",
       "The Go1's own trot steered by our body controller (docs/real-robot.md, \"The high level\"): Unitree's "
       "sport mode walks, quadctl's body controller (Eq. 43-47) sends the body twist as HighCmd velocity "
       "walking; pose and velocity are the robot's own odometry (HighState). Walk and trot requests both ask "
       "for its trot. On exit: zero velocity for 0.5 s and the stand until the robot reports it (0.5 to 2.5 "
       "s; "
-      "a robot standing down or damped keeps that command for 1 s).");
-  add_run_options(*sub, *o);
+      "a robot standing down or damped keeps that command for 1 s).",
+      o, run_go1_high);
   add_link_options(
       *sub, *o, "1000, 500 (default: the SDK's walking example) or 250",
       "no valid HighState for S seconds -> link_lost: the robot stops (zero velocity for 1 s), then "
@@ -99,12 +99,6 @@ void add_go1_high_command(CLI::App& app, CommandRunner& run) {
       "HighState content not refreshed for S seconds (the robot refreshes it at ~50 Hz) -> "
       "stale_state: stop, then stand; fresh again after 10 timely refreshes (default 0.15: longer "
       "than --link-timeout, so silence is link_lost)");
-  sub->callback([o, sub, &run] {
-    run = [o, sub] {
-      finish_run_options(*sub, *o);
-      return run_go1_high(*o);
-    };
-  });
 }
 
 }  // namespace quadctl

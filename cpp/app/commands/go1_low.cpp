@@ -61,15 +61,15 @@ void add_go1_low_command(CLI::App& app, CommandRunner& run) {
   o->power_level = 6;
   o->link_timeout = 0.015;
   CLI::App* sub =
-      add_subcommand(app, "go1-low",
-                     "The real Go1 at the low level (docs/real-robot.md); try it on the emulator first "
-                     "(quadctl emulate-go1). "
-                     "The loop always runs in real time, starts in passive and moves only on an explicit "
-                     "request (an LCM mode "
-                     "command, teleop, --start stand, --at T:MODE). Its pose comes from the state estimator "
-                     "(docs/estimation.md); it walks on LCM velocity commands unless --path or --set "
-                     "controller.velocity_source=path asks for the path follower.");
-  add_run_options(*sub, *o);
+      add_run_command(app, run, "go1-low",
+                      "The real Go1 at the low level (docs/real-robot.md); try it on the emulator first "
+                      "(quadctl emulate-go1). "
+                      "The loop always runs in real time, starts in passive and moves only on an explicit "
+                      "request (an LCM mode "
+                      "command, teleop, --start stand, --at T:MODE). Its pose comes from the state estimator "
+                      "(docs/estimation.md); it walks on LCM velocity commands unless --path or --set "
+                      "controller.velocity_source=path asks for the path follower.",
+                      o, run_go1_low);
   add_link_options(*sub, *o, "1000 (default) or 500",
                    "no valid state for S seconds -> damping, status link_lost (default 0.015; shorter than "
                    "safety.max_stale_ticks periods, checked)");
@@ -93,12 +93,6 @@ void add_go1_low_command(CLI::App& app, CommandRunner& run) {
   cli::add_numbers(*sub, "--reference-pose", o->reference_pose, o->has_reference_pose, "H T C",
                    "the pose of every leg during --check-offsets [rad] (default: the lying pose, "
                    "controller.lying_joint_angles; right legs' hips mirrored)");
-  sub->callback([o, sub, &run] {
-    run = [o, sub] {
-      finish_run_options(*sub, *o);
-      return run_go1_low(*o);
-    };
-  });
 }
 
 }  // namespace quadctl

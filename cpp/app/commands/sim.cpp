@@ -80,10 +80,10 @@ int run_sim(const RunOptions& o) {
 void add_sim_command(CLI::App& app, CommandRunner& run) {
   auto o = std::make_shared<RunOptions>(default_run_options("sim", false));
   CLI::App* sub =
-      add_subcommand(app, "sim",
-                     "The Go1 in MuJoCo (headless): stand up, walk or trot, follow the configured "
-                     "path (or LCM velocity commands), with telemetry on LCM.");
-  add_run_options(*sub, *o);
+      add_run_command(app, run, "sim",
+                      "The Go1 in MuJoCo (headless): stand up, walk or trot, follow the configured "
+                      "path (or LCM velocity commands), with telemetry on LCM.",
+                      o, run_sim);
   sub->add_option(
          "--terrain",
          "shorthand for --set terrain.type=TYPE: flat, step, ramp, rough, slippery (their parameters: "
@@ -115,12 +115,6 @@ void add_sim_command(CLI::App& app, CommandRunner& run) {
   cli::add_number(*sub, "--physics-dt", o->physics_dt, "S",  // its range: the backend's
                   "MuJoCo step (default: the model's, 0.0005); must divide 0.001");
   sub->add_flag("--quantize", o->quantize, "apply the Go1 wire quantisation of tau/Kp/Kd in the simulation");
-  sub->callback([o, sub, &run] {
-    run = [o, sub] {
-      finish_run_options(*sub, *o);
-      return run_sim(*o);
-    };
-  });
 }
 
 }  // namespace quadctl
