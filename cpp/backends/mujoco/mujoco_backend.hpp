@@ -201,4 +201,8 @@ void capture_mujoco_warnings();
 long mujoco_warning_count();
 const char* last_mujoco_warning();
 
+// Throws std::runtime_error("MuJoCo scene '<path>': <what>"): a scene the backend cannot use
+// (mujoco_backend.cpp, mujoco_world.cpp).
+[[noreturn]] void scene_error(const std::string& path, const std::string& what);
+
 }  // namespace quadctl
