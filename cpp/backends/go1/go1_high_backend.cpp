@@ -98,19 +98,7 @@ int Go1HighBackend::drain(bool* got_valid) {
       return -1;
     }
     const WireStatus ws = decode_high_state(rx_.data(), static_cast<std::size_t>(n), state_);
-    if (ws == WireStatus::BadCrc) {
-      ++stats_.crc_errors;
-      continue;
-    }
-    if (ws == WireStatus::Short) {
-      ++stats_.short_packets;
-      continue;
-    }
-    if (ws != WireStatus::Ok) {
-      ++stats_.bad_packets;
-      continue;
-    }
-    ++stats_.valid;
+    if (!count_received(ws, stats_)) continue;
     have_state_ = true;
     *got_valid = true;
     // A refresh: the content differs from the last sample's (HighState has no tick).

@@ -91,19 +91,7 @@ int Go1LowBackend::drain(bool* got_new) {
     }
     Go1LowState s;
     const WireStatus ws = decode_low_state(rx_.data(), static_cast<std::size_t>(n), s);
-    if (ws == WireStatus::BadCrc) {
-      ++stats_.crc_errors;
-      continue;
-    }
-    if (ws == WireStatus::Short) {
-      ++stats_.short_packets;
-      continue;
-    }
-    if (ws != WireStatus::Ok) {
-      ++stats_.bad_packets;
-      continue;
-    }
-    ++stats_.valid;
+    if (!count_received(ws, stats_)) continue;
     if (have_state_ && static_cast<int32_t>(s.tick - state_.tick) <= 0) {  // serial order: wraps
       ++stats_.old_states;
       continue;

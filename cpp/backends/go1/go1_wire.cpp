@@ -250,6 +250,18 @@ uint32_t go1_encrypt_crc(uint32_t crc) {
 
 uint32_t go1_decrypt_crc(uint32_t stored) { return ((stored << 8) | (stored >> 24)) ^ 0xEDCAB9DEu; }
 
+bool count_received(WireStatus s, LinkHealth& health) {
+  switch (s) {
+    case WireStatus::Ok: ++health.valid; return true;
+    case WireStatus::BadCrc: ++health.crc_errors; return false;
+    case WireStatus::Short: ++health.short_packets; return false;
+    case WireStatus::BadHead:
+    case WireStatus::BadLevel: break;
+  }
+  ++health.bad_packets;
+  return false;
+}
+
 const char* wire_status_name(WireStatus s) {
   switch (s) {
     case WireStatus::Ok: return "ok";

@@ -83,6 +83,9 @@ enum class WireStatus : uint8_t {
              // only the encrypted form, as the SDK)
 };
 const char* wire_status_name(WireStatus s);
+// Counts a received datagram's decoding into the link's health (valid, crc_errors, short_packets
+// or bad_packets); true when it was valid.
+bool count_received(WireStatus s, LinkHealth& health);
 
 // ---- LowCmd ---------------------------------------------------------------------------------
 struct Go1MotorCmd {  // the SDK's MotorCmd
