@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "app/cli.hpp"
+#include "comm/instances.hpp"
 #include "control/command_checks.hpp"
 
 namespace quadctl {

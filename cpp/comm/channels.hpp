@@ -17,6 +17,12 @@ inline constexpr char kTiming[] = "QUADCTL_TIMING";                     // timin
 inline constexpr char kStatus[] = "QUADCTL_STATUS";                     // status_t
 inline constexpr char kLink[] = "QUADCTL_LINK";                         // link_health_t (robots only)
 
+// Every command channel, in this order (LcmBridge's channel index; the fuzz target's first byte).
+inline constexpr const char* kCommands[] = {kCmdVel, kCmdMode, kCmdPath, kCmdParams, kCmdPush};
+// Every telemetry channel (what listen_for_instances listens to).
+inline constexpr const char* kTelemetry[] = {kControllerState, kRobotState, kEstimate,
+                                             kTiming,          kStatus,     kLink};
+
 // Host-only multicast (ttl=0: never leaves the machine). On this machine udpm:// is used only
 // inside a private network namespace (python/quadctl/netns.py); in-process tests use memq://.
 inline constexpr char kDefaultUrl[] = "udpm://239.255.76.67:7667?ttl=0";

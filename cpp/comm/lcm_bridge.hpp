@@ -1,8 +1,9 @@
 // The LCM side of the controller (docs/design.md §2 and §4). A receive thread decodes and
-// validates the command channels and hands the merged CommandState to the control thread through a
-// latest-value slot; a publish thread drains rings of telemetry, robot states and status events,
-// publishes them and (optionally) writes every message to an LCM log file. The control thread's
-// calls (latest_commands, push_*) never allocate, lock, block or do I/O.
+// validates the command channels (lcm_messages.hpp) and hands the merged CommandState to the
+// control thread through a latest-value slot; a publish thread drains rings of telemetry, robot
+// states and status events, publishes them and (optionally) writes every message to an LCM log
+// file (log_writer.hpp). The control thread's calls (latest_commands, push_*) never allocate,
+// lock, block or do I/O. Instance discovery before a run: instances.hpp.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -17,19 +18,9 @@
 
 #include "comm/channels.hpp"
 #include "comm/lock_free.hpp"
+#include "comm/log_writer.hpp"
 #include "control/command_checks.hpp"
 #include "control/controller_io.hpp"
-#include "quadctl_lcm/body_estimate_t.hpp"
-#include "quadctl_lcm/controller_state_t.hpp"
-#include "quadctl_lcm/link_health_t.hpp"
-#include "quadctl_lcm/mode_command_t.hpp"
-#include "quadctl_lcm/parameter_command_t.hpp"
-#include "quadctl_lcm/path_command_t.hpp"
-#include "quadctl_lcm/push_command_t.hpp"
-#include "quadctl_lcm/robot_state_t.hpp"
-#include "quadctl_lcm/status_t.hpp"
-#include "quadctl_lcm/timing_t.hpp"
-#include "quadctl_lcm/velocity_command_t.hpp"
 #include "robot/robot_io.hpp"
 
 namespace quadctl {
@@ -67,13 +58,6 @@ struct LcmBridgeOptions {
   // publishes and logs (the field `instance`); a command whose `target` is neither 0 nor this id is
   // meant for another controller on the URL: ignored and counted (other_instance_commands).
   int64_t instance_id = 1;
-};
-
-// A quadctl seen on the URL by LcmBridge::listen_for_instances.
-struct SeenInstance {
-  int64_t id = 0;  // its instance id; kUnknownInstance: its messages did not decode (another build)
-  uint64_t messages = 0;
-  static constexpr int64_t kUnknownInstance = -1;
 };
 
 struct LcmBridgeStats {
@@ -120,7 +104,7 @@ class LcmBridge {
   bool running() const { return running_.load(); }
   // Why the log is incomplete ("" if it is not): the file and the error of its first failed
   // write or flush. Read after stop().
-  const char* log_error() const { return log_error_; }
+  const char* log_error() const { return log_ ? log_->error() : ""; }
 
   // --- control thread: wait-free, no allocation, no locks, no I/O ---
   // Copies the latest accepted commands into `out` (a default CommandState before the first);
@@ -159,12 +143,13 @@ class LcmBridge {
   template <class Msg>
   void send(const char* channel, Msg& msg, bool to_network, bool to_log = true);
   void write_log(const char* channel, const void* data, int size, int64_t timestamp);
-  void flush_log();          // publish thread (and stop(), once it has joined)
-  void fail_log(int error);  // the first failure: say so (stderr, status event), stop logging
+  void flush_log();         // publish thread (and stop(), once it has joined)
+  void report_log_error();  // the log's first failure: a status event on the network
+  void log_size_limit();    // log_max_bytes reached: say so (stderr, network, the log's last event)
 
   LcmBridgeOptions options_;
   std::unique_ptr<lcm::LCM> lcm_;
-  std::unique_ptr<lcm::LogFile> log_;
+  std::unique_ptr<LcmLogWriter> log_;  // null: no log
 
   // receive thread -> control thread
   LatestValue<CommandState> commands_;
@@ -209,48 +194,13 @@ class LcmBridge {
   };
   std::vector<RepeatedRejection> repeated_;
   std::atomic<uint64_t> suppressed_status_{0};
-  std::atomic<uint64_t> published_{0}, publish_errors_{0}, logged_{0}, log_errors_{0};
+  std::atomic<uint64_t> published_{0}, publish_errors_{0};
   std::atomic<uint64_t> unlogged_oversize_{0}, unlogged_ring_full_{0};
-  std::atomic<uint64_t> log_skipped_{0}, log_bytes_{0};
-  std::atomic<bool> log_size_limited_{false};
   uint64_t log_controller_count_ = 0, log_robot_count_ = 0, log_timing_count_ = 0, log_estimate_count_ = 0;
   uint64_t unlogged_reported_ = 0;  // publish thread: the total of the last command_log_drop event
   // publish thread
   std::vector<uint8_t> encode_buffer_;
-  lcm::LogEvent log_event_{};
-  uint64_t log_pending_ = 0;  // events written since the last successful flush
-  bool log_failed_ = false;
-  char log_error_[256] = "";
   uint64_t telemetry_count_ = 0, robot_state_count_ = 0, estimate_count_ = 0;
 };
-
-// Listens on `url` for `seconds` for the telemetry of a quadctl (any QUADCTL_* telemetry channel)
-// and returns who publishes there, by instance id, in the order first heard (empty: nobody). Throws
-// std::runtime_error if the URL cannot be opened. Run before a bridge opens its log (a refused
-// start leaves an earlier log alone).
-std::vector<SeenInstance> listen_for_instances(const std::string& url, double seconds);
-
-// --- conversions and checks (used by LcmBridge; public for tests and tools) ---------------------
-
-// Why a decoded command is invalid, or an empty string if it is valid: the checks of
-// control/command_checks.hpp on the message's fields.
-std::string check_command(const quadctl_lcm::velocity_command_t& m, const CommandLimits& lim);
-std::string check_command(const quadctl_lcm::mode_command_t& m);
-std::string check_command(const quadctl_lcm::path_command_t& m, const CommandLimits& lim);
-std::string check_command(const quadctl_lcm::parameter_command_t& m, const CommandLimits& lim);
-std::string check_command(const quadctl_lcm::push_command_t& m);
-
-// Valid commands -> plain data.
-PathSpec to_path_spec(const quadctl_lcm::path_command_t& m);
-// NaN fields of `m` leave `params` unchanged.
-void merge_parameters(const quadctl_lcm::parameter_command_t& m, ParameterUpdate& params);
-
-// Plain data -> messages. utime = time [s] * 1e6.
-void to_message(const Telemetry& t, quadctl_lcm::controller_state_t& m);
-void to_message(const Telemetry& t, quadctl_lcm::timing_t& m);
-void to_message(const Telemetry& t, quadctl_lcm::body_estimate_t& m);  // t.estimate
-void to_message(const RobotState& s, quadctl_lcm::robot_state_t& m);
-void to_message(double time, const char* backend, const LinkHealth& h, quadctl_lcm::link_health_t& m);
-void to_message(const StatusEvent& e, quadctl_lcm::status_t& m);
 
 }  // namespace quadctl

@@ -1,5 +1,5 @@
 // The checks an operator command must pass before the controller sees it: the LCM bridge applies
-// them to every decoded command message (comm/lcm_bridge.cpp), the Python tools (through the
+// them to every decoded command message (comm/lcm_messages.cpp), the Python tools (through the
 // bindings) before they send one, so both refuse the same commands with the same words. Pure: plain
 // values in, the reason out; no LCM, no I/O.
 #pragma once

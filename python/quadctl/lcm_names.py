@@ -1,6 +1,6 @@
 """Names of the values the LCM messages carry, for every tool: one table each, derived from the
 constants of the generated types (the `const` declarations of lcm_types/*.lcm, which
-cpp/comm/lcm_bridge.cpp static_asserts equal to the C++ enums of cpp/control/controller_io.hpp).
+cpp/comm/lcm_messages.cpp static_asserts equal to the C++ enums of cpp/control/controller_io.hpp).
 
 Each table maps value -> name, the constant's name in lower case without its prefix
 (controller_state_t.MODE_STAND_UP -> MODES[1] == "stand_up"), in value order. Compare values with

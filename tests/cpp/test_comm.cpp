@@ -1,5 +1,6 @@
 // comm/: the lock-free hand-overs under two threads, the control-thread API's freedom from
-// allocation, and LcmBridge end to end over the in-process memq:// provider (no network).
+// allocation, LcmBridge end to end over the in-process memq:// provider (no network), and the log
+// writer (LcmLogWriter) on its own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,6 +24,7 @@
 #include "app/allocation_counter.hpp"
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "comm/lcm_messages.hpp"
 #include "comm/lock_free.hpp"
 
 using namespace quadctl;
@@ -1391,4 +1393,73 @@ TEST(LcmBridgeInstance, TheIdMustBePositive) {
   opt.url = "memq://";
   opt.instance_id = 0;
   EXPECT_THROW(LcmBridge{opt}, std::invalid_argument);
+}
+
+// ---- LcmLogWriter (comm/log_writer.hpp) on its own ----------------------------------------------
+
+TEST(LcmLogWriter, CountsTheFilesSizeToTheByteAndReadsBackThroughLcm) {
+  const std::string path = temp_log_path("writer");
+  const std::vector<uint8_t> data(100, 7);
+  {
+    LcmLogWriter w(path, 0);
+    for (int i = 0; i < 10; ++i)
+      ASSERT_EQ(w.write(channels::kStatus, data.data(), int(data.size()), 1000 + i),
+                LcmLogWriter::Result::Written);
+    EXPECT_EQ(w.logged(), 0u);  // written into the buffer, not yet flushed
+    EXPECT_TRUE(w.flush());
+    EXPECT_EQ(w.logged(), 10u);
+    EXPECT_TRUE(w.close());
+    EXPECT_TRUE(w.close());  // idempotent
+    EXPECT_EQ(w.bytes(), 10 * LcmLogWriter::event_bytes(channels::kStatus, int(data.size())));
+    EXPECT_EQ(std::filesystem::file_size(path), w.bytes());
+    EXPECT_STREQ(w.error(), "");
+  }
+  lcm::LogFile in(path, "r");
+  ASSERT_TRUE(in.good());
+  int n = 0;
+  for (const lcm::LogEvent* ev = in.readNextEvent(); ev; ev = in.readNextEvent(), ++n) {
+    EXPECT_EQ(ev->eventnum, n);
+    EXPECT_EQ(ev->timestamp, 1000 + n);
+    EXPECT_EQ(ev->channel, channels::kStatus);
+    ASSERT_EQ(ev->datalen, 100);
+  }
+  EXPECT_EQ(n, 10);
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLogWriter, TheSizeLimitStopsLoggingOnceAndLeavesRoomForALastEvent) {
+  const std::string path = temp_log_path("writer_limit");
+  const std::vector<uint8_t> data(1000, 1);
+  const uint64_t per_event = LcmLogWriter::event_bytes(channels::kTiming, 1000);
+  LcmLogWriter w(path, 5 * per_event + LcmLogWriter::kReserve);
+  for (int i = 0; i < 5; ++i)
+    ASSERT_EQ(w.write(channels::kTiming, data.data(), 1000, i), LcmLogWriter::Result::Written);
+  EXPECT_EQ(w.write(channels::kTiming, data.data(), 1000, 5), LcmLogWriter::Result::LimitReached);
+  EXPECT_TRUE(w.size_limited());
+  EXPECT_EQ(w.write(channels::kTiming, data.data(), 1000, 6), LcmLogWriter::Result::Dropped);
+  EXPECT_EQ(w.write_last(channels::kStatus, data.data(), 100, 7), LcmLogWriter::Result::Written);
+  EXPECT_TRUE(w.close());
+  EXPECT_EQ(w.skipped(), 2u);
+  EXPECT_EQ(w.logged(), 6u);
+  EXPECT_EQ(w.errors(), 0u);
+  EXPECT_LE(w.bytes(), w.max_bytes());
+  EXPECT_EQ(std::filesystem::file_size(path), w.bytes());
+  std::filesystem::remove(path);
+}
+
+TEST(LcmLogWriter, TheFirstFailureStopsLoggingAndCountsEveryEventLost) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::vector<uint8_t> data(100, 2);
+  LcmLogWriter w("/dev/full", 0);
+  // The writes go into the stdio buffer; the flush is what fails, and loses them all.
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(w.write(channels::kStatus, data.data(), 100, i), LcmLogWriter::Result::Written);
+  EXPECT_FALSE(w.flush());
+  EXPECT_NE(std::string(w.error()).find("log '/dev/full': No space left on device"), std::string::npos)
+      << w.error();
+  EXPECT_EQ(w.write(channels::kStatus, data.data(), 100, 3), LcmLogWriter::Result::Dropped);
+  EXPECT_TRUE(w.flush());  // nothing new failed
+  EXPECT_TRUE(w.close());
+  EXPECT_EQ(w.logged(), 0u);
+  EXPECT_EQ(w.errors(), 4u);
 }

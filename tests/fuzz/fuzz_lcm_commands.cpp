@@ -14,11 +14,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <string>
 
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "comm/lcm_messages.hpp"
 #include "fuzz_check.hpp"
 
 namespace {
@@ -91,15 +93,13 @@ struct Harness {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   static Harness h;
   if (size < 1) return 0;
-  const int kind = data[0] % 5;
+  const int kind = data[0] % std::size(channels::kCommands);
   const uint8_t* msg = data + 1;
   const std::size_t n = size - 1;
-  static const char* const kChannels[5] = {channels::kCmdVel, channels::kCmdMode, channels::kCmdPath,
-                                           channels::kCmdParams, channels::kCmdPush};
 
   const LcmBridgeStats before = h.bridge->stats();
   const CommandState old = h.state;
-  FUZZ_CHECK(h.bridge->lcm().publish(kChannels[kind], msg, static_cast<unsigned int>(n)) == 0);
+  FUZZ_CHECK(h.bridge->lcm().publish(channels::kCommands[kind], msg, static_cast<unsigned int>(n)) == 0);
   FUZZ_CHECK(h.bridge->lcm().handleTimeout(0) > 0);  // memq://: delivered on this thread, now
   const LcmBridgeStats after = h.bridge->stats();
   FUZZ_CHECK(after.received == before.received + 1);

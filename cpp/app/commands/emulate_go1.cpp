@@ -28,7 +28,7 @@
 
 #include "app/config.hpp"
 #include "comm/channels.hpp"
-#include "comm/lcm_bridge.hpp"
+#include "comm/lcm_messages.hpp"
 #include "common/clock.hpp"
 #include "emulator/go1_emulator.hpp"
 #include "emulator/go1_sport_mode_stand_in.hpp"
