@@ -255,6 +255,26 @@ bool LcmBridge::for_another_instance(int64_t target) {
   return true;
 }
 
+namespace {
+// check_command with the limits, for the commands that have some.
+template <class Msg>
+auto check_with(const Msg& m, const CommandLimits& lim, int) -> decltype(check_command(m, lim)) {
+  return check_command(m, lim);
+}
+template <class Msg>
+std::string check_with(const Msg& m, const CommandLimits&, long) {
+  return check_command(m);
+}
+}  // namespace
+
+template <class Msg>
+bool LcmBridge::decode_and_check(const lcm::ReceiveBuffer* rbuf, Msg& m, std::string& why) {
+  why = decode(rbuf, m);  // a path's waypoint count is checked first
+  if (why.empty() && for_another_instance(m.target)) return false;
+  if (why.empty()) why = check_with(m, options_.limits, 0);
+  return true;
+}
+
 void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
   received_.fetch_add(1);
   int index = -1;
@@ -267,9 +287,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
   switch (index) {
     case kVel: {
       lcmt::velocity_command_t m{};
-      why = decode(rbuf, m);
-      if (why.empty() && for_another_instance(m.target)) return;
-      if (why.empty()) why = check_command(m, options_.limits);
+      if (!decode_and_check(rbuf, m, why)) return;  // for another instance
       if (why.empty()) {
         merged_.velocity << m.vx, m.vy, m.wz;
         ++merged_.velocity_seq;
@@ -278,9 +296,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     }
     case kMode: {
       lcmt::mode_command_t m{};
-      why = decode(rbuf, m);
-      if (why.empty() && for_another_instance(m.target)) return;
-      if (why.empty()) why = check_command(m);
+      if (!decode_and_check(rbuf, m, why)) return;  // for another instance
       if (why.empty()) {
         merged_.mode = static_cast<ModeRequest>(m.mode);
         ++merged_.mode_seq;
@@ -290,9 +306,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     }
     case kPath: {
       lcmt::path_command_t m{};
-      why = decode(rbuf, m);  // its waypoint count checked first
-      if (why.empty() && for_another_instance(m.target)) return;
-      if (why.empty()) why = check_command(m, options_.limits);
+      if (!decode_and_check(rbuf, m, why)) return;  // for another instance
       if (why.empty()) {
         merged_.path = to_path_spec(m);
         ++merged_.path_seq;
@@ -301,9 +315,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     }
     case kPush: {  // not a state: each accepted push is queued once for the loop
       lcmt::push_command_t m{};
-      why = decode(rbuf, m);
-      if (why.empty() && for_another_instance(m.target)) return;
-      if (why.empty()) why = check_command(m);
+      if (!decode_and_check(rbuf, m, why)) return;  // for another instance
       if (why.empty()) {
         PushRequest p;
         for (int k = 0; k < 3; ++k) p.force[k] = m.force[k];
@@ -320,9 +332,7 @@ void LcmBridge::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& ch
     }
     case kParams: {
       lcmt::parameter_command_t m{};
-      why = decode(rbuf, m);
-      if (why.empty() && for_another_instance(m.target)) return;
-      if (why.empty()) why = check_command(m, options_.limits);
+      if (!decode_and_check(rbuf, m, why)) return;  // for another instance
       if (why.empty()) {
         merge_parameters(m, merged_.params);
         ++merged_.params_seq;

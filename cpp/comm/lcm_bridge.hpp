@@ -133,6 +133,9 @@ class LcmBridge {
   void publish_loop();
   void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   bool for_another_instance(int64_t target);  // a command's target: neither 0 nor ours (counted)
+  // Decodes `m` and checks it: `why` it is refused, "" if not; false: it is for another instance.
+  template <class Msg>
+  bool decode_and_check(const lcm::ReceiveBuffer* rbuf, Msg& m, std::string& why);
   // A status event of the bridge's own (allocates: not for the control thread).
   StatusEvent bridge_event(Severity severity, const char* code, const std::string& text) const;
   void reject(const std::string& channel, const std::string& why);
