@@ -182,7 +182,8 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
   file(GLOB QUADCTL_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cpp/app/commands/*.cpp)
   add_library(quadctl_run STATIC ${CMAKE_SOURCE_DIR}/cpp/app/cli.cpp ${CMAKE_SOURCE_DIR}/cpp/app/run_options.cpp
               ${CMAKE_SOURCE_DIR}/cpp/app/run_controller.cpp ${CMAKE_SOURCE_DIR}/cpp/app/run_summary.cpp
-              ${CMAKE_SOURCE_DIR}/cpp/app/check_offsets.cpp ${QUADCTL_COMMAND_SOURCES})
+              ${CMAKE_SOURCE_DIR}/cpp/app/check_offsets.cpp
+              ${CMAKE_SOURCE_DIR}/cpp/app/emulator_summary.cpp ${QUADCTL_COMMAND_SOURCES})
   target_link_libraries(quadctl_run PUBLIC quadctl_loop quadctl_app quadctl_backends quadctl_comm quadctl_emulator
                                            quadctl_source_dir CLI11::CLI11 nlohmann_json::nlohmann_json)
   add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp)

@@ -51,13 +51,15 @@ CLI::Option* add_each(CLI::App& app, const std::string& name, std::function<void
 namespace {
 
 // "--robot-ip is an option of go1-low, go1-high, not of sim" when the unexpected `arg` is an
-// option of other subcommands; "" otherwise.
+// option of other subcommands of the same group (the controller commands; emulate-go1 is a test
+// fixture of its own); "" otherwise.
 std::string home_of(const CLI::App& app, const CLI::App& sub, const std::string& arg) {
   const std::string name = arg.substr(0, arg.find('='));
   if (name.rfind("--", 0) != 0) return "";
   std::string homes;
   for (const CLI::App* other : app.get_subcommands([](const CLI::App*) { return true; }))
-    if (other->get_option_no_throw(name) != nullptr) homes += (homes.empty() ? "" : ", ") + other->get_name();
+    if (other->get_group() == sub.get_group() && other->get_option_no_throw(name) != nullptr)
+      homes += (homes.empty() ? "" : ", ") + other->get_name();
   return homes.empty() ? "" : name + " is an option of " + homes + ", not of " + sub.get_name();
 }
 

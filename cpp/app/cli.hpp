@@ -51,6 +51,16 @@ CLI::Option* add_numbers(CLI::App& app, const std::string& name, std::array<doub
 }
 CLI::Option* add_each(CLI::App& app, const std::string& name, std::function<void(const std::string&)> each,
                       const std::string& type, const std::string& help);
+// An option whose value `read(name, text)` returns (or refuses), e.g. a port:
+//   add_value(app, "--port", port, [](auto& n, auto& t) { return whole_number(n, t, 1, 65535); }, "P", ...)
+template <class T, class Read>
+CLI::Option* add_value(CLI::App& app, const std::string& name, T& out, Read read, const std::string& type,
+                       const std::string& help) {
+  return app
+      .add_option_function<std::string>(
+          name, [name, &out, read](const std::string& v) { out = static_cast<T>(read(name, v)); }, help)
+      ->type_name(type);
+}
 
 // Parses the command line. Returns -1 to go on, or the exit status: 0 after --help, 2 after a
 // refusal (the message on stderr, with the option's home when another subcommand has it).

@@ -28,8 +28,8 @@ bool written_in_place(const std::string& path) {
   return std::filesystem::exists(status) && !std::filesystem::is_regular_file(status);
 }
 
-bool write_json(std::ostream& out, const RunSummary& s) {
-  out << summary_json(s).dump(2) << "\n";
+bool write_json(std::ostream& out, const json& j) {
+  out << j.dump(2) << "\n";
   out.flush();
   return static_cast<bool>(out);
 }
@@ -264,14 +264,18 @@ json summary_json(const RunSummary& s) {
 }
 
 bool write_summary_file(const std::string& path, const RunSummary& s) {
+  return write_json_file(path, summary_json(s));
+}
+
+bool write_json_file(const std::string& path, const nlohmann::ordered_json& j) {
   if (written_in_place(path)) {
     std::ofstream out(path);
-    return out && write_json(out, s);
+    return out && write_json(out, j);
   }
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    if (!out || !write_json(out, s)) {
+    if (!out || !write_json(out, j)) {
       std::remove(tmp.c_str());
       return false;
     }

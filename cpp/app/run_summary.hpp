@@ -41,6 +41,8 @@ nlohmann::ordered_json summary_json(const RunSummary& s);
 // truncated summary nor destroys an earlier one; a path that exists and is not a regular file (a
 // device, a pipe) is written in place. False when it could not be written (errno says why).
 bool write_summary_file(const std::string& path, const RunSummary& s);
+// Any JSON document written the same way (emulate-go1's summary).
+bool write_json_file(const std::string& path, const nlohmann::ordered_json& j);
 // Whether write_summary_file could write `path` (checked at start-up, before the run).
 bool summary_writable(const std::string& path);
 

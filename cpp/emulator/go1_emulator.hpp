@@ -4,7 +4,7 @@
 // real link and robot (lost, late, reordered or corrupted replies, silence, an overheated motor,
 // a power cut, no foot sensors, IMU bias, encoder offsets) are injected on demand, seeded.
 //
-// No sockets here: the caller (cpp/app/emulate_go1.cpp) owns the socket and the clock and calls,
+// No sockets here: the caller (emulator/emulator_server.cpp) owns the socket and the clock and calls,
 // per datagram, receive(); per control period, step(); then reply() and pop_outgoing() for the
 // datagrams to send now. Tests drive the same calls with bytes from encode_low_cmd().
 //

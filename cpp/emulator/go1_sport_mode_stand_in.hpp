@@ -9,7 +9,7 @@
 // The backend's sensors are the Go1 sensor model by default (backends/go1/go1_sensor_model.hpp), so
 // the estimator behind HighState.position drifts as a real robot's odometry does.
 //
-// Same shape as Go1Emulator: no sockets, no clock; the caller (cpp/app/emulate_go1.cpp) calls, per
+// Same shape as Go1Emulator: no sockets, no clock; the caller (emulator/emulator_server.cpp) calls, per
 // datagram, receive(); per control period (1 ms), step(); then reply() and pop_outgoing() for the
 // datagrams to send now. Those four calls never allocate, lock or do I/O.
 #pragma once
