@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from conftest import tool_env
-from quadctl import lcm_channels, lcm_log, replay
+from quadctl import lcm_channels, lcm_log, replay_plan, replay_render
 
 W, H = 160, 120
 
@@ -63,9 +63,9 @@ def _logged_trunk(log, t):
 def _project(lookat, fovy, p):
     """(column, row) of the world point p in the follow camera looking at `lookat`: the camera sits
     CAMERA_DISTANCE from it, against the direction of (azimuth, elevation), y of the image down."""
-    az, el = math.radians(replay.CAMERA_AZIMUTH), math.radians(replay.CAMERA_ELEVATION)
+    az, el = math.radians(replay_render.CAMERA_AZIMUTH), math.radians(replay_render.CAMERA_ELEVATION)
     forward = np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
-    eye = np.asarray(lookat) - replay.CAMERA_DISTANCE * forward
+    eye = np.asarray(lookat) - replay_render.CAMERA_DISTANCE * forward
     right = np.cross(forward, [0, 0, 1])
     right /= np.linalg.norm(right)
     up = np.cross(right, forward)
@@ -100,18 +100,18 @@ def test_video_frames_size_duration_and_the_robot_where_the_log_puts_it(trot_log
 
     # frame 3: log time 4.3 s, mid-trot
     k, t = 3, 4.3
-    log = replay.load(trot_log)
-    model = replay.Model(W, H)
-    plan = replay.plan(log, model, replay.frame_times(4.0, 4.6, 10, 1), "truth")
+    log = replay_plan.load(trot_log)
+    model = replay_render.Model(W, H)
+    plan = replay_plan.plan(log, model, replay_plan.frame_times(4.0, 4.6, 10, 1), "truth")
     assert plan["times"][k] == pytest.approx(t)
-    empty = replay.Renderer(W, H, hide_robot=True)
+    empty = replay_render.Renderer(W, H, hide_robot=True)
     background = empty.render(plan, k)
     empty.close()
     fovy = model.model.vis.global_.fovy
     trunk = _logged_trunk(trot_log, t)
     lookat = plan["lookat"][k]  # where the replay pointed its camera
-    right = np.cross([math.cos(math.radians(replay.CAMERA_AZIMUTH)), math.sin(math.radians(replay.CAMERA_AZIMUTH)),
-                      0.0], [0, 0, 1])
+    azimuth = math.radians(replay_render.CAMERA_AZIMUTH)
+    right = np.cross([math.cos(azimuth), math.sin(azimuth), 0.0], [0, 0, 1])
     assert _robot_at(frames[k], background, _project(lookat, fovy, trunk)), "no robot at the logged pose"
     for side in (-0.5, 0.5):  # a pose 0.5 m aside: background there
         assert not _robot_at(frames[k], background, _project(lookat, fovy, trunk + side * right)), side
@@ -119,7 +119,7 @@ def test_video_frames_size_duration_and_the_robot_where_the_log_puts_it(trot_log
     # the check would fail for a robot drawn 1 m off its logged position
     moved = dict(plan, qpos=plan["qpos"].copy())
     moved["qpos"][k, model.trunk_qpos] += 1.0
-    shifted = replay.Renderer(W, H)
+    shifted = replay_render.Renderer(W, H)
     wrong = shifted.render(moved, k)
     shifted.close()
     assert not _robot_at(wrong, background, _project(lookat, fovy, trunk))
@@ -130,11 +130,11 @@ def test_the_model_moves_as_the_controller_computes(trot_log):
     controller's URDF model (controller_state_t.foot, trunk frame) has it: same joint order, same
     frames. From 2.5 s (standing, trotting): lying, the controller clamps the joint angles into their
     limits before its kinematics (LegDriver::measure)."""
-    log = replay.load(trot_log)
-    model = replay.Model()
+    log = replay_plan.load(trot_log)
+    model = replay_render.Model()
     c, rs = log["controller"], log["robot"]
     for k in np.linspace(np.searchsorted(c["t"], 2.5), len(c["t"]) - 1, 25).astype(int):
-        j = replay.latest(rs["t"], c["t"][k])
+        j = replay_plan.latest(rs["t"], c["t"][k])
         d = model.kinematics(model.qpos(rs["base_position"][j], rs["base_orientation"][j], rs["q"][j]))
         rot, origin = d.xmat[model.trunk].reshape(3, 3), d.xpos[model.trunk]
         for leg in range(4):
@@ -145,10 +145,10 @@ def test_the_model_moves_as_the_controller_computes(trot_log):
 def test_controller_pose_is_the_trunk_origin(trot_log):
     """--pose controller: the robot frame's logged x, y, yaw moved back to the trunk origin lands on the
     ground truth in x, y (the frame point and the yaw are the controller's)."""
-    log = replay.load(trot_log)
+    log = replay_plan.load(trot_log)
     t = np.linspace(3.5, 5.9, 50)
-    truth, _ = replay.poses(log, "truth", t)
-    ctrl, quat = replay.poses(log, "controller", t)
+    truth, _ = replay_plan.poses(log, "truth", t)
+    ctrl, quat = replay_plan.poses(log, "controller", t)
     np.testing.assert_allclose(ctrl[:, :2], truth[:, :2], atol=1e-6)
     # the robot frame's point at the nominal stance's height (gait.base_height 0.3 m + the foot
     # radius), the trunk's pitch from the IMU: the trunk origin within 1.5 cm of the truth
@@ -220,10 +220,10 @@ def test_pose_source_order():
     """Ground truth when the log has it (simulation), else the estimate (go1-low), else the
     controller's pose; a forced source the log lacks is refused."""
     robot = {"has_ground_truth": np.array([False, False])}
-    assert replay.choose_pose({"robot": robot, "estimate": {"t": np.zeros(2)}}) == "estimate"
-    assert replay.choose_pose({"robot": robot, "estimate": None}) == "controller"
+    assert replay_plan.choose_pose({"robot": robot, "estimate": {"t": np.zeros(2)}}) == "estimate"
+    assert replay_plan.choose_pose({"robot": robot, "estimate": None}) == "controller"
     truth = {"robot": {"has_ground_truth": np.array([True, True])}, "estimate": {"t": np.zeros(2)}}
-    assert replay.choose_pose(truth) == "truth"
-    assert replay.choose_pose(truth, "estimate") == "estimate"
-    with pytest.raises(replay.ReplayError, match="no ground truth"):
-        replay.choose_pose({"robot": robot, "estimate": None}, "truth")
+    assert replay_plan.choose_pose(truth) == "truth"
+    assert replay_plan.choose_pose(truth, "estimate") == "estimate"
+    with pytest.raises(replay_plan.ReplayError, match="no ground truth"):
+        replay_plan.choose_pose({"robot": robot, "estimate": None}, "truth")

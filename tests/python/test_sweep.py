@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl import sweep
+from quadctl import sweep_report, sweep_spec
 
 QUADCTL = REPO / "build" / "quadctl"
 
@@ -21,8 +21,8 @@ def write_spec(tmp_path, text, name="spec.yaml"):
 
 
 def spec_error(tmp_path, text):
-    with pytest.raises(sweep.SpecError) as e:
-        sweep.expand(sweep.load_spec(write_spec(tmp_path, text)))
+    with pytest.raises(sweep_spec.SpecError) as e:
+        sweep_spec.expand(sweep_spec.load_spec(write_spec(tmp_path, text)))
     return str(e.value)
 
 
@@ -83,7 +83,7 @@ command:
   - "{at}:{force*cos(radians(direction))},{force*sin(radians(direction))},0:0.1"
   - "{side}{n}"
 """
-    runs = sweep.expand(sweep.load_spec(write_spec(tmp_path, text)))
+    runs = sweep_spec.expand(sweep_spec.load_spec(write_spec(tmp_path, text)))
     assert len(runs) == 2 * 3 * 4
     assert [r.parameters["trial"] for r in runs[:5]] == [0, 1, 2, 3, 0]
     assert runs[4].parameters["direction"] == 90 and runs[0].parameters["force"] == 20
@@ -99,9 +99,9 @@ command:
         assert r.argv[-1] == f"{p['side']}{p['n']}"
         assert r.argv[:2] == ["--duration", "2"]
     assert len({r.run_id for r in runs}) == len(runs)
-    again = sweep.expand(sweep.load_spec(write_spec(tmp_path, text)))
+    again = sweep_spec.expand(sweep_spec.load_spec(write_spec(tmp_path, text)))
     assert [r.argv for r in again] == [r.argv for r in runs]
-    other = sweep.expand(sweep.load_spec(write_spec(tmp_path, text.replace("seed: 7", "seed: 8"))))
+    other = sweep_spec.expand(sweep_spec.load_spec(write_spec(tmp_path, text.replace("seed: 7", "seed: 8"))))
     assert [r.parameters["at"] for r in other] != [r.parameters["at"] for r in runs]
     draws = [r.parameters["at"] for r in runs]
     assert max(draws) - min(draws) > 0.2  # spread over the range, not one value
@@ -109,21 +109,21 @@ command:
 
 def test_expressions_compute_and_refuse():
     names = {"falls": 0, "max_tilt": 0.3, "a": 2}
-    ev = sweep.evaluate
+    ev = sweep_spec.evaluate
 
     def e(text):
-        return ev(sweep.parse_expression(text, "x"), names, "x")
+        return ev(sweep_spec.parse_expression(text, "x"), names, "x")
     assert e("falls == 0 and max_tilt < 0.5") is True
     assert e("not (falls == 0) or a > 3") is False
     assert e("a ** 3 - 1 if a > 1 else 0") == 7
     assert e("hypot(3, 4) + abs(-1) + min(a, 5)") == 8
     assert e("0 < max_tilt <= 0.3") is True
-    with pytest.raises(sweep.SpecError, match="unknown name 'tilt'"):
+    with pytest.raises(sweep_spec.SpecError, match="unknown name 'tilt'"):
         e("tilt > 0")
-    with pytest.raises(sweep.SpecError, match="division by zero"):
+    with pytest.raises(sweep_spec.SpecError, match="division by zero"):
         e("a / 0")
-    assert sweep.format_value(60 * math.cos(math.radians(90))) == "3.67394039744e-15"
-    assert sweep.format_value(True) == "true" and sweep.format_value(0.1) == "0.1"
+    assert sweep_spec.format_value(60 * math.cos(math.radians(90))) == "3.67394039744e-15"
+    assert sweep_spec.format_value(True) == "true" and sweep_spec.format_value(0.1) == "0.1"
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +163,7 @@ def test_a_real_sweep_tables_every_run_with_its_summary(real_sweep):
     assert "4 runs on a local Ray (2 CPUs" in first.stdout, first.stdout
     assert "2 runs did not complete" in first.stderr
     assert "gait.occupancy" in first.stderr  # the refused run's own message is shown
-    rows = sweep.read_table(out / "results.csv")
+    rows = sweep_report.read_table(out / "results.csv")
     assert len(rows) == 4
     assert [(r["gait"], r["occupancy"]) for r in rows] == [("walk", 0.8), ("walk", 1.5), ("trot", 0.8),
                                                            ("trot", 1.5)]
@@ -199,7 +199,7 @@ def test_a_real_sweep_tables_every_run_with_its_summary(real_sweep):
 
 def test_a_rerun_resumes_only_what_did_not_complete(real_sweep):
     spec, out, _, sweep_cli = real_sweep
-    rows = sweep.read_table(out / "results.csv")
+    rows = sweep_report.read_table(out / "results.csv")
     ok = [r for r in rows if r["status"] == "ok"]
     before = {r["run_id"]: (out / "runs" / r["run_id"] / "result.json").stat().st_mtime_ns for r in ok}
     (out / "runs" / ok[0]["run_id"] / "result.json").unlink()  # as if interrupted during that run
@@ -207,7 +207,7 @@ def test_a_rerun_resumes_only_what_did_not_complete(real_sweep):
     assert "1 of 4 runs done already (resumed): 3 to run" in again.stdout, again.stdout
     assert "(1 CPUs" in again.stdout
     assert (out / "runs" / ok[1]["run_id"] / "result.json").stat().st_mtime_ns == before[ok[1]["run_id"]]
-    table = sweep.read_table(out / "results.parquet")
+    table = sweep_report.read_table(out / "results.parquet")
     assert [r["run_id"] for r in table] == [r["run_id"] for r in rows]
     for a, b in zip(table, rows):
         assert a["distance"] == b["distance"] and a["status"] == b["status"]  # deterministic runs
@@ -224,4 +224,4 @@ def test_dry_run_prints_the_commands(tmp_path):
 
 def test_the_shipped_specs_load():
     for path in sorted(pathlib.Path(REPO / "tools" / "sweeps").glob("*.yaml")):
-        assert sweep.expand(sweep.load_spec(path)), path
+        assert sweep_spec.expand(sweep_spec.load_spec(path)), path

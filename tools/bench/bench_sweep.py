@@ -19,7 +19,7 @@ import time
 REPO = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "python"))
 
-from quadctl import sweep  # noqa: E402
+from quadctl import sweep_run, sweep_spec  # noqa: E402
 
 SPEC = """name: bench
 duration: {duration}
@@ -41,10 +41,10 @@ def main():
         tmp = pathlib.Path(tmp)
         spec_path = tmp / "bench.yaml"
         spec_path.write_text(SPEC.format(duration=a.duration, ks=ks))
-        runs = sweep.expand(sweep.load_spec(spec_path))
+        runs = sweep_spec.expand(sweep_spec.load_spec(spec_path))
         t0 = time.monotonic()
         for r in runs:  # baseline: the same runs in a loop, no Ray
-            res = sweep.run_one(quadctl, r.argv, str(tmp / "serial" / r.run_id), 600)
+            res = sweep_run.run_one(quadctl, r.argv, str(tmp / "serial" / r.run_id), 600)
             assert res["status"] == "ok", res
         serial = time.monotonic() - t0
         print(f"serial loop (no Ray):   {a.runs} runs of {a.duration:g} s in {serial:6.1f} s: "
