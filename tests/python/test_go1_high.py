@@ -377,7 +377,7 @@ def test_lcm_commands_drive_the_robot(netns, tmp_path):
 def test_teleop_drives_the_robot_and_the_monitor_shows_it(netns, tmp_path):
     """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
     forward (w w), e-stop (x), quit (q); the monitor beside it sees the telemetry and the link."""
-    from test_tools_lcm import Terminal, _spawn_in_pty, _wait
+    from tool_terminal import Terminal, _spawn_in_pty, _wait
     seen = {}
 
     def during(ns, g):

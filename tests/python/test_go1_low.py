@@ -398,7 +398,7 @@ def test_joint_offset_check(netns, tmp_path):
 def test_teleop_drives_the_robot(netns, tmp_path):
     """The keyboard teleop, unchanged, on a pseudo-terminal in the namespace: stand (g), trot (t),
     forward (w w), e-stop (x), quit (q): the robot stands, trots forward and ends in damping."""
-    from test_tools_lcm import Terminal, _spawn_in_pty, _wait
+    from tool_terminal import Terminal, _spawn_in_pty, _wait
 
     def during(ns, g):
         pid, fd = _spawn_in_pty(ns, [PY, "-m", "quadctl", "teleop"])
