@@ -7,8 +7,9 @@
 #                exhaustive safety edge sweeps in one loaded mode (trot: every stage of the step; the
 #                Release run sweeps all six), and a short simulated run of the executable with the
 #                state estimator in the loop; ctest runs the tests QUADCTL_JOBS at a time
-#   build-tsan/  ThreadSanitizer: test_comm (the lock-free rings, the LCM receive and publish
-#                threads), and a short simulated run of the executable (control + publish threads)
+#   build-tsan/  ThreadSanitizer: test_comm, test_comm_commands and test_comm_log (the lock-free
+#                rings, the LCM receive and publish threads), and a short simulated run of the
+#                executable (control + publish threads)
 # Only the libraries, the executable and the tests are built: no Python module, no benchmarks.
 # A finding fails the run (UBSan does not recover, TSan halts on the first report).
 #   tools/sanitizers.sh [asan] [tsan]    (default: both)
@@ -60,9 +61,9 @@ for w in "${which[@]}"; do
       ;;
     tsan)
       echo "[sanitizers] ThreadSanitizer: build-tsan/"
-      configure_and_build build-tsan thread test_comm quadctl
+      configure_and_build build-tsan thread test_comm test_comm_commands test_comm_log quadctl
       export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$repo/tools/tsan.supp"
-      ctest --test-dir build-tsan --output-on-failure -R '^test_comm$'
+      ctest --test-dir build-tsan --output-on-failure -R '^test_comm(_commands|_log)?$'
       sim_run build-tsan
       echo "[sanitizers] build-tsan/quadctl sim: no finding, 0 allocations in the control loop"
       ;;

@@ -2,8 +2,8 @@
 quadctl.lcm_names, from the generated LCM constants) equal the C++ names; the command checks the
 bindings expose (the LCM bridge's own, cpp/control/command_checks) refuse every limit's next double
 beyond and accept the limit itself; and `send` refuses exactly what those checks refuse, with the
-limits quadctl sim derives from the same configuration (tests/cpp/test_comm.cpp BoundaryTest holds
-the bridge to the same checks; tests/python/test_lcm_commanding.py a running sim)."""
+limits quadctl sim derives from the same configuration (tests/cpp/test_comm_commands.cpp
+BoundaryTest holds the bridge to the same checks; tests/python/test_lcm_commanding.py a running sim)."""
 import math
 
 import pytest

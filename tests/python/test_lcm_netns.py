@@ -139,15 +139,15 @@ def test_two_processes_exchange_generated_types_over_udpm(netns):
 
 
 def test_logplayer_replays_a_bridge_log_to_python(netns, tmp_path):
-    """The C++ LcmBridge's log (tests/cpp/test_comm.cpp) is a standard LCM log: Python's
+    """The C++ LcmBridge's log (tests/cpp/test_comm_log.cpp) is a standard LCM log: Python's
     EventLog reads it and lcm-logplayer replays it over udpm://."""
-    test_comm = REPO / "build" / "test_comm"
-    if not test_comm.exists():
-        pytest.skip("build/test_comm not built (cmake --build build --target test_comm)")
+    test_comm_log = REPO / "build" / "test_comm_log"
+    if not test_comm_log.exists():
+        pytest.skip("build/test_comm_log not built (cmake --build build --target test_comm_log)")
     if shutil.which("lcm-logplayer") is None:
         pytest.skip("lcm-logplayer not installed (Debian: liblcm-bin)")
     log = tmp_path / "bridge.lcmlog"
-    r = subprocess.run([str(test_comm), "--gtest_filter=LcmBridge.LogFileHasEveryMessageAtFullRate"],
+    r = subprocess.run([str(test_comm_log), "--gtest_filter=LcmBridge.LogFileHasEveryMessageAtFullRate"],
                        env=tool_env(QUADCTL_TEST_LOG=log), capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 0, r.stdout + r.stderr
