@@ -9,18 +9,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <functional>
 #include <map>
 #include <mutex>
 #include <new>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <unistd.h>
 
 #include "app/allocation_counter.hpp"
 #include "comm/channels.hpp"

@@ -4,27 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <functional>
-#include <map>
 #include <mutex>
-#include <new>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include <unistd.h>
-
-#include "app/allocation_counter.hpp"
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
-#include "comm/lock_free.hpp"
 
 #include "bridge_rig.hpp"
 

@@ -6,8 +6,6 @@
 // HighCmd / HighState (§9): test_go1_wire_high.cpp; the references both share: go1_wire_rig.hpp.
 // Byte equality with Unitree's SDK: tests/python/test_go1_sdk.py.
 #include <gtest/gtest.h>
-#include <sys/mman.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstring>

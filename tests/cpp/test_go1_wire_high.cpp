@@ -8,11 +8,9 @@
 
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <random>
 #include <vector>
 
-#include "app/allocation_counter.hpp"
 #include "backends/go1/go1_wire.hpp"
 #include "go1_wire_rig.hpp"
 

@@ -5,18 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <mujoco/mujoco.h>
-#include "app/allocation_counter.hpp"
-#include "app/source_dir.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <new>
-#include <sstream>
 #include <string>
 #include <vector>
 

@@ -6,11 +6,8 @@
 
 #include <mujoco/mujoco.h>
 #include "app/allocation_counter.hpp"
-#include "app/source_dir.hpp"
 
 #include <algorithm>
-#include <atomic>
-#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
