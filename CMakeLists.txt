@@ -83,8 +83,8 @@ if(NOT QUADCTL_FUZZ)
 endif()
 find_package(yaml-cpp REQUIRED)
 
-# --- common: small helpers every layer may use (rotations, the monotonic clock) ------------------
-add_library(quadctl_common STATIC ${CMAKE_SOURCE_DIR}/cpp/common/rotation.cpp)
+# --- common: small helpers every layer may use (rotations, the clock, ranges, the settings schema) -
+add_library(quadctl_common STATIC ${CMAKE_SOURCE_DIR}/cpp/common/rotation.cpp ${CMAKE_SOURCE_DIR}/cpp/common/range.cpp)
 target_include_directories(quadctl_common PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
 target_link_libraries(quadctl_common PUBLIC Eigen3::Eigen)
 
@@ -114,9 +114,12 @@ add_library(quadctl_go1 STATIC ${CMAKE_SOURCE_DIR}/cpp/backends/go1/go1_wire.cpp
 target_link_libraries(quadctl_go1 PUBLIC quadctl_robot)
 add_library(quadctl_sim_world STATIC ${CMAKE_SOURCE_DIR}/cpp/backends/mujoco/sim_world.cpp)
 target_include_directories(quadctl_sim_world PUBLIC ${CMAKE_SOURCE_DIR}/cpp)
+target_link_libraries(quadctl_sim_world PUBLIC quadctl_common)
 
 # --- app: configuration and the model files (and the executable's loop, below) --------------------
-add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp ${CMAKE_SOURCE_DIR}/cpp/app/model_file.cpp)
+add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp ${CMAKE_SOURCE_DIR}/cpp/app/config_reader.cpp
+            ${CMAKE_SOURCE_DIR}/cpp/app/config_schema.cpp ${CMAKE_SOURCE_DIR}/cpp/app/path_config.cpp
+            ${CMAKE_SOURCE_DIR}/cpp/app/model_file.cpp)
 target_link_libraries(quadctl_app PUBLIC quadctl_control quadctl_go1 quadctl_sim_world yaml-cpp)
 
 # --- backends: the Go1 over UDP (low and high level), the Go1 in MuJoCo ----------------------------

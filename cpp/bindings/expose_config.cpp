@@ -2,8 +2,28 @@
 #include "bindings/expose.hpp"
 
 #include "app/config.hpp"
+#include "app/config_schema.hpp"
 
 namespace quadctl::bindings {
+
+namespace {
+
+// A section of the config as {key: value} from its schema (a choice by its name).
+py::dict section_dict(const QuadctlConfig& c, const std::string& name) {
+  py::dict d;
+  bool found = false;
+  for_each_section(c, [&](const auto& section, const auto& root) {
+    using Root = std::decay_t<decltype(root)>;
+    if (name != section.name) return;
+    found = true;
+    for (const schema::Key<Root>& k : section.keys)
+      std::visit([&](const auto& f) { d[k.name] = f.get(root); }, k.value);
+  });
+  if (!found) throw py::key_error("no config section '" + name + "' (the path: load_path_file)");
+  return d;
+}
+
+}  // namespace
 
 void expose_config(py::module_& m) {
   // ---- Run configuration (YAML) ---------------------------------------------------------------
@@ -41,67 +61,16 @@ void expose_config(py::module_& m) {
           "stance_force_ramp", [](const QuadctlConfig& c) { return c.controller.stance_force.ramp; },
           "ours: impedance.stance_force_ramp [s]")
       .def_property_readonly("safety", [](const QuadctlConfig& c) { return c.controller.safety; })
+      .def("section", &section_dict, py::arg("name"),
+           "any section but the path as a dict of its keys (from its schema), e.g. section('sensors')")
       .def_property_readonly(
-          "sensors",
-          [](const QuadctlConfig& c) {
-            const SensorSettings& s = c.sensors;
-            py::dict d;  // the config's keys
-            d["model"] = sensor_model_name(s.model);
-            d["seed"] = s.seed;
-            d["latency_ticks"] = s.latency_ticks;
-            d["gyro_noise_density"] = s.gyro_noise_density;
-            d["gyro_bias_initial"] = s.gyro_bias_initial;
-            d["gyro_bias_random_walk"] = s.gyro_bias_random_walk;
-            d["accelerometer_noise_density"] = s.accelerometer_noise_density;
-            d["accelerometer_bias_initial"] = s.accelerometer_bias_initial;
-            d["accelerometer_bias_random_walk"] = s.accelerometer_bias_random_walk;
-            d["attitude_tilt_error"] = s.attitude_tilt_error;
-            d["attitude_tilt_time_constant"] = s.attitude_tilt_time_constant;
-            d["attitude_yaw_drift_rate"] = s.attitude_yaw_drift_rate;
-            d["attitude_yaw_random_walk"] = s.attitude_yaw_random_walk;
-            d["joint_encoder_resolution"] = s.joint_encoder_resolution;
-            d["joint_velocity_noise"] = s.joint_velocity_noise;
-            d["foot_force_sensors"] = s.foot_force_sensors;
-            d["foot_force_offset"] = s.foot_force_offset;
-            d["foot_force_gain"] = s.foot_force_gain;
-            d["foot_force_drift"] = s.foot_force_drift;
-            d["foot_force_noise"] = s.foot_force_noise;
-            d["foot_contact_threshold"] = s.foot_contact_threshold;
-            return d;
-          },
+          "sensors", [](const QuadctlConfig& c) { return section_dict(c, "sensors"); },
           "the sensors section (simulated sensors, docs/model-choices.md §5) as a dict of its keys")
       .def_property_readonly(
-          "velocity_loop",
-          [](const QuadctlConfig& c) {
-            const VelocityLoopSettings& v = c.controller.velocity_loop;
-            py::dict d;  // the config's keys
-            d["enabled"] = v.enabled;
-            d["static_walk"] = v.static_walk;
-            d["filter_time_constant"] = v.filter_time_constant;
-            d["kp"] = v.kp;
-            d["ki"] = v.ki;
-            d["integrator_limit"] = v.integrator_limit;
-            d["heading_gain"] = v.heading_gain;
-            d["settle_time"] = v.settle_time;
-            d["response_time"] = v.response_time;
-            return d;
-          },
+          "velocity_loop", [](const QuadctlConfig& c) { return section_dict(c, "velocity_loop"); },
           "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")
       .def_property_readonly(
-          "recovery",
-          [](const QuadctlConfig& c) {
-            const RecoverySettings& r = c.controller.recovery;
-            py::dict d;  // the config's keys
-            d["enabled"] = r.enabled;
-            d["attitude_hold"] = r.attitude_hold;
-            d["attitude_gain"] = r.attitude_gain;
-            d["attitude_limit"] = r.attitude_limit;
-            d["step_placement"] = r.step_placement;
-            d["placement_gain"] = r.placement_gain;
-            d["placement_limit"] = r.placement_limit;
-            d["swing_clearance"] = r.swing_clearance;
-            return d;
-          },
+          "recovery", [](const QuadctlConfig& c) { return section_dict(c, "recovery"); },
           "ours: the recovery section (attitude hold, step placement; command mode) as a dict of its keys")
       .def_property_readonly(
           "estimator", [](const QuadctlConfig& c) { return c.controller.estimator; },

@@ -1,15 +1,18 @@
 // The controller's settings: one struct per section of the run configuration
 // (models/go1/quadctl.yaml), made of the core structs, filled directly by the config loader
-// (app/config.cpp). Every range is checked once, here, by validate(), whose messages name the
-// config key ("gait.occupancy: value 1.2 is out of range (0, 1)"). The numbers live in the config
-// file only: a field left unset (NaN) fails validate(). The core structs (StepLimits,
+// (app/config.cpp) from their schema (controller_schema(): each key's name, member, range, unit
+// and description, written once). validate() checks every range from it, naming the config key
+// ("gait.occupancy: value 1.2 is out of range (0, 1)"), and the checks across keys. The numbers live in the
+// config file only: a field left unset (NaN) fails validate(). The core structs (StepLimits,
 // BodyControllerGains, ImpedanceSettings) default to the paper's printed values for the bindings
 // and unit tests; the config sets them too.
 #pragma once
 
 #include <Eigen/Dense>
 #include <limits>
+#include <vector>
 
+#include "common/settings_schema.hpp"
 #include "control/controller_io.hpp"
 #include "control/recovery.hpp"
 #include "control/velocity_loop.hpp"
@@ -94,8 +97,13 @@ struct ControllerSettings {
   double fixed_step_frequency = 1.0;
 };
 
-// Every range of every field, in one place. Throws std::invalid_argument whose message starts
-// with the config key ("safety.max_tilt: value 2 is out of range (0, 1.5708)").
+// The config sections of these settings, one schema each, in file order: gait, body_controller,
+// impedance, controller, safety, velocity_loop, recovery (control/controller_schema.cpp).
+const std::vector<schema::Section<ControllerSettings>>& controller_schema();
+
+// Every range of controller_schema() and the checks across keys (and the estimator's when it is
+// the pose source). Throws std::invalid_argument whose message starts with the config key
+// ("safety.max_tilt: value 2 is out of range (0, 1.5708)").
 void validate(const ControllerSettings& s);
 
 }  // namespace quadctl

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/range.hpp"
 #include "estimation/state_estimator.hpp"
 
 namespace quadctl {
@@ -30,15 +31,10 @@ const char* high_level_fault_name(HighLevelFault f) {
 }
 
 void validate(const HighLevelSettings& s) {
-  auto check = [](double v, double lo, double hi, const char* name) {
-    if (!(v >= lo && v <= hi))
-      throw std::invalid_argument(std::string("high level: ") + name + " = " + std::to_string(v) +
-                                  " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "] s");
-  };
-  check(s.stand_up_time, 0.0, 30.0, "stand_up_time");
-  check(s.stand_up_timeout, s.stand_up_time, 60.0, "stand_up_timeout");
-  check(s.stop_time, 0.0, 10.0, "stop_time");
-  check(s.stand_down_time, 0.0, 30.0, "stand_down_time");
+  check_range(s.stand_up_time, closed(0.0, 30.0), "high level: stand_up_time");
+  check_range(s.stand_up_timeout, closed(s.stand_up_time, 60.0), "high level: stand_up_timeout");
+  check_range(s.stop_time, closed(0.0, 10.0), "high level: stop_time");
+  check_range(s.stand_down_time, closed(0.0, 30.0), "high level: stand_down_time");
 }
 
 namespace {

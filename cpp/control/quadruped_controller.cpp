@@ -104,7 +104,7 @@ void check_velocity_envelope(const QuadrupedModel& model, const ControllerSettin
                   "body_controller.frame %s)",
                   i, s.safety.max_velocity[i], envelope[i], unit[i], axis[i], s.gait.step_limits.max_length,
                   s.gait.step_limits.max_frequency, max_leg_speed(s.gait.step_limits),
-                  s.body_frame == BodyFrame::FrontShoulders ? "front_shoulders" : "body_centre");
+                  body_frame_name(s.body_frame));
     throw std::invalid_argument(text);
   }
 }

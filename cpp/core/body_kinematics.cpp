@@ -13,6 +13,10 @@ BodyFrame body_frame_from_name(const std::string& name) {
                               "' (expected 'front_shoulders' or 'body_centre')");
 }
 
+const char* body_frame_name(BodyFrame frame) {
+  return frame == BodyFrame::FrontShoulders ? "front_shoulders" : "body_centre";
+}
+
 void validate(const BodyGeometry& g) {
   if (!std::isfinite(g.width) || g.width <= 0.0 || !std::isfinite(g.length) || g.length <= 0.0)
     throw std::invalid_argument("body geometry: width L and length C must be finite and > 0");

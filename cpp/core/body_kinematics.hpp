@@ -19,6 +19,7 @@ enum class BodyFrame {
   BodyCentre,      // centre of the body (Eq. 39, 40)
 };
 BodyFrame body_frame_from_name(const std::string& name);  // "front_shoulders" | "body_centre"
+const char* body_frame_name(BodyFrame frame);
 
 struct BodyGeometry {
   double width = 0.0;   // L [m]

@@ -6,6 +6,8 @@
 #include <string>
 #include <thread>
 
+#include "common/range.hpp"
+
 namespace quadctl {
 
 namespace {
@@ -24,12 +26,6 @@ constexpr double kCopperLoss = 0.4;            // [W / (N m)^2] per motor
 
 // The CRC-covered range of a LowState (docs/go1-protocol.md §4.2): bytes 0..799.
 constexpr std::size_t kLowStateCrcCovered = (kLowStateLength / 4 - 1) * 4;
-
-bool probability(double p) { return std::isfinite(p) && p >= 0.0 && p <= 1.0; }
-
-void check(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("Go1Emulator: " + what);
-}
 
 MotorCommand damping_command(double kd) {
   // docs/go1-protocol.md §10.3: damping as MujocoBackend's (Kp 0, dq 0, Kd damping_kd, tau 0)
@@ -65,24 +61,25 @@ const char* emulator_fault_name(EmulatorFault f) {
 
 Go1Emulator::Go1Emulator(const Go1EmulatorOptions& options) : options_(options) {
   const Go1EmulatorFaults& f = options_.faults;
-  check(probability(f.loss), "loss must be a probability in [0, 1]");
-  check(probability(f.reorder), "reorder must be a probability in [0, 1]");
-  check(probability(f.corrupt), "corrupt must be a probability in [0, 1]");
-  check(f.delay_ticks >= 0 && f.delay_ticks <= kMaxDelayTicks,
-        "delay must be 0.." + std::to_string(kMaxDelayTicks) + " ticks");
-  check(f.burst_loss_count >= 0, "burst loss count must be >= 0");
-  check(std::isfinite(f.burst_loss_time) && std::isfinite(f.silence_after) && std::isfinite(f.power_cut_time),
-        "fault times must be finite");
+  const std::string who = "Go1Emulator: ";
+  check_range(f.loss, closed(0.0, 1.0), who + "loss (a probability)");
+  check_range(f.reorder, closed(0.0, 1.0), who + "reorder (a probability)");
+  check_range(f.corrupt, closed(0.0, 1.0), who + "corrupt (a probability)");
+  check_range(f.delay_ticks, closed(0, kMaxDelayTicks), who + "delay [ticks]");
+  check_range(f.burst_loss_count, at_least(0), who + "burst loss count");
+  for (double t : {f.burst_loss_time, f.silence_after, f.power_cut_time})
+    check_range(t, Range{}, who + "fault time");
   for (const auto& o : f.overheat) {
-    check(o.joint >= 0 && o.joint < kNumJoints, "overheat joint must be 0..11");
-    check(std::isfinite(o.time) && o.time >= 0.0, "overheat time must be >= 0");
+    check_range(o.joint, closed(0, kNumJoints - 1), who + "overheat joint");
+    check_range(o.time, at_least(0.0), who + "overheat time");
   }
-  for (double b : f.imu_bias) check(std::isfinite(b), "imu bias must be finite");
-  for (double o : f.joint_offset) check(std::isfinite(o), "joint offset must be finite");
-  check(std::isfinite(options_.command_timeout), "command timeout must be finite");
-  check(options_.backend.control_period == 0.001, "the control period must be 1 ms (the Go1's tick)");
-  for (double o : options_.foot_sensor.offset) check(std::isfinite(o), "foot sensor offset must be finite");
-  check(std::isfinite(options_.foot_sensor.gain), "foot sensor gain must be finite");
+  check_range(f.imu_bias, Range{}, who + "imu bias");
+  check_range(f.joint_offset, Range{}, who + "joint offset");
+  check_range(options_.command_timeout, Range{}, who + "command timeout");
+  if (options_.backend.control_period != 0.001)
+    throw std::invalid_argument(who + "the control period must be 1 ms (the Go1's tick)");
+  check_range(options_.foot_sensor.offset, Range{}, who + "foot sensor offset");
+  check_range(options_.foot_sensor.gain, Range{}, who + "foot sensor gain");
 
   options_.backend.quantize_wire = false;  // decode_low_cmd already gives the values as received
   backend_ = std::make_unique<MujocoBackend>(options_.backend);

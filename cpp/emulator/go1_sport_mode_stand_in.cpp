@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/range.hpp"
 #include "control/mode_machine.hpp"
 #include "core/leg_model.hpp"
 
@@ -20,12 +21,6 @@ constexpr uint16_t kCellMillivolts = 4128;  // 3.5 + 0.7 * 0.9 V in the wire's 3
 
 // The CRC-covered range of a HighState (docs/go1-protocol.md §7): bytes 0..1079.
 constexpr std::size_t kHighStateCrcCovered = (kHighStateLength / 4 - 1) * 4;
-
-bool probability(double p) { return std::isfinite(p) && p >= 0.0 && p <= 1.0; }
-
-void check(bool ok, const std::string& what) {
-  if (!ok) throw std::invalid_argument("Go1SportModeStandIn: " + what);
-}
 
 ControllerSettings stand_in_settings(ControllerSettings s) {
   s.modes.velocity_source = VelocitySource::Command;  // HighCmd velocity / yawSpeed
@@ -48,18 +43,18 @@ float finite_or_zero(float v, bool& bad) {
 
 Go1SportModeStandIn::Go1SportModeStandIn(const Go1SportModeOptions& options) : options_(options) {
   const Go1SportModeFaults& f = options_.faults;
-  check(options_.model != nullptr, "no robot model");
-  check(probability(f.loss), "loss must be a probability in [0, 1]");
-  check(probability(f.corrupt), "corrupt must be a probability in [0, 1]");
-  check(f.delay_ticks >= 0 && f.delay_ticks <= kMaxDelayTicks,
-        "delay must be 0.." + std::to_string(kMaxDelayTicks) + " ticks");
-  check(f.burst_loss_count >= 0, "burst loss count must be >= 0");
-  check(std::isfinite(f.burst_loss_time) && std::isfinite(f.silence_after), "fault times must be finite");
-  check(std::isfinite(options_.state_rate) && options_.state_rate > 0.0 && options_.state_rate <= 1000.0,
-        "state rate must be in (0, 1000] Hz");
-  check(options_.backend.control_period == 0.001, "the control period must be 1 ms (the Go1's tick)");
-  for (double o : options_.foot_sensor.offset) check(std::isfinite(o), "foot sensor offset must be finite");
-  check(std::isfinite(options_.foot_sensor.gain), "foot sensor gain must be finite");
+  const std::string who = "Go1SportModeStandIn: ";
+  if (options_.model == nullptr) throw std::invalid_argument(who + "no robot model");
+  check_range(f.loss, closed(0.0, 1.0), who + "loss (a probability)");
+  check_range(f.corrupt, closed(0.0, 1.0), who + "corrupt (a probability)");
+  check_range(f.delay_ticks, closed(0, kMaxDelayTicks), who + "delay [ticks]");
+  check_range(f.burst_loss_count, at_least(0), who + "burst loss count");
+  for (double t : {f.burst_loss_time, f.silence_after}) check_range(t, Range{}, who + "fault time");
+  check_range(options_.state_rate, open_closed(0.0, 1000.0), who + "state rate [Hz]");
+  if (options_.backend.control_period != 0.001)
+    throw std::invalid_argument(who + "the control period must be 1 ms (the Go1's tick)");
+  check_range(options_.foot_sensor.offset, Range{}, who + "foot sensor offset");
+  check_range(options_.foot_sensor.gain, Range{}, who + "foot sensor gain");
 
   options_.controller = stand_in_settings(options_.controller);
   backend_ = std::make_unique<MujocoBackend>(options_.backend);

@@ -16,12 +16,6 @@ constexpr double kNisTime = 1.0;    // [s]
 constexpr double kNisFilter = 0.5;  // [s] low-pass of the NIS
 constexpr double kInitialStd = 1e-3;  // [m, m/s] of p, v and the feet at the first update
 
-void check(double v, double lo, double hi, const char* key) {
-  if (!(v >= lo && v <= hi))
-    throw std::invalid_argument(std::string("estimator.") + key + ": value " + std::to_string(v) +
-                                " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-}
-
 bool finite_input(const RobotState& s) {
   for (int j = 0; j < kNumJoints; ++j)
     if (!std::isfinite(s.q[j]) || !std::isfinite(s.dq[j])) return false;
@@ -34,20 +28,40 @@ bool finite_input(const RobotState& s) {
 
 }  // namespace
 
-void validate(const EstimatorSettings& s) {
-  check(s.accelerometer_noise, 1e-6, 100.0, "accelerometer_noise");
-  check(s.foot_slip_noise, 1e-6, 10.0, "foot_slip_noise");
-  check(s.swing_noise_scale, 1.0, 1e9, "swing_noise_scale");
-  check(s.kinematics_noise, 1e-6, 1.0, "kinematics_noise");
-  check(s.foot_velocity_noise, 1e-6, 10.0, "foot_velocity_noise");
-  check(s.foot_height_noise, 1e-6, 1.0, "foot_height_noise");
-  check(s.foot_radius, 0.0, 0.2, "foot_radius");
-  check(s.gyro_bias_window, 0.01, 3600.0, "gyro_bias_window");
-  check(s.still_rate, 1e-4, 1.0, "still_rate");
-  check(s.max_velocity_std, 1e-3, 100.0, "max_velocity_std");
-  check(s.max_speed, 0.1, 100.0, "max_speed");
-  check(s.contact.force_threshold_fraction, 0.05, 0.95, "force_threshold_fraction");
+const schema::Section<EstimatorSettings>& estimator_schema() {
+  using E = EstimatorSettings;
+  using schema::number;
+  static const schema::Section<E> section{
+      "estimator",
+      {
+          number<&E::accelerometer_noise>("accelerometer_noise", closed(1e-6, 100.0), "m/s^2/sqrt(Hz)",
+                                          "velocity process noise (IMU noise, tilt error, offset)"),
+          number<&E::foot_slip_noise>("foot_slip_noise", closed(1e-6, 10.0), "m/sqrt(s)",
+                                      "a stance foot's process noise"),
+          number<&E::swing_noise_scale>("swing_noise_scale", closed(1.0, 1e9), "1",
+                                        "a foot's noise factor 1 + scale (1 - contact probability)"),
+          number<&E::kinematics_noise>("kinematics_noise", closed(1e-6, 1.0), "m", "leg forward kinematics"),
+          number<&E::foot_velocity_noise>("foot_velocity_noise", closed(1e-6, 10.0), "m/s",
+                                          "a stance foot's velocity (joint velocity noise through J)"),
+          number<&E::foot_height_noise>("foot_height_noise", closed(1e-6, 1.0), "m",
+                                        "stance feet on flat ground at z = 0"),
+          number<&E::foot_radius>("foot_radius", closed(0.0, 0.2), "m", "the foot centre above the ground"),
+          number<&E::gyro_bias_window>("gyro_bias_window", closed(0.01, 3600.0), "s",
+                                       "of stillness the gyro bias averages over"),
+          number<&E::still_rate>("still_rate", closed(1e-4, 1.0), "rad/s",
+                                 "corrected gyro rate below which a standing trunk is still"),
+          number<&E::max_velocity_std>("max_velocity_std", closed(1e-3, 100.0), "m/s",
+                                       "velocity uncertainty beyond which the estimate is not valid"),
+          number<&E::max_speed>("max_speed", closed(0.1, 100.0), "m/s",
+                                "estimated speed beyond which the estimate is not valid"),
+          number<&E::contact, &ContactSettings::force_threshold_fraction>(
+              "force_threshold_fraction", closed(0.05, 0.95), "1",
+              "foot force threshold between a leg's unloaded and standing levels"),
+      }};
+  return section;
 }
+
+void validate(const EstimatorSettings& s) { schema::check_keys(estimator_schema(), s); }
 
 LegInertialOdometry::LegInertialOdometry(const QuadrupedModel& model, const EstimatorSettings& settings)
     : model_(model), s_(settings), contact_(settings.contact) {

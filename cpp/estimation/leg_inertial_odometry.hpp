@@ -27,6 +27,7 @@
 #include <limits>
 #include <memory>
 
+#include "common/settings_schema.hpp"
 #include "core/leg_model.hpp"
 #include "estimation/contact_estimator.hpp"
 #include "estimation/state_estimator.hpp"
@@ -49,7 +50,10 @@ struct EstimatorSettings {
   double max_speed = kNaN;            // [m/s] estimated speed beyond which it is not valid
   ContactSettings contact;            // force_threshold_fraction is a config key, the rest fixed
 };
-// Throws std::invalid_argument naming the config key ("estimator.foot_radius: ...").
+// The config's estimator section, one row per key (common/settings_schema.hpp).
+const schema::Section<EstimatorSettings>& estimator_schema();
+// Every range of estimator_schema(); throws std::invalid_argument naming the config key
+// ("estimator.foot_radius: value 1 is out of range [0, 0.2]").
 void validate(const EstimatorSettings& s);
 
 class LegInertialOdometry final : public StateEstimator {

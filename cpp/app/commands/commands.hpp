@@ -14,6 +14,7 @@ void add_sim_command(CLI::App& app, CommandRunner& run);          // commands/si
 void add_go1_low_command(CLI::App& app, CommandRunner& run);      // commands/go1_low.cpp
 void add_go1_high_command(CLI::App& app, CommandRunner& run);     // commands/go1_high.cpp
 void add_emulate_go1_command(CLI::App& app, CommandRunner& run);  // commands/emulate_go1.cpp
+void add_config_command(CLI::App& app, CommandRunner& run);       // commands/config.cpp
 
 // A subcommand whose later options win over earlier ones (as --set does), with its help's width.
 CLI::App* add_subcommand(CLI::App& app, const std::string& name, const std::string& description);

@@ -2,32 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace quadctl {
 
 namespace {
-
-[[noreturn]] void fail(const std::string& key, const std::string& what) {
-  throw std::invalid_argument("sensors." + key + ": " + what);
-}
-
-// lo_open: (lo, hi]; otherwise [lo, hi].
-void check(double v, double lo, double hi, const std::string& key, bool lo_open = false) {
-  const bool below = lo_open ? !(v > lo) : !(v >= lo);
-  if (std::isfinite(v) && !below && v <= hi) return;
-  std::ostringstream os;
-  os << "value " << v << " is out of range " << (lo_open ? "(" : "[") << lo << ", " << hi << "]";
-  fail(key, os.str());
-}
-
-template <std::size_t N>
-void check_each(const std::array<double, N>& v, double lo, double hi, const std::string& key,
-                bool lo_open = false) {
-  for (std::size_t i = 0; i < N; ++i) check(v[i], lo, hi, key + "[" + std::to_string(i) + "]", lo_open);
-}
 
 uint64_t splitmix64(uint64_t& x) {
   uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
@@ -59,29 +39,64 @@ SensorModelKind sensor_model_from_name(const std::string& name) {
   throw std::invalid_argument("unknown sensor model '" + name + "' (expected ideal or go1)");
 }
 
+const schema::Section<SensorSettings>& sensor_schema() {
+  using S = SensorSettings;
+  using schema::number;
+  using schema::plain;
+  static const schema::Section<S> section{
+      "sensors",
+      {
+          schema::choice<sensor_model_name, sensor_model_from_name, &S::model>(
+              "model", "ideal | go1", "MuJoCo's exact state, or what a Go1 reports (the figures below)"),
+          plain<&S::seed>("seed", "the sensor noise's seed"),
+          number<&S::latency_ticks>("latency_ticks", closed(0, kMaxSensorLatencyTicks), "ticks",
+                                    "the state read at tick k is the reading of tick k - latency"),
+          number<&S::gyro_noise_density>("gyro_noise_density", closed(0.0, 0.1), "rad/s/sqrt(Hz)",
+                                         "the gyro's white noise"),
+          number<&S::gyro_bias_initial>("gyro_bias_initial", closed(0.0, 0.5), "rad/s",
+                                        "sigma of each axis's turn-on gyro bias"),
+          number<&S::gyro_bias_random_walk>("gyro_bias_random_walk", closed(0.0, 0.01), "rad/s^2/sqrt(Hz)",
+                                            "the gyro bias's random walk"),
+          number<&S::accelerometer_noise_density>("accelerometer_noise_density", closed(0.0, 1.0),
+                                                  "m/s^2/sqrt(Hz)", "the accelerometer's white noise"),
+          number<&S::accelerometer_bias_initial>("accelerometer_bias_initial", closed(0.0, 5.0), "m/s^2",
+                                                 "sigma of each axis's turn-on accelerometer bias"),
+          number<&S::accelerometer_bias_random_walk>("accelerometer_bias_random_walk", closed(0.0, 0.1),
+                                                     "m/s^3/sqrt(Hz)",
+                                                     "the accelerometer bias's random walk"),
+          number<&S::attitude_tilt_error>("attitude_tilt_error", closed(0.0, 0.2), "rad",
+                                          "sigma of the attitude filter's roll and pitch error"),
+          number<&S::attitude_tilt_time_constant>(
+              "attitude_tilt_time_constant", open_closed(0.0, 1e5), "s",
+              "the tilt error's correlation time (first-order Gauss-Markov)"),
+          number<&S::attitude_yaw_drift_rate>("attitude_yaw_drift_rate", closed(0.0, 0.1), "rad/s",
+                                              "sigma of the filter's constant yaw drift"),
+          number<&S::attitude_yaw_random_walk>("attitude_yaw_random_walk", closed(0.0, 0.1), "rad/sqrt(s)",
+                                               "the yaw error's random walk"),
+          number<&S::joint_encoder_resolution>("joint_encoder_resolution", closed(0.0, 0.01), "rad",
+                                               "hip, thigh, calf encoder steps"),
+          number<&S::joint_velocity_noise>("joint_velocity_noise", closed(0.0, 5.0), "rad/s",
+                                           "white noise on dq, per sample"),
+          plain<&S::foot_force_sensors>("foot_force_sensors",
+                                        "false: no foot sensors (a Go1 Air): footForce 0, no contact"),
+          number<&S::foot_force_offset>("foot_force_offset", closed(-1000.0, 1000.0), "counts",
+                                        "FR, FL, RR, RL unloaded"),
+          number<&S::foot_force_gain>("foot_force_gain", open_closed(0.0, 1000.0), "counts/N",
+                                      "FR, FL, RR, RL"),
+          number<&S::foot_force_drift>("foot_force_drift", closed(0.0, 100.0), "counts/sqrt(s)",
+                                       "random walk of each foot's offset"),
+          number<&S::foot_force_noise>("foot_force_noise", closed(0.0, 100.0), "counts",
+                                       "white noise, per sample"),
+          number<&S::foot_contact_threshold>("foot_contact_threshold", open_closed(0.0, 10000.0), "counts",
+                                             "contact: above the foot's lowest reading so far by this"),
+      }};
+  return section;
+}
+
 void validate(const SensorSettings& s) {
   if (s.model != SensorModelKind::Ideal && s.model != SensorModelKind::Go1)
-    fail("model", "unknown sensor model");
-  if (s.latency_ticks < 0 || s.latency_ticks > kMaxSensorLatencyTicks)
-    fail("latency_ticks", "value " + std::to_string(s.latency_ticks) + " is out of range [0, " +
-                              std::to_string(kMaxSensorLatencyTicks) + "]");
-  check(s.gyro_noise_density, 0.0, 0.1, "gyro_noise_density");
-  check(s.gyro_bias_initial, 0.0, 0.5, "gyro_bias_initial");
-  check(s.gyro_bias_random_walk, 0.0, 0.01, "gyro_bias_random_walk");
-  check(s.accelerometer_noise_density, 0.0, 1.0, "accelerometer_noise_density");
-  check(s.accelerometer_bias_initial, 0.0, 5.0, "accelerometer_bias_initial");
-  check(s.accelerometer_bias_random_walk, 0.0, 0.1, "accelerometer_bias_random_walk");
-  check(s.attitude_tilt_error, 0.0, 0.2, "attitude_tilt_error");
-  check(s.attitude_tilt_time_constant, 0.0, 1e5, "attitude_tilt_time_constant", true);
-  check(s.attitude_yaw_drift_rate, 0.0, 0.1, "attitude_yaw_drift_rate");
-  check(s.attitude_yaw_random_walk, 0.0, 0.1, "attitude_yaw_random_walk");
-  check_each(s.joint_encoder_resolution, 0.0, 0.01, "joint_encoder_resolution");
-  check(s.joint_velocity_noise, 0.0, 5.0, "joint_velocity_noise");
-  check_each(s.foot_force_offset, -1000.0, 1000.0, "foot_force_offset");
-  check_each(s.foot_force_gain, 0.0, 1000.0, "foot_force_gain", true);
-  check(s.foot_force_drift, 0.0, 100.0, "foot_force_drift");
-  check(s.foot_force_noise, 0.0, 100.0, "foot_force_noise");
-  check(s.foot_contact_threshold, 0.0, 10000.0, "foot_contact_threshold", true);
+    throw std::invalid_argument("sensors.model: unknown sensor model");
+  schema::check_keys(sensor_schema(), s);
 }
 
 // ---- SensorRandom ---------------------------------------------------------------------------

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/settings_schema.hpp"
 #include "robot/robot_io.hpp"
 
 namespace quadctl {
@@ -72,7 +73,9 @@ struct SensorSettings {
   double foot_contact_threshold = 40.0;  // [counts]
 };
 
-// Throws std::invalid_argument "sensors.<key>: <problem>" for a value out of its range.
+// The config's sensors section, one row per key (common/settings_schema.hpp).
+const schema::Section<SensorSettings>& sensor_schema();
+// Every range of sensor_schema(); throws std::invalid_argument "sensors.<key>: <problem>".
 void validate(const SensorSettings& s);
 
 // xoshiro256** (Blackman & Vigna), seeded through splitmix64; Gaussian by Marsaglia's polar

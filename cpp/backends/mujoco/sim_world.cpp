@@ -1,21 +1,9 @@
 #include "backends/mujoco/sim_world.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 namespace quadctl {
-
-namespace {
-
-void check(bool ok, const std::string& key, double v, const char* range) {
-  if (ok) return;
-  std::ostringstream os;
-  os << key << ": value " << v << " is out of range " << range;
-  throw std::invalid_argument(os.str());
-}
-
-}  // namespace
 
 const char* terrain_type_name(TerrainType t) {
   switch (t) {
@@ -36,32 +24,50 @@ TerrainType terrain_type_from_name(const std::string& name) {
                               "' (expected flat, step, ramp, rough or slippery)");
 }
 
+const std::vector<schema::Section<SimWorldSettings>>& sim_world_schema() {
+  using W = SimWorldSettings;
+  using T = TerrainSettings;
+  using schema::number;
+  using schema::plain;
+  static const std::vector<schema::Section<W>> sections{
+      {"sim",
+       {
+           number<&W::floor_friction>("floor_friction", closed(0.0, 5.0), "1",
+                                      "the feet's sliding (0, 5], torsional and rolling [0, 1] friction"),
+           number<&W::payload_mass>("payload_mass", closed(0.0, 10.0), "kg",
+                                    "a point mass on the trunk, in MuJoCo only (0: none)"),
+           number<&W::payload_position>("payload_position", closed(-0.3, 0.3), "m",
+                                        "where, in the trunk frame"),
+       }},
+      {"terrain",
+       {
+           schema::choice<terrain_type_name, terrain_type_from_name, &W::terrain, &T::type>(
+               "type", "flat | step | ramp | rough | slippery",
+               "the scene as it is, or a feature ahead along +x (terrain_<type>.xml beside model.mjcf)"),
+           number<&W::terrain, &T::start>("start", closed(0.3, 50.0), "m",
+                                          "the feature's near edge on the x axis (the robot starts at 0)"),
+           number<&W::terrain, &T::length>("length", closed(0.2, 20.0), "m",
+                                           "along x: step top, ramp run, rough ground, patch"),
+           number<&W::terrain, &T::width>("width", closed(0.5, 20.0), "m", "across, centred on y = 0"),
+           number<&W::terrain, &T::step_height>("step_height", open_closed(0.0, 0.08), "m",
+                                                "the step's height"),
+           number<&W::terrain, &T::ramp_angle>("ramp_angle", open_closed(0.0, 20.0 * M_PI / 180.0), "rad",
+                                               "the ramp's incline (at most 20 deg)"),
+           number<&W::terrain, &T::rough_amplitude>("rough_amplitude", open_closed(0.0, 0.05), "m",
+                                                    "the rough ground's highest bump"),
+           plain<&W::terrain, &T::rough_seed>("rough_seed", "the heightfield's seed"),
+           number<&W::terrain, &T::patch_friction>("patch_friction", open_closed(0.0, 2.0), "1",
+                                                   "the slippery patch's sliding friction"),
+       }},
+  };
+  return sections;
+}
+
 void validate(const SimWorldSettings& s) {
-  const char* f[3] = {"sim.floor_friction[0]", "sim.floor_friction[1]", "sim.floor_friction[2]"};
-  check(std::isfinite(s.floor_friction[0]) && s.floor_friction[0] > 0.0 && s.floor_friction[0] <= 5.0, f[0],
-        s.floor_friction[0], "(0, 5]");
+  for (const auto& section : sim_world_schema()) schema::check_keys(section, s);
+  check_range(s.floor_friction[0], open_closed(0.0, 5.0), "sim.floor_friction[0]");  // sliding
   for (int k = 1; k < 3; ++k)
-    check(std::isfinite(s.floor_friction[k]) && s.floor_friction[k] >= 0.0 && s.floor_friction[k] <= 1.0,
-          f[k], s.floor_friction[k], "[0, 1]");
-  check(std::isfinite(s.payload_mass) && s.payload_mass >= 0.0 && s.payload_mass <= 10.0, "sim.payload_mass",
-        s.payload_mass, "[0, 10] kg");
-  for (int k = 0; k < 3; ++k)
-    check(std::isfinite(s.payload_position[k]) && std::abs(s.payload_position[k]) <= 0.3,
-          "sim.payload_position[" + std::to_string(k) + "]", s.payload_position[k], "[-0.3, 0.3] m");
-  const TerrainSettings& t = s.terrain;
-  check(std::isfinite(t.start) && t.start >= 0.3 && t.start <= 50.0, "terrain.start", t.start,
-        "[0.3, 50] m (the robot stands up at x = 0, its feet within 0.25 m)");
-  check(std::isfinite(t.length) && t.length >= 0.2 && t.length <= 20.0, "terrain.length", t.length,
-        "[0.2, 20] m");
-  check(std::isfinite(t.width) && t.width >= 0.5 && t.width <= 20.0, "terrain.width", t.width, "[0.5, 20] m");
-  check(std::isfinite(t.step_height) && t.step_height > 0.0 && t.step_height <= 0.08, "terrain.step_height",
-        t.step_height, "(0, 0.08] m");
-  check(std::isfinite(t.ramp_angle) && t.ramp_angle > 0.0 && t.ramp_angle <= 20.0 * M_PI / 180.0,
-        "terrain.ramp_angle", t.ramp_angle, "(0, 0.349] rad (20 deg)");
-  check(std::isfinite(t.rough_amplitude) && t.rough_amplitude > 0.0 && t.rough_amplitude <= 0.05,
-        "terrain.rough_amplitude", t.rough_amplitude, "(0, 0.05] m");
-  check(std::isfinite(t.patch_friction) && t.patch_friction > 0.0 && t.patch_friction <= 2.0,
-        "terrain.patch_friction", t.patch_friction, "(0, 2]");
+    check_range(s.floor_friction[k], closed(0.0, 1.0), "sim.floor_friction[" + std::to_string(k) + "]");
 }
 
 std::string terrain_scene_path(const std::string& mjcf, TerrainType type) {

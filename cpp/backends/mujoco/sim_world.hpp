@@ -7,6 +7,9 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
+
+#include "common/settings_schema.hpp"
 
 namespace quadctl {
 
@@ -43,7 +46,10 @@ struct SimWorldSettings {
   TerrainSettings terrain;
 };
 
-// Throws std::invalid_argument naming the key (sim.floor_friction, terrain.step_height, ...).
+// The config's sim and terrain sections, one row per key (common/settings_schema.hpp).
+const std::vector<schema::Section<SimWorldSettings>>& sim_world_schema();
+// Every range of sim_world_schema() (and the friction's per component); throws
+// std::invalid_argument naming the key (sim.floor_friction[0], terrain.step_height, ...).
 void validate(const SimWorldSettings& s);
 
 // The scene of a terrain: `mjcf` itself for flat, else terrain_<type>.xml beside it (e.g.
