@@ -273,7 +273,7 @@ def test_signal_stops_cleanly_and_flushes_the_log(quadctl, tmp_path, sig):
     (["--gait", "gallop"], "gait.type: unknown gait 'gallop'"),
     (["--duration", "abc"], "--duration: expected a number"),
     (["--velocity", "9", "0", "0"], "exceeds safety.max_velocity"),
-    (["--bogus"], "unknown option '--bogus'"),
+    (["--bogus"], "The following argument was not expected: --bogus"),  # CLI11's words
     (["--set", "model.rotor_armature=[0.01, 0.01, 0.01]"], "but the MJCF joint FR_hip_joint has armature"),
     (["--set", 'gait.occupancy="0.8"'], "gait.occupancy: expected a number, got the quoted string '0.8'"),
     (["--rt-priority", "5"], "--rt-priority needs --realtime"),
