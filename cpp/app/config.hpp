@@ -47,8 +47,9 @@ bool parse_decimal(const std::string& text, double& out);
 PathConfig load_path_from_string(const std::string& yaml, const std::string& source_name = "path");
 
 // Reads and validates a config file; relative model paths are resolved against its folder and
-// must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>". The ranges are
-// validate(ControllerSettings)'s; the settings are also checked against the URDF's legs (stance,
+// must exist. Throws std::runtime_error with "config '<file>': <key>: <problem>". Every section
+// is read from its schema (app/config_schema.hpp) and checked by its validate() (the schema's
+// ranges, then the checks across keys); the settings are also checked against the URDF's legs (stance,
 // lying pose and step envelope within reach: check_settings_reachable), without building a
 // controller. `overrides`:
 // "section.key=VALUE" strings (VALUE is YAML), applied before validation, as by `quadctl --set`.

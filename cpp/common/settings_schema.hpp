@@ -33,6 +33,12 @@ struct Path {
   static auto& at(R& r) {
     return (r.*....*M);  // a fold over .*: ((r.*M1).*M2)...
   }
+  // The same with its type spelled out, whose address a function pointer takes (clang takes none
+  // of a function with a deduced return type).
+  template <class R, class T>
+  static T& ref(R& r) {
+    return at(r);
+  }
 };
 
 // A typed member of a section's root struct, for reading and writing.
@@ -92,7 +98,7 @@ template <auto... M>
 auto field() {
   using Root = RootOf<M...>;
   using T = std::remove_reference_t<decltype(Path<M...>::at(std::declval<Root&>()))>;
-  return Field<Root, T>{&Path<M...>::template at<Root>, &Path<M...>::template at<const Root>};
+  return Field<Root, T>{&Path<M...>::template ref<Root, T>, &Path<M...>::template ref<const Root, const T>};
 }
 
 // A number, a whole number or a list of numbers, each within `range`.
