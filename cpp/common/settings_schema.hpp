@@ -101,14 +101,22 @@ auto field() {
   return Field<Root, T>{&Path<M...>::template ref<Root, T>, &Path<M...>::template ref<const Root, const T>};
 }
 
-// A number, a whole number or a list of numbers, each within `range`.
+template <auto... M>
+using TypeOf = std::remove_reference_t<decltype(Path<M...>::at(std::declval<RootOf<M...>&>()))>;
+template <class T>
+inline constexpr bool kUnranged =
+    std::is_same_v<T, bool> || std::is_same_v<T, uint64_t> || std::is_same_v<T, std::string>;
+
+// A number, a whole number, a list of numbers or a gain, each number within `range`.
 template <auto... M>
 Key<RootOf<M...>> number(const char* name, Range range, const char* unit, const char* help) {
+  static_assert(!kUnranged<TypeOf<M...>>, "a flag, a seed or a file has no range: plain<>");
   return {name, field<M...>(), range, unit, help};
 }
 // A value without a range: a flag, a seed, a model file.
 template <auto... M>
 Key<RootOf<M...>> plain(const char* name, const char* help) {
+  static_assert(kUnranged<TypeOf<M...>>, "a number has a range: number<>");
   return {name, field<M...>(), Range{}, "", help};
 }
 // An enum by name: Name(value) gives its name, FromName(text) the value (throwing
