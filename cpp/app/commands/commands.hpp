@@ -16,6 +16,7 @@ void add_sim_command(CLI::App& app, CommandRunner& run);          // commands/si
 void add_go1_low_command(CLI::App& app, CommandRunner& run);      // commands/go1_low.cpp
 void add_go1_high_command(CLI::App& app, CommandRunner& run);     // commands/go1_high.cpp
 void add_emulate_go1_command(CLI::App& app, CommandRunner& run);  // commands/emulate_go1.cpp
+void add_config_command(CLI::App& app, CommandRunner& run);       // commands/config.cpp
 
 // The help's layout: option names in a column, descriptions wrapped at 100 characters.
 std::shared_ptr<CLI::Formatter> help_formatter();
