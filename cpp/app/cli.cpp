@@ -144,8 +144,13 @@ class WrappingFormatter : public CLI::Formatter {
   }
   std::string make_subcommand(const CLI::App* sub) const override {
     std::stringstream out;
-    CLI::detail::format_help(out, sub->get_name(), wrap(sub->get_description(), kHelpWidth - kNameColumn),
-                             kNameColumn);
+    // the list of subcommands shows each one's first sentence; its own --help the whole text
+    const std::string& text = sub->get_description();
+    const std::size_t end = text.find(". ");
+    CLI::detail::format_help(
+        out, sub->get_name(),
+        wrap(end == std::string::npos ? text : text.substr(0, end + 1), kHelpWidth - kNameColumn),
+        kNameColumn);
     return out.str();
   }
 };

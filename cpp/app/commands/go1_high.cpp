@@ -83,7 +83,7 @@ void add_go1_high_command(CLI::App& app, CommandRunner& run) {
   o->state_timeout = 0.15;
   CLI::App* sub = add_run_command(
       app, run, "go1-high",
-      "The Go1's own trot steered by our body controller (docs/real-robot.md, \"The high level\"): Unitree's "
+      "The Go1's own trot steered by our body controller (docs/real-robot.md, \"The high level\"). Unitree's "
       "sport mode walks, quadctl's body controller (Eq. 43-47) sends the body twist as HighCmd velocity "
       "walking; pose and velocity are the robot's own odometry (HighState). Walk and trot requests both ask "
       "for its trot. On exit: zero velocity for 0.5 s and the stand until the robot reports it (0.5 to 2.5 "
