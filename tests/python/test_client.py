@@ -1,0 +1,162 @@
+"""quadctl.Robot (python/quadctl/client.py) against a live `quadctl sim --realtime` over udpm, both
+inside one private network namespace (docs/design.md §8, docs/python-api.md).
+
+Each test runs a client script in the namespace; the script prints what it saw as JSON, and the
+sim's summary says how many commands the controller received.
+"""
+import json
+import shutil
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from conftest import tool_env
+
+pytestmark = pytest.mark.skipif(shutil.which("unshare") is None, reason="unshare not available")
+ENV = tool_env()
+SIM = ["sim", "--realtime", "--start", "passive", "--quiet", "--duration", "600",
+       "--set", "controller.velocity_source=command"]
+
+
+def run_live(repo, tmp_path, script, sims=((None, []),), timeout=120):
+    """Run the client `script` against the sims [(instance id or None, extra args)] in one
+    namespace; (the script's JSON, [summary of each sim])."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    exe = str(repo / "build" / "quadctl")
+    summaries = [tmp_path / f"summary{i}.json" for i in range(len(sims))]
+    with netns.Namespace() as ns:
+        procs = []
+        try:
+            for (iid, extra), summary in zip(sims, summaries):
+                ids = ["--instance-id", str(iid), "--allow-second-instance"] if iid else []
+                procs.append(ns.popen([exe, *SIM, *ids, *extra, "--summary", str(summary)],
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True))
+            client = ns.run([sys.executable, "-c", textwrap.dedent(script)], env=ENV,
+                            capture_output=True, text=True, timeout=timeout)
+        finally:
+            errs = []
+            for p in procs:
+                p.send_signal(2)  # SIGINT: clean stop, the summary written
+                errs.append(p.communicate(timeout=30)[1])
+    assert client.returncode == 0, client.stdout + client.stderr
+    for p, err in zip(procs, errs):
+        assert p.returncode == 0, err
+    out = json.loads(client.stdout.strip().splitlines()[-1])
+    print(json.dumps(out, indent=1)[:3000])
+    return out, [json.loads(s.read_text()) for s in summaries]
+
+
+SESSION = r"""
+    import json, math, signal
+    import quadctl
+    out = {}
+    with quadctl.Robot() as robot:
+        out["first_mode"] = robot.state.mode_name
+        out["stand"] = robot.stand().mode_name
+        s0 = robot.state
+        out["move_end"] = robot.move(0.2, 0.0, 0.0, 5.0).mode_name
+        s1 = robot.state
+        out["distance"] = math.dist(s0.base_position[:2], s1.base_position[:2])
+        out["heading"] = s1.pose[2] - s0.pose[2]
+        # a refused value: raises before anything is sent
+        sent = robot.sent
+        try:
+            robot.move(5.0, 0.0, 0.0, 1.0)
+            out["refused"] = None
+        except quadctl.CommandRefused as e:
+            out["refused"] = str(e)
+        out["sent_by_refused"] = robot.sent - sent
+        # ignored requests: they raise with the controller's reason
+        out["lie_down"] = robot.lie_down().mode_name
+        try:
+            robot.walk()
+            out["ignored_walk"] = None
+        except quadctl.CommandIgnored as e:
+            out["ignored_walk"] = [e.status.code, e.status.text]
+        try:
+            robot.resume()
+            out["ignored_resume"] = None
+        except quadctl.CommandIgnored as e:
+            out["ignored_resume"] = [e.status.code, e.status.text]
+        out["params"] = robot.set_params(step_height=0.07)
+        robot.stand()
+        sent = robot.sent
+        # leave the context mid-move: the feeding stops, the controller's watchdog stops the gait
+        def interrupt(signum, frame):
+            raise KeyboardInterrupt
+        signal.signal(signal.SIGALRM, interrupt)
+        signal.setitimer(signal.ITIMER_REAL, 3.0)
+        try:
+            robot.move(0.2, 0.0, 0.0, 30.0)
+        except KeyboardInterrupt:
+            out["interrupted_in"] = robot.state.mode_name
+    out["sent"] = sent = robot.sent
+    with quadctl.Robot() as watcher:
+        out["after_exit"] = [e.code for e in watcher.events(timeout=3.0)
+                             if e.code in ("watchdog", "mode")]
+        watcher.wait_for("stand", 10.0)
+        out["final"] = watcher.state.mode_name
+        out["sent"] += watcher.sent
+    print(json.dumps(out))
+"""
+
+
+@pytest.mark.long
+def test_a_session_stand_move_refused_ignored_and_the_watchdog_on_exit(repo, tmp_path):
+    r, (summary,) = run_live(repo, tmp_path, SESSION)
+    assert r["first_mode"] == "passive" and r["stand"] == "stand" and r["move_end"] == "stand"
+    assert abs(r["distance"] - 1.0) < 0.1, r  # move(0.2, 0, 0, 5): 1 m of ground truth
+    assert "exceeds the limit" in r["refused"], r
+    assert r["sent_by_refused"] == 0
+    assert r["lie_down"] == "passive"
+    assert r["ignored_walk"] == ["ignored", "walk/trot needs the robot standing"]
+    assert r["ignored_resume"] == ["ignored", "resume: not in damping mode"]
+    assert r["params"] == "parameters updated"
+    assert r["interrupted_in"] == "trot"
+    assert "watchdog" in r["after_exit"] and r["final"] == "stand", r
+    # every command the clients sent reached the controller, the refused one never left
+    assert summary["lcm_received"] == r["sent"], (summary["lcm_received"], r["sent"])
+    assert summary["lcm_rejected"] == 0
+
+
+TWO = r"""
+    import json
+    import quadctl
+    out = {}
+    try:
+        quadctl.Robot(connect_timeout=5.0).open()
+        out["error"] = None
+    except quadctl.RobotError as e:
+        out["error"] = str(e)
+    with quadctl.Robot(instance=12) as b, quadctl.Robot(instance=11) as a:
+        out["b"] = b.stand().mode_name
+        out["a"] = a.state.mode_name
+        out["instances"] = [a.state.instance, b.state.instance]
+    print(json.dumps(out))
+"""
+
+
+@pytest.mark.long
+def test_two_controllers_need_instance(repo, tmp_path):
+    r, (s11, s12) = run_live(repo, tmp_path, TWO, sims=((11, []), (12, [])))
+    assert "2 controllers" in r["error"] and "instance 11" in r["error"] and "instance 12" in r["error"]
+    assert r["b"] == "stand" and r["a"] == "passive" and r["instances"] == [11, 12]
+    assert s12["lcm_received"] >= 1 and s11["lcm_other_instance"] >= 1
+
+
+@pytest.mark.long
+def test_the_walk_square_example(repo, tmp_path):
+    script = f"""
+        import runpy, sys
+        sys.argv = ["walk_square.py", "--side", "0.4"]
+        runpy.run_path({str(repo / "examples" / "walk_square.py")!r}, run_name="__main__")
+    """
+    r, (summary,) = run_live(repo, tmp_path, script, timeout=150)
+    import math
+    assert len(r["sides"]) == 4 and all(abs(s - 0.4) < 0.06 for s in r["sides"]), r
+    assert all(abs(t - math.pi / 2) < 0.25 for t in r["turns"]), r
+    assert summary["lcm_rejected"] == 0
