@@ -20,7 +20,7 @@ import threading
 import time
 from typing import Callable, Iterator, List, Optional, Sequence, Union
 
-from quadctl import _core, commander, discovery
+from quadctl import _core, commander, discovery, lcm_names
 from quadctl import lcm_channels as ch
 from quadctl.client_state import Estimate, LinkHealth, RobotState, StatusEvent
 
@@ -336,9 +336,6 @@ class Robot:
         if gait not in (None, "trot", "walk"):
             raise CommandRefused(f"gait {gait!r}: 'trot' or 'walk'")
         s = self.state
-        if s.velocity_source != "command":
-            raise RobotError(f"the controller's velocity source is {s.velocity_source}: run it "
-                             "with --set controller.velocity_source=command")
         try:
             if s.mode_name in ("walk", "trot") and gait in (None, s.mode_name):
                 self._feed = tuple(map(float, (vx, vy, wz)))
@@ -355,6 +352,45 @@ class Robot:
             if self._feed is not None and self._lc is not None:
                 self._feed = (0.0, 0.0, 0.0)
         return self.stand() if stand else self.state
+
+    def follow(self, path: dict, duration: Optional[float] = None, gait: Optional[str] = None,
+               origin: Sequence[float] = (0.0, 0.0), rotation: float = 0.0,
+               timeout: float = 300.0) -> RobotState:
+        """Follow a reference path, then stand.
+
+        path: a dict in the path file format of `quadctl sim --path` and `send path --file`
+        ({"type": "waypoints", "speed": 0.2, "points": [[0, 0], [1, 0]], "from_start": True},
+        lemniscate, circle, line), checked as `send path` checks it (CommandRefused); placed at
+        origin, rotation [rad]. A waypoint path ends when the controller says path_done; the
+        others after `duration` seconds of controller time (required for them). From stand it
+        starts the gait (`gait` or the configured one). The path follower needs a pose
+        (controller.pose_source); closing the client does not stop it (no watchdog on a path).
+        """
+        try:
+            fields = commander.path_from_spec(path, self._limits, tuple(origin), rotation)
+        except commander.UsageError as e:
+            raise CommandRefused(str(e)) from None
+        from quadctl.msgs.quadctl_lcm import path_command_t
+        if fields[0] != path_command_t.WAYPOINTS and not (duration and duration > 0):
+            raise CommandRefused(f"a {lcm_names.PATH_TYPES[fields[0]]} path has no end: give a duration > 0")
+        if gait not in (None, "trot", "walk"):
+            raise CommandRefused(f"gait {gait!r}: 'trot' or 'walk'")
+        self._feed = None  # velocity commands would take over from the path
+        since = self._event_seq
+        self._publish(ch.CMD_PATH, commander.path_message(*fields, tuple(origin), rotation))
+        self._await(since, None, 5.0, "path", accept=("velocity_source",))
+        s = self.state
+        if s.mode_name not in ("walk", "trot"):
+            name = gait or ("trot" if s.gait_name == "trot" else "walk")
+            self._mode(name, (name,), 10.0)
+        t0 = self.state.time
+
+        def over(st: RobotState) -> bool:
+            return st.mode_name not in ("walk", "trot") or (duration is not None and st.time - t0 >= duration)
+        done = self._await(since, over, timeout, "path", accept=("path_done", "no_pose"))
+        if done is not None and done.code == "no_pose":
+            raise CommandIgnored(done)
+        return self.stand()
 
     def set_params(self, step_height: Optional[float] = None, occupancy: Optional[float] = None,
                    stiffness: Optional[float] = None, damping: Optional[float] = None,

@@ -62,6 +62,15 @@ SESSION = r"""
         s1 = robot.state
         out["distance"] = math.dist(s0.base_position[:2], s1.base_position[:2])
         out["heading"] = s1.pose[2] - s0.pose[2]
+        # a waypoint path, 0.4 m ahead, followed to its end
+        a = robot.state
+        b = robot.follow({"type": "waypoints", "from_start": True, "speed": 0.2,
+                          "points": [[0.0, 0.0], [0.4, 0.0]]})
+        out["follow"] = [b.mode_name, math.dist(a.base_position[:2], b.base_position[:2])]
+        try:
+            robot.follow({"type": "line", "from_start": True, "speed": 0.1})
+        except quadctl.CommandRefused as e:
+            out["follow_refused"] = str(e)
         # a refused value: raises before anything is sent
         sent = robot.sent
         try:
@@ -112,6 +121,8 @@ def test_a_session_stand_move_refused_ignored_and_the_watchdog_on_exit(repo, tmp
     assert abs(r["distance"] - 1.0) < 0.1, r  # move(0.2, 0, 0, 5): 1 m of ground truth
     assert "exceeds the limit" in r["refused"], r
     assert r["sent_by_refused"] == 0
+    assert r["follow"][0] == "stand" and abs(r["follow"][1] - 0.4) < 0.06, r
+    assert "no end" in r["follow_refused"]
     assert r["lie_down"] == "passive"
     assert r["ignored_walk"] == ["ignored", "walk/trot needs the robot standing"]
     assert r["ignored_resume"] == ["ignored", "resume: not in damping mode"]
