@@ -246,6 +246,9 @@ def build_parser():
     v.add_argument("--duration", type=finite, required=True, metavar="S", help="seconds to drive")
     v.add_argument("--rate", type=positive, default=20.0, metavar="HZ",
                    help="send rate (default %(default)s Hz; at least 4 Hz for the 0.5 s watchdog)")
+    v.add_argument("--gait", choices=("trot", "walk"),
+                   help="from stand, start this gait and feed it from its first tick (one process: no "
+                        "watchdog gap), then zero velocity and the stand (quadctl.Robot.move)")
 
     pa = sub.add_parser("path", parents=[common], help="send a reference path",
                         description="Send a reference path for the built-in path follower "
@@ -438,6 +441,21 @@ def drive(lc, v, duration, rate, out=sys.stderr, target=0):
     return code
 
 
+def move(args, v) -> int:
+    """send velocity --gait: quadctl.Robot.move in this process (the gait, then the twist for
+    --duration seconds of controller time, zero velocity and the stand)."""
+    from quadctl.client import Robot, RobotError
+    try:
+        with Robot(url=args.lcm_url, instance=args.instance or None, config=args.config) as robot:
+            robot.move(*v, args.duration, gait=args.gait)
+    except RobotError as e:
+        print(f"send velocity: error: {e}", file=sys.stderr)
+        return 1
+    print(f"sent velocity ({v[0]:g}, {v[1]:g}, {v[2]:g}) for {args.duration:g} s in {args.gait}, then "
+          "zero and the stand", file=sys.stderr)
+    return 0
+
+
 def run(argv) -> int:
     parser = build_parser()
     try:
@@ -462,6 +480,8 @@ def run(argv) -> int:
     except UsageError as e:
         print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
         return 2
+    if messages is None and args.gait:
+        return move(args, v)
     try:
         lc = open_lcm(args.lcm_url)
     except RuntimeError as e:

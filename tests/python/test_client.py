@@ -171,3 +171,35 @@ def test_the_walk_square_example(repo, tmp_path):
     assert len(r["sides"]) == 4 and all(abs(s - 0.4) < 0.06 for s in r["sides"]), r
     assert all(abs(t - math.pi / 2) < 0.25 for t in r["turns"]), r
     assert summary["lcm_rejected"] == 0
+
+
+SHELL_SEQUENCE = r"""
+    import json, subprocess, sys
+    import quadctl
+    def send(*args):
+        r = subprocess.run([sys.executable, "-m", "quadctl", "send", *args], capture_output=True, text=True,
+                           timeout=120)
+        assert r.returncode == 0, r.stderr
+        return r.stderr
+    out = {}
+    send("mode", "stand")
+    with quadctl.Robot() as robot:
+        robot.wait_for("stand", 30)
+        out["stood"] = robot.state.mode_name
+    out["sent"] = send("velocity", "0.2", "0", "0", "--duration", "4", "--gait", "trot")
+    with quadctl.Robot() as robot:
+        out["end_mode"] = robot.state.mode_name
+    print(json.dumps(out))
+"""
+
+
+@pytest.mark.long
+def test_the_shell_sequence_walks_send_velocity_with_gait(repo, tmp_path):
+    """Issue 26's shell sequence: `send mode stand`, then `send velocity 0.2 0 0 --duration 4 --gait
+    trot` in a second process starts the trot and feeds it from its first tick: about 0.8 m, then
+    the stand (before, the watchdog stopped the trot before the second process's first message)."""
+    out, (summary,) = run_live(repo, tmp_path, SHELL_SEQUENCE)
+    assert out["stood"] == "stand" and out["end_mode"] == "stand", out
+    assert "in trot, then zero and the stand" in out["sent"], out
+    print("distance walked", summary["distance"])
+    assert 0.7 <= summary["distance"] <= 0.9, summary["distance"]  # 4 s at 0.2 m/s
