@@ -203,3 +203,56 @@ def test_the_shell_sequence_walks_send_velocity_with_gait(repo, tmp_path):
     assert "in trot, then zero and the stand" in out["sent"], out
     print("distance walked", summary["distance"])
     assert 0.7 <= summary["distance"] <= 0.9, summary["distance"]  # 4 s at 0.2 m/s
+
+
+ON_THE_ROBOT = r"""
+    import json, math
+    import quadctl
+    out = {}
+    with quadctl.Robot(connect_timeout=30) as robot:
+        out["first_mode"] = robot.state.mode_name
+        out["stand"] = robot.stand(timeout=30).mode_name
+        x0, y0, _ = robot.state.pose
+        out["after_move"] = robot.move(0.15, 0.0, 0.0, 4.0, gait="trot").mode_name
+        x1, y1, _ = robot.state.pose
+        out["walked"] = math.hypot(x1 - x0, y1 - y0)
+        out["link"] = robot.state.link is not None
+        out["lie_down"] = robot.lie_down(timeout=30).mode_name
+    print(json.dumps(out))
+"""
+
+
+@pytest.mark.long
+def test_the_same_client_drives_go1_low_on_the_emulator(repo, tmp_path):
+    """quadctl.Robot against `quadctl go1-low` and `emulate-go1 --lockstep` on loopback (one private
+    namespace, QUADCTL_TEST set): stand up on request, trot 4 s at 0.15 m/s on the estimator's pose,
+    lie down; the link health reaches the client."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    exe = str(repo / "build" / "quadctl")
+    env = tool_env(QUADCTL_TEST=1)
+    summary = tmp_path / "go1.json"
+    with netns.Namespace() as ns:
+        emu = ns.popen([exe, "emulate-go1", "--lockstep", "--no-lcm", "--quiet"], env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        go1 = ns.popen([exe, "go1-low", "--robot-ip", "127.0.0.1", "--quiet", "--duration", "0", "--link-timeout",
+                        "0.1", "--set", "safety.max_stale_ticks=150", "--summary", str(summary)],
+                       env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            client = ns.run([sys.executable, "-c", textwrap.dedent(ON_THE_ROBOT)], env=ENV, capture_output=True,
+                            text=True, timeout=180)
+        finally:
+            go1.send_signal(2)  # SIGINT: damping for 0.5 s, the summary written
+            go1_err = go1.communicate(timeout=30)[1]
+            emu.send_signal(2)
+            emu.communicate(timeout=30)
+    assert client.returncode == 0, client.stdout + client.stderr + go1_err
+    assert go1.returncode == 0, go1_err
+    out = json.loads(client.stdout.strip().splitlines()[-1])
+    print(out)
+    assert out["first_mode"] == "passive" and out["stand"] == "stand" and out["after_move"] == "stand", out
+    assert out["lie_down"] == "passive" and out["link"], out
+    assert 0.4 <= out["walked"] <= 0.8, out  # 4 s at 0.15 m/s, on the estimator's pose
+    s = json.loads(summary.read_text())
+    assert s["backend"] == "go1-low" and s["falls"] == 0, s
