@@ -82,6 +82,8 @@ class RobotState:
     tau_cmd: Tuple[float, ...]  # commanded torques [N m]
     contact: Tuple[bool, ...]   # per leg
     support: Tuple[bool, ...]   # per leg, planned
+    foot_des: Tuple[Vec3, ...]  # per leg, the foot's reference x_d, trunk frame [m]
+    foot: Tuple[Vec3, ...]      # per leg, the foot's position (forward kinematics), trunk frame [m]
     estimate: Optional[Estimate]
     link: Optional[LinkHealth]
 
@@ -95,7 +97,9 @@ class RobotState:
                    base_position=tuple(m.base_position), base_velocity=tuple(m.base_velocity),
                    roll=m.roll, pitch=m.pitch, q=tuple(m.q), dq=tuple(m.dq), tau=tuple(m.tau),
                    tau_cmd=tuple(m.tau_cmd), contact=tuple(bool(c) for c in m.contact),
-                   support=tuple(bool(s) for s in m.support), estimate=estimate, link=link)
+                   support=tuple(bool(s) for s in m.support),
+                   foot_des=tuple(tuple(f) for f in m.foot_des), foot=tuple(tuple(f) for f in m.foot),
+                   estimate=estimate, link=link)
 
 
 @dataclass(frozen=True)

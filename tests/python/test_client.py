@@ -256,3 +256,32 @@ def test_the_same_client_drives_go1_low_on_the_emulator(repo, tmp_path):
     assert 0.4 <= out["walked"] <= 0.8, out  # 4 s at 0.15 m/s, on the estimator's pose
     s = json.loads(summary.read_text())
     assert s["backend"] == "go1-low" and s["falls"] == 0, s
+
+
+@pytest.mark.long
+def test_the_step_height_and_estimate_examples(repo, tmp_path):
+    """examples/step_height.py: the swing follows a step height set between two walks (0.06 m, the
+    config's, then 0.09 m): its apex above the median support height rises by the 0.03 m asked (the
+    apex measured this way, in the trunk frame, is about 0.04 m above h at both heights: not
+    analysed here, so the test checks the change); examples/estimate_vs_truth.py: the estimate's planar error while
+    trotting stays within a few centimetres (docs/estimation.md)."""
+    script = f"""
+        import io, json, runpy, sys, contextlib
+        out = {{}}
+        for name, argv in (("step_height", ["--height", "0.09"]), ("estimate_vs_truth", ["--duration", "5"])):
+            sys.argv = [name + ".py", *argv]
+            buf = io.StringIO()
+            with contextlib.redirect_stdout(buf):
+                runpy.run_path({str(repo / "examples")!r} + "/" + name + ".py", run_name="__main__")
+            out[name] = json.loads(buf.getvalue().strip().splitlines()[-1])
+        print(json.dumps(out))
+    """
+    r, (summary,) = run_live(repo, tmp_path, script, sims=((None, ["--set", "controller.pose_source=estimator"]),),
+                             timeout=200)
+    step = r["step_height"]
+    assert step["reply"] == "parameters updated" and step["before"] > 0.06, step
+    assert abs((step["after"] - step["before"]) - 0.03) < 0.0075, step
+    est = r["estimate_vs_truth"]
+    assert len(est["samples"]) >= 3 and all(s["valid"] for s in est["samples"]), est
+    assert est["max_error"] < 0.1, est
+    assert summary["falls"] == 0
