@@ -20,7 +20,7 @@ import threading
 import time
 from typing import Callable, Iterator, List, Optional, Sequence, Union
 
-from quadctl import _core, commander, discovery, lcm_names
+from quadctl import commands, discovery, lcm_names
 from quadctl import lcm_channels as ch
 from quadctl.client_state import Estimate, LinkHealth, RobotState, StatusEvent
 
@@ -74,7 +74,7 @@ class Robot:
         self.url = url or ch.default_url()
         self.instance = instance
         self._target = instance or 0
-        self._limits = commander.load_max_velocity(config)
+        self._limits = commands.load_max_velocity(config)
         self._connect_timeout = connect_timeout
         self._lc = None
         self._thread: Optional[threading.Thread] = None
@@ -164,7 +164,7 @@ class Robot:
         while not self._stop.is_set():
             now = time.monotonic()
             if self._feed is not None and now >= next_feed:
-                self._publish(ch.CMD_VEL, commander.velocity_message(*self._feed, target=self._target))
+                self._publish(ch.CMD_VEL, commands.velocity_message(*self._feed, target=self._target))
                 next_feed = max(next_feed + period, now - period)
             if select.select([self._lc.fileno()], [], [], 0.005)[0]:
                 self._lc.handle_timeout(0)
@@ -261,10 +261,10 @@ class Robot:
                                      f"(mode {self.state.mode_name})")
 
     def _mode(self, request: str, target_modes: Sequence[str], timeout: float) -> RobotState:
-        m = commander.mode_message(request)
-        why = _core.check_mode_request(m.mode)
-        if why:
-            raise CommandRefused(why)
+        try:
+            m = commands.checked_mode_message(request)
+        except commands.UsageError as e:
+            raise CommandRefused(str(e)) from None
         since = self._event_seq
         already = self.state.mode_name in target_modes
         self._publish(ch.CMD_MODE, m)
@@ -317,8 +317,8 @@ class Robot:
     def check_velocity(self, vx: float, vy: float, wz: float) -> None:
         """CommandRefused unless the controller accepts the twist (the bridge's own check)."""
         try:
-            commander.check_velocity((vx, vy, wz), self._limits)
-        except commander.UsageError as e:
+            commands.check_velocity((vx, vy, wz), self._limits)
+        except commands.UsageError as e:
             raise CommandRefused(str(e)) from None
 
     def move(self, vx: float, vy: float, wz: float, duration: float, gait: Optional[str] = None,
@@ -367,8 +367,8 @@ class Robot:
         (controller.pose_source); closing the client does not stop it (no watchdog on a path).
         """
         try:
-            fields = commander.path_from_spec(path, self._limits, tuple(origin), rotation)
-        except commander.UsageError as e:
+            fields = commands.path_from_spec(path, self._limits, tuple(origin), rotation)
+        except commands.UsageError as e:
             raise CommandRefused(str(e)) from None
         from quadctl.msgs.quadctl_lcm import path_command_t
         if fields[0] != path_command_t.WAYPOINTS and not (duration and duration > 0):
@@ -377,7 +377,7 @@ class Robot:
             raise CommandRefused(f"gait {gait!r}: 'trot' or 'walk'")
         self._feed = None  # velocity commands would take over from the path
         since = self._event_seq
-        self._publish(ch.CMD_PATH, commander.path_message(*fields, tuple(origin), rotation))
+        self._publish(ch.CMD_PATH, commands.path_message(*fields, tuple(origin), rotation))
         self._await(since, None, 5.0, "path", accept=("velocity_source",))
         s = self.state
         if s.mode_name not in ("walk", "trot"):
@@ -398,17 +398,12 @@ class Robot:
                    k_theta: Optional[float] = None, timeout: float = 5.0) -> str:
         """Change run-time parameters (the others stay); returns the controller's status text.
         Ranges: quadctl._core.parameter_ranges(). Step height and occupancy apply at the next stand."""
-        from quadctl.msgs.quadctl_lcm import parameter_command_t
-        given = dict(step_height=step_height, occupancy=occupancy, stiffness=stiffness,
-                     damping=damping, k_x=k_x, k_y=k_y, k_theta=k_theta)
-        fields = {k: float("nan") if v is None else float(v) for k, v in given.items()}
-        why = _core.check_parameter_update(**fields)
-        if why:
-            raise CommandRefused(why)
-        m = parameter_command_t()
-        m.utime = commander.now_us()
-        for k, v in fields.items():
-            setattr(m, k, v)
+        try:
+            m = commands.parameter_message(step_height=step_height, occupancy=occupancy,
+                                           stiffness=stiffness, damping=damping, k_x=k_x, k_y=k_y,
+                                           k_theta=k_theta)
+        except commands.UsageError as e:
+            raise CommandRefused(str(e)) from None
         since = self._event_seq
         self._publish(ch.CMD_PARAMS, m)
         return self._await(since, None, timeout, "parameters", accept=("parameters",)).text

@@ -22,37 +22,34 @@ import signal
 import sys
 import time
 
-from quadctl import _core, lcm_names, robot_config
+from quadctl import _core, lcm_names
 from quadctl import lcm_channels as ch
+from quadctl.commands import (  # noqa: F401  (the tools' and tests' names)
+    MODES,
+    PARAMETER_FIELDS,
+    UsageError,
+    check_path_limits,
+    check_velocity,
+    checked_mode_message,
+    command_limits,
+    load_max_velocity,
+    load_path_file,
+    mode_message,
+    now_us,
+    parameter_message,
+    parse_path_spec,
+    path_from_spec,
+    path_message,
+    push_message,
+    velocity_message,
+)
 from quadctl.discovery import LISTEN_SECONDS, describe_instances, instance_of, listen_for_instances, open_lcm  # noqa: F401  (the tools' names for them)
 
-# Mode requests by their command-line names (mode_command_t's constants): {"stand": 1, ...,
-# "lie-down": 4, ...}.
-MODES = {n.replace("_", "-"): v for v, n in lcm_names.MODE_REQUESTS.items()}
 # What a parameter command may set, {"occupancy": "(0, 1)", ...} (the bridge's ranges).
 PARAMETER_RANGES = _core.parameter_ranges()
 
 
-class UsageError(ValueError):
-    """A bad argument: reported, exit 2, nothing sent."""
-
-
 # ---- limits and LCM ------------------------------------------------------------------------------
-
-def command_limits(max_velocity):
-    """The limits the LCM bridge of `quadctl sim` checks commands against, for a run configuration
-    with this safety.max_velocity [vx, vy, wz]."""
-    return _core.command_limits(list(max_velocity))
-
-
-def load_max_velocity(config=None):
-    """safety.max_velocity [vx, vy, wz] of the run configuration (default: models/go1/quadctl.yaml),
-    read by the executable's own strict loader."""
-    try:
-        return robot_config.max_velocity(config)
-    except ValueError as e:
-        raise UsageError(f"--config: {e}") from e
-
 
 def instance_id(text):
     """--instance: a whole number >= 0 (0 = any controller)."""
@@ -77,36 +74,6 @@ def choose_target(lc, instance):
     return 0
 
 
-def now_us():
-    return int(time.time() * 1e6)
-
-
-def mode_message(name, target=0):
-    from quadctl.msgs.quadctl_lcm import mode_command_t
-    m = mode_command_t()
-    m.utime = now_us()
-    m.target = target
-    m.mode = MODES[name]
-    return m
-
-
-def velocity_message(vx, vy, wz, target=0):
-    from quadctl.msgs.quadctl_lcm import velocity_command_t
-    m = velocity_command_t()
-    m.utime = now_us()
-    m.target = target
-    m.vx, m.vy, m.wz = float(vx), float(vy), float(wz)
-    return m
-
-
-def check_velocity(v, limits):
-    """UsageError unless the controller (run with safety.max_velocity = limits) accepts the
-    velocity command v = (vx, vy, wz): the LCM bridge's own check."""
-    why = _core.check_velocity_command(*v, command_limits(limits))
-    if why:
-        raise UsageError(f"{why} (safety.max_velocity of the run configuration)")
-
-
 # ---- argument types ------------------------------------------------------------------------------
 
 def finite(text):
@@ -124,65 +91,6 @@ def positive(text):
     if v <= 0:
         raise argparse.ArgumentTypeError(f"{text} must be > 0")
     return v
-
-
-# ---- paths ---------------------------------------------------------------------------------------
-
-def check_path_limits(p, limits, origin=(0.0, 0.0), rotation=0.0):
-    """UsageError unless the controller (run with safety.max_velocity = limits) accepts the path p
-    (a dict of load_path_file: type, p0, p1, p2, waypoints) placed at origin, rotation [rad]: the
-    LCM bridge's own check (its peak speed limit is hypot(vx, vy) of safety.max_velocity)."""
-    why = _core.check_path_command(p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"], origin,
-                                   rotation, command_limits(limits))
-    if why:
-        raise UsageError(why)
-
-
-def parse_path_spec(spec):
-    """A dict in the path file format read by the executable's own strict reader
-    (cpp/app/config.cpp): {type, p0, p1, p2, waypoints, from_start}; raises UsageError naming the
-    key. Checks the file format only, not the robot's limits (check_path_limits)."""
-    import yaml
-    if not isinstance(spec, dict):
-        raise UsageError("path: expected a mapping with a 'type'")
-    try:
-        return _core.load_path_from_string(yaml.safe_dump(spec))
-    except RuntimeError as e:
-        raise UsageError(str(e).removeprefix("path: ")) from None
-
-
-def path_from_spec(spec, limits, origin=(0.0, 0.0), rotation=0.0):
-    """path_command_t fields (type, p0, p1, p2, waypoints) from a dict in the path file format,
-    read by parse_path_spec and checked by check_path_limits; raises UsageError."""
-    p = parse_path_spec(spec)
-    check_path_limits(p, limits, origin, rotation)
-    return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
-
-
-def load_path_file(path, limits, origin=(0.0, 0.0), rotation=0.0):
-    try:
-        p = _core.load_path_file(str(path))
-    except RuntimeError as e:
-        msg = str(e)
-        if "cannot open" in msg:
-            raise UsageError(f"--file {path}: No such file or cannot be read") from None
-        raise UsageError(msg) from None
-    check_path_limits(p, limits, origin, rotation)
-    return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
-
-
-def path_message(t, p0, p1, p2, waypoints, origin=(0.0, 0.0), rotation=0.0):
-    from quadctl.msgs.quadctl_lcm import path_command_t
-    m = path_command_t()
-    m.utime = now_us()
-    m.type = t
-    m.p0, m.p1, m.p2 = float(p0), float(p1), float(p2)
-    m.origin = [float(origin[0]), float(origin[1])]
-    m.rotation = float(rotation)
-    m.num_waypoints = len(waypoints)
-    m.waypoints_x = [float(p[0]) for p in waypoints]
-    m.waypoints_y = [float(p[1]) for p in waypoints]
-    return m
 
 
 def parse_points(text):
@@ -319,11 +227,7 @@ def build_parser():
 def plan(args):
     """[(channel, message)] for mode/path/params; raises UsageError."""
     if args.command == "mode":
-        m = mode_message(args.mode)
-        why = _core.check_mode_request(m.mode)
-        if why:
-            raise UsageError(why)
-        return [(ch.CMD_MODE, m)]
+        return [(ch.CMD_MODE, checked_mode_message(args.mode))]
     if args.command == "path":
         limits = load_max_velocity(args.config)
         if args.file and args.path_type:
@@ -351,32 +255,15 @@ def plan(args):
             raise UsageError("give a path type (lemniscate, circle, line, waypoints) or --file PATH.yaml")
         return [(ch.CMD_PATH, path_message(t, p0, p1, p2, pts, *place))]
     if args.command == "params":
-        from quadctl.msgs.quadctl_lcm import parameter_command_t
         given = {"step_height": args.step_height, "occupancy": args.occupancy,
                  "stiffness": args.stiffness, "damping": args.damping, "k_x": args.kx,
                  "k_y": args.ky, "k_theta": args.ktheta}
         if all(v is None for v in given.values()):
             raise UsageError("nothing to change: give at least one of --step-height, --occupancy, "
                              "--stiffness, --damping, --kx, --ky, --ktheta")
-        fields = {k: float("nan") if v is None else float(v) for k, v in given.items()}  # NaN: unchanged
-        why = _core.check_parameter_update(**fields)
-        if why:
-            raise UsageError(why)
-        m = parameter_command_t()
-        m.utime = now_us()
-        for k, v in fields.items():
-            setattr(m, k, v)
-        return [(ch.CMD_PARAMS, m)]
+        return [(ch.CMD_PARAMS, parameter_message(**given))]  # not given: NaN, unchanged
     if args.command == "push":
-        from quadctl.msgs.quadctl_lcm import push_command_t
-        why = _core.check_push_command(args.fx, args.fy, args.fz, args.duration)
-        if why:
-            raise UsageError(why)
-        m = push_command_t()
-        m.utime = now_us()
-        m.force = [float(args.fx), float(args.fy), float(args.fz)]
-        m.duration = float(args.duration)
-        return [(ch.CMD_PUSH, m)]
+        return [(ch.CMD_PUSH, push_message(args.fx, args.fy, args.fz, args.duration))]
     raise UsageError(f"unknown command {args.command}")
 
 
@@ -389,8 +276,7 @@ def describe(channel, msg):
         return (f"path {name} p = ({msg.p0:g}, {msg.p1:g}, {msg.p2:g})"
                 + (f", {msg.num_waypoints} waypoints" if msg.num_waypoints else ""))
     if channel == ch.CMD_PARAMS:
-        fields = [(n, getattr(msg, n)) for n in ("step_height", "occupancy", "stiffness", "damping",
-                                                  "k_x", "k_y", "k_theta")]
+        fields = [(n, getattr(msg, n)) for n in PARAMETER_FIELDS]
         return "params " + ", ".join(f"{n} = {v:g}" for n, v in fields if not math.isnan(v))
     if channel == ch.CMD_PUSH:
         return f"push ({msg.force[0]:g}, {msg.force[1]:g}, {msg.force[2]:g}) N for {msg.duration:g} s"
