@@ -23,14 +23,14 @@ import argparse
 import collections
 import math
 import os
-import select
 import sys
 import textwrap
 import time
 
 from quadctl import commander, lcm_names, robot_config
 from quadctl import lcm_channels as ch
-from quadctl.msgs.quadctl_lcm import body_estimate_t, controller_state_t, link_health_t, status_t
+from quadctl.connection import Connection
+from quadctl.msgs.quadctl_lcm import controller_state_t, status_t
 
 MODE_NAMES = lcm_names.shown(lcm_names.MODES)  # {1: "STAND-UP", ...}
 GAIT_NAMES = {v: n.replace("_", " ") for v, n in lcm_names.GAITS.items()}  # {0: "static walk", ...}
@@ -46,113 +46,58 @@ class Dashboard:
 
     torque_limits: hip, thigh, calf effort limits [N m] (default: the default configuration's URDF)."""
 
-    def __init__(self, lc, torque_limits=None, instance=None):
+    def __init__(self, conn, torque_limits=None):
+        self.conn = conn  # a Connection; its instance: the one shown (None: the first heard)
         self.torque_limits = tuple(torque_limits or robot_config.effort_limits())
-        self.picked = instance is not None  # --instance given
-        self.shown = instance      # the instance id shown (None: the first heard)
-        self.ids = {}              # instance id -> [controller_state_t count, monotonic last heard]
-        self.raw_state = None
+        self.picked = conn.instance is not None  # --instance given
+        conn.first_heard = True
         self.state = None
-        self.state_time = None       # time.monotonic() of the last controller_state_t
-        self.state_count = 0
         self.timing = collections.deque()  # (monotonic, compute_time, period_error, overruns)
         self.status = collections.deque(maxlen=6)
         self.started = time.monotonic()
-        self.bad_messages = 0        # telemetry that did not decode (shown, never fatal)
-        self.link = None             # the last link_health_t (robot backends only)
-        self.link_time = None
-        self.raw_estimate = None     # the last body_estimate_t (pose_source = estimator only)
-        self.estimate = None
-        lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
-        lc.subscribe(ch.ESTIMATE, self._on_estimate)
-        lc.subscribe(ch.TIMING, self._on_timing)
-        lc.subscribe(ch.STATUS, self._on_status)
-        lc.subscribe(ch.LINK, self._on_link)
+        conn.keep_latest(ch.CONTROLLER_STATE)
+        conn.keep_latest(ch.ESTIMATE)   # pose_source = estimator only
+        conn.keep_latest(ch.LINK)       # robot backends only
+        conn.on_decoded(ch.TIMING, self._on_timing)
+        conn.on_decoded(ch.STATUS, self._on_status)
 
-    def _mine(self, channel, data):
-        """Whether a message is of the controller shown."""
-        return self.shown is None or commander.instance_of(channel, data) == self.shown
+    @property
+    def shown(self):
+        return self.conn.instance
 
-    def heard(self, within=1.0):
-        """{instance id: controller_state_t messages} of the controllers heard in the last `within` s."""
-        now = time.monotonic()
-        return {i: n for i, (n, t) in self.ids.items() if now - t <= within}
+    @property
+    def state_count(self):
+        return self.conn.counts.get(ch.CONTROLLER_STATE, 0)
 
-    def _on_link(self, channel, data):
-        if not self._mine(channel, data):
-            return
-        try:
-            self.link = link_health_t.decode(data)
-        except ValueError:
-            self.bad_messages += 1
-            return
-        self.link_time = time.monotonic()
+    @property
+    def bad_messages(self):
+        return self.conn.bad_messages
 
-    def _on_estimate(self, channel, data):
-        if self._mine(channel, data):
-            self.raw_estimate = data  # 1 kHz: decoded only when drawn
-
-    def _on_state(self, channel, data):
-        i = commander.instance_of(channel, data)
-        seen = self.ids.setdefault(i, [0, 0.0])
-        seen[0] += 1
-        seen[1] = time.monotonic()
-        if self.shown is None:
-            self.shown = i
-        if i != self.shown:
-            return
-        self.raw_state = data
-        self.state_time = time.monotonic()
-        self.state_count += 1
-
-    def _on_timing(self, channel, data):
-        from quadctl.msgs.quadctl_lcm import timing_t
-        if not self._mine(channel, data):
-            return
-        try:
-            t = timing_t.decode(data)
-        except ValueError:
-            self.bad_messages += 1
-            return
+    def _on_timing(self, t):
         now = time.monotonic()
         self.timing.append((now, t.compute_time, t.period_error, t.overruns))
         while self.timing and now - self.timing[0][0] > 1.0:
             self.timing.popleft()
 
-    def _on_status(self, channel, data):
-        if not self._mine(channel, data):
-            return
-        try:
-            s = status_t.decode(data)
-        except ValueError:
-            self.bad_messages += 1
-            return
+    def _on_status(self, s):
         self.status.append((s.utime, SEVERITY.get(s.severity, str(s.severity)), s.code, s.text))
 
     def decode(self):
-        if self.raw_estimate is not None:
-            raw, self.raw_estimate = self.raw_estimate, None
-            try:
-                self.estimate = body_estimate_t.decode(raw)
-            except ValueError:
-                self.bad_messages += 1
-        if self.raw_state is not None:
-            raw, self.raw_state = self.raw_state, None
-            try:
-                m = controller_state_t.decode(raw)
-            except ValueError:
-                self.bad_messages += 1
-                return
+        self.estimate = self.conn.latest(ch.ESTIMATE)
+        self.link = self.conn.latest(ch.LINK)
+        self.link_time = self.conn.received.get(ch.LINK)
+        self.state_time = self.conn.received.get(ch.CONTROLLER_STATE)
+        m = self.conn.latest(ch.CONTROLLER_STATE)
+        if m is not None and m is not self.state:
             m.support, m.contact = list(m.support), list(m.contact)  # lcm-gen: map objects
             self.state = m
-            self.raw_state = None
 
     def render(self, url=""):
         """The dashboard as a list of lines."""
         self.decode()
         now = time.monotonic()
         out = [f"quadctl monitor  {url}"]
-        heard = self.heard()
+        heard = self.conn.heard()
         if len(heard) > 1:
             out.append(f"!! {len(heard)} controllers on this URL"
                        + (" (showing --instance's)" if self.picked else "; --instance ID to pick one"))
@@ -268,16 +213,6 @@ class Dashboard:
         return out
 
 
-def spin(lc, seconds):
-    end = time.monotonic() + seconds
-    while True:
-        left = end - time.monotonic()
-        if left <= 0:
-            return
-        if select.select([lc.fileno()], [], [], left)[0]:
-            lc.handle()
-
-
 def run(argv) -> int:
     p = argparse.ArgumentParser(
         prog="python -m quadctl monitor",
@@ -312,13 +247,13 @@ def run(argv) -> int:
         print(f"{p.prog}: error: --config: {e}", file=sys.stderr)
         return 2
     try:
-        lc = commander.open_lcm(args.lcm_url)
+        conn = Connection(args.lcm_url, args.instance)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
-    dash = Dashboard(lc, limits, args.instance)
+    dash = Dashboard(conn, limits)
     try:
-        return _show(args, lc, dash)
+        return _show(args, conn, dash)
     except BrokenPipeError:
         # the reader went away (monitor | head): stop quietly on stdout, say so on stderr
         try:
@@ -329,15 +264,15 @@ def run(argv) -> int:
         return 2
 
 
-def _show(args, lc, dash):
+def _show(args, conn, dash):
     if args.once:
         end = time.monotonic() + args.timeout
         while dash.state_count == 0 and time.monotonic() < end:
-            spin(lc, min(0.05, max(0.0, end - time.monotonic())))
+            conn.spin(min(0.05, max(0.0, end - time.monotonic())))
         if dash.state_count == 0:
             print(f"no telemetry on {ch.CONTROLLER_STATE} for {args.timeout:g} s (url {args.lcm_url})")
             return 1
-        spin(lc, 0.3)  # timing and status too
+        conn.spin(0.3)  # timing and status too
         print("\n".join(dash.render(args.lcm_url)))
         sys.stdout.flush()
         return 0
@@ -349,7 +284,7 @@ def _show(args, lc, dash):
         if tty:
             sys.stdout.write("\x1b[?25l\x1b[2J")  # hide the cursor, clear
         while not args.duration or time.monotonic() - start < args.duration:
-            spin(lc, period)
+            conn.spin(period)
             lines = dash.render(args.lcm_url)
             if tty:
                 sys.stdout.write("\x1b[H" + "".join(line + "\x1b[K\n" for line in lines) + "\x1b[J")

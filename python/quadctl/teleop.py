@@ -36,6 +36,7 @@ import time
 
 from quadctl import commander, lcm_names, robot_config
 from quadctl import lcm_channels as ch
+from quadctl.connection import Connection
 from quadctl.msgs.quadctl_lcm import controller_state_t
 
 STEP = (0.05, 0.05, 0.1)  # v_x [m/s], v_y [m/s], w_z [rad/s] per key press
@@ -104,54 +105,40 @@ def handle_key(state, key):
 class Telemetry:
     """The latest controller_state_t (decoded lazily: it arrives at 1 kHz) and status texts."""
 
-    def __init__(self, lc, instance=None):
-        self.instance = instance  # show only this controller's telemetry (None: any)
-        self.ids = {}          # instance id -> time.monotonic() last heard (controller_state_t)
-        self._raw = None
-        self.received = None  # time.monotonic() of the last one
+    def __init__(self, conn):
+        self.conn = conn          # a Connection: its instance, the one shown (None: any)
         self.state = None
         self.status = []
         self._yaw_hist = []   # (utime, yaw) for a measured yaw rate
-        self.bad_messages = 0  # telemetry that did not decode
-        lc.subscribe(ch.CONTROLLER_STATE, self._on_state)
-        lc.subscribe(ch.STATUS, self._on_status)
+        conn.keep_latest(ch.CONTROLLER_STATE)
+        conn.on_decoded(ch.STATUS, self._on_status)
 
-    def _on_state(self, channel, data):
-        i = commander.instance_of(channel, data)
-        now = time.monotonic()
-        self.ids[i] = now
-        if self.instance is not None and i != self.instance:
-            return
-        self._raw = data
-        self.received = now
+    @property
+    def instance(self):
+        return self.conn.instance
+
+    @property
+    def received(self):  # time.monotonic() of the last controller_state_t
+        return self.conn.received.get(ch.CONTROLLER_STATE)
+
+    @property
+    def bad_messages(self):  # telemetry that did not decode
+        return self.conn.bad_messages
 
     def others(self, within=1.0):
         """The instance ids heard within the last `within` s, when more than one."""
-        now = time.monotonic()
-        ids = [i for i, t in self.ids.items() if now - t <= within]
+        ids = list(self.conn.heard(within))
         return ids if len(ids) > 1 else []
 
-    def _on_status(self, channel, data):
-        from quadctl.msgs.quadctl_lcm import status_t
-        try:
-            s = status_t.decode(data)
-        except ValueError:  # a malformed message on the channel: skipped, teleop goes on
-            self.bad_messages += 1
-            return
-        if self.instance is not None and s.instance != self.instance:
-            return
+    def _on_status(self, s):
         self.status.append(f"{s.code}: {s.text}")
         del self.status[:-3]
 
     def update(self):
-        if self._raw is None:
+        m = self.conn.latest(ch.CONTROLLER_STATE)
+        if m is None or m is self.state:
             return
-        raw, self._raw = self._raw, None
-        try:
-            self.state = controller_state_t.decode(raw)
-        except ValueError:
-            self.bad_messages += 1
-            return
+        self.state = m
         self._yaw_hist.append((self.state.utime, self.state.yaw))
         while len(self._yaw_hist) > 2 and self._yaw_hist[-1][0] - self._yaw_hist[0][0] > 500_000:
             self._yaw_hist.pop(0)
@@ -265,12 +252,11 @@ def _with_curses(fn):
                 pass
 
 
-def loop(scr, lc, state, url, instance=None):
+def loop(scr, conn, state, url):
     curses.curs_set(0) if hasattr(curses, "curs_set") else None
     scr.keypad(True)
     scr.timeout(10)
-    tel = Telemetry(lc, instance)
-    target = instance or 0
+    tel = Telemetry(conn)
     poller = select.poll()
     poller.register(0, select.POLLIN)
     period = 1.0 / SEND_RATE
@@ -282,7 +268,7 @@ def loop(scr, lc, state, url, instance=None):
         while key != -1:
             state = handle_key(state, key)
             if state.mode_request:
-                lc.publish(ch.CMD_MODE, commander.mode_message(state.mode_request, target).encode())
+                conn.publish(ch.CMD_MODE, commander.mode_message(state.mode_request))
                 state = dataclasses.replace(state, message=f"sent mode {state.mode_request}",
                                             mode_request=None)
             if state.quit:
@@ -291,13 +277,12 @@ def loop(scr, lc, state, url, instance=None):
         _check_terminal(poller)
         now = time.monotonic()
         if now >= next_send:
-            lc.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz, target).encode())
+            conn.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz))
             sent += 1
             next_send += period
             if next_send < now:
                 next_send = now + period
-        while select.select([lc.fileno()], [], [], 0)[0]:
-            lc.handle()
+        conn.handle_pending()
         if now >= next_draw:
             tel.update()
             draw(scr, state, tel, url, sent)
@@ -333,7 +318,7 @@ def run(argv) -> int:
         print(f"{p.prog}: error: needs a terminal (stdin is not a tty)", file=sys.stderr)
         return 2
     try:
-        lc = commander.open_lcm(args.lcm_url)
+        conn = Connection(args.lcm_url, args.instance)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
@@ -342,7 +327,7 @@ def run(argv) -> int:
     signal.signal(signal.SIGHUP, _hang_up)
     signal.signal(signal.SIGTERM, _hang_up)
     try:
-        _with_curses(lambda scr: loop(scr, lc, state, args.lcm_url, args.instance))
+        _with_curses(lambda scr: loop(scr, conn, state, args.lcm_url))
     except KeyboardInterrupt:
         how = "Ctrl-C"
     except _HangUp:
@@ -354,7 +339,7 @@ def run(argv) -> int:
     finally:
         # First thing on every way out: stop the robot (a few times: UDP may drop one).
         _ignore_stop_signals()
-        stop_robot(lc, target=args.instance or 0)
+        stop_robot(conn)
     _last_words(f"teleop: {how}; sent zero velocity {ZERO_REPEATS} times")
     return 0
 
@@ -371,11 +356,11 @@ def _last_words(text):
         sys.stdout = sys.stderr = open(os.devnull, "w")
 
 
-def stop_robot(lc, repeats=ZERO_REPEATS, gap=0.02, target=0):
+def stop_robot(conn, repeats=ZERO_REPEATS, gap=0.02):
     for i in range(repeats):
         if i:
             time.sleep(gap)
-        lc.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0, target).encode())
+        conn.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0))
 
 
 if __name__ == "__main__":
