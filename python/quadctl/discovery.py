@@ -1,7 +1,8 @@
 """Finding the controllers on an LCM URL (docs/design.md, "Instances"): opening the URL, reading
 the instance id off a published message, and listening for who publishes there.
 
-Used by `send`, `teleop`, `monitor` (through commander) and by `quadctl.Robot` (client.py).
+Used by `send` (commander.py), by `connection.Connection` (teleop, monitor) and by `quadctl.Robot`
+(client.py).
 """
 import select
 import time
