@@ -28,6 +28,35 @@ long whole_number(const std::string& option, const std::string& text, double lo,
   return static_cast<long>(x);
 }
 
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> parts;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = text.find(sep, a);
+    parts.push_back(text.substr(a, b == std::string::npos ? std::string::npos : b - a));
+    if (b == std::string::npos) return parts;
+    a = b + 1;
+  }
+}
+
+std::pair<std::string, std::string> two_parts(const std::string& option, const std::string& text, char sep,
+                                              const char* form) {
+  const auto at = text.find(sep);
+  if (at == std::string::npos) refuse(option + ": expected " + form + ", got '" + text + "'");
+  return {text.substr(0, at), text.substr(at + 1)};
+}
+
+double duration(const std::string& option, const std::string& text) {
+  const double s = number(option, text);
+  if (s < 0 || s > 1e7) refuse(option + " must be in [0, 1e7] s");
+  return s;
+}
+
+double suspended_height(const std::string& option, const std::string& text) {
+  const double h = number(option, text);
+  if (h < 0.4 || h > 5.0) refuse(option + " must be in [0.4, 5] m (the legs must hang free)");
+  return h;
+}
+
 CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& out, const std::string& type,
                       const std::string& help) {
   return app.add_option(name, out, help)->type_name(type);

@@ -10,6 +10,8 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace quadctl::cli {
 
@@ -24,6 +26,16 @@ double number(const std::string& option, const std::string& text);
 // A whole number in [lo, hi], else a UsageError with `expected` (default: "a whole number").
 long whole_number(const std::string& option, const std::string& text, double lo, double hi,
                   const std::string& expected = "");
+
+// `text` cut at every `sep` ("a,b,c" -> a, b, c; "" -> one empty part).
+std::vector<std::string> split(const std::string& text, char sep);
+// "A<sep>B" cut at the first `sep`, else a UsageError "<option>: expected <form>, got '<text>'".
+std::pair<std::string, std::string> two_parts(const std::string& option, const std::string& text, char sep,
+                                              const char* form);
+// The values two commands share (sim and emulate-go1): --duration [s], in [0, 1e7], and
+// --suspended-height [m], in [0.4, 5] (the legs must hang free).
+double duration(const std::string& option, const std::string& text);
+double suspended_height(const std::string& option, const std::string& text);
 
 // Options whose value is read by the functions above. `each` options are repeatable; the others
 // may be given once.

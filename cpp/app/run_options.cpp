@@ -98,24 +98,18 @@ void add_run_options(CLI::App& app, RunOptions& o) {
   add_each(
       app, "--at",
       [&o](const std::string& v) {
-        const auto colon = v.find(':');
-        if (colon == std::string::npos) refuse("--at: expected T:MODE, got '" + v + "'");
-        const double t = cli::number("--at", v.substr(0, colon));
+        const auto [time, mode] = cli::two_parts("--at", v, ':', "T:MODE");
+        const double t = cli::number("--at", time);
         if (t < 0) refuse("--at: the time must be >= 0");
-        o.schedule.emplace_back(t, parse_at_mode(v.substr(colon + 1)));
+        o.schedule.emplace_back(t, parse_at_mode(mode));
       },
       "T:MODE",
       "at time T [s] request MODE (stand, walk, trot, lie_down, estop, resume), as an LCM mode command "
       "would; repeatable, e.g. --at 10:walk --at 20:trot for a scripted gait switch");
-  app.add_option_function<std::string>(
-         "--duration",
-         [&o](const std::string& v) {
-           o.duration = cli::number("--duration", v);
-           if (o.duration < 0 || o.duration > 1e7) refuse("--duration must be in [0, 1e7] s");
-         },
-         o.robot ? "default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then the command's shut-down"
-                 : "simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM; at most 1e7)")
-      ->type_name("S");
+  cli::add_value(app, "--duration", o.duration, cli::duration, "S",
+                 o.robot
+                     ? "default 0 on the robot: until SIGINT / SIGTERM / SIGHUP, then the command's shut-down"
+                     : "simulated seconds to run (default 30; 0 = until SIGINT/SIGTERM; at most 1e7)");
   app.add_flag("--realtime", o.realtime,
                o.robot ? "(always on: a robot is never run faster than real time)"
                        : "pace ticks on the wall clock (absolute-time sleeps); default: as fast as possible "
@@ -130,14 +124,12 @@ void add_run_options(CLI::App& app, RunOptions& o) {
   add_each(
       app, "--log-rate",
       [&o](const std::string& v) {
-        const auto eq = v.find('=');
-        if (eq == std::string::npos) refuse("--log-rate: expected CHANNEL=HZ, got '" + v + "'");
-        const std::string ch = v.substr(0, eq);
+        const auto [ch, rate] = cli::two_parts("--log-rate", v, '=', "CHANNEL=HZ");
         if (ch != "controller_state" && ch != "robot_state" && ch != "timing" && ch != "estimate")
           refuse("--log-rate: CHANNEL is controller_state, robot_state, timing or estimate (status events, "
                  "link health and commands are always logged in full), got '" +
                  ch + "'");
-        const double hz = cli::number("--log-rate", v.substr(eq + 1));
+        const double hz = cli::number("--log-rate", rate);
         if (hz <= 0) refuse("--log-rate: HZ must be > 0");
         o.log_rates.emplace_back(ch, hz);
       },

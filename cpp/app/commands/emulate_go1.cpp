@@ -84,14 +84,6 @@ int joint(const std::string& option, const std::string& text) {
   return static_cast<int>(integer(option, text, 0, kNumJoints - 1));
 }
 
-// "A<sep>B" split at the first `sep`, else a UsageError naming the form.
-std::pair<std::string, std::string> two_parts(const std::string& option, const std::string& text, char sep,
-                                              const char* form) {
-  const auto at = text.find(sep);
-  if (at == std::string::npos) refuse(option + ": expected " + form + ", got '" + text + "'");
-  return {text.substr(0, at), text.substr(at + 1)};
-}
-
 uint64_t seed(const std::string& option, const std::string& text) {
   char* end = nullptr;
   errno = 0;
@@ -102,13 +94,7 @@ uint64_t seed(const std::string& option, const std::string& text) {
 }
 
 std::array<double, 3> imu_bias(const std::string& option, const std::string& text) {
-  std::vector<std::string> parts;
-  for (std::size_t s = 0;;) {
-    const std::size_t c = text.find(',', s);
-    parts.push_back(text.substr(s, c == std::string::npos ? std::string::npos : c - s));
-    if (c == std::string::npos) break;
-    s = c + 1;
-  }
+  const std::vector<std::string> parts = cli::split(text, ',');
   if (parts.size() != 3) refuse(option + ": expected GX,GY,GZ, got '" + text + "'");
   return {cli::number(option, parts[0]), cli::number(option, parts[1]), cli::number(option, parts[2])};
 }
@@ -197,15 +183,8 @@ void add_robot_options(CLI::App& sub, EmulateOptions& o) {
                "(low) start standing (the scene's home keyframe); default lying on the floor")
       ->group(kRobot);
   sub.add_flag("--suspended", o.suspended, "trunk held in the air (hung robot)")->group(kRobot);
-  sub.add_option_function<std::string>(
-         "--suspended-height",
-         [&o](const std::string& v) {
-           o.suspended_height = cli::number("--suspended-height", v);
-           if (o.suspended_height < 0.4 || o.suspended_height > 5.0)
-             refuse("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
-         },
-         "trunk height when suspended [m] (default 0.6)")
-      ->type_name("M")
+  cli::add_value(sub, "--suspended-height", o.suspended_height, cli::suspended_height, "M",
+                 "trunk height when suspended [m] (default 0.6)")
       ->group(kRobot);
   cli::add_number(sub, "--physics-dt", o.physics_dt, "S",
                   "MuJoCo step (default: the model's, 0.0005); must divide 0.001")
@@ -234,7 +213,7 @@ void add_fault_options(CLI::App& sub, EmulateOptions& o) {
   sub.add_option_function<std::string>(
          "--burst-loss",
          [&f](const std::string& v) {
-           const auto [t, n] = two_parts("--burst-loss", v, ':', "T:N");
+           const auto [t, n] = cli::two_parts("--burst-loss", v, ':', "T:N");
            f.burst_loss_time = time_value("--burst-loss", t);
            f.burst_loss_count = static_cast<int>(integer("--burst-loss", n, 0, 1000000000));
          },
@@ -259,7 +238,7 @@ void add_fault_options(CLI::App& sub, EmulateOptions& o) {
   cli::add_each(
       sub, "--overheat",
       [&f](const std::string& v) {
-        const auto [j, t] = two_parts("--overheat", v, '@', "J@T");
+        const auto [j, t] = cli::two_parts("--overheat", v, '@', "J@T");
         Go1EmulatorFaults::Overheat oh;
         oh.joint = joint("--overheat", j);
         oh.time = time_value("--overheat", t);
@@ -276,7 +255,7 @@ void add_fault_options(CLI::App& sub, EmulateOptions& o) {
   cli::add_each(
       sub, "--joint-offset",
       [&f](const std::string& v) {
-        const auto [j, rad] = two_parts("--joint-offset", v, ':', "J:RAD");
+        const auto [j, rad] = cli::two_parts("--joint-offset", v, ':', "J:RAD");
         const int k = joint("--joint-offset", j);
         f.joint_offset[k] += cli::number("--joint-offset", rad);
       },
@@ -296,14 +275,8 @@ void add_output_options(CLI::App& sub, EmulateOptions& o) {
                 "udpm://239.255.76.67:7667?ttl=0)")
       ->group(kOutputs);
   sub.add_flag("--no-lcm", o.no_lcm, "no ground truth publisher")->group(kOutputs);
-  sub.add_option_function<std::string>(
-         "--duration",
-         [&o](const std::string& v) {
-           o.serve.duration = cli::number("--duration", v);
-           if (o.serve.duration < 0 || o.serve.duration > 1e7) refuse("--duration must be in [0, 1e7] s");
-         },
-         "emulated seconds to run (default 0 = until SIGINT/SIGTERM/SIGHUP)")
-      ->type_name("S")
+  cli::add_value(sub, "--duration", o.serve.duration, cli::duration, "S",
+                 "emulated seconds to run (default 0 = until SIGINT/SIGTERM/SIGHUP)")
       ->group(kOutputs);
   sub.add_flag("--quiet", o.quiet, "no start-up line")->group(kOutputs);
 }

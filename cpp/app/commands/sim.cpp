@@ -13,21 +13,11 @@ namespace {
 
 using cli::refuse;
 
-std::vector<std::string> split(const std::string& v, char sep) {
-  std::vector<std::string> parts;
-  for (std::size_t a = 0;;) {
-    const std::size_t b = v.find(sep, a);
-    parts.push_back(v.substr(a, b == std::string::npos ? std::string::npos : b - a));
-    if (b == std::string::npos) return parts;
-    a = b + 1;
-  }
-}
-
 // --push T:FX,FY,FZ[:DURATION]: time >= 0, then check_push_command (as an LCM push command).
 TrunkPush parse_push(const std::string& v) {
   const std::string form =
       "--push: expected T:FX,FY,FZ[:DURATION] (e.g. 10:0,60,0 or 10:0,60,0:0.1), got '" + v + "'";
-  const std::vector<std::string> parts = split(v, ':');
+  const std::vector<std::string> parts = cli::split(v, ':');
   if (parts.size() != 2 && parts.size() != 3) refuse(form);
   TrunkPush p;
   const auto number = [&](const std::string& text, const char* what) {
@@ -37,7 +27,7 @@ TrunkPush parse_push(const std::string& v) {
   };
   p.time = number(parts[0], "the time");
   if (p.time < 0) refuse("--push '" + v + "': the time must be >= 0 s");
-  const std::vector<std::string> f = split(parts[1], ',');
+  const std::vector<std::string> f = cli::split(parts[1], ',');
   if (f.size() != 3) refuse(form + ": the force needs 3 components FX,FY,FZ");
   for (int k = 0; k < 3; ++k) p.force[k] = number(f[k], "a force component");
   if (parts.size() == 3) p.duration = number(parts[2], "the duration");
@@ -102,15 +92,8 @@ void add_sim_command(CLI::App& app, CommandRunner& run) {
       "paper's leg-tracking experiment, Fig. 8)");
   sub->add_flag("--suspended", o->suspended,
                 "trunk held fixed in the air (leg-tracking tests, paper Fig. 8)");
-  sub->add_option_function<std::string>(
-         "--suspended-height",
-         [o](const std::string& v) {
-           o->suspended_height = cli::number("--suspended-height", v);
-           if (o->suspended_height < 0.4 || o->suspended_height > 5.0)
-             refuse("--suspended-height must be in [0.4, 5] m (the legs must hang free)");
-         },
-         "trunk height when suspended [m] (default 0.6; 0.4 to 5)")
-      ->type_name("M");
+  cli::add_value(*sub, "--suspended-height", o->suspended_height, cli::suspended_height, "M",
+                 "trunk height when suspended [m] (default 0.6; 0.4 to 5)");
   sub->add_flag("--standing", o->standing, "start in the standing keyframe instead of lying on the floor");
   cli::add_number(*sub, "--physics-dt", o->physics_dt, "S",  // its range: the backend's
                   "MuJoCo step (default: the model's, 0.0005); must divide 0.001");
