@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import collections
 import math
-import select
 import threading
 import time
 from typing import Callable, Iterator, List, Optional, Sequence, Union
@@ -23,6 +22,7 @@ from typing import Callable, Iterator, List, Optional, Sequence, Union
 from quadctl import commands, discovery, lcm_names
 from quadctl import lcm_channels as ch
 from quadctl.client_state import Estimate, LinkHealth, RobotState, StatusEvent
+from quadctl.connection import Connection
 
 __all__ = ["Robot", "RobotError", "CommandIgnored", "CommandRefused", "CommandTimeout",
            "RobotState", "StatusEvent"]
@@ -62,8 +62,8 @@ class Robot:
     """A connection to one quadctl controller on an LCM URL (a context manager).
 
     url: the LCM provider (default: the controller's, host-only multicast).
-    instance: the controller's instance id (quadctl prints it); None: the only one on the URL
-      (RobotError naming the ids when two publish there).
+    instance: the controller's instance id (quadctl prints it); None or 0: the only one on the
+      URL (RobotError naming the ids when two publish there). The commands carry the id found.
     config: the run configuration whose safety.max_velocity bounds velocities (default
       models/go1/quadctl.yaml, what quadctl sim runs with by default).
     connect_timeout: seconds to wait for the first telemetry.
@@ -72,15 +72,14 @@ class Robot:
     def __init__(self, url: Optional[str] = None, instance: Optional[int] = None,
                  config: Optional[str] = None, connect_timeout: float = 10.0):
         self.url = url or ch.default_url()
-        self.instance = instance
-        self._target = instance or 0
+        self.instance = instance or None
         self._limits = commands.load_max_velocity(config)
         self._connect_timeout = connect_timeout
-        self._lc = None
+        self._conn: Optional[Connection] = None
         self._thread: Optional[threading.Thread] = None
         self._stop = threading.Event()
-        self._cond = threading.Condition()
-        self._raw_state: Optional[bytes] = None
+        self._cond = threading.Condition()      # a new controller_state_t or status event
+        self._state_lock = threading.Lock()     # decoding the newest controller_state_t
         self._state: Optional[RobotState] = None
         self._estimate: Optional[Estimate] = None
         self._link: Optional[LinkHealth] = None
@@ -102,24 +101,16 @@ class Robot:
 
     def open(self) -> None:
         """Find the controller and start the background thread (done by `with`)."""
-        if self._lc is not None:
+        if self._conn is not None:
             return
-        self._lc = discovery.open_lcm(self.url)
+        self._conn = Connection(self.url, instance=self.instance)
         try:
             if self.instance is None:
-                seen = {}
-                end = time.monotonic() + self._connect_timeout
-                while not seen and time.monotonic() < end:
-                    seen = discovery.listen_for_instances(self._lc, discovery.LISTEN_SECONDS)
-                seen.pop(None, None)
-                if len(seen) > 1:
-                    raise RobotError(f"{len(seen)} controllers publish on {self.url} "
-                                     f"({discovery.describe_instances(seen)}): Robot(instance=ID)")
-                if not seen:
-                    raise RobotError(f"no controller publishes on {self.url}")
-                self.instance = next(iter(seen))
-            self._subs = [self._lc.subscribe(c, self._on_message)
-                          for c in (ch.CONTROLLER_STATE, ch.ESTIMATE, ch.STATUS, ch.LINK)]
+                self.instance = self._conn.instance = self._only_controller()
+            self._conn.keep_latest(ch.CONTROLLER_STATE, on_message=self._on_state)
+            self._conn.on_decoded(ch.ESTIMATE, self._on_estimate)
+            self._conn.on_decoded(ch.LINK, self._on_link)
+            self._conn.on_decoded(ch.STATUS, self._on_status)
             self._thread = threading.Thread(target=self._run, name="quadctl.Robot", daemon=True)
             self._thread.start()
             if not self.wait_for(lambda s: True, self._connect_timeout, _raise=False):
@@ -128,6 +119,20 @@ class Robot:
             self.close()
             raise
 
+    def _only_controller(self) -> int:
+        """The id of the one controller publishing on the URL (RobotError for none or two)."""
+        seen: dict = {}
+        end = time.monotonic() + self._connect_timeout
+        while not seen and time.monotonic() < end:
+            seen = self._conn.controllers()
+            seen.pop(None, None)
+        if len(seen) > 1:
+            raise RobotError(f"{len(seen)} controllers publish on {self.url} "
+                             f"({discovery.describe_instances(seen)}): Robot(instance=ID)")
+        if not seen:
+            raise RobotError(f"no controller publishes on {self.url}")
+        return next(iter(seen))
+
     def close(self) -> None:
         """Stop feeding velocity (the controller's watchdog then stops a gait) and the thread."""
         self._feed = None
@@ -135,59 +140,65 @@ class Robot:
             self._stop.set()
             self._thread.join(timeout=5.0)
             self._thread = None
-        self._lc = None
+        self._conn = None
 
-    def _on_message(self, channel: str, data: bytes) -> None:
-        if discovery.instance_of(channel, data) != self.instance:
-            return
-        from quadctl.msgs.quadctl_lcm import body_estimate_t, link_health_t, status_t
-        if channel == ch.CONTROLLER_STATE:  # 1 kHz: decoded when looked at
-            with self._cond:
-                self._raw_state = data
-                self._cond.notify_all()
-        elif channel == ch.ESTIMATE:
-            self._estimate = Estimate.from_message(body_estimate_t.decode(data))
-        elif channel == ch.LINK:
-            self._link = LinkHealth.from_message(link_health_t.decode(data))
-        elif channel == ch.STATUS:
-            with self._cond:
-                self._event_seq += 1
-                ev = StatusEvent.from_message(status_t.decode(data), self._event_seq)
-                self._events.append(ev)
-                self._cond.notify_all()
-            for cb in list(self._callbacks):
-                cb(ev)
+    @property
+    def bad_messages(self) -> int:
+        """Messages of this controller's channels that did not decode (counted, never fatal)."""
+        return self._conn.bad_messages if self._conn is not None else 0
+
+    def _on_state(self, channel: str) -> None:  # 1 kHz: decoded when looked at (state)
+        with self._cond:
+            self._cond.notify_all()
+
+    def _on_estimate(self, m) -> None:
+        self._estimate = Estimate.from_message(m)
+
+    def _on_link(self, m) -> None:
+        self._link = LinkHealth.from_message(m)
+
+    def _on_status(self, m) -> None:
+        with self._cond:
+            self._event_seq += 1
+            ev = StatusEvent.from_message(m, self._event_seq)
+            self._events.append(ev)
+            self._cond.notify_all()
+        for cb in list(self._callbacks):
+            cb(ev)
 
     def _run(self) -> None:
         period = 1.0 / FEED_RATE
         next_feed = time.monotonic()
+        conn = self._conn
         while not self._stop.is_set():
             now = time.monotonic()
             if self._feed is not None and now >= next_feed:
-                self._publish(ch.CMD_VEL, commands.velocity_message(*self._feed, target=self._target))
+                self._publish(ch.CMD_VEL, commands.velocity_message(*self._feed))
                 next_feed = max(next_feed + period, now - period)
-            if select.select([self._lc.fileno()], [], [], 0.005)[0]:
-                self._lc.handle_timeout(0)
+            conn.handle(0.005)
 
     def _publish(self, channel: str, msg) -> None:
-        if self._lc is None:
+        conn = self._conn
+        if conn is None:
             raise RobotError("the Robot is closed")
-        msg.target = self._target
         with self._publish_lock:
-            self._lc.publish(channel, msg.encode())
+            conn.publish(channel, msg)  # with the target: this controller's id
             self.sent += 1
+
+    def _fresh(self) -> bool:
+        conn = self._conn
+        return conn is not None and conn.fresh(ch.CONTROLLER_STATE)
 
     # ---- state and events ------------------------------------------------------------------
 
     @property
     def state(self) -> RobotState:
         """The latest telemetry of the controller (decoded from its newest controller_state_t)."""
-        from quadctl.msgs.quadctl_lcm import controller_state_t
-        with self._cond:
-            raw, self._raw_state = self._raw_state, None
-        if raw is not None:
-            self._state = RobotState.from_messages(controller_state_t.decode(raw), self._estimate,
-                                                   self._link)
+        with self._state_lock:
+            if self._fresh():
+                m = self._conn.latest(ch.CONTROLLER_STATE)
+                if m is not None:
+                    self._state = RobotState.from_messages(m, self._estimate, self._link)
         if self._state is None:
             raise RobotError("no telemetry yet")
         return self._state
@@ -202,9 +213,9 @@ class Robot:
         end = time.monotonic() + timeout
         while True:
             with self._cond:
-                if self._raw_state is None:
+                if not self._fresh():
                     self._cond.wait(min(0.01, max(0.0, end - time.monotonic())))
-            if self._raw_state is not None or self._state is not None:
+            if self._fresh() or self._state is not None:
                 if pred(self.state):
                     return True
             if time.monotonic() >= end:
@@ -349,7 +360,7 @@ class Robot:
             if self.state.mode_name not in ("walk", "trot"):
                 raise RobotError(f"the gait stopped during move (mode {self.state.mode_name})")
         finally:
-            if self._feed is not None and self._lc is not None:
+            if self._feed is not None and self._conn is not None:
                 self._feed = (0.0, 0.0, 0.0)
         return self.stand() if stand else self.state
 

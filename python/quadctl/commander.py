@@ -24,74 +24,41 @@ import time
 
 from quadctl import _core, lcm_names
 from quadctl import lcm_channels as ch
-from quadctl.commands import (  # noqa: F401  (the tools' and tests' names)
+from quadctl.arg_types import finite, instance_id, positive
+from quadctl.commands import (
     MODES,
     PARAMETER_FIELDS,
     UsageError,
-    check_path_limits,
     check_velocity,
     checked_mode_message,
-    command_limits,
     load_max_velocity,
     load_path_file,
-    mode_message,
-    now_us,
     parameter_message,
-    parse_path_spec,
     path_from_spec,
     path_message,
     push_message,
     velocity_message,
 )
-from quadctl.discovery import LISTEN_SECONDS, describe_instances, instance_of, listen_for_instances, open_lcm  # noqa: F401  (the tools' names for them)
+from quadctl.connection import Connection
+from quadctl.discovery import describe_instances
 
 # What a parameter command may set, {"occupancy": "(0, 1)", ...} (the bridge's ranges).
 PARAMETER_RANGES = _core.parameter_ranges()
 
 
-# ---- limits and LCM ------------------------------------------------------------------------------
-
-def instance_id(text):
-    """--instance: a whole number >= 0 (0 = any controller)."""
-    try:
-        v = int(text, 10)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number (an instance id, 0 = any)") from None
-    if v < 0 or v >= 2 ** 63:
-        raise argparse.ArgumentTypeError(f"{text} is not an instance id (0 to 2^63-1)")
-    return v
-
-
-def choose_target(lc, instance):
-    """The `target` for the commands: `instance` when given; else 0 (any) after listening that at
-    most one controller publishes on the URL; UsageError listing them when there are more."""
+def choose_target(conn, instance):
+    """Aim `conn` at `instance` when given; else at any (0) after listening that at most one
+    controller publishes on the URL; UsageError listing them when there are more."""
     if instance is not None:
-        return instance
-    seen = listen_for_instances(lc, LISTEN_SECONDS)
+        conn.instance = instance or None  # 0: any
+        return
+    seen = conn.controllers()
     if len(seen) > 1:
         raise UsageError(f"{len(seen)} controllers publish on this URL ({describe_instances(seen)}): "
                          "--instance ID to address one (--instance 0: all of them)")
-    return 0
 
 
 # ---- argument types ------------------------------------------------------------------------------
-
-def finite(text):
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
-    if not math.isfinite(v):
-        raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
-    return v
-
-
-def positive(text):
-    v = finite(text)
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"{text} must be > 0")
-    return v
-
 
 def parse_points(text):
     """'0,0 1,0 1,1' -> [[0, 0], [1, 0], [1, 1]]."""
@@ -291,7 +258,7 @@ def _raise_stop(signum, frame):
     raise _Stop()
 
 
-def drive(lc, v, duration, rate, out=sys.stderr, target=0):
+def drive(conn, v, duration, rate, out=sys.stderr):
     """Publish velocity v at `rate` Hz for `duration` s, then zero (also on Ctrl-C/SIGTERM).
 
     Returns 0 when the whole duration was sent, 130 when interrupted.
@@ -308,7 +275,7 @@ def drive(lc, v, duration, rate, out=sys.stderr, target=0):
             t = time.monotonic()
             if t - start >= duration:
                 break
-            lc.publish(ch.CMD_VEL, velocity_message(*v, target=target).encode())
+            conn.publish(ch.CMD_VEL, velocity_message(*v))
             sent += 1
             nxt += period
             delay = nxt - time.monotonic()
@@ -319,7 +286,7 @@ def drive(lc, v, duration, rate, out=sys.stderr, target=0):
     except (KeyboardInterrupt, _Stop):
         code = 130
     finally:
-        lc.publish(ch.CMD_VEL, velocity_message(0.0, 0.0, 0.0, target=target).encode())
+        conn.publish(ch.CMD_VEL, velocity_message(0.0, 0.0, 0.0))
         signal.signal(signal.SIGTERM, old_term)
         signal.signal(signal.SIGHUP, old_hup)
     print(f"sent velocity ({v[0]:g}, {v[1]:g}, {v[2]:g}) {sent} times at {rate:g} Hz, then zero"
@@ -369,24 +336,22 @@ def run(argv) -> int:
     if messages is None and args.gait:
         return move(args, v)
     try:
-        lc = open_lcm(args.lcm_url)
+        conn = Connection(args.lcm_url)
     except RuntimeError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
     try:
-        target = choose_target(lc, args.instance)
+        choose_target(conn, args.instance)
     except UsageError as e:
         print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
         return 2
-    to = f" to instance {target}" if target else ""
     if messages is None:
-        return drive(lc, v, args.duration, args.rate, target=target)
+        return drive(conn, v, args.duration, args.rate)
+    to = f" to instance {conn.target}" if conn.target else ""
     for channel, msg in messages:
-        msg.target = target
-        lc.publish(channel, msg.encode())
+        conn.publish(channel, msg)
         print(f"sent {describe(channel, msg)} on {channel}{to}", file=sys.stderr)
     return 0
-
 
 if __name__ == "__main__":
     sys.exit(run(sys.argv[1:]))

@@ -3,8 +3,8 @@
 The handle (discovery.open_lcm), the filter to one controller's messages (its instance id, read off
 the message by discovery.instance_of), the controllers heard, the latest message of a 1 kHz channel
 decoded only when looked at, eager decoding for events, messages that do not decode counted (never
-fatal), and publishing with the `target` of the controller meant. Used by `teleop`, `monitor` and
-quadctl.Robot (client.py).
+fatal), and publishing with the `target` of the controller meant. Used by `send`, `teleop`,
+`monitor` and quadctl.Robot (client.py).
 """
 import select
 import time
@@ -101,10 +101,22 @@ class Connection:
         msg.target = self.target
         self.lc.publish(channel, msg.encode())
 
+    def controllers(self, seconds=discovery.LISTEN_SECONDS):
+        """Listen `seconds` on every published channel: {instance id: messages} of the controllers
+        heard, in the order first heard (None: messages that did not decode). The messages heard
+        meanwhile are not handed to this connection's subscriptions."""
+        return discovery.listen_for_instances(self.lc, seconds)
+
+    def handle(self, timeout=0.0):
+        """Handle one message, waiting up to `timeout` s for it; whether there was one."""
+        if select.select([self.lc.fileno()], [], [], timeout)[0]:
+            self.lc.handle()
+            return True
+        return False
+
     def handle_pending(self, timeout=0.0):
         """Handle the messages waiting (waiting up to `timeout` s for the first)."""
-        while select.select([self.lc.fileno()], [], [], timeout)[0]:
-            self.lc.handle()
+        while self.handle(timeout):
             timeout = 0.0
 
     def spin(self, seconds):

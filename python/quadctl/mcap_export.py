@@ -313,7 +313,7 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
     transforms messages}}."""
     from mcap.writer import CompressionType, Writer
 
-    from . import commander
+    from . import discovery
 
     lcm_log.check_log(log)
     out = pathlib.Path(out)
@@ -326,13 +326,13 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
     types = lcm_types()
     joints = UrdfJoints(urdf)
 
-    # pass 1: which channels, which controllers (the last 8 bytes of the telemetry, commander.instance_of)
+    # pass 1: which channels, which controllers (the last 8 bytes of the telemetry, discovery.instance_of)
     counts, present, first_time = {}, {}, None
     for ev in lcm_log.events(log):
         present[ev.channel] = present.get(ev.channel, 0) + 1
         first_time = ev.timestamp if first_time is None else min(first_time, ev.timestamp)
         if ev.channel in ch.PUBLISHED_CHANNELS:
-            i = commander.instance_of(ev.channel, ev.data)
+            i = discovery.instance_of(ev.channel, ev.data)
             if i is not None:
                 counts[i] = counts.get(i, 0) + 1
     if not present:

@@ -27,7 +27,7 @@ import sys
 import textwrap
 import time
 
-from quadctl import commander, lcm_names, robot_config
+from quadctl import arg_types, lcm_names, robot_config
 from quadctl import lcm_channels as ch
 from quadctl.connection import Connection
 from quadctl.msgs.quadctl_lcm import controller_state_t, status_t
@@ -229,7 +229,7 @@ def run(argv) -> int:
     p.add_argument("--duration", type=float, default=0.0, metavar="S",
                    help="stop after S seconds (default 0: until Ctrl-C)")
     p.add_argument("--rate", type=float, default=10.0, metavar="HZ", help="redraw rate (default %(default)s)")
-    p.add_argument("--instance", type=commander.instance_id, default=None, metavar="ID",
+    p.add_argument("--instance", type=arg_types.instance_id, default=None, metavar="ID",
                    help="show the controller with this instance id (quadctl prints it at start-up; "
                         "default: the first heard)")
     try:

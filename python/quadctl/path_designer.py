@@ -4,7 +4,7 @@ Builds the reference path with quadctl's C++ core (quadctl._core, the code the c
 previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
 safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
 run configuration; also the limits `send path` and the controller's LCM bridge apply, by the same
-function, commander.check_path_limits) and writes the path YAML file that `quadctl sim --path FILE`
+function, commands.check_path_limits) and writes the path YAML file that `quadctl sim --path FILE`
 reads (checked by the executable's own strict reader first). Waypoint corners can be rounded with
 arcs of a given radius (--corner-radius), giving a denser polyline. Angles and angular speeds are
 given in degrees (--angular-speed-deg, the options of `send path`) or in radians (--angular-speed).
@@ -20,8 +20,8 @@ import sys
 
 import numpy as np
 
-from . import commander, robot_config
-from .commander import finite, positive
+from . import commander, commands, robot_config
+from .arg_types import finite, positive
 from .msgs.quadctl_lcm import path_command_t
 
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
@@ -152,7 +152,7 @@ def round_corners(points, radius, arc_step_deg=15.0):
 def build(args):
     """(core path, spec dict for the YAML, preview time span, reader's path dict).
 
-    The spec is read by the executable's own strict path reader (commander.parse_path_spec): what
+    The spec is read by the executable's own strict path reader (commands.parse_path_spec): what
     it rejects is bad input here too."""
     from . import _core
     if args.type == "lemniscate":
@@ -183,8 +183,8 @@ def build(args):
         if not np.all(np.isfinite(v)):
             raise BadInput(f"{args.type}: {k} is not finite")
     try:
-        parsed = commander.parse_path_spec({"type": args.type, "from_start": args.from_start, **spec})
-    except commander.UsageError as e:
+        parsed = commands.parse_path_spec({"type": args.type, "from_start": args.from_start, **spec})
+    except commands.UsageError as e:
         raise BadInput(str(e)) from None
     try:
         if args.type == "lemniscate":
@@ -251,10 +251,10 @@ def checks(a, limits):
 
 def command_check(parsed, limits):
     """'' when the path passes the limits `send path` and the LCM bridge apply (the same function,
-    commander.check_path_limits: peak speed, distance of the waypoints), else the reason."""
+    commands.check_path_limits: peak speed, distance of the waypoints), else the reason."""
     try:
-        commander.check_path_limits(parsed, limits["max_velocity"])
-    except commander.UsageError as e:
+        commands.check_path_limits(parsed, limits["max_velocity"])
+    except commands.UsageError as e:
         return str(e)
     return ""
 

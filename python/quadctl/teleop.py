@@ -34,7 +34,7 @@ import sys
 import termios
 import time
 
-from quadctl import commander, lcm_names, robot_config
+from quadctl import arg_types, commands, lcm_names, robot_config
 from quadctl import lcm_channels as ch
 from quadctl.connection import Connection
 from quadctl.msgs.quadctl_lcm import controller_state_t
@@ -55,7 +55,7 @@ class TeleopState:
     wz: float = 0.0
     limits: tuple = dataclasses.field(default_factory=robot_config.max_velocity)
     step: tuple = STEP
-    mode_request: str = None  # a commander.MODES name to send once, then cleared
+    mode_request: str = None  # a commands.MODES name to send once, then cleared
     quit: bool = False
     message: str = ""
 
@@ -268,7 +268,7 @@ def loop(scr, conn, state, url):
         while key != -1:
             state = handle_key(state, key)
             if state.mode_request:
-                conn.publish(ch.CMD_MODE, commander.mode_message(state.mode_request))
+                conn.publish(ch.CMD_MODE, commands.mode_message(state.mode_request))
                 state = dataclasses.replace(state, message=f"sent mode {state.mode_request}",
                                             mode_request=None)
             if state.quit:
@@ -277,7 +277,7 @@ def loop(scr, conn, state, url):
         _check_terminal(poller)
         now = time.monotonic()
         if now >= next_send:
-            conn.publish(ch.CMD_VEL, commander.velocity_message(state.vx, state.vy, state.wz))
+            conn.publish(ch.CMD_VEL, commands.velocity_message(state.vx, state.vy, state.wz))
             sent += 1
             next_send += period
             if next_send < now:
@@ -302,7 +302,7 @@ def run(argv) -> int:
     p.add_argument("--config", default=None,
                    help="run configuration whose safety.max_velocity bounds the speeds "
                         "(default models/go1/quadctl.yaml)")
-    p.add_argument("--instance", type=commander.instance_id, default=None, metavar="ID",
+    p.add_argument("--instance", type=arg_types.instance_id, default=None, metavar="ID",
                    help="drive and show only the controller with this instance id (quadctl prints it "
                         "at start-up; default: any)")
     try:
@@ -310,8 +310,8 @@ def run(argv) -> int:
     except SystemExit as e:
         return e.code if isinstance(e.code, int) else 2
     try:
-        limits = commander.load_max_velocity(args.config)
-    except commander.UsageError as e:
+        limits = commands.load_max_velocity(args.config)
+    except commands.UsageError as e:
         print(f"{p.prog}: error: {e}", file=sys.stderr)
         return 2
     if not sys.stdin.isatty():
@@ -360,7 +360,7 @@ def stop_robot(conn, repeats=ZERO_REPEATS, gap=0.02):
     for i in range(repeats):
         if i:
             time.sleep(gap)
-        conn.publish(ch.CMD_VEL, commander.velocity_message(0.0, 0.0, 0.0))
+        conn.publish(ch.CMD_VEL, commands.velocity_message(0.0, 0.0, 0.0))
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import math
 import pytest
 
 from quadctl import _core as c
-from quadctl import commander, lcm_names, monitor, report, teleop
+from quadctl import commander, commands, discovery, lcm_names, monitor, report, teleop
 from quadctl.msgs.quadctl_lcm import controller_state_t, mode_command_t, path_command_t, status_t
 
 
@@ -80,7 +80,7 @@ def test_the_tools_tables_come_from_the_one_place():
 
 # ---- the checks at each limit ---------------------------------------------------------------------
 
-SIM = commander.command_limits(commander.load_max_velocity())  # what quadctl sim commands with
+SIM = commands.command_limits(commands.load_max_velocity())  # what quadctl sim commands with
 DEFAULT = c.CommandLimits()
 
 
@@ -175,9 +175,9 @@ def wire(monkeypatch):
     class Lcm:
         def publish(self, channel, data):
             sent.append((channel, data))
-    monkeypatch.setattr(commander, "open_lcm", lambda url: Lcm())
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: Lcm())
     # send listens for the controllers on the URL first (test_instances.py runs that live): none here
-    monkeypatch.setattr(commander, "listen_for_instances", lambda lc, seconds: {})
+    monkeypatch.setattr(discovery, "listen_for_instances", lambda lc, seconds: {})
     return sent
 
 

@@ -53,10 +53,10 @@ def test_every_published_message_type_carries_the_instance_id(exe, tmp_path):
         assert msgs.get(c), f"no {c} in the log"
         assert {m.instance for m in msgs[c]} == {77}, c
     # the tools' cheap reading of the id (the last 8 bytes) agrees with the decoder
-    from quadctl import commander
+    from quadctl import discovery
     for c, _, data in _events(log)[:200]:
         if c in ch.PUBLISHED_CHANNELS:
-            assert commander.instance_of(c, data) == 77
+            assert discovery.instance_of(c, data) == 77
 
 
 def test_deterministic_sims_default_to_instance_1_others_are_random(exe, tmp_path):

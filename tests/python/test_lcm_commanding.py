@@ -116,9 +116,9 @@ CLIENT = textwrap.dedent(r"""
     # At the limits the sim derives from the run configuration's safety.max_velocity, and the next
     # double beyond: the bridge refuses exactly what `send` refuses. Each case is followed by a
     # marker the bridge refuses for sure (mode 100 + i), so that its events tell which it refused.
-    from quadctl import commander
+    from quadctl import commands
     from quadctl.msgs.quadctl_lcm import path_command_t
-    mv = commander.load_max_velocity()  # the configuration the sim runs with (the default)
+    mv = commands.load_max_velocity()  # the configuration the sim runs with (the default)
     beyond = lambda v: math.nextafter(v, math.copysign(math.inf, v))
     speed = math.hypot(mv[0], mv[1])
     cases = [("velocity", (mv[0], 0.0, 0.0)), ("velocity", (beyond(mv[0]), 0.0, 0.0)),
@@ -129,19 +129,19 @@ CLIENT = textwrap.dedent(r"""
     for i, (kind, v) in enumerate(cases):
         try:
             if kind == "velocity":
-                commander.check_velocity(v, mv)
+                commands.check_velocity(v, mv)
                 vel(*v)
             else:
                 p = {"type": path_command_t.LINE, "p0": v, "p1": 0.0, "p2": 0.0, "waypoints": []}
-                commander.check_path_limits(p, mv)
-                lc.publish(ch.CMD_PATH, commander.path_message(p["type"], v, 0.0, 0.0, []).encode())
+                commands.check_path_limits(p, mv)
+                lc.publish(ch.CMD_PATH, commands.path_message(p["type"], v, 0.0, 0.0, []).encode())
             sent_refused.append(False)
-        except commander.UsageError:  # sent anyway: what does the bridge say?
+        except commands.UsageError:  # sent anyway: what does the bridge say?
             sent_refused.append(True)
             if kind == "velocity":
                 vel(*v)
             else:
-                lc.publish(ch.CMD_PATH, commander.path_message(path_command_t.LINE, v, 0.0, 0.0, []).encode())
+                lc.publish(ch.CMD_PATH, commands.path_message(path_command_t.LINE, v, 0.0, 0.0, []).encode())
         mode(100 + i)
         spin(0.05)
     spin(0.5)

@@ -7,6 +7,7 @@ import subprocess
 
 import pytest
 
+from quadctl import discovery
 from quadctl.msgs.quadctl_lcm import mode_command_t, path_command_t
 from tool_terminal import ENV, quadctl
 
@@ -39,7 +40,7 @@ BAD = [
 def test_bad_arguments_exit_2_and_send_nothing(argv, text, monkeypatch, capsys):
     from quadctl import commander
     opened = []
-    monkeypatch.setattr(commander, "open_lcm", lambda url: opened.append(url))
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: opened.append(url))
     assert commander.run(argv) == 2
     err = capsys.readouterr().err
     assert text in err, err
@@ -48,7 +49,7 @@ def test_bad_arguments_exit_2_and_send_nothing(argv, text, monkeypatch, capsys):
 
 def test_bad_path_files(tmp_path, monkeypatch, capsys):
     from quadctl import commander
-    monkeypatch.setattr(commander, "open_lcm", lambda url: pytest.fail("LCM opened"))
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: pytest.fail("LCM opened"))
     cases = {
         "type: spiral\nfrom_start: true\n": "unknown path type",
         "type: circle\nfrom_start: true\nradius: 1\nspeed: 0.2\n": "path.start_angle: missing key",
@@ -80,9 +81,9 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
         def publish(self, channel, data):
             self.sent.append((channel, data))
     fake = Fake()
-    monkeypatch.setattr(commander, "open_lcm", lambda url: fake)
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: fake)
     heard = {}  # the controllers send hears on the URL (test_instances.py runs it live)
-    monkeypatch.setattr(commander, "listen_for_instances", lambda lc, seconds: heard)
+    monkeypatch.setattr(discovery, "listen_for_instances", lambda lc, seconds: heard)
     f = tmp_path / "p.yaml"
     f.write_text("type: waypoints\nfrom_start: false\nspeed: 0.25\npoints: [[0, 0], [1, 0], [1, 1]]\n")
     assert commander.run(["path", "--file", str(f)]) == 0
@@ -102,7 +103,7 @@ def test_messages_are_built_as_documented(tmp_path, monkeypatch):
     assert commander.run(["params", "--ky", repr(c_limits().max_body_gain)]) == 0  # (0, max]: max is in
     # --lcm-url before the subcommand is kept
     urls = []
-    monkeypatch.setattr(commander, "open_lcm", lambda url: urls.append(url) or fake)
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: urls.append(url) or fake)
     assert commander.run(["--lcm-url", "memq://", "mode", "stand"]) == 0
     assert urls == ["memq://"]
     # the target: any (0) when one controller is heard, --instance's when given, refused for two heard

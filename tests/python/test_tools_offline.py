@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, tool_env
-from quadctl import commander, lcm_log, lcm_names, path_designer, plot_log, report
+from quadctl import commander, commands, discovery, lcm_log, lcm_names, path_designer, plot_log, report
 
 LIMITS = plot_log.TORQUE_LIMITS
 
@@ -387,9 +387,9 @@ def test_path_designer_angles_in_degrees_as_send(tmp_path, monkeypatch):
                               "--out", str(out), "--no-png"]) == 0
     spec = yaml.safe_load(out.read_text())
     assert spec["angular_speed"] == math.radians(12) and spec["start_phase"] == math.radians(45)
-    t, p0, p1, p2, _ = commander.path_from_spec(
+    t, p0, p1, p2, _ = commands.path_from_spec(
         {"type": "lemniscate", "from_start": True, "length": 2.0, "angular_speed": math.radians(12),
-         "start_phase": math.radians(45)}, commander.load_max_velocity())
+         "start_phase": math.radians(45)}, commands.load_max_velocity())
     assert (p1, p2) == (spec["angular_speed"], spec["start_phase"])
     args = commander.build_parser().parse_args(["path", "lemniscate", "--angular-speed-deg", "12",
                                                 "--start-phase-deg", "45"])
@@ -505,7 +505,7 @@ def test_path_designer_caps_the_time_it_samples(tmp_path, capsys):
 def test_path_designer_applies_the_limits_of_send(exe, tmp_path, capsys, monkeypatch):
     """One check function: a path the designer passes, `send path --file` accepts; one it refuses
     (200 m away, more than the controller's 100 m), send refuses with the same message."""
-    monkeypatch.setattr(commander, "open_lcm", lambda url: pytest.fail("LCM opened"))
+    monkeypatch.setattr(discovery, "open_lcm", lambda url: pytest.fail("LCM opened"))
     out = tmp_path / "far.yaml"
     assert path_designer.run(["waypoints", "--points", "0,0", "200,0", "--out", str(out), "--no-png"]) == 1
     printed = capsys.readouterr()
@@ -520,11 +520,11 @@ def test_path_designer_applies_the_limits_of_send(exe, tmp_path, capsys, monkeyp
     # 99 m passes both
     assert path_designer.run(["waypoints", "--points", "0,0", "99,0", "--out", str(out), "--no-png"]) == 0
     assert re.search(r"send limits\s+ok", capsys.readouterr().out)
-    t, p0, *_ = commander.load_path_file(out, commander.load_max_velocity())
+    t, p0, *_ = commands.load_path_file(out, commands.load_max_velocity())
     assert (t, p0) == (4, 0.2)
     # the check is the very function send uses
     calls = []
-    real = commander.check_path_limits
-    monkeypatch.setattr(commander, "check_path_limits", lambda p, lim: calls.append(lim) or real(p, lim))
+    real = commands.check_path_limits
+    monkeypatch.setattr(commands, "check_path_limits", lambda p, lim: calls.append(lim) or real(p, lim))
     assert path_designer.run(["line", "--out", str(out), "--no-png"]) == 0
     assert calls == [(0.36, 0.3, 0.9)]
