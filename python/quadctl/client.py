@@ -89,6 +89,9 @@ class Robot:
         self._feed: Optional[tuple] = None
         self._publish_lock = threading.Lock()
         self.sent = 0  # commands published by this client
+        # The gait move() and follow() start from stand when not named: the one the controller
+        # runs with (its telemetry's gait when this client connects; set it to change).
+        self.default_gait: Optional[str] = None
 
     # ---- connection ----------------------------------------------------------------------------
 
@@ -115,6 +118,8 @@ class Robot:
             self._thread.start()
             if not self.wait_for(lambda s: True, self._connect_timeout, _raise=False):
                 raise RobotError(f"no telemetry from instance {self.instance} on {self.url}")
+            if self.default_gait is None:  # the telemetry's gait before this client changed it
+                self.default_gait = "walk" if self.state.gait_name == "walk" else "trot"
         except BaseException:
             self.close()
             raise
@@ -337,8 +342,8 @@ class Robot:
         """Drive at the body twist (vx, vy [m/s], wz [rad/s], robot frame) for `duration` seconds
         of controller time, then zero velocity and (stand=True) stand.
 
-        From stand it starts the gait (`gait`: "trot" or "walk"; None: the configured one, the
-        gait field of the telemetry) and feeds the watchdog from the first tick. Needs the
+        From stand it starts the gait (`gait`: "trot" or "walk"; None: default_gait, the
+        configured one) and feeds the watchdog from the first tick. Needs the
         controller run with controller.velocity_source=command.
         """
         self.check_velocity(vx, vy, wz)
@@ -351,7 +356,7 @@ class Robot:
             if s.mode_name in ("walk", "trot") and gait in (None, s.mode_name):
                 self._feed = tuple(map(float, (vx, vy, wz)))
             else:
-                name = gait or ("trot" if s.gait_name == "trot" else "walk")
+                name = gait or self.default_gait
                 self._feed = tuple(map(float, (vx, vy, wz)))
                 self._mode(name, (name,), 10.0)
             t0 = self.state.time
@@ -392,7 +397,7 @@ class Robot:
         self._await(since, None, 5.0, "path", accept=("velocity_source",))
         s = self.state
         if s.mode_name not in ("walk", "trot"):
-            name = gait or ("trot" if s.gait_name == "trot" else "walk")
+            name = gait or self.default_gait
             self._mode(name, (name,), 10.0)
         t0 = self.state.time
 

@@ -56,7 +56,13 @@ SESSION = r"""
     out = {}
     with quadctl.Robot() as robot:
         out["first_mode"] = robot.state.mode_name
+        heard = []
+        robot.on_status(lambda e: heard.append(e.code))
         out["stand"] = robot.stand().mode_name
+        out["trot"] = robot.trot().mode_name
+        out["stand_from_trot"] = robot.stand().mode_name
+        out["walk"] = robot.walk().mode_name
+        out["stand_from_walk"] = robot.stand().mode_name
         s0 = robot.state
         out["move_end"] = robot.move(0.2, 0.0, 0.0, 5.0).mode_name
         s1 = robot.state
@@ -91,6 +97,9 @@ SESSION = r"""
             out["ignored_resume"] = None
         except quadctl.CommandIgnored as e:
             out["ignored_resume"] = [e.status.code, e.status.text]
+        out["estop"] = robot.estop().mode_name
+        out["resume"] = robot.resume().mode_name
+        out["heard"] = heard
         out["params"] = robot.set_params(step_height=0.07)
         robot.stand()
         sent = robot.sent
@@ -118,6 +127,9 @@ SESSION = r"""
 def test_a_session_stand_move_refused_ignored_and_the_watchdog_on_exit(repo, tmp_path):
     r, (summary,) = run_live(repo, tmp_path, SESSION)
     assert r["first_mode"] == "passive" and r["stand"] == "stand" and r["move_end"] == "stand"
+    assert (r["trot"], r["stand_from_trot"], r["walk"], r["stand_from_walk"]) == ("trot", "stand", "walk", "stand")
+    assert (r["estop"], r["resume"]) == ("damping", "passive"), r
+    assert r["heard"].count("ignored") == 2 and "mode" in r["heard"], r["heard"]  # on_status callbacks
     assert abs(r["distance"] - 1.0) < 0.1, r  # move(0.2, 0, 0, 5): 1 m of ground truth
     assert "exceeds the limit" in r["refused"], r
     assert r["sent_by_refused"] == 0
