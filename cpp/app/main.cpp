@@ -5,6 +5,7 @@
 //   quadctl go1-high     the real Go1 at the high level: its own gait, our body controller
 //   quadctl emulate-go1  the Go1's motor board (or sport mode) on UDP, emulated in MuJoCo
 //   quadctl config       a config file checked, or every key of the schema described (--describe)
+//   quadctl doctor       this computer checked for a real-time run on the robot
 // A command's run: app/run_controller.hpp (start-up, the loop, the summary).
 #include <CLI/CLI.hpp>
 
@@ -24,7 +25,7 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {quadctl::add_sim_command},         {quadctl::add_go1_low_command}, {quadctl::add_go1_high_command},
-    {quadctl::add_emulate_go1_command}, {quadctl::add_config_command},
+    {quadctl::add_emulate_go1_command}, {quadctl::add_config_command},  {quadctl::add_doctor_command},
 };
 
 }  // namespace

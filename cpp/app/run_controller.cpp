@@ -1,7 +1,6 @@
 #include "app/run_controller.hpp"
 
-#include <sched.h>
-#include <sys/mman.h>
+#include <pthread.h>
 
 #include <cerrno>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include <thread>
 
 #include "app/cli.hpp"
+#include "app/real_time.hpp"
 #include "comm/instances.hpp"
 #include "control/command_checks.hpp"
 
@@ -107,22 +107,12 @@ const char* velocity_source_text(VelocitySource v) {
   return "?";
 }
 
-// No page faults and no preemption by ordinary threads; before any thread starts (a refusal must
-// end start-up cleanly).
-void enter_real_time(int priority) {
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    throw std::runtime_error(std::string("--rt-priority: mlockall failed: ") + std::strerror(errno));
-  sched_param sp{};
-  sp.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-    throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
-}
-
 // The progress line, printed by its own thread from a few atomics: no I/O on the loop.
 class ProgressPrinter {
  public:
   explicit ProgressPrinter(const ControlLoopProgress& progress) : progress_(progress) {
     thread_ = std::thread([this] {
+      pthread_setname_np(pthread_self(), "progress");
       double printed = 0.0;
       while (!done_.load()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -234,6 +224,7 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   prepare_outputs(o);
   const LcmBridgeOptions lo = bridge_options(o, config, dt);
   if (const int refused = check_other_instances(o, lo.url)) return refused;
+  if (o.cpu >= 0) keep_threads_off_cpu(o.cpu);  // the LCM and log threads, started next, inherit it
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -249,10 +240,13 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
                  velocity_source_text(settings.modes.velocity_source), o.start.c_str(),
                  stack.start_pose().c_str(), o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
-  if (o.realtime && o.rt_priority > 0) enter_real_time(o.rt_priority);
   ControlLoopProgress progress;
   std::unique_ptr<ProgressPrinter> printer;
   if (!o.quiet) printer = std::make_unique<ProgressPrinter>(progress);
+  // This thread runs the loop: pinned and real-time last, so that no thread started here inherits
+  // either (the progress printer stays an ordinary thread off the loop's CPU).
+  if (o.cpu >= 0) pin_this_thread(o.cpu);
+  if (o.realtime && o.rt_priority > 0) enter_real_time(o.rt_priority);
   // ---- the loop --------------------------------------------------------------------------------
   const int exit_code = stack.run(bridge, loop_options, stop_flag(), &progress);
   printer.reset();

@@ -1,5 +1,7 @@
 #include "app/run_options.hpp"
 
+#include <sched.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -9,7 +11,7 @@
 #include <random>
 
 #include "app/cli.hpp"
-#include "app/source_dir.hpp"
+#include "app/data_dir.hpp"
 #include "comm/channels.hpp"
 
 namespace quadctl {
@@ -57,7 +59,7 @@ RunOptions default_run_options(const std::string& command, bool robot) {
   RunOptions o;
   o.command = command;
   o.robot = robot;
-  o.config = std::string(quadctl::source_dir()) + "/models/go1/quadctl.yaml";
+  o.config = quadctl::default_config_path();
   o.lcm_url = channels::kDefaultUrl;
   o.start = robot ? "passive" : "walk";
   o.duration = robot ? 0.0 : 30.0;
@@ -69,7 +71,8 @@ void add_run_options(CLI::App& app, RunOptions& o) {
   using cli::add_number;
   using cli::add_text;
   cli::add_text(app, "--config", o.config, "FILE",
-                "run configuration (default: models/go1/quadctl.yaml of the source tree)");
+                "run configuration (default: models/go1/quadctl.yaml: PREFIX/share/quadctl/ of an installed "
+                "quadctl, else the source tree)");
   app.add_option("--set", "override one config key, e.g. --set gait.type=walk (repeatable)")
       ->type_name("KEY=VALUE")
       ->expected(1)
@@ -171,9 +174,20 @@ void add_run_options(CLI::App& app, RunOptions& o) {
            o.rt_priority =
                static_cast<int>(cli::whole_number("--rt-priority", v, 0, 99, "an integer in 0..99"));
          },
-         "with --realtime: lock memory and run the loop at SCHED_FIFO priority P (1-99; needs the privilege, "
-         "e.g. root or CAP_SYS_NICE); default 0 = off")
+         "with --realtime: lock memory and run the loop at SCHED_FIFO priority P (1-99; needs root, "
+         "CAP_SYS_NICE and CAP_IPC_LOCK, or rtprio and memlock limits: docs/real-robot.md, quadctl doctor); "
+         "default 0 = off")
       ->type_name("P");
+  app.add_option_function<std::string>(
+         "--cpu",
+         [&o](const std::string& v) {
+           o.cpu = static_cast<int>(
+               cli::whole_number("--cpu", v, 0, CPU_SETSIZE - 1,
+                                 "a CPU number (0 to " + std::to_string(CPU_SETSIZE - 1) + ")"));
+         },
+         "run the loop on CPU N alone and keep the LCM and log threads off it (N one of the CPUs the "
+         "process may use; another must remain); default: not pinned")
+      ->type_name("N");
   app.add_flag("--quiet", o.quiet, "no progress line");
 }
 

@@ -48,11 +48,12 @@ struct RunOptions {
   std::string lcm_url;
   bool no_lcm = false, quiet = false;
   int rt_priority = 0;
+  int cpu = -1;             // --cpu N: the loop's CPU (-1: not pinned)
   int64_t instance_id = 0;  // 0: not given (finish_run_options picks one)
   bool allow_second_instance = false;
 };
 
-// RunOptions with the defaults every command shares (the config of the source tree, the LCM URL).
+// RunOptions with the defaults every command shares (the default config, app/data_dir.hpp; the LCM URL).
 RunOptions default_run_options(const std::string& command, bool robot);
 
 // The options every run command has: configuration, motion (--path, --velocity, --start, --at,

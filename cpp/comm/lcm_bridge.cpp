@@ -1,5 +1,7 @@
 #include "comm/lcm_bridge.hpp"
 
+#include <pthread.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -91,6 +93,9 @@ void LcmBridge::start() {
   running_ = true;
   receive_thread_ = std::thread(&LcmBridge::receive_loop, this);
   publish_thread_ = std::thread(&LcmBridge::publish_loop, this);
+  // Named, so that ps -L, top -H and the tests tell them from the loop's thread (docs/real-robot.md).
+  pthread_setname_np(receive_thread_.native_handle(), "lcm-receive");
+  pthread_setname_np(publish_thread_.native_handle(), "lcm-publish");
 }
 
 void LcmBridge::stop() {

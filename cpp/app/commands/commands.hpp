@@ -17,6 +17,7 @@ void add_go1_low_command(CLI::App& app, CommandRunner& run);      // commands/go
 void add_go1_high_command(CLI::App& app, CommandRunner& run);     // commands/go1_high.cpp
 void add_emulate_go1_command(CLI::App& app, CommandRunner& run);  // commands/emulate_go1.cpp
 void add_config_command(CLI::App& app, CommandRunner& run);       // commands/config.cpp
+void add_doctor_command(CLI::App& app, CommandRunner& run);       // commands/doctor.cpp
 
 // The help's layout: option names in a column, descriptions wrapped at 100 characters.
 std::shared_ptr<CLI::Formatter> help_formatter();

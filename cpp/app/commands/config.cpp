@@ -13,7 +13,7 @@
 #include "app/cli.hpp"
 #include "app/commands/commands.hpp"
 #include "app/config_schema.hpp"
-#include "app/source_dir.hpp"
+#include "app/data_dir.hpp"
 
 namespace quadctl {
 
@@ -22,7 +22,7 @@ namespace {
 using json = nlohmann::ordered_json;
 
 struct ConfigOptions {
-  std::string config = std::string(source_dir()) + "/models/go1/quadctl.yaml";
+  std::string config = default_config_path();
   std::vector<std::string> sets;
   bool describe = false;
   bool json = false;
@@ -152,7 +152,8 @@ void add_config_command(CLI::App& app, CommandRunner& run) {
                                  "Check a config file as a run loads it, or describe every key (--describe): "
                                  "type, range, unit, value and description.");
   cli::add_text(*sub, "--config", o->config, "FILE",
-                "the config (default: models/go1/quadctl.yaml of the source tree)");
+                "the config (default: models/go1/quadctl.yaml: PREFIX/share/quadctl/ of an installed "
+                "quadctl, else the source tree)");
   cli::add_each(
       *sub, "--set", [o](const std::string& v) { o->sets.push_back(v); }, "KEY=VALUE",
       "override one config key, e.g. --set gait.type=walk (repeatable)");

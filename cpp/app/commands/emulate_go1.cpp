@@ -18,9 +18,9 @@
 
 #include "app/cli.hpp"
 #include "app/commands/commands.hpp"
+#include "app/data_dir.hpp"
 #include "app/emulator_summary.hpp"
 #include "app/run_controller.hpp"
-#include "app/source_dir.hpp"
 #include "comm/channels.hpp"
 #include "emulator/emulator_record.hpp"
 #include "emulator/emulator_server.hpp"
@@ -37,7 +37,7 @@ using cli::refuse;
 struct EmulateOptions {
   bool high = false;  // --level high: the sport mode's stand-in
   bool lockstep = false, realtime = false;
-  std::string config = std::string(source_dir()) + "/models/go1/quadctl.yaml";
+  std::string config = default_config_path();
   std::vector<std::string> sets;
   bool standing = false, suspended = false;
   double suspended_height = 0.6, physics_dt = 0.0;
