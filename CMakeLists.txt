@@ -129,7 +129,7 @@ target_link_libraries(quadctl_sim_world PUBLIC quadctl_common)
 # --- app: configuration and the model files (and the executable's loop, below) --------------------
 add_library(quadctl_app STATIC ${CMAKE_SOURCE_DIR}/cpp/app/config.cpp ${CMAKE_SOURCE_DIR}/cpp/app/config_reader.cpp
             ${CMAKE_SOURCE_DIR}/cpp/app/config_schema.cpp ${CMAKE_SOURCE_DIR}/cpp/app/path_config.cpp
-            ${CMAKE_SOURCE_DIR}/cpp/app/model_file.cpp)
+            ${CMAKE_SOURCE_DIR}/cpp/app/model_file.cpp ${CMAKE_SOURCE_DIR}/cpp/app/input_file.cpp)
 target_link_libraries(quadctl_app PUBLIC quadctl_control quadctl_go1 quadctl_sim_world yaml-cpp)
 
 # --- backends: the Go1 over UDP (low and high level); the Go1 in MuJoCo (QUADCTL_SIMULATION) ------

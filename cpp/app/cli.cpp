@@ -1,7 +1,10 @@
 #include "app/cli.hpp"
 
+#include "common/quote.hpp"
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 
@@ -15,7 +18,7 @@ void refuse(const std::string& what) { throw UsageError(what); }
 double number(const std::string& option, const std::string& text) {
   double x = 0.0;
   if (!parse_decimal(text, x))
-    refuse(option + ": expected a number, got '" + text + "' (decimal notation, finite)");
+    refuse(option + ": expected a number, got " + quoted(text) + " (decimal notation, finite)");
   return x;
 }
 
@@ -23,8 +26,8 @@ long whole_number(const std::string& option, const std::string& text, double lo,
                   const std::string& expected) {
   const double x = number(option, text);
   if (x != std::floor(x) || x < lo || x > hi)
-    refuse(option + ": expected " + (expected.empty() ? std::string("a whole number") : expected) +
-           ", got '" + text + "'");
+    refuse(option + ": expected " + (expected.empty() ? std::string("a whole number") : expected) + ", got " +
+           quoted(text));
   return static_cast<long>(x);
 }
 
@@ -41,7 +44,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
 std::pair<std::string, std::string> two_parts(const std::string& option, const std::string& text, char sep,
                                               const char* form) {
   const auto at = text.find(sep);
-  if (at == std::string::npos) refuse(option + ": expected " + form + ", got '" + text + "'");
+  if (at == std::string::npos) refuse(option + ": expected " + form + ", got " + quoted(text));
   return {text.substr(0, at), text.substr(at + 1)};
 }
 
@@ -59,7 +62,15 @@ double suspended_height(const std::string& option, const std::string& text) {
 
 CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& out, const std::string& type,
                       const std::string& help) {
-  return app.add_option(name, out, help)->type_name(type);
+  return app
+      .add_option_function<std::string>(
+          name,
+          [name, type, &out](const std::string& v) {
+            if (v.empty()) refuse(name + ": an empty " + type + " (give one, or leave the option out)");
+            out = v;
+          },
+          help)
+      ->type_name(type);
 }
 
 CLI::Option* add_number(CLI::App& app, const std::string& name, double& out, const std::string& type,
@@ -95,6 +106,32 @@ std::string home_of(const CLI::App& app, const CLI::App& sub, const std::string&
 }
 
 }  // namespace
+
+// The file a name would open, as an absolute path with every symbolic link followed (a dangling
+// one's target too) and ".", ".." resolved: two spellings of one file that does not exist yet
+// resolve alike.
+namespace {
+
+std::filesystem::path resolved(const std::string& name) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p = fs::absolute(name, ec);
+  for (int depth = 0; depth < 40 && fs::is_symlink(fs::symlink_status(p, ec)); ++depth) {
+    const fs::path target = fs::read_symlink(p, ec);
+    if (ec) break;
+    p = target.is_absolute() ? target : p.parent_path() / target;
+  }
+  return fs::weakly_canonical(p, ec);
+}
+
+}  // namespace
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ea, eb, e;
+  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb))
+    return std::filesystem::equivalent(a, b, e);
+  return resolved(a) == resolved(b);
+}
 
 int parse(CLI::App& app, int argc, char** argv) {
   std::string what;

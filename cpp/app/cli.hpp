@@ -34,11 +34,16 @@ std::pair<std::string, std::string> two_parts(const std::string& option, const s
                                               const char* form);
 // The values two commands share (sim and emulate-go1): --duration [s], in [0, 1e7], and
 // --suspended-height [m], in [0.4, 5] (the legs must hang free).
+// Whether two file names are one file: the same inode when both exist (hard links), else the
+// same absolute path with symbolic links (a dangling one's too), "." and ".." resolved, so that
+// "./y" and "y", or a link and its target, are one file before it exists.
+bool same_file(const std::string& a, const std::string& b);
+
 double duration(const std::string& option, const std::string& text);
 double suspended_height(const std::string& option, const std::string& text);
 
 // Options whose value is read by the functions above. `each` options are repeatable; the others
-// may be given once.
+// may be given once. add_text refuses an empty value (--log '' is a mistake, not "no log").
 CLI::Option* add_text(CLI::App& app, const std::string& name, std::string& out, const std::string& type,
                       const std::string& help);
 CLI::Option* add_number(CLI::App& app, const std::string& name, double& out, const std::string& type,

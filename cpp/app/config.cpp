@@ -1,5 +1,7 @@
 #include "app/config.hpp"
 
+#include "app/input_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -125,13 +127,10 @@ QuadctlConfig load_config_from_string(const std::string& yaml, const std::string
 }
 
 QuadctlConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("config '" + path + "': cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = read_input_file(path, kMaxConfigFileBytes, "config");
   const auto slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  return load_config_from_string(ss.str(), dir, path, overrides);
+  return load_config_from_string(text, dir, path, overrides);
 }
 
 }  // namespace quadctl

@@ -1,5 +1,7 @@
 #include "app/config_reader.hpp"
 
+#include "common/quote.hpp"
+
 #include <cmath>
 #include <fstream>
 
@@ -34,11 +36,11 @@ double ConfigReader::value(const YAML::Node& sec, const std::string& sec_name, c
   const std::string full = sec_name + "." + key;
   const YAML::Node n = sec[key];
   if (!n.IsScalar()) fail(full, "expected a number");
-  if (n.Tag() == "!") fail(full, "expected a number, got the quoted string '" + n.Scalar() + "'");
+  if (n.Tag() == "!") fail(full, "expected a number, got the quoted string " + quoted(n.Scalar()));
   try {
     return n.as<double>();
   } catch (const YAML::Exception&) {
-    fail(full, "expected a number, got '" + n.Scalar() + "'");
+    fail(full, "expected a number, got " + quoted(n.Scalar()));
   }
 }
 

@@ -29,6 +29,7 @@ class LowLevel {
   ControlMode mode() const { return controller_->mode(); }
   ControlMode error_mode() const { return ControlMode::Damping; }  // what deactivate() left the motors in
   const BodyEstimate& estimate() const { return controller_->estimate(); }
+  const Vector3& frame_point() const { return controller_->frame_point(); }
 
  private:
   RobotBackend* backend_;

@@ -40,6 +40,7 @@ class HighLevel {
   ControlMode mode() const { return controller_->mode(); }
   ControlMode error_mode() const { return controller_->mode(); }
   const BodyEstimate& estimate() const { return controller_->estimate(); }
+  const Vector3& frame_point() const { return controller_->frame_point(); }
 
  private:
   HighLevelBackend* backend_;

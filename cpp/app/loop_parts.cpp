@@ -28,6 +28,10 @@ double ControlLoopStats::rms_path_error() const {
   return path_error_n ? std::sqrt(path_error_sq / path_error_n) : NAN;
 }
 
+double ControlLoopStats::rms_path_error_ground_truth() const {
+  return path_error_truth_n ? std::sqrt(path_error_truth_sq / path_error_truth_n) : NAN;
+}
+
 double ControlLoopStats::Estimator::rms_velocity_error() const {
   return velocity_error_n ? std::sqrt(velocity_error_sq / velocity_error_n) : NAN;
 }
@@ -68,8 +72,19 @@ void WalkMetrics::add(ControlLoopStats& st, const Telemetry& tel, const Eigen::V
   st.walk_to = xy;
   last_xy_ = xy;
   if (tel.velocity_source == VelocitySource::Path && tel.time - gait_start_ > 5.0) {
-    st.path_error_sq += (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();
+    st.path_error_sq +=
+        (tel.ref_position - Eigen::Vector2d(tel.x, tel.y)).squaredNorm();  // the controller's pose
     ++st.path_error_n;
+  }
+}
+
+void WalkMetrics::add_truth(ControlLoopStats& st, const Telemetry& tel,
+                            const Eigen::Vector2d& frame_xy) const {
+  const bool walking = tel.mode == ControlMode::Walk || tel.mode == ControlMode::Trot;
+  if (walking && tel.velocity_source == VelocitySource::Path && gait_start_ >= 0 &&
+      tel.time - gait_start_ > 5.0) {
+    st.path_error_truth_sq += (tel.ref_position - frame_xy).squaredNorm();
+    ++st.path_error_truth_n;
   }
 }
 

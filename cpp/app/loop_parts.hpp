@@ -66,6 +66,8 @@ struct ControlLoopStats {
   double distance = 0.0, walk_time = 0.0;
   double path_error_sq = 0.0;  // sum over walking ticks after the first 5 s (path follower only)
   long path_error_n = 0;
+  double path_error_truth_sq = 0.0;  // the same ticks, against ground truth (when the simulator knows it)
+  long path_error_truth_n = 0;
   Eigen::Vector2d walk_from = Eigen::Vector2d::Constant(NAN), walk_to = Eigen::Vector2d::Constant(NAN);
   double last_state_time = 0.0;
   // The estimator against the ground truth, when the controller walks on it in a simulation
@@ -82,6 +84,7 @@ struct ControlLoopStats {
   } estimator;
   // Derived for the summary.
   double rms_path_error() const;                 // NaN when no tick counted
+  double rms_path_error_ground_truth() const;    // NaN without ground truth
   double displacement() const;                   // net, from the first to the last walking tick [m]
   BackendStatus end_status = BackendStatus::Ok;  // Error: the backend failed and the loop stopped
   // Robustness (docs/terrain-and-pushes.md): the first fall (the safety monitor's "fall" event:
@@ -132,6 +135,8 @@ class WalkMetrics {
   // `known`: xy is a pose (false: no ground truth and no valid estimate this tick).
   void add(ControlLoopStats& stats, const Telemetry& tel, const Eigen::Vector2d& xy, bool from_ground_truth,
            bool known, double dt);
+  // The same tick's path error against ground truth: `frame_xy` the robot frame's true position.
+  void add_truth(ControlLoopStats& stats, const Telemetry& tel, const Eigen::Vector2d& frame_xy) const;
 
  private:
   Eigen::Vector2d last_xy_ = Eigen::Vector2d::Constant(NAN);

@@ -11,6 +11,7 @@
 
 #include "app/cli.hpp"
 #include "app/commands/commands.hpp"
+#include "app/run_controller.hpp"
 
 namespace {
 
@@ -31,6 +32,7 @@ constexpr Command kCommands[] = {
 }  // namespace
 
 int main(int argc, char** argv) {
+  quadctl::stop_on_signals();  // from the first instruction: a signal during start-up stops cleanly
   CLI::App app(kAbout, "quadctl");
   app.require_subcommand(1);
   app.formatter(quadctl::help_formatter());

@@ -7,6 +7,7 @@
 #include "app/config.hpp"
 #include "app/config_reader.hpp"
 #include "app/config_schema.hpp"
+#include "app/input_file.hpp"
 #include "control/body_motion.hpp"
 
 namespace quadctl {
@@ -79,18 +80,9 @@ PathConfig load_path_from_string(const std::string& yaml, const std::string& sou
 }
 
 PathConfig load_path_file(const std::string& path) {
-  std::ifstream in(path, std::ios::ate);
-  if (!in) throw std::runtime_error("path file '" + path + "': cannot open the file");
-  // A path holds at most kMaxWaypoints points: a few kB. Refuse a huge file before parsing it.
-  constexpr std::streamoff kMaxPathFileBytes = 1 << 20;
-  if (in.tellg() > kMaxPathFileBytes)
-    throw std::runtime_error("path file '" + path + "': " + std::to_string(in.tellg()) +
-                             " bytes, more than " + std::to_string(kMaxPathFileBytes) +
-                             " (a path has at most " + std::to_string(kMaxWaypoints) + " waypoints)");
-  in.seekg(0);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_path_from_string(ss.str(), "path file '" + path + "'");
+  // A path holds at most kMaxWaypoints points: a few kB. A huge file is refused before parsing.
+  return load_path_from_string(read_input_file(path, kMaxPathFileBytes, "path file"),
+                               "path file '" + path + "'");
 }
 
 }  // namespace quadctl

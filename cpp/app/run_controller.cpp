@@ -21,7 +21,12 @@ namespace quadctl {
 
 namespace {
 
-void on_signal(int) { stop_flag().store(true); }
+std::atomic<int> g_stop_signal{0};
+
+void on_signal(int s) {
+  g_stop_signal.store(s);
+  stop_flag().store(true);
+}
 
 // Creates the folders of --log and --summary; fails now, not after the run, when the summary
 // cannot be written (and leaves an earlier summary alone).
@@ -145,10 +150,17 @@ std::atomic<bool>& stop_flag() {
   return stop;
 }
 
+int stop_signal() { return g_stop_signal.load(); }
+
 void stop_on_signals() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  // Whatever the process inherited (a background job of a shell starts with SIGINT ignored): a
+  // user's Ctrl-C, kill and a closed terminal (SIGHUP) stop the same way (damping, log, summary).
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 QuadctlConfig load_run_config(const RunOptions& o) {
@@ -233,7 +245,6 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   loop_options.max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
   loop_options.schedule = o.schedule;
   loop_options.pushes = o.pushes;
-  stop_on_signals();
   if (!o.quiet)
     std::fprintf(stderr, "quadctl %s: instance %lld, %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
                  static_cast<long long>(o.instance_id), gait_name(config.controller.gait.type),
@@ -268,6 +279,11 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   stack.add_to_summary(summary);
   print_summary(summary);
   int rc = exit_code;
+  if (stop_flag().load() && stack.stats().ticks == 0) {  // a signal during start-up
+    std::fprintf(stderr, "quadctl %s: stopped by signal %d during start-up, before the first tick\n",
+                 o.command.c_str(), stop_signal());
+    rc = 128 + stop_signal();
+  }
   if (!o.summary.empty() && !write_summary_file(o.summary, summary)) {
     std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
                  std::strerror(errno));

@@ -26,9 +26,14 @@ QuadctlConfig load_run_config(const RunOptions& o);
 // validated.
 ControllerSettings run_settings(const RunOptions& o, const QuadctlConfig& config);
 
-// The flag SIGINT, SIGTERM and SIGHUP set (stop_on_signals installs the handler): the loops stop
-// the way they stop at the end of --duration (damping, log, summary).
+// The flag SIGINT, SIGTERM and SIGHUP set, and the signal's number (0: none yet). main installs
+// the handlers before anything else (stop_on_signals), so that a signal during start-up (the
+// config loading, the wait for the robot's first states) stops the run cleanly: the loops stop at
+// the next tick, a backend's start-up wait at the next period; a run stopped before its first
+// tick exits 128 + the signal's number. SIGPIPE is ignored: a log on a pipe whose reader has gone
+// is a log failure (EPIPE, counted, exit 1), not the end of the process.
 std::atomic<bool>& stop_flag();
+int stop_signal();
 void stop_on_signals();
 
 // What one level brings to a run: its backend and controller, and the loop over them.

@@ -46,12 +46,6 @@ double parse_size(const std::string& v) {
 }
 
 // Whether two paths name one file, also through symbolic links and when neither exists yet.
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ea, eb, e;
-  if (std::filesystem::exists(a, ea) && std::filesystem::exists(b, eb))
-    return std::filesystem::equivalent(a, b, e);
-  return std::filesystem::weakly_canonical(a, ea) == std::filesystem::weakly_canonical(b, eb);
-}
 
 }  // namespace
 
@@ -238,7 +232,7 @@ void finish_run_options(const CLI::App& app, RunOptions& o) {
     o.realtime = true;  // a robot is never run faster than real time
   }
   if (o.rt_priority > 0 && !o.realtime) refuse("--rt-priority needs --realtime");
-  if (!o.log.empty() && !o.summary.empty() && same_file(o.log, o.summary))
+  if (!o.log.empty() && !o.summary.empty() && cli::same_file(o.log, o.summary))
     refuse("--log and --summary name the same file ('" + o.log + "', '" + o.summary + "')");
   std::stable_sort(o.schedule.begin(), o.schedule.end(),  // same time: in the order given
                    [](const auto& x, const auto& y) { return x.first < y.first; });

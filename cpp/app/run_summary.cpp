@@ -62,8 +62,15 @@ void print_summary(const RunSummary& s) {
                 st.distance, metrics_pose(s, " ").c_str(), st.walk_time,
                 st.walk_time > 0 ? st.distance / st.walk_time : 0.0, displacement,
                 st.walk_time > 0 ? displacement / st.walk_time : 0.0);
-    std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", st.rms_path_error(),
-                s.pose.c_str());
+    const double rms = st.rms_path_error(), truth = st.rms_path_error_ground_truth();
+    if (!std::isfinite(rms)) std::printf("  RMS path error: no path followed\n");
+    else if (s.pose != "ground_truth" && std::isfinite(truth))  // the estimate's, and the truth's
+      std::printf(
+          "  RMS path error after the first 5 s of walking: %.4f m on the %s, %.4f m against ground truth\n",
+          rms, s.pose.c_str(), truth);
+    else
+      std::printf("  RMS path error after the first 5 s of walking: %.4f m (pose: %s)\n", rms,
+                  s.pose.c_str());
   }
   if (st.estimator.ran) {
     const ControlLoopStats::Estimator& e = st.estimator;
@@ -201,6 +208,7 @@ json summary_json(const RunSummary& s) {
   j["walk_time"] = st.walk_time;
   j["mean_speed"] = st.pose_known ? json(st.walk_time > 0 ? st.distance / st.walk_time : 0.0) : json(nullptr);
   j["rms_path_error"] = number_or_null(st.rms_path_error());
+  j["rms_path_error_ground_truth"] = number_or_null(st.rms_path_error_ground_truth());
   if (st.estimator.ran) {  // pose_source = estimator with ground truth (a simulation)
     const ControlLoopStats::Estimator& e = st.estimator;
     j["estimator"] = {

@@ -190,6 +190,10 @@ void TickLoop<Level>::account(const RobotState& state, const Telemetry& tel, dou
                                  ? Eigen::Vector2d(state.base_position.x(), state.base_position.y())
                                  : Eigen::Vector2d(est.position.x(), est.position.y());
   walk_.add(stats_, tel, xy, state.has_ground_truth, state.has_ground_truth || est.valid, dt);
+  if (state.has_ground_truth) {  // the path error against the robot frame's true place (Eq. 33)
+    const Vector3 p = state.base_position + state.base_orientation * level_.frame_point();
+    walk_.add_truth(stats_, tel, Eigen::Vector2d(p.x(), p.y()));
+  }
   if (std::isnan(stats_.first_fall_time)) {
     double roll = 0.0, pitch = 0.0, yaw = 0.0;
     roll_pitch_yaw(state.has_ground_truth ? state.base_orientation : state.imu.orientation, roll, pitch, yaw);

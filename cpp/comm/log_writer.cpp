@@ -1,6 +1,10 @@
 #include "comm/log_writer.hpp"
 
+#include <stdio_ext.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +19,7 @@ uint64_t LcmLogWriter::event_bytes(const char* channel, int size) {
 LcmLogWriter::LcmLogWriter(const std::string& path, uint64_t max_bytes)
     : path_(path), max_bytes_(max_bytes), file_(std::make_unique<lcm::LogFile>(path, "w")) {
   if (!file_->good()) throw std::runtime_error("LcmBridge: cannot open LCM log '" + path + "' for writing");
+  pending_ends_.reserve(1 << 16);  // more between two flushes only if the flushes fall far behind
 }
 
 LcmLogWriter::~LcmLogWriter() = default;
@@ -28,6 +33,7 @@ LcmLogWriter::Result LcmLogWriter::put(const char* channel, const void* data, in
   ev.data = const_cast<void*>(data);
   if (file_->writeEvent(&ev) == 0) {
     bytes_.fetch_add(event_bytes(channel, size));
+    pending_ends_.push_back(bytes_.load());
     ++pending_;  // counted as logged once flushed
     return Result::Written;
   }
@@ -73,6 +79,8 @@ bool LcmLogWriter::flush() {
   }
   logged_.fetch_add(pending_);
   pending_ = 0;
+  pending_ends_.clear();
+  flushed_bytes_ = bytes_.load();
   return true;
 }
 
@@ -86,16 +94,41 @@ bool LcmLogWriter::close() {
   if (!failed_) {  // confirmed on disk
     logged_.fetch_add(pending_);
     pending_ = 0;
+    pending_ends_.clear();
   }
   file_.reset();  // closes the file
   return ok;
 }
 
+// After a failed write or flush: a regular file holds the flushed events and some of the pending
+// ones (the part of the buffer the kernel took), perhaps the beginning of one more. Count the
+// complete ones, cut the file back to the last of them, and drop the rest of the buffer, so that
+// closing the file writes nothing more. On a pipe or a device what was taken is not known: the
+// pending events count as lost.
+void LcmLogWriter::count_what_reached_the_file() {
+  std::FILE* f = file_->getFilePtr();
+  const int fd = fileno(f);
+  struct stat st {};
+  uint64_t complete = 0;
+  if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
+    const uint64_t size = static_cast<uint64_t>(st.st_size);
+    complete = static_cast<uint64_t>(std::upper_bound(pending_ends_.begin(), pending_ends_.end(), size) -
+                                     pending_ends_.begin());
+    const uint64_t end = complete > 0 ? pending_ends_[complete - 1] : flushed_bytes_;
+    if (size > end && ftruncate(fd, static_cast<off_t>(end)) != 0) complete = 0;
+    bytes_.store(std::min(size, end));
+  }
+  __fpurge(f);
+  logged_.fetch_add(complete);
+  errors_.fetch_add(pending_ - complete);  // written into the buffer, never reached the file
+  pending_ = 0;
+  pending_ends_.clear();
+}
+
 void LcmLogWriter::fail(int error) {
   if (failed_) return;
   failed_ = true;
-  errors_.fetch_add(pending_);  // written into the buffer, never reached the file
-  pending_ = 0;
+  count_what_reached_the_file();
   std::snprintf(error_, sizeof(error_), "log '%s': %s (logging stopped; %llu events written)", path_.c_str(),
                 std::strerror(error), static_cast<unsigned long long>(logged_.load()));
   std::fprintf(stderr, "quadctl: %s\n", error_);

@@ -1,7 +1,10 @@
 // The LCM log file of a run (docs/design.md, "The log"). Events go through LCM's own writer
 // (lcm::LogFile: lcm_eventlog, the format lcm-logplayer reads); on top of it this adds what LCM
 // does not have: a size limit, and the failure rules: the first failed write, flush or fsync
-// stops logging for good, says why once, and every event lost is counted. One thread writes (the
+// stops logging for good, says why once, and every event lost is counted. After a failure on a
+// regular file (a full disk) the counters are what the file holds: the file is cut back to its
+// last complete event, `logged` is the number of complete events in it and `bytes` its size; on a
+// pipe or a device, `logged` counts the events flushed before the failure. One thread writes (the
 // bridge's publish thread, then stop() once it has joined); the counters may be read from any.
 #pragma once
 
@@ -11,6 +14,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace quadctl {
 
@@ -48,21 +52,24 @@ class LcmLogWriter {
   const char* error() const { return error_; }  // "" unless logging failed
   uint64_t max_bytes() const { return max_bytes_; }
 
-  uint64_t logged() const { return logged_.load(); }    // events on file (flushed without an error)
+  uint64_t logged() const { return logged_.load(); }    // complete events in the file
   uint64_t errors() const { return errors_.load(); }    // events lost to a failure
   uint64_t skipped() const { return skipped_.load(); }  // events not written after the size limit
-  uint64_t bytes() const { return bytes_.load(); }      // bytes written
+  uint64_t bytes() const { return bytes_.load(); }      // bytes written (after a failure: in the file)
   bool size_limited() const { return size_limited_.load(); }
 
  private:
   Result put(const char* channel, const void* data, int size, int64_t timestamp);
-  void fail(int error);  // the first failure: say so (stderr), stop logging
+  void fail(int error);  // the first failure: count what the file holds, say so (stderr), stop logging
+  void count_what_reached_the_file();
 
   std::string path_;
   uint64_t max_bytes_;
   std::unique_ptr<lcm::LogFile> file_;
-  lcm::LogEvent event_{};  // reused: keeps its channel string's storage
-  uint64_t pending_ = 0;   // events written since the last successful flush
+  lcm::LogEvent event_{};               // reused: keeps its channel string's storage
+  uint64_t pending_ = 0;                // events written since the last successful flush
+  std::vector<uint64_t> pending_ends_;  // their end offsets in the file (reserved: no allocation)
+  uint64_t flushed_bytes_ = 0;          // the file's size at the last successful flush
   bool failed_ = false;
   char error_[256] = "";
   std::atomic<uint64_t> logged_{0}, errors_{0}, skipped_{0}, bytes_{0};

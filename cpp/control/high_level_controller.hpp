@@ -42,6 +42,7 @@ class HighLevelController {
   ControlMode mode() const { return mode_; }
   bool stopping() const { return stopping_; }
   const BodyEstimate& estimate() const { return estimate_; }
+  const Vector3& frame_point() const { return frame_point_; }  // the robot frame, in the trunk frame
   const ControllerSettings& settings() const { return settings_; }
   VelocitySource velocity_source() const { return body_.source(); }
 

@@ -76,7 +76,8 @@ class QuadrupedController {
   LocomotionPhase locomotion_phase() const {
     return is_gait_mode(mode_) ? locomotion_.phase() : LocomotionPhase::Idle;
   }
-  const BodyEstimate& estimate() const { return estimate_; }  // this tick's
+  const BodyEstimate& estimate() const { return estimate_; }   // this tick's
+  const Vector3& frame_point() const { return frame_point_; }  // the robot frame, in the trunk frame
   // What the estimator was given this tick besides the robot state (the log carries it, so a
   // replay through the estimator reproduces the estimate), and the estimator itself.
   const LegContacts& estimator_contacts() const { return contacts_; }

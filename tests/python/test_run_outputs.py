@@ -114,7 +114,7 @@ def test_every_path_source_is_checked_like_a_path_command(tmp_path):
                     ", ".join(f"[{i % 90}, 0]" for i in range(200_000)) + "]\n")
     t0 = time.time()
     r = sim("--path", str(huge))
-    assert r.returncode == 2 and "bytes, more than 1048576 (a path has at most 64 waypoints)" in r.stderr, r.stderr
+    assert r.returncode == 2 and "more than 1048576 bytes (the limit of a path file)" in r.stderr, r.stderr
     assert time.time() - t0 < 20
 
 

@@ -309,6 +309,8 @@ void finish_options(const CLI::App& sub, EmulateOptions& o) {
   if (o.command_timeout > 0.0 && o.lockstep)
     refuse("--command-timeout needs --realtime (with --lockstep time only moves with commands)");
   if (o.record_states && o.record.empty()) refuse("--record-states needs --record FILE");
+  if (!o.record.empty() && !o.summary.empty() && cli::same_file(o.record, o.summary))
+    refuse("--record and --summary name the same file ('" + o.record + "', '" + o.summary + "')");
   if (const std::string problem = bind_address_problem(o.bind_ip, o.allow_network); !problem.empty())
     refuse(problem);
 }
@@ -321,7 +323,6 @@ template <class Emulator, class Announce>
 EmulatorRun serve_emulator(const EmulateOptions& o, Emulator& emu, int fd, Announce announce) {
   std::unique_ptr<TruthPublisher> truth;
   if (!o.no_lcm) truth = std::make_unique<TruthPublisher>(o.lcm_url);
-  stop_on_signals();
   if (!o.quiet) announce();
   EmulatorRun run;
   run.realtime = o.realtime;

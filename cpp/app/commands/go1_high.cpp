@@ -66,6 +66,7 @@ int run_go1_high(const RunOptions& o) {
   ho.local_port = o.local_port;
   ho.control_period = 1.0 / o.rate;
   ho.link_timeout = o.link_timeout;
+  ho.interrupt = &stop_flag();
   ho.state_timeout = o.state_timeout;
   HighLevelStack stack(*config.model, settings, ho);
   return run_controller(o, config, settings, stack);

@@ -22,6 +22,7 @@ std::unique_ptr<RobotBackend> make_backend(const RunOptions& o, const QuadctlCon
   go.power_level = o.power_level;
   go.link_timeout = o.link_timeout;
   go.expect_lying = !o.suspended;
+  go.interrupt = &stop_flag();
   for (int j = 0; j < 3; ++j) go.lying_joints[j] = config.controller.modes.lying_joint_angles[j];
   auto backend = std::make_unique<Go1LowBackend>(go);
   if (backend->configure() == BackendStatus::Error)
@@ -42,7 +43,6 @@ int run_go1_low(const RunOptions& o) {
            "reports link_lost before the controller's stale-state check)");
   std::unique_ptr<RobotBackend> backend = make_backend(o, config);
   if (o.check_offsets) {
-    stop_on_signals();
     return check_offsets({o.suspended, o.has_reference_pose, o.reference_pose}, config, *backend,
                          stop_flag());
   }

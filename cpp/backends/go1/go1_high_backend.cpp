@@ -120,6 +120,11 @@ BackendStatus Go1HighBackend::activate() {
   start_time_ = now();
   int valid = 0, refreshed = 0;
   while (valid < options_.start_states || refreshed < 2) {
+    if (options_.interrupt != nullptr && options_.interrupt->load())
+      return fail(
+          "start-up interrupted by a signal while waiting for the robot's first states (%d valid); only "
+          "idle commands were sent",
+          valid);
     if (now() - start_time_ > options_.start_timeout)
       return fail(
           "no fresh HighState from the robot at %s:%d within %.1f s (%llu datagrams received, %llu valid, "

@@ -26,6 +26,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -39,10 +40,11 @@ struct Go1HighBackendOptions {
   std::string robot_ip = "192.168.123.161";  // the sport controller (docs/go1-protocol.md §2)
   int robot_port = 8082;
   int local_port = 8090;
-  double control_period = 0.002;  // [s] the SDK's walking example sends every 2 ms
-  double start_timeout = 5.0;     // [s] for the first valid states
-  int start_states = 10;          // valid HighStates before the run starts (two of them refreshed)
-  double link_timeout = 0.1;      // [s] without a valid datagram -> link_lost
+  double control_period = 0.002;                 // [s] the SDK's walking example sends every 2 ms
+  double start_timeout = 5.0;                    // [s] for the first valid states
+  const std::atomic<bool>* interrupt = nullptr;  // set (a signal): the start-up wait ends at once
+  int start_states = 10;      // valid HighStates before the run starts (two of them refreshed)
+  double link_timeout = 0.1;  // [s] without a valid datagram -> link_lost
   // [s] without a refreshed HighState (7 refreshes missed at 50 Hz) -> stale; longer than the link
   // timeout, so that a silent robot is reported as link_lost. Fresh again after 10 timely refreshes.
   double state_timeout = 0.15;

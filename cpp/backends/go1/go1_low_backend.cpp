@@ -126,6 +126,11 @@ BackendStatus Go1LowBackend::activate() {
   int fresh = 0;
   double last_new = -1e9;
   while (fresh < options_.start_fresh_states) {
+    if (options_.interrupt != nullptr && options_.interrupt->load())
+      return fail(
+          "start-up interrupted by a signal while waiting for the robot's first states (%d of %d fresh); "
+          "only zero-torque commands were sent",
+          fresh, options_.start_fresh_states);
     if (now() - start > options_.start_timeout)
       return fail(
           "no fresh state from the robot at %s:%d within %.1f s (%llu datagrams received, %llu valid, "

@@ -25,6 +25,7 @@
 
 #include <time.h>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -38,10 +39,11 @@ namespace quadctl {
 struct Go1LowBackendOptions {
   std::string robot_ip = "192.168.123.10";  // the Go1's low-level board (docs/go1-protocol.md §1)
   int robot_port = 8007;
-  int local_port = 8090;          // the SDK examples' local port
-  double control_period = 0.001;  // [s] 0.001 (1 kHz, supported on the Go1) or 0.002 (500 Hz)
-  double start_timeout = 5.0;     // [s] for the first fresh states
-  int start_fresh_states = 50;    // valid states with an advancing tick, gaps < link_timeout, to start
+  int local_port = 8090;                         // the SDK examples' local port
+  double control_period = 0.001;                 // [s] 0.001 (1 kHz, supported on the Go1) or 0.002 (500 Hz)
+  double start_timeout = 5.0;                    // [s] for the first fresh states
+  const std::atomic<bool>* interrupt = nullptr;  // set (a signal): the start-up wait ends at once
+  int start_fresh_states = 50;  // valid states with an advancing tick, gaps < link_timeout, to start
   // [s] without a valid state -> link_lost. Shorter than the controller's safety.max_stale_ticks
   // periods (20 ms), so that a silent robot is reported as link_lost, not stale_state.
   double link_timeout = 0.015;
