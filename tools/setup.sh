@@ -7,13 +7,17 @@
 #                           Unitree's SDK binding, the Go1 wire reference: tools/requirements-sdk.txt)
 #   tools/setup.sh --sweep  also Ray and pyarrow for python -m quadctl sweep (tools/requirements-sweep.txt,
 #                           about 300 MB; --test implies it: the sweep's tests run on Ray)
+#   tools/setup.sh --ros2   also ROS 2 Jazzy's rclpy and message wheels for python -m quadctl ros2
+#                           (tools/requirements-ros2.txt, pinned by hash, about 260 MB; docs/ros2.md);
+#                           optional: the demo and the tests do not need it (its tests skip without)
 set -euo pipefail
-with_test=0 with_sweep=0
+with_test=0 with_sweep=0 with_ros2=0
 for a in "$@"; do
   case "$a" in
     --test) with_test=1; with_sweep=1 ;;
     --sweep) with_sweep=1 ;;
-    *) echo "usage: tools/setup.sh [--test] [--sweep]" >&2; exit 2 ;;
+    --ros2) with_ros2=1 ;;
+    *) echo "usage: tools/setup.sh [--test] [--sweep] [--ros2]" >&2; exit 2 ;;
   esac
 done
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -62,6 +66,16 @@ if [ "$with_test" = 1 ]; then
     pip_requirements tools/requirements-sdk.txt --require-hashes --no-deps
   else
     echo "[setup] no pinned Unitree SDK wheel for this Python/architecture: test_go1_sdk.py will skip"
+  fi
+fi
+
+# ROS 2 Jazzy (python -m quadctl ros2): the wheels are CPython 3.11 x86_64 only; the whole closure
+# is pinned in the file, so --no-deps (it leaves out ros-wheels-bootstrapper, the file says why).
+if [ "$with_ros2" = 1 ]; then
+  if .venv/bin/python -c 'import platform, sys; sys.exit(not (sys.version_info[:2] == (3, 11) and platform.machine() == "x86_64"))'; then
+    pip_requirements tools/requirements-ros2.txt --require-hashes --no-deps
+  else
+    echo "[setup] no pinned ROS 2 wheels for this Python/architecture: python -m quadctl ros2 and its tests are unavailable"
   fi
 fi
 
