@@ -18,6 +18,7 @@ TOOLS = {
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
     "export": ("quadctl.mcap_export", "an LCM log as an MCAP file for Foxglove (every channel, 3D transforms, log)"),
+    "ros2": ("quadctl.ros2", "ROS 2 bridge: cmd_vel, mode services and paths in; odom, joint states, IMU, status out"),
 }
 
 
