@@ -114,6 +114,7 @@ class Bridge:
         self._send_lock = threading.Lock()
         self._stop = threading.Event()
         self._status_due = False
+        self._warned: dict = {}
         self.telemetry = Telemetry(self.node, model, self.frames, options.publish_rate, self._stamp,
                                    self._latest, self.view.estimator_runs)
         self.inputs = Inputs(self.view, self.counts, self.send, limits, self._refusal, self.params,
@@ -267,10 +268,15 @@ class Bridge:
         return self.node.get_clock().now().to_msg()
 
     def _refusal(self, text: str, kind: Optional[str] = None) -> None:
-        """A ROS warning (at most one a second for the same text) and /quadctl/status soon."""
+        """A ROS warning (at most one a second of each kind: the text up to its first ':') and
+        /quadctl/status soon."""
         if kind is not None:
             self.counts.refuse(kind, text)
-        self.log.warning(text, throttle_duration_sec=1.0)
+        key = text.split(":", 1)[0]
+        now = time.monotonic()
+        if now - self._warned.get(key, -math.inf) >= 1.0:
+            self._warned[key] = now
+            self.log.warning(text)
         self._status_due = True
 
     def _guard(self, fn):
