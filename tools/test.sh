@@ -5,7 +5,8 @@
 #   QUADCTL_PYTEST_WORKERS   pytest-xdist workers (default: twice the cores: most of the suite's
 #                            time is live processes pacing themselves in real time, not computing;
 #                            1 runs the suite in this process, serially)
-# Further arguments go to pytest (e.g. -k NAME, or -x).
+# Further arguments go to pytest (e.g. -k NAME, or -x). Skipped tests are listed with their reason
+# (-rs): the ROS 2 bridge's tests skip without the optional wheels (tools/setup.sh --ros2).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 cd "$repo"
@@ -24,6 +25,6 @@ xdist=()
 [ "$workers" -gt 1 ] && xdist=(-n "$workers")
 SECONDS=0
 rc=0
-.venv/bin/python -m pytest -q "${xdist[@]}" tests/python "$@" || rc=$?
+.venv/bin/python -m pytest -q -rs "${xdist[@]}" tests/python "$@" || rc=$?
 echo "[test] pytest: $SECONDS s"
 exit "$rc"
