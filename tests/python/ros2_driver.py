@@ -2,10 +2,15 @@
 tests/python/test_ros2_bridge.py inside a private network namespace, the bridge started with
 --stamp controller so that every stamp is controller time).
 
-It calls the stand service, asks for resume while standing (ignored, with the controller's reason),
+--scenario drive: it calls the stand service, asks for resume while standing (ignored, with the controller's reason),
 sends a NaN twist (refused and counted), drives cmd_vel 0.2 m/s for 5 s of controller time, stops
 and watches the watchdog stop the gait, then walks again and kills the bridge mid-walk, watching
-the controller over LCM (quadctl.connection) stop the gait on its own. Prints what it saw as JSON.
+the controller over LCM (quadctl.connection) stop the gait on its own.
+--scenario paths: a second bridge in the namespace /wrong bridges an instance that is not there
+(its status and refusals); then paths to the right one: more than 64 poses, a wrong frame, a NaN
+pose (refused), a parameter beyond its range (refused), and a 2-point path that the robot walks
+to its end from stand (the gait started by the path), its reference trail on
+quadctl/reference_path. Prints what it saw as JSON.
 """
 import argparse
 import json
@@ -31,8 +36,9 @@ def stamp(h):
 
 
 class Driver:
-    def __init__(self):
+    def __init__(self, ns=""):
         self.node = rclpy.create_node("quadctl_test_driver")
+        self.ns = ns
         self.odom = []       # (t, x, y, yaw, vx, frame, pose covariance diagonal)
         self.joints = []     # (t, names)
         self.status = {}     # status name -> {key: value}, and "message" / "level"
@@ -40,9 +46,9 @@ class Driver:
         n.create_subscription(Odometry, "odom", self.on_odom, 50)
         n.create_subscription(JointState, "joint_states",
                               lambda m: self.joints.append((stamp(m.header), list(m.name))), 50)
-        n.create_subscription(DiagnosticArray, "quadctl/status", self.on_status, 10)
-        self.cmd = n.create_publisher(Twist, "cmd_vel", 10)
-        self.clients = {s: n.create_client(Trigger, f"quadctl/{s}") for s in ("stand", "resume")}
+        n.create_subscription(DiagnosticArray, f"{ns}quadctl/status", self.on_status, 10)
+        self.cmd = n.create_publisher(Twist, f"{ns}cmd_vel", 10)
+        self.clients = {s: n.create_client(Trigger, f"{ns}quadctl/{s}") for s in ("stand", "resume")}
 
     def on_odom(self, m):
         p, q = m.pose.pose.position, m.pose.pose.orientation
@@ -94,13 +100,7 @@ class Driver:
         return t0
 
 
-def main():
-    a = argparse.ArgumentParser()
-    a.add_argument("--bridge-pid", type=int, required=True)
-    a.add_argument("--watchdog", type=float, required=True)
-    a.add_argument("--rate", type=float, required=True)
-    args = a.parse_args()
-    rclpy.init()
+def drive_scenario(args):
     d = Driver()
     out = {}
     # the controller over LCM as well, for after the bridge is gone
@@ -166,6 +166,82 @@ def main():
     dog = [t for t, code in events if code == "watchdog" and t >= t_kill]
     out["watchdog_after_kill"] = dog[0] - t_kill if dog else None
     stop.set()
+    return out
+
+
+def path_message(points, frame="world"):
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    m = Path()
+    m.header.frame_id = frame
+    for x, y in points:
+        p = PoseStamped()
+        p.header.frame_id = frame
+        p.pose.position.x, p.pose.position.y = float(x), float(y)
+        p.pose.orientation.w = 1.0
+        m.poses.append(p)
+    return m
+
+
+def paths_scenario(args):
+    from nav_msgs.msg import Path
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    out = {}
+    wrong = Driver("/wrong/")
+    wrong.until(lambda: "quadctl: controller" in wrong.status, 60, "the status of the bridge in /wrong")
+    wrong.until(lambda: "not heard" in wrong.status["quadctl: controller"]["message"], 30, "'not heard'")
+    out["wrong_status"] = [wrong.status["quadctl: controller"]["level"], wrong.status["quadctl: controller"]["message"]]
+    out["wrong_stand"] = wrong.call("stand")
+    wrong.node.destroy_node()
+
+    d = Driver()
+    n = d.node
+    trail = []
+    n.create_subscription(Path, "quadctl/reference_path", lambda m: trail.append(len(m.poses)), 10)
+    pub = n.create_publisher(Path, "quadctl/path", 10)
+    d.until(lambda: d.controller("mode") not in (None, "unknown"), 60, "the controller in quadctl/status")
+    out["stand"] = d.call("stand")
+    d.until(lambda: pub.get_subscription_count() > 0 and d.odom, 30, "the bridge on quadctl/path")
+    x0, y0 = d.odom[-1][1], d.odom[-1][2]
+    refusals = []
+    for m in (path_message([(x0 + 0.01 * i, y0) for i in range(70)]),
+              path_message([(x0, y0), (x0 + 0.3, y0)], frame="map"),
+              path_message([(x0, y0), (float("nan"), y0)])):
+        before = d.bridge("refused path")
+        pub.publish(m)
+        d.until(lambda b=before: d.bridge("refused path") > b, 30, "a path refused")
+        refusals.append(d.status["quadctl: bridge"]["last_refusal"])
+    out["path_refusals"] = refusals
+    # a parameter beyond its range, through the node's parameter service
+    ps = n.create_client(SetParameters, "quadctl_bridge/set_parameters")
+    d.until(ps.service_is_ready, 30, "the parameter service")
+    req = SetParameters.Request(parameters=[Parameter(name="path_speed", value=ParameterValue(
+        type=ParameterType.PARAMETER_DOUBLE, double_value=5.0))])
+    f = ps.call_async(req)
+    d.until(f.done, 30, "set_parameters")
+    out["parameter"] = [f.result().results[0].successful, f.result().results[0].reason]
+    # a path the robot walks to its end: 0.3 m ahead
+    pub.publish(path_message([(x0, y0), (x0 + 0.3, y0)]))
+    d.until(lambda: d.controller("mode") in ("walk", "trot"), 30, "the gait started by the path")
+    out["source_on_path"] = d.controller("velocity_source")
+    d.until(lambda: d.controller("mode") == "stand", 60, "stand at the end of the path")
+    d.spin(0.5)
+    out["walked"] = math.hypot(d.odom[-1][1] - x0, d.odom[-1][2] - y0)
+    out["trail_points"] = max(trail) if trail else 0
+    out["accepted_paths"] = d.bridge("accepted path")
+    return out
+
+
+def main():
+    a = argparse.ArgumentParser()
+    a.add_argument("--scenario", choices=("drive", "paths"), default="drive")
+    a.add_argument("--bridge-pid", type=int, default=0)
+    a.add_argument("--watchdog", type=float, default=1.0)
+    a.add_argument("--rate", type=float, default=50.0)
+    args = a.parse_args()
+    rclpy.init()
+    out = drive_scenario(args) if args.scenario == "drive" else paths_scenario(args)
     print(json.dumps(out))
 
 

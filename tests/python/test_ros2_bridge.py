@@ -33,33 +33,37 @@ def urdf_joints():
     return {j.get("name") for j in root.findall("joint") if j.get("type") == "revolute"}
 
 
-def run_session(tmp_path, controllers, bridge_args=()):
-    """Start `controllers` [(argv, env)] and the bridge in one namespace, run the driver; its JSON
-    and the bridge's stderr."""
+def run_session(tmp_path, controllers, bridges=((),), scenario="drive"):
+    """Start `controllers` [(argv, env)] and one bridge per entry of `bridges` (extra arguments) in
+    one namespace, run the driver's `scenario` (it may kill the first bridge); its JSON and the
+    bridges' logs."""
     from quadctl import netns
     ok, why = netns.available()
     assert ok, f"cannot make a private network namespace: {why}"
     py = sys.executable
     env = environment.ros_env(tool_env(), py)
-    logs = []
+    logs, procs, started = [], [], []
     with netns.Namespace() as ns:
-        procs = []
         try:
             for i, (argv, cenv) in enumerate(controllers):
-                log = open(tmp_path / f"controller{i}.log", "w")
-                logs.append(log)
-                procs.append(ns.popen(argv, env=cenv, stdout=log, stderr=subprocess.STDOUT))
-            blog = open(tmp_path / "bridge.log", "w")
-            logs.append(blog)
-            bridge = ns.popen([py, "-m", "quadctl", "ros2", "--stamp", "controller", "--publish-rate", str(RATE),
-                               "--status-rate", "10", *bridge_args], env=env, stdout=blog, stderr=subprocess.STDOUT)
-            driver = ns.run([py, str(REPO / "tests" / "python" / "ros2_driver.py"), "--bridge-pid", str(bridge.pid),
-                             "--watchdog", str(WATCHDOG), "--rate", str(RATE)],
+                logs.append(open(tmp_path / f"controller{i}.log", "w"))
+                procs.append(ns.popen(argv, env=cenv, stdout=logs[-1], stderr=subprocess.STDOUT))
+            for i, extra in enumerate(bridges):
+                logs.append(open(tmp_path / f"bridge{i}.log", "w"))
+                started.append(ns.popen([py, "-m", "quadctl", "ros2", "--stamp", "controller", "--publish-rate",
+                                         str(RATE), "--status-rate", "10", *extra],
+                                        env=env, stdout=logs[-1], stderr=subprocess.STDOUT))
+            driver = ns.run([py, str(REPO / "tests" / "python" / "ros2_driver.py"), "--scenario", scenario,
+                             "--bridge-pid", str(started[0].pid), "--watchdog", str(WATCHDOG), "--rate", str(RATE)],
                             env=env, capture_output=True, text=True, timeout=300)
         finally:
-            if bridge.poll() is None:
-                bridge.kill()
-            bridge.wait(timeout=30)
+            for p in started:
+                p.send_signal(2)
+            for p in started:
+                try:
+                    p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    p.kill()
             for p in reversed(procs):
                 p.send_signal(2)  # SIGINT: a clean stop
                 try:
@@ -68,11 +72,13 @@ def run_session(tmp_path, controllers, bridge_args=()):
                     p.kill()
             for log in logs:
                 log.close()
-    bridge_log = (tmp_path / "bridge.log").read_text()
-    assert driver.returncode == 0, driver.stdout + driver.stderr + "\nbridge:\n" + bridge_log[-4000:]
+    bridge_log = "".join((tmp_path / f"bridge{i}.log").read_text() for i in range(len(bridges)))
+    assert driver.returncode == 0, driver.stdout + driver.stderr + "\nbridges:\n" + bridge_log[-4000:]
     out = json.loads(driver.stdout.strip().splitlines()[-1])
     print(json.dumps(out))
     assert "Traceback" not in bridge_log, bridge_log[-4000:]
+    for p in started[1:] if scenario == "drive" else started:
+        assert p.returncode == 0, (p.returncode, bridge_log[-4000:])  # SIGINT: a clean stop
     return out, bridge_log
 
 
@@ -124,3 +130,27 @@ def test_the_same_node_drives_go1_low_on_the_emulator(repo, tmp_path):
     out, log = run_session(tmp_path, [(emu, env), (go1, env)])
     check_session(out, log, "odom")
     assert all(c > 0 for c in out["pose_covariance"][:3]), out  # the estimator's position variance
+
+
+@pytest.mark.long
+def test_refusals_and_a_path_through_the_bridge(repo, tmp_path):
+    """A bridge for an instance that is not there says so and refuses; paths beyond the limits, in
+    another frame or not finite are refused with the reason, counted; a parameter out of range is
+    refused; a 2-point path is walked to its end from stand."""
+    exe = str(repo / "build" / "quadctl")
+    sim = [exe, "sim", "--realtime", "--start", "passive", "--quiet", "--duration", "600",
+           "--instance-id", "5", "--allow-second-instance", *COMMON]
+    out, log = run_session(tmp_path, [(sim, tool_env())],
+                           bridges=([], ["--instance", "7", "--ros-args", "-r", "__ns:=/wrong"]), scenario="paths")
+    level, message = out["wrong_status"]
+    assert level == 2 and "instance 7 not heard" in message and "5" in message, out
+    assert out["wrong_stand"] == [False, "refused: no controller heard (see /quadctl/status)"], out
+    assert "instance 7 not heard" in log
+    too_many, frame, nan = out["path_refusals"]
+    assert "70 poses" in too_many and "2 to 64" in too_many, out
+    assert "frame 'map'" in frame and "world" in frame, out
+    assert "not finite" in nan, out
+    assert out["parameter"][0] is False and "path_speed" in out["parameter"][1], out
+    assert out["stand"][0] and out["source_on_path"] == "path", out
+    assert out["accepted_paths"] == 1 and abs(out["walked"] - 0.3) < 0.08, out
+    assert out["trail_points"] >= 3, out

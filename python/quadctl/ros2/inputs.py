@@ -17,6 +17,7 @@ from quadctl import commands
 from quadctl import lcm_channels as ch
 from quadctl.ros2.controller_view import ControllerView
 from quadctl.ros2.diagnostics import BridgeCounts
+from quadctl.ros2.frames import Frames
 
 GAIT_RETRY = 1.0  # [s] between two gait requests while cmd_vel asks to move and the robot stands
 
@@ -26,7 +27,7 @@ class Inputs:
 
     def __init__(self, view: ControllerView, counts: BridgeCounts, send: Callable[[str, object], None],
                  limits, warn: Callable[[str], None], params: Callable[[], dict],
-                 pose_source: Callable[[], str], accepts_frame: Callable[[str, str], bool]):
+                 pose_source: Callable[[], str], frames: Frames):
         self.view = view
         self.counts = counts
         self.send = send                # (LCM channel, message) -> published with the target
@@ -34,7 +35,7 @@ class Inputs:
         self.warn = warn
         self.params = params            # the live ROS parameters: auto_gait, gait, path_speed
         self.pose_source = pose_source
-        self.accepts_frame = accepts_frame
+        self.frames = frames
         self._gait_requested = -math.inf
 
     def refuse(self, kind: str, why: str) -> None:
@@ -86,9 +87,9 @@ class Inputs:
         """A nav_msgs/Path in the frame of the controller's pose -> a waypoint path at parameter
         `path_speed`, checked as `send path` checks it (2..64 points, the speed limit)."""
         source = self.pose_source() or "estimator"
-        if not self.accepts_frame(msg.header.frame_id, source):
-            self.refuse("path", f"frame '{msg.header.frame_id}': paths are taken in the frame of the "
-                                f"controller's pose ({source}; the bridge does no tf lookups)")
+        if not self.frames.accepts_path_frame(msg.header.frame_id, source):
+            self.refuse("path", f"frame '{msg.header.frame_id}': paths are taken in the frame of the controller's "
+                                f"pose, '{self.frames.pose_frame(source)}' ({source}; the bridge does no tf lookups)")
             return
         points = [[p.pose.position.x, p.pose.position.y] for p in msg.poses]
         if not all(math.isfinite(c) for pt in points for c in pt):

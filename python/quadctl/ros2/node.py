@@ -118,7 +118,7 @@ class Bridge:
         self.telemetry = Telemetry(self.node, model, self.frames, options.publish_rate, self._stamp,
                                    self._latest, self.view.estimator_runs)
         self.inputs = Inputs(self.view, self.counts, self.send, limits, self._refusal, self.params,
-                             lambda: self.telemetry.counts.last_source, self.frames.accepts_path_frame)
+                             lambda: self.telemetry.counts.last_source, self.frames)
         self.services = ModeServices(self.view, self.counts, self.send, self._refusal)
         cmd = MutuallyExclusiveCallbackGroup()
         self.node.create_subscription(Twist, "cmd_vel", self._guard(self.inputs.on_cmd_vel), 10, callback_group=cmd)
