@@ -31,6 +31,13 @@ from quadctl import lcm_channels as ch
 from quadctl.connection import Connection
 
 
+def rotate(q, v):
+    """The vector v rotated by the unit quaternion q (x, y, z, w)."""
+    x, y, z, w = q
+    tx, ty, tz = 2 * (y * v[2] - z * v[1]), 2 * (z * v[0] - x * v[2]), 2 * (x * v[1] - y * v[0])
+    return (v[0] + w * tx + y * tz - z * ty, v[1] + w * ty + z * tx - x * tz, v[2] + w * tz + x * ty - y * tx)
+
+
 def stamp(h):
     return h.stamp.sec + h.stamp.nanosec * 1e-9
 
@@ -49,6 +56,38 @@ class Driver:
         n.create_subscription(DiagnosticArray, f"{ns}quadctl/status", self.on_status, 10)
         self.cmd = n.create_publisher(Twist, f"{ns}cmd_vel", 10)
         self.clients = {s: n.create_client(Trigger, f"{ns}quadctl/{s}") for s in ("stand", "resume")}
+        self.tf = {}          # child frame -> (parent, translation, rotation xyzw): the newest /tf
+        self.tf_static = {}
+        self.feet = None      # the newest quadctl/foot_markers positions (trunk frame)
+        try:
+            from rclpy.qos import DurabilityPolicy, QoSProfile
+            from tf2_msgs.msg import TFMessage
+            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            n.create_subscription(TFMessage, "/tf", lambda m: self.on_tf(m, self.tf), 100)
+            n.create_subscription(TFMessage, "/tf_static", lambda m: self.on_tf(m, self.tf_static), latched)
+        except ImportError:
+            pass
+        from visualization_msgs.msg import MarkerArray
+        n.create_subscription(MarkerArray, f"{ns}quadctl/foot_markers", self.on_feet, 10)
+
+    def on_tf(self, m, into):
+        for t in m.transforms:
+            tr, r = t.transform.translation, t.transform.rotation
+            into[t.child_frame_id] = (t.header.frame_id, (tr.x, tr.y, tr.z), (r.x, r.y, r.z, r.w))
+
+    def on_feet(self, m):
+        self.feet = [(mk.pose.position.x, mk.pose.position.y, mk.pose.position.z) for mk in m.markers]
+
+    def foot_by_tf(self, leg):
+        """The foot's position in the trunk frame, composed along /tf and /tf_static."""
+        frame, p = f"{leg}_foot", (0.0, 0.0, 0.0)
+        while frame in self.tf or frame in self.tf_static:
+            parent, t, q = self.tf.get(frame) or self.tf_static[frame]
+            if parent in ("world", "odom"):
+                break
+            p = tuple(a + b for a, b in zip(rotate(q, p), t))
+            frame = parent
+        return frame, p
 
     def on_odom(self, m):
         p, q = m.pose.pose.position, m.pose.pose.orientation
@@ -149,6 +188,15 @@ def drive_scenario(args):
     span = walking[-1][0] - walking[0][0] if len(walking) > 1 else 0.0
     out["joint_rate"] = (len(walking) - 1) / span if span > 0 else 0.0
     out["joint_stamps_increasing"] = all(b[0] > a[0] for a, b in zip(walking, walking[1:]))
+    # /tf and /tf_static: the odometry's frame -> trunk -> the legs' links; the feet where the
+    # controller measures them (quadctl/foot_markers, from its own leg model)
+    out["tf_parents"] = {child: v[0] for child, v in {**d.tf_static, **d.tf}.items()}
+    out["foot_errors"] = []
+    if d.tf and d.feet:
+        d.spin(0.2)
+        for i, leg in enumerate(("FR", "FL", "RR", "RL")):
+            root, p = d.foot_by_tf(leg)
+            out["foot_errors"].append([root, math.dist(p, d.feet[i])])
 
     # walk again and kill the bridge mid-walk: the controller's watchdog stops the gait
     d.drive(0.2, 2.0)

@@ -1,0 +1,23 @@
+cmake_minimum_required(VERSION 3.21)
+# tf2_msgs/TFMessage for the ROS 2 bridge (tools/ros2_tf2_msgs.sh builds and installs it into .venv).
+project(tf2_msgs)
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(geometry_msgs REQUIRED)
+# The wheels' exported targets name the include folder of the Python they were built with
+# (/opt/python/...): keep only the folders that exist here.
+get_property(imported DIRECTORY PROPERTY IMPORTED_TARGETS)
+foreach(t IN LISTS imported)
+  get_target_property(inc ${t} INTERFACE_INCLUDE_DIRECTORIES)
+  if(inc)
+    set(kept "")
+    foreach(d IN LISTS inc)
+      if(EXISTS "${d}" OR d MATCHES "^\\$<")
+        list(APPEND kept "${d}")
+      endif()
+    endforeach()
+    set_target_properties(${t} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${kept}")
+  endif()
+endforeach()
+rosidl_generate_interfaces(${PROJECT_NAME} "msg/TFMessage.msg" DEPENDENCIES geometry_msgs)
+ament_package()
