@@ -49,9 +49,10 @@ def _status(name: str, level: int, message: str, pairs: List[Tuple[str, object]]
 
 
 def build(view: ControllerView, counts: BridgeCounts, url: str, wanted_instance: Optional[int],
-          heard: dict, pose_source: str, stamp) -> DiagnosticArray:
+          heard: dict, pose_source: str, stamp, published: int = 0) -> DiagnosticArray:
     """The DiagnosticArray of the bridge's present state (`heard`: {instance: messages} heard on the
-    URL in the last second; `pose_source`: /odom's source, '' before the first)."""
+    URL in the last second; `pose_source`: /odom's source, '' before the first; `published`: the
+    times the state topics were published)."""
     hw = f"quadctl instance {view.instance}" if view.instance else "quadctl"
     arr = DiagnosticArray()
     arr.header.stamp = stamp
@@ -97,7 +98,7 @@ def build(view: ControllerView, counts: BridgeCounts, url: str, wanted_instance:
         recent_refusal = time.monotonic() - counts.last_refusal_time <= RECENT
         pairs = [(f"accepted {k}", v) for k, v in sorted(counts.accepted.items())]
         pairs += [(f"refused {k}", v) for k, v in sorted(counts.refused.items())]
-        pairs += [("refused", refused), ("last_refusal", counts.last_refusal)]
+        pairs += [("refused", refused), ("last_refusal", counts.last_refusal), ("telemetry_published", published)]
     arr.status.append(_status("quadctl: bridge", WARN if recent_refusal else OK,
                               counts.last_refusal if recent_refusal else "ok", pairs, "quadctl ros2 bridge"))
     return arr

@@ -115,6 +115,7 @@ class Bridge:
         self._stop = threading.Event()
         self._status_due = False
         self._warned: dict = {}
+        self._next_decode = -math.inf
         self.telemetry = Telemetry(self.node, model, self.frames, options.publish_rate, self._stamp,
                                    self._latest, self.view.estimator_runs)
         self.inputs = Inputs(self.view, self.counts, self.send, limits, self._refusal, self.params,
@@ -174,6 +175,7 @@ class Bridge:
                 setattr(self.options, p.name, p.value)
             if p.name == "publish_rate":
                 self.telemetry.rate = float(p.value)
+                self._next_decode = -math.inf
             if p.name == "status_rate":
                 self._status_timer.cancel()
                 self._status_timer = self.node.create_timer(1.0 / float(p.value), self._publish_status,
@@ -184,19 +186,38 @@ class Bridge:
 
     def _subscribe_lcm(self) -> None:
         c = self.conn
-        c.on_decoded(ch.CONTROLLER_STATE, self._guard(self._on_controller_state))
+        # 1 kHz: decoded only when due (decode_interval), the newest one (decoding every tick in
+        # Python costs more than the rest of the bridge at 50 Hz)
+        c.keep_latest(ch.CONTROLLER_STATE, on_message=self._guard(self._on_controller_message))
         c.keep_latest(ch.ROBOT_STATE)
         c.keep_latest(ch.ESTIMATE, on_message=lambda _c: self.view.note_estimate())
         c.on_decoded(ch.STATUS, self._guard(self._on_status))
         c.on_decoded(ch.LINK, self._guard(self._on_link))
 
+    def _on_controller_message(self, _channel: str) -> None:
+        """Decode the newest controller_state_t only when the telemetry may be due (0.8 of the time
+        left, in wall time) and at least every 20 ms (the view's freshness): decoding every tick in
+        Python costs more than the rest of the bridge at 50 Hz."""
+        now = time.monotonic()
+        if now < self._next_decode:
+            return
+        m = self.conn.latest(ch.CONTROLLER_STATE)
+        if m is not None:
+            due_in = self._on_controller_state(m)
+            # at 500 Hz and more every message is looked at: the controller's come in bursts
+            gate = 0.8 * due_in if self.telemetry.rate < 500 else 0.0
+            self._next_decode = now + min(gate, 0.02)
+
     def _ours(self, m) -> bool:
         return self.conn.instance is not None and m.instance == self.conn.instance
 
-    def _on_controller_state(self, m) -> None:
-        if self._ours(m):
-            self.view.on_controller_state(m)
-            self.telemetry.on_controller_state(m)
+    def _on_controller_state(self, m) -> float:
+        """The view and the telemetry; the controller seconds until the telemetry is due (0: not
+        ours)."""
+        if not self._ours(m):
+            return 0.0
+        self.view.on_controller_state(m)
+        return self.telemetry.on_controller_state(m)
 
     def _on_status(self, m) -> None:
         if self._ours(m):
@@ -295,7 +316,7 @@ class Bridge:
         heard = self.conn.heard(1.0)
         self.status.publish(diagnostics.build(
             self.view, self.counts, self.options.lcm_url, self.options.instance or None, heard,
-            self.telemetry.counts.last_source, self.node.get_clock().now().to_msg()))
+            self.telemetry.counts.last_source, self.node.get_clock().now().to_msg(), self.telemetry.counts.published))
 
     def _status_if_due(self) -> None:
         if self._status_due:

@@ -27,6 +27,7 @@ LEG_NAMES = urdf.LEGS
 TRAIL_PERIOD = 0.1      # [s] of controller time between two points of the reference path's trail
 TRAIL_POINTS = 3000     # at most (5 min at 10 Hz)
 TRAIL_PUBLISH = 0.5     # [s] between two /quadctl/reference_path messages
+MARKER_PERIOD = 0.05    # [s] at least between two quadctl/foot_markers (for the eye: 20 Hz at most)
 
 
 def _qos(depth: int = 10, latched: bool = False) -> QoSProfile:
@@ -64,6 +65,7 @@ class Telemetry:
         self._trail_t = -math.inf
         self._trail_pub = -math.inf
         self._trail_mode = ""
+        self._markers_t = -math.inf
         self.odom = node.create_publisher(Odometry, "odom", _qos())
         self.joints = node.create_publisher(JointState, "joint_states", _qos())
         self.imu = node.create_publisher(Imu, "imu", _qos())
@@ -82,17 +84,21 @@ class Telemetry:
 
     # ---- driven by the LCM thread ----------------------------------------------------------------
 
-    def on_controller_state(self, cs) -> None:
-        """Publish the state topics if they are due at this controller_state_t."""
+    def on_controller_state(self, cs) -> float:
+        """Publish the state topics if they are due at this controller_state_t; returns the
+        controller seconds until they are due next."""
         from quadctl import lcm_channels as ch
         self.counts.controller_states += 1
         t = cs.utime * 1e-6
         self._update_trail(cs, t)
         if t < self._last:          # the controller restarted (its clock went back)
             self._last = -math.inf
-        if self.rate > 0 and t - self._last < 1.0 / self.rate - 1e-7:
-            return
-        self._last = t
+        period = 1.0 / self.rate
+        if t - self._last < period - 1e-7:
+            return period - (t - self._last)
+        # on the grid of the period, so that a late publication does not slow the rate down; a
+        # gap of more than a period (the bridge starved, the controller paused) starts it again
+        self._last = self._last + period if t - self._last < 2 * period else t
         stamp = self.stamp(t)
         rs = self.latest(ch.ROBOT_STATE)
         est = self.latest(ch.ESTIMATE) if self.estimator_runs() else None
@@ -101,7 +107,8 @@ class Telemetry:
         if rs is not None:
             self._publish_joints(rs, stamp)
             self._publish_imu(rs, stamp)
-        self._publish_contacts(cs, stamp)
+        self._publish_contacts(cs, stamp, t)
+        return period
 
     # ---- the topics ------------------------------------------------------------------------------
 
@@ -156,12 +163,15 @@ class Telemetry:
         # covariances left at zero: "unknown" (sensor_msgs/Imu)
         self.imu.publish(m)
 
-    def _publish_contacts(self, cs, stamp) -> None:
+    def _publish_contacts(self, cs, stamp, t: float) -> None:
         contact = [bool(c) for c in cs.contact]  # LCM's Python decodes a boolean array as a map
         m = UInt8MultiArray()
         m.layout.dim = [MultiArrayDimension(label=",".join(LEG_NAMES), size=4, stride=4)]
         m.data = [1 if c else 0 for c in contact]
         self.contacts.publish(m)
+        if t - self._markers_t < MARKER_PERIOD:
+            return
+        self._markers_t = t
         arr = MarkerArray()
         for i, leg in enumerate(LEG_NAMES):
             mk = Marker()
