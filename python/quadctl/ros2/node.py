@@ -116,6 +116,8 @@ class Bridge:
         self._status_due = False
         self._warned: dict = {}
         self._next_decode = -math.inf
+        self._trouble, self._trouble_warned = "", -math.inf
+        self._started = time.monotonic()
         self.telemetry = Telemetry(self.node, model, self.frames, options.publish_rate, self._stamp,
                                    self._latest, self.view.estimator_runs)
         self.inputs = Inputs(self.view, self.counts, self.send, limits, self._refusal, self.params,
@@ -249,11 +251,11 @@ class Bridge:
             return
         if len(heard) == 1:
             self.conn.instance = next(iter(heard))
+            self._trouble = ""
             self.log.info(f"bridging controller instance {self.conn.instance} on {self.options.lcm_url}")
         elif len(heard) > 1:
-            self._refusal(f"{len(heard)} controllers publish on {self.options.lcm_url} "
-                          f"(instances {', '.join(map(str, heard))}): start the bridge with --instance ID",
-                          kind="instance")
+            self._instance_trouble(f"{len(heard)} controllers publish on {self.options.lcm_url} "
+                                   f"(instances {', '.join(map(str, heard))}): start the bridge with --instance ID")
 
     def _lcm_loop(self) -> None:
         next_check = 0.0
@@ -269,11 +271,27 @@ class Bridge:
 
     def _check_wanted_instance(self) -> None:
         want = self.options.instance
-        if want and not self.view.heard_within(2.0):
-            heard = self.conn.heard(1.0)
+        if self.view.heard_within(2.0):
+            self._trouble = ""
+            return
+        heard = self.conn.heard(1.0)
+        if not heard and time.monotonic() - self._started > 5.0:
+            self._instance_trouble(f"no controller publishes on {self.options.lcm_url} (waiting for one)")
+        elif want:
             if heard and want not in heard:
-                self._refusal(f"instance {want} not heard on {self.options.lcm_url} (heard: "
-                              f"{', '.join(map(str, heard))})", kind="instance")
+                self._instance_trouble(f"instance {want} not heard on {self.options.lcm_url} (heard: "
+                                       f"{', '.join(map(str, heard))})")
+
+    def _instance_trouble(self, text: str) -> None:
+        """A warning and a count when it starts (or changes), the warning again every 10 s while
+        it lasts."""
+        now = time.monotonic()
+        if text != self._trouble:
+            self._trouble, self._trouble_warned = text, now
+            self._refusal(text, kind="instance")
+        elif now - self._trouble_warned >= 10.0:
+            self._trouble_warned = now
+            self.log.warning(text)
 
     def send(self, channel: str, msg) -> None:
         """Publish a command to the bridged controller (its instance as the target)."""

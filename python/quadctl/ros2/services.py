@@ -12,7 +12,7 @@ from typing import Callable, Dict, Tuple
 
 from quadctl import commands
 from quadctl import lcm_channels as ch
-from quadctl.ros2.controller_view import ControllerView
+from quadctl.ros2.controller_view import NOT_ACTED_ON, ControllerView
 from quadctl.ros2.diagnostics import BridgeCounts
 
 # service -> (mode request, the modes that mean it was carried out, timeout [s])
@@ -69,7 +69,7 @@ class ModeServices:
 
     def _ignored(self, since: int):
         for e in self.view.events:
-            if e.seq > since and e.code in ("ignored", "bad_command"):
+            if e.seq > since and e.code in NOT_ACTED_ON:
                 return ("ignored", e)
         return None
 
