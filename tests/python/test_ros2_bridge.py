@@ -238,3 +238,15 @@ def test_the_urdf_gives_the_joints_in_quadctl_order_and_their_transforms():
     assert xyz == hip.xyz and 2 * math.atan2(math.sqrt(x * x + y * y + z * z), w) == pytest.approx(0.3)
     with pytest.raises(urdf.UrdfError, match="FR_hip_joint"):
         urdf.parse(model.text.replace('name="FR_hip_joint"', 'name="FR_hip"'))
+
+
+def test_parameter_values_are_checked():
+    from quadctl.ros2.parameters import Options, check_parameter
+    limits = (0.36, 0.36, 0.9)
+    for name, value in vars(Options()).items():
+        assert check_parameter(name, value, limits) == "", name  # the defaults pass
+    for name, value, text in [("publish_rate", 0, "(0, 1000] Hz"), ("publish_rate", True, "(0, 1000] Hz"),
+                              ("status_rate", float("nan"), "a rate"), ("path_speed", 0.6, "safety.max_velocity"),
+                              ("auto_gait", "yes", "true or false"), ("gait", "gallop", "'walk', 'trot'"),
+                              ("stamp_source", "wall", "'ros' or 'controller'"), ("instance", -1, "instance id")]:
+        assert text in check_parameter(name, value, limits), (name, value)

@@ -4,7 +4,8 @@ status out.
 
   cli.py              the command line (every option also a ROS parameter)
   environment.py      where the ROS 2 wheels' libraries are; the process environment that finds them
-  node.py             the node: the LCM thread, the executor, the parameters
+  node.py             the node: the LCM thread, the executor, the parameter changes
+  parameters.py       the settings (options and ROS parameters) and their checks: no rclpy
   controller_view.py  what the bridge knows of the controller (mode, time, events), thread-safe
   telemetry.py        the state topics (odom, joint_states, imu, contacts, reference path, tf)
   inputs.py           cmd_vel and paths in, through the checks of `send`
@@ -14,8 +15,8 @@ status out.
   frames.py           the frame names (REP 105) and the prefix
   urdf.py             joint names, links and joint transforms from the controller's URDF
 
-rclpy is imported only by node.py, telemetry.py, inputs' and services' callers and diagnostics.py,
-after cli.py has made sure the ROS 2 wheels are there.
+rclpy and the message packages are imported by node.py, telemetry.py and diagnostics.py only, after
+cli.py has made sure the ROS 2 wheels are there and their libraries on the path.
 """
 
 

@@ -99,7 +99,8 @@ def run(argv: Optional[List[str]] = None) -> int:
 
     import rclpy
 
-    from quadctl.ros2.node import Bridge, Options
+    from quadctl.ros2.node import Bridge
+    from quadctl.ros2.parameters import Options
     opts = Options(instance=args.instance, lcm_url=args.lcm_url, frame_prefix=args.frame_prefix,
                    config=args.config, publish_rate=args.publish_rate, status_rate=args.status_rate,
                    auto_gait=not args.no_auto_gait, gait=args.gait, path_speed=args.path_speed,
