@@ -67,8 +67,12 @@ class Driver:
             n.create_subscription(TFMessage, "/tf_static", lambda m: self.on_tf(m, self.tf_static), latched)
         except ImportError:
             pass
+        from std_msgs.msg import UInt8MultiArray
         from visualization_msgs.msg import MarkerArray
         n.create_subscription(MarkerArray, f"{ns}quadctl/foot_markers", self.on_feet, 10)
+        self.contacts = []    # (label, data) of quadctl/foot_contacts
+        n.create_subscription(UInt8MultiArray, f"{ns}quadctl/foot_contacts",
+                              lambda m: self.contacts.append((m.layout.dim[0].label, list(m.data))), 50)
 
     def on_tf(self, m, into):
         for t in m.transforms:
@@ -169,7 +173,10 @@ def drive_scenario(args):
     # 5 s at 0.2 m/s, then nothing: the watchdog stops the gait
     d.odom.clear()
     d.joints.clear()
+    d.contacts.clear()
     t0 = d.drive(0.2, 5.0)
+    out["contact_labels"] = sorted({c[0] for c in d.contacts})
+    out["contact_patterns"] = len({tuple(c[1]) for c in d.contacts})  # the gait lifts the feet in turn
     start = next(o for o in d.odom if o[0] >= t0)
     walking = [j for j in d.joints if j[0] >= t0]
     t_last = d.odom[-1][0]
@@ -269,6 +276,18 @@ def paths_scenario(args):
     f = ps.call_async(req)
     d.until(f.done, 30, "set_parameters")
     out["parameter"] = [f.result().results[0].successful, f.result().results[0].reason]
+    # auto_gait off: a non-zero cmd_vel while standing leaves the robot standing
+    f = ps.call_async(SetParameters.Request(parameters=[Parameter(name="auto_gait", value=ParameterValue(
+        type=ParameterType.PARAMETER_BOOL, bool_value=False))]))
+    d.until(f.done, 30, "set_parameters")
+    out["auto_gait_off"] = f.result().results[0].successful
+    before = d.bridge("accepted cmd_vel")
+    d.drive(0.2, 1.5)
+    out["cmd_vel_without_auto_gait"] = [d.bridge("accepted cmd_vel") - before, d.controller("mode")]
+    f = ps.call_async(SetParameters.Request(parameters=[Parameter(name="auto_gait", value=ParameterValue(
+        type=ParameterType.PARAMETER_BOOL, bool_value=True))]))
+    d.until(f.done, 30, "set_parameters")
+    d.spin(1.5)  # the watchdog's time: the velocity commands above expire
     # a path the robot walks to its end: 0.3 m ahead
     pub.publish(path_message([(x0, y0), (x0 + 0.3, y0)]))
     d.until(lambda: d.controller("mode") in ("walk", "trot"), 30, "the gait started by the path")

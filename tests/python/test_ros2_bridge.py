@@ -101,6 +101,7 @@ def check_session(out, bridge_log, frame):
     assert out["mode_after_nan"] == "stand"
     # 5 s at 0.2 m/s: the gait started by cmd_vel itself, about 1 m forward on /odom
     assert out["mode_while_driving"] in ("walk", "trot"), out
+    assert out["contact_labels"] == ["FR,FL,RR,RL"] and out["contact_patterns"] >= 2, out
     assert out["forward"] >= 0.8, out
     assert out["frame"] == frame, out
     # cmd_vel ended: the watchdog stops the gait, on time, and the robot stands still
@@ -169,6 +170,9 @@ def test_refusals_and_a_path_through_the_bridge(repo, tmp_path):
     assert "frame 'map'" in frame and "world" in frame, out
     assert "not finite" in nan, out
     assert out["parameter"][0] is False and "path_speed" in out["parameter"][1], out
+    # auto_gait false: cmd_vel went through (velocity commands) but started no gait
+    assert out["auto_gait_off"] and out["cmd_vel_without_auto_gait"][1] == "stand", out
+    assert out["cmd_vel_without_auto_gait"][0] >= 10, out
     assert out["stand"][0] and out["source_on_path"] == "path", out
     assert out["accepted_paths"] == 1 and abs(out["walked"] - 0.3) < 0.08, out
     assert out["trail_points"] >= 3, out
