@@ -4,9 +4,6 @@
 // Invariants: the reader returns a path or throws std::runtime_error naming the file (never a
 // YAML or other exception, never a crash); a returned path has finite numbers, a known type, at
 // most kMaxWaypoints waypoints and builds (make_path).
-#include <sys/mman.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -17,33 +14,11 @@
 #include "app/config.hpp"
 #include "control/body_motion.hpp"
 #include "fuzz_check.hpp"
-
-namespace {
-
-struct MemFile {
-  int fd = -1;
-  std::string name;
-  MemFile() {
-    fd = memfd_create("fuzz_path_file", 0);
-    FUZZ_CHECK(fd >= 0);
-    name = "/proc/self/fd/" + std::to_string(fd);
-  }
-  void set(const uint8_t* data, std::size_t size) {
-    FUZZ_CHECK(ftruncate(fd, 0) == 0);
-    std::size_t done = 0;
-    while (done < size) {
-      const ssize_t w = pwrite(fd, data + done, size - done, static_cast<off_t>(done));
-      FUZZ_CHECK(w > 0);
-      done += static_cast<std::size_t>(w);
-    }
-  }
-};
-
-}  // namespace
+#include "mem_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace quadctl;
-  static MemFile file;
+  static fuzz::MemFile file("fuzz_path_file");
   file.set(data, size);
   PathConfig p;
   try {
