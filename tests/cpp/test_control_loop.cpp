@@ -6,6 +6,7 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/config.hpp"
@@ -38,7 +39,8 @@ class FakeBackend final : public RobotBackend {
       error_ = "the fake link broke";
       return BackendStatus::Error;
     }
-    const bool stale = tick_ >= stale_from && tick_ < stale_until;
+    bool stale = tick_ >= stale_from && tick_ < stale_until;
+    for (const auto& [from, until] : stale_windows) stale = stale || (tick_ >= from && tick_ < until);
     state_.time = tick_ * 0.001;
     state_.fresh = !stale;
     s = state_;  // a stale read hands the last state again, marked not fresh
@@ -59,8 +61,9 @@ class FakeBackend final : public RobotBackend {
   const char* error_message() const override { return error_; }
 
   long error_at = -1, stale_from = -1, stale_until = -1;
-  std::vector<std::string> calls;  // lifecycle calls in order
-  std::vector<long> damping_at;    // ticks whose command was damping
+  std::vector<std::pair<long, long>> stale_windows;  // more [from, until) ticks without a fresh state
+  std::vector<std::string> calls;                    // lifecycle calls in order
+  std::vector<long> damping_at;                      // ticks whose command was damping
   long writes = 0;
 
  private:
@@ -142,6 +145,25 @@ TEST(ControlLoop, StaleStateBeyondTheLimitGoesToDamping) {
       EXPECT_EQ(static_cast<long>(damping.size()), 3000 - 2620);
     }
   }
+}
+
+TEST(ControlLoop, OneFreshStateRestartsTheStaleCount) {
+  // safety.max_stale_ticks counts stale ticks IN A ROW: 20 stale, one fresh, 20 stale again is
+  // no fault; then 21 in a row is (from the 21st on, damping).
+  Rig r;
+  const long n = r.settings.safety.max_stale_ticks;
+  ASSERT_EQ(n, 20);
+  r.backend->stale_windows = {{2600, 2600 + n}, {2600 + n + 1, 2600 + 2 * n + 1}, {2700, 2700 + n + 1}};
+  EXPECT_EQ(r.run(2700), 0);
+  EXPECT_EQ(r.stats().stale_ticks, 2 * n);
+  EXPECT_EQ(r.controller->mode(), ControlMode::Stand) << "20 stale, 1 fresh, 20 stale";
+  EXPECT_TRUE(r.backend->damping_at.empty());
+  Rig again;
+  again.backend->stale_windows = r.backend->stale_windows;
+  EXPECT_EQ(again.run(3000), 0);
+  EXPECT_EQ(again.controller->mode(), ControlMode::Damping) << "21 stale in a row";
+  ASSERT_FALSE(again.backend->damping_at.empty());
+  EXPECT_EQ(again.backend->damping_at.front(), 2700 + n);
 }
 
 TEST(ControlLoop, StaleStateFaultIsReportedWithItsReason) {
