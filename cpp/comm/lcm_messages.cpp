@@ -85,9 +85,9 @@ std::string precheck_path(const lcm::ReceiveBuffer* rbuf) {
   const uint8_t* c = p + fixed - 4;
   const int32_t count = static_cast<int32_t>((uint32_t(c[0]) << 24) | (uint32_t(c[1]) << 16) |
                                              (uint32_t(c[2]) << 8) | uint32_t(c[3]));
-  if (count < 0 || count > kMaxWaypoints)
-    return "num_waypoints = " + std::to_string(count) + " is outside [0, " + std::to_string(kMaxWaypoints) +
-           "]";
+  if (count < 0 || count > kMaxWaypoints)  // in the words of check_path_command
+    return "path command: num_waypoints = " + std::to_string(count) + " is outside [0, " +
+           std::to_string(kMaxWaypoints) + "]";
   const long expected = fixed + 16L * count;
   if (n != expected)
     return std::to_string(n) + " bytes but a path_command_t with " + std::to_string(count) +

@@ -285,17 +285,57 @@ double below(double v) { return std::nextafter(v, -INFINITY); }
 TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
   const CommandLimits& L = limits_;
   EXPECT_EQ(L.max_path_speed, std::hypot(0.4, 0.3));
-  // velocity: closed ranges [-max, max]
+  // velocity: closed ranges [-max, max] on each axis: both ends, and the next double beyond each
   const struct {
-    double vx, vy, wz;
+    const char* axis;
+    double max;
+  } axes[] = {{"vx", L.max_vx}, {"vy", L.max_vy}, {"wz", L.max_wz}};
+  for (int i = 0; i < 3; ++i)
+    for (const double end : {axes[i].max, -axes[i].max})
+      for (const bool inside : {true, false}) {
+        double v[3] = {0.0, 0.0, 0.0};
+        v[i] = inside ? end : std::nextafter(end, end > 0 ? INFINITY : -INFINITY);
+        char what[64];
+        std::snprintf(what, sizeof what, "%s = %.17g", axes[i].axis, v[i]);
+        expect_verdict(channels::kCmdVel, velocity(v[0], v[1], v[2]), inside,
+                       check_velocity_command(v[0], v[1], v[2], L), what);
+      }
+  // push (simulation only): each force component within [-kMaxPushForce, kMaxPushForce], the
+  // duration in (0, kMaxPushDuration]
+  auto push = [](double fx, double fy, double fz, double duration) {
+    lcmt::push_command_t m{};
+    m.force[0] = fx;
+    m.force[1] = fy;
+    m.force[2] = fz;
+    m.duration = duration;
+    return m;
+  };
+  const double F = kMaxPushForce, D = kMaxPushDuration;
+  const struct {
+    lcmt::push_command_t m;
     bool inside;
-  } vel[] = {{0.4, 0, 0, true},          {above(0.4), 0, 0, false}, {-0.4, 0, 0, true},
-             {below(-0.4), 0, 0, false}, {0, -0.3, 0, true},        {0, below(-0.3), 0, false},
-             {0, 0, 1.0, true},          {0, 0, above(1.0), false}, {0, 0, -1.0, true}};
-  for (const auto& c : vel)
-    expect_verdict(
-        channels::kCmdVel, velocity(c.vx, c.vy, c.wz), c.inside, check_velocity_command(c.vx, c.vy, c.wz, L),
-        "velocity " + std::to_string(c.vx) + " " + std::to_string(c.vy) + " " + std::to_string(c.wz));
+    const char* what;
+  } pushes[] = {
+      {push(F, 0, 0, 0.1), true, "fx at the limit"},
+      {push(above(F), 0, 0, 0.1), false, "fx beyond"},
+      {push(0, -F, 0, 0.1), true, "fy at minus the limit"},
+      {push(0, below(-F), 0, 0.1), false, "fy beyond"},
+      {push(0, 0, F, 0.1), true, "fz at the limit"},
+      {push(0, 0, above(F), 0.1), false, "fz beyond"},
+      {push(0, 0, -F, 0.1), true, "fz at minus the limit"},
+      {push(0, 0, below(-F), 0.1), false, "fz beyond"},
+      {push(10, 0, 0, D), true, "the longest push"},
+      {push(10, 0, 0, above(D)), false, "longer"},
+      {push(10, 0, 0, above(0.0)), true, "the shortest push"},
+      {push(10, 0, 0, 0.0), false, "no duration"},
+  };
+  for (const auto& c : pushes) {
+    expect_verdict(channels::kCmdPush, c.m, c.inside,
+                   check_push_command(c.m.force[0], c.m.force[1], c.m.force[2], c.m.duration), c.what);
+    PushRequest taken;
+    while (bridge_->next_push(taken)) {  // (as the loop would: the queue holds 16)
+    }
+  }
   // mode: 1 (stand) .. 6 (resume)
   for (int v = -1; v <= 8; ++v) {
     lcmt::mode_command_t m{};
@@ -319,6 +359,17 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
     m.num_waypoints = 2;
     m.waypoints_x = {0.0, x};
     m.waypoints_y = {0.0, 0.0};
+    return m;
+  };
+  auto points = [](int n) {  // n waypoints 0.1 m apart along x
+    lcmt::path_command_t m{};
+    m.type = lcmt::path_command_t::WAYPOINTS;
+    m.p0 = 0.2;
+    m.num_waypoints = n;
+    for (int i = 0; i < n; ++i) {
+      m.waypoints_x.push_back(0.1 * i);
+      m.waypoints_y.push_back(0.0);
+    }
     return m;
   };
   auto placed = [](double x) {
@@ -351,6 +402,10 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
       {path(lcmt::path_command_t::LEMNISCATE, above(2.0 * L.max_path_extent), 0.001), false, "beyond it"},
       {two_points(L.max_path_extent), true, "waypoint at the largest distance"},
       {two_points(above(L.max_path_extent)), false, "waypoint beyond it"},
+      {points(kMaxWaypoints), true, "the most waypoints"},
+      {points(kMaxWaypoints + 1), false, "one waypoint more"},
+      {points(2), true, "the fewest waypoints"},
+      {points(1), false, "one waypoint"},
       {placed(L.max_path_extent), true, "origin at the largest distance"},
       {placed(above(L.max_path_extent)), false, "origin beyond it"},
   };
@@ -367,45 +422,42 @@ TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
     pc.waypoints_y = c.m.waypoints_y;
     expect_verdict(channels::kCmdPath, c.m, c.inside, check_path_command(pc, L), c.what);
   }
-  // parameters: closed [min, max] step height and damping, open (0, 1) occupancy, (0, max]
-  // stiffness and gains
+  // parameters: every range parameter_ranges() gives (the one list the checks, the bindings and
+  // the tools' help read), each end: at the end itself (inside when closed) and the next double
+  // past it (outside when closed; inside when open)
   const struct {
+    const char* name;
     double lcmt::parameter_command_t::*field;
     double ParameterUpdate::*update;
-    double v;
-    bool inside;
-  } params[] = {
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.min_step_height, true},
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, below(L.min_step_height),
-       false},
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, L.max_step_height, true},
-      {&lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height, above(L.max_step_height),
-       false},
-      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.min_occupancy, false},
-      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, above(L.min_occupancy), true},
-      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, L.max_occupancy, false},
-      {&lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy, below(L.max_occupancy), true},
-      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, 0.0, false},
-      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, L.max_stiffness, true},
-      {&lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness, above(L.max_stiffness), false},
-      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, 0.0, true},
-      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, below(0.0), false},
-      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, L.max_damping, true},
-      {&lcmt::parameter_command_t::damping, &ParameterUpdate::damping, above(L.max_damping), false},
-      {&lcmt::parameter_command_t::k_x, &ParameterUpdate::k_x, 0.0, false},
-      {&lcmt::parameter_command_t::k_x, &ParameterUpdate::k_x, L.max_body_gain, true},
-      {&lcmt::parameter_command_t::k_y, &ParameterUpdate::k_y, above(L.max_body_gain), false},
-      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, 0.0, false},
-      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, L.max_body_gain, true},
-      {&lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta, above(L.max_body_gain), false},
+  } fields[] = {
+      {"step_height", &lcmt::parameter_command_t::step_height, &ParameterUpdate::step_height},
+      {"occupancy", &lcmt::parameter_command_t::occupancy, &ParameterUpdate::occupancy},
+      {"stiffness", &lcmt::parameter_command_t::stiffness, &ParameterUpdate::stiffness},
+      {"damping", &lcmt::parameter_command_t::damping, &ParameterUpdate::damping},
+      {"k_x", &lcmt::parameter_command_t::k_x, &ParameterUpdate::k_x},
+      {"k_y", &lcmt::parameter_command_t::k_y, &ParameterUpdate::k_y},
+      {"k_theta", &lcmt::parameter_command_t::k_theta, &ParameterUpdate::k_theta},
   };
-  for (const auto& c : params) {
-    lcmt::parameter_command_t m = no_parameters();
-    m.*c.field = c.v;
-    ParameterUpdate u;
-    u.*c.update = c.v;
-    char what[64];
-    std::snprintf(what, sizeof what, "parameter = %.17g", c.v);
-    expect_verdict(channels::kCmdParams, m, c.inside, check_parameter_update(u, L), what);
+  const auto ranges = parameter_ranges(L);
+  ASSERT_EQ(std::size(fields), ranges.size()) << "a parameter without its row here";
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    const ParameterRange& r = ranges[i];
+    ASSERT_STREQ(fields[i].name, r.name);
+    const struct {
+      double v;
+      bool inside;
+    } cases[] = {{r.lo, !r.lo_open},
+                 {r.lo_open ? above(r.lo) : below(r.lo), r.lo_open},
+                 {r.hi, !r.hi_open},
+                 {r.hi_open ? below(r.hi) : above(r.hi), r.hi_open}};
+    for (const auto& c : cases) {
+      lcmt::parameter_command_t m = no_parameters();
+      m.*fields[i].field = c.v;
+      ParameterUpdate u;
+      u.*fields[i].update = c.v;
+      char what[80];
+      std::snprintf(what, sizeof what, "%s = %.17g in %s", r.name, c.v, interval_text(r).c_str());
+      expect_verdict(channels::kCmdParams, m, c.inside, check_parameter_update(u, L), what);
+    }
   }
 }
