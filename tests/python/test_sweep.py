@@ -107,6 +107,76 @@ command:
     assert max(draws) - min(draws) > 0.2  # spread over the range, not one value
 
 
+# ---- limits: each at the value itself (accepted) and one step past it (refused) ------------------
+
+def spec_with(**keys):
+    """A spec that draws or sweeps `x` into the command, with `keys` (YAML text) over the base."""
+    text = {"name": "t", "duration": "2", "parameters": "{x: [1]}", "command": "['{x}', '{trial}']", **keys}
+    return "".join(f"{k}: {v}\n" for k, v in text.items())
+
+
+def yaml_float(v):
+    """v as YAML 1.1 (PyYAML) reads a float back exactly: with a point, and a signed exponent."""
+    text = repr(float(v))
+    return text if "e" not in text else f"{v:.17e}"
+
+
+# (key, value, accepted): the spec's own limits (sweep_spec.load_spec, docs/sweeps.md)
+SPEC_LIMITS = [
+    ("duration", "3600", True), ("duration", yaml_float(math.nextafter(3600, math.inf)), False),
+    ("duration", yaml_float(math.nextafter(0, 1)), True), ("duration", "0", False),
+    ("trials", "1", True), ("trials", "0", False), ("trials", "100000", True), ("trials", "100001", False),
+    ("seed", "0", True), ("seed", "-1", False),
+    ("parameters", "{x: {uniform: [2.5, 2.5]}}", True),  # LOW == HIGH: one value
+    ("parameters", f"{{x: {{uniform: [{yaml_float(math.nextafter(2.5, math.inf))}, 2.5]}}}}", False),
+    ("parameters", "{x: {integers: [3, 3]}}", True), ("parameters", "{x: {integers: [4, 3]}}", False),
+    ("parameters", "{x: {choice: [a]}}", True), ("parameters", "{x: {choice: []}}", False),
+    ("parameters", "{x: [a]}", True), ("parameters", "{x: []}", False),
+]
+
+
+@pytest.mark.parametrize("key, value, accepted", SPEC_LIMITS, ids=[f"{k}={v}" for k, v, _ in SPEC_LIMITS])
+def test_each_spec_limit_at_the_value_and_one_step_past(tmp_path, key, value, accepted):
+    path = write_spec(tmp_path, spec_with(**{key: value}))
+    if accepted:
+        assert sweep_spec.load_spec(path)  # (the limits are load_spec's; expand() makes the runs)
+    else:
+        with pytest.raises(sweep_spec.SpecError, match=key):
+            sweep_spec.load_spec(path)
+
+
+# (distribution, the values it may give): over enough seeded draws every one of them comes out
+# (both ends of an integer range: docs/sweeps.md says both are included) and nothing else does;
+# a uniform range's draws stay within it and spread to both ends.
+DRAWS = [
+    ("{integers: [1, 3]}", {1, 2, 3}),
+    ("{integers: [-2, 0]}", {-2, -1, 0}),
+    ("{integers: [0, 1]}", {0, 1}),
+    ("{integers: [7, 7]}", {7}),
+    ("{choice: [a, b, c]}", {"a", "b", "c"}),
+    ("{choice: [only]}", {"only"}),
+    ("{uniform: [4.0, 4.5]}", (4.0, 4.5)),
+    ("{uniform: [-1, 1]}", (-1.0, 1.0)),
+]
+
+
+@pytest.mark.parametrize("dist, values", DRAWS, ids=[d for d, _ in DRAWS])
+def test_every_value_of_a_distribution_is_drawn_and_nothing_else(tmp_path, dist, values):
+    trials = 400  # P(one of three values never drawn in 400) < 1e-69; and the draws are seeded
+    path = write_spec(tmp_path, spec_with(parameters=f"{{x: {dist}}}", trials=str(trials), seed="11"))
+    runs = sweep_spec.expand(sweep_spec.load_spec(path))
+    drawn = [r.parameters["x"] for r in runs]
+    assert len(drawn) == trials
+    if isinstance(values, set):
+        assert set(drawn) == values, sorted(set(drawn), key=str)
+        assert all(type(v) is type(next(iter(values))) for v in drawn)
+    else:
+        lo, hi = values
+        assert all(lo <= v <= hi for v in drawn), (min(drawn), max(drawn))
+        assert min(drawn) < lo + 0.02 * (hi - lo) and max(drawn) > hi - 0.02 * (hi - lo), (min(drawn), max(drawn))
+    assert [r.argv[-2] for r in runs] == [sweep_spec.format_value(v) for v in drawn]
+
+
 def test_expressions_compute_and_refuse():
     names = {"falls": 0, "max_tilt": 0.3, "a": 2}
     ev = sweep_spec.evaluate
