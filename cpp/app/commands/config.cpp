@@ -1,9 +1,11 @@
 // quadctl config: a config file checked as a run loads it (every key there, of its type, in its
 // range, the model files found), and --describe: every key of the schema (app/config_schema.hpp)
 // with its type, range, unit, the value the file gives it and its description; --json the same
-// as JSON, from which tools/config_reference.py writes docs/configuration.md's reference.
+// as JSON, from which tools/config_reference.py writes docs/configuration.md's reference (and in
+// which each range's exact ends, "bounds", are what tests/python/test_config_limits.py probes).
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <set>
@@ -38,6 +40,13 @@ json value_json(const T& v) {
   return v;
 }
 
+// A range's ends exactly (the text rounds them, e.g. [-3.14159, 3.14159]): min, max (null when
+// unbounded) and whether each end is open; for a test or a tool that probes the limits.
+json bounds_json(const Range& r) {
+  auto end = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"min", end(r.lo)}, {"max", end(r.hi)}, {"min_open", r.lo_open}, {"max_open", r.hi_open}};
+}
+
 // A key as the reference shows it; `root` null: no value (a path type the file does not use).
 template <class Root>
 json key_json(const schema::Key<Root>& k, const Root* root, const std::string& config_dir) {
@@ -49,9 +58,11 @@ json key_json(const schema::Key<Root>& k, const Root* root, const std::string& c
       if (s.rfind(config_dir + "/", 0) == 0) value = s.substr(config_dir.size() + 1);
     }
   }
-  return {
+  json row = {
       {"key", k.name},  {"type", schema::type_text(k)}, {"range", schema::range_text(k)}, {"unit", k.unit},
       {"value", value}, {"description", k.help}};
+  if (!row["range"].get<std::string>().empty()) row["bounds"] = bounds_json(k.range);
+  return row;
 }
 
 json path_json(const QuadctlConfig& c) {
@@ -84,7 +95,8 @@ json path_json(const QuadctlConfig& c) {
                       {"unit", k.unit},
                       {"value", nullptr},
                       {"description", k.help},
-                      {"path_type", v.name}});
+                      {"path_type", v.name},
+                      {"bounds", bounds_json(k.range)}});
   }
   return {{"name", "path"}, {"keys", keys}};
 }
