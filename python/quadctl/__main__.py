@@ -1,8 +1,9 @@
 """quadctl tools: python -m quadctl <tool> [options]; python -m quadctl <tool> --help."""
 import importlib
 import importlib.util
-import signal
 import sys
+
+from quadctl.tool_signals import stop_on_ctrl_c
 
 # name -> (module, one line). Only tools whose module is present are offered.
 TOOLS = {
@@ -38,7 +39,7 @@ def main(argv=None) -> int:
         return 0
     # Ctrl-C stops every tool, whatever SIGINT disposition it was started with: a shell starts a
     # background job's commands with SIGINT ignored, and Python then leaves it ignored.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    stop_on_ctrl_c()
     module = importlib.import_module(tools[argv[0]][0])
     return module.run(argv[1:])
 

@@ -301,4 +301,6 @@ def _show(args, conn, dash):
 
 
 if __name__ == "__main__":
+    from quadctl.tool_signals import stop_on_ctrl_c
+    stop_on_ctrl_c()  # python -m quadctl.monitor: as python -m quadctl monitor does
     sys.exit(run(sys.argv[1:]))

@@ -118,4 +118,6 @@ def run(argv=None) -> int:
 
 
 if __name__ == "__main__":
+    from quadctl.tool_signals import stop_on_ctrl_c
+    stop_on_ctrl_c()  # python -m quadctl.sweep: as python -m quadctl sweep does
     sys.exit(run())

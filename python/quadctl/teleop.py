@@ -364,4 +364,6 @@ def stop_robot(conn, repeats=ZERO_REPEATS, gap=0.02):
 
 
 if __name__ == "__main__":
+    from quadctl.tool_signals import stop_on_ctrl_c
+    stop_on_ctrl_c()  # python -m quadctl.teleop: as python -m quadctl teleop does
     sys.exit(run(sys.argv[1:]))

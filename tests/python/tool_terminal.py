@@ -25,12 +25,15 @@ def quadctl(*args):
 
 
 
-def _spawn_in_pty(ns, argv):
+def _spawn_in_pty(ns, argv, ignore_sigint=False):
     """(pid, master fd) of argv inside the namespace on a new pseudo-terminal (80x24) that is its
-    controlling terminal (closing the master sends it SIGHUP)."""
+    controlling terminal (closing the master sends it SIGHUP); `ignore_sigint`: started with SIGINT
+    ignored, as a shell starts a background job."""
     pid, fd = pty.fork()
     if pid == 0:  # child: the pty is its controlling terminal
         try:
+            if ignore_sigint:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
             fcntl.ioctl(0, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
             cmd = ns.wrap(argv)
             os.execvpe(cmd[0], cmd, ENV)
