@@ -124,24 +124,31 @@ CLIENT = textwrap.dedent(r"""
     cases = [("velocity", (mv[0], 0.0, 0.0)), ("velocity", (beyond(mv[0]), 0.0, 0.0)),
              ("velocity", (0.0, -mv[1], 0.0)), ("velocity", (0.0, beyond(-mv[1]), 0.0)),
              ("velocity", (0.0, 0.0, mv[2])), ("velocity", (0.0, 0.0, beyond(mv[2]))),
-             ("line", speed), ("line", beyond(speed))]
+             ("line", speed), ("line", beyond(speed)),
+             # the most waypoints a path holds, and one more (the bridge reads the count first)
+             ("waypoints", path_command_t.MAX_WAYPOINTS), ("waypoints", path_command_t.MAX_WAYPOINTS + 1)]
+
+    def path_of(kind, v):
+        if kind == "line":
+            return {"type": path_command_t.LINE, "p0": v, "p1": 0.0, "p2": 0.0, "waypoints": []}
+        return {"type": path_command_t.WAYPOINTS, "p0": 0.2, "p1": 0.0, "p2": 0.0,
+                "waypoints": [(0.1 * k, 0.0) for k in range(v)]}
+
     sent_refused, first = [], len(seen["status"])
     for i, (kind, v) in enumerate(cases):
         try:
             if kind == "velocity":
                 commands.check_velocity(v, mv)
-                vel(*v)
             else:
-                p = {"type": path_command_t.LINE, "p0": v, "p1": 0.0, "p2": 0.0, "waypoints": []}
-                commands.check_path_limits(p, mv)
-                lc.publish(ch.CMD_PATH, commands.path_message(p["type"], v, 0.0, 0.0, []).encode())
+                commands.check_path_limits(path_of(kind, v), mv)
             sent_refused.append(False)
         except commands.UsageError:  # sent anyway: what does the bridge say?
             sent_refused.append(True)
-            if kind == "velocity":
-                vel(*v)
-            else:
-                lc.publish(ch.CMD_PATH, commands.path_message(path_command_t.LINE, v, 0.0, 0.0, []).encode())
+        if kind == "velocity":
+            vel(*v)
+        else:
+            p = path_of(kind, v)
+            lc.publish(ch.CMD_PATH, commands.path_message(p["type"], p["p0"], 0.0, 0.0, p["waypoints"]).encode())
         mode(100 + i)
         spin(0.05)
     spin(0.5)
@@ -202,8 +209,8 @@ def test_commands_and_telemetry_over_lcm(repo, tmp_path):
     assert r["stood_after_silence"]
     assert r["lying"] and r["standing_up"] and r["damping"] and r["resumed"]
     # the sim's bridge and `send` agree at every limit: the limit in, the next double out
-    assert len(r["limits"]) == 8, r["limit_events"]
-    assert [refused for _, refused, _ in r["limits"]] == [False, True] * 4, r["limits"]
+    assert len(r["limits"]) == 10, r["limit_events"]
+    assert [refused for _, refused, _ in r["limits"]] == [False, True] * 5, r["limits"]
     assert all(sent == bridge for _, sent, bridge in r["limits"]), (r["limits"], r["limit_events"])
     assert "estop" in codes and "resume" in codes
     summary = json.loads((tmp_path / "summary.json").read_text())
