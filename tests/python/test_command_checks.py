@@ -157,6 +157,9 @@ def parameter_cases(L):
 
 def test_parameter_checks_at_each_limit():
     assert set(c.parameter_ranges()) == set(OPTION)
+    # every parameter has its rows at both ends (a new one fails here until it gets them)
+    rows = parameter_cases(DEFAULT)
+    assert all(sum(n == name for n, _, _ in rows) >= 3 for name in c.parameter_ranges()), rows
     for name, v, inside in parameter_cases(DEFAULT):
         why = c.check_parameter_update(**{name: v})
         assert (why == "") == inside, (name, v, why)
