@@ -577,3 +577,44 @@ TEST_F(Go1Link, HighTwistIsClampedIntoTheSportModesRangesOnTheWire) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(Go1Link, UnderTestBothBackendsRefuseEveryRobotAddressButLoopback) {
+  // docs/design.md §8: this machine never sends to a robot. The link refuses, before it opens a
+  // socket, any robot address outside 127.0.0.0/8 while QUADCTL_TEST or CI is set (the rig sets
+  // QUADCTL_TEST); the command line has no check of its own. Both ends of 127/8 and one past each.
+  ASSERT_TRUE(test_environment());
+  EXPECT_TRUE(is_loopback_ipv4("127.255.255.255"));  // (loopback's broadcast: connect refuses it)
+  const struct {
+    const char* ip;
+    bool loopback;
+  } rows[] = {{"127.0.0.1", true},        {"127.0.0.0", true},  {"127.255.255.254", true},
+              {"126.255.255.255", false}, {"128.0.0.0", false}, {"192.168.123.10", false},
+              {"192.168.123.161", false}, {"0.0.0.0", false},   {"255.255.255.255", false}};
+  for (const auto& row : rows) {
+    EXPECT_EQ(is_loopback_ipv4(row.ip), row.loopback) << row.ip;
+    Go1LowBackendOptions lo = low_options();
+    lo.robot_ip = row.ip;
+    Go1HighBackendOptions hi = high_options();
+    hi.robot_ip = row.ip;
+    Go1LowBackend low(lo);
+    Go1HighBackend high(hi);
+    if (row.loopback) {
+      EXPECT_EQ(low.configure(), BackendStatus::Ok) << row.ip << ": " << low.error_message();
+      EXPECT_EQ(low.link_stats().sent, 0u);  // (configured only; the socket closes with it)
+    } else {
+      EXPECT_EQ(low.configure(), BackendStatus::Error) << row.ip;
+      EXPECT_NE(std::string(low.error_message()).find("refused: QUADCTL_TEST or CI is set"),
+                std::string::npos)
+          << low.error_message();
+      EXPECT_EQ(high.configure(), BackendStatus::Error) << row.ip;
+      EXPECT_NE(std::string(high.error_message()).find("refused: QUADCTL_TEST or CI is set"),
+                std::string::npos)
+          << high.error_message();
+      EXPECT_EQ(low.link_stats().sent, 0u);
+    }
+  }
+}
+
+}  // namespace
