@@ -206,7 +206,7 @@ PATH_LIMITS = [
     ("the fewest waypoints", path_text("waypoints", points=points(2)), True, ""),
     ("one waypoint", path_text("waypoints", points=points(1)), False, "path.points: expected a list of 2 to"),
     ("the largest file", MAX_FILE, True, ""),
-    ("one byte more", MAX_FILE + 1, False, f"{MAX_FILE + 1} bytes, more than {MAX_FILE}"),
+    ("one byte more", MAX_FILE + 1, False, f"more than {MAX_FILE} bytes (the limit of a path file)"),
 ]
 
 
