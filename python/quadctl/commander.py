@@ -354,4 +354,6 @@ def run(argv) -> int:
     return 0
 
 if __name__ == "__main__":
+    from quadctl.tool_signals import stop_on_ctrl_c
+    stop_on_ctrl_c()
     sys.exit(run(sys.argv[1:]))

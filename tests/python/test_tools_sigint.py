@@ -107,13 +107,14 @@ VELOCITY_RECORDER = textwrap.dedent("""
 """)
 
 
-def test_send_velocity_stops_on_sigint_and_sends_zero(ns):
+@pytest.mark.parametrize("entry", ENTRIES)
+def test_send_velocity_stops_on_sigint_and_sends_zero(ns, entry):
     """`send velocity --duration 600` streams until Ctrl-C, then sends zero and exits 130."""
     rec = ns.popen([PY, "-c", VELOCITY_RECORDER], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     seen = Output(rec.stdout, rec.stderr)
     try:
         seen.until("ready", 60, rec)
-        p, out = start(ns, ["quadctl", "send", "velocity", "0.1", "0", "0", "--duration", "600"])
+        p, out = start(ns, [*ENTRIES[entry]("send", "commander"), "velocity", "0.1", "0", "0", "--duration", "600"])
         seen.until("0.1\n", 60, p)  # streaming
         assert interrupt(p, out, 30) == 130, out.text
         assert "(interrupted)" in out.text, out.text
