@@ -406,10 +406,12 @@ def test_teleop_drives_the_robot(netns, tmp_path):
         term.until_teleop_up()
         term.until_robot_seen()
         os.write(fd, b"g")
-        term.read_for(3.0)  # stand-up takes 2 s
+        # what the screen shows, not a fixed time: on a loaded machine the stand-up takes longer
+        term.until(lambda text: "robot     mode STAND " in text, 60, "standing")
         os.write(fd, b"t")
-        term.read_for(1.0)
+        term.until(lambda text: "robot     mode TROT " in text, 60, "trotting")
         term.drive(b"ww", 0.10)
+        term.until(lambda text: "measured  v_x +0.0" in text or "measured  v_x +0.1" in text, 60, "moving")
         term.read_for(5.0)
         os.write(fd, b"x")
         term.read_for(1.0)
@@ -417,7 +419,7 @@ def test_teleop_drives_the_robot(netns, tmp_path):
         assert _wait(pid, 30) == 0
         os.close(fd)
 
-    r, g = run_pair(netns, tmp_path, "teleop", go1_args=["--duration", "14"], during=during)
+    r, g = run_pair(netns, tmp_path, "teleop", go1_args=["--duration", "40"], during=during)
     assert g.returncode == 0, g.stderr
     codes = [s.code for _, s in r.statuses()]
     texts = " | ".join(s.text for _, s in r.statuses())

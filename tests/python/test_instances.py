@@ -142,7 +142,7 @@ def _quadctl(exe, *args):
             "--set", "controller.velocity_source=command", *args]
 
 
-def _until(take, what, timeout=20):
+def _until(take, what, timeout=60):
     end = time.time() + timeout
     while not (got := take()):
         assert time.time() < end, f"not within {timeout} s: {what}"
