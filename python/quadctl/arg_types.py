@@ -1,9 +1,11 @@
-"""argparse types the operator tools share: finite numbers, positive numbers, instance ids.
+"""argparse types the tools share: finite numbers, positive numbers, instance ids, file names.
 
-Used by `send` (commander.py), `teleop`, `monitor` and the path designer.
+Used by `send` (commander.py), `teleop`, `monitor`, the path designer and (file_name) every tool that
+takes a file name.
 """
 import argparse
 import math
+import pathlib
 
 
 def finite(text: str) -> float:
@@ -34,3 +36,11 @@ def instance_id(text: str) -> int:
     if v < 0 or v >= 2 ** 63:
         raise argparse.ArgumentTypeError(f"{text} is not an instance id (0 to 2^63-1)")
     return v
+
+
+def file_name(text: str):
+    """A file or folder name (pathlib.Path); an empty one is refused: pathlib.Path('') is '.', the
+    current folder, which an empty --out or LOG must not silently mean."""
+    if text == "":
+        raise argparse.ArgumentTypeError("an empty file name")
+    return pathlib.Path(text)
