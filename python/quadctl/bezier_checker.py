@@ -18,7 +18,8 @@ import sys
 
 import numpy as np
 
-from . import _core
+from . import _core, input_files, robot_config, safe_output
+from .arg_types import file_name
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
@@ -110,16 +111,16 @@ def parse_args(argv):
                         "config gait.support_stroke_matches_speed); the one-step options are the "
                         "controller's --fixed-step, where d is the curve's own")
     c = p.add_argument_group("common (defaults from the config file)")
-    c.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG,
+    c.add_argument("--config", type=file_name, default=DEFAULT_CONFIG,
                    help="quadctl YAML config: gait parameters and the robot model")
     c.add_argument("--beta-u", type=float, default=None, help="support share of the curve parameter u")
     c.add_argument("--beta-t", type=float, default=None, help="duty factor (occupancy) of the step in time")
     c.add_argument("--base-height", type=float, default=None, help="trunk height above the feet [m]")
-    c.add_argument("--limits", type=pathlib.Path, default=None,
-                   help="YAML file of check limits (keys as in the table; null = report only)")
+    c.add_argument("--limits", type=file_name, default=None,
+                   help="YAML file of check limits (keys as in the table; null = report only; at most 1 MB)")
     c.add_argument("--limit", action="append", default=[], metavar="NAME=VALUE",
                    help="set one check limit (repeatable); VALUE 'none' = report only")
-    c.add_argument("--out", type=pathlib.Path, default=pathlib.Path("out/bezier"), help="figure folder")
+    c.add_argument("--out", type=file_name, default=pathlib.Path("out/bezier"), help="figure folder")
     c.add_argument("--no-plots", action="store_true", help="only print the checks")
     return p.parse_args(argv)
 
@@ -136,32 +137,27 @@ def resolve_limits(args) -> dict:
     limits = {k: v[0] for k, v in LIMITS.items()}
     def set_limit(key, value, where):
         if key not in LIMITS:
-            raise ValueError(f"{where}: unknown check '{key}' (known: {', '.join(LIMITS)})")
+            raise ValueError(f"{where}: unknown check {input_files.brief(key)} (known: {', '.join(LIMITS)})")
         if value is None or (isinstance(value, str) and value.lower() == "none"):
             limits[key] = None
             return
         try:
             v = float(value)
         except (TypeError, ValueError):
-            raise ValueError(f"{where}: limit for '{key}' must be a number or none, got {value!r}") from None
+            raise ValueError(f"{where}: limit for '{key}' must be a number or none, got {input_files.brief(value)}") \
+                from None
         if not math.isfinite(v) or v < 0:
-            raise ValueError(f"{where}: limit for '{key}' must be finite and >= 0, got {value!r}")
+            raise ValueError(f"{where}: limit for '{key}' must be finite and >= 0, got {input_files.brief(value)}")
         limits[key] = v
     if args.limits is not None:
-        import yaml
-        try:
-            data = yaml.safe_load(args.limits.read_text())
-        except OSError as e:
-            raise ValueError(f"limits file {args.limits}: {e.strerror}") from e
-        except yaml.YAMLError as e:
-            raise ValueError(f"limits file {args.limits}: not valid YAML ({e})") from e
+        data = input_files.load_yaml(args.limits, "limits file")  # at most 1 MB
         if not isinstance(data, dict):
             raise ValueError(f"limits file {args.limits}: expected a mapping of check names to limits")
         for k, v in data.items():
             set_limit(k, v, f"limits file {args.limits}")
     for item in args.limit:
         if "=" not in item:
-            raise ValueError(f"--limit {item!r}: expected NAME=VALUE")
+            raise ValueError(f"--limit {input_files.brief(item)}: expected NAME=VALUE")
         k, v = item.split("=", 1)
         set_limit(k.strip(), v.strip(), "--limit")
     return limits
@@ -277,6 +273,17 @@ def _plt():
     return plt
 
 
+def _save(fig, path):
+    """Saves and closes a figure: through safe_output (renamed over a file, copied into a device
+    or FIFO)."""
+    import matplotlib.pyplot as plt
+    try:
+        with safe_output.writing(path, "--out") as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+
+
 def plot_curves_3d(steps, args, path):
     plt = _plt()
     fig = plt.figure(figsize=(8, 6.5))
@@ -307,8 +314,7 @@ def plot_curves_3d(steps, args, path):
                  "(thick: support; grey: other directions and d = 0)")
     ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_foot_motion(steps, args, path):
@@ -338,8 +344,7 @@ def plot_foot_motion(steps, args, path):
     fig.suptitle(f"Foot reference over one cycle (f = {st.frequency:.3f} Hz, β_t = {args.beta_t}, "
                  f"β_u = {args.beta_u}; green: support)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_algorithm1(args, info, path):
@@ -366,8 +371,7 @@ def plot_algorithm1(args, info, path):
     ax1.legend(h1 + h2, l1 + l2, fontsize=7, loc="center right")
     ax1.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_gait_diagram(args, path):
@@ -390,16 +394,26 @@ def plot_gait_diagram(args, path):
     axes[1].set_xlabel("gait cycles")
     fig.suptitle("Gait diagram (Hildebrand, Fig. 4)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 # ---- main ----------------------------------------------------------------------------------------
+FIGURE_FILES = ("step_curves_3d.png", "foot_motion.png", "algorithm1.png", "gait_diagram.png")
+
 def run(argv=None) -> int:
     args = parse_args(argv)
     try:
+        figures = {name: args.out / name for name in FIGURE_FILES}
+        if not args.no_plots:  # the figures: not the inputs, not a folder or a socket
+            safe_output.check_distinct([("--config", args.config), ("--limits", args.limits),
+                                        *((f"the figure {n}", f) for n, f in figures.items())])
+            if args.out.exists() and not args.out.is_dir():
+                raise ValueError(f"--out {args.out} exists and is not a folder")
+            if args.out.is_dir():
+                for f in figures.values():
+                    safe_output.check_output(f, "--out")
         limits = resolve_limits(args)
-        config = _core.load_config(str(args.config))
+        config = robot_config.read(args.config)  # the C++ loader, after input_files' 1 MB limit
         apply_config(args, config)
         model = _core.load_model_from_config(config)
         steps, info = plan(args, model)
@@ -409,7 +423,7 @@ def run(argv=None) -> int:
             all_rows += rows
             infos.append((st, extra))
     except (ValueError, RuntimeError) as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
 
     if info is not None:
@@ -446,8 +460,12 @@ def run(argv=None) -> int:
             "algorithm1.png": lambda p: plot_algorithm1(args, info, p),
             "gait_diagram.png": lambda p: plot_gait_diagram(args, p),
         }
-        for name, fn in files.items():
-            fn(args.out / name)
+        try:
+            for name, fn in files.items():
+                fn(figures[name])
+        except (OSError, ValueError) as e:  # safe_output.OutputError: /dev/full, a FIFO's reader gone
+            print(f"error: {input_files.one_line(getattr(e, 'strerror', None) or e)}", file=sys.stderr)
+            return 2
         print("\nfigures: " + ", ".join(str(args.out / n) for n in files))
     if failed:
         print(f"\n{len(failed)} check(s) FAILED: " + ", ".join(sorted({f'{r.leg} {r.name}' for r in failed})))

@@ -24,7 +24,7 @@ import time
 
 from quadctl import _core, lcm_names
 from quadctl import lcm_channels as ch
-from quadctl.arg_types import finite, instance_id, positive
+from quadctl.arg_types import file_name, finite, instance_id, positive
 from quadctl.commands import (
     MODES,
     PARAMETER_FIELDS,
@@ -130,7 +130,7 @@ def build_parser():
                                     "(controller.velocity_source=path): a type with its "
                                     "parameters, or --file with the YAML format of "
                                     "'quadctl sim --path' (type, from_start and the type's keys).")
-    pa.add_argument("--file", metavar="PATH.yaml", help="path file (instead of a type)")
+    pa.add_argument("--file", type=file_name, metavar="PATH.yaml", help="path file (instead of a type)")
     def placement(suppress):
         o = argparse.ArgumentParser(add_help=False)
         o.add_argument("--origin", type=finite, nargs=2, metavar=("X", "Y"),

@@ -8,7 +8,7 @@ UsageError (a ValueError) with the bridge's text.
 """
 import time
 
-from quadctl import _core, lcm_names, robot_config
+from quadctl import _core, input_files, lcm_names, robot_config
 
 # Mode requests by their command-line names (mode_command_t's constants): {"stand": 1, ...,
 # "lie-down": 4, ...}.
@@ -145,13 +145,15 @@ def path_from_spec(spec, limits, origin=(0.0, 0.0), rotation=0.0):
 
 
 def load_path_file(path, limits, origin=(0.0, 0.0), rotation=0.0):
+    """The path file `path` (read with the path loader's limit, 1 MB, then by the executable's own
+    strict reader as text), checked by check_path_limits; raises UsageError."""
     try:
-        p = _core.load_path_file(str(path))
+        text = input_files.read_text(path, "--file")
+        p = _core.load_path_from_string(text)
+    except input_files.InputError as e:
+        raise UsageError(str(e)) from None
     except RuntimeError as e:
-        msg = str(e)
-        if "cannot open" in msg:
-            raise UsageError(f"--file {path}: No such file or cannot be read") from None
-        raise UsageError(msg) from None
+        raise UsageError(input_files.one_line(f"--file '{path}': {str(e).removeprefix('path: ')}")) from None
     check_path_limits(p, limits, origin, rotation)
     return p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"]
 

@@ -18,8 +18,9 @@ import sys
 
 import numpy as np
 
+from . import input_files, lcm_log
 from . import lcm_channels as ch
-from . import lcm_log
+from .arg_types import file_name
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_CONFIG = REPO / "models" / "go1" / "quadctl.yaml"
@@ -116,7 +117,8 @@ def replay(path, settings=None, config=DEFAULT_CONFIG, overrides=()):
     EstimatorSettings, default the config's estimator section with `overrides`) and compares each
     tick with the logged estimate. Returns a Replay."""
     from . import _core as c
-    cfg = c.load_config(str(config), list(overrides))
+    from . import robot_config
+    cfg = robot_config.read(config, overrides)  # the C++ loader, after input_files' 1 MB limit
     if settings is None:
         settings = cfg.estimator
     odometry = c.LegInertialOdometry(c.load_model_from_config(cfg), settings)
@@ -156,8 +158,8 @@ def replay(path, settings=None, config=DEFAULT_CONFIG, overrides=()):
 
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl replay-estimator", description=__doc__.split("\n\n")[0])
-    p.add_argument("log", type=pathlib.Path, help="LCM log of quadctl sim --set controller.pose_source=estimator")
-    p.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG, help="run configuration (the run's)")
+    p.add_argument("log", type=file_name, help="LCM log of quadctl sim --set controller.pose_source=estimator")
+    p.add_argument("--config", type=file_name, default=DEFAULT_CONFIG, help="run configuration (the run's)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="override a config key, as quadctl --set (repeatable)")
     try:
@@ -167,7 +169,7 @@ def run(argv=None) -> int:
     try:
         r = replay(args.log, config=args.config, overrides=args.sets)
     except (OSError, ValueError, RuntimeError) as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
     if r.ticks == 0:
         print(f"error: {args.log} has no {ch.ESTIMATE} messages (run with --set controller.pose_source=estimator)",

@@ -20,8 +20,10 @@ report, export, replay and the estimator replay.
 from __future__ import annotations
 
 import functools
+import os
 import pathlib
 import re
+import stat
 import struct
 import sys
 
@@ -117,11 +119,22 @@ class LogError(ValueError):
 
 
 def check_log(path):
-    """The log's path; FileNotFoundError when it is missing, LogError when it is empty or does not
-    start with an event."""
+    """The log's path; FileNotFoundError when it is missing, LogError when it is a folder, not a
+    regular file (a log is read twice and with seeks: a device, a FIFO or /dev/zero is refused
+    rather than read without end), empty or does not start with an event."""
+    if os.fspath(path) == "":
+        raise LogError("LCM log: an empty file name")
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"LCM log '{path}' does not exist")
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise FileNotFoundError(f"LCM log '{path}' does not exist") from None
+    except OSError as e:
+        raise LogError(f"LCM log '{path}': cannot open the file: {e.strerror}") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise LogError(f"LCM log '{path}' is a folder, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise LogError(f"LCM log '{path}' is not a regular file (a log is read twice, with seeks: copy it to a file)")
     with open(path, "rb") as f:
         head = f.read(4)
     if not head:
@@ -139,22 +152,55 @@ def events(path, channels=None):
     path = check_log(path)
     log = lcm.EventLog(str(path), "r")
     names: dict[str, int] = {}  # channel -> its length in bytes
-    pos, size, tell = 0, log.size(), log.tell  # pos: where the next event must start
+    pos, size = 0, log.size()  # pos: where the next event must start
     try:
-        for ev in iter(log.read_next_event, None):  # (not `for ev in log`: two calls less per event)
-            n = names.get(ev.channel)
-            if n is None:
-                n = names[ev.channel] = len(ev.channel.encode("utf-8"))
-            end = pos + _HEADER.size + n + len(ev.data)
-            # lcm reads on to the next event's sync word (or, 3 bytes or less before the end, to the end)
-            if tell() != end and not (tell() == size and size - end < 4):  # it skipped bytes to find this event
-                raise LogError(f"LCM log '{path}' is corrupt: no event header at byte {pos}")
-            pos = end
-            if channels is None or ev.channel in channels:
-                yield ev
+        while True:
+            batch = _read_batch(log, path, pos)
+            for ev, at in batch:
+                n = names.get(ev.channel)
+                if n is None:
+                    n = names[ev.channel] = len(ev.channel.encode("utf-8"))
+                end = pos + _HEADER.size + n + len(ev.data)
+                # lcm reads on to the next event's sync word (or, 3 bytes or less before the end, to the end)
+                if at != end and not (at == size and size - end < 4):  # it skipped bytes to find this event
+                    raise LogError(f"LCM log '{path}' is corrupt: no event header at byte {pos}")
+                pos = end
+                if channels is None or ev.channel in channels:
+                    yield ev
+            if len(batch) < _BATCH:
+                break
         _check_tail(path, pos, size)
     finally:
         log.close()
+
+
+_BATCH = 512  # events read at a time, with lcm's messages on stderr silenced (_read_batch)
+
+
+def _read_batch(log, path, pos):
+    """Up to _BATCH [(event, the reader's position after it)] from lcm's reader, with the C
+    library's own stderr lines ("Invalid header after log data", ...) silenced: the reader that
+    meets a damaged event says where it is, in one line (LogError), instead."""
+    out = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        read, tell = log.read_next_event, log.tell
+        for _ in range(_BATCH):
+            try:
+                ev = read()
+            except UnicodeDecodeError:  # a channel name that is not UTF-8
+                raise LogError(f"LCM log '{path}' is corrupt: no readable event after byte {pos}") from None
+            if ev is None:
+                break
+            out.append((ev, tell()))
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+    return out
 
 
 def _check_tail(path, pos, size):

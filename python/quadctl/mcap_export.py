@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import pathlib
 import re
 import sys
@@ -30,8 +29,8 @@ import xml.etree.ElementTree as ET
 
 import orjson
 
+from . import arg_types, input_files, lcm_log, safe_output
 from . import lcm_channels as ch
-from . import lcm_log
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 LCM_TYPES = REPO / "lcm_types"
@@ -203,47 +202,38 @@ def _quat_rpy(r, p, y):
     return _quat_mul(_quat_mul(yaw, pitch), (math.cos(r / 2), math.sin(r / 2), 0.0, 0.0))
 
 
+def _numbers(text, what):
+    """The three numbers of a URDF attribute ("x y z"); ValueError quoting it briefly otherwise."""
+    try:
+        v = tuple(float(x) for x in text.split())
+    except ValueError:
+        v = ()
+    if len(v) != 3 or not all(map(math.isfinite, v)):
+        raise ValueError(f"{what} {input_files.brief(text)} is not three finite numbers")
+    return v
+
+
 class UrdfJoints:
     """The URDF's joints, parent link -> child link: each one's origin (xyz, rpy) and, for a revolute
     or continuous joint, its axis and its index in q[] (3 * leg + joint)."""
 
     def __init__(self, path):
         path = pathlib.Path(path)
+        try:  # at most input_files.MAX_MODEL_BYTES (16 MB)
+            text = input_files.read_text(path, "URDF", input_files.MAX_MODEL_BYTES)
+        except input_files.InputError as exc:
+            raise ExportError(str(exc)) from None
         try:
-            root = ET.parse(path).getroot()
-        except (OSError, ET.ParseError) as exc:
-            raise ExportError(f"URDF {path}: {getattr(exc, 'strerror', None) or exc}") from None
-        links = [e.get("name") for e in root.findall("link")]
-        self.joints = []  # (name, parent, child, xyz, quaternion [w, x, y, z], axis or None, q index or None)
-        for j in root.findall("joint"):
-            name, kind = j.get("name"), j.get("type")
-            o = j.find("origin")
-            xyz = tuple(float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split())
-            rpy = tuple(float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split())
-            parent, child = (j.find(k).get("link") if j.find(k) is not None else None for k in ("parent", "child"))
-            if not (parent and child):
-                raise ExportError(f"URDF {path}: joint {name} lacks its parent or child link")
-            axis = index = None
-            if kind in ("revolute", "continuous"):
-                a = j.find("axis")
-                axis = tuple(float(v) for v in (a.get("xyz") if a is not None else "1 0 0").split())
-                norm = math.sqrt(sum(c * c for c in axis))
-                if norm == 0.0:
-                    raise ExportError(f"URDF {path}: joint {name} has a zero axis")
-                axis = tuple(c / norm for c in axis)
-                m = re.fullmatch(r"(FR|FL|RR|RL)_(hip|thigh|calf)_joint", name)
-                if not m:
-                    raise ExportError(f"URDF {path}: moving joint '{name}' is none of <LEG>_<hip|thigh|calf>_joint")
-                index = 3 * LEGS.index(m.group(1)) + JOINTS.index(m.group(2))
-            elif kind != "fixed":
-                raise ExportError(f"URDF {path}: joint {name} of type '{kind}' (only revolute, continuous, fixed)")
-            self.joints.append((name, parent, child, xyz, _quat_rpy(*rpy), axis, index))
-        children = {c for _, _, c, *_ in self.joints}
-        roots = [n for n in links if n not in children]
-        if len(roots) != 1:
-            raise ExportError(f"URDF {path}: {len(roots)} root links ({', '.join(roots)}), want one")
-        self.root = roots[0]
-        self.text = path.read_text()
+            root = ET.fromstring(text)
+        except ET.ParseError as exc:
+            raise ExportError(f"URDF {path}: {exc}") from None
+        try:
+            self._read(path, root)
+        except ExportError:
+            raise
+        except ValueError as exc:  # a number that is not one
+            raise ExportError(f"URDF {path}: {exc}") from None
+        self.text = text
         indices = sorted(i for *_, i in self.joints if i is not None)
         if indices != list(range(12)):
             raise ExportError(f"URDF {path}: the 12 leg joints are not all there")
@@ -252,6 +242,39 @@ class UrdfJoints:
         self._constant = [({"x": xyz[0], "y": xyz[1], "z": xyz[2]},
                            None if axis is not None else {"x": quat[1], "y": quat[2], "z": quat[3], "w": quat[0]})
                           for _, _, _, xyz, quat, axis, _ in self.joints]
+
+    def _read(self, path, root):
+        b = input_files.brief
+        links = [e.get("name") for e in root.findall("link")]
+        self.joints = []  # (name, parent, child, xyz, quaternion [w, x, y, z], axis or None, q index or None)
+        for j in root.findall("joint"):
+            name, kind = j.get("name"), j.get("type")
+            o = j.find("origin")
+            xyz = _numbers(o.get("xyz", "0 0 0") if o is not None else "0 0 0", f"joint {b(name)} origin xyz")
+            rpy = _numbers(o.get("rpy", "0 0 0") if o is not None else "0 0 0", f"joint {b(name)} origin rpy")
+            parent, child = (j.find(k).get("link") if j.find(k) is not None else None for k in ("parent", "child"))
+            if not (parent and child):
+                raise ExportError(f"URDF {path}: joint {b(name)} lacks its parent or child link")
+            axis = index = None
+            if kind in ("revolute", "continuous"):
+                a = j.find("axis")
+                axis = _numbers(a.get("xyz") if a is not None else "1 0 0", f"joint {b(name)} axis")
+                norm = math.sqrt(sum(c * c for c in axis))
+                if norm == 0.0:
+                    raise ExportError(f"URDF {path}: joint {b(name)} has a zero axis")
+                axis = tuple(c / norm for c in axis)
+                m = re.fullmatch(r"(FR|FL|RR|RL)_(hip|thigh|calf)_joint", name or "")
+                if not m:
+                    raise ExportError(f"URDF {path}: moving joint {b(name)} is none of <LEG>_<hip|thigh|calf>_joint")
+                index = 3 * LEGS.index(m.group(1)) + JOINTS.index(m.group(2))
+            elif kind != "fixed":
+                raise ExportError(f"URDF {path}: joint {b(name)} of type {b(kind)} (only revolute, continuous, fixed)")
+            self.joints.append((name, parent, child, xyz, _quat_rpy(*rpy), axis, index))
+        children = {c for _, _, c, *_ in self.joints}
+        roots = [n for n in links if n not in children]
+        if len(roots) != 1:
+            raise ExportError(f"URDF {path}: {len(roots)} root links ({b(', '.join(map(str, roots)))}), want one")
+        self.root = roots[0]
 
     def transforms(self, q, stamp):
         """foxglove.FrameTransform dicts of every joint at joint angles q[12]: the origin's rotation
@@ -317,12 +340,8 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
 
     lcm_log.check_log(log)
     out = pathlib.Path(out)
-    if not out.parent.is_dir():
-        raise ExportError(f"--mcap {out}: the folder {out.parent} does not exist")
-    if out.is_dir():
-        raise ExportError(f"--mcap {out} is a folder: give the MCAP file's name")
-    if out.resolve() == pathlib.Path(log).resolve():
-        raise ExportError(f"--mcap {out} is the LCM log itself")
+    safe_output.check_output(out, "--mcap")  # a folder, a socket: refused; a device or FIFO: in place
+    safe_output.check_distinct([("LOG", log), ("--mcap", out), ("--urdf", urdf)])
     types = lcm_types()
     joints = UrdfJoints(urdf)
 
@@ -342,11 +361,10 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
     if not known:
         raise ExportError(f"LCM log '{log}' has no quadctl channel (it has {', '.join(present)})")
 
-    tmp = out.with_name(out.name + ".part")
     stats = {"channels": {}, "skipped": {c: n for c, n in present.items() if c not in types},
              "undecodable": {}, "other_instance": 0}
     base = _Base()
-    try:
+    with safe_output.writing(out, "--mcap") as tmp:  # renamed over a file, copied into a device or FIFO
         with open(tmp, "wb") as f:
             w = Writer(f, compression={"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4,
                                        "none": CompressionType.NONE}[compression])
@@ -437,10 +455,7 @@ def export(log, out, urdf=DEFAULT_URDF, instance=None, compression="zstd", feet=
             if pending is not None:
                 emit_transforms(*pending)
             w.finish()
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+        stats["bytes"] = tmp.stat().st_size
     stats["channels"] = n
     stats["base_pose"] = {k: v for k, v in base.counts.items() if v}
     return stats
@@ -468,11 +483,19 @@ def _feet(m, publish_ns):
     return {"deletions": [], "entities": entities}
 
 
+def _os_error_text(exc):
+    """An OSError as 'FILE: what went wrong' (the system's words), anything else as its message."""
+    if isinstance(exc, OSError) and exc.strerror:
+        return f"{exc.filename}: {exc.strerror}" if exc.filename else exc.strerror
+    return str(exc)
+
+
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl export", description=__doc__.split("\n\n")[0])
-    p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log (or lcm-logger)")
-    p.add_argument("--mcap", type=pathlib.Path, required=True, metavar="FILE", help="the MCAP file to write")
-    p.add_argument("--urdf", type=pathlib.Path, default=DEFAULT_URDF,
+    p.add_argument("log", type=arg_types.file_name, help="LCM log written by quadctl sim --log (or lcm-logger)")
+    p.add_argument("--mcap", type=arg_types.file_name, required=True, metavar="FILE",
+                   help="the MCAP file to write (a device or FIFO is written in place)")
+    p.add_argument("--urdf", type=arg_types.file_name, default=DEFAULT_URDF,
                    help="the URDF whose joints give the /transforms (default: models/go1/go1.urdf)")
     p.add_argument("--instance", type=int, default=None, metavar="ID",
                    help="the controller to export, when the log holds several (without it such a log is refused)")
@@ -485,11 +508,11 @@ def run(argv=None) -> int:
     t0 = time.monotonic()
     try:
         stats = export(args.log, args.mcap, args.urdf, args.instance, args.compression, not args.no_feet)
-    except (OSError, ValueError) as exc:  # ExportError, MixedInstancesError are ValueErrors
-        print(f"error: {getattr(exc, 'strerror', None) or exc}", file=sys.stderr)
+    except (OSError, ValueError) as exc:  # ExportError, MixedInstancesError, OutputError are ValueErrors
+        print(f"error: {input_files.one_line(_os_error_text(exc))}", file=sys.stderr)
         return 2
     seconds = time.monotonic() - t0
-    size = args.mcap.stat().st_size
+    size = stats["bytes"]
     print(f"export: {args.mcap} ({size / 1e6:.1f} MB, {sum(stats['channels'].values())} messages, {seconds:.1f} s)")
     for topic, count in stats["channels"].items():
         print(f"  {topic:<26}{count:>8}")

@@ -3,9 +3,10 @@
 Builds the reference path with quadctl's C++ core (quadctl._core, the code the controller runs),
 previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
 safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
-run configuration; also the limits `send path` and the controller's LCM bridge apply, by the same
-function, commands.check_path_limits) and writes the path YAML file that `quadctl sim --path FILE`
-reads (checked by the executable's own strict reader first). Waypoint corners can be rounded with
+run configuration; also the limits `send path`, `quadctl sim --path` and the controller's LCM
+bridge apply, by the same function, commands.check_path_limits) and writes
+the path YAML file that `quadctl sim --path FILE` reads (checked by the executable's own strict
+reader first; through safe_output: a device or FIFO written in place). Waypoint corners can be rounded with
 arcs of a given radius (--corner-radius), giving a denser polyline. Angles and angular speeds are
 given in degrees (--angular-speed-deg, the options of `send path`) or in radians (--angular-speed).
 Exit status: 0 all checks pass, 1 a check fails (the file is then written only with --force),
@@ -20,8 +21,8 @@ import sys
 
 import numpy as np
 
-from . import commander, commands, robot_config
-from .arg_types import finite, positive
+from . import commander, commands, input_files, robot_config, safe_output
+from .arg_types import file_name, finite, positive
 from .msgs.quadctl_lcm import path_command_t
 
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
@@ -49,15 +50,15 @@ def parse_args(argv):
     sub = p.add_subparsers(dest="type", required=True)
 
     def common(sp):
-        sp.add_argument("--out", type=pathlib.Path, default=pathlib.Path("path.yaml"), help="path YAML file to write")
-        sp.add_argument("--png", type=pathlib.Path, default=None,
+        sp.add_argument("--out", type=file_name, default=pathlib.Path("path.yaml"), help="path YAML file to write")
+        sp.add_argument("--png", type=file_name, default=None,
                         help="preview figure, .png, .svg or .pdf (default: OUT with .png)")
         sp.add_argument("--no-png", action="store_true", help="no preview figure")
         sp.add_argument("--marks", type=positive, default=1.0, help="a timing dot every this many seconds")
         sp.add_argument("--preview-time", type=positive, default=None,
                         help="time span shown and checked [s] (default: the path's duration, at most "
                              f"{MAX_PREVIEW_TIME:g} s; 10 s for a line)")
-        sp.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG, help="run configuration (limits)")
+        sp.add_argument("--config", type=file_name, default=DEFAULT_CONFIG, help="run configuration (limits)")
         sp.add_argument("--no-from-start", dest="from_start", action="store_false",
                         help="use the path's own coordinates instead of placing it at the robot")
         sp.add_argument("--force", action="store_true", help="write the file even when a check fails")
@@ -268,7 +269,7 @@ def write_yaml(path, ptype, spec, from_start):
             lines += [f"  - [{x:.6f}, {y:.6f}]" for x, y in v]
         else:
             lines.append(f"{k}: {float(v)!r}")
-    pathlib.Path(path).write_text("\n".join(lines) + "\n")
+    safe_output.write_text(path, "\n".join(lines) + "\n", "--out")
 
 
 def plot(a, marks, title, out):
@@ -287,8 +288,11 @@ def plot(a, marks, title, out):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    try:
+        with safe_output.writing(out, "--png") as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     return fig
 
 
@@ -303,8 +307,13 @@ def run(argv=None) -> int:
         png = None if args.no_png else (args.png or args.out.with_suffix(".png"))
         if png is not None and png.suffix.lower() not in FIGURE_SUFFIXES:
             raise BadInput(f"--png {png}: the preview must be a .png, .svg or .pdf file")
-    except BadInput as e:
-        print(f"error: {e}", file=sys.stderr)
+        # the outputs: not the configuration nor each other (by meaning), not a folder or a socket
+        safe_output.check_distinct([("--config", args.config), ("--out", args.out), ("--png", png)])
+        for what, f in (("--out", args.out), ("--png", png)):
+            if f is not None and f.parent.is_dir():  # (a missing folder is made when writing)
+                safe_output.check_output(f, what)
+    except (BadInput, safe_output.OutputError) as e:
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
     a = analyse(path, span)
     if args.type == "waypoints":  # piecewise straight: the sampled heading jumps at every vertex
@@ -339,9 +348,12 @@ def run(argv=None) -> int:
             print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
         else:
             print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    except safe_output.OutputError as e:
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
+        return 2
     except (OSError, ValueError) as e:
         print(f"error: cannot write {getattr(e, 'filename', None) or 'the output'}: "
-              f"{getattr(e, 'strerror', None) or e}", file=sys.stderr)
+              f"{input_files.one_line(getattr(e, 'strerror', None) or e)}", file=sys.stderr)
         return 2
     if args.send:
         if not ok:

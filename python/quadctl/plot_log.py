@@ -22,7 +22,7 @@ import sys
 
 import numpy as np
 
-from . import lcm_log, lcm_names, robot_config
+from . import arg_types, input_files, lcm_log, lcm_names, robot_config, safe_output
 
 LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = ("hip", "thigh", "calf")
@@ -96,11 +96,19 @@ def _placed(d):
 
 
 def _save(fig, path, layout=True):
+    """Saves the figure to `path` (a file object, or a name written through safe_output: renamed
+    over a file, copied into a device or FIFO) and closes it."""
     plt = _plt()
     if layout:
         fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    try:
+        if hasattr(path, "write"):
+            fig.savefig(path, dpi=DPI)
+        else:
+            with safe_output.writing(path, "a figure") as tmp:
+                fig.savefig(tmp, dpi=DPI)
+    finally:
+        plt.close(fig)
     return fig
 
 
@@ -448,27 +456,30 @@ def figures_for(d, names=None):
 FORMATS = ("png", "svg", "pdf")
 
 
-def write_all(d, out, fmt="png"):
+def write_all(d, out, fmt="png", inputs=()):
     """Writes every figure into the folder out (as PNG, SVG or PDF); {file name: Figure}.
-    Raises OSError when the folder cannot be made or written."""
+    Raises OSError when the folder cannot be made or written, safe_output.OutputError when a
+    figure's file is one of `inputs` ((option, path) pairs: the log) or cannot be written."""
     if fmt not in FORMATS:
         raise ValueError(f"format '{fmt}': one of {', '.join(FORMATS)}")
     out = pathlib.Path(out)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out}: exists and is not a folder")
+    files = {name: out / pathlib.Path(name).with_suffix("." + fmt).name for name in figures_for(d)}
+    safe_output.check_distinct([*inputs, *((f"the figure {f.name}", f) for f in files.values())])
     out.mkdir(parents=True, exist_ok=True)
+    for f in files.values():
+        safe_output.check_output(f, "the figure")
     figs = {}
-    for name in figures_for(d):
-        fn = FIGURES[name][0]
-        file = pathlib.Path(name).with_suffix("." + fmt).name
-        figs[file] = fn(d, out / file)
+    for name, file in files.items():
+        figs[file.name] = FIGURES[name][0](d, file)
     return figs
 
 
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl plot", description=__doc__.split("\n\n")[0])
-    p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
-    p.add_argument("--out", type=pathlib.Path, default=None, help="figure folder (default: next to the log)")
+    p.add_argument("log", type=arg_types.file_name, help="LCM log written by quadctl sim --log")
+    p.add_argument("--out", type=arg_types.file_name, default=None, help="figure folder (default: next to the log)")
     p.add_argument("--format", choices=FORMATS, default="png", help="figure file format (default png)")
     p.add_argument("--instance", type=int, default=None, metavar="ID",
                    help="the controller whose telemetry to plot, when the log holds several "
@@ -480,14 +491,17 @@ def run(argv=None) -> int:
     try:
         d = load(args.log, args.instance)
     except (OSError, ValueError) as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
     if not d:
         print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
         return 2
     out = args.out or args.log.parent
     try:
-        figs = write_all(d, out, args.format)
+        figs = write_all(d, out, args.format, inputs=[("LOG", args.log)])
+    except safe_output.OutputError as e:
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
+        return 2
     except OSError as e:
         print(f"error: {e if isinstance(e, NotADirectoryError) else f'cannot write into {out}: {e.strerror}'}",
               file=sys.stderr)

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from . import arg_types, input_files, safe_output
 from .progress import Progress
 from .replay_plan import POSE_SOURCES, POSE_TEXT, ReplayError, choose_pose, frame_times, load, plan
 from .replay_render import SCENE, Model, Renderer, render_frames
@@ -44,11 +45,12 @@ def _positive(name, value):
 
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl replay", description=__doc__.split("\n\n")[0])
-    p.add_argument("log", type=pathlib.Path, help="LCM log of quadctl sim, emulate-go1 or go1-low (--log)")
-    p.add_argument("--video", type=pathlib.Path, default=None, help="the MP4 file to write (H.264)")
+    p.add_argument("log", type=arg_types.file_name, help="LCM log of quadctl sim, emulate-go1 or go1-low (--log)")
+    p.add_argument("--video", type=arg_types.file_name, default=None,
+                   help="the MP4 file to write (H.264; a device or FIFO gets the finished file)")
     p.add_argument("--png-every", type=float, default=None, metavar="S",
                    help="write a PNG still every S seconds of log time into --png-dir")
-    p.add_argument("--png-dir", type=pathlib.Path, default=pathlib.Path("replay_png"),
+    p.add_argument("--png-dir", type=arg_types.file_name, default=pathlib.Path("replay_png"),
                    help="folder of the stills (default: replay_png)")
     p.add_argument("--start", type=float, default=None, help="log time to start at [s] (default: the log's start)")
     p.add_argument("--end", type=float, default=None, help="log time to end at [s] (default: the log's end)")
@@ -63,7 +65,7 @@ def run(argv=None) -> int:
     p.add_argument("--pose", default=None, metavar="SOURCE",
                    help="base pose: truth, estimate or controller (default: truth if the log has it, "
                         "else the estimate, else the controller's)")
-    p.add_argument("--config", type=pathlib.Path, default=None,
+    p.add_argument("--config", type=arg_types.file_name, default=None,
                    help="run configuration for --pose controller (default models/go1/quadctl.yaml)")
     p.add_argument("--instance", type=int, default=None, metavar="ID",
                    help="the controller to replay, when the log holds several")
@@ -78,9 +80,9 @@ def run(argv=None) -> int:
         print(f"error: {exc}: the replay needs the mujoco and imageio-ffmpeg wheels of pyproject.toml "
               "(tools/setup.sh installs them)", file=sys.stderr)
         return 2
-    except (OSError, ValueError) as exc:  # ReplayError, MixedInstancesError, FileNotFoundError
-        print(f"error: {getattr(exc, 'strerror', None) and f'{exc.filename}: {exc.strerror}' or exc}",
-              file=sys.stderr)
+    except (OSError, ValueError) as exc:  # ReplayError, MixedInstancesError, FileNotFoundError, OutputError
+        text = getattr(exc, "strerror", None) and f"{exc.filename}: {exc.strerror}" or exc
+        print(f"error: {input_files.one_line(text)}", file=sys.stderr)
         return 2
 
 
@@ -99,7 +101,8 @@ def _run(args) -> int:
     if args.video is not None and args.video.suffix.lower() != ".mp4":
         raise ReplayError(f"--video {args.video}: the file must end in .mp4")
     if args.pose is not None and args.pose not in POSE_SOURCES:
-        raise ReplayError(f"--pose '{args.pose}': expected one of {', '.join(POSE_SOURCES)}")
+        raise ReplayError(f"--pose {input_files.brief(args.pose)}: expected one of {', '.join(POSE_SOURCES)}")
+    _check_files(args)
     started = time.monotonic()
     log = load(args.log, args.instance)
     t_log0 = max(log["controller"]["t"][0], log["robot"]["t"][0])
@@ -123,29 +126,50 @@ def _run(args) -> int:
     return 0
 
 
+def _still_path(png_dir, t):
+    return png_dir / f"replay_{t:08.3f}.png"
+
+
+def _check_files(args):
+    """The outputs before the work (safe_output: a folder or a socket refused; a device or FIFO
+    written in place, the video's finished file copied into it), none of them the log or the
+    configuration; the configuration read (input_files' limit) when the pose needs it."""
+    named = [("LOG", args.log), ("--config", args.config)]
+    if args.video is not None:
+        args.video.parent.mkdir(parents=True, exist_ok=True)
+        safe_output.check_output(args.video, "--video")
+        named.append(("--video", args.video))
+    if args.png_every is not None and args.png_dir.exists() and not args.png_dir.is_dir():
+        raise ReplayError(f"--png-dir {args.png_dir} exists and is not a folder")
+    safe_output.check_distinct(named)  # (each still is checked against the log when it is written)
+    if args.config is not None:
+        from . import robot_config
+        robot_config.load(args.config)
+
+
 def _video(args, log, model, source, times, width, height, started):
     import imageio_ffmpeg
     plan_ = plan(log, model, times, source, args.config)
     args.video.parent.mkdir(parents=True, exist_ok=True)
     n = len(times)
     workers = min(args.workers, n)
-    writer = imageio_ffmpeg.write_frames(str(args.video), (width, height), fps=args.fps, codec="libx264",
-                                         pix_fmt_out="yuv420p", quality=7, macro_block_size=2,
-                                         output_params=["-preset", "veryfast"])
-    writer.send(None)
     progress = Progress(n, "rendering", enabled=not args.quiet)
     t_render = time.monotonic()
-    try:
-        for k, img in enumerate(render_frames(plan_, width, height, workers, args.samples)):
-            writer.send(np.ascontiguousarray(img))
-            progress.update(k + 1)
-    except BaseException:
-        progress.close()
-        writer.close()
-        args.video.unlink(missing_ok=True)  # no half video
-        raise
-    progress.close()
-    writer.close()
+    # Encoded into a temporary file (MP4 is written with seeks), which becomes the video only when
+    # complete: renamed over a file, copied into a device or FIFO; an error or Ctrl-C leaves no half
+    # video and never unlinks what --video named.
+    with safe_output.writing(args.video, "--video") as tmp:
+        writer = imageio_ffmpeg.write_frames(str(tmp), (width, height), fps=args.fps, codec="libx264",
+                                             pix_fmt_out="yuv420p", quality=7, macro_block_size=2,
+                                             output_params=["-preset", "veryfast"])
+        writer.send(None)
+        try:
+            for k, img in enumerate(render_frames(plan_, width, height, workers, args.samples)):
+                writer.send(np.ascontiguousarray(img))
+                progress.update(k + 1)
+        finally:
+            progress.close()
+            writer.close()
     took = time.monotonic() - t_render
     print(f"video: {args.video}, {n} frames {width}x{height} at {args.fps:g} fps ({n / args.fps:.2f} s, "
           f"speed {args.speed:g}); rendered in {took:.1f} s with {workers} worker(s): {n / took:.2f} frames/s, "
@@ -159,10 +183,14 @@ def _stills(args, log, model, source, times, width, height):
     started = time.monotonic()
     r = Renderer(width, height, samples=args.samples)
     written = []
+    log_file = safe_output.identity(args.log)
     try:
         for k, t in enumerate(times):
-            path = args.png_dir / f"replay_{t:08.3f}.png"
-            mpimg.imsave(path, r.render(plan_, k))
+            path = _still_path(args.png_dir, t)
+            if safe_output.identity(path) == log_file:
+                raise safe_output.OutputError(f"the still {path} and LOG {args.log} name the same file")
+            with safe_output.writing(path, "--png-dir") as tmp:
+                mpimg.imsave(tmp, r.render(plan_, k), format="png")
             written.append(path)
     finally:
         r.close()

@@ -14,12 +14,11 @@ import html
 import io
 import json
 import math
-import pathlib
 import sys
 
 import numpy as np
 
-from . import lcm_names, plot_log
+from . import arg_types, input_files, lcm_names, plot_log, safe_output
 from .msgs.quadctl_lcm import controller_state_t, status_t
 
 SEVERITY = lcm_names.shown(lcm_names.SEVERITIES)  # {0: "INFO", 1: "WARNING", 2: "FAULT"}
@@ -212,6 +211,13 @@ NUMBER_KEYS = tuple(k for k, *_ in ROWS if k != "final_mode" and not k.startswit
 PER_JOINT_KEYS = ("peak_torque", "torque_limit")
 
 
+def _quoted(value):
+    """A bad value of the summary in a message: as JSON, at most about 100 characters."""
+    text = json.dumps(value)
+    return text if len(text) <= input_files.QUOTE_CHARS else f"{text[:input_files.QUOTE_CHARS]}... " \
+                                                              f"({len(text)} characters)"
+
+
 def check_summary(summary):
     """Raises ValueError naming the key unless the summary JSON is an object whose metrics are
     numbers (and peak_torque / torque_limit lists of 12 numbers)."""
@@ -222,7 +228,7 @@ def check_summary(summary):
         return isinstance(v, (int, float)) and not isinstance(v, bool)
     for k in NUMBER_KEYS:  # null: not measured in this run (e.g. no path error without a path)
         if k in summary and summary[k] is not None and not number(summary[k]):
-            raise ValueError(f"'{k}' is {json.dumps(summary[k])}, not a number")
+            raise ValueError(f"'{k}' is {_quoted(summary[k])}, not a number")
     for k in PER_JOINT_KEYS:
         v = summary.get(k)
         if v is not None and not (isinstance(v, list) and len(v) == 12 and all(map(number, v))):
@@ -235,14 +241,16 @@ def check_summary(summary):
             raise ValueError("'estimator' is not a JSON object")
         for k in ESTIMATOR_KEYS:
             if k in est and est[k] is not None and not number(est[k]):
-                raise ValueError(f"'estimator.{k}' is {json.dumps(est[k])}, not a number")
+                raise ValueError(f"'estimator.{k}' is {_quoted(est[k])}, not a number")
 
 
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl report", description=__doc__.split("\n\n")[0])
-    p.add_argument("log", type=pathlib.Path, help="LCM log written by quadctl sim --log")
-    p.add_argument("--summary", type=pathlib.Path, default=None, help="summary JSON of quadctl sim --summary")
-    p.add_argument("--out", type=pathlib.Path, default=None, help="HTML file (default: report.html next to the log)")
+    p.add_argument("log", type=arg_types.file_name, help="LCM log written by quadctl sim --log")
+    p.add_argument("--summary", type=arg_types.file_name, default=None,
+                   help="summary JSON of quadctl sim --summary (at most 1 MB)")
+    p.add_argument("--out", type=arg_types.file_name, default=None,
+                   help="HTML file (default: report.html next to the log; a device or FIFO is written in place)")
     p.add_argument("--instance", type=int, default=None, metavar="ID",
                    help="the controller to report on, when the log holds several (recorded off the "
                         "network with two running; without it such a log is refused)")
@@ -255,16 +263,19 @@ def run(argv=None) -> int:
         print(f"error: --out {out} is a folder: give the HTML file's name", file=sys.stderr)
         return 2
     try:
+        safe_output.check_distinct([("LOG", args.log), ("--summary", args.summary), ("--out", out)])
+        if out.parent.is_dir():  # (a missing folder is made below)
+            safe_output.check_output(out, "--out")
         summary = None
         if args.summary:
+            summary = input_files.load_json(args.summary, "--summary")  # at most 1 MB
             try:
-                summary = json.loads(args.summary.read_text())
                 check_summary(summary)
-            except (OSError, ValueError) as exc:  # json.JSONDecodeError is a ValueError
-                raise ValueError(f"--summary {args.summary}: {getattr(exc, 'strerror', None) or exc}") from None
+            except ValueError as exc:
+                raise ValueError(f"--summary {args.summary}: {exc}") from None
         d, events = plot_log.load_log(args.log, args.instance)
     except (OSError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {input_files.one_line(exc)}", file=sys.stderr)
         return 2
     if not d:
         print(f"error: {args.log} has no controller_state_t messages", file=sys.stderr)
@@ -272,9 +283,12 @@ def run(argv=None) -> int:
     page = build_html(args.log, d, events, summary)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(page)
+        safe_output.write_text(out, page, "--out")  # renamed over a file, in place into a device or FIFO
     except OSError as exc:
         print(f"error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    except ValueError as exc:  # safe_output.OutputError
+        print(f"error: {input_files.one_line(exc)}", file=sys.stderr)
         return 2
     print(f"report: {out}")
     return 0

@@ -41,7 +41,9 @@ import pathlib
 import shlex
 import sys
 
-from .sweep_report import draw_figures, result_row, write_table
+from . import input_files, safe_output
+from .arg_types import file_name
+from .sweep_report import draw_figures, figure_files, result_row, write_table
 from .sweep_run import execute
 from .sweep_spec import SpecError, expand, load_spec
 
@@ -52,8 +54,8 @@ DEFAULT_EXECUTABLE = REPO / "build" / "quadctl"
 def run(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m quadctl sweep", description=__doc__.split("\n\n")[0],
                                 epilog="The spec's format: docs/sweeps.md (and this module's docstring).")
-    p.add_argument("spec", type=pathlib.Path, help="the sweep spec (YAML)")
-    p.add_argument("--out", type=pathlib.Path, help="output folder (default out/sweeps/NAME)")
+    p.add_argument("spec", type=file_name, help="the sweep spec (YAML, at most 1 MB)")
+    p.add_argument("--out", type=file_name, help="output folder (default out/sweeps/NAME)")
     p.add_argument("--address", help="a Ray cluster's address (default: start a local Ray); the executable "
                                      "must be at the same path on every node")
     p.add_argument("--workers", type=int, default=os.cpu_count(),
@@ -68,7 +70,7 @@ def run(argv=None) -> int:
         spec = load_spec(a.spec)
         runs = expand(spec)
     except SpecError as e:
-        print(f"error: {e}", file=sys.stderr)
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
     if a.dry_run:
         for r in runs:
@@ -78,7 +80,19 @@ def run(argv=None) -> int:
         print(f"error: the executable {a.executable} is not there (tools/setup.sh builds it)", file=sys.stderr)
         return 2
     out = a.out or REPO / "out" / "sweeps" / spec.name
-    out.mkdir(parents=True, exist_ok=True)
+    table = out / f"results.{a.format}"
+    try:  # the outputs: none of them the spec or the executable, not a folder or a socket
+        safe_output.check_distinct([("SPEC", a.spec), ("--executable", a.executable), ("the results table", table),
+                                    *((f"the figure {f.name}", f) for f in figure_files(spec, out))])
+        if out.exists() and not out.is_dir():
+            raise safe_output.OutputError(f"--out {out} exists and is not a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        for f in (table, *figure_files(spec, out)):
+            safe_output.check_output(f, "an output")
+    except (OSError, ValueError) as e:  # OutputError is a ValueError
+        print(f"error: {input_files.one_line(getattr(e, 'strerror', None) and f'{out}: {e.strerror}' or e)}",
+              file=sys.stderr)
+        return 2
     n_grid = math.prod(len(v) for v in spec.grid.values())
     print(f"[sweep] {spec.name}: {len(runs)} runs ({n_grid} grid points x {spec.trials} trials), "
           f"{spec.duration:g} s each, into {out}")
@@ -96,9 +110,13 @@ def run(argv=None) -> int:
     except SpecError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
-    table = out / f"results.{a.format}"
-    write_table(rows, table, a.format)
-    figures = draw_figures(spec, rows, out)
+    texts = {}
+    try:
+        write_table(rows, table, a.format)
+        figures = draw_figures(spec, rows, out, texts)
+    except (OSError, ValueError) as e:  # a full disk, a FIFO whose reader went away
+        print(f"error: {input_files.one_line(getattr(e, 'strerror', None) or e)}", file=sys.stderr)
+        return 2
     bad = [r for r in rows if r["status"] != "ok"]
     ok = [r for r in rows if r["status"] == "ok"]
     rate = sum(bool(r["success"]) for r in ok) / len(ok) if ok else float("nan")
@@ -106,15 +124,26 @@ def run(argv=None) -> int:
           f"of {len(ok)} completed runs")
     for f in figures:
         print(f"[sweep] figure: {f}")
-        if f.suffix == ".md":
-            print(f.read_text())
+        if f in texts:
+            print(texts[f])
     for r in bad[:5]:
-        tail = (out / "runs" / r["run_id"] / "output.txt").read_text().strip().splitlines()[-1:] or [""]
-        print(f"[sweep] run {r['run_id']} {r['status']} (exit {r['exit_code']}): {tail[0]}", file=sys.stderr)
+        print(f"[sweep] run {r['run_id']} {r['status']} (exit {r['exit_code']}): "
+              f"{_last_line(out / 'runs' / r['run_id'] / 'output.txt')}", file=sys.stderr)
     if bad:
         print(f"[sweep] {len(bad)} runs did not complete (their output: {out}/runs/ID/output.txt)", file=sys.stderr)
         return 1
     return 0
+
+
+def _last_line(path):
+    """The last line of a run's output.txt (a regular file: the sweep wrote it), else ''."""
+    if not path.is_file():
+        return ""
+    try:
+        lines = input_files.read_text(path, limit=64 << 20).strip().splitlines()
+    except input_files.InputError:
+        return ""
+    return input_files.brief_text(lines[-1]) if lines else ""
 
 
 if __name__ == "__main__":

@@ -7,6 +7,7 @@ import csv
 import pathlib
 import shlex
 
+from . import safe_output
 from .sweep_spec import Run, Spec, evaluate, format_value
 
 
@@ -40,16 +41,19 @@ def result_row(spec: Spec, run: Run, result: dict) -> dict:
 
 
 def write_table(rows: list[dict], path: pathlib.Path, fmt: str):
+    """The results table (CSV or Parquet) at `path`, through safe_output (renamed over a file:
+    a reader never sees half a table; a device or FIFO written in place)."""
     columns = list(dict.fromkeys(k for r in rows for k in r))
-    if fmt == "parquet":
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-        pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows]), path)
-        return
-    with path.open("w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows({c: ("" if r.get(c) is None else r.get(c)) for c in columns} for r in rows)
+    with safe_output.writing(path, "the results table") as tmp:
+        if fmt == "parquet":
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+            pq.write_table(pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows]), str(tmp))
+            return
+        with tmp.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=columns)
+            w.writeheader()
+            w.writerows({c: ("" if r.get(c) is None else r.get(c)) for c in columns} for r in rows)
 
 
 def read_table(path: pathlib.Path) -> list[dict]:
@@ -104,7 +108,22 @@ def markdown_table(spec: Spec, rows: list[dict], f: dict) -> str:
     return f"{title}\n\n" + "\n".join(lines) + "\n"
 
 
-def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathlib.Path]:
+def figure_files(spec: Spec, out: pathlib.Path) -> list[pathlib.Path]:
+    """The files draw_figures writes, in its order."""
+    files = []
+    for f in spec.figures:
+        if f["type"] == "table":
+            files.append(out / f"table_{f['y']}_{f['x']}_{f.get('value', 'success')}.md")
+        elif f["type"] == "map":
+            files.append(out / f"map_{f['y']}_{f['x']}_{f.get('value', 'success')}.png")
+        else:
+            files.append(out / f"line_{f['y']}_{f['x']}.png")
+    return files
+
+
+def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path, texts=None) -> list[pathlib.Path]:
+    """Draws the spec's figures into the folder out (through safe_output); the files written. The
+    Markdown tables' text also goes into the dict `texts` ({path: text}) when given."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -113,7 +132,10 @@ def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathli
     for f in spec.figures:
         if f["type"] == "table":
             path = out / f"table_{f['y']}_{f['x']}_{f.get('value', 'success')}.md"
-            path.write_text(markdown_table(spec, rows, f))
+            text = markdown_table(spec, rows, f)
+            safe_output.write_text(path, text, "a figure")
+            if texts is not None:
+                texts[path] = text
             written.append(path)
             continue
         fig, ax = plt.subplots(figsize=(6.4, 4.8))
@@ -170,8 +192,11 @@ def draw_figures(spec: Spec, rows: list[dict], out: pathlib.Path) -> list[pathli
         ax.set_title(title, fontsize=10)
         fig.tight_layout()
         path = out / name
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
+        try:
+            with safe_output.writing(path, "a figure") as tmp:
+                fig.savefig(tmp, dpi=100)
+        finally:
+            plt.close(fig)
         written.append(path)
     return written
 

@@ -9,6 +9,7 @@ import pathlib
 import subprocess
 import time
 
+from . import input_files, safe_output
 from .progress import Progress
 from .sweep_spec import Run, Spec, SpecError
 
@@ -18,40 +19,58 @@ RESULT_FILE = "result.json"
 def run_one(executable: str, argv: list, run_dir: str, timeout: float) -> dict:
     """Runs `executable sim --no-lcm --quiet --summary run_dir/summary.json *argv`; writes
     run_dir/output.txt (its stdout and stderr) and run_dir/result.json (written last: a run is done
-    when it is there). Returns the result."""
+    when it is there), both through safe_output (renamed into place). Returns the result. A stale
+    summary.json is removed first only when it is a regular file: anything else there (a device, a
+    FIFO) fails the run, saying so, and stays; a summary that does not read as JSON fails it too."""
     d = pathlib.Path(run_dir)
     d.mkdir(parents=True, exist_ok=True)
     summary = d / "summary.json"
-    summary.unlink(missing_ok=True)
-    cmd = [executable, "sim", "--no-lcm", "--quiet", "--summary", str(summary), *argv]
     t0 = time.monotonic()
+    code, summary_data = None, None
     try:
-        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
-        code, out, status = p.returncode, p.stdout + p.stderr, "ok" if p.returncode == 0 else "failed"
-    except subprocess.TimeoutExpired as e:
-        code, status = None, "timeout"
-        out = f"{e.stdout or ''}{e.stderr or ''}\n[sweep] killed after {timeout} s"
-    except OSError as e:
-        code, out, status = None, f"[sweep] cannot start {executable}: {e.strerror}", "failed"
+        safe_output.remove_regular(summary, "the run's summary")
+    except safe_output.OutputError as e:
+        out, status = f"[sweep] {e}", "failed"
+    else:
+        cmd = [executable, "sim", "--no-lcm", "--quiet", "--summary", str(summary), *argv]
+        try:
+            p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+            code, out, status = p.returncode, p.stdout + p.stderr, "ok" if p.returncode == 0 else "failed"
+        except subprocess.TimeoutExpired as e:
+            status = "timeout"
+            out = f"{_text(e.stdout)}{_text(e.stderr)}\n[sweep] killed after {timeout} s"
+        except OSError as e:
+            out, status = f"[sweep] cannot start {executable}: {e.strerror}", "failed"
+        if status == "ok" and os.path.lexists(summary):
+            try:
+                summary_data = input_files.load_json(summary, "the run's summary")
+            except input_files.InputError as e:
+                out = f"{out}\n[sweep] {e}"
     wall = time.monotonic() - t0
-    (d / "output.txt").write_text(out if isinstance(out, str) else out.decode(errors="replace"))
+    safe_output.write_text(d / "output.txt", out, "the run's output")
     result = {"argv": argv, "exit_code": code, "status": status, "wall_time": wall,
-              "summary": json.loads(summary.read_text()) if status == "ok" and summary.exists() else None,
+              "summary": summary_data if isinstance(summary_data, dict) else None,
               "host": os.uname().nodename}
     if status == "ok" and result["summary"] is None:
         result["status"] = "failed"
-    tmp = d / (RESULT_FILE + ".tmp")
-    tmp.write_text(json.dumps(result))
-    tmp.replace(d / RESULT_FILE)
+    safe_output.write_text(d / RESULT_FILE, json.dumps(result), "the run's result")
     return result
 
 
+def _text(out):
+    return "" if out is None else out if isinstance(out, str) else out.decode(errors="replace")
+
+
 def load_result(run_dir: pathlib.Path, argv) -> dict | None:
-    try:
-        r = json.loads((run_dir / RESULT_FILE).read_text())
-    except (OSError, ValueError):
+    """The result of a run done before (a regular result.json naming the same argv), else None."""
+    path = run_dir / RESULT_FILE
+    if not path.is_file():
         return None
-    return r if r.get("argv") == argv else None
+    try:
+        r = input_files.load_json(path, "a run's result")
+    except input_files.InputError:
+        return None
+    return r if isinstance(r, dict) and r.get("argv") == argv and isinstance(r.get("status"), str) else None
 
 def start_ray(address, workers):
     """ray.init(): a local Ray of `workers` CPUs on 127.0.0.1 (no dashboard), or the cluster at

@@ -12,6 +12,8 @@ import math
 import pathlib
 import shlex
 
+from .input_files import InputError, brief, brief_text, load_yaml
+
 SPEC_KEYS = {"name", "duration", "args", "parameters", "trials", "seed", "command", "success", "figures",
              "timeout"}
 DISTRIBUTIONS = ("uniform", "choice", "integers")
@@ -30,9 +32,26 @@ _FUNCTIONS = {"abs": abs, "min": min, "max": max, "round": round, "sqrt": math.s
               "cos": math.cos, "tan": math.tan, "atan2": math.atan2, "radians": math.radians,
               "degrees": math.degrees, "hypot": math.hypot}
 _CONSTANTS = {"pi": math.pi, "e": math.e, "True": True, "False": False}
-_BINARY = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+MAX_RESULT = 10_000  # [digits or characters] of a value an expression makes (no 9 ** 9 ** 9)
+
+
+def _mul(a, b):
+    if isinstance(a, str) or isinstance(b, str):  # 'x' * 10 ** 9
+        n, text = (b, a) if isinstance(a, str) else (a, b)
+        if isinstance(n, int) and len(text) * n > MAX_RESULT:
+            raise ValueError(f"a string of more than {MAX_RESULT} characters")
+    return a * b
+
+
+def _pow(a, b):
+    if isinstance(a, int) and isinstance(b, int) and abs(a) > 1 and b * math.log10(abs(a)) > MAX_RESULT:
+        raise ValueError(f"a number of more than {MAX_RESULT} digits")
+    return a ** b
+
+
+_BINARY = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: _mul,
            ast.Div: lambda a, b: a / b, ast.FloorDiv: lambda a, b: a // b, ast.Mod: lambda a, b: a % b,
-           ast.Pow: lambda a, b: a ** b}
+           ast.Pow: _pow}
 _COMPARE = {ast.Eq: lambda a, b: a == b, ast.NotEq: lambda a, b: a != b, ast.Lt: lambda a, b: a < b,
             ast.LtE: lambda a, b: a <= b, ast.Gt: lambda a, b: a > b, ast.GtE: lambda a, b: a >= b}
 
@@ -42,17 +61,19 @@ def parse_expression(text: str, where: str) -> ast.Expression:
     try:
         tree = ast.parse(text.strip(), mode="eval")
     except SyntaxError as e:
-        raise SpecError(f"{where}: '{text}' is not an expression ({e.msg})") from None
+        raise SpecError(f"{where}: {brief(text)} is not an expression ({e.msg})") from None
+    except (RecursionError, MemoryError, ValueError):  # nested too deeply; a NUL character
+        raise SpecError(f"{where}: {brief(text)} is not an expression that can be read") from None
     allowed = (ast.Expression, ast.Constant, ast.Name, ast.Load, ast.BinOp, ast.UnaryOp, ast.USub, ast.UAdd,
                ast.Not, ast.BoolOp, ast.And, ast.Or, ast.Compare, ast.IfExp, ast.Call, *_BINARY, *_COMPARE)
     for node in ast.walk(tree):
         if not isinstance(node, allowed):
-            raise SpecError(f"{where}: '{text}': {type(node).__name__} is not allowed in a sweep expression")
+            raise SpecError(f"{where}: {brief(text)}: {type(node).__name__} is not allowed in a sweep expression")
         if isinstance(node, ast.Call) and not (isinstance(node.func, ast.Name) and node.func.id in _FUNCTIONS
                                                and not node.keywords):
-            raise SpecError(f"{where}: '{text}': only the functions {', '.join(_FUNCTIONS)} can be called")
+            raise SpecError(f"{where}: {brief(text)}: only the functions {', '.join(_FUNCTIONS)} can be called")
         if isinstance(node, ast.Constant) and not isinstance(node.value, (int, float, str)):
-            raise SpecError(f"{where}: '{text}': constant {node.value!r} is not a number or a string")
+            raise SpecError(f"{where}: {brief(text)}: constant {brief(node.value)} is not a number or a string")
     return tree
 
 
@@ -91,8 +112,8 @@ def evaluate(tree: ast.Expression, names: dict, where: str):
         return ev(tree)
     except SpecError:
         raise
-    except (TypeError, ValueError, ZeroDivisionError, OverflowError) as e:
-        raise SpecError(f"{where}: {e}") from None
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError, RecursionError, MemoryError) as e:
+        raise SpecError(f"{where}: {brief(str(e))[1:-1]}") from None
 
 
 def format_value(v) -> str:
@@ -116,11 +137,11 @@ def split_template(text: str, where: str):
         elif c == "{":
             j = text.find("}", i)
             if j < 0:
-                raise SpecError(f"{where}: '{text}' has a '{{' without its '}}'")
+                raise SpecError(f"{where}: {brief(text)} has a '{{' without its '}}'")
             parts += [literal, parse_expression(text[i + 1:j], where)]
             literal, i = "", j + 1
         elif c == "}":
-            raise SpecError(f"{where}: '{text}' has a '}}' without its '{{'")
+            raise SpecError(f"{where}: {brief(text)} has a '}}' without its '{{'")
         else:
             literal += c
             i += 1
@@ -161,32 +182,31 @@ class Run:
 
 def _number(v, where, integer=False):
     if isinstance(v, bool) or not isinstance(v, (int, float)) or (integer and not isinstance(v, int)):
-        raise SpecError(f"{where}: expected {'a whole number' if integer else 'a number'}, got {v!r}")
+        raise SpecError(f"{where}: expected {'a whole number' if integer else 'a number'}, got {brief(v)}")
     if not math.isfinite(v):
-        raise SpecError(f"{where}: expected a finite number, got {v!r}")
+        raise SpecError(f"{where}: expected a finite number, got {brief(v)}")
     return v
 
 
 def load_spec(path: pathlib.Path) -> Spec:
-    import yaml
+    """The spec of the file `path` (at most input_files.MAX_TEXT_BYTES, 1 MB), checked; SpecError
+    naming the key (or the file: not there, not text, not YAML, too big) otherwise."""
     try:
-        raw = yaml.safe_load(path.read_text())
-    except OSError as e:
-        raise SpecError(f"cannot read the sweep spec {path}: {e.strerror}") from None
-    except yaml.YAMLError as e:
-        raise SpecError(f"{path} is not valid YAML: {e}") from None
+        raw = load_yaml(path, "the sweep spec")
+    except InputError as e:
+        raise SpecError(str(e)) from None
     if not isinstance(raw, dict):
         raise SpecError(f"{path}: expected a mapping of {', '.join(sorted(SPEC_KEYS))}")
     unknown = set(raw) - SPEC_KEYS
     if unknown:
-        raise SpecError(f"{path}: unknown key(s) {', '.join(sorted(map(str, unknown)))} "
+        raise SpecError(f"{path}: unknown key(s) {brief_text(', '.join(sorted(map(str, unknown))))} "
                         f"(known: {', '.join(sorted(SPEC_KEYS))})")
     for key in ("name", "duration", "parameters"):
         if key not in raw:
             raise SpecError(f"{path}: '{key}' is required")
     name = raw["name"]
     if not isinstance(name, str) or not name or any(c in name for c in "/\\") or name.startswith("."):
-        raise SpecError(f"name: expected a folder name (no '/'), got {name!r}")
+        raise SpecError(f"name: expected a folder name (no '/'), got {brief(name)}")
     duration = _number(raw["duration"], "duration")
     if not 0 < duration <= 3600:
         raise SpecError(f"duration: expected 0 < seconds <= 3600, got {duration}")
@@ -202,7 +222,7 @@ def load_spec(path: pathlib.Path) -> Spec:
         raise SpecError("parameters: expected a mapping of at least one name to its values")
     grid, random = {}, {}
     for pname, values in params.items():
-        where = f"parameters.{pname}"
+        where = f"parameters.{brief_text(pname)}"
         if not isinstance(pname, str) or not pname.isidentifier() or pname in _FUNCTIONS or pname in _CONSTANTS:
             raise SpecError(f"{where}: a parameter's name must be an identifier that is not a function "
                             "or constant of the expressions")
@@ -213,7 +233,7 @@ def load_spec(path: pathlib.Path) -> Spec:
                 raise SpecError(f"{where}: an empty list (a grid axis needs at least one value)")
             for v in values:
                 if not isinstance(v, (int, float, str, bool)) or (isinstance(v, float) and not math.isfinite(v)):
-                    raise SpecError(f"{where}: {v!r} is not a number, a string or a bool")
+                    raise SpecError(f"{where}: {brief(v)} is not a number, a string or a bool")
             grid[pname] = values
         elif isinstance(values, dict) and len(values) == 1 and next(iter(values)) in DISTRIBUTIONS:
             kind, vals = next(iter(values.items()))
@@ -229,7 +249,7 @@ def load_spec(path: pathlib.Path) -> Spec:
             random[pname] = (kind, vals)
         else:
             raise SpecError(f"{where}: expected a list (a grid axis) or one of "
-                            f"{{uniform: [LO, HI]}}, {{choice: [...]}}, {{integers: [LO, HI]}}; got {values!r}")
+                            f"{{uniform: [LO, HI]}}, {{choice: [...]}}, {{integers: [LO, HI]}}; got {brief(values)}")
     trials = raw.get("trials", 1)
     _number(trials, "trials", integer=True)
     if not 1 <= trials <= 100000:
@@ -244,7 +264,7 @@ def load_spec(path: pathlib.Path) -> Spec:
     command = [split_template(format_value(a), f"command[{i}]") for i, a in enumerate(command)]
     success_text = raw.get("success", "falls == 0")
     if not isinstance(success_text, str):
-        raise SpecError(f"success: expected an expression, got {success_text!r}")
+        raise SpecError(f"success: expected an expression, got {brief(success_text)}")
     success = parse_expression(success_text, "success")
     timeout = _number(raw.get("timeout", max(120.0, 20 * duration)), "timeout")
     names = set(grid) | set(random) | {"trial"}
@@ -261,19 +281,22 @@ def load_spec(path: pathlib.Path) -> Spec:
         raise SpecError("figures: expected a list")
     for i, f in enumerate(figures):
         where = f"figures[{i}]"
-        if not isinstance(f, dict) or f.get("type") not in FIGURE_KEYS:
+        if not isinstance(f, dict) or not isinstance(f.get("type"), str) or f["type"] not in FIGURE_KEYS:
             raise SpecError(f"{where}: expected a mapping with type: {' or '.join(FIGURE_KEYS)}")
         bad = set(f) - FIGURE_KEYS[f["type"]]
         if bad:
-            raise SpecError(f"{where}: unknown key(s) {', '.join(sorted(bad))}")
+            raise SpecError(f"{where}: unknown key(s) {brief_text(', '.join(sorted(map(str, bad))))}")
+        for k in ("y", "value", "title"):
+            if k in f and not isinstance(f[k], str):
+                raise SpecError(f"{where}.{k}: expected a name, got {brief(f[k])}")
         for axis in ("x", "y") if f["type"] in ("map", "table") else ("x",):
-            if f.get(axis) not in grid:
+            if not isinstance(f.get(axis), str) or f[axis] not in grid:
                 raise SpecError(f"{where}.{axis}: expected a grid parameter ({', '.join(grid) or 'none'}), "
-                                f"got {f.get(axis)!r}")
+                                f"got {brief(f.get(axis))}")
         if f["type"] == "line" and "y" not in f:
             raise SpecError(f"{where}.y: the figure to draw against {f['x']} (a summary field or success)")
-        if "group" in f and f["group"] not in grid:
-            raise SpecError(f"{where}.group: expected a grid parameter, got {f['group']!r}")
+        if "group" in f and (not isinstance(f["group"], str) or f["group"] not in grid):
+            raise SpecError(f"{where}.group: expected a grid parameter, got {brief(f['group'])}")
     return Spec(name, duration, args, grid, random, trials, seed, command, success, success_text, figures,
                 timeout, path)
 

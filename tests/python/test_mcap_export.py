@@ -389,6 +389,6 @@ def test_bad_input_exits_2_with_a_message(case, run, tmp_path):
     assert "Traceback" not in r.stderr and r.stderr.startswith("error: ") and len(r.stderr.splitlines()) == 1
     expected = {"missing": "does not exist", "not_lcm": "not an LCM log", "empty": "is empty",
                 "no_folder": "does not exist", "folder": "is a folder", "unknown_only": "no quadctl channel",
-                "itself": "is the LCM log itself"}[case]
+                "itself": "name the same file"}[case]
     assert expected in r.stderr, r.stderr
-    assert not list(tmp_path.glob("*.part"))
+    assert not list(tmp_path.glob(".*.tmp*"))  # no temporary file left (safe_output)

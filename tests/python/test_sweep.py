@@ -66,7 +66,7 @@ def test_the_cli_exits_2_with_the_message_and_no_traceback(tmp_path):
     assert "parameters.a" in p.stderr and "Traceback" not in p.stderr
     p = subprocess.run([sys.executable, "-m", "quadctl", "sweep", str(tmp_path / "missing.yaml")],
                        capture_output=True, text=True, env=tool_env(), timeout=60)
-    assert p.returncode == 2 and "cannot read" in p.stderr and "Traceback" not in p.stderr
+    assert p.returncode == 2 and "cannot open the file: No such file" in p.stderr and "Traceback" not in p.stderr
 
 
 def test_expansion_is_the_grid_times_the_trials_and_its_draws_are_seeded(tmp_path):
