@@ -3,8 +3,9 @@
 Builds the reference path with quadctl's C++ core (quadctl._core, the code the controller runs),
 previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
 safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
-run configuration; also the limits `send path`, `quadctl sim --path` and the controller's LCM
-bridge apply, by the same function, commands.check_path_limits) and writes
+run configuration for a lemniscate or circle, shown for a waypoint path, whose corners the
+controller takes at its own clamped turn rate; also the limits `send path`, `quadctl sim --path`
+and the controller's LCM bridge apply, by the same function, commands.check_path_limits) and writes
 the path YAML file that `quadctl sim --path FILE` reads (checked by the executable's own strict
 reader first; through safe_output: a device or FIFO written in place). Waypoint corners can be rounded with
 arcs of a given radius (--corner-radius), giving a denser polyline. Angles and angular speeds are
@@ -224,12 +225,13 @@ def analyse(path, span, dt=SAMPLE_DT):
 
 
 def polyline_turn_rate(points, speed, sharp_deg):
-    """(peak turn rate, [sharp corner indices]) of a polyline followed at a constant speed.
+    """(peak turn rate, [sharp corner indices]) of a polyline's tangent, followed at a constant
+    speed (shown, not a limit: see checks()).
 
     A vertex turning by dtheta between chords l1 and l2 is taken as an arc of length
     (l1 + l2) / 2: rate = dtheta * speed / ((l1 + l2) / 2), which is speed / r on a sampled arc
-    of radius r. A vertex turning more than sharp_deg is a sharp corner: infinite rate (round it
-    with --corner-radius)."""
+    of radius r. A vertex turning more than sharp_deg is a sharp corner: the tangent turns at an
+    infinite rate there (the robot does not: checks())."""
     pts = np.asarray(points, dtype=float)
     seg = np.diff(pts, axis=0)
     lengths = np.linalg.norm(seg, axis=1)
@@ -245,9 +247,21 @@ def polyline_turn_rate(points, speed, sharp_deg):
     return peak, sharp
 
 
-def checks(a, limits):
-    return [("peak speed", a["peak_speed"], limits["max_speed"], "m/s", "safety.max_velocity[0]"),
-            ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]")]
+def checks(a, limits, path_type):
+    """[(name, value, limit, unit, key, decides)]: the rows of the check table; a row that does not
+    decide is shown as info.
+
+    The turn rate is the executable's rule (control/command_checks.cpp, check_path_command, which
+    `quadctl sim --path`, `send path` and the LCM bridge apply): a smooth path (lemniscate, circle)
+    is refused when its tangent turns faster than |omega_z| = safety.max_velocity[2]; a waypoint
+    path is not, whatever its corners: at a corner the body controller (Eq. 44-46) follows the new
+    segment at once with its lateral velocity and turns the heading with k_theta e_theta, clamped
+    to |omega_z| like every twist (body_motion.cpp), so the robot never turns faster than the limit
+    and only a transient path error remains. The designer shows the polyline's turn rate (infinite
+    at a sharp corner) as information, not as a limit."""
+    return [("peak speed", a["peak_speed"], limits["max_speed"], "m/s", "safety.max_velocity[0]", True),
+            ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]",
+             path_type != "waypoints")]
 
 
 def command_check(parsed, limits):
@@ -319,23 +333,28 @@ def run(argv=None) -> int:
     if args.type == "waypoints":  # piecewise straight: the sampled heading jumps at every vertex
         a["peak_turn_rate"], a["sharp_corners"] = polyline_turn_rate(
             spec["points"], args.speed, max(args.arc_step_deg, 1.0) if args.corner_radius > 0 else 1.0)
-    rows = checks(a, limits)
+    rows = checks(a, limits, args.type)
     ok = True
     note = (f" (the first {span:g} s of {path.duration:.0f} s)"
             if args.preview_time is None and math.isfinite(path.duration) and path.duration > span else "")
     print(f"{args.type}: {a['length']:.3f} m in {span:.2f} s (shown and checked){note}")
     print(f"{'check':<16}{'value':>10}{'limit':>10}  unit   result")
-    for name, value, limit, unit, key in rows:
+    for name, value, limit, unit, key, decides in rows:
         good = math.isfinite(value) and value <= limit + 1e-9
-        ok &= good
-        print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {'ok' if good else 'FAIL'} ({key})")
+        if decides:
+            ok &= good
+            result = f"{'ok' if good else 'FAIL'} ({key})"
+        else:  # a waypoint path's tangent: the robot turns at most at the limit (checks())
+            result = f"info (not a limit of a waypoint path: the robot turns at most at {key})"
+        print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {result}")
     refused = command_check(parsed, limits)
     ok &= not refused
     print(f"{'send limits':<16}{'':>28} {'FAIL' if refused else 'ok'} (what `send path` and the "
           f"controller accept){': ' + refused if refused else ''}")
     if a["sharp_corners"]:
-        print(f"sharp corners at waypoints {a['sharp_corners']}: round them with --corner-radius R "
-              f"(turn rate speed / R)")
+        print(f"sharp corners at waypoints {a['sharp_corners']}: the robot turns there at most at "
+              f"{limits['max_turn_rate']:g} rad/s while it follows the next segment (a transient path error); "
+              f"--corner-radius R rounds them (turn rate speed / R)")
     try:
         if png is not None:
             png.parent.mkdir(parents=True, exist_ok=True)

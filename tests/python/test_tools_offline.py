@@ -405,10 +405,12 @@ def test_path_designer_angles_in_degrees_as_send(tmp_path, monkeypatch):
 def test_path_designer_rounded_waypoints(exe, tmp_path, capsys):
     out = tmp_path / "wp.yaml"
     pts = ["0,0", "1,0", "1,1", "0,1"]
-    # sharp corners: an infinite turn rate -> fails, nothing written
-    assert path_designer.run(["waypoints", "--points", *pts, "--out", str(out), "--no-png"]) == 1
-    assert not out.exists()
-    assert "sharp corners" in capsys.readouterr().out
+    # sharp corners: the tangent turns at an infinite rate, shown, not a limit (the executable's rule)
+    assert path_designer.run(["waypoints", "--points", *pts, "--out", str(out), "--no-png"]) == 0
+    printed = capsys.readouterr().out
+    assert "sharp corners at waypoints [1, 2]" in printed and "at most at 0.9 rad/s" in printed
+    assert re.search(r"peak turn rate\s+inf\s+0.9000\s+rad/s\s+info", printed), printed
+    out.unlink()
     # rounded with 0.3 m arcs at 0.2 m/s: turn rate 0.67 rad/s < 1 rad/s
     assert path_designer.run(["waypoints", "--points", *pts, "--speed", "0.2", "--corner-radius", "0.3",
                               "--out", str(out)]) == 0
@@ -424,6 +426,53 @@ def test_path_designer_rounded_waypoints(exe, tmp_path, capsys):
     assert not sharp and rate == pytest.approx(0.2 / 0.3, rel=0.05)
     rc, log = _accepts(exe, out)
     assert rc == 0, log
+
+
+# (designer arguments, the designer's exit status = the executable's with --path, 0 or 2 as 1)
+AGREEMENT = {
+    "square, sharp corners": (["waypoints", "--points", "0,0", "1,0", "1,1", "0,1", "0,0"], 0),
+    "zigzag, 160 deg corners at 0.3 m/s": (["waypoints", "--speed", "0.3", "--points", "0,0", "1,0", "0.2,0.3",
+                                            "1.2,0.6", "0,0.9"], 0),
+    "a reversal": (["waypoints", "--points", "0,0", "1,0", "0,0"], 0),
+    "rounded corners": (["waypoints", "--points", "0,0", "1,0", "1,1", "--corner-radius", "0.3"], 0),
+    "circle turning too fast": (["circle", "--radius", "0.2", "--speed", "0.3"], 1),
+    "circle within the limits": (["circle", "--radius", "0.5", "--speed", "0.3"], 0),
+    "lemniscate, the paper's": (["lemniscate"], 0),
+    "lemniscate turning too fast": (["lemniscate", "--length", "1", "--angular-speed-deg", "45"], 1),
+    "waypoints too far": (["waypoints", "--points", "0,0", "200,0"], 1),
+    "line too fast for either": (["line", "--speed", "0.6"], 1),
+    # the one disagreement left: the executable's path speed limit is hypot(vx, vy) = 0.47 m/s
+    # (command_checks.cpp, command_limits), the designer's vx = 0.36 m/s; the robot faces the way it
+    # walks (Eq. 46), so it walks a path at v_x and trails one at 0.45 m/s (RMS path error 0.78 m in
+    # 20 s of trot): the executable should take max_velocity[0] (reported, not changed here: cpp/)
+    "line between vx and hypot(vx, vy)": pytest.param(
+        ["line", "--speed", "0.45"], 1, marks=pytest.mark.xfail(
+            strict=True, reason="the executable's path speed limit is hypot(vx, vy), the designer's vx")),
+}
+
+
+@pytest.mark.parametrize("argv,designer", AGREEMENT.values(), ids=AGREEMENT.keys())
+def test_the_designer_and_the_executable_agree(argv, designer, exe, tmp_path):
+    """One check, one answer: a path the designer passes, `quadctl sim --path` accepts (and follows:
+    the sharp corners too, with a small path error), one it fails, the executable refuses."""
+    out = tmp_path / "p.yaml"
+    assert path_designer.run([*argv, "--out", str(out), "--no-png", "--force"]) == designer
+    rc, log = _accepts(exe, out)
+    assert {0: 0, 2: 1}.get(rc) == designer, log
+
+
+def test_a_path_with_sharp_corners_is_followed(exe, tmp_path):
+    """What the executable does at a corner (body_motion.cpp, body_controller.cpp): the position
+    follows the next segment at once, the heading turns at k_theta e_theta clamped to |omega_z|;
+    the robot stays on its feet and close to the polyline."""
+    out = tmp_path / "zigzag.yaml"
+    assert path_designer.run(["waypoints", "--speed", "0.3", "--points", "0,0", "1,0", "0.2,0.3", "1.2,0.6",
+                              "--out", str(out), "--no-png"]) == 0
+    log, summary = _sim(exe, tmp_path / "run", "--gait", "trot", "--path", str(out), "--duration", "14")
+    assert summary["falls"] == 0 and summary["rms_path_error"] < 0.08, summary
+    d = plot_log.load(log)
+    walking = np.isin(d["mode"], lcm_names.GAIT_MODES)
+    assert np.abs(d["twist_cmd"][walking, 2]).max() <= 0.9 + 1e-9  # never faster than |omega_z|
 
 
 def test_path_designer_fails_a_too_fast_path(exe, tmp_path):
