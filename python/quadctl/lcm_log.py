@@ -182,11 +182,16 @@ def _read_batch(log, path, pos):
     library's own stderr lines ("Invalid header after log data", ...) silenced: the reader that
     meets a damaged event says where it is, in one line (LogError), instead."""
     out = []
-    sys.stderr.flush()
-    saved = os.dup(2)
-    null = os.open(os.devnull, os.O_WRONLY)
+    # Started without a stderr (2>&-), file descriptor 2 may be another file now (the log's own):
+    # nothing to silence then, and nothing of it to touch.
+    quiet = sys.__stderr__ is not None
+    if quiet:
+        if sys.stderr is not None:
+            sys.stderr.flush()
+        saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
     try:
-        os.dup2(null, 2)
+        if quiet:
+            os.dup2(null, 2)
         read, tell = log.read_next_event, log.tell
         for _ in range(_BATCH):
             try:
@@ -197,9 +202,10 @@ def _read_batch(log, path, pos):
                 break
             out.append((ev, tell()))
     finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(null)
+        if quiet:
+            os.dup2(saved, 2)
+            os.close(saved)
+            os.close(null)
     return out
 
 

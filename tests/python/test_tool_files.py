@@ -381,7 +381,7 @@ HUGE = "x" * 200_000  # a value no message should quote whole
 
 def _good_files(tmp):
     """Good inputs the rows need besides the bad one (a path file)."""
-    (tmp / "good_path.yaml").write_text("type: line\nspeed: 0.1\n")
+    (tmp / "good_path.yaml").write_text("type: line\nfrom_start: true\nspeed: 0.1\n")
 
 
 # slot id -> (argv with {bad} for the bad file and {log}, {tmp}, what the slot reads: the kind of
