@@ -3,9 +3,11 @@
 Builds the reference path with quadctl's C++ core (quadctl._core, the code the controller runs),
 previews it as a PNG with timing marks, checks it against the robot's limits (peak speed against
 safety.max_velocity[0], peak turn rate = curvature x speed against safety.max_velocity[2] of the
-run configuration; also the limits `send path` and the controller's LCM bridge apply, by the same
-function, commands.check_path_limits) and writes the path YAML file that `quadctl sim --path FILE`
-reads (checked by the executable's own strict reader first). Waypoint corners can be rounded with
+run configuration for a lemniscate or circle, shown for a waypoint path, whose corners the
+controller takes at its own clamped turn rate; also the limits `send path`, `quadctl sim --path`
+and the controller's LCM bridge apply, by the same function, commands.check_path_limits) and writes
+the path YAML file that `quadctl sim --path FILE` reads (checked by the executable's own strict
+reader first; through safe_output: a device or FIFO written in place). Waypoint corners can be rounded with
 arcs of a given radius (--corner-radius), giving a denser polyline. Angles and angular speeds are
 given in degrees (--angular-speed-deg, the options of `send path`) or in radians (--angular-speed).
 Exit status: 0 all checks pass, 1 a check fails (the file is then written only with --force),
@@ -20,8 +22,8 @@ import sys
 
 import numpy as np
 
-from . import commander, commands, robot_config
-from .arg_types import finite, positive
+from . import commander, commands, input_files, robot_config, safe_output
+from .arg_types import file_name, finite, positive
 from .msgs.quadctl_lcm import path_command_t
 
 DEFAULT_CONFIG = robot_config.DEFAULT_CONFIG
@@ -49,15 +51,15 @@ def parse_args(argv):
     sub = p.add_subparsers(dest="type", required=True)
 
     def common(sp):
-        sp.add_argument("--out", type=pathlib.Path, default=pathlib.Path("path.yaml"), help="path YAML file to write")
-        sp.add_argument("--png", type=pathlib.Path, default=None,
+        sp.add_argument("--out", type=file_name, default=pathlib.Path("path.yaml"), help="path YAML file to write")
+        sp.add_argument("--png", type=file_name, default=None,
                         help="preview figure, .png, .svg or .pdf (default: OUT with .png)")
         sp.add_argument("--no-png", action="store_true", help="no preview figure")
         sp.add_argument("--marks", type=positive, default=1.0, help="a timing dot every this many seconds")
         sp.add_argument("--preview-time", type=positive, default=None,
                         help="time span shown and checked [s] (default: the path's duration, at most "
                              f"{MAX_PREVIEW_TIME:g} s; 10 s for a line)")
-        sp.add_argument("--config", type=pathlib.Path, default=DEFAULT_CONFIG, help="run configuration (limits)")
+        sp.add_argument("--config", type=file_name, default=DEFAULT_CONFIG, help="run configuration (limits)")
         sp.add_argument("--no-from-start", dest="from_start", action="store_false",
                         help="use the path's own coordinates instead of placing it at the robot")
         sp.add_argument("--force", action="store_true", help="write the file even when a check fails")
@@ -223,12 +225,13 @@ def analyse(path, span, dt=SAMPLE_DT):
 
 
 def polyline_turn_rate(points, speed, sharp_deg):
-    """(peak turn rate, [sharp corner indices]) of a polyline followed at a constant speed.
+    """(peak turn rate, [sharp corner indices]) of a polyline's tangent, followed at a constant
+    speed (shown, not a limit: see checks()).
 
     A vertex turning by dtheta between chords l1 and l2 is taken as an arc of length
     (l1 + l2) / 2: rate = dtheta * speed / ((l1 + l2) / 2), which is speed / r on a sampled arc
-    of radius r. A vertex turning more than sharp_deg is a sharp corner: infinite rate (round it
-    with --corner-radius)."""
+    of radius r. A vertex turning more than sharp_deg is a sharp corner: the tangent turns at an
+    infinite rate there (the robot does not: checks())."""
     pts = np.asarray(points, dtype=float)
     seg = np.diff(pts, axis=0)
     lengths = np.linalg.norm(seg, axis=1)
@@ -244,9 +247,21 @@ def polyline_turn_rate(points, speed, sharp_deg):
     return peak, sharp
 
 
-def checks(a, limits):
-    return [("peak speed", a["peak_speed"], limits["max_speed"], "m/s", "safety.max_velocity[0]"),
-            ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]")]
+def checks(a, limits, path_type):
+    """[(name, value, limit, unit, key, decides)]: the rows of the check table; a row that does not
+    decide is shown as info.
+
+    The turn rate is the executable's rule (control/command_checks.cpp, check_path_command, which
+    `quadctl sim --path`, `send path` and the LCM bridge apply): a smooth path (lemniscate, circle)
+    is refused when its tangent turns faster than |omega_z| = safety.max_velocity[2]; a waypoint
+    path is not, whatever its corners: at a corner the body controller (Eq. 44-46) follows the new
+    segment at once with its lateral velocity and turns the heading with k_theta e_theta, clamped
+    to |omega_z| like every twist (body_motion.cpp), so the robot never turns faster than the limit
+    and only a transient path error remains. The designer shows the polyline's turn rate (infinite
+    at a sharp corner) as information, not as a limit."""
+    return [("peak speed", a["peak_speed"], limits["max_speed"], "m/s", "safety.max_velocity[0]", True),
+            ("peak turn rate", a["peak_turn_rate"], limits["max_turn_rate"], "rad/s", "safety.max_velocity[2]",
+             path_type != "waypoints")]
 
 
 def command_check(parsed, limits):
@@ -268,7 +283,7 @@ def write_yaml(path, ptype, spec, from_start):
             lines += [f"  - [{x:.6f}, {y:.6f}]" for x, y in v]
         else:
             lines.append(f"{k}: {float(v)!r}")
-    pathlib.Path(path).write_text("\n".join(lines) + "\n")
+    safe_output.write_text(path, "\n".join(lines) + "\n", "--out")
 
 
 def plot(a, marks, title, out):
@@ -287,8 +302,11 @@ def plot(a, marks, title, out):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    try:
+        with safe_output.writing(out, "--png") as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     return fig
 
 
@@ -303,30 +321,40 @@ def run(argv=None) -> int:
         png = None if args.no_png else (args.png or args.out.with_suffix(".png"))
         if png is not None and png.suffix.lower() not in FIGURE_SUFFIXES:
             raise BadInput(f"--png {png}: the preview must be a .png, .svg or .pdf file")
-    except BadInput as e:
-        print(f"error: {e}", file=sys.stderr)
+        # the outputs: not the configuration nor each other (by meaning), not a folder or a socket
+        safe_output.check_distinct([("--config", args.config), ("--out", args.out), ("--png", png)])
+        for what, f in (("--out", args.out), ("--png", png)):
+            if f is not None and f.parent.is_dir():  # (a missing folder is made when writing)
+                safe_output.check_output(f, what)
+    except (BadInput, safe_output.OutputError) as e:
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
         return 2
     a = analyse(path, span)
     if args.type == "waypoints":  # piecewise straight: the sampled heading jumps at every vertex
         a["peak_turn_rate"], a["sharp_corners"] = polyline_turn_rate(
             spec["points"], args.speed, max(args.arc_step_deg, 1.0) if args.corner_radius > 0 else 1.0)
-    rows = checks(a, limits)
+    rows = checks(a, limits, args.type)
     ok = True
     note = (f" (the first {span:g} s of {path.duration:.0f} s)"
             if args.preview_time is None and math.isfinite(path.duration) and path.duration > span else "")
     print(f"{args.type}: {a['length']:.3f} m in {span:.2f} s (shown and checked){note}")
     print(f"{'check':<16}{'value':>10}{'limit':>10}  unit   result")
-    for name, value, limit, unit, key in rows:
+    for name, value, limit, unit, key, decides in rows:
         good = math.isfinite(value) and value <= limit + 1e-9
-        ok &= good
-        print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {'ok' if good else 'FAIL'} ({key})")
+        if decides:
+            ok &= good
+            result = f"{'ok' if good else 'FAIL'} ({key})"
+        else:  # a waypoint path's tangent: the robot turns at most at the limit (checks())
+            result = f"info (not a limit of a waypoint path: the robot turns at most at {key})"
+        print(f"{name:<16}{value:>10.4f}{limit:>10.4f}  {unit:<6} {result}")
     refused = command_check(parsed, limits)
     ok &= not refused
     print(f"{'send limits':<16}{'':>28} {'FAIL' if refused else 'ok'} (what `send path` and the "
           f"controller accept){': ' + refused if refused else ''}")
     if a["sharp_corners"]:
-        print(f"sharp corners at waypoints {a['sharp_corners']}: round them with --corner-radius R "
-              f"(turn rate speed / R)")
+        print(f"sharp corners at waypoints {a['sharp_corners']}: the robot turns there at most at "
+              f"{limits['max_turn_rate']:g} rad/s while it follows the next segment (a transient path error); "
+              f"--corner-radius R rounds them (turn rate speed / R)")
     try:
         if png is not None:
             png.parent.mkdir(parents=True, exist_ok=True)
@@ -339,9 +367,12 @@ def run(argv=None) -> int:
             print(f"path file: {args.out}  (build/quadctl sim --path {args.out})")
         else:
             print("not written: a check failed (use --force to write it anyway)", file=sys.stderr)
+    except safe_output.OutputError as e:
+        print(f"error: {input_files.one_line(e)}", file=sys.stderr)
+        return 2
     except (OSError, ValueError) as e:
         print(f"error: cannot write {getattr(e, 'filename', None) or 'the output'}: "
-              f"{getattr(e, 'strerror', None) or e}", file=sys.stderr)
+              f"{input_files.one_line(getattr(e, 'strerror', None) or e)}", file=sys.stderr)
         return 2
     if args.send:
         if not ok:
