@@ -38,7 +38,9 @@ CommandLimits command_limits(const Eigen::Vector3d& max_velocity) {
   l.max_vx = max_velocity[0];
   l.max_vy = max_velocity[1];
   l.max_wz = max_velocity[2];
-  l.max_path_speed = std::hypot(max_velocity[0], max_velocity[1]);
+  // The robot faces the way it walks (Eq. 46): it follows a path at v_x, so a path may not ask for
+  // more than max_vx (hypot(vx, vy) let a 0.45 m/s line through, trailed by 0.78 m).
+  l.max_path_speed = max_velocity[0];
   return l;
 }
 

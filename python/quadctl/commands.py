@@ -116,7 +116,7 @@ def push_message(fx, fy, fz, duration):
 def check_path_limits(p, limits, origin=(0.0, 0.0), rotation=0.0):
     """UsageError unless the controller (run with safety.max_velocity = limits) accepts the path p
     (a dict of load_path_file: type, p0, p1, p2, waypoints) placed at origin, rotation [rad]: the
-    LCM bridge's own check (its peak speed limit is hypot(vx, vy) of safety.max_velocity)."""
+    LCM bridge's own check (its peak speed limit is v_x of safety.max_velocity: the robot faces the way it walks)."""
     why = _core.check_path_command(p["type"], p["p0"], p["p1"], p["p2"], p["waypoints"], origin,
                                    rotation, command_limits(limits))
     if why:

@@ -284,7 +284,7 @@ double below(double v) { return std::nextafter(v, -INFINITY); }
 
 TEST_F(BoundaryTest, TheBridgeRefusesExactlyWhatTheChecksRefuseAtEachLimit) {
   const CommandLimits& L = limits_;
-  EXPECT_EQ(L.max_path_speed, std::hypot(0.4, 0.3));
+  EXPECT_EQ(L.max_path_speed, 0.4);  // v_x: the robot faces the way it walks (Eq. 46)
   // velocity: closed ranges [-max, max] on each axis: both ends, and the next double beyond each
   const struct {
     const char* axis;

@@ -86,7 +86,7 @@ DEFAULT = c.CommandLimits()
 
 def test_the_sims_limits():
     assert (SIM.max_vx, SIM.max_vy, SIM.max_wz) == (0.36, 0.3, 0.9)  # models/go1/quadctl.yaml
-    assert SIM.max_path_speed == math.hypot(0.36, 0.3)
+    assert SIM.max_path_speed == 0.36  # v_x: the robot faces the way it walks
     assert SIM.max_path_extent == DEFAULT.max_path_extent and SIM.max_body_gain == DEFAULT.max_body_gain
     with pytest.raises(ValueError, match="max_velocity must be finite and >= 0"):
         c.command_limits([0.4, -0.1, 1.0])

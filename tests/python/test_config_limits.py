@@ -83,6 +83,8 @@ CROSS_CHECKED = {
     ("gait.max_step_length", math.nextafter(0.0, 1.0)): ENVELOPE,  # safety.max_velocity beyond it
     ("gait.max_frequency", math.nextafter(0.0, 1.0)): ENVELOPE,
     ("safety.max_velocity", 5.0): ENVELOPE,  # 5 m/s would need steps the legs cannot reach
+    # no forward speed: the config's own path (the lemniscate) cannot be walked (paths go at v_x)
+    ("safety.max_velocity", 0.0): "path command: peak speed 0.261799 m/s exceeds the limit 0 m/s",
     # the range is any angle; the hip's joint limits are +-1.047
     ("controller.lying_joint_angles", -math.pi): "lying joint angle of FR_hip_joint is beyond its limits",
     ("controller.lying_joint_angles", math.pi): "lying joint angle of FR_hip_joint is beyond its limits",

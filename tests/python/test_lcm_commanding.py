@@ -120,7 +120,7 @@ CLIENT = textwrap.dedent(r"""
     from quadctl.msgs.quadctl_lcm import path_command_t
     mv = commands.load_max_velocity()  # the configuration the sim runs with (the default)
     beyond = lambda v: math.nextafter(v, math.copysign(math.inf, v))
-    speed = math.hypot(mv[0], mv[1])
+    speed = mv[0]  # a path is walked at v_x (the robot faces the way it walks)
     cases = [("velocity", (mv[0], 0.0, 0.0)), ("velocity", (beyond(mv[0]), 0.0, 0.0)),
              ("velocity", (0.0, -mv[1], 0.0)), ("velocity", (0.0, beyond(-mv[1]), 0.0)),
              ("velocity", (0.0, 0.0, mv[2])), ("velocity", (0.0, 0.0, beyond(mv[2]))),

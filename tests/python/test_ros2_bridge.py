@@ -185,7 +185,7 @@ def test_refusals_and_a_path_through_the_bridge(repo, tmp_path):
     (["--instance", "x"], "not an instance id"),
     (["--frame-prefix", "9go1/"], "--frame-prefix '9go1/'"),
     (["--publish-rate", "2000"], "a rate in (0, 1000] Hz"),
-    (["--path-speed", "5"], "--path-speed 5.0: in (0, 0.468615] m/s"),
+    (["--path-speed", "5"], "--path-speed 5.0: in (0, 0.36] m/s"),
     (["--config", "/nonexistent.yaml"], "--config"),
     (["--gait", "gallop"], "invalid choice: 'gallop'"),
 ])

@@ -95,7 +95,7 @@ def test_every_path_source_is_checked_like_a_path_command(tmp_path):
                               capture_output=True, text=True, timeout=120)
     cases = {  # path file text -> the bridge's words
         "type: lemniscate\nfrom_start: true\nlength: 4.0\nangular_speed: 0.2617993878\nstart_phase: 0\n":
-            "path command: peak speed 0.523599 m/s exceeds the limit 0.468615 m/s",  # hypot(0.36, 0.3)
+            "path command: peak speed 0.523599 m/s exceeds the limit 0.36 m/s",  # v_x of max_velocity
         "type: circle\nfrom_start: true\nradius: 1e-9\nspeed: 0.2\nstart_angle: 0\n":
             "path command: peak turn rate 2e+08 rad/s exceeds the limit 0.9 rad/s",
         "type: waypoints\nfrom_start: true\nspeed: 0.2\npoints: [[0, 0], [5000, 0]]\n":

@@ -441,13 +441,10 @@ AGREEMENT = {
     "lemniscate turning too fast": (["lemniscate", "--length", "1", "--angular-speed-deg", "45"], 1),
     "waypoints too far": (["waypoints", "--points", "0,0", "200,0"], 1),
     "line too fast for either": (["line", "--speed", "0.6"], 1),
-    # the one disagreement left: the executable's path speed limit is hypot(vx, vy) = 0.47 m/s
-    # (command_checks.cpp, command_limits), the designer's vx = 0.36 m/s; the robot faces the way it
-    # walks (Eq. 46), so it walks a path at v_x and trails one at 0.45 m/s (RMS path error 0.78 m in
-    # 20 s of trot): the executable should take max_velocity[0] (reported, not changed here: cpp/)
-    "line between vx and hypot(vx, vy)": pytest.param(
-        ["line", "--speed", "0.45"], 1, marks=pytest.mark.xfail(
-            strict=True, reason="the executable's path speed limit is hypot(vx, vy), the designer's vx")),
+    # the robot faces the way it walks (Eq. 46): a path is walked at v_x, so the peak speed limit
+    # is max_velocity[0] for both (the executable took hypot(vx, vy) = 0.47 m/s and trailed a 0.45
+    # m/s line by 0.78 m RMS)
+    "line between vx and hypot(vx, vy)": (["line", "--speed", "0.45"], 1),
 }
 
 

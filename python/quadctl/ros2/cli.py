@@ -83,9 +83,9 @@ def run(argv: Optional[List[str]] = None) -> int:
     try:
         frames.check_prefix(args.frame_prefix)
         limits = commands.load_max_velocity(args.config or None)
-        if not (math.isfinite(args.path_speed) and 0 < args.path_speed <= math.hypot(limits[0], limits[1])):
-            raise ValueError(f"--path-speed {args.path_speed}: in (0, {math.hypot(limits[0], limits[1]):g}] m/s "
-                             "(safety.max_velocity)")
+        top = commands.command_limits(limits).max_path_speed  # the bridge's own path speed limit
+        if not (math.isfinite(args.path_speed) and 0 < args.path_speed <= top):
+            raise ValueError(f"--path-speed {args.path_speed}: in (0, {top:g}] m/s (safety.max_velocity)")
         from quadctl import robot_config
         model = urdf.load(str(robot_config.load(args.config or None).urdf_path))
     except (ValueError, urdf.UrdfError) as e:

@@ -52,7 +52,8 @@ def check_parameter(name: str, value, limits) -> str:
         if not (_number(value) and 0 < value <= MAX_RATE):
             return f"{name} {value!r}: a rate in (0, {MAX_RATE:g}] Hz"
     elif name == "path_speed":
-        top = math.hypot(limits[0], limits[1])
+        from quadctl import commands
+        top = commands.command_limits(limits).max_path_speed  # the bridge's own path speed limit
         if not (_number(value) and 0 < value <= top):
             return f"path_speed {value!r}: in (0, {top:g}] m/s (safety.max_velocity)"
     elif name == "auto_gait":
