@@ -77,6 +77,12 @@ void expose_estimation(py::module_& m) {
       .def_readwrite("still_rate", &EstimatorSettings::still_rate, "[rad/s]")
       .def_readwrite("max_velocity_std", &EstimatorSettings::max_velocity_std, "[m/s]")
       .def_readwrite("max_speed", &EstimatorSettings::max_speed, "[m/s]")
+      .def_readwrite("yaw_from_legs", &EstimatorSettings::yaw_from_legs)
+      .def_readwrite("gyro_noise", &EstimatorSettings::gyro_noise, "[rad/s per sqrt(Hz)]")
+      .def_readwrite("gyro_bias_walk", &EstimatorSettings::gyro_bias_walk, "[rad/s^2 per sqrt(Hz)]")
+      .def_readwrite("stance_heading_noise", &EstimatorSettings::stance_heading_noise, "[rad]")
+      .def_readwrite("stance_turn_noise", &EstimatorSettings::stance_turn_noise)
+      .def_readwrite("rolling_foot_position", &EstimatorSettings::rolling_foot_position)
       .def_readwrite("contact", &EstimatorSettings::contact, "ContactSettings (a copy: assign it back)")
       .def(
           "validate", [](const EstimatorSettings& s) { validate(s); },

@@ -57,6 +57,19 @@ const schema::Section<EstimatorSettings>& estimator_schema() {
           number<&E::contact, &ContactSettings::force_threshold_fraction>(
               "force_threshold_fraction", closed(0.05, 0.95), "1",
               "foot force threshold between a leg's unloaded and standing levels"),
+          schema::plain<&E::yaw_from_legs>(
+              "yaw_from_legs",
+              "ours: the gyro z bias and the yaw corrected by the stance feet while walking"),
+          number<&E::gyro_noise>("gyro_noise", closed(1e-7, 1.0), "rad/s/sqrt(Hz)",
+                                 "the gyro's white noise (yaw_from_legs)"),
+          number<&E::gyro_bias_walk>("gyro_bias_walk", closed(1e-9, 1.0), "rad/s^2/sqrt(Hz)",
+                                     "the gyro bias's random walk (yaw_from_legs)"),
+          number<&E::stance_heading_noise>("stance_heading_noise", closed(1e-6, 1.0), "rad",
+                                           "one stance interval's heading error of two feet (yaw_from_legs)"),
+          number<&E::stance_turn_noise>("stance_turn_noise", closed(0.0, 1.0), "1",
+                                        "its part per radian the trunk turns meanwhile (yaw_from_legs)"),
+          schema::plain<&E::rolling_foot_position>(
+              "rolling_foot_position", "ours: a stance foot's centre state moves as its ball rolls"),
       }};
   return section;
 }
@@ -64,13 +77,18 @@ const schema::Section<EstimatorSettings>& estimator_schema() {
 void validate(const EstimatorSettings& s) { schema::check_keys(estimator_schema(), s); }
 
 LegInertialOdometry::LegInertialOdometry(const QuadrupedModel& model, const EstimatorSettings& settings)
-    : model_(model), s_(settings), contact_(settings.contact) {
+    : model_(model),
+      s_(settings),
+      contact_(settings.contact),
+      compass_({settings.gyro_noise, settings.gyro_bias_walk, settings.stance_heading_noise,
+                settings.stance_turn_noise}) {
   validate(s_);
 }
 
 void LegInertialOdometry::reset() {
   initialised_ = false;
   contact_.reset();
+  compass_.reset();
   gyro_bias_.setZero();
   still_time_ = 0.0;
   nis_ = 1.0;
@@ -101,10 +119,12 @@ void LegInertialOdometry::initialise(const RobotState& s) {
 }
 
 void LegInertialOdometry::predict(const Eigen::Vector3d& a, const std::array<double, kNumLegs>& c,
-                                  double dt) {
-  // x+ = F x + B a: p += v dt + a dt^2 / 2, v += a dt, feet stay.
+                                  const std::array<Eigen::Vector3d, kNumLegs>& rolling, double dt) {
+  // x+ = F x + B a: p += v dt + a dt^2 / 2, v += a dt, feet stay (or roll: rolling_foot_position).
   x_.segment<3>(kP) += x_.segment<3>(kV) * dt + 0.5 * dt * dt * a;
   x_.segment<3>(kV) += a * dt;
+  if (s_.rolling_foot_position)
+    for (int leg = 0; leg < kNumLegs; ++leg) x_.segment<3>(kF + 3 * leg) += (c[leg] * dt) * rolling[leg];
   // P+ = F P F^T + Q, F = [I dt I 0; 0 I 0; 0 0 I]: rows, then columns.
   P_.block<3, kStates>(kP, 0) += dt * P_.block<3, kStates>(kV, 0);
   P_.block<kStates, 3>(0, kP) += dt * P_.block<kStates, 3>(0, kV);
@@ -163,8 +183,10 @@ void LegInertialOdometry::update(const RobotState& s, const LegContacts& contact
   const bool still = (contacts.standing || contacts.motors_off) && w.norm() < s_.still_rate;
   if (still && dt > 0.0) {  // the trunk does not turn: the gyro reads its bias (and noise)
     still_time_ += dt;
-    gyro_bias_ += (dt / std::min(still_time_, s_.gyro_bias_window)) * (s.imu.gyro - gyro_bias_);
+    const double window = std::min(still_time_, s_.gyro_bias_window);
+    gyro_bias_ += (dt / window) * (s.imu.gyro - gyro_bias_);
     w = s.imu.gyro - gyro_bias_;
+    compass_.set_bias_variance(s_.gyro_noise * s_.gyro_noise / window);  // the mean's variance
   }
   const double cp = std::cos(pitch);
   if (std::abs(cp) > 1e-3)  // Z-Y-X Euler rates: yaw' = (sin(roll) w_y + cos(roll) w_z) / cos(pitch)
@@ -173,7 +195,7 @@ void LegInertialOdometry::update(const RobotState& s, const LegContacts& contact
   const Eigen::Matrix3d R = q.toRotationMatrix();
 
   // --- the legs: foot positions and velocities relative to the trunk, in the world frame ---
-  std::array<Eigen::Vector3d, kNumLegs> foot_rel, foot_vel_rel;
+  std::array<Eigen::Vector3d, kNumLegs> foot_rel, foot_vel_rel, rolling;
   std::array<double, kNumLegs> height, speed, c;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     const LegVector qi(s.q[3 * leg], s.q[3 * leg + 1], s.q[3 * leg + 2]);
@@ -187,14 +209,26 @@ void LegInertialOdometry::update(const RobotState& s, const LegContacts& contact
     const Eigen::Vector3d w_calf = w + ws.z[0] * dqi(0) + ws.z[1] * dqi(1) + ws.z[2] * dqi(2);  // trunk frame
     const Eigen::Vector3d to_ground = R.transpose() * Eigen::Vector3d(0.0, 0.0, -s_.foot_radius);
     foot_vel_rel[leg] = R * (w.cross(ws.foot) + ws.J * dqi + w_calf.cross(to_ground));
+    rolling[leg] = -(R * w_calf.cross(to_ground));  // the centre of a ball whose ground point rests
     height[leg] = x_(kP + 2) + foot_rel[leg].z() - s_.foot_radius;
     speed[leg] = (x_.segment<3>(kV) + foot_vel_rel[leg]).norm();
   }
   contact_.update(s.foot_force, contacts, height, speed, dt, c);
+  if (s_.yaw_from_legs && dt > 0.0) {  // walking: the stance feet's heading corrects bias and yaw
+    if (still) {
+      compass_.reset();
+    } else {
+      const CompassCorrection k = compass_.update(foot_rel, rolling, c, yaw_, dt);
+      if (k.valid) {  // from the next tick on (this tick's R is the prior's)
+        gyro_bias_.z() += k.bias;
+        yaw_ += k.yaw;
+      }
+    }
+  }
 
   // --- Kalman filter: predict with the IMU, correct with each leg ---
   if (dt > 0.0) {
-    predict(R * s.imu.accelerometer + model_.gravity, c, dt);
+    predict(R * s.imu.accelerometer + model_.gravity, c, rolling, dt);
     const double rk = s_.kinematics_noise * s_.kinematics_noise;
     const double rv = s_.foot_velocity_noise * s_.foot_velocity_noise;
     const double rh = s_.foot_height_noise * s_.foot_height_noise;

@@ -3,6 +3,8 @@
 // (docs/estimation.md), plus what those lack:
 //   - gyro bias estimated whenever the trunk is still (standing or lying), and the yaw integrated
 //     from the bias-corrected gyro instead of taken from the IMU's own (drifting) attitude filter;
+//     while walking, the z bias and the yaw corrected by the stance feet (StanceCompass,
+//     yaw_from_legs);
 //   - foot contact as a probability fused from the plan, the force sensor (thresholds calibrated
 //     per leg from the run), the foot's height and its speed (ContactEstimator), which sets how
 //     much each foot's measurements are trusted;
@@ -16,7 +18,8 @@
 //                                            not move; d = -foot_radius along world z (3)
 //   f_i,z   = foot_radius                    the foot stands on flat ground at z = 0 (1)
 // with noise sigma^2 (1 + swing_noise_scale (1 - c)); the foot's process noise is inflated the
-// same way, so a swinging foot follows the leg and a stance foot holds the body. The 28 scalar
+// same way, so a swinging foot follows the leg and a stance foot holds the body (or, with
+// rolling_foot_position, moves its centre as its ball rolls: c omega_calf x r). The 28 scalar
 // measurements are applied one by one (their noise is diagonal: exact, no 28x28 inverse).
 // Orientation: roll and pitch of the IMU's quaternion (its filter sees gravity), yaw our own.
 //
@@ -30,6 +33,7 @@
 #include "common/settings_schema.hpp"
 #include "core/leg_model.hpp"
 #include "estimation/contact_estimator.hpp"
+#include "estimation/stance_compass.hpp"
 #include "estimation/state_estimator.hpp"
 
 namespace quadctl {
@@ -49,6 +53,16 @@ struct EstimatorSettings {
   double max_velocity_std = kNaN;     // [m/s] velocity uncertainty beyond which it is not valid
   double max_speed = kNaN;            // [m/s] estimated speed beyond which it is not valid
   ContactSettings contact;            // force_threshold_fraction is a config key, the rest fixed
+  // Ours (issue 29): while walking, the gyro's z bias and the yaw corrected by the stance feet
+  // (StanceCompass); false = the yaw integrated with the still-time bias alone.
+  bool yaw_from_legs = false;
+  double gyro_noise = kNaN;            // [rad/s per sqrt(Hz)] the gyro's white noise
+  double gyro_bias_walk = kNaN;        // [rad/s^2 per sqrt(Hz)] its bias random walk
+  double stance_heading_noise = kNaN;  // [rad] one stance interval's heading error (slip)
+  double stance_turn_noise = kNaN;     // [1] its part per radian turned meanwhile (feet scrub)
+  // Ours (issue 29): a stance foot's centre state moves as its ball rolls (omega_calf x r), in
+  // the prediction; false = held still.
+  bool rolling_foot_position = false;
 };
 // The config's estimator section, one row per key (common/settings_schema.hpp).
 const schema::Section<EstimatorSettings>& estimator_schema();
@@ -72,6 +86,7 @@ class LegInertialOdometry final : public StateEstimator {
   const StateVector& state() const { return x_; }
   const Covariance& covariance() const { return P_; }
   const ContactEstimator& contacts() const { return contact_; }
+  const StanceCompass& compass() const { return compass_; }
   double still_time() const { return still_time_; }  // [s] of gyro-bias averaging so far
   // Mean normalised innovation squared of the stance velocity measurements (about 1 when the
   // noise figures are right), low-passed over ~0.5 s.
@@ -79,13 +94,16 @@ class LegInertialOdometry final : public StateEstimator {
 
  private:
   void initialise(const RobotState& s);
-  void predict(const Eigen::Vector3d& a_world, const std::array<double, kNumLegs>& c, double dt);
+  // rolling: each foot centre's own world velocity as its ball rolls (rolling_foot_position)
+  void predict(const Eigen::Vector3d& a_world, const std::array<double, kNumLegs>& c,
+               const std::array<Eigen::Vector3d, kNumLegs>& rolling, double dt);
   // h x = x_i - x_j (j < 0: x_i); returns the innovation squared over (H P H^T + r_check)
   double scalar_update(int i, int j, double z, double r, double r_check);
 
   const QuadrupedModel& model_;
   EstimatorSettings s_;
   ContactEstimator contact_;
+  StanceCompass compass_;
   bool initialised_ = false;
   StateVector x_ = StateVector::Zero();
   Covariance P_ = Covariance::Zero();

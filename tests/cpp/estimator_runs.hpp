@@ -33,14 +33,16 @@ struct EstimatorRun {
 };
 
 struct EstimatorFigures {
-  double distance = 0.0;                      // [m] walked (ground truth, planar)
-  double start_error = 0.0;                   // [m] planar |p_est - p_true| when the measured part starts
-  double final_drift = 0.0;                   // [m] planar growth of p_est - p_true over the measured part
-  double drift_percent = 0.0;                 // of the distance
-  double max_position_error = 0.0;            // [m] planar
-  double final_yaw_error = 0.0;               // [rad]
-  double max_yaw_error = 0.0;                 // [rad]
-  double rms_velocity_error = 0.0;            // [m/s] planar
+  double distance = 0.0;            // [m] walked (ground truth, planar)
+  double start_error = 0.0;         // [m] planar |p_est - p_true| when the measured part starts
+  double final_drift = 0.0;         // [m] planar growth of p_est - p_true over the measured part
+  double drift_percent = 0.0;       // of the distance
+  double drift_along = 0.0;         // [m] the drift's part along the walk's net displacement (+: ahead)
+  double drift_cross = 0.0;         // [m] its part across (+: to the left)
+  double max_position_error = 0.0;  // [m] planar
+  double final_yaw_error = 0.0;     // [rad]
+  double max_yaw_error = 0.0;       // [rad]
+  double rms_velocity_error = 0.0;  // [m/s] planar
   double mean_velocity_error[3] = {0, 0, 0};  // [m/s] bias
   double path_rms_error = 0.0;                // [m] path follower: reference vs the true robot frame
   double invalid_time = 0.0;                  // [s] the estimate was not valid
@@ -85,7 +87,7 @@ inline EstimatorFigures run_estimator(const EstimatorRun& run) {
   double sum_v2 = 0.0, sum_p2 = 0.0;
   long n_v = 0, n_p = 0;
   Eigen::Vector3d sum_v = Eigen::Vector3d::Zero();
-  Eigen::Vector2d last_xy(0.0, 0.0), error0(0.0, 0.0);
+  Eigen::Vector2d last_xy(0.0, 0.0), error0(0.0, 0.0), first_xy(0.0, 0.0), last_err(0.0, 0.0);
   bool have_last = false;
   const long ticks = std::lround(t_end / dt);
   for (long k = 0; k <= ticks; ++k) {
@@ -124,7 +126,9 @@ inline EstimatorFigures run_estimator(const EstimatorRun& run) {
         error0 = err;
         f.start_error = err.norm();
       }
-      const double perr = (err - error0).norm();
+      if (n_v == 1) first_xy = xy;
+      last_err = err - error0;
+      const double perr = last_err.norm();
       f.max_position_error = std::max(f.max_position_error, perr);
       double r, p, yaw_true;
       roll_pitch_yaw(state.base_orientation, r, p, yaw_true);
@@ -150,15 +154,22 @@ inline EstimatorFigures run_estimator(const EstimatorRun& run) {
   for (int k = 0; k < 3; ++k) f.mean_velocity_error[k] = n_v ? sum_v[k] / n_v : 0.0;
   f.path_rms_error = n_p ? std::sqrt(sum_p2 / n_p) : 0.0;
   f.drift_percent = f.distance > 0.0 ? 100.0 * f.final_drift / f.distance : 0.0;
-  std::printf("[estimator] %-24s distance %6.2f m  start err %.3f m  drift %.3f m (%.2f %%)  max pos err "
+  const Eigen::Vector2d net = last_xy - first_xy;
+  if (net.norm() > 1e-6) {
+    const Eigen::Vector2d along = net.normalized();
+    f.drift_along = last_err.dot(along);
+    f.drift_cross = along.x() * last_err.y() - along.y() * last_err.x();
+  }
+  std::printf("[estimator] %-24s distance %6.2f m  start err %.3f m  drift %.3f m (%.2f %%; along %+.3f, "
+              "across %+.3f)  max pos err "
               "%.3f m  yaw err %+.2f deg (max "
               "%.2f)  RMS v err %.4f m/s  v bias (%+.4f %+.4f %+.4f)  path RMS %.4f m  z err %+.4f  invalid "
               "%.2f s  max NIS %.1f%s\n",
-              run.name.c_str(), f.distance, f.start_error, f.final_drift, f.drift_percent,
-              f.max_position_error, f.final_yaw_error * 180 / M_PI, f.max_yaw_error * 180 / M_PI,
-              f.rms_velocity_error, f.mean_velocity_error[0], f.mean_velocity_error[1],
-              f.mean_velocity_error[2], f.path_rms_error, f.height_error, f.invalid_time, f.max_nis,
-              f.fell ? "  FELL" : "");
+              run.name.c_str(), f.distance, f.start_error, f.final_drift, f.drift_percent, f.drift_along,
+              f.drift_cross, f.max_position_error, f.final_yaw_error * 180 / M_PI,
+              f.max_yaw_error * 180 / M_PI, f.rms_velocity_error, f.mean_velocity_error[0],
+              f.mean_velocity_error[1], f.mean_velocity_error[2], f.path_rms_error, f.height_error,
+              f.invalid_time, f.max_nis, f.fell ? "  FELL" : "");
   std::fflush(stdout);
   return f;
 }

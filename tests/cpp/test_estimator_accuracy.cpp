@@ -54,6 +54,35 @@ TEST(EstimatorTable, DISABLED_StraightTrotAndWalk) {
   }
 }
 
+// Issue 29's straight run: the trot at 0.2 m/s for 60 s, where the heading's drift (the gyro-z
+// bias left after the stand) and the along-track scale show.
+// Issue 29's straight run, the trot at 0.2 m/s for 60 s, and the walk beside it: the ablation of
+// the two estimator switches (estimator.yaw_from_legs, estimator.rolling_foot_position), each
+// alone, both, neither (docs/estimation.md, "Issue 29").
+TEST(EstimatorTable, DISABLED_Straight60sAblation) {
+  for (int variant = 0; variant < 8; ++variant) {
+    const bool yaw = variant & 1, rolling = variant & 2, walk = variant & 4;
+    EstimatorRun r;
+    char name[64];
+    std::snprintf(name, sizeof name, "%s 60 s yaw %s roll %s", walk ? "walk" : "trot", yaw ? "on" : "off",
+                  rolling ? "on" : "off");
+    r.name = name;
+    r.gait = walk ? GaitType::StaticWalk : GaitType::Trot;
+    r.duration = 60.0;
+    r.configure = [=](QuadctlConfig& c) {
+      c.controller.estimator.yaw_from_legs = yaw;
+      c.controller.estimator.rolling_foot_position = rolling;
+    };
+    const auto f = run_estimator(r);
+    EXPECT_FALSE(f.fell);
+    EXPECT_GT(f.distance, 11.0);
+    EXPECT_LT(f.drift_percent, 2.0);
+    if (yaw) EXPECT_LT(std::abs(f.final_yaw_error), 0.6 * M_PI / 180);  // off: 0.57 deg
+    if (yaw && rolling && !walk) EXPECT_LT(f.drift_percent, 1.0);       // issue 29's goal
+    EXPECT_EQ(f.invalid_time, 0.0);
+  }
+}
+
 TEST(EstimatorAccuracy, LemniscateBothGaits) {
   for (GaitType g : {GaitType::Trot, GaitType::StaticWalk}) {
     const auto f = run_estimator(lemniscate(g == GaitType::Trot ? "lemniscate trot" : "lemniscate walk", g));

@@ -61,6 +61,44 @@ TEST(LegInertialOdometry, StandingStillFindsTheGyroBiasAndHoldsThePose) {
   for (double p : e.contact_probability) EXPECT_GT(p, 0.9);
 }
 
+// Issue 29 (estimator.yaw_from_legs): the gyro's z bias moves after the still time (0.005 ->
+// 0.008 rad/s) while the robot "walks" in place, its diagonal pairs taking turns in stance every
+// 0.4 s (the other pair unloaded, planned in swing). The feet do not turn, so the stance compass
+// holds the yaw and finds the new bias; without it the yaw drifts at the bias left (0.06 rad in 20 s).
+TEST(LegInertialOdometry, StanceFeetHoldTheYawWhenTheGyroBiasMoves) {
+  for (bool from_legs : {false, true}) {
+    EstimatorSettings st = settings();
+    st.yaw_from_legs = from_legs;
+    st.gyro_bias_walk = 1e-3;  // a gyro whose bias may well move this much (the Go1's: 2e-5)
+    LegInertialOdometry est(test::model(), st);
+    RobotState s = standing_state(Eigen::Vector3d(0.0, 0.0, 0.005), 0.4);
+    LegContacts c = standing_contacts();
+    BodyEstimate e;
+    long k = 0;
+    for (; k < 5000; ++k) est.update(s, c, k == 0 ? 0.0 : 0.001, e);  // still: the bias 0.005
+    s.imu.gyro.z() = 0.008;
+    c.standing = false;
+    for (int n = 0; n < 20000; ++n, ++k) {
+      const bool a = (n / 400) % 2 == 0;  // FR + RL down, else FL + RR
+      for (int leg = 0; leg < kNumLegs; ++leg) {
+        const bool down = (leg == FR || leg == RL) == a;
+        c.planned_weight[leg] = down ? 1.0 : 0.0;
+        s.foot_force[leg] = down ? 300.0 : 0.0;
+      }
+      est.update(s, c, 0.001, e);
+    }
+    ASSERT_TRUE(e.valid) << estimate_status_name(e.status);
+    if (from_legs) {
+      EXPECT_GT(est.compass().intervals(), 40);
+      EXPECT_NEAR(e.yaw, 0.4, 0.005);
+      EXPECT_NEAR(e.gyro_bias.z(), 0.008, 0.0005);
+    } else {
+      EXPECT_NEAR(e.yaw, 0.4 + 0.003 * 20.0, 0.005);  // the bias left, integrated
+      EXPECT_NEAR(e.gyro_bias.z(), 0.005, 1e-9);
+    }
+  }
+}
+
 TEST(LegInertialOdometry, EachReasonForAnInvalidEstimate) {
   const RobotState still = standing_state();
   const LegContacts c = standing_contacts();
