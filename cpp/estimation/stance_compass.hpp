@@ -9,9 +9,9 @@
 // look like a bias of 1.5 % of the turn rate).
 //
 // One diagonal pair at a time (FR-RL or FL-RR, the wider when the compass is idle), so that pairs
-// overlapping in time do not correct the same yaw twice (the other pairs made the walk worse). Feet "in stance" have a contact
-// probability >= kContact; the foot centres are taken less their rolling since the interval
-// started (a stance foot's centre moves at omega_calf x r as the ball rolls).
+// overlapping in time do not correct the same yaw twice (the other pairs made the walk worse). Feet "in
+// stance" have a contact probability >= kContact; the foot centres are taken less their rolling since the
+// interval started (a stance foot's centre moves at omega_calf x r as the ball rolls).
 //
 // Fixed size, no allocation, nothing throws.
 #pragma once
