@@ -118,6 +118,20 @@ estimator:                       # ours: LegInertialOdometry (docs/estimation.md
   max_velocity_std: 0.5          # [m/s] velocity uncertainty beyond which the estimate is not valid
   max_speed: 3.0                 # [m/s] estimated speed beyond which the estimate is not valid
   force_threshold_fraction: 0.35 # foot force threshold between a leg's unloaded and standing levels
+  # Ours (issue 29): while walking, the gyro's z bias and the yaw corrected by the stance feet
+  # (two feet down do not turn: the heading of the line between them shows the yaw error).
+  # false = the yaw integrated with the still-time bias alone. On by measurement (go1 sensors,
+  # 60 s trot at 0.2 m/s: yaw error 0.57 -> 0.06 deg; the walk and the lemniscates no worse).
+  # docs/estimation.md item 6.
+  yaw_from_legs: true
+  gyro_noise: 2.4e-4             # [rad/s per sqrt(Hz)] the gyro's white noise
+  gyro_bias_walk: 2.0e-5         # [rad/s^2 per sqrt(Hz)] the gyro bias's random walk
+  stance_heading_noise: 1.0e-4   # [rad] one stance interval's heading error of two feet (slip)
+  stance_turn_noise: 0.02        # [1] its part per radian the trunk turns meanwhile (feet scrub)
+  # Ours (issue 29): a stance foot's centre state moves as its ball rolls (omega_calf x r), as
+  # item 1 does for the velocity; false = held still. Off by measurement: the trot's 60 s drift
+  # 1.09 -> 0.33 %, but the walk's 0.45 -> 1.35 % (it then reads ahead). docs/estimation.md item 7.
+  rolling_foot_position: false
 
 path:
   type: waypoints
