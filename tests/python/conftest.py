@@ -43,3 +43,13 @@ def rng():
 @pytest.fixture(scope="session")
 def repo():
     return REPO
+
+
+@pytest.fixture(scope="module")
+def netns():
+    """quadctl.netns, once a private network namespace is known to work here (every test that runs
+    the Go1 backends, the emulator or LCM multicast runs in one: DESIGN.md's network rules)."""
+    from quadctl import netns
+    ok, why = netns.available()
+    assert ok, f"cannot make a private network namespace: {why}"
+    return netns

@@ -38,14 +38,6 @@ def sdk_ok():
     assert EXE.is_file(), "build/quadctl missing: build the project first"
 
 
-@pytest.fixture(scope="module")
-def netns():
-    from quadctl import netns
-    ok, why = netns.available()
-    assert ok, f"cannot make a private network namespace: {why}"
-    return netns
-
-
 def read_jsonl(path):
     with open(path) as f:
         return [json.loads(line) for line in f if line.strip()]

@@ -38,14 +38,6 @@ PATH = ["--set", "controller.velocity_source=path"]
 RELAXED = ["--link-timeout", "0.5", "--state-timeout", "0.6"]
 
 
-@pytest.fixture(scope="module")
-def netns():
-    from quadctl import netns
-    ok, why = netns.available()
-    assert ok, f"cannot make a private network namespace: {why}"
-    return netns
-
-
 # The emulator's ground truth, every 10th physics tick: time, trunk x, y and yaw.
 TRUTH_RECORDER = """
 import json, math, select, sys, lcm

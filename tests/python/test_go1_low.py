@@ -36,14 +36,6 @@ DAMPING, SERVO = 0x00, 0x0A
 RELAXED_LINK = ["--link-timeout", "0.1", "--set", "safety.max_stale_ticks=150"]
 
 
-@pytest.fixture(scope="module")
-def netns():
-    from quadctl import netns
-    ok, why = netns.available()
-    assert ok, f"cannot make a private network namespace: {why}"
-    return netns
-
-
 class Run:
     """One go1-low run against one emulator, and what both left behind."""
 

@@ -20,14 +20,6 @@ PYTHON = sys.executable
 ENV = tool_env()
 
 
-@pytest.fixture(scope="module")
-def netns():
-    from quadctl import netns
-    ok, why = netns.available()
-    assert ok, f"cannot make a private network namespace: {why}"
-    return netns
-
-
 @pytest.fixture(scope="module", autouse=True)
 def generated_types():
     r = subprocess.run([PYTHON, "-c", "from quadctl.msgs.quadctl_lcm import velocity_command_t"],

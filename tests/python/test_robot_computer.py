@@ -21,14 +21,6 @@ ROBOT_BUILD = REPO / "build-robot"
 ENV = tool_env(QUADCTL_TEST=1)
 
 
-@pytest.fixture(scope="module")
-def netns():
-    from quadctl import netns
-    ok, why = netns.available()
-    assert ok, f"cannot make a private network namespace: {why}"
-    return netns
-
-
 def doctor_lines(stdout):
     """{check name: (ok, detail)} of quadctl doctor's output."""
     out = {}
