@@ -522,12 +522,22 @@ def bad_input_results(run, tmp_path_factory):
     return results
 
 
-@pytest.mark.parametrize("kind", BAD_INPUTS)
-@pytest.mark.parametrize("slot", SLOTS)
+def applies(kind, slot_kind):
+    """Whether a kind of bad file is one for a slot (_make_bad makes it): the log kinds only for
+    logs; a size limit, a huge value and deep nesting only for what is read whole."""
+    if kind.startswith("log_"):
+        return slot_kind == "log"
+    if kind in ("too_big", "deep"):
+        return slot_kind != "log"
+    if kind == "huge_value":
+        return HUGE_VALUE[slot_kind] is not None
+    return True
+
+
+@pytest.mark.parametrize("slot, kind", [(s, k) for s in SLOTS for k in BAD_INPUTS if applies(k, SLOTS[s][1])])
 def test_a_bad_input_file_is_one_line_and_exit_2(slot, kind, bad_input_results):
     res = bad_input_results(slot)
-    if kind not in res:
-        pytest.skip(f"{kind} does not apply to a {SLOTS[slot][1]} file")
+    assert kind in res, f"{kind} was not made for a {SLOTS[slot][1]} file"
     rc, err = res[kind]
     lines = err.strip().splitlines()
     assert rc == 2 and len(lines) == 1 and "Traceback" not in err, f"exit {rc}:\n{err[-3000:]}"
