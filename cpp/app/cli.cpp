@@ -158,6 +158,7 @@ int parse(CLI::App& app, int argc, char** argv) {
     for (const std::string& extra : sub->remaining())
       if (const std::string home = home_of(app, *sub, extra); !home.empty()) what = home;
   }
+  what = shortened(what);
   std::fprintf(stderr, "%s: %s\n(%s --help for the options)\n", command.c_str(), what.c_str(),
                command.c_str());
   return 2;
@@ -167,7 +168,7 @@ int run_command(const std::function<int()>& body) {
   try {
     return body();
   } catch (const std::exception& e) {  // UsageError or a start-up failure: nothing ran
-    std::fprintf(stderr, "quadctl: %s\n", e.what());
+    std::fprintf(stderr, "quadctl: %s\n", shortened(e.what()).c_str());
     return 2;
   }
 }

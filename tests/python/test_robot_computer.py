@@ -10,6 +10,7 @@ import pathlib
 import shutil
 import signal
 import subprocess
+import tempfile
 import time
 
 import pytest
@@ -78,6 +79,16 @@ def as_nobody(argv, limits="", caps=()):
 REAL_TIME_CHECKS = ("rtprio limit", "memlock limit", "SCHED_FIFO", "mlockall")
 
 
+def readable_config():
+    """A copy of models/go1 that the user nobody can read (the clone may be in root's home, or made
+    with a strict umask): its quadctl.yaml."""
+    d = pathlib.Path(tempfile.mkdtemp(prefix="quadctl-nobody-", dir="/tmp"))
+    shutil.copytree(REPO / "models" / "go1", d / "go1")
+    for p in [d, d / "go1", *(d / "go1").iterdir()]:
+        p.chmod(0o755 if p.is_dir() else 0o644)
+    return d / "go1" / "quadctl.yaml"
+
+
 def test_doctor_and_rt_priority_as_a_user_without_and_with_the_set_up():
     """Real time without root: nobody with Debian's default limits (rtprio 0, memlock 8 MiB) fails
     the limits, SCHED_FIFO and mlockall, each with its fix, and `--rt-priority` refuses naming the
@@ -91,7 +102,9 @@ def test_doctor_and_rt_priority_as_a_user_without_and_with_the_set_up():
     assert "RLIMIT_RTPRIO 0, wanted 80" in lines["rtprio limit"][1]
     assert "fix: add 'USER - rtprio 98'" in r.stdout and "fix: add 'USER - memlock unlimited'" in r.stdout
     assert r.returncode == 1
-    sim = [QUADCTL, "sim", "--realtime", "--no-lcm", "--quiet", "--duration", "0.5", "--rt-priority", "80"]
+    config = readable_config()
+    sim = [QUADCTL, "sim", "--realtime", "--no-lcm", "--quiet", "--duration", "0.5", "--rt-priority", "80",
+           "--config", str(config)]
     r = as_nobody(sim, limits="ulimit -r 0 && ulimit -l 8192 &&")
     assert r.returncode == 2 and "mlockall failed" in r.stderr and "quadctl doctor" in r.stderr, r.stderr
     r = as_nobody([QUADCTL, "doctor", "--rt-priority", "80"], caps=("sys_nice", "ipc_lock"))
@@ -100,6 +113,7 @@ def test_doctor_and_rt_priority_as_a_user_without_and_with_the_set_up():
         assert lines[name][0] is True, (name, r.stdout + r.stderr)
     r = as_nobody(sim, caps=("sys_nice", "ipc_lock"))
     assert r.returncode == 0, r.stderr
+    shutil.rmtree(config.parent.parent)
     raise_limits = subprocess.run(["sh", "-c", "ulimit -r 98 && ulimit -l unlimited"], capture_output=True)
     if raise_limits.returncode == 0:  # else root here lacks CAP_SYS_RESOURCE (a container)
         r = as_nobody([QUADCTL, "doctor", "--rt-priority", "80"], limits="ulimit -r 98 && ulimit -l unlimited &&")
@@ -176,6 +190,9 @@ BUILDS = [pytest.param(REPO / "build", id="full"), pytest.param(ROBOT_BUILD, id=
 def installed(build, prefix):
     if not (build / "quadctl").exists():
         pytest.skip(f"{build.name}/ not built (tools/robot-build.sh builds the robot build; CI runs it)")
+    if build == ROBOT_BUILD:  # not built by the set-up: bring it up to date with the sources first
+        subprocess.run(["cmake", "--build", str(build), "-j2", "--target", "quadctl"], check=True,
+                       capture_output=True, timeout=1200)
     subprocess.run(["cmake", "--install", str(build), "--prefix", str(prefix), "--component", "quadctl"],
                    check=True, capture_output=True, timeout=120)
     return prefix / "bin" / "quadctl"

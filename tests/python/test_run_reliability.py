@@ -125,8 +125,8 @@ def test_the_counters_match_the_file_after_a_full_disk(tmp_path):
     script = (f"mount -t tmpfs -o size=2m none {mnt} && {QUADCTL} sim --no-lcm --quiet --duration 5 "
               f"--log {mnt}/a.lcm --summary {summary}; rc=$?; cp {mnt}/a.lcm {copy}; exit $rc")
     r = subprocess.run(["unshare", "-m", "sh", "-c", script], env=ENV, capture_output=True, text=True, timeout=120)
-    if "mount" in r.stderr and not summary.exists():
-        pytest.skip(f"cannot mount a tmpfs here: {r.stderr.strip()}")
+    if not summary.exists() and ("mount" in r.stderr or "unshare" in r.stderr):  # a chroot, a container
+        pytest.skip(f"cannot mount a tmpfs in a private mount namespace here: {r.stderr.strip()}")
     assert r.returncode == 1 and "No space left on device" in r.stderr, r.stderr
     s = json.loads(summary.read_text())
     events = sum(1 for _ in lcm.EventLog(str(copy), "r"))
@@ -217,11 +217,14 @@ def test_input_files_have_a_size_limit(tmp_path):
 
 
 def test_error_messages_quote_at_most_about_100_characters():
-    long = "9" * 5000
-    for argv in (["--duration", long + "x"], ["--set", f"gait.step_height={long}x"]):
+    long, word = "9" * 5000, "k" * 5000
+    for argv in (["--duration", long + "x"], ["--set", f"gait.step_height={long}x"], ["--set", f"{word}=1"],
+                 ["--gait", word], ["--set", f"gait.type={word}"], ["--at", f"1:{word}"], ["--config", word]):
         r = run([*SIM, *argv], timeout=60)
         assert r.returncode == 2, r.stderr
         assert len(r.stderr) < 400 and "characters)" in r.stderr, r.stderr[:500]
+    r = run([QUADCTL, word], timeout=60)  # an unknown command
+    assert r.returncode == 2 and len(r.stderr) < 400 and "characters)" in r.stderr, r.stderr[:500]
 
 
 # ---- honest summaries ---------------------------------------------------------------------------------
