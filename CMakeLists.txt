@@ -193,6 +193,9 @@ if(TARGET quadctl_backends AND TARGET quadctl_comm)
                                            quadctl_source_dir CLI11::CLI11 nlohmann_json::nlohmann_json)
   add_executable(quadctl ${CMAKE_SOURCE_DIR}/cpp/app/main.cpp)
   target_link_libraries(quadctl PRIVATE quadctl_allocation_counter quadctl_run)
+  # a log's robot states through the controller step alone, compared bit for bit (tools/cross-arm64.sh)
+  add_executable(replay_controller ${CMAKE_SOURCE_DIR}/tools/replay_controller.cpp)
+  target_link_libraries(replay_controller PRIVATE quadctl_allocation_counter quadctl_run)
 endif()
 
 # --- Python module quadctl._core, written next to the package sources -------------------------

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Formatting and lint, as CI checks them (first, .ci/run): a slip shows in seconds.
 #   clang-format (.clang-format; Debian 12's clang-format 14), one call over the C++ in cpp/,
-#   tests/cpp/, tests/fuzz/ and tools/bench/: a file that clang-format would change is an error;
+#   tests/cpp/, tests/fuzz/ and tools/ (bench/, replay_controller.cpp): a file that clang-format
+#   would change is an error;
 #   ruff (pyproject.toml, [tool.ruff]; pinned in tools/requirements-lint.txt) over python/, tests/
 #   and tools/.
 # Sets up only what it needs (clang-format from Debian, ruff in .venv/), not the build. Exit status
@@ -24,7 +25,7 @@ apt_ensure clang-format  # 14 on Debian 12: the version .clang-format is for
 venv_ensure
 pip_requirements tools/requirements-lint.txt
 
-mapfile -t cxx < <(find cpp tests/cpp tests/fuzz tools/bench -name '*.cpp' -o -name '*.hpp' | LC_ALL=C sort)
+mapfile -t cxx < <(find cpp tests/cpp tests/fuzz tools -name '*.cpp' -o -name '*.hpp' | LC_ALL=C sort)
 status=0
 echo "[lint] clang-format ($(clang-format --version | grep -o 'version [0-9.]*')): ${#cxx[@]} C++ files"
 if [ "$fix" = 1 ]; then
