@@ -5,11 +5,13 @@
 //   quadctl go1-high     the real Go1 at the high level: its own gait, our body controller
 //   quadctl emulate-go1  the Go1's motor board (or sport mode) on UDP, emulated in MuJoCo
 //   quadctl config       a config file checked, or every key of the schema described (--describe)
+//   quadctl doctor       this computer checked for a real-time run on the robot
 // A command's run: app/run_controller.hpp (start-up, the loop, the summary).
 #include <CLI/CLI.hpp>
 
 #include "app/cli.hpp"
 #include "app/commands/commands.hpp"
+#include "app/run_controller.hpp"
 
 namespace {
 
@@ -24,12 +26,13 @@ struct Command {
 
 constexpr Command kCommands[] = {
     {quadctl::add_sim_command},         {quadctl::add_go1_low_command}, {quadctl::add_go1_high_command},
-    {quadctl::add_emulate_go1_command}, {quadctl::add_config_command},
+    {quadctl::add_emulate_go1_command}, {quadctl::add_config_command},  {quadctl::add_doctor_command},
 };
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  quadctl::stop_on_signals();  // from the first instruction: a signal during start-up stops cleanly
   CLI::App app(kAbout, "quadctl");
   app.require_subcommand(1);
   app.formatter(quadctl::help_formatter());

@@ -1,7 +1,6 @@
 #include "app/run_controller.hpp"
 
-#include <sched.h>
-#include <sys/mman.h>
+#include <pthread.h>
 
 #include <cerrno>
 #include <chrono>
@@ -14,6 +13,7 @@
 #include <thread>
 
 #include "app/cli.hpp"
+#include "app/real_time.hpp"
 #include "comm/instances.hpp"
 #include "control/command_checks.hpp"
 
@@ -21,7 +21,12 @@ namespace quadctl {
 
 namespace {
 
-void on_signal(int) { stop_flag().store(true); }
+std::atomic<int> g_stop_signal{0};
+
+void on_signal(int s) {
+  g_stop_signal.store(s);
+  stop_flag().store(true);
+}
 
 // Creates the folders of --log and --summary; fails now, not after the run, when the summary
 // cannot be written (and leaves an earlier summary alone).
@@ -107,22 +112,12 @@ const char* velocity_source_text(VelocitySource v) {
   return "?";
 }
 
-// No page faults and no preemption by ordinary threads; before any thread starts (a refusal must
-// end start-up cleanly).
-void enter_real_time(int priority) {
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    throw std::runtime_error(std::string("--rt-priority: mlockall failed: ") + std::strerror(errno));
-  sched_param sp{};
-  sp.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-    throw std::runtime_error(std::string("--rt-priority: SCHED_FIFO refused: ") + std::strerror(errno));
-}
-
 // The progress line, printed by its own thread from a few atomics: no I/O on the loop.
 class ProgressPrinter {
  public:
   explicit ProgressPrinter(const ControlLoopProgress& progress) : progress_(progress) {
     thread_ = std::thread([this] {
+      pthread_setname_np(pthread_self(), "progress");
       double printed = 0.0;
       while (!done_.load()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -155,10 +150,17 @@ std::atomic<bool>& stop_flag() {
   return stop;
 }
 
+int stop_signal() { return g_stop_signal.load(); }
+
 void stop_on_signals() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGHUP, on_signal);  // the terminal closed: stop the same way (damping, log, summary)
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  // Whatever the process inherited (a background job of a shell starts with SIGINT ignored): a
+  // user's Ctrl-C, kill and a closed terminal (SIGHUP) stop the same way (damping, log, summary).
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
 }
 
 QuadctlConfig load_run_config(const RunOptions& o) {
@@ -234,6 +236,7 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   prepare_outputs(o);
   const LcmBridgeOptions lo = bridge_options(o, config, dt);
   if (const int refused = check_other_instances(o, lo.url)) return refused;
+  if (o.cpu >= 0) keep_threads_off_cpu(o.cpu);  // the LCM and log threads, started next, inherit it
   LcmBridge bridge(lo);
   bridge.start();
 
@@ -242,17 +245,19 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   loop_options.max_ticks = o.duration > 0 ? static_cast<long>(std::llround(o.duration / dt)) : -1;
   loop_options.schedule = o.schedule;
   loop_options.pushes = o.pushes;
-  stop_on_signals();
   if (!o.quiet)
     std::fprintf(stderr, "quadctl %s: instance %lld, %s, %s, start %s from %s, %s%s\n", o.command.c_str(),
                  static_cast<long long>(o.instance_id), gait_name(config.controller.gait.type),
                  velocity_source_text(settings.modes.velocity_source), o.start.c_str(),
                  stack.start_pose().c_str(), o.realtime ? "real time" : "as fast as possible",
                  o.suspended ? ", suspended" : "");
-  if (o.realtime && o.rt_priority > 0) enter_real_time(o.rt_priority);
   ControlLoopProgress progress;
   std::unique_ptr<ProgressPrinter> printer;
   if (!o.quiet) printer = std::make_unique<ProgressPrinter>(progress);
+  // This thread runs the loop: pinned and real-time last, so that no thread started here inherits
+  // either (the progress printer stays an ordinary thread off the loop's CPU).
+  if (o.cpu >= 0) pin_this_thread(o.cpu);
+  if (o.realtime && o.rt_priority > 0) enter_real_time(o.rt_priority);
   // ---- the loop --------------------------------------------------------------------------------
   const int exit_code = stack.run(bridge, loop_options, stop_flag(), &progress);
   printer.reset();
@@ -274,6 +279,11 @@ int run_controller(const RunOptions& o, const QuadctlConfig& config, const Contr
   stack.add_to_summary(summary);
   print_summary(summary);
   int rc = exit_code;
+  if (stop_flag().load() && stack.stats().ticks == 0) {  // a signal during start-up
+    std::fprintf(stderr, "quadctl %s: stopped by signal %d during start-up, before the first tick\n",
+                 o.command.c_str(), stop_signal());
+    rc = 128 + stop_signal();
+  }
   if (!o.summary.empty() && !write_summary_file(o.summary, summary)) {
     std::fprintf(stderr, "quadctl: cannot write the summary '%s': %s\n", o.summary.c_str(),
                  std::strerror(errno));

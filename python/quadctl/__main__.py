@@ -1,8 +1,9 @@
 """quadctl tools: python -m quadctl <tool> [options]; python -m quadctl <tool> --help."""
 import importlib
 import importlib.util
-import signal
 import sys
+
+from quadctl.tool_signals import stop_on_ctrl_c
 
 # name -> (module, one line). Only tools whose module is present are offered.
 TOOLS = {
@@ -18,6 +19,7 @@ TOOLS = {
     "replay-estimator": ("quadctl.estimator_replay",
                          "replay a log through the state estimator and compare with the logged estimate"),
     "export": ("quadctl.mcap_export", "an LCM log as an MCAP file for Foxglove (every channel, 3D transforms, log)"),
+    "ros2": ("quadctl.ros2", "ROS 2 bridge: cmd_vel, mode services and paths in; odom, joint states, IMU, status out"),
 }
 
 
@@ -38,7 +40,7 @@ def main(argv=None) -> int:
         return 0
     # Ctrl-C stops every tool, whatever SIGINT disposition it was started with: a shell starts a
     # background job's commands with SIGINT ignored, and Python then leaves it ignored.
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    stop_on_ctrl_c()
     module = importlib.import_module(tools[argv[0]][0])
     return module.run(argv[1:])
 
