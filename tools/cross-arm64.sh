@@ -12,7 +12,8 @@
 #             x86 side of the replay
 #   build     build-arm64/: the full build without the Python module and the benchmarks, with
 #             cmake/toolchain-aarch64-linux-gnu.cmake (lcm-gen is the host's); build-arm64-robot/:
-#             the robot build (-DQUADCTL_SIMULATION=OFF), when the source tree has it
+#             the robot build (-DQUADCTL_SIMULATION=OFF: what runs on the robot's Jetson), checked
+#             to need no MuJoCo and to refuse `quadctl sim` (exit 2)
 #   tests     the C++ tests through ctest, each under qemu-aarch64-static (the toolchain's
 #             CMAKE_CROSSCOMPILING_EMULATOR), QUADCTL_JOBS at a time: all of them (the codec, the
 #             safety layers, the mode machine, the controller, the estimator, the no-allocation
@@ -21,8 +22,12 @@
 #             simulation-side fixtures that never run on a robot (test_go1_sport_mode_stand_in,
 #             the emulator's high level, 4 min; test_go1_sensor_model, the simulated sensors,
 #             1.5 min); the exhaustive safety-edge sweeps in one loaded mode (trot), as
-#             tools/sanitizers.sh does. --all-tests: every test, in full (about 10 min)
-#   lockstep  the arm64 quadctl go1-low under qemu against the x86 quadctl emulate-go1 --lockstep, in a
+#             tools/sanitizers.sh does. --all-tests: every test, in full (about 10 min). Then the
+#             robot build's own tests (those without MuJoCo; its ctest), but the three that are the
+#             full build's sources again and take a minute or more (test_controller,
+#             test_controller_safety, test_go1_sensor_model): those ran in the full build
+#   lockstep  the arm64 quadctl go1-low (the robot build's) under qemu against the x86 quadctl
+#             emulate-go1 --lockstep, in a
 #             private network namespace, on 127.0.0.1 only: stand up, trot 10 s at 0.2 m/s, lie down;
 #             no fall, no fault, backend ok, lying at the end
 #   replay    the demo log (quadctl sim, 30 s of trot; its sha256 against tests/data/reference_logs.json
@@ -151,11 +156,18 @@ cross_configure_and_build() {  # $1: build dir, $2...: extra CMake options
 
 build() {
   cross_configure_and_build build-arm64
-  if grep -q QUADCTL_SIMULATION CMakeLists.txt; then
-    cross_configure_and_build build-arm64-robot -DQUADCTL_SIMULATION=OFF
-  else
-    echo "[arm64] this source tree has no robot build (QUADCTL_SIMULATION): build-arm64-robot/ skipped"
+  cross_configure_and_build build-arm64-robot -DQUADCTL_SIMULATION=OFF
+  if readelf -d build-arm64-robot/quadctl | grep -q libmujoco; then
+    echo "[arm64] build-arm64-robot/quadctl links MuJoCo" >&2
+    return 1
   fi
+  local rc=0 err
+  err=$($qemu build-arm64-robot/quadctl sim 2>&1) || rc=$?
+  if [ "$rc" != 2 ] || ! grep -q "built without simulation" <<<"$err"; then
+    echo "[arm64] build-arm64-robot/quadctl sim: exit $rc, expected 2 (built without simulation): $err" >&2
+    return 1
+  fi
+  echo "[arm64] build-arm64-robot/quadctl: no MuJoCo; quadctl sim refused (exit 2, built without simulation)"
 }
 
 # ---- tests: ctest under qemu -----------------------------------------------------------------------
@@ -171,6 +183,9 @@ tests() {
     $qemu build-arm64/test_controller_safety --gtest_brief=1 \
       --gtest_filter='*LoadedMode.JointLimitTrips*/trot:*LoadedMode.MeasuredJointSpeed*/trot'
   fi
+  echo "[arm64] the robot build's tests"
+  ctest --test-dir build-arm64-robot --output-on-failure -j"$jobs" \
+    -E '^(test_controller|test_controller_safety|test_go1_sensor_model)$'
 }
 
 # ---- lockstep: arm64 go1-low against the x86 emulator ----------------------------------------------
@@ -186,7 +201,7 @@ lockstep_pair() {  # runs inside the namespace
   sleep 0.5  # bound before go1-low's first command (it would retry anyway)
   # the shared machine can starve the emulator or qemu beyond the 15 ms link timeout: the relaxed
   # link of tests/python/test_go1_low.py (a loss of the link is tested there, not here)
-  $qemu build-arm64/quadctl go1-low --robot-ip 127.0.0.1 --quiet --no-lcm --summary "$out/go1_low.json" \
+  $qemu build-arm64-robot/quadctl go1-low --robot-ip 127.0.0.1 --quiet --no-lcm --summary "$out/go1_low.json" \
     --log "$out/go1_low.lcm" --link-timeout 0.1 --set safety.max_stale_ticks=150 "${SCENARIO[@]}" \
     --duration "$LOCKSTEP_DURATION" > "$out/go1_low.out" 2> "$out/go1_low.err" || rc=$?
   kill -TERM "$emu"
