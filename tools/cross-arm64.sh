@@ -199,10 +199,11 @@ lockstep_pair() {  # runs inside the namespace
   build/quadctl emulate-go1 --lockstep --no-lcm --quiet --summary "$out/emulator.json" 2> "$out/emulator.err" &
   local emu=$! rc=0
   sleep 0.5  # bound before go1-low's first command (it would retry anyway)
-  # the shared machine can starve the emulator or qemu beyond the 15 ms link timeout: the relaxed
-  # link of tests/python/test_go1_low.py (a loss of the link is tested there, not here)
+  # qemu runs a controller step in about 0.3 ms (4 us natively), and the shared machine can starve
+  # the emulator or qemu well beyond the 15 ms link timeout: a relaxed link, looser than
+  # tests/python/test_go1_low.py's 0.1 s (a loss of the link is tested there, not here)
   $qemu build-arm64-robot/quadctl go1-low --robot-ip 127.0.0.1 --quiet --no-lcm --summary "$out/go1_low.json" \
-    --log "$out/go1_low.lcm" --link-timeout 0.1 --set safety.max_stale_ticks=150 "${SCENARIO[@]}" \
+    --log "$out/go1_low.lcm" --link-timeout 0.25 --set safety.max_stale_ticks=300 "${SCENARIO[@]}" \
     --duration "$LOCKSTEP_DURATION" > "$out/go1_low.out" 2> "$out/go1_low.err" || rc=$?
   kill -TERM "$emu"
   wait "$emu" || { echo "[arm64] the emulator failed:"; cat "$out/emulator.err"; rc=1; }
@@ -273,7 +274,7 @@ replay() {
     --reference "$out/demo-x86.commands" --max-diff "$max_diff"
   if [ -f "$out/go1_low.lcm" ]; then
     echo "[arm64] x86 controller, the lockstep run's states (the arm64 controller's log, the estimator in the loop):"
-    build/replay_controller "$out/go1_low.lcm" --robot --set safety.max_stale_ticks=150 "${SCENARIO[@]}" \
+    build/replay_controller "$out/go1_low.lcm" --robot --set safety.max_stale_ticks=300 "${SCENARIO[@]}" \
       --max-diff "$max_diff"
   fi
 }
