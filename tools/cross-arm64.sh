@@ -37,7 +37,7 @@
 #             two architectures the motor commands are not equal bit for bit (docs/development.md
 #             says why): the stage fails when a field differs by more than QUADCTL_ARM64_MAX_DIFF
 #             (default 1e-9; measured about 1e-12 N m, 1e-14 rad)
-#   sim       (--sim only: 100 s under qemu) the arm64 quadctl sim demo run, MuJoCo's arm64 build
+#   sim       (--sim only: 50-100 s under qemu) the arm64 quadctl sim demo run, MuJoCo's arm64 build
 #             included, against the x86 log: hash and largest difference
 # What they leave: build-arm64/cross-check/ (logs, summaries, the replays' motor commands).
 #   tools/cross-arm64.sh [--all-tests] [--sim] [--no-lockstep] [--no-replay]
