@@ -18,11 +18,11 @@
 #             CMAKE_CROSSCOMPILING_EMULATOR), QUADCTL_JOBS at a time: all of them (the codec, the
 #             safety layers, the mode machine, the controller, the estimator, the no-allocation
 #             tests, the loop, comm, the MuJoCo backend, ...) but three that cost minutes under
-#             qemu: the estimator's accuracy table (test_estimator_accuracy, 9 min), and two
+#             qemu: the estimator's accuracy table (test_estimator_accuracy, 4.5-9 min), and two
 #             simulation-side fixtures that never run on a robot (test_go1_sport_mode_stand_in,
-#             the emulator's high level, 4 min; test_go1_sensor_model, the simulated sensors,
-#             1.5 min); the exhaustive safety-edge sweeps in one loaded mode (trot), as
-#             tools/sanitizers.sh does. --all-tests: every test, in full (about 10 min). Then the
+#             the emulator's high level, 1.5-4 min; test_go1_sensor_model, the simulated sensors,
+#             0.5-1.5 min); the exhaustive safety-edge sweeps in one loaded mode (trot), as
+#             tools/sanitizers.sh does. --all-tests: every test, in full (5-10 min). Then the
 #             robot build's own tests (those without MuJoCo; its ctest), but the three that are the
 #             full build's sources again and take a minute or more (test_controller,
 #             test_controller_safety, test_go1_sensor_model): those ran in the full build
