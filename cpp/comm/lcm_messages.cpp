@@ -281,6 +281,34 @@ void to_message(const Telemetry& t, lcmt::body_estimate_t& m) {
   m.yaw_error = e.yaw_error;
 }
 
+RobotState robot_state_from_message(const lcmt::robot_state_t& m) {
+  RobotState s;
+  s.time = static_cast<double>(m.utime) * 1e-6;
+  for (int j = 0; j < kNumJoints; ++j) {
+    s.q[j] = m.q[j];
+    s.dq[j] = m.dq[j];
+    s.tau[j] = m.tau[j];
+    s.tau_peak[j] = std::abs(m.tau[j]);
+  }
+  s.imu.orientation =
+      Eigen::Quaterniond(m.imu_quaternion[0], m.imu_quaternion[1], m.imu_quaternion[2], m.imu_quaternion[3]);
+  for (int i = 0; i < 3; ++i) {
+    s.imu.gyro[i] = m.imu_gyro[i];
+    s.imu.accelerometer[i] = m.imu_accelerometer[i];
+    s.base_position[i] = m.base_position[i];
+    s.base_linear_velocity[i] = m.base_linear_velocity[i];
+    s.base_angular_velocity[i] = m.base_angular_velocity[i];
+  }
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    s.foot_contact[leg] = m.foot_contact[leg];
+    s.foot_force[leg] = m.foot_force[leg];
+  }
+  s.has_ground_truth = m.has_ground_truth;
+  s.base_orientation = Eigen::Quaterniond(m.base_orientation[0], m.base_orientation[1], m.base_orientation[2],
+                                          m.base_orientation[3]);
+  return s;
+}
+
 void to_message(double time, const char* backend, const LinkHealth& h, lcmt::link_health_t& m) {
   m.utime = utime_of(time);
   m.backend = backend;

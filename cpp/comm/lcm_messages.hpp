@@ -53,6 +53,9 @@ void to_message(const Telemetry& t, quadctl_lcm::controller_state_t& m);
 void to_message(const Telemetry& t, quadctl_lcm::timing_t& m);
 void to_message(const Telemetry& t, quadctl_lcm::body_estimate_t& m);  // t.estimate
 void to_message(const RobotState& s, quadctl_lcm::robot_state_t& m);
+// Its inverse, for a log's robot states replayed through the controller (tools/replay_controller):
+// every field the message carries; tau_peak (not on the wire) is |tau|.
+RobotState robot_state_from_message(const quadctl_lcm::robot_state_t& m);
 void to_message(double time, const char* backend, const LinkHealth& h, quadctl_lcm::link_health_t& m);
 void to_message(const StatusEvent& e, quadctl_lcm::status_t& m);
 

@@ -20,6 +20,7 @@
 #include "app/allocation_counter.hpp"
 #include "comm/channels.hpp"
 #include "comm/lcm_bridge.hpp"
+#include "comm/lcm_messages.hpp"
 #include "comm/lock_free.hpp"
 
 #include "bridge_rig.hpp"
@@ -466,4 +467,49 @@ TEST(LcmBridgeInstance, TheIdMustBePositive) {
   opt.url = "memq://";
   opt.instance_id = 0;
   EXPECT_THROW(LcmBridge{opt}, std::invalid_argument);
+}
+
+// robot_state_from_message inverts to_message: every field the message carries comes back.
+TEST(RobotStateMessage, RoundTrip) {
+  RobotState s;
+  s.time = 12.345678;
+  for (int j = 0; j < kNumJoints; ++j) {
+    s.q[j] = 0.1 * j - 0.5;
+    s.dq[j] = -0.2 * j;
+    s.tau[j] = 0.3 * j - 1.0;
+  }
+  s.imu.orientation = Eigen::Quaterniond(0.9, 0.1, -0.2, 0.3).normalized();
+  s.imu.gyro = Eigen::Vector3d(0.01, -0.02, 0.03);
+  s.imu.accelerometer = Eigen::Vector3d(0.1, 0.2, 9.8);
+  s.base_position = Eigen::Vector3d(1.0, -2.0, 0.3);
+  s.base_linear_velocity = Eigen::Vector3d(0.2, 0.0, -0.01);
+  s.base_angular_velocity = Eigen::Vector3d(0.0, 0.1, 0.2);
+  s.base_orientation = Eigen::Quaterniond(0.8, -0.1, 0.2, 0.1).normalized();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    s.foot_contact[leg] = leg % 2 == 0;
+    s.foot_force[leg] = 10.0 * leg;
+  }
+  s.has_ground_truth = true;
+  quadctl_lcm::robot_state_t m;
+  to_message(s, m);
+  const RobotState r = robot_state_from_message(m);
+  EXPECT_DOUBLE_EQ(r.time, s.time);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_EQ(r.q[j], s.q[j]);
+    EXPECT_EQ(r.dq[j], s.dq[j]);
+    EXPECT_EQ(r.tau[j], s.tau[j]);
+    EXPECT_EQ(r.tau_peak[j], std::abs(s.tau[j]));
+  }
+  EXPECT_TRUE(r.imu.orientation.coeffs().isApprox(s.imu.orientation.coeffs(), 0.0));
+  EXPECT_EQ(r.imu.gyro, s.imu.gyro);
+  EXPECT_EQ(r.imu.accelerometer, s.imu.accelerometer);
+  EXPECT_EQ(r.base_position, s.base_position);
+  EXPECT_EQ(r.base_linear_velocity, s.base_linear_velocity);
+  EXPECT_EQ(r.base_angular_velocity, s.base_angular_velocity);
+  EXPECT_TRUE(r.base_orientation.coeffs().isApprox(s.base_orientation.coeffs(), 0.0));
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    EXPECT_EQ(r.foot_contact[leg], s.foot_contact[leg]);
+    EXPECT_EQ(r.foot_force[leg], s.foot_force[leg]);
+  }
+  EXPECT_TRUE(r.has_ground_truth);
 }
