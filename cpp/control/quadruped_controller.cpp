@@ -413,7 +413,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   if (looping) {
     const bool stopping = locomotion_.stopping();
     const VelocityLoopOutput v = vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
-                                               stopping ? locomotion_.fade() : 1.0);
+                                               stopping ? locomotion_.fade() : 1.0, Eigen::Vector2d(pose_.x, pose_.y));
     if (!v.measurement_ok && !vloop_lost_) {
       add_event(
           out, time, Severity::Warning, mode_, "velocity_loop",
@@ -474,7 +474,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
     const Eigen::Vector2d error = measured.allFinite() ? Eigen::Vector2d(measured.head<2>() - twist.head<2>())
                                                        : Eigen::Vector2d::Constant(std::nan(""));
-    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), ref_);
+    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), dt, ref_);
   } else {
     recovery_.reset();
   }

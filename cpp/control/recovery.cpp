@@ -7,6 +7,8 @@ namespace quadctl {
 
 void Recovery::reset() {
   attitude_.setZero();
+  filtered_.setZero();
+  filter_started_ = false;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     offset_[leg].setZero();
     held_[leg].setZero();
@@ -23,7 +25,7 @@ double Recovery::step_height(double h, bool active, double dt, double ramp_time)
 }
 
 void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
-                     const std::array<double, kNumLegs>& phase, double occupancy, double blend,
+                     const std::array<double, kNumLegs>& phase, double occupancy, double blend, double dt,
                      FootReferences& ref) {
   if (!settings_.enabled) return;
   // Eq. R2 (Raibert): the landing point moves by k_r (v - v_planned), clamped per axis; a swing
@@ -31,11 +33,22 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
   // swing's progress), the stance keeps the offset it touched down with.
   if (settings_.step_placement) {
     const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
-    const bool have_error = velocity_error.allFinite();
+    const bool have_error = velocity_error.allFinite() && std::isfinite(dt);
+    // Eq. R2a: e_f += dt / (tau_p + dt) (e - e_f), started at the first sample after a reset. The
+    // trunk's velocity jumps at every touchdown (the contact's impulse); unfiltered, the landing
+    // point followed those jumps, and trotting in place with the measurement of the simulator's
+    // ground truth their feedback grew into a sideways rocking at the step frequency that threw
+    // the robot over after 39 s (docs/terrain-and-pushes.md, "Standing still").
+    if (have_error) {
+      const double tau = settings_.placement_filter_time;
+      if (!filter_started_ || !(tau > 0.0)) filtered_ = velocity_error;
+      else filtered_ += dt / (tau + dt) * (velocity_error - filtered_);
+      filter_started_ = true;
+    }
     Eigen::Vector2d target = Eigen::Vector2d::Zero();
     if (have_error)
       for (int i = 0; i < 2; ++i)
-        target[i] = std::clamp(settings_.placement_gain * velocity_error[i], -settings_.placement_limit,
+        target[i] = std::clamp(settings_.placement_gain * filtered_[i], -settings_.placement_limit,
                                settings_.placement_limit);
     for (int leg = 0; leg < kNumLegs; ++leg) {
       double progress = phase[leg] - lift_off;

@@ -42,6 +42,8 @@ void VelocityLoop::reset() {
   last_reference_.setZero();
   holding_ = false;
   heading_hold_ = 0.0;
+  holding_position_ = false;
+  position_hold_.setZero();
 }
 
 bool VelocityLoop::inside(const Eigen::Vector3d& t) const {
@@ -52,7 +54,7 @@ bool VelocityLoop::inside(const Eigen::Vector3d& t) const {
 
 VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const Eigen::Vector3d& measured,
                                         double yaw, bool valid, double dt, bool freeze,
-                                        double correction_scale) {
+                                        double correction_scale, const Eigen::Vector2d& position) {
   VelocityLoopOutput out;
   out.planned = reference;
   if (!valid || !measured.allFinite() || !std::isfinite(yaw) || !reference.allFinite() ||
@@ -102,6 +104,22 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   } else {
     holding_ = false;
   }
+  // Eq. V3b: the place hold. At a zero linear command the position of the robot frame's point at
+  // the first such tick is held: v_hold = k_pos Rz(psi)^T (p_hold - p), so what the gait drifted
+  // while the loop settled (or a push moved it) is walked back, not only the drift rate stopped.
+  Eigen::Vector2d position_rate = Eigen::Vector2d::Zero();
+  if (reference[0] == 0.0 && reference[1] == 0.0 && settings_.position_gain > 0.0 && position.allFinite()) {
+    if (!holding_position_) {
+      holding_position_ = true;
+      position_hold_ = position;
+    }
+    const Eigen::Vector2d d = position_hold_ - position;
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    out.position_error = Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+    position_rate = settings_.position_gain * out.position_error;
+  } else {
+    holding_position_ = false;
+  }
   // Eq. V7: the reference model, the command through the gait's lag tau_r and the same filter,
   // m_r: what m_f would be if the gait did exactly what it is asked for. e = m_r + [0, 0, omega_ref]
   // - m_f: at a steady command it is u + [0, 0, omega_ref] - m_f; after a change of the command,
@@ -112,10 +130,14 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   out.expected = expected_;
   Eigen::Vector3d error = expected_ - filtered_;  // e = m_r - m_f
   error[2] += heading_rate;
+  error.head<2>() += position_rate;
 
-  // Eq. V5: c = k_p e + I, then Eq. V6: the largest alpha in [0, 1] with u_ref + alpha c inside the
-  // step envelope and safety.max_velocity (a convex set holding u_ref: bisection).
+  // Eq. V5: c = k_p e + I (+ the place hold's v_hold, Eq. V3b: at once, also while the loop
+  // settles; through e the integrator then makes the robot walk back at that speed), then Eq. V6:
+  // the largest alpha in [0, 1] with u_ref + alpha c inside the step envelope and
+  // safety.max_velocity (a convex set holding u_ref: bisection).
   Eigen::Vector3d correction = settings_.kp.cwiseProduct(error) + integrator_;
+  correction.head<2>() += position_rate;
   correction *= correction_scale;
   double alpha = 1.0;
   if (!inside(reference + correction)) {

@@ -90,6 +90,7 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]
   integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
   heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
+  position_gain: 0.3             # Eq. V3b k_pos [1/s]: velocity per m of position error at zero v_x, v_y; 0 = off
   settle_time: 1.5               # [s] after a gait start or switch before integrating (the robot accelerates)
   response_time: 0.3             # tau_r [s]: the gait's lag from a planned to an achieved twist (reference model)
 
@@ -103,6 +104,7 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
   placement_gain: 0.1            # k_r [s]
   placement_limit: 0.05          # [m] per axis
+  placement_filter_time: 0.05    # Eq. R2a tau_p [s]: the error low-passed (a touchdown's impact); 0 = unfiltered
   swing_clearance: 0.04          # Eq. R3 [m]: added to gait.step_height (0.06 -> 0.10); 0 = off
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma

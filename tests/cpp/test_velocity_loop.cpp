@@ -121,6 +121,55 @@ TEST(VelocityLoop, HeadingHoldRemovesTheDriftNotJustTheRate) {
   EXPECT_GT(std::abs(q.yaw), 0.1);
 }
 
+// Eq. V3b: at a zero linear command the place of the first such tick is held: a robot that slides
+// by itself (a gait's bias) comes back to it, where the rate loop alone stops the slide and leaves
+// the robot where it went. The hold acts from the first tick (also while the integrator settles),
+// and lets go at a non-zero linear command.
+TEST(VelocityLoop, PlaceHoldWalksBackWhatTheGaitDrifted) {
+  const Loop f;
+  ASSERT_GT(f.settings.velocity_loop.position_gain, 0.0);
+  auto hold = [](VelocityLoop& loop, const Eigen::Vector3d& reference, double seconds, Eigen::Vector2d& pos) {
+    Plant p;
+    p.disturbance = Eigen::Vector3d(-0.02, 0.015, 0.0);  // the gait slides back and to the left
+    p.yaw = 0.4;
+    VelocityLoopOutput o;
+    for (int k = 0; k < std::lround(seconds / 0.001); ++k) {
+      o = loop.update(reference, p.y, p.yaw, true, 0.001, false, 1.0, pos);
+      p.step(o.planned, 0.001);
+      const double c = std::cos(p.yaw), sn = std::sin(p.yaw);
+      pos += Eigen::Vector2d(c * p.y[0] - sn * p.y[1], sn * p.y[0] + c * p.y[1]) * 0.001;
+    }
+    return o;
+  };
+  const Eigen::Vector2d start(1.0, -2.0);
+  Eigen::Vector2d pos = start;
+  VelocityLoop loop = f.make();
+  // while the integrator settles (1.5 s) the hold alone acts: the planned twist is not zero
+  VelocityLoopOutput o = hold(loop, Eigen::Vector3d::Zero(), 1.0, pos);
+  ASSERT_TRUE(loop.holding_position());
+  EXPECT_EQ(loop.held_position(), start);
+  EXPECT_EQ(loop.integrator(), Eigen::Vector3d::Zero());
+  EXPECT_GT(o.planned.head<2>().norm(), 1e-4);
+  o = hold(loop, Eigen::Vector3d::Zero(), 40.0, pos);
+  EXPECT_LT((pos - start).norm(), 2e-3) << "came back to the place it stood";
+  EXPECT_LT(o.position_error.norm(), 2e-3);
+  // off (k_pos = 0): the slide stops, the robot stays where it went
+  Loop g;
+  g.settings.velocity_loop.position_gain = 0.0;
+  pos = start;
+  VelocityLoop rate_only = g.make();
+  hold(rate_only, Eigen::Vector3d::Zero(), 41.0, pos);
+  EXPECT_FALSE(rate_only.holding_position());
+  EXPECT_GT((pos - start).norm(), 0.01);
+  // a linear command lets go (and a yaw rate alone does not)
+  pos = start;
+  VelocityLoop turning = f.make();
+  hold(turning, Eigen::Vector3d(0.0, 0.0, 0.3), 0.01, pos);
+  EXPECT_TRUE(turning.holding_position());
+  hold(turning, Eigen::Vector3d(0.1, 0.0, 0.0), 0.01, pos);
+  EXPECT_FALSE(turning.holding_position());
+}
+
 // Eq. V7, V8: trotting at 0.2 m/s on a gait that overshoots by a third, then told to stop (the
 // go1-high shutdown, a released joystick): the robot stops. Before the reference model and the
 // integrator's scaling it walked backwards at 0.1 m/s for half a second (the filter's lag read as

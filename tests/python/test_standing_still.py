@@ -1,0 +1,50 @@
+"""Standing still in the trot (issue 29; docs/terrain-and-pushes.md, "Standing still"): at a zero
+twist command the trunk stays within 2 cm of where the gait started and its heading within 1 deg
+over 30 s, measured on ground truth as tools/standing_still.py measures it. The step placement's
+filter (recovery.placement_filter_time, Eq. R2a) is what keeps it still: without it the landing
+points follow the velocity jumps of the touchdowns and the trunk rocks sideways, more each step
+(it falls after 30 to 40 s). The place hold (Eq. V3b) has its own test on a plant
+(tests/cpp/test_velocity_loop.cpp)."""
+import importlib.util
+import json
+import subprocess
+
+import pytest
+
+from conftest import tool_env
+
+ENV = tool_env(QUADCTL_TEST=1)
+
+
+@pytest.fixture(scope="module")
+def standing(repo):
+    spec = importlib.util.spec_from_file_location("standing_still", repo / "tools" / "standing_still.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.long
+def test_the_trot_stands_still_at_zero_twist_and_rocks_without_the_filter(repo, tmp_path, standing):
+    runs = {"ours": [], "no-filter": ["--set", "recovery.placement_filter_time=0"]}
+    procs = {}
+    for name, extra in runs.items():  # both at once: each is one core for a few seconds
+        args = standing.sim_args("trot", "ours", None, 30.0) + extra
+        procs[name] = subprocess.Popen(
+            [str(repo / "build" / "quadctl"), "sim", "--no-lcm", "--quiet", *args,
+             "--log", str(tmp_path / f"{name}.lcm"), "--log-rate", "robot_state=50",
+             "--log-rate", "controller_state=1", "--summary", str(tmp_path / f"{name}.json")],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=ENV)
+    summaries = {}
+    for name, proc in procs.items():
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        summaries[name] = json.loads((tmp_path / f"{name}.json").read_text())
+    ours = summaries["ours"]
+    assert not ours["fell"] and ours["max_roll"] < 0.05, ours
+    position, heading, _ = standing.wander(tmp_path / "ours.lcm", standing.START, 30.0)
+    print(f"ours: {position * 100:.2f} cm, {heading * 57.2958:.2f} deg, max roll {ours['max_roll']:.3f}")
+    assert position < 0.02 and heading < 0.0175
+    raw = summaries["no-filter"]
+    print(f"no filter: fell {raw['fell']}, max roll {raw['max_roll']:.3f}")
+    assert raw["fell"] or raw["max_roll"] > 0.1, raw
