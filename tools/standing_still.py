@@ -13,7 +13,8 @@ deviation. The goal (docs/terrain-and-pushes.md, "Standing still"): within 2 cm 
 The laws (what each switch adds; docs/terrain-and-pushes.md has the table):
   ours          the defaults
   no-hold       velocity_loop.position_gain=0: no place hold (Eq. V3b)
-  no-filter     recovery.placement_filter_time=0: the step placement on the raw velocity (Eq. R2a off)
+  late          recovery.placement_decided_at=1: the landing point follows the error until touchdown
+                (Eq. R2a off)
   no-placement  recovery.step_placement=false
   paper         velocity_loop.enabled=false, recovery.enabled=false: the paper's chain
 Logs are kept under --out and reused when present.
@@ -35,7 +36,7 @@ START = 3.0  # [s] stand-up (2 s) and auto_walk_delay (1 s) of the default confi
 LAWS = {
     "ours": [],
     "no-hold": ["velocity_loop.position_gain=0"],
-    "no-filter": ["recovery.placement_filter_time=0"],
+    "late": ["recovery.placement_decided_at=1"],
     "no-placement": ["recovery.step_placement=false"],
     "paper": ["velocity_loop.enabled=false", "recovery.enabled=false"],
 }
@@ -111,8 +112,8 @@ def main():
                 results.append(dict(gait=gait, law=law, seed=seed, position=dist, heading=yaw, end=end,
                                     max_roll=s["max_roll"], fell=fell, fall_time=s["fall_time"]))
                 fall = f"at {s['fall_time']:.1f} s" if fell else "no"
-                print(f"{gait:<5} {law:<13} {pose:<16} {dist * 100:7.2f}cm {math.degrees(yaw):7.2f}° {end * 100:8.2f}cm "
-                      f"{s['max_roll']:8.3f}  {fall}", flush=True)
+                print(f"{gait:<5} {law:<13} {pose:<16} {dist * 100:7.2f}cm {math.degrees(yaw):7.2f}° "
+                      f"{end * 100:8.2f}cm {s['max_roll']:8.3f}  {fall}", flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))
 

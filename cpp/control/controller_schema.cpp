@@ -162,6 +162,9 @@ std::vector<schema::Section<C>> make_schema() {
            number<&C::velocity_loop, &VelocityLoopSettings::position_gain>(
                "position_gain", closed(0.0, 10.0), "1/s",
                "Eq. V3b k_pos: velocity per m of position error at a zero linear command; 0 = off"),
+           number<&C::velocity_loop, &VelocityLoopSettings::position_hold_speed>(
+               "position_hold_speed", closed(0.0, 0.5), "m/s",
+               "Eq. V3b: the place is taken once the filtered speed is at most this"),
            number<&C::velocity_loop, &VelocityLoopSettings::settle_time>(
                "settle_time", closed(0.0, 10.0), "s", "after a gait start or switch before integrating"),
            number<&C::velocity_loop, &VelocityLoopSettings::response_time>(
@@ -184,9 +187,9 @@ std::vector<schema::Section<C>> make_schema() {
                                                                    "k_r"),
            number<&C::recovery, &RecoverySettings::placement_limit>("placement_limit", closed(0.0, 0.1), "m",
                                                                     "the step placement's limit per axis"),
-           number<&C::recovery, &RecoverySettings::placement_filter_time>(
-               "placement_filter_time", closed(0.0, 0.5), "s",
-               "Eq. R2a: the velocity error's low-pass before the placement; 0 = unfiltered"),
+           number<&C::recovery, &RecoverySettings::placement_decided_at>(
+               "placement_decided_at", closed(0.05, 1.0), "1",
+               "Eq. R2a, stepping in place: the swing's progress from which the landing point stays"),
            number<&C::recovery, &RecoverySettings::swing_clearance>(
                "swing_clearance", closed(0.0, 0.06), "m", "Eq. R3: added to gait.step_height; 0 = off"),
        }},

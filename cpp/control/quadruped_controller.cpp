@@ -395,6 +395,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // Within the step envelope: the whole twist scaled by one factor (direction kept), not each leg
   // capped by Algorithm 1 on its own (control/velocity_cap.hpp).
   twist = cap_.plan(twist);
+  const bool twist_in_place = twist[0] == 0.0 && twist[1] == 0.0;  // Eq. R2a, V3b: stepping in place
   // Ours (velocity_loop): in command mode the twist planned is corrected by the twist measured
   // from the estimate, within the envelope (control/velocity_loop.hpp). Never for the path
   // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
@@ -412,8 +413,9 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
                                        : Eigen::Vector3d::Constant(std::nan(""));
   if (looping) {
     const bool stopping = locomotion_.stopping();
-    const VelocityLoopOutput v = vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
-                                               stopping ? locomotion_.fade() : 1.0, Eigen::Vector2d(pose_.x, pose_.y));
+    const VelocityLoopOutput v =
+        vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
+                      stopping ? locomotion_.fade() : 1.0, Eigen::Vector2d(pose_.x, pose_.y));
     if (!v.measurement_ok && !vloop_lost_) {
       add_event(
           out, time, Severity::Warning, mode_, "velocity_loop",
@@ -474,7 +476,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
     const Eigen::Vector2d error = measured.allFinite() ? Eigen::Vector2d(measured.head<2>() - twist.head<2>())
                                                        : Eigen::Vector2d::Constant(std::nan(""));
-    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), dt, ref_);
+    recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), twist_in_place,
+                    ref_);
   } else {
     recovery_.reset();
   }

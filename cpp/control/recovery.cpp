@@ -7,11 +7,10 @@ namespace quadctl {
 
 void Recovery::reset() {
   attitude_.setZero();
-  filtered_.setZero();
-  filter_started_ = false;
   for (int leg = 0; leg < kNumLegs; ++leg) {
     offset_[leg].setZero();
     held_[leg].setZero();
+    decided_[leg].setZero();
     in_swing_[leg] = false;
   }
 }
@@ -25,7 +24,7 @@ double Recovery::step_height(double h, bool active, double dt, double ramp_time)
 }
 
 void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
-                     const std::array<double, kNumLegs>& phase, double occupancy, double blend, double dt,
+                     const std::array<double, kNumLegs>& phase, double occupancy, double blend, bool in_place,
                      FootReferences& ref) {
   if (!settings_.enabled) return;
   // Eq. R2 (Raibert): the landing point moves by k_r (v - v_planned), clamped per axis; a swing
@@ -33,30 +32,30 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
   // swing's progress), the stance keeps the offset it touched down with.
   if (settings_.step_placement) {
     const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
-    const bool have_error = velocity_error.allFinite() && std::isfinite(dt);
-    // Eq. R2a: e_f += dt / (tau_p + dt) (e - e_f), started at the first sample after a reset. The
-    // trunk's velocity jumps at every touchdown (the contact's impulse); unfiltered, the landing
-    // point followed those jumps, and trotting in place with the measurement of the simulator's
-    // ground truth their feedback grew into a sideways rocking at the step frequency that threw
-    // the robot over after 39 s (docs/terrain-and-pushes.md, "Standing still").
-    if (have_error) {
-      const double tau = settings_.placement_filter_time;
-      if (!filter_started_ || !(tau > 0.0)) filtered_ = velocity_error;
-      else filtered_ += dt / (tau + dt) * (velocity_error - filtered_);
-      filter_started_ = true;
-    }
+    const bool have_error = velocity_error.allFinite();
     Eigen::Vector2d target = Eigen::Vector2d::Zero();
     if (have_error)
       for (int i = 0; i < 2; ++i)
-        target[i] = std::clamp(settings_.placement_gain * filtered_[i], -settings_.placement_limit,
+        target[i] = std::clamp(settings_.placement_gain * velocity_error[i], -settings_.placement_limit,
                                settings_.placement_limit);
+    // Eq. R2a: stepping in place (a zero linear command), from the progress placement_decided_at on
+    // the landing point stays as decided and the rest of the swing carries the foot there.
+    // Following the error until touchdown, trotting in place on the simulator's ground truth, the
+    // landing points fed the trunk's sideways sway back into itself, more each step, until the
+    // robot fell at 39 s; walking, deciding early costs the response to a push (60 N sideways at
+    // 0.2 m/s: one fall in 20, mean largest roll 0.095 -> 0.111 rad), so there the law is as before
+    // (docs/terrain-and-pushes.md, "Standing still").
+    const double decided_at = in_place ? settings_.placement_decided_at : 1.0;
     for (int leg = 0; leg < kNumLegs; ++leg) {
       double progress = phase[leg] - lift_off;
       progress = (progress - std::floor(progress)) / (1.0 - occupancy);
       const bool swing = progress < 1.0;
-      if (!swing && in_swing_[leg]) held_[leg] = offset_[leg];  // touchdown: keep it
+      if (!swing && in_swing_[leg]) held_[leg] = offset_[leg];   // touchdown: keep it
+      if (swing && !in_swing_[leg]) decided_[leg] = held_[leg];  // lift-off: nothing decided yet
       in_swing_[leg] = swing;
-      if (swing && have_error) offset_[leg] = held_[leg] + smoothstep(progress) * (target - held_[leg]);
+      if (swing && have_error && progress < decided_at) decided_[leg] = target;
+      if (swing && have_error)
+        offset_[leg] = held_[leg] + smoothstep(progress) * (decided_[leg] - held_[leg]);
       else if (!swing) offset_[leg] = held_[leg];
       const Eigen::Vector2d o = blend * offset_[leg];
       ref.position[leg].x() += o.x();

@@ -5,7 +5,7 @@
 //      IMU's roll and pitch (clamped), so the legs push the trunk back towards level.
 //   R2 step placement (Raibert): a swing foot's landing point moved by k_r (v_measured - v_planned)
 //      in the trunk's x-y plane (clamped), blended in over the swing and held through the stance;
-//      the velocity error low-passed first (Eq. R2a), so that a touchdown's impact is not a step.
+//      stepping in place the landing point is decided at a fraction of the swing (Eq. R2a).
 //   R3 swing clearance: the step height h of Eq. 19 raised by a clearance, so a swing foot clears
 //      an edge the trunk-frame curve would hit (ramped in and out over the gait blend time).
 #pragma once
@@ -27,8 +27,10 @@ struct RecoverySettings {
   bool step_placement = false;
   double placement_gain = std::numeric_limits<double>::quiet_NaN();   // k_r [s] of Eq. R2
   double placement_limit = std::numeric_limits<double>::quiet_NaN();  // |offset| per axis [m]
-  // tau_p [s] of Eq. R2a: the velocity error's low-pass before Eq. R2; 0 = unfiltered (the law before)
-  double placement_filter_time = std::numeric_limits<double>::quiet_NaN();
+  // Eq. R2a: at a zero linear command (stepping in place), the swing's progress in (0, 1] from
+  // which the landing point stays as decided; 1 = it follows the velocity error until touchdown
+  // (the law before, and the law whenever the command moves)
+  double placement_decided_at = std::numeric_limits<double>::quiet_NaN();
   double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
 };
 
@@ -41,13 +43,13 @@ class Recovery {
   void reset();
 
   // Eq. R1 and R2 applied to `ref` in place (trunk frame). `roll`, `pitch`: the IMU's attitude;
-  // `velocity_error`: measured - planned body velocity [v_x, v_y] at the robot frame's point
-  // (heading frame), or NaN when there is no valid estimate (R2 then holds its offsets and its
-  // filter); `phase`: each leg's gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t;
-  // `blend`: the step curves' fade in [0, 1] (the corrections fade with them at gait start and
-  // stop); `dt` [s]: this tick's period (Eq. R2a).
+  // `velocity_error`: measured - planned body velocity [v_x, v_y] at the trunk (heading frame),
+  // or NaN when there is no valid estimate (R2 then holds its offsets); `phase`: each leg's
+  // gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t; `blend`: the step curves' fade
+  // in [0, 1] (the corrections fade with them at gait start and stop); `in_place`: the linear
+  // command is zero (Eq. R2a applies).
   void apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
-             const std::array<double, kNumLegs>& phase, double occupancy, double blend, double dt,
+             const std::array<double, kNumLegs>& phase, double occupancy, double blend, bool in_place,
              FootReferences& ref);
 
   // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
@@ -58,16 +60,14 @@ class Recovery {
 
   const Eigen::Vector2d& attitude_correction() const { return attitude_; }  // [roll, pitch] [rad]
   const std::array<Eigen::Vector2d, kNumLegs>& placement() const { return offset_; }
-  const Eigen::Vector2d& filtered_error() const { return filtered_; }  // Eq. R2a's output [m/s]
 
  private:
   const RecoverySettings& settings_;
   Eigen::Vector2d attitude_ = Eigen::Vector2d::Zero();
-  std::array<Eigen::Vector2d, kNumLegs> offset_;  // the landing offset now
-  std::array<Eigen::Vector2d, kNumLegs> held_;    // the offset of the last touchdown
+  std::array<Eigen::Vector2d, kNumLegs> offset_;   // the landing offset now
+  std::array<Eigen::Vector2d, kNumLegs> held_;     // the offset of the last touchdown
+  std::array<Eigen::Vector2d, kNumLegs> decided_;  // the landing offset decided this swing (Eq. R2a)
   std::array<bool, kNumLegs> in_swing_{};
-  Eigen::Vector2d filtered_ = Eigen::Vector2d::Zero();  // Eq. R2a's state
-  bool filter_started_ = false;                        // it holds a sample since reset()
   double clearance_ = 0.0;  // Eq. R3's clearance now [m]
 };
 

@@ -104,15 +104,18 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   } else {
     holding_ = false;
   }
-  // Eq. V3b: the place hold. At a zero linear command the position of the robot frame's point at
-  // the first such tick is held: v_hold = k_pos Rz(psi)^T (p_hold - p), so what the gait drifted
-  // while the loop settled (or a push moved it) is walked back, not only the drift rate stopped.
+  // Eq. V3b: the place hold. At a zero linear command, once the robot has come to rest (the
+  // filtered speed m_f at most position_hold_speed), the position of the robot frame's point is
+  // held: v_hold = k_pos Rz(psi)^T (p_hold - p), so what the gait drifts while the loop settles is
+  // walked back, not only the drift rate stopped. Until then the place moves with the robot: a
+  // robot told to stop stops where it comes to rest, it does not walk back to where it was told,
+  // nor while its gait stops.
   Eigen::Vector2d position_rate = Eigen::Vector2d::Zero();
-  if (reference[0] == 0.0 && reference[1] == 0.0 && settings_.position_gain > 0.0 && position.allFinite()) {
-    if (!holding_position_) {
-      holding_position_ = true;
+  if (reference[0] == 0.0 && reference[1] == 0.0 && settings_.position_gain > 0.0 && position.allFinite() &&
+      !freeze) {
+    if (!holding_position_ || filtered_.head<2>().norm() > settings_.position_hold_speed)
       position_hold_ = position;
-    }
+    holding_position_ = true;
     const Eigen::Vector2d d = position_hold_ - position;
     const double c = std::cos(yaw), s = std::sin(yaw);
     out.position_error = Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y());

@@ -7,10 +7,9 @@
 // at the robot frame's point and in the heading frame (where the command is defined, Eq. 44),
 // low-passes it (the gaits sway at the step frequency) and adds a PI correction per axis to the
 // twist the gait plans, with a heading hold at zero yaw-rate command and a place hold at a zero
-// linear command (Eq. V3b). The planned twist stays
-// within the step envelope and safety.max_velocity: the correction is shortened to fit (never the
-// command), and the integrator does not wind up against that limit. docs/design.md, "The velocity
-// loop" (Eq. V1-V8, V3b).
+// linear command (Eq. V3b). The planned twist stays within the step envelope and
+// safety.max_velocity: the correction is shortened to fit (never the command), and the integrator
+// does not wind up against that limit. docs/design.md, "The velocity loop" (Eq. V1-V8, V3b).
 #pragma once
 
 #include <Eigen/Dense>
@@ -35,6 +34,8 @@ struct VelocityLoopSettings {
   // k_pos [1/s] of Eq. V3b: velocity commanded per m of position error at a zero linear command
   // (the place held as Eq. V3 holds the heading); 0 = off (the rate loop alone)
   double position_gain = std::numeric_limits<double>::quiet_NaN();
+  // [m/s] Eq. V3b takes the place to hold once the filtered speed m_f is at most this
+  double position_hold_speed = std::numeric_limits<double>::quiet_NaN();
   // [s] after a reset (gait start or switch) before the integrator runs: the robot accelerates
   // to the command meanwhile, and integrating that lag winds the integrator up
   double settle_time = std::numeric_limits<double>::quiet_NaN();
@@ -52,13 +53,13 @@ Eigen::Vector3d heading_frame_twist(const BodyEstimate& estimate, const Eigen::V
 
 // What one update did.
 struct VelocityLoopOutput {
-  Eigen::Vector3d planned = Eigen::Vector3d::Zero();     // the twist for the gait (Eq. V6)
-  Eigen::Vector3d correction = Eigen::Vector3d::Zero();  // planned - reference
-  Eigen::Vector3d measured = Eigen::Vector3d::Zero();    // the filtered twist m_f (Eq. V2)
-  Eigen::Vector3d expected = Eigen::Vector3d::Zero();    // the reference model's m_r (Eq. V7)
-  double heading_error = 0.0;                            // wrap(psi_hold - psi) while holding [rad]
+  Eigen::Vector3d planned = Eigen::Vector3d::Zero();         // the twist for the gait (Eq. V6)
+  Eigen::Vector3d correction = Eigen::Vector3d::Zero();      // planned - reference
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();        // the filtered twist m_f (Eq. V2)
+  Eigen::Vector3d expected = Eigen::Vector3d::Zero();        // the reference model's m_r (Eq. V7)
+  double heading_error = 0.0;                                // wrap(psi_hold - psi) while holding [rad]
   Eigen::Vector2d position_error = Eigen::Vector2d::Zero();  // Rz(-psi) (p_hold - p) while holding [m]
-  double limit_scale = 1.0;                              // alpha of Eq. V6: 1 = the whole correction fits
+  double limit_scale = 1.0;                                  // alpha of Eq. V6: 1 = the whole correction fits
   bool measurement_ok = true;  // false: no finite measurement this tick, open loop (the loop reset)
 };
 
@@ -79,10 +80,10 @@ class VelocityLoop {
   // measurement or an invalid estimate resets the loop and returns the reference unchanged with
   // measurement_ok false. Never allocates.
   // `position`: the world x-y of the robot frame's point (Eq. V3b); not finite: no place held.
-  VelocityLoopOutput update(const Eigen::Vector3d& reference, const Eigen::Vector3d& measured, double yaw,
-                            bool valid, double dt, bool freeze = false, double correction_scale = 1.0,
-                            const Eigen::Vector2d& position = Eigen::Vector2d::Constant(
-                                std::numeric_limits<double>::quiet_NaN()));
+  VelocityLoopOutput update(
+      const Eigen::Vector3d& reference, const Eigen::Vector3d& measured, double yaw, bool valid, double dt,
+      bool freeze = false, double correction_scale = 1.0,
+      const Eigen::Vector2d& position = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
 
   const Eigen::Vector3d& integrator() const { return integrator_; }
   bool holding_heading() const { return holding_; }

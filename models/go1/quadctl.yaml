@@ -91,6 +91,7 @@ velocity_loop:                   # ours: the commanded twist held closed-loop (d
   integrator_limit: [0.15, 0.15, 0.5]  # |I| per axis [m/s, m/s, rad/s]
   heading_gain: 0.3              # k_psi [1/s]: yaw rate commanded per rad of heading error at zero omega_z
   position_gain: 0.3             # Eq. V3b k_pos [1/s]: velocity per m of position error at zero v_x, v_y; 0 = off
+  position_hold_speed: 0.03      # Eq. V3b [m/s]: the place is taken once the filtered speed is at most this
   settle_time: 1.5               # [s] after a gait start or switch before integrating (the robot accelerates)
   response_time: 0.3             # tau_r [s]: the gait's lag from a planned to an achieved twist (reference model)
 
@@ -104,7 +105,7 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
   placement_gain: 0.1            # k_r [s]
   placement_limit: 0.05          # [m] per axis
-  placement_filter_time: 0.05    # Eq. R2a tau_p [s]: the error low-passed (a touchdown's impact); 0 = unfiltered
+  placement_decided_at: 0.8      # Eq. R2a, stepping in place: the swing's progress from which the landing point stays
   swing_clearance: 0.04          # Eq. R3 [m]: added to gait.step_height (0.06 -> 0.10); 0 = off
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma

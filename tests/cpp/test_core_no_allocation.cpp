@@ -195,7 +195,7 @@ TEST(NoAllocation, RecoveryDoesNotAllocate) {
     const Eigen::Vector2d error =
         tick % 101 ? Eigen::Vector2d(0.5 * std::sin(tick * 1e-2), 0.1) : Eigen::Vector2d::Constant(NAN);
     recovery.apply(0.3 * std::sin(tick * 3e-3), -0.2, error,
-                   {s, std::fmod(s + 0.5, 1.0), std::fmod(s + 0.5, 1.0), s}, 0.8, 1.0, 1e-3, ref);
+                   {s, std::fmod(s + 0.5, 1.0), std::fmod(s + 0.5, 1.0), s}, 0.8, 1.0, tick % 2 == 0, ref);
     for (int leg = 0; leg < kNumLegs; ++leg) sink += ref.position[leg].sum();
     sink += recovery.step_height(0.06, tick % 2000 < 1500, 1e-3, 0.5);
     if (tick % 1000 == 999) recovery.reset();

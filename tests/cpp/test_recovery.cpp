@@ -21,7 +21,7 @@ RecoverySettings settings() {
   s.step_placement = true;
   s.placement_gain = 0.1;
   s.placement_limit = 0.05;
-  s.placement_filter_time = 0.0;  // Eq. R2 alone; Eq. R2a has its own test
+  s.placement_decided_at = 1.0;  // Eq. R2 alone; Eq. R2a has its own test
   s.swing_clearance = 0.04;
   return s;
 }
@@ -40,7 +40,6 @@ FootReferences stance() {  // FR, FL, RR, RL at the nominal stance (trunk frame)
 const std::array<double, kNumLegs> kAllStance = {0.5, 0.5, 0.5, 0.5};
 const Eigen::Vector2d kNoError = Eigen::Vector2d::Zero();
 constexpr double kOccupancy = 0.8;
-constexpr double kDt = 0.001;
 
 }  // namespace
 
@@ -49,7 +48,7 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.enabled = false;
   Recovery r(s);
   FootReferences ref = stance();
-  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, kDt, ref);
+  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, ref);
   const FootReferences planned = stance();
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 
@@ -57,7 +56,7 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.attitude_hold = false;
   s.step_placement = false;
   Recovery none(s);
-  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, kDt, ref);
+  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, ref);
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 }
 
@@ -68,7 +67,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
   s.step_placement = false;
   Recovery r(s);
   FootReferences ref = stance();
-  r.apply(0.0, -0.1, kNoError, kAllStance, kOccupancy, 1.0, kDt, ref);
+  r.apply(0.0, -0.1, kNoError, kAllStance, kOccupancy, 1.0, true, ref);
   const FootReferences p = stance();
   EXPECT_GT(ref.position[FR].z(), p.position[FR].z() + 0.015);  // 0.19 sin 0.1 = 0.019
   EXPECT_GT(ref.position[FL].z(), p.position[FL].z() + 0.015);
@@ -79,7 +78,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
   EXPECT_NEAR(r.attitude_correction().y(), -0.1, 1e-15);
 
   ref = stance();
-  r.apply(0.1, 0.0, kNoError, kAllStance, kOccupancy, 1.0, kDt, ref);
+  r.apply(0.1, 0.0, kNoError, kAllStance, kOccupancy, 1.0, true, ref);
   EXPECT_GT(ref.position[FL].z(), p.position[FL].z() + 0.01);  // 0.13 sin 0.1 = 0.013
   EXPECT_GT(ref.position[RL].z(), p.position[RL].z() + 0.01);
   EXPECT_LT(ref.position[FR].z(), p.position[FR].z() - 0.01);
@@ -89,7 +88,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
 
   // clamped at attitude_limit, scaled by the gait's blend
   ref = stance();
-  r.apply(0.5, -0.5, kNoError, kAllStance, kOccupancy, 0.5, kDt, ref);
+  r.apply(0.5, -0.5, kNoError, kAllStance, kOccupancy, 0.5, true, ref);
   EXPECT_NEAR(r.attitude_correction().x(), 0.1, 1e-15);
   EXPECT_NEAR(r.attitude_correction().y(), -0.1, 1e-15);
 }
@@ -104,7 +103,7 @@ TEST(Recovery, StepPlacementMovesTheLandingPointAndHoldsIt) {
   // FR and RL swing (lift-off at s = 0.9, touchdown at s = 0.1), FL and RR in stance.
   auto at = [&](double s_swing, const Eigen::Vector2d& e) {
     FootReferences ref = stance();
-    r.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, kDt, ref);
+    r.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, true, ref);
     return ref;
   };
   FootReferences ref = at(0.9, error);  // lift-off: nothing yet
@@ -135,50 +134,55 @@ TEST(Recovery, StepPlacementMovesTheLandingPointAndHoldsIt) {
   EXPECT_NEAR(ref.position[FR].x(), 0.19, 1e-12);
 }
 
-// Eq. R2a: the velocity error is low-passed (tau_p) before Eq. R2. A one-tick jump of the error
-// (a touchdown's impulse) moves the landing point by dt / (tau_p + dt) of what it moved unfiltered;
-// a lasting error (a push) reaches the same landing point, after about tau_p; a reset starts the
-// filter at the next sample; a NaN error holds it.
-TEST(Recovery, StepPlacementFiltersTheVelocityError) {
+// Eq. R2a: stepping in place, from the swing's progress placement_decided_at on, the landing point
+// stays as decided: an error that comes later (in the last fifth of the swing by default) does not
+// move it, the rest of the swing still carries the foot all the way there; the next swing decides
+// again. Walking (a linear command), or at 1, the landing point follows the error until touchdown
+// (Eq. R2 alone).
+TEST(Recovery, StepPlacementIsDecidedBeforeTouchdown) {
   RecoverySettings s = settings();
   s.attitude_hold = false;
-  s.placement_filter_time = 0.05;
+  s.placement_decided_at = 0.8;
   Recovery r(s);
-  const std::array<double, kNumLegs> swing = {0.0999, 0.5, 0.5, 0.0999};  // FR, RL just before touchdown
-  auto step = [&](const Eigen::Vector2d& e) {
+  // FR and RL swing from s = 0.9 (lift-off) to 0.1 (touchdown): progress (s - 0.9) mod 1 / 0.2
+  bool in_place = true;
+  auto at = [&](Recovery& rec, double s_swing, const Eigen::Vector2d& e) {
     FootReferences ref = stance();
-    r.apply(0.0, 0.0, e, swing, kOccupancy, 1.0, kDt, ref);
+    rec.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, in_place, ref);
     return ref;
   };
-  FootReferences ref = step(kNoError);  // the filter starts at 0
-  EXPECT_NEAR(ref.position[FR].x(), 0.19, 1e-6);
-  ref = step(Eigen::Vector2d(0.3, 0.0));  // one tick of 0.3 m/s: 0.3 dt / (tau + dt)
-  const double one_tick = 0.3 * kDt / (0.05 + kDt);
-  EXPECT_NEAR(r.filtered_error().x(), one_tick, 1e-12);
-  EXPECT_NEAR(ref.position[FR].x(), 0.19 + 0.1 * one_tick, 1e-6);
-  ref = step(kNoError);  // and back: the landing point barely moved
-  EXPECT_LT(ref.position[FR].x() - 0.19, 0.1 * one_tick);
-  // a lasting error of 0.2 m/s: after 4 tau_p within 5 % of the unfiltered 0.02 m offset
-  for (int k = 0; k < 200; ++k) ref = step(Eigen::Vector2d(0.2, 0.0));
-  EXPECT_NEAR(ref.position[FR].x(), 0.19 + 0.02, 0.05 * 0.02);
-  EXPECT_GT(ref.position[FR].x(), 0.19 + 0.02 * 0.9);
-  // NaN holds the filter and the offsets
-  const double held = r.filtered_error().x();
-  ref = step(Eigen::Vector2d::Constant(NAN));
-  EXPECT_EQ(r.filtered_error().x(), held);
-  // after a reset the first sample is taken whole
-  r.reset();
-  step(Eigen::Vector2d(-0.1, 0.05));
-  EXPECT_NEAR(r.filtered_error().x(), -0.1, 1e-12);
-  EXPECT_NEAR(r.filtered_error().y(), 0.05, 1e-12);
-  // tau_p = 0: unfiltered (Eq. R2 alone)
-  s.placement_filter_time = 0.0;
-  Recovery raw(s);
-  FootReferences a = stance(), b = stance();
-  raw.apply(0.0, 0.0, kNoError, swing, kOccupancy, 1.0, kDt, a);
-  raw.apply(0.0, 0.0, Eigen::Vector2d(0.3, 0.0), swing, kOccupancy, 1.0, kDt, b);
-  EXPECT_NEAR(raw.filtered_error().x(), 0.3, 1e-12);
-  EXPECT_NEAR(b.position[FR].x(), 0.19 + 0.03, 1e-6);
+  at(r, 0.9, Eigen::Vector2d(0.2, 0.0));
+  FootReferences ref = at(r, 0.05, Eigen::Vector2d(0.2, 0.0));  // progress 0.75: still deciding
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 + smoothstep(0.75) * 0.02, 1e-9);
+  // progress 0.85 and on: a new error (the other way) does not move the landing point ...
+  ref = at(r, 0.07, Eigen::Vector2d(-0.3, 0.3));
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 + smoothstep(0.85) * 0.02, 1e-9);
+  EXPECT_NEAR(ref.position[FR].y(), -0.13, 1e-9);
+  ref = at(r, 0.0999, Eigen::Vector2d(-0.3, 0.3));  // ... and the foot lands where it was decided
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 + 0.02, 1e-6);
+  EXPECT_NEAR(ref.position[RL].y(), 0.13, 1e-6);
+  ref = at(r, 0.3, Eigen::Vector2d(-0.3, 0.3));  // held through the stance
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 + 0.02, 1e-6);
+  // the next swing decides anew: it starts from the held offset towards the new error
+  at(r, 0.9, Eigen::Vector2d(-0.3, 0.3));
+  ref = at(r, 0.0, Eigen::Vector2d(-0.3, 0.3));
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 + 0.02 + 0.5 * (-0.03 - 0.02), 1e-9);
+  EXPECT_NEAR(ref.position[FR].y(), -0.13 + 0.5 * 0.03, 1e-9);
+  // walking (a linear command), or 1: the late error moves the landing point until touchdown
+  in_place = false;
+  Recovery walking(s);
+  at(walking, 0.9, Eigen::Vector2d(0.2, 0.0));
+  at(walking, 0.05, Eigen::Vector2d(0.2, 0.0));
+  ref = at(walking, 0.0999, Eigen::Vector2d(-0.3, 0.3));
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 - 0.03, 1e-6);
+  in_place = true;
+  s.placement_decided_at = 1.0;
+  Recovery late(s);
+  at(late, 0.9, Eigen::Vector2d(0.2, 0.0));
+  at(late, 0.05, Eigen::Vector2d(0.2, 0.0));
+  ref = at(late, 0.0999, Eigen::Vector2d(-0.3, 0.3));
+  EXPECT_NEAR(ref.position[FR].x(), 0.19 - 0.03, 1e-6);
+  EXPECT_NEAR(ref.position[FR].y(), -0.13 + 0.03, 1e-6);
 }
 
 // Eq. R3: h + the clearance while active, reached at swing_clearance / ramp_time per second and

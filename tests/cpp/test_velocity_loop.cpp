@@ -161,6 +161,26 @@ TEST(VelocityLoop, PlaceHoldWalksBackWhatTheGaitDrifted) {
   hold(rate_only, Eigen::Vector3d::Zero(), 41.0, pos);
   EXPECT_FALSE(rate_only.holding_position());
   EXPECT_GT((pos - start).norm(), 0.01);
+  // told to stop from 0.2 m/s, the robot stops where it comes to rest: the place moves with it
+  // until the filtered speed is at most position_hold_speed, so it does not walk back to the
+  // point where it was told (0.2 m/s through the gait's lag and the filter: ~0.15 m further)
+  {
+    VelocityLoop stopping = f.make();
+    Plant p;
+    p.y = Eigen::Vector3d(0.2, 0.0, 0.0);
+    Eigen::Vector2d at = Eigen::Vector2d::Zero();
+    for (int k = 0; k < 30000; ++k) {
+      const Eigen::Vector3d reference = k < 10000 ? Eigen::Vector3d(0.2, 0.0, 0.0) : Eigen::Vector3d::Zero();
+      const VelocityLoopOutput s = stopping.update(reference, p.y, p.yaw, true, 0.001, false, 1.0, at);
+      p.step(s.planned, 0.001);
+      at += p.y.head<2>() * 0.001;
+      if (k == 9999) pos = at;  // where it was told to stop
+    }
+    ASSERT_TRUE(stopping.holding_position());
+    EXPECT_GT(at.x() - pos.x(), 0.05) << "it went on and stopped; it did not walk back";
+    EXPECT_NEAR(p.y.head<2>().norm(), 0.0, 2e-3);
+    EXPECT_LT((at - stopping.held_position()).norm(), 5e-3);
+  }
   // a linear command lets go (and a yaw rate alone does not)
   pos = start;
   VelocityLoop turning = f.make();

@@ -166,7 +166,7 @@ def test_velocity_loop_section_is_read(config_path):
     assert v["enabled"] is True  # on by measurement; it acts in command mode only
     assert v["static_walk"] is True  # in both gaits, by measurement
     assert set(v) == {"enabled", "static_walk", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain",
-                      "position_gain", "settle_time", "response_time"}
+                      "position_gain", "position_hold_speed", "settle_time", "response_time"}
     v = c.load_config(str(config_path),
                       ["velocity_loop.enabled=false", "velocity_loop.static_walk=false",
                        "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop
@@ -179,7 +179,7 @@ def test_recovery_section_is_read(config_path):
     assert r["attitude_hold"] is True and r["step_placement"] is True
     assert r["swing_clearance"] == 0.04
     assert set(r) == {"enabled", "attitude_hold", "attitude_gain", "attitude_limit", "step_placement",
-                      "placement_gain", "placement_limit", "placement_filter_time", "swing_clearance"}
+                      "placement_gain", "placement_limit", "placement_decided_at", "swing_clearance"}
     r = c.load_config(str(config_path), ["recovery.enabled=false", "recovery.placement_gain=0.2"]).recovery
     assert r["enabled"] is False and r["placement_gain"] == 0.2
 

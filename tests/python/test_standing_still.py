@@ -1,10 +1,10 @@
 """Standing still in the trot (issue 29; docs/terrain-and-pushes.md, "Standing still"): at a zero
 twist command the trunk stays within 2 cm of where the gait started and its heading within 1 deg
-over 30 s, measured on ground truth as tools/standing_still.py measures it. The step placement's
-filter (recovery.placement_filter_time, Eq. R2a) is what keeps it still: without it the landing
-points follow the velocity jumps of the touchdowns and the trunk rocks sideways, more each step
-(it falls after 30 to 40 s). The place hold (Eq. V3b) has its own test on a plant
-(tests/cpp/test_velocity_loop.cpp)."""
+over 30 s, measured on ground truth as tools/standing_still.py measures it. Deciding the step
+placement's landing point before touchdown (recovery.placement_decided_at, Eq. R2a) is what keeps
+it still: with the landing points following the velocity error until touchdown the trunk rocks
+sideways, more each step (it falls after 30 to 40 s). The place hold (Eq. V3b) has its own test
+on a plant (tests/cpp/test_velocity_loop.cpp)."""
 import importlib.util
 import json
 import subprocess
@@ -25,8 +25,8 @@ def standing(repo):
 
 
 @pytest.mark.long
-def test_the_trot_stands_still_at_zero_twist_and_rocks_without_the_filter(repo, tmp_path, standing):
-    runs = {"ours": [], "no-filter": ["--set", "recovery.placement_filter_time=0"]}
+def test_the_trot_stands_still_at_zero_twist_and_rocks_placing_until_touchdown(repo, tmp_path, standing):
+    runs = {"ours": [], "until-touchdown": ["--set", "recovery.placement_decided_at=1"]}
     procs = {}
     for name, extra in runs.items():  # both at once: each is one core for a few seconds
         args = standing.sim_args("trot", "ours", None, 30.0) + extra
@@ -45,6 +45,6 @@ def test_the_trot_stands_still_at_zero_twist_and_rocks_without_the_filter(repo, 
     position, heading, _ = standing.wander(tmp_path / "ours.lcm", standing.START, 30.0)
     print(f"ours: {position * 100:.2f} cm, {heading * 57.2958:.2f} deg, max roll {ours['max_roll']:.3f}")
     assert position < 0.02 and heading < 0.0175
-    raw = summaries["no-filter"]
-    print(f"no filter: fell {raw['fell']}, max roll {raw['max_roll']:.3f}")
+    raw = summaries["until-touchdown"]
+    print(f"placed until touchdown: fell {raw['fell']}, max roll {raw['max_roll']:.3f}")
     assert raw["fell"] or raw["max_roll"] > 0.1, raw
