@@ -27,6 +27,15 @@ def tool_env(**extra):
 # leave the cores mostly idle; the rest keep their files' order, which mixes such tests with ones
 # that compute (ordering whole live-process files first left the computing ones to the end, on
 # more workers than cores: 345 s against 236 s).
+def load_tool(name):
+    """tools/NAME.py as a module, for the tests that measure as a tool measures."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(name, REPO / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def pytest_configure(config):
     config.addinivalue_line("markers", "long: over 15 s of wall time; collected first (conftest.py)")
 

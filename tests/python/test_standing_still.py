@@ -5,23 +5,19 @@ placement's landing point before touchdown (recovery.placement_decided_at, Eq. R
 it still: with the landing points following the velocity error until touchdown the trunk rocks
 sideways, more each step (it falls after 30 to 40 s). The place hold (Eq. V3b) has its own test
 on a plant (tests/cpp/test_velocity_loop.cpp)."""
-import importlib.util
 import json
 import subprocess
 
 import pytest
 
-from conftest import tool_env
+from conftest import load_tool, tool_env
 
 ENV = tool_env(QUADCTL_TEST=1)
 
 
 @pytest.fixture(scope="module")
-def standing(repo):
-    spec = importlib.util.spec_from_file_location("standing_still", repo / "tools" / "standing_still.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def standing():
+    return load_tool("standing_still")
 
 
 @pytest.mark.long

@@ -2,7 +2,6 @@
 -0.2 m/s, the paper's open-loop chain overshoots by about 30 %; with the loop the robot does what
 was commanded, within 5 %, and holds its heading. The achieved twist is measured as
 tools/velocity_tracking.py measures it: ground truth, at the robot frame's point, heading frame."""
-import importlib.util
 import json
 import math
 import subprocess
@@ -10,13 +9,12 @@ import subprocess
 import numpy as np
 import pytest
 
+from conftest import load_tool
+
 
 @pytest.fixture(scope="module")
-def tracking(repo):
-    spec = importlib.util.spec_from_file_location("velocity_tracking", repo / "tools" / "velocity_tracking.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def tracking():
+    return load_tool("velocity_tracking")
 
 
 @pytest.mark.parametrize("enabled", [True, False])
