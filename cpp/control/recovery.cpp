@@ -42,9 +42,9 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
     // the landing point stays as decided and the rest of the swing carries the foot there.
     // Following the error until touchdown, trotting in place on the simulator's ground truth, the
     // landing points fed the trunk's sideways sway back into itself, more each step, until the
-    // robot fell at 39 s; walking, deciding early costs the response to a push (60 N sideways at
-    // 0.2 m/s: one fall in 20, mean largest roll 0.095 -> 0.111 rad), so there the law is as before
-    // (docs/terrain-and-pushes.md, "Standing still").
+    // robot fell at 39 s; walking, deciding early costs the response to a push (the robustness
+    // sweep's 60 N sideways push: one fall in 20, mean largest roll 0.095 -> 0.132 rad), so there
+    // the law is as before (docs/terrain-and-pushes.md, "Standing still").
     const double decided_at = in_place ? settings_.placement_decided_at : 1.0;
     for (int leg = 0; leg < kNumLegs; ++leg) {
       double progress = phase[leg] - lift_off;
