@@ -44,3 +44,21 @@ def test_backwards_trot_achieves_the_commanded_speed_only_with_the_loop(repo, tm
     late = d["t"] > 10.0
     differs = np.any(np.abs(d["twist_planned"][late] - d["twist_cmd"][late]) > 1e-3, axis=1)
     assert differs.all() if enabled else not differs.any()
+
+
+@pytest.mark.parametrize("wz", [0.9, -0.9])
+def test_the_walk_turns_in_place_within_5_percent_at_the_limit(repo, tmp_path, tracking, wz):
+    """Issue 29: the static walk's turn in place at safety.max_velocity's 0.9 rad/s, the defaults
+    (velocity loop on in the walk): within 5 % of the command (ground truth, the last 10 s of 20 s of
+    gait, as tools/velocity_tracking.py measures it; 2026-12-24: -1.2 % and -3.0 %)."""
+    log, summary = tmp_path / "run.lcm", tmp_path / "summary.json"
+    r = subprocess.run([str(repo / "build" / "quadctl"), "sim", "--no-lcm", "--quiet", "--gait", "walk",
+                        "--duration", str(tracking.START + 20.0), "--velocity", "0", "0", str(wz),
+                        "--log", str(log), "--log-rate", "robot_state=50", "--log-rate", "controller_state=1",
+                        "--summary", str(summary)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert json.loads(summary.read_text())["falls"] == 0
+    got = tracking.achieved(log, tracking.frame_point(repo / "models" / "go1" / "quadctl.yaml"), 10.0)
+    print(f"walk at {wz} rad/s: achieved {got}")
+    assert abs(got[2] / wz - 1.0) < 0.05, f"achieved {got}"
+    assert np.hypot(got[0], got[1]) < 0.02, f"achieved {got}: the frame point wanders while turning"
