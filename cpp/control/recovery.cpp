@@ -53,10 +53,12 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
       if (!swing && in_swing_[leg]) held_[leg] = offset_[leg];   // touchdown: keep it
       if (swing && !in_swing_[leg]) decided_[leg] = held_[leg];  // lift-off: nothing decided yet
       in_swing_[leg] = swing;
-      if (swing && have_error && progress < decided_at) decided_[leg] = target;
-      if (swing && have_error)
+      if (swing && have_error) {
+        if (progress < decided_at) decided_[leg] = target;
         offset_[leg] = held_[leg] + smoothstep(progress) * (decided_[leg] - held_[leg]);
-      else if (!swing) offset_[leg] = held_[leg];
+      } else if (!swing) {
+        offset_[leg] = held_[leg];
+      }
       const Eigen::Vector2d o = blend * offset_[leg];
       ref.position[leg].x() += o.x();
       ref.position[leg].y() += o.y();

@@ -7,6 +7,16 @@
 
 namespace quadctl {
 
+namespace {
+
+// A world x-y vector in the heading frame: Rz(yaw)^T v.
+Eigen::Vector2d in_heading_frame(double yaw, const Eigen::Vector2d& v) {
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  return {c * v.x() + s * v.y(), -s * v.x() + c * v.y()};
+}
+
+}  // namespace
+
 Eigen::Vector3d heading_frame_twist(const BodyEstimate& e, const Eigen::Vector3d& r) {
   // Eq. V1: v_r = Rz(psi)^T (v + R (omega x r)): the robot frame's point moves with the trunk
   // origin plus the rotation about it; the heading frame drops roll and pitch, as the planar model
@@ -15,14 +25,14 @@ Eigen::Vector3d heading_frame_twist(const BodyEstimate& e, const Eigen::Vector3d
   // not: under a coning sway of roll and pitch its mean is not zero while the heading stays (the
   // static walk sideways: +0.022 rad/s, which the heading hold balanced with a 4 deg offset).
   const Eigen::Vector3d v_point = e.linear_velocity + e.orientation * e.angular_velocity.cross(r);
-  const double c = std::cos(e.yaw), s = std::sin(e.yaw);
   const double cos_pitch = std::cos(e.pitch);
   const double yaw_rate =
       std::abs(cos_pitch) > 1e-6
           ? (std::sin(e.roll) * e.angular_velocity.y() + std::cos(e.roll) * e.angular_velocity.z()) /
                 cos_pitch
           : std::nan("");  // pitched 90 deg: the heading is undefined
-  return {c * v_point.x() + s * v_point.y(), -s * v_point.x() + c * v_point.y(), yaw_rate};
+  const Eigen::Vector2d v = in_heading_frame(e.yaw, v_point.head<2>());
+  return {v.x(), v.y(), yaw_rate};
 }
 
 VelocityLoop::VelocityLoop(const VelocityLoopSettings& settings, BodyFrame frame,
@@ -116,9 +126,7 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
     if (!holding_position_ || filtered_.head<2>().norm() > settings_.position_hold_speed)
       position_hold_ = position;
     holding_position_ = true;
-    const Eigen::Vector2d d = position_hold_ - position;
-    const double c = std::cos(yaw), s = std::sin(yaw);
-    out.position_error = Eigen::Vector2d(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+    out.position_error = in_heading_frame(yaw, position_hold_ - position);
     position_rate = settings_.position_gain * out.position_error;
   } else {
     holding_position_ = false;

@@ -61,18 +61,17 @@ CompassCorrection StanceCompass::update(const std::array<Eigen::Vector3d, kNumLe
     }
   }
   // Idle: start on the wider diagonal pair in stance.
+  constexpr int kDiagonals[2][2] = {{FR, RL}, {FL, RR}};
   double widest = kMinBaseline;
-  for (int i = 0; i < kNumLegs; ++i)
-    for (int j = i + 1; j < kNumLegs; ++j) {
-      if (down_ticks_[i] < kTrim || down_ticks_[j] < kTrim) continue;
-      if (i + j != 3) continue;  // the diagonal pairs only (FR-RL, FL-RR)
-      const double b = (foot_rel[i] - foot_rel[j]).head<2>().norm();
-      if (b > widest) {
-        widest = b;
-        pair_[0] = i;
-        pair_[1] = j;
-      }
+  for (const auto& [i, j] : kDiagonals) {
+    if (down_ticks_[i] < kTrim || down_ticks_[j] < kTrim) continue;
+    const double b = (foot_rel[i] - foot_rel[j]).head<2>().norm();
+    if (b > widest) {
+      widest = b;
+      pair_[0] = i;
+      pair_[1] = j;
     }
+  }
   if (running()) {
     for (auto& r : rolled_) r.setZero();
     elapsed_ = 0.0;
