@@ -30,7 +30,9 @@ import numpy as np
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "python"))
+sys.path.insert(0, str(REPO / "tools"))
 from quadctl import lcm_log  # noqa: E402
+from velocity_tracking import yaw_of  # noqa: E402  (the Z-Y-X yaw of the log's quaternions)
 
 START = 3.0  # [s] stand-up (2 s) and auto_walk_delay (1 s) of the default configuration
 LAWS = {
@@ -42,19 +44,11 @@ LAWS = {
 }
 
 
-def yaw_of(q):
-    w, x, y, z = q.T
-    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
 def wander(log, start=START, hold=30.0):
     """(largest distance [m] of the trunk origin from its place at `start`, largest |heading change|
     [rad], the distance at the end [m]) over [start, start + hold] of the log's ground truth."""
-    from quadctl import lcm_channels as ch
-    d = lcm_log.stack(lcm_log.read_messages(log, {ch.ROBOT_STATE}).get(ch.ROBOT_STATE, []))
-    if not d:
-        raise RuntimeError(f"{log}: no robot states")
-    t = d["utime"] * 1e-6
+    d = lcm_log.robot_states(log)
+    t = d["t"]
     keep = (t >= start - 1e-9) & (t <= start + hold + 1e-9)
     if not keep.any() or t[keep][-1] < start + hold - 0.05:
         raise RuntimeError(f"{log}: the run ends at {t[-1]:.2f} s, before {start + hold:g} s")

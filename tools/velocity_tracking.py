@@ -58,11 +58,8 @@ def yaw_of(q):
 
 def achieved(log, r, window):
     """Mean [v_x, v_y, omega_z] over the last `window` s at the point r, in the heading frame."""
-    from quadctl import lcm_channels as ch
-    d = lcm_log.stack(lcm_log.read_messages(log, {ch.ROBOT_STATE}).get(ch.ROBOT_STATE, []))
-    if not d:
-        raise RuntimeError(f"{log}: no robot states")
-    t = d["utime"] * 1e-6
+    d = lcm_log.robot_states(log)
+    t = d["t"]
     keep = t >= t[-1] - window - 1e-9
     q = d["base_orientation"][keep]
     p = d["base_position"][keep] + rotate(q, np.tile(r, (keep.sum(), 1)))

@@ -370,6 +370,17 @@ def controller_states(path, instance=None) -> dict[str, np.ndarray]:
     return data
 
 
+def robot_states(path, instance=None) -> dict[str, np.ndarray]:
+    """The robot_state_t stream of a log as arrays, with 't' = utime in seconds; LogError when the
+    log has none."""
+    from . import lcm_channels as ch
+    data = stack(read_messages(path, {ch.ROBOT_STATE}, instance).get(ch.ROBOT_STATE, []))
+    if not data:
+        raise LogError(f"{path}: no robot states")
+    data["t"] = data["utime"] * 1e-6
+    return data
+
+
 def status_events(path, instance=None) -> list:
     from . import lcm_channels as ch
     return read_messages(path, {ch.STATUS}, instance).get(ch.STATUS, [])

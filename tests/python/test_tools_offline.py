@@ -69,6 +69,23 @@ def test_fast_reader_matches_lcm_decoder(suspended):
 
 
 # ---- plots --------------------------------------------------------------------------------------
+def test_robot_states_are_the_logs_ground_truth_and_a_log_without_them_is_refused(suspended, tmp_path):
+    import lcm
+
+    from quadctl import lcm_channels as ch
+    log, _, d, _ = suspended
+    rs = lcm_log.robot_states(log)
+    assert np.array_equal(rs["utime"], d["utime"]) and np.array_equal(rs["t"], rs["utime"] * 1e-6)
+    assert np.array_equal(rs["base_position"], d["base_position"])  # the controller logs the same truth
+    telemetry_only = tmp_path / "telemetry.lcm"
+    out = lcm.EventLog(str(telemetry_only), "w", overwrite=True)
+    for ev in lcm_log.events(log, {ch.CONTROLLER_STATE}):
+        out.write_event(ev.timestamp, ev.channel, ev.data)
+    out.close()
+    with pytest.raises(lcm_log.LogError, match="no robot states"):
+        lcm_log.robot_states(telemetry_only)
+
+
 def test_plot_all_figures_of_a_trot_run(trot, tmp_path):
     log, summary, d, events = trot
     assert plot_log.run([str(log), "--out", str(tmp_path)]) == 0
