@@ -68,7 +68,7 @@ void expose_config(py::module_& m) {
           "the sensors section (simulated sensors, docs/model-choices.md §5) as a dict of its keys")
       .def_property_readonly(
           "velocity_loop", [](const QuadctlConfig& c) { return section_dict(c, "velocity_loop"); },
-          "ours: the velocity_loop section (command mode's closed loop) as a dict of its keys")
+          "ours: the velocity_loop section (the twist's closed loop) as a dict of its keys")
       .def_property_readonly(
           "recovery", [](const QuadctlConfig& c) { return section_dict(c, "recovery"); },
           "ours: the recovery section (attitude hold, step placement; command mode) as a dict of its keys")

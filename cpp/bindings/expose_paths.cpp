@@ -34,6 +34,9 @@ void expose_paths(py::module_& m) {
             return py::make_tuple(s.position, s.velocity);
           },
           py::arg("t"), "(p_d, v_d) at time t >= 0.")
+      .def(
+          "turn_rate", [](const ReferencePath& p, double t) { return p.sample(t).turn_rate; }, py::arg("t"),
+          "The rate of the tangent's direction at time t [rad/s] (0 on lines and waypoint segments).")
       .def("sample_many", &path_sample_many, py::arg("t"),
            "(positions N x 2, velocities N x 2) at the times of a 1-D array.")
       .def_property_readonly("duration", &ReferencePath::duration,

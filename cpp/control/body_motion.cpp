@@ -84,6 +84,9 @@ void BodyMotion::gait_resumed(double time) {
 
 void BodyMotion::place_path(const PlanarPose& pose, double time) {
   walk_start_ = time;
+  path_time_ = 0.0;
+  path_clock_ = time;
+  path_rate_ = 1.0;
   // The path as specified, then moved so that it starts at the robot frame, tangent to its heading.
   PathPlacement placement;
   if (settings_.path_from_start && path_spec_.type != PathType::None) {
@@ -106,8 +109,19 @@ void BodyMotion::place_path(const PlanarPose& pose, double time) {
   }
 }
 
+double BodyMotion::path_rate(const PathSample& ref, const VelocityCap& envelope) const {
+  const Eigen::Vector3d own(ref.velocity.norm(), 0.0, ref.turn_rate);  // facing along the path
+  const double share = settings_.path_envelope_share;
+  double rate = std::min(1.0, share * envelope.headroom(own));  // Eq. P1
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(own[i]) > 0.0)
+      rate = std::min(rate, share * settings_.safety.max_velocity[i] / std::abs(own[i]));
+  return rate;
+}
+
 Eigen::Vector3d BodyMotion::update(const PlanarPose* pose, const BodyControllerGains& gains, double time,
-                                   bool stopping, ControlMode mode, ControllerOutput& out, bool& stop) {
+                                   bool stopping, ControlMode mode, ControllerOutput& out, bool& stop,
+                                   const VelocityCap* envelope) {
   stop = false;
   Telemetry& tel = out.telemetry;
   Eigen::Vector3d twist = Eigen::Vector3d::Zero();
@@ -128,11 +142,24 @@ Eigen::Vector3d BodyMotion::update(const PlanarPose* pose, const BodyControllerG
       }
       const ReferencePath* path = path_of(path_);
       if (path != nullptr) {
-        const PathSample ref = path->sample(time - walk_start_);
+        // Ours (Eq. P1, body_controller.path_time_scaling): the path's time tau runs at the rate
+        // lambda that keeps its own twist inside the step envelope, so the reference slows where
+        // the robot must (a tight turn) instead of running ahead of it; the follower is given
+        // p_d(tau) and d p_d / dt = lambda v_d(tau). Off: tau is the time since the walk began.
+        const bool scaled = settings_.path_time_scaling && envelope != nullptr;
+        if (scaled) {
+          path_time_ += path_rate_ * std::max(0.0, time - path_clock_);
+          path_clock_ = time;
+        }
+        const double t_path = scaled ? path_time_ : time - walk_start_;
+        PathSample ref = path->sample(t_path);
+        if (scaled) {
+          path_rate_ = path_rate(ref, *envelope);
+          ref.velocity *= path_rate_;
+        }
         const BodyControlOutput bc = body_control(gains, *pose, ref.position, ref.velocity);
         twist = bc.twist;  // Eq. 44
         // A waypoint path ends: once the robot has arrived (or 3 s after the end), stop and stand.
-        const double t_path = time - walk_start_;
         if (!stopping && std::holds_alternative<WaypointPath>(path_) && t_path > path->duration() &&
             (std::hypot(bc.error[0], bc.error[1]) < 0.05 || t_path > path->duration() + 3.0)) {
           add_event(out, time, Severity::Info, mode, "path_done", "end of the waypoint path: stopping");

@@ -7,6 +7,7 @@
 #include <variant>
 
 #include "control/controller_io.hpp"
+#include "control/velocity_cap.hpp"
 #include "core/body_controller.hpp"
 #include "core/reference_paths.hpp"
 #include "estimation/state_estimator.hpp"
@@ -48,8 +49,16 @@ class BodyMotion {
   // `stop` when the source wants the gait to stop: the watchdog, the end of a waypoint path, or a
   // path follower without a valid pose estimate (each reported once, with a status event).
   // `pose`: the robot frame's planar pose from the estimate, null when the estimate is not valid.
+  // `envelope`: the step envelope the path's time is scaled into (Eq. P1, with
+  // body_controller.path_time_scaling); null for a robot that steps by itself (no scaling).
   Eigen::Vector3d update(const PlanarPose* pose, const BodyControllerGains& gains, double time, bool stopping,
-                         ControlMode mode, ControllerOutput& out, bool& stop);
+                         ControlMode mode, ControllerOutput& out, bool& stop,
+                         const VelocityCap* envelope = nullptr);
+
+  // Eq. P1: the rate lambda in (0, 1] at which the path's time runs at `ref`, so that the twist of
+  // a robot on the path facing along it, [|v_d|, 0, turn rate] * lambda, takes at most
+  // body_controller.path_envelope_share of the step envelope and of safety.max_velocity.
+  double path_rate(const PathSample& ref, const VelocityCap& envelope) const;
 
  private:
   void place_path(const PlanarPose& pose, double time);
@@ -60,6 +69,10 @@ class BodyMotion {
   PathSpec path_spec_;
   AnyPath path_;             // placed (no heap)
   double walk_start_ = 0.0;  // path time origin
+  // Eq. P1: the path's own time tau, the time it was advanced to, and its rate then
+  double path_time_ = 0.0;
+  double path_clock_ = 0.0;
+  double path_rate_ = 1.0;
   bool path_needs_placing_ = false;
   bool pose_refused_ = false;  // the "no_pose" stop was reported for this gait
   // LCM velocity commands

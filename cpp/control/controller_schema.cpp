@@ -72,6 +72,13 @@ std::vector<schema::Section<C>> make_schema() {
            number<&C::body_gains, &BodyControllerGains::min_speed_for_heading>(
                "min_speed_for_heading", closed(0.0, 1.0), "m/s",
                "ours: below this |u_a| theta_d fades to the heading (Eq. 46)"),
+           plain<&C::path_time_scaling>(
+               "path_time_scaling",
+               "ours: the path's time slows where its own twist would leave the step envelope (Eq. P1)"),
+           number<&C::path_envelope_share>(
+               "path_envelope_share", open_closed(0.0, 1.0), "1",
+               "ours: the share of the step envelope the path's own twist may take "
+               "(Eq. P1)"),
        }},
       {"impedance",
        {
@@ -146,9 +153,12 @@ std::vector<schema::Section<C>> make_schema() {
       {"velocity_loop",
        {
            plain<&C::velocity_loop, &VelocityLoopSettings::enabled>(
-               "enabled", "ours: the commanded twist held closed-loop, in command mode (false = paper)"),
+               "enabled", "ours: the twist held closed-loop, in command mode (false = paper)"),
            plain<&C::velocity_loop, &VelocityLoopSettings::static_walk>(
                "static_walk", "also in the static walk (false: trot only)"),
+           plain<&C::velocity_loop, &VelocityLoopSettings::path_follower>(
+               "path_follower",
+               "also under the path follower, inside Eq. 45's pose loop (false: command mode only)"),
            number<&C::velocity_loop, &VelocityLoopSettings::filter_time_constant>(
                "filter_time_constant", closed(0.0, 5.0), "s", "tau_f: low-pass of the measured twist"),
            number<&C::velocity_loop, &VelocityLoopSettings::kp>("kp", closed(0.0, 5.0), "1", "k_p per axis"),

@@ -79,6 +79,10 @@ struct ControllerSettings {
   GaitSettings gait;                                 // config "gait"
   BodyFrame body_frame = BodyFrame::FrontShoulders;  // config "body_controller"
   BodyControllerGains body_gains;
+  // ours (Eq. P1): the path's time slows so that the path's own twist keeps within
+  // path_envelope_share of the step envelope (false = the paper: the path's time is the walk's)
+  bool path_time_scaling = false;
+  double path_envelope_share = kUnset;
   ImpedanceSettings impedance;  // config "impedance"
   StanceForceSettings stance_force;
   ModeSettings modes;                  // config "controller"

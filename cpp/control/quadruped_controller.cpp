@@ -386,7 +386,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   // 1. Body motion: the path follower (Eq. 43-47) or the commanded twist.
   bool stop = false;
   Eigen::Vector3d twist = body_.update(estimate_.valid ? &pose_ : nullptr, runtime_.body_gains, time,
-                                       locomotion_.stopping(), mode_, out, stop);
+                                       locomotion_.stopping(), mode_, out, stop, &cap_);
   if (stop) locomotion_.stop(LocomotionPhase::StoppingToStand);
   // Stopping: the twist fades with the step curves, so the step length shrinks smoothly
   // (a sudden zero would make the support feet jump back to P3).
@@ -397,14 +397,16 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
   twist = cap_.plan(twist);
   const bool twist_in_place = twist[0] == 0.0 && twist[1] == 0.0;  // Eq. R2a, V3b: stepping in place
   // Ours (velocity_loop): in command mode the twist planned is corrected by the twist measured
-  // from the estimate, within the envelope (control/velocity_loop.hpp). Never for the path
-  // follower (it closes its own loop on the pose, Eq. 45) or a fixed step.
+  // from the estimate, within the envelope (control/velocity_loop.hpp); with path_follower also
+  // under the path follower, as an inner rate loop inside Eq. 45's pose loop (without the heading
+  // and place holds: the pose loop holds both). Never for a fixed step.
   // Ours (recovery, docs/terrain-and-pushes.md): in command mode, trotting, the swing raised by a
   // clearance (Eq. R3), the references turned against the trunk's tilt (Eq. R1) and the landing
   // points moved by the velocity error (Eq. R2).
   const VelocitySource source = body_.source();
   const bool command_mode = source == VelocitySource::Command || source == VelocitySource::Constant;
-  const bool looping = settings_.velocity_loop.enabled && command_mode &&
+  const bool path_loop = settings_.velocity_loop.path_follower && source == VelocitySource::Path;
+  const bool looping = settings_.velocity_loop.enabled && (command_mode || path_loop) &&
                        (mode_ == ControlMode::Trot || settings_.velocity_loop.static_walk);
   const bool recovering = settings_.recovery.enabled && command_mode && mode_ == ControlMode::Trot;
   // Eq. V1, the twist measured from the estimate: for the loop and for Eq. R2 alike
@@ -415,7 +417,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     const bool stopping = locomotion_.stopping();
     const VelocityLoopOutput v =
         vloop_.update(twist, measured, estimate_.yaw, estimate_.valid, dt, stopping,
-                      stopping ? locomotion_.fade() : 1.0, Eigen::Vector2d(pose_.x, pose_.y));
+                      stopping ? locomotion_.fade() : 1.0, Eigen::Vector2d(pose_.x, pose_.y),
+                      !path_loop);  // the path follower holds heading and place itself (Eq. 45)
     if (!v.measurement_ok && !vloop_lost_) {
       add_event(
           out, time, Severity::Warning, mode_, "velocity_loop",

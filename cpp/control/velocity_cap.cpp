@@ -1,5 +1,7 @@
 #include "control/velocity_cap.hpp"
 
+#include <limits>
+
 namespace quadctl {
 
 VelocityCap::VelocityCap(BodyFrame frame, const BodyGeometry& geometry, const StepLimits& limits)
@@ -8,6 +10,11 @@ VelocityCap::VelocityCap(BodyFrame frame, const BodyGeometry& geometry, const St
       limits_(limits),
       max_leg_speed_(quadctl::max_leg_speed(limits)),
       per_axis_(twist_envelope(frame, geometry, limits)) {}
+
+double VelocityCap::headroom(const Eigen::Vector3d& twist) const {
+  const double fastest = fastest_leg_speed(frame_, geometry_, twist);
+  return fastest > 0.0 ? max_leg_speed_ / fastest : std::numeric_limits<double>::infinity();
+}
 
 Eigen::Vector3d VelocityCap::plan(const Eigen::Vector3d& twist) {
   const double s = envelope_scale(frame_, geometry_, limits_, twist);

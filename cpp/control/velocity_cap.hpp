@@ -31,6 +31,10 @@ class VelocityCap {
   // The per-axis envelope [|v_rx|, |v_ry|, |omega_r|] alone (twist_envelope).
   const Eigen::Vector3d& per_axis() const { return per_axis_; }
 
+  // How many times faster `twist` could be before its fastest leg reaches max_leg_speed():
+  // max_leg_speed / fastest leg speed (infinity for a zero twist). Never allocates.
+  double headroom(const Eigen::Vector3d& twist) const;
+
   // The twist to plan this tick: `twist` itself inside the envelope, otherwise twist * s with the
   // s in (0, 1) that puts the fastest leg at max_leg_speed(). Counts a capped tick. Never allocates.
   Eigen::Vector3d plan(const Eigen::Vector3d& twist);

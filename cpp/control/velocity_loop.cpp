@@ -64,7 +64,8 @@ bool VelocityLoop::inside(const Eigen::Vector3d& t) const {
 
 VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const Eigen::Vector3d& measured,
                                         double yaw, bool valid, double dt, bool freeze,
-                                        double correction_scale, const Eigen::Vector2d& position) {
+                                        double correction_scale, const Eigen::Vector2d& position,
+                                        bool holds) {
   VelocityLoopOutput out;
   out.planned = reference;
   if (!valid || !measured.allFinite() || !std::isfinite(yaw) || !reference.allFinite() ||
@@ -104,7 +105,7 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   // Eq. V3: the heading hold. At a zero yaw-rate command the heading of the first such tick is
   // held: omega_ref = k_psi wrap(psi_hold - psi), so drift is removed, not just the rate.
   double heading_rate = 0.0;
-  if (reference[2] == 0.0) {
+  if (reference[2] == 0.0 && holds) {
     if (!holding_) {
       holding_ = true;
       heading_hold_ = yaw;
@@ -122,7 +123,7 @@ VelocityLoopOutput VelocityLoop::update(const Eigen::Vector3d& reference, const 
   // nor while its gait stops.
   Eigen::Vector2d position_rate = Eigen::Vector2d::Zero();
   if (reference[0] == 0.0 && reference[1] == 0.0 && settings_.position_gain > 0.0 && position.allFinite() &&
-      !freeze) {
+      !freeze && holds) {
     if (!holding_position_ || filtered_.head<2>().norm() > settings_.position_hold_speed)
       position_hold_ = position;
     holding_position_ = true;

@@ -25,6 +25,8 @@ namespace quadctl {
 struct VelocityLoopSettings {
   bool enabled = false;     // false = the paper (open loop)
   bool static_walk = true;  // also in the static walk (else the trot only)
+  // also under the path follower (an inner loop inside Eq. 45's pose loop; else command mode only)
+  bool path_follower = false;
   double filter_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_f [s] of Eq. V2
   // per axis [v_x, v_y, omega_z]: k_p [1], k_i [1/s] (Eq. V4, V5), |I| <= integrator_limit
   Eigen::Vector3d kp = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
@@ -83,7 +85,8 @@ class VelocityLoop {
   VelocityLoopOutput update(
       const Eigen::Vector3d& reference, const Eigen::Vector3d& measured, double yaw, bool valid, double dt,
       bool freeze = false, double correction_scale = 1.0,
-      const Eigen::Vector2d& position = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      const Eigen::Vector2d& position = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN()),
+      bool holds = true);
 
   const Eigen::Vector3d& integrator() const { return integrator_; }
   bool holding_heading() const { return holding_; }

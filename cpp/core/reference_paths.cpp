@@ -26,6 +26,7 @@ PathSample ReferencePath::sample(double t) const {
   PathSample world;
   world.position = placement_.origin + R_ * local.position;
   world.velocity = R_ * local.velocity;
+  world.turn_rate = local.turn_rate;  // a rotation keeps the rate of the direction
   return world;
 }
 
@@ -55,6 +56,9 @@ PathSample LemniscatePath::sample_local(double t) const {
   const double dx = -a_ * s * (2.0 + c * c) / (D * D);
   const double dy = a_ * ((c * c - s * s) * D - 2.0 * s * s * c * c) / (D * D);
   out.velocity << omega_ * dx, omega_ * dy;
+  // d/dphi of the tangent's direction is 3 cos(phi) / (1 + sin^2 phi) (its curvature is the
+  // classical 3 rho / a^2 times the speed a / sqrt(D), signed by the lobe), times omega.
+  out.turn_rate = omega_ * 3.0 * c / D;
   return out;
 }
 
@@ -73,6 +77,7 @@ PathSample CirclePath::sample_local(double t) const {
   PathSample out;
   out.position << r_ * std::cos(a), r_ * std::sin(a);
   out.velocity << -r_ * w * std::sin(a), r_ * w * std::cos(a);
+  out.turn_rate = w;
   return out;
 }
 

@@ -11,6 +11,10 @@ namespace quadctl {
 struct PathSample {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
+  // The rate of the tangent's direction atan2(v_y, v_x) [rad/s] (counter-clockwise > 0): the
+  // turn rate a robot facing along the path needs. 0 on a line and on a waypoint path's segments
+  // (a corner is a jump of the direction, not a rate).
+  double turn_rate = 0.0;
 };
 
 // A path placed in the world by a rigid transform: p_world = origin + R(rotation) p_path.

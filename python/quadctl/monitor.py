@@ -127,7 +127,7 @@ class Dashboard:
                    f"   w_z {m.twist_cmd[2]:+.3f} rad/s")
         if tuple(m.twist_planned) != tuple(m.twist_cmd):  # scaled into the step envelope
             out.append(f"      planned  v_x {m.twist_planned[0]:+.3f}  v_y {m.twist_planned[1]:+.3f} m/s"
-                       f"   w_z {m.twist_planned[2]:+.3f} rad/s  (step envelope / velocity loop)")
+                       f"   w_z {m.twist_planned[2]:+.3f} rad/s  (envelope, loop)")
         if m.velocity_source == controller_state_t.SOURCE_PATH:
             err = math.hypot(m.ref_position[0] - m.x, m.ref_position[1] - m.y)
             out.append(f"path  error {err * 100:6.1f} cm   ref ({m.ref_position[0]:+.3f}, "

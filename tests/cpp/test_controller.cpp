@@ -718,3 +718,51 @@ TEST(StepEnvelope, TheFirstCappedTickIsReportedVerbatimAndTheLastCountAfterwards
   EXPECT_EQ(texts[1].rfind("299 ticks capped", 0), 0u) << texts[1];
   EXPECT_TRUE(f.out.telemetry.twist_planned.isApprox(Eigen::Vector3d(0.2, 0, 0), 1e-15));
 }
+
+// Eq. P1 (ours, body_controller.path_time_scaling): on a lemniscate whose lobes ask for more than
+// the step envelope, the path's time slows so that the reference the follower is given, read
+// from the telemetry alone (its speed |v_ref| and the rate of its direction, both in real time),
+// is the twist of a robot facing along it within path_envelope_share of the envelope; off, the
+// same reference leaves the envelope on the lobes.
+TEST(StepEnvelope, PathTimeScalingKeepsThePathsOwnTwistInsideTheEnvelope) {
+  for (bool scaling : {false, true}) {
+    Fixture f;
+    f.settings.auto_walk = true;
+    f.settings.modes.velocity_source = VelocitySource::Path;
+    f.settings.path.type = PathType::Lemniscate;
+    f.settings.path.p0 = 2.0;
+    f.settings.path.p1 = 0.3;  // rad/s: 0.3 m/s at the crossing, 0.9 rad/s at the tips
+    f.settings.path.p2 = M_PI / 2;
+    f.settings.path_time_scaling = scaling;
+    QuadrupedController c(f.model, f.settings);
+    const double v_max = max_leg_speed(f.settings.gait.step_limits);
+    const double share = f.settings.path_envelope_share;
+    ASSERT_GT(share, 0.0);
+    f.run(c, 3.5);
+    ASSERT_EQ(c.mode(), ControlMode::Trot);
+    double worst = 0.0;
+    Eigen::Vector2d last_v = f.out.telemetry.ref_velocity, last_p = f.out.telemetry.ref_position;
+    const long before = thread_allocations();
+    for (int k = 0; k < 24000; ++k) {  // 24 s of controller time
+      f.tick(c);
+      const Telemetry& tel = f.out.telemetry;
+      const Eigen::Vector2d v = tel.ref_velocity;
+      const double dt = 0.001;
+      const double turn = std::atan2(last_v.x() * v.y() - last_v.y() * v.x(), last_v.dot(v)) / dt;
+      // the reference is one: its position moves at its velocity
+      EXPECT_NEAR((tel.ref_position - last_p).norm() / dt, 0.5 * (v + last_v).norm(), 2e-3);
+      const double fastest =
+          fastest_leg_speed(f.settings.body_frame, c.body_geometry(), Eigen::Vector3d(v.norm(), 0.0, turn));
+      worst = std::max(worst, fastest / v_max);
+      last_v = v;
+      last_p = tel.ref_position;
+    }
+    EXPECT_EQ(thread_allocations() - before, 0);
+    if (scaling) {
+      EXPECT_LE(worst, share * (1 + 1e-3)) << "within the share of the envelope";
+      EXPECT_GE(worst, share * (1 - 1e-2)) << "and at it on the lobes: slowed only as much as needed";
+    } else {
+      EXPECT_GT(worst, 1.2) << "the unscaled path leaves the envelope on its lobes";
+    }
+  }
+}

@@ -87,7 +87,7 @@ TEST(EstimatorAccuracy, LemniscateBothGaits) {
   for (GaitType g : {GaitType::Trot, GaitType::StaticWalk}) {
     const auto f = run_estimator(lemniscate(g == GaitType::Trot ? "lemniscate trot" : "lemniscate walk", g));
     EXPECT_FALSE(f.fell);
-    EXPECT_GT(f.distance, 6.5);
+    EXPECT_GT(f.distance, 5.8);  // the trot 6.2 m (the path's time slowed into the envelope, Eq. P1)
     EXPECT_LT(f.drift_percent, 1.0);
     EXPECT_LT(f.rms_velocity_error, 0.03);
     EXPECT_LT(f.path_rms_error, 0.06);

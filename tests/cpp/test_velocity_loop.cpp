@@ -418,12 +418,13 @@ TEST(VelocityLoop, InTheControllerTheTrunkReachesTheCommandedTwist) {
   }
 }
 
-TEST(VelocityLoop, NotForThePathFollowerAndSaysSoWhenTheEstimateIsLost) {
+TEST(VelocityLoop, UnderThePathFollowerOnlyWithItsSwitchAndSaysSoWhenTheEstimateIsLost) {
   Loop f;
   f.settings.auto_walk = true;
   f.settings.velocity_loop.enabled = true;
   f.settings.modes.velocity_source = VelocitySource::Path;
-  {
+  for (bool path_follower : {false, true}) {
+    f.settings.velocity_loop.path_follower = path_follower;
     QuadrupedController c(f.model, f.settings);
     RobotState s = lying(f.settings);
     s.has_ground_truth = true;
@@ -432,9 +433,15 @@ TEST(VelocityLoop, NotForThePathFollowerAndSaysSoWhenTheEstimateIsLost) {
     ControllerOutput out;
     for (int k = 0; k < 5000; ++k) rig_step(c, s, cmd, k * 0.001, out);
     ASSERT_EQ(out.telemetry.mode, ControlMode::Trot);
-    EXPECT_FALSE(out.telemetry.velocity_loop);
-    EXPECT_EQ(out.telemetry.twist_correction, Eigen::Vector3d::Zero());
+    EXPECT_EQ(out.telemetry.velocity_loop, path_follower);
+    if (path_follower) {  // an inner loop on Eq. 44's twist: it corrects the (standing) plant's lag
+      EXPECT_GT(out.telemetry.twist_correction.norm(), 0.0);
+      EXPECT_TRUE(out.telemetry.twist_correction.allFinite());
+    } else {
+      EXPECT_EQ(out.telemetry.twist_correction, Eigen::Vector3d::Zero());
+    }
   }
+  f.settings.velocity_loop.path_follower = false;
   // Command mode without a valid estimate (no ground truth): open loop, one warning, not a stop.
   f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.2, 0, 0);

@@ -250,6 +250,32 @@ def test_path_velocity_is_derivative_of_position(name):
         np.testing.assert_allclose(v, (p_hi - p_lo) / (2 * h), atol=1e-6)
 
 
+@pytest.mark.parametrize("name", PATHS)
+def test_path_turn_rate_is_the_rate_of_the_tangent_direction(name):
+    path = PATHS[name]
+    h = 1e-6
+    for t in np.linspace(0.01, 20.0, 157):
+        _, v_lo = path.sample(t - h)
+        _, v_hi = path.sample(t + h)
+        if np.linalg.norm(v_hi - v_lo) > 1e-3:  # a waypoint corner: a jump, no rate
+            continue
+        turn = math.remainder(math.atan2(v_hi[1], v_hi[0]) - math.atan2(v_lo[1], v_lo[0]), 2 * math.pi)
+        assert path.turn_rate(t) == pytest.approx(turn / (2 * h), abs=1e-6)
+
+
+def test_lemniscate_turn_rate_is_its_classical_curvature_times_speed():
+    # The lemniscate of Bernoulli with half-width a has curvature 3 rho / a^2 (rho: the distance
+    # from its centre): a closed form from outside the code, unsigned.
+    a = 1.5
+    path = c.LemniscatePath(2 * a, math.radians(15), 0.0)
+    for t in np.linspace(0.0, 24.0, 97):
+        p, v = path.sample(t)
+        curvature = 3.0 * np.linalg.norm(p) / a**2
+        assert abs(path.turn_rate(t)) == pytest.approx(curvature * np.linalg.norm(v), abs=1e-12)
+    circle = c.CirclePath(0.5, -0.2, 0.0)
+    assert circle.turn_rate(3.0) == pytest.approx(-0.4)
+
+
 def test_lemniscate_as_read_from_paper():
     path = c.LemniscatePath(2.0, math.radians(15.0))
     assert path.duration == pytest.approx(24.0)

@@ -23,6 +23,8 @@ def test_shipped_config_has_the_paper_values(config_path):
     assert cfg.gait.support_stroke_matches_speed is True
     g = cfg.body_controller
     assert (g.k_x, g.k_y, g.k_theta) == (0.55, 0.55, 3.5)
+    b = cfg.section("body_controller")  # ours: Eq. P1, the path's time scaled into the step envelope
+    assert (b["path_time_scaling"], b["path_envelope_share"]) == (True, 0.9)
     assert cfg.gait.occupancy == 0.8 and cfg.gait.curve_support_share == 0.6
     assert cfg.gait.base_height == 0.3
     lim = cfg.gait.step_limits
@@ -165,8 +167,10 @@ def test_velocity_loop_section_is_read(config_path):
     v = c.load_config(str(config_path)).velocity_loop
     assert v["enabled"] is True  # on by measurement; it acts in command mode only
     assert v["static_walk"] is True  # in both gaits, by measurement
-    assert set(v) == {"enabled", "static_walk", "filter_time_constant", "kp", "ki", "integrator_limit", "heading_gain",
-                      "position_gain", "position_hold_speed", "settle_time", "response_time"}
+    assert v["path_follower"] is True  # also inside the path follower's pose loop (issue 29)
+    assert set(v) == {"enabled", "static_walk", "path_follower", "filter_time_constant", "kp", "ki",
+                      "integrator_limit", "heading_gain", "position_gain", "position_hold_speed", "settle_time",
+                      "response_time"}
     v = c.load_config(str(config_path),
                       ["velocity_loop.enabled=false", "velocity_loop.static_walk=false",
                        "velocity_loop.kp=[0.1, 0.2, 0.3]"]).velocity_loop

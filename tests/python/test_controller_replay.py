@@ -36,6 +36,9 @@ def robot_state(m):
     s.base_position = np.array(m.base_position)
     s.base_orientation = np.array(m.base_orientation)
     s.base_linear_velocity = np.array(m.base_linear_velocity)
+    s.base_angular_velocity = np.array(m.base_angular_velocity)  # the velocity loop measures it
+    s.imu_accelerometer = np.array(m.imu_accelerometer)
+    s.foot_force = np.array(m.foot_force)
     return s
 
 

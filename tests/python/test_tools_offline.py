@@ -35,7 +35,10 @@ def _sim(exe, out, *args):
 
 @pytest.fixture(scope="module")
 def trot(exe, tmp_path_factory):
-    log, summary = _sim(exe, tmp_path_factory.mktemp("trot"), "--duration", "9")
+    # the path on its own clock (Eq. P1 off): the lemniscate's lobes are then beyond the step
+    # envelope, which the report's capped time is tested on
+    log, summary = _sim(exe, tmp_path_factory.mktemp("trot"), "--duration", "9",
+                        "--set", "body_controller.path_time_scaling=false")
     d, events = plot_log.load_log(log)
     return log, summary, d, events
 
@@ -346,7 +349,7 @@ def test_report_metrics_from_log_match_the_summary(trot, tmp_path):
     assert np.all(np.asarray(m["peak_torque"]) <= np.asarray(summary["peak_torque"]) + 1e-6)
     assert np.all(np.asarray(m["peak_torque"]) > 0.8 * np.asarray(summary["peak_torque"]))
     assert m["ticks"] == summary["ticks"]
-    # the lemniscate's lobes are beyond the step envelope (issue 16 item 9): the time capped, from
+    # the lemniscate's lobes are beyond the step envelope (issue 16 item 9; without Eq. P1): the time capped, from
     # twist_planned, is at least what the velocity_capped events have counted so far
     counted = sum(int(e.text.split()[0]) for e in events if e.code == "velocity_capped")
     assert 0 < counted * 0.001 <= m["velocity_capped_time"] + 1e-9

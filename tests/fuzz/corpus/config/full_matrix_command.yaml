@@ -30,6 +30,8 @@ body_controller:
   k_y: 0.55
   k_theta: 3.5
   min_speed_for_heading: 0.05    # ours: below this |u_a| [m/s] theta_d fades to the heading (Eq. 46)
+  path_time_scaling: true        # ours (Eq. P1): the path's time slows where its own twist leaves the step envelope
+  path_envelope_share: 0.9       # ours (Eq. P1): the share of the step envelope the path's own twist may take
 
 impedance:
   mode: joint_pd                 # joint_pd (Eq. 50, the paper's) | task_torque (tau_ff + tau_fb as torque)
@@ -77,14 +79,15 @@ safety:
   max_velocity: [0.36, 0.3, 0.9]
 
 velocity_loop:                   # ours: the commanded twist held closed-loop (docs/design.md, "The velocity loop")
-  # Command mode only (controller.velocity_source command, --velocity); never the path follower or
-  # --fixed-step. A PI per axis [v_x, v_y, omega_z] on the twist measured from the pose source's
+  # In command mode (controller.velocity_source command, --velocity) and, with path_follower, under
+  # the path follower (inside Eq. 45's pose loop); never for --fixed-step. A PI per axis [v_x, v_y, omega_z] on the twist measured from the pose source's
   # estimate at the robot frame's point, added to the twist the gait plans (within the step
   # envelope), and a heading hold at zero yaw-rate command. false = the paper (open loop).
   enabled: true
   # Also in the static walk (false: the trot only). Measured: the walk within 4.3 % of the command
   # and 1.6 deg per 10 s of heading drift, where open loop it was off by up to 20 % and 18 deg.
   static_walk: true
+  path_follower: true            # also under the path follower, inside Eq. 45's pose loop (false: command mode only)
   filter_time_constant: 0.5      # tau_f [s]: low-pass of the measured twist (the gaits' step-frequency sway)
   kp: [0.0, 0.0, 0.0]            # k_p per axis [1]; 0.2 (with tau_f 0.25 s) made the walk sway and fall backwards
   ki: [1.0, 1.0, 1.0]            # k_i per axis [1/s]

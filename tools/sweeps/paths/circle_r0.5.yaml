@@ -1,0 +1,6 @@
+# A circle of radius 0.5 m at 0.2 m/s, counter-clockwise, placed at the robot.
+type: circle
+from_start: true
+radius: 0.5
+speed: 0.2
+start_angle: 0
