@@ -70,6 +70,10 @@ const schema::Section<EstimatorSettings>& estimator_schema() {
                                         "its part per radian the trunk turns meanwhile (yaw_from_legs)"),
           schema::plain<&E::rolling_foot_position>(
               "rolling_foot_position", "ours: a stance foot's centre state moves as its ball rolls"),
+          number<&E::contact_edge_trust>(
+              "contact_edge_trust", closed(0.0, 1e6), "1",
+              "ours: a leg's kinematics and velocity noise x 1 + this (1 - the plan's "
+              "support weight): touchdown and lift-off trusted less; 0 = off"),
       }};
   return section;
 }
@@ -235,10 +239,15 @@ void LegInertialOdometry::update(const RobotState& s, const LegContacts& contact
     double nis = 0.0, nis_n = 0.0;
     for (int leg = 0; leg < kNumLegs; ++leg) {
       const double trust = 1.0 + s_.swing_noise_scale * (1.0 - c[leg]);
+      // Ours (contact_edge_trust): while the plan ramps the leg's support in or out, the foot
+      // skids (forward at touchdown, backward at lift-off: on MuJoCo's ground truth ~20 mm/s at
+      // 0.2 m/s), so its kinematics and velocity count less (docs/estimation.md, item 8).
+      const double edge =
+          1.0 + s_.contact_edge_trust * (1.0 - std::clamp(contacts.planned_weight[leg], 0.0, 1.0));
       const int f = kF + 3 * leg;
-      for (int k = 0; k < 3; ++k) scalar_update(kP + k, f + k, -foot_rel[leg](k), rk * trust, rk);
+      for (int k = 0; k < 3; ++k) scalar_update(kP + k, f + k, -foot_rel[leg](k), rk * trust * edge, rk);
       for (int k = 0; k < 3; ++k) {
-        const double e = scalar_update(kV + k, -1, -foot_vel_rel[leg](k), rv * trust, rv);
+        const double e = scalar_update(kV + k, -1, -foot_vel_rel[leg](k), rv * trust * edge, rv);
         if (c[leg] > 0.5) {
           nis += e;
           nis_n += 1.0;

@@ -17,8 +17,9 @@
 //   v       = -R (omega x r_i + J_i dq_i + omega_calf x d)   the stance foot's ground point does
 //                                            not move; d = -foot_radius along world z (3)
 //   f_i,z   = foot_radius                    the foot stands on flat ground at z = 0 (1)
-// with noise sigma^2 (1 + swing_noise_scale (1 - c)); the foot's process noise is inflated the
-// same way, so a swinging foot follows the leg and a stance foot holds the body (or, with
+// with noise sigma^2 (1 + swing_noise_scale (1 - c)) (the first two also times 1 + contact_edge_trust
+// (1 - w), w the plan's support weight: touchdown and lift-off trusted less); the foot's process noise is
+// inflated the same way, so a swinging foot follows the leg and a stance foot holds the body (or, with
 // rolling_foot_position, moves its centre as its ball rolls: c omega_calf x r). The 28 scalar
 // measurements are applied one by one (their noise is diagonal: exact, no 28x28 inverse).
 // Orientation: roll and pitch of the IMU's quaternion (its filter sees gravity), yaw our own.
@@ -63,6 +64,10 @@ struct EstimatorSettings {
   // Ours (issue 29): a stance foot's centre state moves as its ball rolls (omega_calf x r), in
   // the prediction; false = held still.
   bool rolling_foot_position = false;
+  // Ours (issue 29): a leg's kinematic and velocity measurements get the noise factor
+  // 1 + contact_edge_trust (1 - w), w the gait's planned support weight (its touchdown and
+  // lift-off ramps): the foot skids there (Cheetah-Software's trust window); 0 = off.
+  double contact_edge_trust = 0.0;
 };
 // The config's estimator section, one row per key (common/settings_schema.hpp).
 const schema::Section<EstimatorSettings>& estimator_schema();

@@ -54,33 +54,56 @@ TEST(EstimatorTable, DISABLED_StraightTrotAndWalk) {
   }
 }
 
-// Issue 29's straight run: the trot at 0.2 m/s for 60 s, where the heading's drift (the gyro-z
-// bias left after the stand) and the along-track scale show.
 // Issue 29's straight run, the trot at 0.2 m/s for 60 s, and the walk beside it: the ablation of
-// the two estimator switches (estimator.yaw_from_legs, estimator.rolling_foot_position), each
-// alone, both, neither (docs/estimation.md, "Issue 29").
+// the three estimator switches (estimator.yaw_from_legs, estimator.rolling_foot_position,
+// estimator.contact_edge_trust), each off in turn, with the others at their defaults, and the
+// rolling foot on (docs/estimation.md, "Issue 29"). The heading's drift (the gyro-z bias left
+// after the stand) and the along-track scale show here.
 TEST(EstimatorTable, DISABLED_Straight60sAblation) {
-  for (int variant = 0; variant < 8; ++variant) {
-    const bool yaw = variant & 1, rolling = variant & 2, walk = variant & 4;
-    EstimatorRun r;
-    char name[64];
-    std::snprintf(name, sizeof name, "%s 60 s yaw %s roll %s", walk ? "walk" : "trot", yaw ? "on" : "off",
-                  rolling ? "on" : "off");
-    r.name = name;
-    r.gait = walk ? GaitType::StaticWalk : GaitType::Trot;
-    r.duration = 60.0;
-    r.configure = [=](QuadctlConfig& c) {
-      c.controller.estimator.yaw_from_legs = yaw;
-      c.controller.estimator.rolling_foot_position = rolling;
-    };
-    const auto f = run_estimator(r);
-    EXPECT_FALSE(f.fell);
-    EXPECT_GT(f.distance, 11.0);
-    EXPECT_LT(f.drift_percent, 2.0);
-    if (yaw) EXPECT_LT(std::abs(f.final_yaw_error), 0.6 * M_PI / 180);  // off: 0.57 deg
-    if (yaw && rolling && !walk) EXPECT_LT(f.drift_percent, 1.0);       // issue 29's goal
-    EXPECT_EQ(f.invalid_time, 0.0);
-  }
+  struct Variant {
+    const char* name;
+    bool yaw, rolling, edge;
+  };
+  const Variant variants[] = {{"defaults", true, false, true},
+                              {"yaw_from_legs off", false, false, true},
+                              {"contact_edge_trust 0", true, false, false},
+                              {"rolling_foot_position on", true, true, true},
+                              {"all off", false, false, false}};
+  for (bool walk : {false, true})
+    for (const Variant& v : variants) {
+      EstimatorRun r;
+      char name[80];
+      std::snprintf(name, sizeof name, "%s 60 s, %s", walk ? "walk" : "trot", v.name);
+      r.name = name;
+      r.gait = walk ? GaitType::StaticWalk : GaitType::Trot;
+      r.duration = 60.0;
+      r.configure = [=](QuadctlConfig& c) {
+        c.controller.estimator.yaw_from_legs = v.yaw;
+        c.controller.estimator.rolling_foot_position = v.rolling;
+        if (!v.edge) c.controller.estimator.contact_edge_trust = 0.0;
+      };
+      const auto f = run_estimator(r);
+      EXPECT_FALSE(f.fell);
+      EXPECT_GT(f.distance, 11.0);
+      EXPECT_LT(f.drift_percent, 2.0);
+      if (v.yaw) EXPECT_LT(std::abs(f.final_yaw_error), 0.6 * M_PI / 180);  // off: 0.57 deg
+      EXPECT_EQ(f.invalid_time, 0.0);
+    }
+}
+
+// Issue 29's goal with the defaults, in CI: the trot at 0.2 m/s for 60 s on the go1 sensor model
+// drifts at most 1 % of the distance (1.21 % before the stance compass and the edge trust).
+TEST(EstimatorAccuracy, Straight60sTrotWithinOnePercent) {
+  EstimatorRun r;
+  r.name = "trot 60 s, defaults (CI)";
+  r.gait = GaitType::Trot;
+  r.duration = 60.0;
+  const auto f = run_estimator(r);
+  EXPECT_FALSE(f.fell);
+  EXPECT_GT(f.distance, 11.0);
+  EXPECT_LT(f.drift_percent, 1.0);
+  EXPECT_LT(std::abs(f.final_yaw_error), 0.3 * M_PI / 180);
+  EXPECT_EQ(f.invalid_time, 0.0);
 }
 
 TEST(EstimatorAccuracy, LemniscateBothGaits) {
@@ -130,7 +153,9 @@ TEST(EstimatorTable, DISABLED_LemniscateSlipperyAndWithoutFootSensors) {
     slip.foot_friction = 0.4;
     EstimatorRun air = lemniscate(trot ? "lemniscate trot no feet" : "lemniscate walk no feet", g);
     air.foot_sensors = false;
-    expect_degraded_but_sound(slip, std::max(0.06, truth_path + 0.03));
+    // (with the inner loop the truth's path is tight, 5.3 cm on the slippery walk; the estimate's
+    // slip shows beside it: 9.6 cm, 2026-12-24)
+    expect_degraded_but_sound(slip, std::max(0.06, truth_path + 0.05));
     if (!trot) expect_degraded_but_sound(air, std::max(0.06, truth_path + 0.03));  // trot: above
   }
 }

@@ -201,3 +201,36 @@ TEST(LegInertialOdometry, UpdateDoesNotAllocate) {
   for (int k = 0; k < 1000; ++k) est.update(s, c, 0.001, e);
   EXPECT_EQ(thread_allocations() - before, 0);
 }
+
+// Issue 29 (estimator.contact_edge_trust): at rest on four loaded feet, one leg in its planned
+// touchdown ramp (support weight 0.8) reports its foot sliding back under the trunk at 0.1 m/s
+// (a skidding foot: the body would seem to move forward). Trusted as any stance leg, it drags the
+// velocity estimate; with the edge trust its word counts 1 + 100 x 0.2 times less (measured:
+// 6.0 mm/s -> 0.3 mm/s). The contact probability is the same: only the trust changes.
+TEST(LegInertialOdometry, ALegInItsTouchdownRampIsTrustedLess) {
+  double drift[2] = {0.0, 0.0}, contact[2] = {0.0, 0.0};
+  for (int on = 0; on < 2; ++on) {
+    EstimatorSettings st = settings();
+    st.contact_edge_trust = on ? 100.0 : 0.0;
+    LegInertialOdometry est(test::model(), st);
+    RobotState s = standing_state();
+    LegContacts c = standing_contacts();
+    BodyEstimate e;
+    long k = 0;
+    for (; k < 3000; ++k) est.update(s, c, k == 0 ? 0.0 : 0.001, e);
+    c.standing = false;
+    c.planned_weight[FR] = 0.8;
+    LegWorkspace ws;
+    const LegVector q(s.q[0], s.q[1], s.q[2]);
+    leg_jacobian(test::model().legs[FR], q, ws);
+    const LegVector dq = ws.J.inverse() * Eigen::Vector3d(-0.1, 0.0, 0.0);  // the foot moves back
+    for (int j = 0; j < 3; ++j) s.dq[j] = dq[j];
+    for (int n = 0; n < 50; ++n, ++k) est.update(s, c, 0.001, e);  // 50 ms: a touchdown ramp
+    ASSERT_TRUE(e.valid) << estimate_status_name(e.status);
+    drift[on] = e.linear_velocity.x();
+    contact[on] = e.contact_probability[FR];
+  }
+  EXPECT_EQ(contact[0], contact[1]);
+  EXPECT_GT(drift[0], 0.003) << "the skidding leg, trusted, moves the estimate";
+  EXPECT_LT(std::abs(drift[1]), 0.2 * drift[0]) << "in its ramp it counts less";
+}

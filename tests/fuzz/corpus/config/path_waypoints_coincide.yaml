@@ -138,6 +138,10 @@ estimator:                       # ours: LegInertialOdometry (docs/estimation.md
   # item 1 does for the velocity; false = held still. Off by measurement: the trot's 60 s drift
   # 1.09 -> 0.33 %, but the walk's 0.45 -> 1.35 % (it then reads ahead). docs/estimation.md item 7.
   rolling_foot_position: false
+  # Ours (issue 29): a leg's kinematics and velocity noise x 1 + this x (1 - the plan's support
+  # weight): touchdown and lift-off, where the foot skids, trusted less (Cheetah-Software's trust
+  # window). 0 = off. On by measurement: the trot's 60 s drift 1.09 -> 0.88 %. docs/estimation.md item 8.
+  contact_edge_trust: 100
 
 path:
   type: waypoints
