@@ -240,24 +240,16 @@ PATHS = {
 
 
 @pytest.mark.parametrize("name", PATHS)
-def test_path_velocity_is_derivative_of_position(name):
+def test_path_velocity_and_turn_rate_are_derivatives(name):
+    """v_d is the derivative of p_d, and turn_rate that of the tangent's direction atan2(v_y, v_x)."""
     path = PATHS[name]
     h = 1e-6
     for t in np.linspace(0.01, 20.0, 157):
-        p_lo, _ = path.sample(t - h)
-        p_hi, _ = path.sample(t + h)
+        p_lo, v_lo = path.sample(t - h)
+        p_hi, v_hi = path.sample(t + h)
         _, v = path.sample(t)
         np.testing.assert_allclose(v, (p_hi - p_lo) / (2 * h), atol=1e-6)
-
-
-@pytest.mark.parametrize("name", PATHS)
-def test_path_turn_rate_is_the_rate_of_the_tangent_direction(name):
-    path = PATHS[name]
-    h = 1e-6
-    for t in np.linspace(0.01, 20.0, 157):
-        _, v_lo = path.sample(t - h)
-        _, v_hi = path.sample(t + h)
-        if np.linalg.norm(v_hi - v_lo) > 1e-3:  # a waypoint corner: a jump, no rate
+        if np.linalg.norm(v_hi - v_lo) > 1e-3:  # a waypoint corner: a jump of the direction, no rate
             continue
         turn = math.remainder(math.atan2(v_hi[1], v_hi[0]) - math.atan2(v_lo[1], v_lo[0]), 2 * math.pi)
         assert path.turn_rate(t) == pytest.approx(turn / (2 * h), abs=1e-6)
