@@ -195,7 +195,10 @@ def test_a_second_controller_on_the_url_is_refused_unless_allowed(exe, ns, tmp_p
                    capture_output=True, text=True, timeout=60)
         assert r.returncode == 2 and "with this instance id (11)" in r.stderr, r.stderr
         # allowed: both run
+        # (its watchdog at 60 s: told to walk without velocity commands, it walks until the test has
+        # seen it, however slowly a loaded machine starts the monitor; at 0.5 s it stood again first)
         second = ns.popen(_quadctl(exe, "--instance-id", "22", "--allow-second-instance", "--duration", "120",
+                                   "--set", "safety.command_timeout=60",
                                    "--summary", str(tmp_path / "second.json")),
                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         # the monitor hears two ids and says so; --instance picks one
@@ -228,5 +231,5 @@ def test_a_second_controller_on_the_url_is_refused_unless_allowed(exe, ns, tmp_p
     first_summary = json.loads((tmp_path / "first.json").read_text())
     second_summary = json.loads((tmp_path / "second.json").read_text())
     assert first_summary["instance"] == 11 and second_summary["instance"] == 22
-    # (the watchdog stood 22 again 0.5 s after the walk request: no velocity commands, as in command mode)
+    # (22 walked in place until it was stopped: its watchdog is 60 s)
     assert first_summary["lcm_other_instance"] >= 1 and second_summary["lcm_other_instance"] == 0
