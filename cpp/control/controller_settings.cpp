@@ -30,8 +30,6 @@ void validate(const ControllerSettings& s) {
     fail("gait.max_frequency", "must be >= gait.min_frequency");
   core_check(g.step_limits, "gait");
   core_check(s.body_gains, "body_controller");
-  if (s.path_time_scaling && !(s.path_envelope_share > 0.0 && s.path_envelope_share <= 1.0))
-    fail("body_controller.path_envelope_share", "must be in (0, 1] with path_time_scaling");
   core_check(s.impedance, "impedance");
 
   if (s.modes.pose_source == PoseSource::Estimator) validate(s.estimator);

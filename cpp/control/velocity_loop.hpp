@@ -82,6 +82,8 @@ class VelocityLoop {
   // measurement or an invalid estimate resets the loop and returns the reference unchanged with
   // measurement_ok false. Never allocates.
   // `position`: the world x-y of the robot frame's point (Eq. V3b); not finite: no place held.
+  // `holds` false: neither the heading (Eq. V3) nor the place (Eq. V3b) is held, the rate loop
+  // alone (under the path follower, whose pose loop holds both).
   VelocityLoopOutput update(
       const Eigen::Vector3d& reference, const Eigen::Vector3d& measured, double yaw, bool valid, double dt,
       bool freeze = false, double correction_scale = 1.0,
