@@ -202,6 +202,14 @@ std::vector<schema::Section<C>> make_schema() {
                "Eq. R2a, stepping in place: the swing's progress from which the landing point stays"),
            number<&C::recovery, &RecoverySettings::swing_clearance>(
                "swing_clearance", closed(0.0, 0.06), "m", "Eq. R3: added to gait.step_height; 0 = off"),
+           plain<&C::recovery, &RecoverySettings::terrain_following>(
+               "terrain_following", "Eq. R4: each foot's stance height follows the ground it stands on"),
+           number<&C::recovery, &RecoverySettings::terrain_time_constant>(
+               "terrain_time_constant", open_closed(0.0, 1.0), "s",
+               "tau_g of Eq. R4: the low-pass of a foot's ground height while in contact"),
+           number<&C::recovery, &RecoverySettings::terrain_search_depth>(
+               "terrain_search_depth", closed(0.0, 0.1), "m",
+               "d_s of Eq. R4b: how far below itself a stance foot without contact reaches"),
        }},
   };
 }

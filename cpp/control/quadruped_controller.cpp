@@ -205,10 +205,10 @@ void QuadrupedController::step_unchecked(const RobotState& s, const CommandState
     // The feet on the ground for the stance force: with the estimator, its contact probability
     // (force, plan, height and speed fused: it works without foot sensors, and from the first
     // tick, where the Go1's raw-count flag needs a first swing); the backend's flag otherwise.
-    std::array<bool, kNumLegs> contact = s.foot_contact;
+    contact_ = s.foot_contact;
     if (estimator_->source() == PoseSource::Estimator)
-      for (int leg = 0; leg < kNumLegs; ++leg) contact[leg] = estimate_.contact_probability[leg] > 0.5;
-    legs_.measure(s, contact, dt, out.telemetry);
+      for (int leg = 0; leg < kNumLegs; ++leg) contact_[leg] = estimate_.contact_probability[leg] > 0.5;
+    legs_.measure(s, contact_, dt, out.telemetry);
     read_commands(cmd, time, out);
     double roll, pitch, yaw;
     roll_pitch_yaw(s.imu.orientation, roll, pitch, yaw);  // the IMU's own attitude, not the estimate
@@ -479,6 +479,13 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     for (int leg = 0; leg < kNumLegs; ++leg) phase[leg] = tel.legs[leg].phase;
     const Eigen::Vector2d error = measured.allFinite() ? Eigen::Vector2d(measured.head<2>() - twist.head<2>())
                                                        : Eigen::Vector2d::Constant(std::nan(""));
+    TerrainInputs terrain;  // Eq. R4: the pose source's trunk pose, the feet measured
+    terrain.valid = estimate_.valid;
+    terrain.position = estimate_.position;
+    terrain.orientation = estimate_.orientation;
+    terrain.feet = &legs_.measured_feet();
+    terrain.contact = contact_;
+    recovery_.follow_terrain(terrain, phase, runtime_.occupancy, locomotion_.fade(), dt, ref_);
     recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), twist_in_place,
                     ref_);
   } else {

@@ -142,6 +142,7 @@ class QuadrupedController {
   // this tick
   BodyEstimate estimate_;
   LegContacts contacts_;
+  std::array<bool, kNumLegs> contact_{};  // the feet on the ground (the stance force's, Eq. R4's)
   bool estimate_updated_ = false;  // the estimator ran this tick (not on a bad robot state)
   double estimate_dt_ = 0.0;       // [s] it was given
   PlanarPose pose_;                // the robot frame's, from estimate_ (when valid)

@@ -12,6 +12,49 @@ void Recovery::reset() {
     held_[leg].setZero();
     decided_[leg].setZero();
     in_swing_[leg] = false;
+    ground_[leg] = std::numeric_limits<double>::quiet_NaN();
+    met_[leg] = std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, kNumLegs>& phase,
+                              double occupancy, double blend, double dt, FootReferences& ref) {
+  if (!settings_.enabled || !settings_.terrain_following) return;
+  const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
+  const double a = std::min(1.0, dt / settings_.terrain_time_constant);
+  if (in.valid && in.feet != nullptr) {
+    const Eigen::Matrix3d R = in.orientation.toRotationMatrix();
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      double progress = phase[leg] - lift_off;
+      progress = (progress - std::floor(progress)) / (1.0 - occupancy);
+      const bool swing = progress < 1.0;
+      const double z = in.position.z() + R.row(2).dot((*in.feet)[leg]);  // the foot's world height
+      if (!std::isfinite(z)) continue;
+      if (!swing) met_[leg] = std::numeric_limits<double>::quiet_NaN();
+      // Eq. R4a: contact on the way down (the swing's second half): the ground is met here
+      if (swing && progress > 0.5 && in.contact[leg] && std::isnan(met_[leg])) met_[leg] = z;
+      const bool learn = in.contact[leg] && (!swing || !std::isnan(met_[leg]));
+      if (std::isnan(ground_[leg])) ground_[leg] = z;  // the gait's first tick: every foot stands
+      else if (learn) ground_[leg] += a * (z - ground_[leg]);  // Eq. R4: g_i, low-pass tau_g
+      // Eq. R4b: in its stance without contact (a step down) the foot reaches on down
+      else if (!swing && !in.contact[leg])
+        ground_[leg] += a * std::min(0.0, z - settings_.terrain_search_depth - ground_[leg]);
+    }
+  }
+  double mean = 0.0;
+  for (int leg = 0; leg < kNumLegs; ++leg) mean += ground_[leg] / kNumLegs;
+  if (!std::isfinite(mean)) return;
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    ref.position[leg].z() += blend * (ground_[leg] - mean);  // Eq. R4
+    // Eq. R4a: no lower than where the foot met the ground (the trunk-level frame's height of it)
+    if (!std::isnan(met_[leg]) && in.valid) {
+      const double floor_z = met_[leg] - in.position.z();
+      if (ref.position[leg].z() < floor_z) {
+        ref.position[leg].z() = floor_z;
+        ref.velocity[leg].z() = std::max(0.0, ref.velocity[leg].z());
+        ref.acceleration[leg].z() = 0.0;
+      }
+    }
   }
 }
 

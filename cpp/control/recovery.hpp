@@ -8,6 +8,11 @@
 //      stepping in place the landing point is decided at a fraction of the swing (Eq. R2a).
 //   R3 swing clearance: the step height h of Eq. 19 raised by a clearance, so a swing foot clears
 //      an edge the trunk-frame curve would hit (ramped in and out over the gait blend time).
+//   R4 terrain following: each foot's stance height follows the ground it last stood on (its
+//      measured height in the world while in contact), relative to the mean of the four, so the
+//      trunk rides level at the base height above the mean ground; a swing foot that meets the
+//      ground early (contact on the way down) stays where it met it (Eq. R4a); a foot in its
+//      stance without contact (a step down) reaches on down, d_s below where it is (Eq. R4b).
 #pragma once
 
 #include <Eigen/Dense>
@@ -32,6 +37,19 @@ struct RecoverySettings {
   // (the law before, and the law whenever the command moves)
   double placement_decided_at = std::numeric_limits<double>::quiet_NaN();
   double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
+  bool terrain_following = false;                                      // Eq. R4, R4a
+  double terrain_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_g [s] of Eq. R4
+  double terrain_search_depth = std::numeric_limits<double>::quiet_NaN();   // d_s [m] of Eq. R4b
+};
+
+// What Eq. R4 reads each tick: the trunk's pose in the world (the pose source's estimate), the
+// feet measured (trunk frame) and which of them touch the ground.
+struct TerrainInputs {
+  bool valid = false;  // the pose is usable (else Eq. R4 holds what it has)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // trunk origin, world [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // trunk -> world
+  const std::array<Vector3, kNumLegs>* feet = nullptr;              // measured, trunk frame [m]
+  std::array<bool, kNumLegs> contact{};
 };
 
 // The per-tick state of the recovery features (fixed size, no allocation).
@@ -52,6 +70,14 @@ class Recovery {
              const std::array<double, kNumLegs>& phase, double occupancy, double blend, bool in_place,
              FootReferences& ref);
 
+  // Eq. R4 and R4a applied to `ref` in place, before apply() (which turns the result with Eq.
+  // R1): each foot's reference height moved by g_i - mean(g), g_i the world height of the ground
+  // under foot i, learnt (low-pass tau_g) while the foot is in contact in its planned stance or
+  // after an early touchdown; a descending swing foot in contact is held no lower than where it
+  // met the ground. `phase`, `occupancy`, `blend` as for apply(); `dt` the tick [s].
+  void follow_terrain(const TerrainInputs& in, const std::array<double, kNumLegs>& phase, double occupancy,
+                      double blend, double dt, FootReferences& ref);
+
   // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
   // swing_clearance while `active` (else towards 0) at swing_clearance / ramp_time per second, so
   // a change of gait or of velocity source never makes the swing curve jump. Not reset by reset().
@@ -60,6 +86,9 @@ class Recovery {
 
   const Eigen::Vector2d& attitude_correction() const { return attitude_; }  // [roll, pitch] [rad]
   const std::array<Eigen::Vector2d, kNumLegs>& placement() const { return offset_; }
+  // Eq. R4: the ground height learnt under each foot (world z of the foot centre) [m]; NaN
+  // until learnt.
+  const std::array<double, kNumLegs>& ground() const { return ground_; }
 
  private:
   const RecoverySettings& settings_;
@@ -69,6 +98,8 @@ class Recovery {
   std::array<Eigen::Vector2d, kNumLegs> decided_;  // the landing offset decided this swing (Eq. R2a)
   std::array<bool, kNumLegs> in_swing_{};
   double clearance_ = 0.0;  // Eq. R3's clearance now [m]
+  std::array<double, kNumLegs> ground_;   // Eq. R4's g_i [m] (NaN: not learnt)
+  std::array<double, kNumLegs> met_;      // Eq. R4a: where a swing foot met the ground [m] (NaN: not)
 };
 
 }  // namespace quadctl
