@@ -191,6 +191,9 @@ std::vector<schema::Section<C>> make_schema() {
                                                                   "k_a: the fraction of the tilt turned"),
            number<&C::recovery, &RecoverySettings::attitude_limit>("attitude_limit", closed(0.0, 0.3), "rad",
                                                                    "the attitude hold's limit per axis"),
+           plain<&C::recovery, &RecoverySettings::attitude_swing_height_only>(
+               "attitude_swing_height_only",
+               "Eq. R1a: a swing foot's height turned with the tilt, not its landing point"),
            plain<&C::recovery, &RecoverySettings::step_placement>(
                "step_placement", "Eq. R2: the landing point moved by k_r (v_measured - v_planned)"),
            number<&C::recovery, &RecoverySettings::placement_gain>("placement_gain", closed(0.0, 1.0), "s",

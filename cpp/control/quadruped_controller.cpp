@@ -487,7 +487,7 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     terrain.contact = contact_;
     recovery_.follow_terrain(terrain, phase, runtime_.occupancy, locomotion_.fade(), dt, ref_);
     recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), twist_in_place,
-                    ref_);
+                    locomotion_.support_weight(), ref_);
   } else {
     recovery_.reset();
   }

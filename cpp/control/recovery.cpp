@@ -68,7 +68,7 @@ double Recovery::step_height(double h, bool active, double dt, double ramp_time)
 
 void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
                      const std::array<double, kNumLegs>& phase, double occupancy, double blend, bool in_place,
-                     FootReferences& ref) {
+                     const std::array<double, kNumLegs>& support, FootReferences& ref) {
   if (!settings_.enabled) return;
   // Eq. R2 (Raibert): the landing point moves by k_r (v - v_planned), clamped per axis; a swing
   // blends from the offset held since its last touchdown to the new one (minimum-jerk in the
@@ -118,9 +118,23 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
                                Eigen::AngleAxisd(attitude_.x(), Eigen::Vector3d::UnitX()))
                                   .toRotationMatrix();
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      ref.position[leg] = R * ref.position[leg];
-      ref.velocity[leg] = R * ref.velocity[leg];
-      ref.acceleration[leg] = R * ref.acceleration[leg];
+      const Vector3 p = R * ref.position[leg], v = R * ref.velocity[leg], a = R * ref.acceleration[leg];
+      // Eq. R1a: the turn's horizontal part only as far as the leg carries the robot (w_i, the
+      // planned support weight): a swing foot lands where the gait and Eq. R2 put it, not turned
+      // towards the trunk's low side; its height is turned as before.
+      if (!settings_.attitude_swing_height_only) {
+        ref.position[leg] = p;
+        ref.velocity[leg] = v;
+        ref.acceleration[leg] = a;
+        continue;
+      }
+      const double w = support[leg];
+      ref.position[leg].head<2>() += w * (p.head<2>() - ref.position[leg].head<2>());
+      ref.velocity[leg].head<2>() += w * (v.head<2>() - ref.velocity[leg].head<2>());
+      ref.acceleration[leg].head<2>() += w * (a.head<2>() - ref.acceleration[leg].head<2>());
+      ref.position[leg].z() = p.z();
+      ref.velocity[leg].z() = v.z();
+      ref.acceleration[leg].z() = a.z();
     }
   }
 }

@@ -3,6 +3,8 @@
 // command mode only. Each feature has its own switch; enabled: false is the paper.
 //   R1 attitude hold: the feet's references turned about the trunk origin by k_a times the
 //      IMU's roll and pitch (clamped), so the legs push the trunk back towards level.
+//   R1a: the turn's horizontal part weighted by each leg's planned support, so a swing foot's
+//      landing point is not moved towards the trunk's low side (only its height is turned).
 //   R2 step placement (Raibert): a swing foot's landing point moved by k_r (v_measured - v_planned)
 //      in the trunk's x-y plane (clamped), blended in over the swing and held through the stance;
 //      stepping in place the landing point is decided at a fraction of the swing (Eq. R2a).
@@ -29,6 +31,7 @@ struct RecoverySettings {
   bool attitude_hold = false;
   double attitude_gain = std::numeric_limits<double>::quiet_NaN();   // k_a [1] of Eq. R1
   double attitude_limit = std::numeric_limits<double>::quiet_NaN();  // |correction| per axis [rad]
+  bool attitude_swing_height_only = false;  // Eq. R1a: a swing foot's height turned, not its landing point
   bool step_placement = false;
   double placement_gain = std::numeric_limits<double>::quiet_NaN();   // k_r [s] of Eq. R2
   double placement_limit = std::numeric_limits<double>::quiet_NaN();  // |offset| per axis [m]
@@ -65,10 +68,11 @@ class Recovery {
   // or NaN when there is no valid estimate (R2 then holds its offsets); `phase`: each leg's
   // gait phase s in [0, 1) (0 = mid-swing) and `occupancy` beta_t; `blend`: the step curves' fade
   // in [0, 1] (the corrections fade with them at gait start and stop); `in_place`: the linear
-  // command is zero (Eq. R2a applies).
+  // command is zero (Eq. R2a applies); `support`: each leg's planned support weight in [0, 1]
+  // (Eq. R1a).
   void apply(double roll, double pitch, const Eigen::Vector2d& velocity_error,
              const std::array<double, kNumLegs>& phase, double occupancy, double blend, bool in_place,
-             FootReferences& ref);
+             const std::array<double, kNumLegs>& support, FootReferences& ref);
 
   // Eq. R4 and R4a applied to `ref` in place, before apply() (which turns the result with Eq.
   // R1): each foot's reference height moved by g_i - mean(g), g_i the world height of the ground

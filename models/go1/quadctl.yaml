@@ -105,6 +105,7 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   attitude_hold: true            # Eq. R1: the feet's references turned against the IMU's roll and pitch
   attitude_gain: 1.0             # k_a [1]: the fraction of the tilt turned
   attitude_limit: 0.2            # [rad] per axis
+  attitude_swing_height_only: true  # Eq. R1a: a swing foot's height turned, its landing point not (pushes)
   step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
   placement_gain: 0.1            # k_r [s]
   placement_limit: 0.05          # [m] per axis

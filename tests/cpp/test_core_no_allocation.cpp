@@ -172,7 +172,8 @@ TEST(NoAllocation, VelocityLoopDoesNotAllocate) {
 }
 
 // Ours: the recovery features (control/recovery.*): attitude hold and step placement on every
-// path (swing, touchdown, stance, clamped, no valid error, reset) and the swing clearance.
+// path (swing, touchdown, stance, clamped, no valid error, reset), the swing clearance and the
+// terrain following (contact, early touchdown, no contact in stance).
 TEST(NoAllocation, RecoveryDoesNotAllocate) {
   RecoverySettings rs;
   rs.enabled = rs.attitude_hold = rs.step_placement = true;
@@ -181,7 +182,15 @@ TEST(NoAllocation, RecoveryDoesNotAllocate) {
   rs.placement_gain = 0.1;
   rs.placement_limit = 0.05;
   rs.swing_clearance = 0.04;
+  rs.attitude_swing_height_only = rs.terrain_following = true;
+  rs.terrain_time_constant = 0.05;
+  rs.terrain_search_depth = 0.03;
   Recovery recovery(rs);
+  std::array<Vector3, kNumLegs> feet;
+  TerrainInputs terrain;
+  terrain.valid = true;
+  terrain.position = Eigen::Vector3d(0.0, 0.0, 0.3);
+  terrain.feet = &feet;
   FootReferences ref;
   double sink = 0;
   const long before = thread_allocations();
@@ -194,8 +203,14 @@ TEST(NoAllocation, RecoveryDoesNotAllocate) {
     const double s = std::fmod(tick * 1e-3, 1.0);
     const Eigen::Vector2d error =
         tick % 101 ? Eigen::Vector2d(0.5 * std::sin(tick * 1e-2), 0.1) : Eigen::Vector2d::Constant(NAN);
-    recovery.apply(0.3 * std::sin(tick * 3e-3), -0.2, error,
-                   {s, std::fmod(s + 0.5, 1.0), std::fmod(s + 0.5, 1.0), s}, 0.8, 1.0, tick % 2 == 0, ref);
+    const std::array<double, kNumLegs> phase = {s, std::fmod(s + 0.5, 1.0), std::fmod(s + 0.5, 1.0), s};
+    for (int leg = 0; leg < kNumLegs; ++leg) {
+      feet[leg] = ref.position[leg] + Vector3(0.0, 0.0, 0.05 * std::sin(tick * 1e-2 + leg));
+      terrain.contact[leg] = (tick + 37 * leg) % 7 != 0;
+    }
+    recovery.follow_terrain(terrain, phase, 0.8, 1.0, 1e-3, ref);
+    recovery.apply(0.3 * std::sin(tick * 3e-3), -0.2, error, phase, 0.8, 1.0, tick % 2 == 0,
+                   {s, 1.0 - s, 0.5, 1.0}, ref);
     for (int leg = 0; leg < kNumLegs; ++leg) sink += ref.position[leg].sum();
     sink += recovery.step_height(0.06, tick % 2000 < 1500, 1e-3, 0.5);
     if (tick % 1000 == 999) recovery.reset();

@@ -38,6 +38,7 @@ FootReferences stance() {  // FR, FL, RR, RL at the nominal stance (trunk frame)
 }
 
 const std::array<double, kNumLegs> kAllStance = {0.5, 0.5, 0.5, 0.5};
+const std::array<double, kNumLegs> kFullSupport = {1.0, 1.0, 1.0, 1.0};
 const Eigen::Vector2d kNoError = Eigen::Vector2d::Zero();
 constexpr double kOccupancy = 0.8;
 
@@ -48,7 +49,7 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.enabled = false;
   Recovery r(s);
   FootReferences ref = stance();
-  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, ref);
+  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport, ref);
   const FootReferences planned = stance();
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 
@@ -56,7 +57,7 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.attitude_hold = false;
   s.step_placement = false;
   Recovery none(s);
-  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, ref);
+  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport, ref);
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 }
 
@@ -67,7 +68,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
   s.step_placement = false;
   Recovery r(s);
   FootReferences ref = stance();
-  r.apply(0.0, -0.1, kNoError, kAllStance, kOccupancy, 1.0, true, ref);
+  r.apply(0.0, -0.1, kNoError, kAllStance, kOccupancy, 1.0, true, kFullSupport, ref);
   const FootReferences p = stance();
   EXPECT_GT(ref.position[FR].z(), p.position[FR].z() + 0.015);  // 0.19 sin 0.1 = 0.019
   EXPECT_GT(ref.position[FL].z(), p.position[FL].z() + 0.015);
@@ -78,7 +79,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
   EXPECT_NEAR(r.attitude_correction().y(), -0.1, 1e-15);
 
   ref = stance();
-  r.apply(0.1, 0.0, kNoError, kAllStance, kOccupancy, 1.0, true, ref);
+  r.apply(0.1, 0.0, kNoError, kAllStance, kOccupancy, 1.0, true, kFullSupport, ref);
   EXPECT_GT(ref.position[FL].z(), p.position[FL].z() + 0.01);  // 0.13 sin 0.1 = 0.013
   EXPECT_GT(ref.position[RL].z(), p.position[RL].z() + 0.01);
   EXPECT_LT(ref.position[FR].z(), p.position[FR].z() - 0.01);
@@ -88,7 +89,7 @@ TEST(Recovery, AttitudeHoldTurnsTheFeetAgainstTheTilt) {
 
   // clamped at attitude_limit, scaled by the gait's blend
   ref = stance();
-  r.apply(0.5, -0.5, kNoError, kAllStance, kOccupancy, 0.5, true, ref);
+  r.apply(0.5, -0.5, kNoError, kAllStance, kOccupancy, 0.5, true, kFullSupport, ref);
   EXPECT_NEAR(r.attitude_correction().x(), 0.1, 1e-15);
   EXPECT_NEAR(r.attitude_correction().y(), -0.1, 1e-15);
 }
@@ -103,7 +104,7 @@ TEST(Recovery, StepPlacementMovesTheLandingPointAndHoldsIt) {
   // FR and RL swing (lift-off at s = 0.9, touchdown at s = 0.1), FL and RR in stance.
   auto at = [&](double s_swing, const Eigen::Vector2d& e) {
     FootReferences ref = stance();
-    r.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, true, ref);
+    r.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, true, kFullSupport, ref);
     return ref;
   };
   FootReferences ref = at(0.9, error);  // lift-off: nothing yet
@@ -148,7 +149,7 @@ TEST(Recovery, StepPlacementIsDecidedBeforeTouchdown) {
   bool in_place = true;
   auto at = [&](Recovery& rec, double s_swing, const Eigen::Vector2d& e) {
     FootReferences ref = stance();
-    rec.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, in_place, ref);
+    rec.apply(0.0, 0.0, e, {s_swing, 0.5, 0.5, s_swing}, kOccupancy, 1.0, in_place, kFullSupport, ref);
     return ref;
   };
   at(r, 0.9, Eigen::Vector2d(0.2, 0.0));
