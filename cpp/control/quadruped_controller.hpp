@@ -143,9 +143,9 @@ class QuadrupedController {
   BodyEstimate estimate_;
   LegContacts contacts_;
   std::array<bool, kNumLegs> contact_{};  // the feet on the ground (the stance force's, Eq. R4's)
-  bool estimate_updated_ = false;  // the estimator ran this tick (not on a bad robot state)
-  double estimate_dt_ = 0.0;       // [s] it was given
-  PlanarPose pose_;                // the robot frame's, from estimate_ (when valid)
+  bool estimate_updated_ = false;         // the estimator ran this tick (not on a bad robot state)
+  double estimate_dt_ = 0.0;              // [s] it was given
+  PlanarPose pose_;                       // the robot frame's, from estimate_ (when valid)
   CommandNews news_;
   FootReferences ref_;
   std::array<double, kNumLegs> all_support_;  // every foot carries its share (standing)

@@ -34,7 +34,7 @@ void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, 
       // Eq. R4a: contact on the way down (the swing's second half): the ground is met here
       if (swing && progress > 0.5 && in.contact[leg] && std::isnan(met_[leg])) met_[leg] = z;
       const bool learn = in.contact[leg] && (!swing || !std::isnan(met_[leg]));
-      if (std::isnan(ground_[leg])) ground_[leg] = z;  // the gait's first tick: every foot stands
+      if (std::isnan(ground_[leg])) ground_[leg] = z;          // the gait's first tick: every foot stands
       else if (learn) ground_[leg] += a * (z - ground_[leg]);  // Eq. R4: g_i, low-pass tau_g
       // Eq. R4b: in its stance without contact (a step down) the foot reaches on down
       else if (!swing && !in.contact[leg])

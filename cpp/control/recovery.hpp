@@ -40,7 +40,7 @@ struct RecoverySettings {
   // (the law before, and the law whenever the command moves)
   double placement_decided_at = std::numeric_limits<double>::quiet_NaN();
   double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
-  bool terrain_following = false;                                      // Eq. R4, R4a
+  bool terrain_following = false;                                     // Eq. R4, R4a
   double terrain_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_g [s] of Eq. R4
   double terrain_search_depth = std::numeric_limits<double>::quiet_NaN();   // d_s [m] of Eq. R4b
 };
@@ -48,8 +48,8 @@ struct RecoverySettings {
 // What Eq. R4 reads each tick: the trunk's pose in the world (the pose source's estimate), the
 // feet measured (trunk frame) and which of them touch the ground.
 struct TerrainInputs {
-  bool valid = false;  // the pose is usable (else Eq. R4 holds what it has)
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();               // trunk origin, world [m]
+  bool valid = false;                                  // the pose is usable (else Eq. R4 holds what it has)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // trunk origin, world [m]
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // trunk -> world
   const std::array<Vector3, kNumLegs>* feet = nullptr;              // measured, trunk frame [m]
   std::array<bool, kNumLegs> contact{};
@@ -101,9 +101,9 @@ class Recovery {
   std::array<Eigen::Vector2d, kNumLegs> held_;     // the offset of the last touchdown
   std::array<Eigen::Vector2d, kNumLegs> decided_;  // the landing offset decided this swing (Eq. R2a)
   std::array<bool, kNumLegs> in_swing_{};
-  double clearance_ = 0.0;  // Eq. R3's clearance now [m]
-  std::array<double, kNumLegs> ground_;   // Eq. R4's g_i [m] (NaN: not learnt)
-  std::array<double, kNumLegs> met_;      // Eq. R4a: where a swing foot met the ground [m] (NaN: not)
+  double clearance_ = 0.0;               // Eq. R3's clearance now [m]
+  std::array<double, kNumLegs> ground_;  // Eq. R4's g_i [m] (NaN: not learnt)
+  std::array<double, kNumLegs> met_;     // Eq. R4a: where a swing foot met the ground [m] (NaN: not)
 };
 
 }  // namespace quadctl

@@ -49,7 +49,8 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.enabled = false;
   Recovery r(s);
   FootReferences ref = stance();
-  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport, ref);
+  r.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport,
+          ref);
   const FootReferences planned = stance();
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 
@@ -57,7 +58,8 @@ TEST(Recovery, OffLeavesTheReferencesAsPlanned) {
   s.attitude_hold = false;
   s.step_placement = false;
   Recovery none(s);
-  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport, ref);
+  none.apply(0.3, -0.2, Eigen::Vector2d(0.2, 0.1), {0.0, 0.5, 0.5, 0.0}, kOccupancy, 1.0, true, kFullSupport,
+             ref);
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], planned.position[leg]);
 }
 
@@ -206,4 +208,150 @@ TEST(Recovery, SwingClearanceRampsInAndOut) {
   s.swing_clearance = 0.0;
   Recovery none(s);
   for (int i = 0; i < 10; ++i) EXPECT_EQ(none.step_height(0.06, true, 0.1, 0.5), 0.06);
+}
+
+// Eq. R1a: a swing foot (support weight 0) gets only the height part of Eq. R1's turn, its
+// landing point (x, y) stays as planned; a stance foot (weight 1) the whole turn, as Eq. R1 alone;
+// a foot in its touchdown ramp (weight 1/2) half the horizontal part.
+TEST(Recovery, AttitudeHoldTurnsOnlyTheHeightOfASwingFoot) {
+  RecoverySettings s = settings();
+  s.step_placement = false;
+  Recovery turned(s);
+  s.attitude_swing_height_only = true;
+  Recovery r(s);
+  const std::array<double, kNumLegs> support = {0.0, 1.0, 0.5, 0.0};
+  FootReferences whole = stance(), ref = stance();
+  turned.apply(0.15, -0.1, kNoError, kAllStance, kOccupancy, 1.0, true, kFullSupport, whole);
+  r.apply(0.15, -0.1, kNoError, kAllStance, kOccupancy, 1.0, true, support, ref);
+  const FootReferences p = stance();
+  for (int leg = 0; leg < kNumLegs; ++leg) {
+    EXPECT_NEAR(ref.position[leg].z(), whole.position[leg].z(), 1e-15) << leg;
+    EXPECT_NEAR(ref.velocity[leg].z(), whole.velocity[leg].z(), 1e-15) << leg;
+    const Eigen::Vector2d planned = p.position[leg].head<2>(), full = whole.position[leg].head<2>();
+    EXPECT_NEAR((ref.position[leg].head<2>() - (planned + support[leg] * (full - planned))).norm(), 0.0,
+                1e-15)
+        << leg;
+  }
+  // the turn does move a foot sideways (0.3 sin 0.15 = 4.5 cm): what R1a leaves out
+  EXPECT_GT(std::abs(whole.position[FR].y() - p.position[FR].y()), 0.04);
+  EXPECT_EQ(ref.position[FR].head<2>(), p.position[FR].head<2>());
+  EXPECT_EQ(ref.position[FL], whole.position[FL]);
+}
+
+namespace {
+
+RecoverySettings terrain_settings() {
+  RecoverySettings s = settings();
+  s.attitude_hold = s.step_placement = false;
+  s.terrain_following = true;
+  s.terrain_time_constant = 0.05;
+  s.terrain_search_depth = 0.03;
+  return s;
+}
+
+// Feet measured at the nominal stance with the given world heights under a level trunk at 0.3 m.
+struct Ground {
+  std::array<Vector3, kNumLegs> feet;
+  TerrainInputs in;
+  explicit Ground(const std::array<double, kNumLegs>& z) {
+    const FootReferences p = stance();
+    for (int leg = 0; leg < kNumLegs; ++leg)
+      feet[leg] = Vector3(p.position[leg].x(), p.position[leg].y(), z[leg] - 0.3);
+    in.valid = true;
+    in.position = Eigen::Vector3d(0.0, 0.0, 0.3);
+    in.feet = &feet;
+    in.contact = {true, true, true, true};
+  }
+};
+
+}  // namespace
+
+// Eq. R4: the front feet on a 7 cm step, the rear ones on the floor: each reference height is
+// moved by its ground minus the mean of the four (+-3.5 cm), the trunk rides level above the mean.
+// A foot that stands higher later is followed with tau_g; off, the references are as planned.
+TEST(Recovery, TerrainFollowingMovesEachStanceHeightByItsGround) {
+  RecoverySettings s = terrain_settings();
+  Recovery r(s);
+  Ground g({0.07, 0.07, 0.0, 0.0});
+  FootReferences ref = stance();
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);
+  const FootReferences p = stance();
+  EXPECT_NEAR(ref.position[FR].z(), p.position[FR].z() + 0.035, 1e-12);
+  EXPECT_NEAR(ref.position[FL].z(), p.position[FL].z() + 0.035, 1e-12);
+  EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() - 0.035, 1e-12);
+  EXPECT_NEAR(ref.position[RL].z(), p.position[RL].z() - 0.035, 1e-12);
+  EXPECT_EQ(ref.position[FR].head<2>(), p.position[FR].head<2>());
+  // the gait's fade scales it
+  ref = stance();
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 0.5, 1e-3, ref);
+  EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() - 0.0175, 1e-12);
+  // RR now stands on the step too: after one tau_g 63 % of it, after ten all of it
+  g.feet[RR].z() += 0.07;
+  for (int tick = 0; tick < 50; ++tick)
+    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  EXPECT_NEAR(r.ground()[RR], 0.07 * (1.0 - std::exp(-1.0)), 2e-3);
+  for (int tick = 0; tick < 450; ++tick)
+    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  EXPECT_NEAR(r.ground()[RR], 0.07, 1e-4);
+  EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() + 0.07 - 0.0525, 1e-4);
+  // an invalid pose: what was learnt is held
+  g.in.valid = false;
+  g.feet[RR].z() -= 0.5;
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  EXPECT_NEAR(r.ground()[RR], 0.07, 1e-4);
+
+  s.terrain_following = false;
+  Recovery off(s);
+  ref = stance();
+  off.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);
+  for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], p.position[leg]);
+}
+
+// Eq. R4a: a swing foot that meets the ground on its way down (contact in the swing's second half)
+// is held no lower than where it met it, and that ground is learnt; contact while it rises (a
+// scuff at lift-off) is not a touchdown. Eq. R4b: a foot in its stance without contact (a step
+// down) reaches down, d_s below where it is.
+TEST(Recovery, TerrainFollowingMeetsTheGroundEarlyAndReachesDownForIt) {
+  RecoverySettings s = terrain_settings();
+  Recovery r(s);
+  Ground g({0.0, 0.0, 0.0, 0.0});
+  FootReferences ref = stance();
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);  // learns the floor under all four
+  // FR and RL swing (lift-off at s = 0.9, touchdown at s = 0.1); FR rising at s = 0.95 and
+  // descending at s = 0.05 meets a 7 cm step: its foot 7 cm above the floor, the curve lower.
+  g.feet[FR].z() = 0.07 - 0.3;
+  const std::array<double, kNumLegs> rising = {0.95, 0.5, 0.5, 0.95}, descending = {0.05, 0.5, 0.5, 0.05};
+  auto curve = [] {
+    FootReferences c = stance();
+    c.position[FR].z() = -0.3 + 0.02;  // 2 cm above the floor: inside the step
+    c.velocity[FR].z() = -0.4;
+    return c;
+  };
+  r.follow_terrain(g.in, rising, kOccupancy, 1.0, 1e-3, ref = curve());
+  EXPECT_NEAR(ref.position[FR].z(), -0.28, 1e-12);  // rising: not a touchdown
+  r.follow_terrain(g.in, descending, kOccupancy, 1.0, 1e-3, ref = curve());
+  EXPECT_NEAR(ref.position[FR].z(), 0.07 - 0.3, 1e-12);  // held where it met the step
+  EXPECT_EQ(ref.velocity[FR].z(), 0.0);
+  EXPECT_NEAR(r.ground()[FR], 0.07 / 50.0, 1e-12);  // and learning it (dt / tau_g)
+  for (int tick = 0; tick < 500; ++tick)
+    r.follow_terrain(g.in, descending, kOccupancy, 1.0, 1e-3, ref = curve());
+  EXPECT_NEAR(r.ground()[FR], 0.07, 1e-4);
+
+  // RR in its stance without contact: the ground it looks for moves below the foot, d_s at most
+  Recovery down(s);
+  Ground h({0.0, 0.0, 0.0, 0.0});
+  down.follow_terrain(h.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  h.in.contact[RR] = false;
+  for (int tick = 0; tick < 500; ++tick)
+    down.follow_terrain(h.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  EXPECT_NEAR(down.ground()[RR], -0.03, 1e-4);
+  EXPECT_LT(ref.position[RR].z(), stance().position[RR].z() - 0.02);
+  // in its swing nothing is looked for
+  Recovery swinging(s);
+  Ground k({0.0, 0.0, 0.0, 0.0});
+  swinging.follow_terrain(k.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  k.in.contact[FR] = false;
+  for (int tick = 0; tick < 100; ++tick)
+    swinging.follow_terrain(k.in, descending, kOccupancy, 1.0, 1e-3, ref = stance());
+  EXPECT_EQ(swinging.ground()[FR], 0.0);
 }

@@ -182,3 +182,50 @@ def test_recovery_crosses_the_5cm_step(repo, tmp_path):
     for (law, edge), s in zip(runs[:3], results[:3]):
         assert not s["fell"] and s["walk_end_x"] > edge + 1.0, (law, edge, s)
     assert results[3]["fell"] or results[3]["walk_end_x"] < 1.0 + 1.0, results[3]
+
+
+STEP7_EDGE = 1.25  # with Eq. R4 off the trot falls on this step (15.96 s); with it, it crosses
+
+
+def test_recovery_climbs_7cm_and_catches_100N_pushes(repo, tmp_path):
+    """Issue 29 (docs/terrain-and-pushes.md, "Higher steps and stronger pushes"): trotting at
+    0.2 m/s in command mode, the defaults cross a 7 cm step (up, 1 m, down) and walk on after a
+    100 N x 0.1 s push sideways and one forward; with Eq. R4 off (terrain following) the same step
+    is a fall, and with Eq. R1a off (the swing feet turned with the tilt) the same sideways push
+    is. The six runs go two at a time."""
+    walk = ["--standing", "--gait", "trot", "--velocity", "0.2", "0", "0", "--duration", "20"]
+    step = ["--terrain", "step", "--set", "terrain.step_height=0.07", "--set", "terrain.length=1.0",
+            "--set", f"terrain.start={STEP7_EDGE}"]
+    side = ["--push", "8.1:0,100,0:0.1"]
+    runs = {
+        "step7": step,
+        "step7_without_R4": step + ["--set", "recovery.terrain_following=false"],
+        "sideways": side,
+        "sideways_without_R1a": side + ["--set", "recovery.attitude_swing_height_only=false"],
+        "forward": ["--push", "8.4:100,0,0:0.1"],
+        "step7_at_0.825": step[:-1] + ["terrain.start=0.825"],
+    }
+
+    def start(name, args):
+        p = tmp_path / f"{name}.json"
+        proc = subprocess.Popen([str(repo / "build" / "quadctl"), "sim", "--no-lcm", "--quiet", *walk, *args,
+                                 "--summary", str(p)],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+        return proc, p
+
+    names, results = list(runs), {}
+    for i in range(0, len(names), 2):
+        jobs = {n: start(n, runs[n]) for n in names[i:i + 2]}
+        for n, (proc, p) in jobs.items():
+            _, err = proc.communicate(timeout=300)
+            assert proc.returncode == 0, err
+            results[n] = json.loads(p.read_text())
+    for n, s in results.items():
+        print(n, s["fell"], s["fall_time"], round(s["walk_end_x"], 2), round(s["max_roll"], 3))
+    edge = {"step7": STEP7_EDGE, "step7_at_0.825": 0.825}
+    for n in ("step7", "step7_at_0.825", "sideways", "forward"):
+        s = results[n]
+        assert not s["fell"] and s["walk_end_x"] > edge.get(n, 1.0) + 1.0, (n, s)
+    assert results["sideways"]["pushes"][0]["applied"] and results["forward"]["pushes"][0]["applied"]
+    assert results["step7_without_R4"]["fell"], results["step7_without_R4"]
+    assert results["sideways_without_R1a"]["fell"], results["sideways_without_R1a"]

@@ -105,11 +105,15 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   attitude_hold: true            # Eq. R1: the feet's references turned against the IMU's roll and pitch
   attitude_gain: 1.0             # k_a [1]: the fraction of the tilt turned
   attitude_limit: 0.2            # [rad] per axis
+  attitude_swing_height_only: true  # Eq. R1a: a swing foot's height turned, its landing point not (pushes)
   step_placement: true           # Eq. R2: the landing point moved by k_r (v_measured - v_planned) (Raibert)
   placement_gain: 0.1            # k_r [s]
   placement_limit: 0.05          # [m] per axis
   placement_decided_at: 0.8      # Eq. R2a, stepping in place: the swing's progress from which the landing point stays
   swing_clearance: 0.04          # Eq. R3 [m]: added to gait.step_height (0.06 -> 0.10); 0 = off
+  terrain_following: true        # Eq. R4: each foot's stance height follows the ground under it (R4a: early touchdown)
+  terrain_time_constant: 0.05    # Eq. R4 tau_g [s]: the low-pass of a foot's ground height in contact
+  terrain_search_depth: 0.03     # Eq. R4b d_s [m]: a stance foot without contact reaches this far below itself
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
