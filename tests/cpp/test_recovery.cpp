@@ -337,21 +337,19 @@ TEST(Recovery, TerrainFollowingMeetsTheGroundEarlyAndReachesDownForIt) {
     r.follow_terrain(g.in, descending, kOccupancy, 1.0, 1e-3, ref = curve());
   EXPECT_NEAR(r.ground()[FR], 0.07, 1e-4);
 
-  // RR in its stance without contact: the ground it looks for moves below the foot, d_s at most
-  Recovery down(s);
-  Ground h({0.0, 0.0, 0.0, 0.0});
-  down.follow_terrain(h.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
-  h.in.contact[RR] = false;
-  for (int tick = 0; tick < 500; ++tick)
-    down.follow_terrain(h.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
-  EXPECT_NEAR(down.ground()[RR], -0.03, 1e-4);
+  // A foot without contact on a learnt floor, for `ticks` at `phases`: what it looks for.
+  auto without_contact = [&](int leg, const std::array<double, kNumLegs>& phases, int ticks) {
+    Recovery rec(s);
+    Ground floor({0.0, 0.0, 0.0, 0.0});
+    rec.follow_terrain(floor.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+    floor.in.contact[leg] = false;
+    for (int tick = 0; tick < ticks; ++tick)
+      rec.follow_terrain(floor.in, phases, kOccupancy, 1.0, 1e-3, ref = stance());
+    return rec.ground()[leg];
+  };
+  // RR in its stance: the ground it looks for moves below the foot, d_s at most
+  EXPECT_NEAR(without_contact(RR, kAllStance, 500), -0.03, 1e-4);
   EXPECT_LT(ref.position[RR].z(), stance().position[RR].z() - 0.02);
-  // in its swing nothing is looked for
-  Recovery swinging(s);
-  Ground k({0.0, 0.0, 0.0, 0.0});
-  swinging.follow_terrain(k.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
-  k.in.contact[FR] = false;
-  for (int tick = 0; tick < 100; ++tick)
-    swinging.follow_terrain(k.in, descending, kOccupancy, 1.0, 1e-3, ref = stance());
-  EXPECT_EQ(swinging.ground()[FR], 0.0);
+  // FR in its swing: nothing is looked for
+  EXPECT_EQ(without_contact(FR, descending, 100), 0.0);
 }

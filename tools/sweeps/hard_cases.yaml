@@ -1,7 +1,8 @@
 # Issue 29's harder cases (docs/terrain-and-pushes.md, "Higher steps and stronger pushes"): the
 # trot at 0.2 m/s in command mode over a 7 cm step and through a 100 N x 0.1 s push sideways,
 # forward and diagonally (to a random side, at a random time in [8, 9] s), 20 seeded trials a
-# case, with the defaults. Goal: each case survived in >= 95 % of the trials.
+# case, with the defaults. Goal: each case survived in >= 95 % of the trials (met with Eq. R1a and
+# R4, 2026-12-24: 20/20 each; docs/terrain-and-pushes.md "Higher steps and stronger pushes").
 #   .venv/bin/python -m quadctl sweep tools/sweeps/hard_cases.yaml        # 80 runs, ~2 min
 # Success: no fall, and the trunk's last walking position past the feature's far edge (start +
 # 1 m; the same rule on flat ground for the pushes), as in tools/sweeps/robustness.yaml.
