@@ -213,6 +213,9 @@ std::vector<schema::Section<C>> make_schema() {
            number<&C::recovery, &RecoverySettings::terrain_search_depth>(
                "terrain_search_depth", closed(0.0, 0.1), "m",
                "d_s of Eq. R4b: how far below itself a stance foot without contact reaches"),
+           number<&C::recovery, &RecoverySettings::terrain_limit>(
+               "terrain_limit", closed(0.0, 0.1), "m",
+               "Eq. R4: the largest height change of a foot's reference, g_i - mean(g) clamped"),
        }},
   };
 }

@@ -485,7 +485,8 @@ void QuadrupedController::run_gait(const RobotState& s, double time, double dt, 
     terrain.orientation = estimate_.orientation;
     terrain.feet = &legs_.measured_feet();
     terrain.contact = contact_;
-    recovery_.follow_terrain(terrain, phase, runtime_.occupancy, locomotion_.fade(), dt, ref_);
+    recovery_.follow_terrain(terrain, phase, runtime_.occupancy, locomotion_.fade(),
+                             locomotion_.support_weight(), dt, ref_);
     recovery_.apply(tel.roll, tel.pitch, error, phase, runtime_.occupancy, locomotion_.fade(), twist_in_place,
                     locomotion_.support_weight(), ref_);
   } else {

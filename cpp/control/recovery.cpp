@@ -14,11 +14,13 @@ void Recovery::reset() {
     in_swing_[leg] = false;
     ground_[leg] = std::numeric_limits<double>::quiet_NaN();
     met_[leg] = std::numeric_limits<double>::quiet_NaN();
+    last_contact_[leg] = true;  // the gait starts standing
   }
 }
 
 void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, kNumLegs>& phase,
-                              double occupancy, double blend, double dt, FootReferences& ref) {
+                              double occupancy, double blend, const std::array<double, kNumLegs>& support,
+                              double dt, FootReferences& ref) {
   if (!settings_.enabled || !settings_.terrain_following) return;
   const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
   const double a = std::min(1.0, dt / settings_.terrain_time_constant);
@@ -31,13 +33,18 @@ void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, 
       const double z = in.position.z() + R.row(2).dot((*in.feet)[leg]);  // the foot's world height
       if (!std::isfinite(z)) continue;
       if (!swing) met_[leg] = std::numeric_limits<double>::quiet_NaN();
-      // Eq. R4a: contact on the way down (the swing's second half): the ground is met here
-      if (swing && progress > 0.5 && in.contact[leg] && std::isnan(met_[leg])) met_[leg] = z;
+      // Eq. R4a: contact made on the way down (the swing's second half): the ground is met here.
+      // Made, not held: a contact flag stuck on (a broken sensor, a fixed-base rig) never meets
+      // the ground in the air.
+      if (swing && progress > 0.5 && in.contact[leg] && !last_contact_[leg] && std::isnan(met_[leg]))
+        met_[leg] = z;
+      last_contact_[leg] = in.contact[leg];
       const bool learn = in.contact[leg] && (!swing || !std::isnan(met_[leg]));
       if (std::isnan(ground_[leg])) ground_[leg] = z;          // the gait's first tick: every foot stands
       else if (learn) ground_[leg] += a * (z - ground_[leg]);  // Eq. R4: g_i, low-pass tau_g
-      // Eq. R4b: in its stance without contact (a step down) the foot reaches on down
-      else if (!swing && !in.contact[leg])
+      // Eq. R4b: past its touchdown ramp (the planned support weight full) and still without
+      // contact (a step down), the foot reaches on down
+      else if (!swing && !in.contact[leg] && support[leg] >= 1.0)
         ground_[leg] += a * std::min(0.0, z - settings_.terrain_search_depth - ground_[leg]);
     }
   }
@@ -45,7 +52,8 @@ void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, 
   for (int leg = 0; leg < kNumLegs; ++leg) mean += ground_[leg] / kNumLegs;
   if (!std::isfinite(mean)) return;
   for (int leg = 0; leg < kNumLegs; ++leg) {
-    ref.position[leg].z() += blend * (ground_[leg] - mean);  // Eq. R4
+    const double lim = settings_.terrain_limit;  // whatever the sensors say, within reach
+    ref.position[leg].z() += blend * std::clamp(ground_[leg] - mean, -lim, lim);  // Eq. R4
     // Eq. R4a: no lower than where the foot met the ground (the trunk-level frame's height of it)
     if (!std::isnan(met_[leg]) && in.valid) {
       const double floor_z = met_[leg] - in.position.z();

@@ -13,8 +13,8 @@
 //   R4 terrain following: each foot's stance height follows the ground it last stood on (its
 //      measured height in the world while in contact), relative to the mean of the four, so the
 //      trunk rides level at the base height above the mean ground; a swing foot that meets the
-//      ground early (contact on the way down) stays where it met it (Eq. R4a); a foot in its
-//      stance without contact (a step down) reaches on down, d_s below where it is (Eq. R4b).
+//      ground early (contact on the way down) stays where it met it (Eq. R4a); a foot past its
+//      touchdown ramp without contact (a step down) reaches on down, d_s below itself (Eq. R4b).
 #pragma once
 
 #include <Eigen/Dense>
@@ -43,6 +43,7 @@ struct RecoverySettings {
   bool terrain_following = false;                                     // Eq. R4, R4a
   double terrain_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_g [s] of Eq. R4
   double terrain_search_depth = std::numeric_limits<double>::quiet_NaN();   // d_s [m] of Eq. R4b
+  double terrain_limit = std::numeric_limits<double>::quiet_NaN();  // |g_i - mean(g)| used [m] (Eq. R4)
 };
 
 // What Eq. R4 reads each tick: the trunk's pose in the world (the pose source's estimate), the
@@ -78,9 +79,11 @@ class Recovery {
   // R1): each foot's reference height moved by g_i - mean(g), g_i the world height of the ground
   // under foot i, learnt (low-pass tau_g) while the foot is in contact in its planned stance or
   // after an early touchdown; a descending swing foot in contact is held no lower than where it
-  // met the ground. `phase`, `occupancy`, `blend` as for apply(); `dt` the tick [s].
+  // met the ground; a foot past its touchdown ramp (`support` weight 1) without contact reaches
+  // down (Eq. R4b). `phase`, `occupancy`, `blend`, `support` as for apply(); `dt` the tick [s].
   void follow_terrain(const TerrainInputs& in, const std::array<double, kNumLegs>& phase, double occupancy,
-                      double blend, double dt, FootReferences& ref);
+                      double blend, const std::array<double, kNumLegs>& support, double dt,
+                      FootReferences& ref);
 
   // Eq. R3: the step height to plan with, h + the clearance; the clearance moves towards
   // swing_clearance while `active` (else towards 0) at swing_clearance / ramp_time per second, so
@@ -101,9 +104,10 @@ class Recovery {
   std::array<Eigen::Vector2d, kNumLegs> held_;     // the offset of the last touchdown
   std::array<Eigen::Vector2d, kNumLegs> decided_;  // the landing offset decided this swing (Eq. R2a)
   std::array<bool, kNumLegs> in_swing_{};
-  double clearance_ = 0.0;               // Eq. R3's clearance now [m]
-  std::array<double, kNumLegs> ground_;  // Eq. R4's g_i [m] (NaN: not learnt)
-  std::array<double, kNumLegs> met_;     // Eq. R4a: where a swing foot met the ground [m] (NaN: not)
+  double clearance_ = 0.0;                   // Eq. R3's clearance now [m]
+  std::array<double, kNumLegs> ground_;      // Eq. R4's g_i [m] (NaN: not learnt)
+  std::array<double, kNumLegs> met_;         // Eq. R4a: where a swing foot met the ground [m] (NaN: not)
+  std::array<bool, kNumLegs> last_contact_;  // Eq. R4a: the contact of the last tick
 };
 
 }  // namespace quadctl

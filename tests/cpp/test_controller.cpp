@@ -325,6 +325,9 @@ TEST(Controller, StanceForceFeedForwardIsJTransposeOfTheWeightShare) {
   f.settings.auto_walk = true;
   f.settings.modes.velocity_source = VelocitySource::Constant;
   f.settings.constant_velocity = Eigen::Vector3d(0.15, 0, 0.1);
+  // The fixed base with a constant tilt is no terrain: Eq. R4 would learn what Eq. R1 turns (up to
+  // its limit, recovery.terrain_limit), as the trunk never levels.
+  f.settings.recovery.terrain_following = false;
   ControllerSettings off = f.settings, on = f.settings;
   off.stance_force.feed_forward = false;
   on.stance_force.feed_forward = true;

@@ -185,6 +185,7 @@ TEST(NoAllocation, RecoveryDoesNotAllocate) {
   rs.attitude_swing_height_only = rs.terrain_following = true;
   rs.terrain_time_constant = 0.05;
   rs.terrain_search_depth = 0.03;
+  rs.terrain_limit = 0.06;
   Recovery recovery(rs);
   std::array<Vector3, kNumLegs> feet;
   TerrainInputs terrain;
@@ -208,7 +209,7 @@ TEST(NoAllocation, RecoveryDoesNotAllocate) {
       feet[leg] = ref.position[leg] + Vector3(0.0, 0.0, 0.05 * std::sin(tick * 1e-2 + leg));
       terrain.contact[leg] = (tick + 37 * leg) % 7 != 0;
     }
-    recovery.follow_terrain(terrain, phase, 0.8, 1.0, 1e-3, ref);
+    recovery.follow_terrain(terrain, phase, 0.8, 1.0, {s, 1.0 - s, 0.5, 1.0}, 1e-3, ref);
     recovery.apply(0.3 * std::sin(tick * 3e-3), -0.2, error, phase, 0.8, 1.0, tick % 2 == 0,
                    {s, 1.0 - s, 0.5, 1.0}, ref);
     for (int leg = 0; leg < kNumLegs; ++leg) sink += ref.position[leg].sum();

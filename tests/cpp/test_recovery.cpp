@@ -246,6 +246,7 @@ RecoverySettings terrain_settings() {
   s.terrain_following = true;
   s.terrain_time_constant = 0.05;
   s.terrain_search_depth = 0.03;
+  s.terrain_limit = 0.06;
   return s;
 }
 
@@ -274,7 +275,7 @@ TEST(Recovery, TerrainFollowingMovesEachStanceHeightByItsGround) {
   Recovery r(s);
   Ground g({0.07, 0.07, 0.0, 0.0});
   FootReferences ref = stance();
-  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref);
   const FootReferences p = stance();
   EXPECT_NEAR(ref.position[FR].z(), p.position[FR].z() + 0.035, 1e-12);
   EXPECT_NEAR(ref.position[FL].z(), p.position[FL].z() + 0.035, 1e-12);
@@ -283,40 +284,47 @@ TEST(Recovery, TerrainFollowingMovesEachStanceHeightByItsGround) {
   EXPECT_EQ(ref.position[FR].head<2>(), p.position[FR].head<2>());
   // the gait's fade scales it
   ref = stance();
-  r.follow_terrain(g.in, kAllStance, kOccupancy, 0.5, 1e-3, ref);
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 0.5, kFullSupport, 1e-3, ref);
   EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() - 0.0175, 1e-12);
   // RR now stands on the step too: after one tau_g 63 % of it, after ten all of it
   g.feet[RR].z() += 0.07;
   for (int tick = 0; tick < 50; ++tick)
-    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
   EXPECT_NEAR(r.ground()[RR], 0.07 * (1.0 - std::exp(-1.0)), 2e-3);
   for (int tick = 0; tick < 450; ++tick)
-    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+    r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
   EXPECT_NEAR(r.ground()[RR], 0.07, 1e-4);
   EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() + 0.07 - 0.0525, 1e-4);
+  // the height change is clamped at terrain_limit (RR's ground far above the others)
+  Recovery high(s);
+  Ground tall({0.0, 0.0, 0.4, 0.0});
+  high.follow_terrain(tall.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
+  EXPECT_NEAR(ref.position[RR].z(), p.position[RR].z() + 0.06, 1e-12);
+  EXPECT_NEAR(ref.position[FR].z(), p.position[FR].z() - 0.06, 1e-12);
   // an invalid pose: what was learnt is held
   g.in.valid = false;
   g.feet[RR].z() -= 0.5;
-  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
   EXPECT_NEAR(r.ground()[RR], 0.07, 1e-4);
 
   s.terrain_following = false;
   Recovery off(s);
   ref = stance();
-  off.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);
+  off.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref);
   for (int leg = 0; leg < kNumLegs; ++leg) EXPECT_EQ(ref.position[leg], p.position[leg]);
 }
 
 // Eq. R4a: a swing foot that meets the ground on its way down (contact in the swing's second half)
 // is held no lower than where it met it, and that ground is learnt; contact while it rises (a
-// scuff at lift-off) is not a touchdown. Eq. R4b: a foot in its stance without contact (a step
-// down) reaches down, d_s below where it is.
+// scuff at lift-off) or held since then is not a touchdown. Eq. R4b: a foot in its stance without contact (a
+// step down) reaches down, d_s below where it is.
 TEST(Recovery, TerrainFollowingMeetsTheGroundEarlyAndReachesDownForIt) {
   RecoverySettings s = terrain_settings();
   Recovery r(s);
   Ground g({0.0, 0.0, 0.0, 0.0});
   FootReferences ref = stance();
-  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, 1e-3, ref);  // learns the floor under all four
+  r.follow_terrain(g.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3,
+                   ref);  // learns the floor under all four
   // FR and RL swing (lift-off at s = 0.9, touchdown at s = 0.1); FR rising at s = 0.95 and
   // descending at s = 0.05 meets a 7 cm step: its foot 7 cm above the floor, the curve lower.
   g.feet[FR].z() = 0.07 - 0.3;
@@ -327,24 +335,30 @@ TEST(Recovery, TerrainFollowingMeetsTheGroundEarlyAndReachesDownForIt) {
     c.velocity[FR].z() = -0.4;
     return c;
   };
-  r.follow_terrain(g.in, rising, kOccupancy, 1.0, 1e-3, ref = curve());
+  r.follow_terrain(g.in, rising, kOccupancy, 1.0, kFullSupport, 1e-3, ref = curve());
   EXPECT_NEAR(ref.position[FR].z(), -0.28, 1e-12);  // rising: not a touchdown
-  r.follow_terrain(g.in, descending, kOccupancy, 1.0, 1e-3, ref = curve());
+  // a contact held since lift-off (a flag stuck on) is not one either
+  r.follow_terrain(g.in, descending, kOccupancy, 1.0, kFullSupport, 1e-3, ref = curve());
+  EXPECT_NEAR(ref.position[FR].z(), -0.28, 1e-12);
+  g.in.contact[FR] = false;  // in the air, then contact made on the way down
+  r.follow_terrain(g.in, descending, kOccupancy, 1.0, kFullSupport, 1e-3, ref = curve());
+  g.in.contact[FR] = true;
+  r.follow_terrain(g.in, descending, kOccupancy, 1.0, kFullSupport, 1e-3, ref = curve());
   EXPECT_NEAR(ref.position[FR].z(), 0.07 - 0.3, 1e-12);  // held where it met the step
   EXPECT_EQ(ref.velocity[FR].z(), 0.0);
   EXPECT_NEAR(r.ground()[FR], 0.07 / 50.0, 1e-12);  // and learning it (dt / tau_g)
   for (int tick = 0; tick < 500; ++tick)
-    r.follow_terrain(g.in, descending, kOccupancy, 1.0, 1e-3, ref = curve());
+    r.follow_terrain(g.in, descending, kOccupancy, 1.0, kFullSupport, 1e-3, ref = curve());
   EXPECT_NEAR(r.ground()[FR], 0.07, 1e-4);
 
   // A foot without contact on a learnt floor, for `ticks` at `phases`: what it looks for.
   auto without_contact = [&](int leg, const std::array<double, kNumLegs>& phases, int ticks) {
     Recovery rec(s);
     Ground floor({0.0, 0.0, 0.0, 0.0});
-    rec.follow_terrain(floor.in, kAllStance, kOccupancy, 1.0, 1e-3, ref = stance());
+    rec.follow_terrain(floor.in, kAllStance, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
     floor.in.contact[leg] = false;
     for (int tick = 0; tick < ticks; ++tick)
-      rec.follow_terrain(floor.in, phases, kOccupancy, 1.0, 1e-3, ref = stance());
+      rec.follow_terrain(floor.in, phases, kOccupancy, 1.0, kFullSupport, 1e-3, ref = stance());
     return rec.ground()[leg];
   };
   // RR in its stance: the ground it looks for moves below the foot, d_s at most

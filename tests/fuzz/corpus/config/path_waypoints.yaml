@@ -114,6 +114,7 @@ recovery:                        # ours: on a step, a slope, after a push (docs/
   terrain_following: true        # Eq. R4: each foot's stance height follows the ground under it (R4a: early touchdown)
   terrain_time_constant: 0.05    # Eq. R4 tau_g [s]: the low-pass of a foot's ground height in contact
   terrain_search_depth: 0.03     # Eq. R4b d_s [m]: a stance foot without contact reaches this far below itself
+  terrain_limit: 0.06            # Eq. R4 [m]: |g_i - mean(g)| clamped (a 7 cm step needs 5.3 cm)
 
 estimator:                       # ours: LegInertialOdometry (docs/estimation.md), all figures 1-sigma
   accelerometer_noise: 0.5       # [m/s^2 per sqrt(Hz)] velocity process noise (IMU noise, tilt error, offset)
