@@ -182,8 +182,11 @@ def test_recovery_section_is_read(config_path):
     assert r["enabled"] is True  # on by measurement; it acts in command mode, trotting, only
     assert r["attitude_hold"] is True and r["step_placement"] is True
     assert r["swing_clearance"] == 0.04
-    assert set(r) == {"enabled", "attitude_hold", "attitude_gain", "attitude_limit", "step_placement",
-                      "placement_gain", "placement_limit", "placement_decided_at", "swing_clearance"}
+    assert r["attitude_swing_height_only"] is True and r["terrain_following"] is True  # issue 29
+    assert set(r) == {"enabled", "attitude_hold", "attitude_gain", "attitude_limit", "attitude_swing_height_only",
+                      "step_placement", "placement_gain", "placement_limit", "placement_decided_at",
+                      "swing_clearance", "terrain_following", "terrain_time_constant", "terrain_search_depth",
+                      "terrain_limit"}
     r = c.load_config(str(config_path), ["recovery.enabled=false", "recovery.placement_gain=0.2"]).recovery
     assert r["enabled"] is False and r["placement_gain"] == 0.2
 
