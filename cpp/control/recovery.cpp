@@ -5,6 +5,18 @@
 
 namespace quadctl {
 
+namespace {
+
+// A leg's progress through its swing, (s - (1 + beta_t) / 2) mod 1 / (1 - beta_t): 0 at lift-off,
+// 1 at touchdown, above 1 through the stance (phase s = 0 is mid-swing, Eq. 20's window).
+double swing_progress(double phase, double occupancy) {
+  const double lift_off = 0.5 * (1.0 + occupancy);
+  double progress = phase - lift_off;
+  return (progress - std::floor(progress)) / (1.0 - occupancy);
+}
+
+}  // namespace
+
 void Recovery::reset() {
   attitude_.setZero();
   for (int leg = 0; leg < kNumLegs; ++leg) {
@@ -22,13 +34,11 @@ void Recovery::follow_terrain(const TerrainInputs& in, const std::array<double, 
                               double occupancy, double blend, const std::array<double, kNumLegs>& support,
                               double dt, FootReferences& ref) {
   if (!settings_.enabled || !settings_.terrain_following) return;
-  const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
   const double a = std::min(1.0, dt / settings_.terrain_time_constant);
   if (in.valid && in.feet != nullptr) {
     const Eigen::Matrix3d R = in.orientation.toRotationMatrix();
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      double progress = phase[leg] - lift_off;
-      progress = (progress - std::floor(progress)) / (1.0 - occupancy);
+      const double progress = swing_progress(phase[leg], occupancy);  // < 1 in the swing
       const bool swing = progress < 1.0;
       const double z = in.position.z() + R.row(2).dot((*in.feet)[leg]);  // the foot's world height
       if (!std::isfinite(z)) continue;
@@ -82,7 +92,6 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
   // blends from the offset held since its last touchdown to the new one (minimum-jerk in the
   // swing's progress), the stance keeps the offset it touched down with.
   if (settings_.step_placement) {
-    const double lift_off = 0.5 * (1.0 + occupancy);  // phase 0 = mid-swing (Eq. 20's window)
     const bool have_error = velocity_error.allFinite();
     Eigen::Vector2d target = Eigen::Vector2d::Zero();
     if (have_error)
@@ -98,8 +107,7 @@ void Recovery::apply(double roll, double pitch, const Eigen::Vector2d& velocity_
     // the law is as before (docs/terrain-and-pushes.md, "Standing still").
     const double decided_at = in_place ? settings_.placement_decided_at : 1.0;
     for (int leg = 0; leg < kNumLegs; ++leg) {
-      double progress = phase[leg] - lift_off;
-      progress = (progress - std::floor(progress)) / (1.0 - occupancy);
+      const double progress = swing_progress(phase[leg], occupancy);  // < 1 in the swing
       const bool swing = progress < 1.0;
       if (!swing && in_swing_[leg]) held_[leg] = offset_[leg];   // touchdown: keep it
       if (swing && !in_swing_[leg]) decided_[leg] = held_[leg];  // lift-off: nothing decided yet

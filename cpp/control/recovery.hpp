@@ -40,7 +40,7 @@ struct RecoverySettings {
   // (the law before, and the law whenever the command moves)
   double placement_decided_at = std::numeric_limits<double>::quiet_NaN();
   double swing_clearance = std::numeric_limits<double>::quiet_NaN();  // [m] added to h (Eq. R3); 0 = off
-  bool terrain_following = false;                                     // Eq. R4, R4a
+  bool terrain_following = false;                                     // Eq. R4, R4a, R4b
   double terrain_time_constant = std::numeric_limits<double>::quiet_NaN();  // tau_g [s] of Eq. R4
   double terrain_search_depth = std::numeric_limits<double>::quiet_NaN();   // d_s [m] of Eq. R4b
   double terrain_limit = std::numeric_limits<double>::quiet_NaN();  // |g_i - mean(g)| used [m] (Eq. R4)
